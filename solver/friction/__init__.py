@@ -1,0 +1,103 @@
+"""Bearing friction-torque models, chosen by name from a registry.
+
+>>> from solver.friction import available_models
+>>> available_models()
+('none', 'palmgren', 'skf', 'analytical')
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+from . import analytical, none, palmgren, skf  # noqa: F401  (registration)
+from .analytical import AnalyticalCoefficients
+from .base import FrictionModel, available_models, get_model, register
+from .dispatch import friction_components, friction_torque
+from .palmgren import PalmgrenCoefficients
+from .skf import SKFCoefficients
+
+SHARING_MODES = ("load", "uniform")
+
+
+@dataclass(frozen=True)
+class FrictionSpec:
+    """Which friction model the dynamics use, with its coefficients and traction sharing.
+
+    ``sharing``: ``"load"`` shares the torque between the loaded inner-ring contacts in
+    proportion to their ball loads (physics spec section 5); ``"uniform"`` shares it equally
+    between all Z balls, so that a full complement adds a pure drag torque and no net lateral force.
+    ``coefficients`` default to the model's own defaults.
+    """
+
+    model: str = "none"
+    coefficients: Any = None
+    sharing: str = "load"
+
+    def __post_init__(self):
+        m = get_model(self.model)
+        if self.sharing not in SHARING_MODES:
+            raise ParameterError(f"friction.sharing = {self.sharing!r} is not allowed; "
+                                 f"expected one of {', '.join(map(repr, SHARING_MODES))}")
+        if self.coefficients is None:
+            object.__setattr__(self, "coefficients", m.default_coefficients())
+        elif not isinstance(self.coefficients, m.coefficients_type):
+            raise ParameterError(f"friction.coefficients for model {self.model!r} must be "
+                                 f"{m.coefficients_type.__name__}, got {type(self.coefficients).__name__}")
+
+    @property
+    def registered(self) -> FrictionModel:
+        return get_model(self.model)
+
+    def block(self, system, bc, speed_rpm: float) -> np.ndarray:
+        return np.asarray(self.registered.block(self.coefficients, system, bc, speed_rpm), dtype=np.float64)
+
+
+def as_spec(friction: "str | FrictionSpec") -> FrictionSpec:
+    return friction if isinstance(friction, FrictionSpec) else FrictionSpec(model=friction)
+
+
+@dataclass(frozen=True)
+class FrictionTorque:
+    """Friction torque of one bearing: ``total`` [N m] and its named components [N m]."""
+
+    model: str
+    total: float
+    components: dict = field(default_factory=dict)
+
+
+def bearing_friction_torque(friction: "str | FrictionSpec", system, speed_rpm: float, radial_load: float,
+                            axial_load: float, ball_loads: "np.ndarray | None" = None) -> FrictionTorque:
+    """Friction torque of one bearing of ``system`` at ``speed_rpm`` [r/min] under ``radial_load``
+    and ``axial_load`` [N].
+
+    ``ball_loads`` (Z,) [N] are needed by load-distribution models (``analytical``); when omitted
+    they come from the quasi-static bearing solver for the given loads.
+    """
+    from ..geometry import bearing_constants
+    from ..static import solve_bearing
+
+    spec = as_spec(friction)
+    if speed_rpm < 0 or radial_load < 0 or axial_load < 0:
+        raise ParameterError(f"speed_rpm = {speed_rpm!r}, radial_load = {radial_load!r}, axial_load = "
+                             f"{axial_load!r} must all be >= 0 (r/min, N, N)")
+    bc = bearing_constants(system.bearing, system.material)
+    blk = spec.block(system, bc, speed_rpm)
+    if ball_loads is None:
+        if spec.registered.needs_ball_loads and (radial_load > 0 or axial_load > 0):
+            ball_loads = solve_bearing(system, radial_load=radial_load, axial_load=axial_load).ball_loads
+        else:
+            ball_loads = np.zeros(system.bearing.n_balls)
+    q = np.ascontiguousarray(ball_loads, dtype=np.float64)
+    comps = friction_components(spec.registered.code, blk, 0, float(radial_load), float(axial_load), q)
+    names = spec.registered.component_names
+    used = {n: float(c) for n, c in zip(names, comps) if not n.startswith("unused")}
+    return FrictionTorque(spec.model, float(sum(comps)), used)
+
+
+__all__ = ["FrictionModel", "FrictionSpec", "FrictionTorque", "available_models", "get_model", "register",
+           "bearing_friction_torque", "friction_components", "friction_torque", "as_spec",
+           "PalmgrenCoefficients", "SKFCoefficients", "AnalyticalCoefficients", "SHARING_MODES"]

@@ -1,0 +1,31 @@
+"""No bearing friction: the reference case of the paper ("without friction")."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from ..jit import kernel
+
+from .base import FrictionModel, register
+
+CODE = 0
+
+
+@dataclass(frozen=True)
+class NoFrictionCoefficients:
+    """The model has no constants."""
+
+
+@kernel
+def components(p, off, f_r, f_a, q):
+    return 0.0, 0.0, 0.0, 0.0
+
+
+def block(coefficients, system, bc, speed_rpm: float) -> np.ndarray:
+    return np.zeros(0)
+
+
+MODEL = register(FrictionModel("none", CODE, NoFrictionCoefficients, block,
+                               ("zero", "unused1", "unused2", "unused3"), components,
+                               doc="no friction"))

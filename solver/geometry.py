@@ -1,0 +1,149 @@
+"""Bearing kinematics shared by the quasi-static solver and the dynamics.
+
+:class:`BearingConstants` holds the derived geometry (free contact angle, curvature-centre
+radius, Hertz constants, characteristic frequency ratios). The two numba functions
+:func:`ball_contacts` and :func:`bearing_reaction` are the only place where ring displacements
+become ball loads and ball loads become ring forces, so the static and dynamic paths cannot
+disagree (physics spec, section 3).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from .jit import kernel
+
+from .hertz import ContactConstants, combined_stiffness, contact_constants, reduced_modulus
+from .params import BearingGeometry, Material
+
+
+@dataclass(frozen=True)
+class BearingConstants:
+    """Derived constants of a deep-groove ball bearing (SI units).
+
+    Attributes
+    ----------
+    a0 : float            A0 = r_i + r_o - D_b, unloaded curvature-centre distance [m]
+    alpha0 : float        free contact angle acos(1 - P_d / (2 A0)) [rad]
+    gamma : float         D_b cos(alpha0) / d_m [-]
+    r_inner_centre : float R_i = d_m/2 + (r_i - D_b/2) cos(alpha0), inner groove curvature-centre radius [m]
+    r_contact : float     r_c = (d_m - D_b cos(alpha0)) / 2, inner-race contact radius [m]
+    inner, outer : ContactConstants  Hertz constants of the inner and outer contact
+    stiffness : float     K_b, series ball stiffness [N/m^1.5]
+    """
+
+    n_balls: int
+    a0: float
+    alpha0: float
+    gamma: float
+    r_inner_centre: float
+    r_contact: float
+    inner: ContactConstants
+    outer: ContactConstants
+    stiffness: float
+
+    @property
+    def radial_gap(self) -> float:
+        """Radial play of one ball at zero displacement, A0 (1 - cos alpha0) = P_d / 2 [m]."""
+        return self.a0 * (1.0 - math.cos(self.alpha0))
+
+    def cage_ratio(self) -> float:
+        """omega_cage / Omega = (1 - gamma) / 2 (outer ring fixed)."""
+        return 0.5 * (1.0 - self.gamma)
+
+    def characteristic_frequencies(self, speed_rpm: float) -> dict[str, float]:
+        """Shaft, cage, BPFO, BPFI and ball-spin frequencies [Hz] at ``speed_rpm`` [r/min]."""
+        f_s = speed_rpm / 60.0
+        f_c = f_s * self.cage_ratio()
+        return {
+            "f_shaft": f_s,
+            "f_cage": f_c,
+            "f_bpfo": self.n_balls * f_c,
+            "f_bpfi": self.n_balls * (f_s - f_c),
+            "f_ball_spin": f_s * (1.0 - self.gamma ** 2) / (2.0 * self.gamma) * math.cos(self.alpha0)
+            if self.gamma > 0 else 0.0,
+        }
+
+
+def bearing_constants(bearing: BearingGeometry, material: Material) -> BearingConstants:
+    """Derive :class:`BearingConstants` from geometry and material (physics spec, section 3)."""
+    d_b, d_m = bearing.ball_diameter, bearing.pitch_diameter
+    a0 = bearing.inner_groove_radius + bearing.outer_groove_radius - d_b
+    alpha0 = math.acos(1.0 - bearing.diametral_clearance / (2.0 * a0))
+    gamma = d_b * math.cos(alpha0) / d_m
+    r_i = d_m / 2.0 + (bearing.inner_groove_radius - d_b / 2.0) * math.cos(alpha0)
+    r_c = (d_m - d_b * math.cos(alpha0)) / 2.0
+    e_red = reduced_modulus(material.youngs_modulus, material.poisson_ratio)
+    inner = contact_constants(d_b * (1.0 - gamma) / 2.0,
+                              bearing.inner_groove_radius * d_b / (2.0 * bearing.inner_groove_radius - d_b), e_red)
+    outer = contact_constants(d_b * (1.0 + gamma) / 2.0,
+                              bearing.outer_groove_radius * d_b / (2.0 * bearing.outer_groove_radius - d_b), e_red)
+    k_b = combined_stiffness(inner.stiffness, outer.stiffness)
+    return BearingConstants(bearing.n_balls, a0, alpha0, gamma, r_i, r_c, inner, outer, k_b)
+
+
+def ball_angles(n_balls: int, theta0: float = 0.0) -> np.ndarray:
+    """Angular positions theta_j = theta0 + 2 pi j / Z of the balls at cage angle 0 [rad], shape (Z,)."""
+    return theta0 + 2.0 * np.pi * np.arange(n_balls) / n_balls
+
+
+@kernel
+def ball_contacts(ux, uy, uz, thx, thy, cos_t, sin_t, stiffness, s_r0, a0, r_i, q, cos_a, sin_a):
+    """Ball loads and contact angles for an inner-ring displacement against the outer ring.
+
+    ``ux, uy, uz`` [m] and tilts ``thx, thy`` [rad] of the inner ring relative to the outer ring;
+    ``cos_t, sin_t`` (Z,) the ball angles; ``stiffness`` K_b; ``s_r0`` = A0 cos(alpha0); ``a0`` = A0;
+    ``r_i`` = R_i. Writes ``q`` [N], ``cos_a``, ``sin_a`` (Z,) and returns (sum of q, max of q, unloaded count).
+    """
+    total = 0.0
+    q_max = 0.0
+    unloaded = 0
+    for j in range(cos_t.shape[0]):
+        c = cos_t[j]
+        s = sin_t[j]
+        s_r = s_r0 + ux * c + uy * s
+        s_a = uz + r_i * (thx * s - thy * c)
+        dist = math.sqrt(s_r * s_r + s_a * s_a)
+        delta = dist - a0
+        cos_a[j] = s_r / dist
+        sin_a[j] = s_a / dist
+        if delta > 0.0:
+            load = stiffness * delta * math.sqrt(delta)
+            q[j] = load
+            total += load
+            if load > q_max:
+                q_max = load
+        else:
+            q[j] = 0.0
+            unloaded += 1
+    return total, q_max, unloaded
+
+
+@kernel
+def bearing_reaction(axial_pos, cos_t, sin_t, r_i, q, cos_a, sin_a):
+    """Resultant of the ball forces on the inner ring: (F_x, F_y, F_z [N], M_x, M_y [N m]).
+
+    Ball j pushes the ring with f_j = -Q_j (cos a cos t, cos a sin t, sin a) at
+    r_j = (R_i cos t, R_i sin t, axial_pos); moments are about the point at axial position 0.
+    """
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    mx = 0.0
+    my = 0.0
+    for j in range(cos_t.shape[0]):
+        if q[j] == 0.0:
+            continue
+        c = cos_t[j]
+        s = sin_t[j]
+        fxj = -q[j] * cos_a[j] * c
+        fyj = -q[j] * cos_a[j] * s
+        fzj = -q[j] * sin_a[j]
+        fx += fxj
+        fy += fyj
+        fz += fzj
+        mx += r_i * s * fzj - axial_pos * fyj
+        my += axial_pos * fxj - r_i * c * fzj
+    return fx, fy, fz, mx, my

@@ -1,0 +1,107 @@
+"""Fixed-step RK4 integration of :func:`solver.dynamics.rhs` in one numba loop.
+
+Only the analysed channels (accelerations, from the first RK stage, i.e. at the step's own
+time) are stored, for the steps of the analysis window; per-bearing friction-torque and
+ball-load statistics are accumulated on the fly. Full states are stored only when asked.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from .jit import kernel
+
+from .dynamics import rhs
+from .layout import AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_AUX, N_DOF, N_STATE, P_Z
+
+STATUS_OK = 0
+STATUS_NONFINITE = 1
+STATUS_RUNAWAY = 2
+
+# per-bearing statistics rows of ``stats`` (2, N_STATS)
+ST_TORQUE_SUM = 0
+ST_TORQUE_SUMSQ = 1
+ST_TORQUE_MIN = 2
+ST_TORQUE_MAX = 3
+ST_QMAX = 4
+ST_UNLOADED_SUM = 5
+N_STATS = 6
+
+
+@kernel
+def rk4_run(y0, p, dt, n_steps, n_settle, max_disp, channel_index, channels, states, stats):
+    """Integrate from ``y0`` (22,) for ``n_steps`` steps of ``dt`` [s].
+
+    For steps n >= n_settle, writes accelerations ``dy[channel_index]`` to ``channels[n - n_settle]``,
+    states to ``states[n - n_settle]`` if ``states`` has rows, and accumulates ``stats`` (2, N_STATS).
+    Returns (status, step at which it stopped, final state).
+    """
+    z = int(p[P_Z])
+    y = y0.copy()
+    tmp = np.empty(N_STATE)
+    k1 = np.empty(N_STATE)
+    k2 = np.empty(N_STATE)
+    k3 = np.empty(N_STATE)
+    k4 = np.empty(N_STATE)
+    aux = np.zeros(N_AUX)
+    scratch = np.zeros(N_AUX)
+    work = np.empty(5 * z)
+    store_states = states.shape[0] > 0
+    for b in range(2):
+        stats[b, ST_TORQUE_SUM] = 0.0
+        stats[b, ST_TORQUE_SUMSQ] = 0.0
+        stats[b, ST_TORQUE_MIN] = np.inf
+        stats[b, ST_TORQUE_MAX] = -np.inf
+        stats[b, ST_QMAX] = 0.0
+        stats[b, ST_UNLOADED_SUM] = 0.0
+    half = 0.5 * dt
+    for n in range(n_steps):
+        for i in range(N_DOF):
+            if not math.isfinite(y[i]) or not math.isfinite(y[N_DOF + i]):
+                return STATUS_NONFINITE, n, y
+            if abs(y[i]) > max_disp:
+                return STATUS_RUNAWAY, n, y
+        t = n * dt
+        rhs(t, y, p, k1, aux, work)
+        if n >= n_settle:
+            row = n - n_settle
+            for c in range(channel_index.shape[0]):
+                channels[row, c] = k1[channel_index[c]]
+            if store_states:
+                for i in range(N_STATE):
+                    states[row, i] = y[i]
+            for b in range(2):
+                m = aux[AUX_TORQUE_L + b]
+                stats[b, ST_TORQUE_SUM] += m
+                stats[b, ST_TORQUE_SUMSQ] += m * m
+                if m < stats[b, ST_TORQUE_MIN]:
+                    stats[b, ST_TORQUE_MIN] = m
+                if m > stats[b, ST_TORQUE_MAX]:
+                    stats[b, ST_TORQUE_MAX] = m
+                if aux[AUX_QMAX_L + b] > stats[b, ST_QMAX]:
+                    stats[b, ST_QMAX] = aux[AUX_QMAX_L + b]
+                stats[b, ST_UNLOADED_SUM] += aux[AUX_UNLOADED_L + b]
+        for i in range(N_STATE):
+            tmp[i] = y[i] + half * k1[i]
+        rhs(t + half, tmp, p, k2, scratch, work)
+        for i in range(N_STATE):
+            tmp[i] = y[i] + half * k2[i]
+        rhs(t + half, tmp, p, k3, scratch, work)
+        for i in range(N_STATE):
+            tmp[i] = y[i] + dt * k3[i]
+        rhs(t + dt, tmp, p, k4, scratch, work)
+        for i in range(N_STATE):
+            y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    return STATUS_OK, n_steps, y
+
+
+@kernel
+def evaluate_rhs(t, y, p):
+    """Convenience wrapper: (dy (22,), aux (N_AUX,)) at (t, y)."""
+    z = int(p[P_Z])
+    dy = np.empty(N_STATE)
+    aux = np.zeros(N_AUX)
+    work = np.empty(5 * z)
+    rhs(t, y, p, dy, aux, work)
+    return dy, aux

@@ -1,0 +1,123 @@
+"""Layout of the flat float64 parameter vector ``p`` read by the numba kernels, and of the state.
+
+The kernels take all physical constants from ``p`` (indices below, module-level constants that
+numba folds at compile time); nothing physical is hard-coded in a kernel. :func:`pack` builds
+``p`` from the frozen parameter objects.
+
+State vector y (22,): positions then velocities of
+``x_r, y_r, z_r, theta_x, theta_y, x_hL, y_hL, z_hL, x_hR, y_hR, z_hR`` [m, rad].
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .geometry import BearingConstants, ball_angles
+
+N_DOF = 11
+N_STATE = 2 * N_DOF
+DOF_NAMES = ("x_r", "y_r", "z_r", "theta_x", "theta_y", "x_hL", "y_hL", "z_hL", "x_hR", "y_hR", "z_hR")
+
+# --- scalar slots of p ------------------------------------------------------------------
+P_Z = 0            # number of balls
+P_KB = 1           # ball stiffness K_b [N/m^1.5]
+P_A0 = 2           # A0 [m]
+P_SR0 = 3          # A0 cos(alpha0) [m]
+P_RI = 4           # inner groove curvature-centre radius R_i [m]
+P_RC = 5           # inner-race contact radius r_c [m] (friction traction arm)
+P_AL = 6           # axial position of the left bearing, -l1 [m]
+P_AR = 7           # axial position of the right bearing, +l2 [m]
+P_AF = 8           # axial position of the external load, l - l1 [m]
+P_MR = 9           # rotor mass [kg]
+P_IT = 10          # transverse inertia I_x = I_y [kg m^2]
+P_IZ = 11          # polar inertia I_z [kg m^2]
+P_MH = 12          # housing mass [kg]
+P_KH = 13          # housing stiffness [N/m]
+P_CH = 14          # housing damping [N s/m]
+P_CB = 15          # bearing damping [N s/m]
+P_GX = 16          # gravity [m/s^2]
+P_GY = 17
+P_GZ = 18
+P_FX = 19          # external load [N]
+P_FY = 20
+P_FZ = 21          # external axial load plus preload [N]
+P_OMEGA = 22       # shaft speed [rad/s]
+P_OMEGA_C = 23     # cage speed [rad/s]
+P_THETA0 = 24      # angle of ball 1 at t = 0 [rad]
+P_SPEED_RPM = 25   # shaft speed [r/min], for the empirical friction models
+P_FRIC_CODE = 26   # friction model code (see solver.friction)
+P_SHARING = 27     # 0: load-proportional traction sharing, 1: uniform over all balls
+P_FRIC_OFF = 28    # offset of the friction-model block in p
+P_BALL_OFF = 29    # offset of the ball cos/sin offsets in p
+N_HEADER = 32
+
+SHARING_CODES = {"load": 0, "uniform": 1}
+
+# channel indices into dy (accelerations), in output order
+CHANNELS = ("theta_x_ddot", "theta_y_ddot", "rotor_x_ddot", "rotor_y_ddot",
+            "housing_left_x_ddot", "housing_left_y_ddot", "housing_right_x_ddot", "housing_right_y_ddot")
+CHANNEL_UNITS = ("rad/s^2", "rad/s^2", "m/s^2", "m/s^2", "m/s^2", "m/s^2", "m/s^2", "m/s^2")
+CHANNEL_STATE_INDEX = np.array([N_DOF + 3, N_DOF + 4, N_DOF + 0, N_DOF + 1,
+                                N_DOF + 5, N_DOF + 6, N_DOF + 8, N_DOF + 9], dtype=np.int64)
+
+# aux outputs of the right-hand side
+AUX_TORQUE_L = 0   # friction torque, left bearing [N m]
+AUX_TORQUE_R = 1
+AUX_QMAX_L = 2     # max ball load [N]
+AUX_QMAX_R = 3
+AUX_UNLOADED_L = 4  # number of unloaded balls
+AUX_UNLOADED_R = 5
+N_AUX = 6
+
+
+def pack(system, operating, bc: BearingConstants, friction_code: int, sharing: str,
+         friction_block: np.ndarray, theta0: float) -> np.ndarray:
+    """Build the kernel parameter vector ``p`` (float64) from the parameter objects."""
+    if sharing not in SHARING_CODES:
+        raise ValueError(f"friction sharing {sharing!r} is not known; known: {', '.join(SHARING_CODES)}")
+    z = system.bearing.n_balls
+    rotor, housing = system.rotor, system.housing
+    omega = operating.omega
+    p = np.zeros(N_HEADER + 2 * z + friction_block.size)
+    p[P_Z] = z
+    p[P_KB] = bc.stiffness
+    p[P_A0] = bc.a0
+    p[P_SR0] = bc.a0 * np.cos(bc.alpha0)
+    p[P_RI] = bc.r_inner_centre
+    p[P_RC] = bc.r_contact
+    p[P_AL] = -rotor.left_bearing_distance
+    p[P_AR] = rotor.right_bearing_distance
+    p[P_AF] = rotor.load_position - rotor.left_bearing_distance
+    p[P_MR] = rotor.mass
+    p[P_IT] = rotor.inertia_transverse
+    p[P_IZ] = rotor.inertia_polar
+    p[P_MH] = housing.mass
+    p[P_KH] = housing.stiffness
+    p[P_CH] = housing.damping
+    p[P_CB] = system.bearing_damping
+    p[P_GX] = system.gravity_x
+    p[P_GY] = system.gravity_y
+    p[P_GZ] = system.gravity_z
+    p[P_FX] = operating.force_x
+    p[P_FY] = operating.force_y
+    p[P_FZ] = operating.force_z + system.axial_preload
+    p[P_OMEGA] = omega
+    p[P_OMEGA_C] = omega * bc.cage_ratio()
+    p[P_THETA0] = theta0
+    p[P_SPEED_RPM] = operating.speed_rpm
+    p[P_FRIC_CODE] = friction_code
+    p[P_SHARING] = SHARING_CODES[sharing]
+    p[P_BALL_OFF] = N_HEADER
+    phi = ball_angles(z)
+    p[N_HEADER:N_HEADER + z] = np.cos(phi)
+    p[N_HEADER + z:N_HEADER + 2 * z] = np.sin(phi)
+    off = N_HEADER + 2 * z
+    p[P_FRIC_OFF] = off
+    p[off:] = friction_block
+    return p
+
+
+def masses(p: np.ndarray) -> np.ndarray:
+    """Generalised masses (11,) for the DOF order of the state [kg, kg m^2]."""
+    mr, it, mh = p[P_MR], p[P_IT], p[P_MH]
+    return np.array([mr, mr, mr, it, it, mh, mh, mh, mh, mh, mh])

@@ -1,0 +1,73 @@
+"""Named parameter sets, each citing its source (in the manner of PyBaMM's parameter sets)."""
+
+from __future__ import annotations
+
+from .errors import UnknownNameError
+from .params import BearingGeometry, Housing, Lubricant, Material, Rotor, RotorBearingSystem, SimulationSettings
+
+
+def liu2021() -> RotorBearingSystem:
+    """Rigid rotor on two 6308 deep-groove ball bearings.
+
+    Source: LIU Jing, "A comprehensive comparative investigation of frictional force models for
+    dynamics of rotor-bearing systems", J. Cent. South Univ. (2021), Table 1 and section 3, as
+    read in the project's physics spec section 1:
+
+    * bearing: Z = 8, D_b = 15.081 mm, d_m = 65 mm, r_i = 7.665 mm, r_o = 8.01 mm, P_d = 5 um
+      (alpha0 = 5.26 deg); d = 40 mm, D = 90 mm, B = 23 mm, C0 = 24 kN (catalogue 6308; the table's
+      B = 40 mm is not used);
+    * E = 206 GPa, nu = 0.33; oil eta = 0.37 Pa s, alpha_p = 1.5e-8 m^2/N, rho = 960 kg/m^3;
+    * rotor 3.5 kg, I_x = I_y = 0.5177 kg m^2, I_z = 0.0044 kg m^2, l1 = 0.0875 m, l2 = 0.1275 m,
+      load point l = 0.174 m from the left bearing; housings 4.2 kg, k_h = 2.9911e7 N/m;
+    * c_b = c_h = 5000 N s/m; preload 20 N along +z; gravity 9.81 m/s^2 along +x.
+    """
+    return RotorBearingSystem(
+        bearing=BearingGeometry(n_balls=8, ball_diameter=15.081e-3, pitch_diameter=65e-3,
+                                inner_groove_radius=7.665e-3, outer_groove_radius=8.01e-3,
+                                diametral_clearance=5e-6, bore=40e-3, outside_diameter=90e-3,
+                                width=23e-3, static_load_rating=24e3),
+        material=Material(youngs_modulus=206e9, poisson_ratio=0.33),
+        lubricant=Lubricant(dynamic_viscosity=0.37, pressure_viscosity=1.5e-8, density=960.0),
+        rotor=Rotor(mass=3.5, inertia_transverse=0.5177, inertia_polar=0.0044, left_bearing_distance=0.0875,
+                    right_bearing_distance=0.1275, load_position=0.174),
+        housing=Housing(mass=4.2, stiffness=2.9911e7, damping=5000.0),
+        bearing_damping=5000.0, axial_preload=20.0, gravity_x=9.81, gravity_y=0.0, gravity_z=0.0,
+    )
+
+
+PARAMETER_SETS = {"liu2021": liu2021}
+
+
+def parameter_set(name: str) -> RotorBearingSystem:
+    """The named parameter set; an unknown name lists the known ones."""
+    try:
+        return PARAMETER_SETS[name]()
+    except KeyError:
+        raise UnknownNameError(f"unknown parameter set {name!r}; known: {', '.join(PARAMETER_SETS)}") from None
+
+
+def paper_settings(**overrides) -> SimulationSettings:
+    """The paper's integration: dt = 1e-5 s, 2 s simulated, the first 1 s discarded (1 Hz resolution)."""
+    return SimulationSettings(**{"dt": 1e-5, "t_end": 2.0, "t_settle": 1.0, **overrides})
+
+
+# Chosen by the convergence study in tests/test_convergence.py (see docs/solver.md): RMS of every
+# channel within 1e-4 relative of the dt = 1e-5 s, 1 s-settled answer on the same 1 s window length.
+FAST_DT = 5e-5
+FAST_SETTLE = 0.05
+
+
+def fast_settings(**overrides) -> SimulationSettings:
+    """Faster preset: dt = 5e-5 s, 0.05 s settling from the static equilibrium, 1 s analysis window."""
+    return SimulationSettings(**{"dt": FAST_DT, "t_end": FAST_SETTLE + 1.0, "t_settle": FAST_SETTLE,
+                                 **overrides})
+
+
+SETTINGS_PRESETS = {"paper": paper_settings, "fast": fast_settings}
+
+
+def settings_preset(name: str, **overrides) -> SimulationSettings:
+    try:
+        return SETTINGS_PRESETS[name](**overrides)
+    except KeyError:
+        raise UnknownNameError(f"unknown settings preset {name!r}; known: {', '.join(SETTINGS_PRESETS)}") from None

@@ -1,0 +1,296 @@
+"""Frozen, validated parameter objects of the rotor–bearing system, in SI units.
+
+Every scalar field is declared with :func:`param`, which records its unit, its allowed
+range and a description. :func:`validate` (called from each ``__post_init__``) checks every
+field once, at construction, and raises :class:`~solver.errors.ParameterError` naming the
+field, the value and the allowed range.
+
+The whole system is addressable by dotted paths (``"bearing.diametral_clearance"``), which is
+what sweeps use: :func:`flatten` lists every scalar, :func:`replace_path` rebuilds a system with
+some of them changed (and re-validated).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+from .errors import ParameterError
+
+INF = math.inf
+
+
+def param(default: Any, unit: str, lo: float = -INF, hi: float = INF, *,
+          lo_open: bool = False, hi_open: bool = False, doc: str = "",
+          choices: tuple | None = None):
+    """A dataclass field with unit, range and description in its metadata."""
+    return field(default=default, metadata=dict(unit=unit, lo=lo, hi=hi, lo_open=lo_open,
+                                                hi_open=hi_open, doc=doc, choices=choices))
+
+
+def _range_text(md: Mapping[str, Any]) -> str:
+    if md.get("choices"):
+        return "one of " + ", ".join(repr(c) for c in md["choices"])
+    lo, hi = md["lo"], md["hi"]
+    left = "(" if md["lo_open"] or lo == -INF else "["
+    right = ")" if md["hi_open"] or hi == INF else "]"
+    unit = f" {md['unit']}" if md["unit"] not in ("", "-") else ""
+    return f"{left}{lo:g}, {hi:g}{right}{unit}"
+
+
+def validate(obj: Any, prefix: str = "") -> None:
+    """Check every declared field of a parameter dataclass against its range."""
+    for f in dataclasses.fields(obj):
+        md = f.metadata
+        if "unit" not in md:
+            continue
+        value = getattr(obj, f.name)
+        name = f"{prefix}{f.name}"
+        if md.get("choices"):
+            if value not in md["choices"]:
+                raise ParameterError(f"{name} = {value!r} is not allowed; expected {_range_text(md)}")
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParameterError(f"{name} = {value!r} must be a number in {_range_text(md)}")
+        if isinstance(f.default, int) and not isinstance(f.default, bool) and value != int(value):
+            raise ParameterError(f"{name} = {value!r} must be an integer in {_range_text(md)}")
+        v = float(value)
+        lo, hi = md["lo"], md["hi"]
+        bad = (not math.isfinite(v)
+               or v < lo or (md["lo_open"] and v == lo)
+               or v > hi or (md["hi_open"] and v == hi))
+        if bad:
+            raise ParameterError(f"{name} = {value!r} is out of range; allowed {_range_text(md)}")
+
+
+class _Validated:
+    _prefix = ""
+
+    def __post_init__(self):
+        validate(self, self._prefix)
+        self._check()
+
+    def _check(self) -> None:
+        """Cross-field checks; override."""
+
+
+@dataclass(frozen=True)
+class BearingGeometry(_Validated):
+    """Deep-groove ball bearing geometry [m, N]."""
+
+    _prefix = "bearing."
+    n_balls: int = param(8, "-", 3, 64, doc="number of balls Z")
+    ball_diameter: float = param(15.081e-3, "m", 0, 1, lo_open=True, doc="ball diameter D_b")
+    pitch_diameter: float = param(65e-3, "m", 0, 10, lo_open=True, doc="pitch diameter d_m")
+    inner_groove_radius: float = param(7.665e-3, "m", 0, 1, lo_open=True, doc="inner groove curvature radius r_i")
+    outer_groove_radius: float = param(8.01e-3, "m", 0, 1, lo_open=True, doc="outer groove curvature radius r_o")
+    diametral_clearance: float = param(5e-6, "m", 0, 1e-3, doc="diametral clearance P_d")
+    bore: float = param(40e-3, "m", 0, 10, lo_open=True, doc="bore diameter d")
+    outside_diameter: float = param(90e-3, "m", 0, 10, lo_open=True, doc="outside diameter D")
+    width: float = param(23e-3, "m", 0, 1, lo_open=True, doc="ring width B")
+    static_load_rating: float = param(24e3, "N", 0, 1e8, lo_open=True, doc="basic static load rating C0")
+
+    def _check(self) -> None:
+        d_b = self.ball_diameter
+        for name, r in (("inner_groove_radius", self.inner_groove_radius),
+                        ("outer_groove_radius", self.outer_groove_radius)):
+            if not r > d_b / 2:
+                raise ParameterError(f"bearing.{name} = {r!r} m must exceed ball_diameter/2 = {d_b / 2:g} m")
+        a0 = self.inner_groove_radius + self.outer_groove_radius - d_b
+        if self.diametral_clearance >= 2 * a0:
+            raise ParameterError(
+                f"bearing.diametral_clearance = {self.diametral_clearance!r} m must be below "
+                f"2 (r_i + r_o - D_b) = {2 * a0:g} m")
+        if not self.bore < self.pitch_diameter - d_b:
+            raise ParameterError(f"bearing.bore = {self.bore!r} m must be below pitch_diameter - ball_diameter "
+                                 f"= {self.pitch_diameter - d_b:g} m")
+        if not self.outside_diameter > self.pitch_diameter + d_b:
+            raise ParameterError(f"bearing.outside_diameter = {self.outside_diameter!r} m must exceed "
+                                 f"pitch_diameter + ball_diameter = {self.pitch_diameter + d_b:g} m")
+        if self.n_balls * d_b >= math.pi * self.pitch_diameter:
+            raise ParameterError(f"bearing.n_balls = {self.n_balls} balls of {d_b:g} m do not fit on "
+                                 f"pitch circle {self.pitch_diameter:g} m (need Z D_b < pi d_m)")
+
+
+@dataclass(frozen=True)
+class Material(_Validated):
+    """Elastic constants of rings and balls (same material)."""
+
+    _prefix = "material."
+    youngs_modulus: float = param(206e9, "Pa", 1e6, 1e13, doc="Young's modulus E")
+    poisson_ratio: float = param(0.33, "-", 0.0, 0.5, hi_open=True, doc="Poisson ratio nu")
+
+
+@dataclass(frozen=True)
+class Lubricant(_Validated):
+    """Oil properties."""
+
+    _prefix = "lubricant."
+    dynamic_viscosity: float = param(0.37, "Pa s", 0, 100, lo_open=True, doc="dynamic viscosity eta")
+    pressure_viscosity: float = param(1.5e-8, "m^2/N", 0, 1e-6, doc="pressure-viscosity coefficient alpha_p")
+    density: float = param(960.0, "kg/m^3", 1, 5000, doc="oil density rho")
+
+    @property
+    def kinematic_viscosity(self) -> float:
+        """Kinematic viscosity nu = eta / rho [m^2/s]."""
+        return self.dynamic_viscosity / self.density
+
+
+@dataclass(frozen=True)
+class Rotor(_Validated):
+    """Rigid rotor; bearing and load positions measured along the shaft."""
+
+    _prefix = "rotor."
+    mass: float = param(3.5, "kg", 0, 1e5, lo_open=True, doc="rotor mass m_r")
+    inertia_transverse: float = param(0.5177, "kg m^2", 0, 1e5, lo_open=True, doc="I_x = I_y about the COG")
+    inertia_polar: float = param(0.0044, "kg m^2", 0, 1e5, doc="I_z, polar moment of inertia")
+    left_bearing_distance: float = param(0.0875, "m", 0, 10, lo_open=True, doc="l1, left bearing to COG")
+    right_bearing_distance: float = param(0.1275, "m", 0, 10, lo_open=True, doc="l2, right bearing to COG")
+    load_position: float = param(0.174, "m", -10, 10, doc="l, point of the external load from the left bearing")
+
+
+@dataclass(frozen=True)
+class Housing(_Validated):
+    """Each bearing housing (with its outer race) on a spring-damper to ground, per direction."""
+
+    _prefix = "housing."
+    mass: float = param(4.2, "kg", 0, 1e5, lo_open=True, doc="housing + outer race mass m_h")
+    stiffness: float = param(2.9911e7, "N/m", 0, 1e12, lo_open=True, doc="support stiffness k_h")
+    damping: float = param(5000.0, "N s/m", 0, 1e7, doc="support damping c_h")
+
+
+@dataclass(frozen=True)
+class RotorBearingSystem(_Validated):
+    """The whole mechanical system: two identical bearings, rotor, housings, lubricant."""
+
+    bearing: BearingGeometry = field(default_factory=BearingGeometry)
+    material: Material = field(default_factory=Material)
+    lubricant: Lubricant = field(default_factory=Lubricant)
+    rotor: Rotor = field(default_factory=Rotor)
+    housing: Housing = field(default_factory=Housing)
+    bearing_damping: float = param(5000.0, "N s/m", 0, 1e7, doc="c_b, bearing damping per direction")
+    axial_preload: float = param(20.0, "N", -1e6, 1e6, doc="axial preload on the rotor along +z")
+    gravity_x: float = param(9.81, "m/s^2", -100, 100, doc="gravity on the rotor along x")
+    gravity_y: float = param(0.0, "m/s^2", -100, 100, doc="gravity on the rotor along y")
+    gravity_z: float = param(0.0, "m/s^2", -100, 100, doc="gravity on the rotor along z")
+
+
+@dataclass(frozen=True)
+class OperatingPoint(_Validated):
+    """Shaft speed and the external load acting at the rotor's load point."""
+
+    _prefix = "operating."
+    speed_rpm: float = param(3000.0, "r/min", 0, 1e5, doc="shaft speed n")
+    force_x: float = param(50.0, "N", -1e6, 1e6, doc="external load F_x")
+    force_y: float = param(50.0, "N", -1e6, 1e6, doc="external load F_y")
+    force_z: float = param(50.0, "N", -1e6, 1e6, doc="external load F_z (axial)")
+
+    @property
+    def omega(self) -> float:
+        """Shaft angular speed Omega = 2 pi n / 60 [rad/s]."""
+        return 2.0 * math.pi * self.speed_rpm / 60.0
+
+
+INITIAL_CONDITIONS = ("equilibrium", "paper")
+
+
+@dataclass(frozen=True)
+class SimulationSettings(_Validated):
+    """Integration and signal-analysis settings."""
+
+    _prefix = "settings."
+    dt: float = param(1e-5, "s", 1e-8, 1e-3, doc="fixed RK4 step")
+    t_end: float = param(2.0, "s", 0, 1e3, lo_open=True, doc="simulated time")
+    t_settle: float = param(1.0, "s", 0, 1e3, doc="initial time discarded before analysis")
+    f_max: float = param(1000.0, "Hz", 0, 1e6, lo_open=True, doc="upper end of the reported spectrum")
+    initial: str = param("equilibrium", "", choices=INITIAL_CONDITIONS,
+                         doc="'equilibrium' (quasi-static) or 'paper' (1e-6 m displacements, zero velocity)")
+    initial_displacement: float = param(1e-6, "m", -1e-3, 1e-3, doc="displacement of the 'paper' start")
+    cage_angle0: float = param(0.0, "rad", -10, 10, doc="theta_0, angle of the first ball at t = 0")
+    max_displacement: float = param(1e-3, "m", 0, 1, lo_open=True,
+                                    doc="any displacement (m) or tilt (rad) beyond this is a divergence")
+    store_signals: bool = field(default=False, metadata=dict(doc="return the analysed time signals"))
+
+    def _check(self) -> None:
+        if not self.t_settle < self.t_end:
+            raise ParameterError(f"settings.t_settle = {self.t_settle!r} s must be below t_end = {self.t_end!r} s")
+        n_window = round((self.t_end - self.t_settle) / self.dt)
+        if n_window < 16:
+            raise ParameterError(f"settings.t_end - t_settle = {self.t_end - self.t_settle:g} s holds "
+                                 f"{n_window} steps of dt = {self.dt:g} s; need at least 16")
+        nyquist = 0.5 / self.dt
+        if self.f_max > nyquist:
+            raise ParameterError(f"settings.f_max = {self.f_max!r} Hz exceeds the Nyquist frequency "
+                                 f"{nyquist:g} Hz of dt = {self.dt:g} s")
+
+    @property
+    def n_steps(self) -> int:
+        return int(round(self.t_end / self.dt))
+
+    @property
+    def n_settle(self) -> int:
+        return int(round(self.t_settle / self.dt))
+
+    @property
+    def n_window(self) -> int:
+        return self.n_steps - self.n_settle
+
+
+# --------------------------------------------------------------------------- dotted paths
+
+def _is_param_dataclass(value: Any) -> bool:
+    return dataclasses.is_dataclass(value) and not isinstance(value, type)
+
+
+def flatten(obj: Any, prefix: str = "") -> dict[str, Any]:
+    """All scalar fields of a (nested) parameter object by dotted path."""
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        path = f"{prefix}{f.name}"
+        if _is_param_dataclass(value):
+            out.update(flatten(value, path + "."))
+        else:
+            out[path] = value
+    return out
+
+
+def field_info(obj: Any, path: str) -> Mapping[str, Any]:
+    """Metadata (unit, lo, hi, doc) of the field at ``path``; raises KeyError listing valid paths."""
+    head, _, rest = path.partition(".")
+    names = {f.name: f for f in dataclasses.fields(obj)}
+    if head not in names:
+        raise KeyError(f"unknown parameter {path!r}; known: {', '.join(sorted(flatten(obj)))}")
+    value = getattr(obj, head)
+    if rest:
+        if not _is_param_dataclass(value):
+            raise KeyError(f"unknown parameter {path!r}; known: {', '.join(sorted(flatten(obj)))}")
+        return field_info(value, rest)
+    if _is_param_dataclass(value):
+        raise KeyError(f"{path!r} is a group, not a scalar parameter")
+    return names[head].metadata
+
+
+def replace_path(obj: Any, updates: Mapping[str, Any]) -> Any:
+    """A copy of ``obj`` with the dotted-path fields in ``updates`` replaced (and re-validated)."""
+    grouped: dict[str, dict[str, Any]] = {}
+    direct: dict[str, Any] = {}
+    known = {f.name for f in dataclasses.fields(obj)}
+    for path, value in updates.items():
+        head, _, rest = path.partition(".")
+        if head not in known:
+            raise KeyError(f"unknown parameter {path!r}; known: {', '.join(sorted(flatten(obj)))}")
+        if rest:
+            grouped.setdefault(head, {})[rest] = value
+        else:
+            if _is_param_dataclass(getattr(obj, head)):
+                raise KeyError(f"{path!r} is a group, not a scalar parameter")
+            direct[head] = value
+    for head, sub in grouped.items():
+        inner = getattr(obj, head)
+        if not _is_param_dataclass(inner):
+            raise KeyError(f"unknown parameter {head}.{next(iter(sub))!r}")
+        direct[head] = replace_path(inner, sub)
+    return dataclasses.replace(obj, **direct)

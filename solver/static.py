@@ -1,0 +1,234 @@
+"""Quasi-static equilibrium: one bearing under given loads, and the whole rotor system.
+
+Both use the shared contact kinematics of :mod:`solver.geometry` (the system path through the
+dynamics right-hand side with zero velocities), so static and dynamic answers cannot disagree.
+The equations are solved by Levenberg–Marquardt from a Stribeck-type initial guess, then
+polished by Newton iterations with a central-difference Jacobian.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from .errors import EquilibriumError, ParameterError
+from .geometry import BearingConstants, ball_angles, ball_contacts, bearing_constants, bearing_reaction
+from .layout import N_DOF, N_STATE, masses
+from .params import RotorBearingSystem
+
+STRIBECK_FACTOR = 4.37   # Q_max ~ 4.37 F_r / Z for zero clearance (Stribeck); used for the initial guess only
+RESIDUAL_TOL = 1e-11     # relative residual at which Newton polishing stops
+
+
+@dataclass(frozen=True)
+class BearingEquilibrium:
+    """Equilibrium of one bearing: inner-ring displacement against the outer ring.
+
+    ``displacement`` (u_x, u_y, u_z) [m]; ``tilt`` (theta_x, theta_y) [rad]; ``ball_angles`` (Z,)
+    [rad]; ``ball_loads`` (Z,) [N]; ``contact_angles`` (Z,) [rad]; ``residual`` relative force residual.
+    """
+
+    displacement: tuple
+    tilt: tuple
+    ball_angles: np.ndarray
+    ball_loads: np.ndarray
+    contact_angles: np.ndarray
+    residual: float
+
+    @property
+    def max_ball_load(self) -> float:
+        return float(self.ball_loads.max())
+
+    @property
+    def n_loaded(self) -> int:
+        return int((self.ball_loads > 0).sum())
+
+    def to_dict(self) -> dict:
+        return {
+            "displacement_m": list(self.displacement),
+            "tilt_rad": list(self.tilt),
+            "ball_angles_deg": np.degrees(self.ball_angles).tolist(),
+            "ball_loads_N": self.ball_loads.tolist(),
+            "contact_angles_deg": np.degrees(self.contact_angles).tolist(),
+            "max_ball_load_N": self.max_ball_load,
+            "loaded_balls": self.n_loaded,
+            "relative_residual": self.residual,
+        }
+
+
+def _contacts(x, bc: BearingConstants, cos_t, sin_t):
+    z = cos_t.size
+    q, ca, sa = np.zeros(z), np.zeros(z), np.zeros(z)
+    ball_contacts(x[0], x[1], x[2], x[3], x[4], cos_t, sin_t, bc.stiffness, bc.a0 * math.cos(bc.alpha0),
+                  bc.a0, bc.r_inner_centre, q, ca, sa)
+    return q, ca, sa
+
+
+def _newton_polish(fun, x, scale, tol=RESIDUAL_TOL, max_iter=30):
+    """Newton iterations on fun(x) with a central-difference Jacobian in scaled variables."""
+    r = fun(x)
+    for _ in range(max_iter):
+        if np.linalg.norm(r) < tol:
+            break
+        n = x.size
+        jac = np.empty((r.size, n))
+        for i in range(n):
+            h = 1e-7 * scale[i]
+            xp, xm = x.copy(), x.copy()
+            xp[i] += h
+            xm[i] -= h
+            jac[:, i] = (fun(xp) - fun(xm)) / (2 * h)
+        step = np.linalg.lstsq(jac, -r, rcond=None)[0]
+        lam = 1.0
+        while lam > 1e-4:
+            xn = x + lam * step
+            rn = fun(xn)
+            if np.linalg.norm(rn) < np.linalg.norm(r):
+                x, r = xn, rn
+                break
+            lam *= 0.5
+        else:
+            break
+    return x, float(np.linalg.norm(r))
+
+
+def solve_bearing(system: RotorBearingSystem, radial_load: float = 0.0, axial_load: float = 0.0,
+                  moment: float = 0.0, theta0: float = 0.0) -> BearingEquilibrium:
+    """Equilibrium of one bearing of ``system`` under loads applied to its inner ring.
+
+    ``radial_load`` [N] acts along +x, ``axial_load`` [N] along +z, the tilting ``moment`` [N m]
+    about +y; the outer ring is fixed. ``theta0`` [rad] places ball 1 (0: under the radial load).
+    """
+    for name, value in (("radial_load", radial_load), ("axial_load", axial_load), ("moment", moment)):
+        if not math.isfinite(value):
+            raise ParameterError(f"{name} = {value!r} must be finite")
+    bc = bearing_constants(system.bearing, system.material)
+    if radial_load == 0 and axial_load == 0 and moment == 0:
+        raise ParameterError("radial_load, axial_load and moment are all 0: the unloaded bearing has "
+                             "no unique equilibrium inside its clearance")
+    th = ball_angles(system.bearing.n_balls, theta0)
+    cos_t, sin_t = np.cos(th), np.sin(th)
+    z = th.size
+    load = np.array([radial_load, 0.0, axial_load, 0.0, moment])
+    f_scale = max(abs(radial_load), abs(axial_load), abs(moment) / bc.r_inner_centre)
+
+    def residual(x):
+        q, ca, sa = _contacts(x, bc, cos_t, sin_t)
+        f = np.array(bearing_reaction(0.0, cos_t, sin_t, bc.r_inner_centre, q, ca, sa))
+        r = f + load
+        r[3:] /= bc.r_inner_centre
+        return r / f_scale
+
+    x0, length = _bearing_guess(bc, radial_load, axial_load, moment, z)
+    scale = np.array([length, length, length, length / bc.r_inner_centre, length / bc.r_inner_centre])
+    sol = least_squares(lambda s: residual(s * scale), x0 / scale, method="lm", xtol=1e-15, ftol=1e-15,
+                        gtol=1e-15, max_nfev=4000)
+    x, res = _newton_polish(residual, sol.x * scale, scale)
+    if not res < 1e-9:
+        raise EquilibriumError(f"bearing equilibrium did not converge (relative residual {res:.3g})")
+    q, ca, sa = _contacts(x, bc, cos_t, sin_t)
+    return BearingEquilibrium((x[0], x[1], x[2]), (x[3], x[4]), th, q, np.arctan2(sa, ca), res)
+
+
+def _bearing_guess(bc: BearingConstants, f_r, f_a, moment, z):
+    """Initial displacement from Stribeck's load share and the clearance geometry."""
+    s_r0 = bc.a0 * math.cos(bc.alpha0)
+    q_r = STRIBECK_FACTOR * abs(f_r) / z
+    delta_r = (q_r / bc.stiffness) ** (2.0 / 3.0)
+    ux = math.copysign(bc.radial_gap + delta_r, f_r) if f_r else 0.0
+    uz = 0.0
+    if f_a:
+        sin_a = max(math.sin(bc.alpha0), 0.05)
+        delta_a = (abs(f_a) / (z * sin_a) / bc.stiffness) ** (2.0 / 3.0)
+        uz = math.copysign(math.sqrt(max((bc.a0 + delta_a) ** 2 - s_r0 ** 2, 0.0)), f_a)
+    length = max(abs(ux), abs(uz), bc.radial_gap, 1e-7)
+    tilt = 0.0
+    if moment:
+        tilt = math.copysign(length / bc.r_inner_centre, moment)
+    return np.array([ux, 0.0, uz, 0.0, tilt]), length
+
+
+@dataclass(frozen=True)
+class SystemEquilibrium:
+    """Static equilibrium of the rotor system: ``q`` (11,) displacements [m, rad] in the DOF order of
+    :mod:`solver.layout`, ``residual`` relative to the load scale, and per-bearing ball loads (2, Z) [N]."""
+
+    q: np.ndarray
+    residual: float
+    ball_loads: np.ndarray = field(repr=False)
+
+    def state(self) -> np.ndarray:
+        """State vector (22,) with zero velocities."""
+        y = np.zeros(N_STATE)
+        y[:N_DOF] = self.q
+        return y
+
+
+def solve_system(p: np.ndarray, bc: BearingConstants, t: float = 0.0) -> SystemEquilibrium:
+    """Static equilibrium of the system packed in ``p`` (zero velocities, ball positions at time ``t``).
+
+    Friction tractions at the imposed speed are included, so this is the equilibrium the
+    dynamics start from.
+    """
+    from .integrate import evaluate_rhs
+    from .layout import (P_AF, P_AL, P_AR, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_KH, P_MR, P_OMEGA_C,
+                         P_THETA0)
+
+    m = masses(p)
+    mr = p[P_MR]
+    ext = np.array([p[P_FX] + mr * p[P_GX], p[P_FY] + mr * p[P_GY], p[P_FZ] + mr * p[P_GZ]])
+    f_scale = max(np.abs(ext).max(), 1e-3)
+
+    def residual(x):
+        y = np.zeros(N_STATE)
+        y[:N_DOF] = x
+        dy, _ = evaluate_rhs(t, y, p)
+        r = dy[N_DOF:] * m
+        r[3:5] /= bc.r_inner_centre
+        return r / f_scale
+
+    a_l, a_r, a_f = p[P_AL], p[P_AR], p[P_AF]
+    kh = p[P_KH]
+    x0 = np.zeros(N_DOF)
+    u = []
+    for k in range(2):
+        # simple-support reactions on the rotor (bearings carry no moment): R_L + R_R + ext = 0 and
+        # a_L R_L + a_R R_R + a_F F = 0; the axial load is shared equally
+        r_right = (a_l * ext[:2] - a_f * np.array([p[P_FX], p[P_FY]])) / (a_r - a_l)
+        reaction = r_right if k == 1 else -ext[:2] - r_right
+        fa = ext[2] / 2.0
+        f_r = float(np.hypot(*reaction))
+        guess = _bearing_guess(bc, f_r, fa, 0.0, bc.n_balls)[0]
+        direction = -reaction / f_r if f_r > 0 else np.zeros(2)
+        u.append((guess[0] * direction[0], guess[0] * direction[1], guess[2]))
+        x0[5 + 3 * k: 8 + 3 * k] = -np.array([reaction[0], reaction[1], -fa]) / kh
+    # rotor from ring displacements: x_r + a theta_y = u_x + x_h ; y_r - a theta_x = u_y + y_h
+    mat = np.array([[1.0, a_l], [1.0, a_r]])
+    bx = np.array([u[0][0] + x0[5], u[1][0] + x0[8]])
+    by = np.array([u[0][1] + x0[6], u[1][1] + x0[9]])
+    x0[0], x0[4] = np.linalg.solve(mat, bx)
+    yr, mth = np.linalg.solve(mat, by)
+    x0[1], x0[3] = yr, -mth
+    x0[2] = 0.5 * (u[0][2] + x0[7] + u[1][2] + x0[10])
+
+    length = max(np.abs(x0[:3]).max(), bc.radial_gap, 1e-7)
+    scale = np.full(N_DOF, length)
+    scale[3:5] = length / bc.r_inner_centre
+    sol = least_squares(lambda s: residual(s * scale), x0 / scale, method="lm", xtol=1e-15, ftol=1e-15,
+                        gtol=1e-15, max_nfev=20000)
+    x, res = _newton_polish(residual, sol.x * scale, scale)
+    if not res < 1e-9:
+        raise EquilibriumError(f"system equilibrium did not converge (relative residual {res:.3g})")
+    y = np.zeros(N_STATE)
+    y[:N_DOF] = x
+    loads = np.zeros((2, bc.n_balls))
+    th = ball_angles(bc.n_balls, p[P_THETA0]) + p[P_OMEGA_C] * t
+    cos_t, sin_t = np.cos(th), np.sin(th)
+    for k, a in enumerate((a_l, a_r)):
+        h = 5 + 3 * k
+        rel = np.array([x[0] + a * x[4] - x[h], x[1] - a * x[3] - x[h + 1], x[2] - x[h + 2], x[3], x[4]])
+        loads[k] = _contacts(rel, bc, cos_t, sin_t)[0]
+    return SystemEquilibrium(x, res, loads)
