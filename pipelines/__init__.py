@@ -1,0 +1,1 @@
+"""End-to-end runs, the command line and MLflow tracking (the only layer that talks to MLflow)."""

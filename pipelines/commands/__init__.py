@@ -1,0 +1,1 @@
+"""Command groups of the ``rbs`` CLI, one module per group."""

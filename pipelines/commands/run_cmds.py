@@ -1,0 +1,3 @@
+"""CLI commands (placeholder until implemented)."""
+
+from ..cli import app  # noqa: F401
