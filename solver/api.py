@@ -84,11 +84,7 @@ def simulate(system: RotorBearingSystem, operating: OperatingPoint | None = None
     """
     operating = operating or OperatingPoint()
     settings = settings or SimulationSettings()
-    spec = as_spec(friction)
-    bc = bearing_constants(system.bearing, system.material)
-    p = pack(system, operating, bc, spec.registered.code, spec.sharing, spec.block(system, bc, operating.speed_rpm),
-             settings.cage_angle0)
-    y0 = initial_state(p, bc, settings)
+    p, bc, y0 = build_problem(system, operating, friction, settings)
 
     n_w = settings.n_window
     channels = np.empty((n_w, len(CHANNELS)))
@@ -102,6 +98,18 @@ def simulate(system: RotorBearingSystem, operating: OperatingPoint | None = None
         reason = "non-finite state" if status == STATUS_NONFINITE else "runaway displacement"
         raise SimulationDiverged(step * settings.dt, reason, settings.max_displacement)
 
+    return summarise(channels, stats, states if settings.store_signals else None, system, operating, bc,
+                     settings, wall)
+
+
+def summarise(channels: np.ndarray, stats: np.ndarray, states: np.ndarray | None, system: RotorBearingSystem,
+              operating: OperatingPoint, bc, settings: SimulationSettings, wall: float) -> SimulationResult:
+    """Build the :class:`SimulationResult` from the analysed window.
+
+    ``channels`` (N, len(CHANNELS)) accelerations sampled every ``settings.dt`` from ``settings.t_settle``;
+    ``stats`` (2, N_STATS) per-bearing accumulators (see :mod:`solver.integrate`); ``states`` (N, 22) or None.
+    """
+    n_w = channels.shape[0]
     freqs, spec_all = amplitude_spectrum(channels.T, settings.dt, settings.f_max)
     scalars: dict[str, float] = {}
     rms_all, ptp_all = rms(channels.T), peak_to_peak(channels.T)
@@ -131,13 +139,23 @@ def simulate(system: RotorBearingSystem, operating: OperatingPoint | None = None
     scalars["friction_power_mean"] = float(drive * operating.omega)
 
     signals = None
-    if settings.store_signals:
+    if states is not None:
         signals = {"time": (settings.n_settle + np.arange(n_w)) * settings.dt}
         for c, ch in enumerate(CHANNELS):
             signals[ch] = channels[:, c].copy()
         for i, name in enumerate(DOF_NAMES):
             signals[name] = states[:, i].copy()
     return SimulationResult(scalars, freqs, spectra, signals, wall)
+
+
+def build_problem(system: RotorBearingSystem, operating: OperatingPoint, friction: "str | FrictionSpec",
+                  settings: SimulationSettings):
+    """(kernel parameter vector p, bearing constants, initial state y0 (22,)) of one simulation."""
+    spec = as_spec(friction)
+    bc = bearing_constants(system.bearing, system.material)
+    p = pack(system, operating, bc, spec.registered.code, spec.sharing,
+             spec.block(system, bc, operating.speed_rpm), settings.cage_angle0)
+    return p, bc, initial_state(p, bc, settings)
 
 
 def initial_state(p: np.ndarray, bc, settings: SimulationSettings) -> np.ndarray:

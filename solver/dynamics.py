@@ -2,7 +2,7 @@
 
 ``rhs(t, y, p, dy, aux, work)``: state ``y`` (22,) -> derivative ``dy`` (22,), with the layout
 of :mod:`solver.layout`. ``aux`` (N_AUX,) receives per-bearing friction torque, maximum ball
-load and number of unloaded balls; ``work`` (5 Z,) is scratch space. No allocation.
+load and number of unloaded balls; ``work`` (6 Z,) is scratch space. No allocation.
 """
 
 from __future__ import annotations
@@ -12,15 +12,15 @@ import math
 from .jit import kernel
 
 from .friction.dispatch import friction_torque
-from .geometry import ball_contacts, bearing_reaction
+from .geometry import ball_contacts
 from .layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_DOF, P_A0, P_AF, P_AL, P_AR, P_BALL_OFF,
                      P_CB, P_CH, P_FRIC_CODE, P_FRIC_OFF, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_IT, P_IZ,
-                     P_KB, P_KH, P_MH, P_MR, P_OMEGA, P_OMEGA_C, P_RC, P_RI, P_SHARING, P_SPEED_RPM, P_SR0,
+                     P_KB, P_KB13, P_KH, P_MH, P_MR, P_OMEGA, P_OMEGA_C, P_RC, P_RI, P_SHARING, P_SPEED_RPM, P_SR0,
                      P_THETA0, P_Z)
 
 
 @kernel
-def bearing_force(k, axial_pos, y, p, cos_t, sin_t, q, cos_a, sin_a, aux):
+def bearing_force(k, axial_pos, y, p, cos_t, sin_t, q, q13, cos_a, sin_a, aux):
     """Total force of bearing ``k`` (0 left, 1 right) on the rotor: contact, friction traction and
     damping, as (F_x, F_y, F_z, M_x, M_y). Writes friction torque and load statistics into ``aux``."""
     h = 5 + 3 * k
@@ -28,28 +28,33 @@ def bearing_force(k, axial_pos, y, p, cos_t, sin_t, q, cos_a, sin_a, aux):
     ux = y[0] + axial_pos * y[4] - y[h]
     uy = y[1] - axial_pos * y[3] - y[h + 1]
     uz = y[2] - y[h + 2]
-    total, q_max, unloaded = ball_contacts(ux, uy, uz, y[3], y[4], cos_t, sin_t, p[P_KB], p[P_SR0],
-                                           p[P_A0], p[P_RI], q, cos_a, sin_a)
-    fx, fy, fz, mx, my = bearing_reaction(axial_pos, cos_t, sin_t, p[P_RI], q, cos_a, sin_a)
+    fx, fy, fz, mx, my, total, q_max, unloaded, sqc, sqs = ball_contacts(
+        ux, uy, uz, y[3], y[4], axial_pos, cos_t, sin_t, p[P_KB], p[P_KB13], p[P_SR0], p[P_A0], p[P_RI],
+        q, q13, cos_a, sin_a)
 
     torque = 0.0
     code = int(p[P_FRIC_CODE])
     if code != 0 and total > 0.0:
         f_r = math.sqrt(fx * fx + fy * fy)
-        torque = friction_torque(code, p, int(p[P_FRIC_OFF]), f_r, abs(fz), q)
+        torque = friction_torque(code, p, int(p[P_FRIC_OFF]), f_r, abs(fz), q, q13)
         if p[P_OMEGA] > 0.0 and torque != 0.0:
-            z = cos_t.shape[0]
-            uniform = p[P_SHARING] > 0.5
-            scale = torque / p[P_RC] / (z if uniform else total)
-            for j in range(z):
-                t_j = scale if uniform else scale * q[j]
-                if t_j == 0.0:
-                    continue
-                # traction on the rotor opposes the surface velocity Omega z x r_j
-                fx += t_j * sin_t[j]
-                fy -= t_j * cos_t[j]
-                mx += axial_pos * t_j * cos_t[j]
-                my += axial_pos * t_j * sin_t[j]
+            # traction T_j on the rotor opposes the surface velocity Omega z x r_j:
+            # force T_j (sin t_j, -cos t_j, 0) at r_j; T_j = scale * Q_j (load) or scale (uniform)
+            if p[P_SHARING] > 0.5:
+                scale = torque / p[P_RC] / cos_t.shape[0]
+                wc = 0.0
+                ws = 0.0
+                for j in range(cos_t.shape[0]):
+                    wc += cos_t[j]
+                    ws += sin_t[j]
+            else:
+                scale = torque / p[P_RC] / total
+                wc = sqc
+                ws = sqs
+            fx += scale * ws
+            fy -= scale * wc
+            mx += axial_pos * scale * wc
+            my += axial_pos * scale * ws
     aux[AUX_TORQUE_L + k] = torque
     aux[AUX_QMAX_L + k] = q_max
     aux[AUX_UNLOADED_L + k] = unloaded
@@ -81,6 +86,7 @@ def rhs(t, y, p, dy, aux, work):
     q = work[2 * z:3 * z]
     cos_a = work[3 * z:4 * z]
     sin_a = work[4 * z:5 * z]
+    q13 = work[5 * z:6 * z]
     for j in range(z):
         cp = p[off + j]
         sp = p[off + z + j]
@@ -107,7 +113,7 @@ def rhs(t, y, p, dy, aux, work):
     smy = 0.0
     for k in range(2):
         axial_pos = p[P_AL] if k == 0 else p[P_AR]
-        fx, fy, fz, mx, my = bearing_force(k, axial_pos, y, p, cos_t, sin_t, q, cos_a, sin_a, aux)
+        fx, fy, fz, mx, my = bearing_force(k, axial_pos, y, p, cos_t, sin_t, q, q13, cos_a, sin_a, aux)
         sfx += fx
         sfy += fy
         sfz += fz

@@ -90,60 +90,59 @@ def ball_angles(n_balls: int, theta0: float = 0.0) -> np.ndarray:
 
 
 @kernel
-def ball_contacts(ux, uy, uz, thx, thy, cos_t, sin_t, stiffness, s_r0, a0, r_i, q, cos_a, sin_a):
-    """Ball loads and contact angles for an inner-ring displacement against the outer ring.
+def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13, s_r0, a0, r_i, q, q13, cos_a,
+                  sin_a):
+    """Ball loads of one bearing and their resultant on the inner ring, in one pass over the balls.
 
-    ``ux, uy, uz`` [m] and tilts ``thx, thy`` [rad] of the inner ring relative to the outer ring;
-    ``cos_t, sin_t`` (Z,) the ball angles; ``stiffness`` K_b; ``s_r0`` = A0 cos(alpha0); ``a0`` = A0;
-    ``r_i`` = R_i. Writes ``q`` [N], ``cos_a``, ``sin_a`` (Z,) and returns (sum of q, max of q, unloaded count).
+    Inputs: inner-ring displacement ``ux, uy, uz`` [m] and tilts ``thx, thy`` [rad] relative to the
+    outer ring; ``axial_pos`` [m], the axial position of the bearing about which moments are taken
+    (0 for a bearing on its own); ``cos_t, sin_t`` (Z,) the ball angles; ``stiffness`` K_b
+    [N/m^1.5] and ``k13`` its cube root; ``s_r0`` = A0 cos(alpha0), ``a0`` = A0, ``r_i`` = R_i [m].
+
+    Writes (Z,) arrays: ``q`` ball loads [N], ``q13`` = q^(1/3) [N^(1/3)], ``cos_a``, ``sin_a`` of the
+    contact angles. Ball j pushes the ring with f_j = -Q_j (cos a cos t, cos a sin t, sin a) at
+    r_j = (R_i cos t, R_i sin t, axial_pos).
+
+    Returns (F_x, F_y, F_z [N], M_x, M_y [N m], sum q [N], max q [N], unloaded count,
+    sum q cos t, sum q sin t [N]).
     """
+    # Branch-free so that LLVM can vectorise the loop over the balls.
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    mx = 0.0
+    my = 0.0
     total = 0.0
     q_max = 0.0
     unloaded = 0
+    sqc = 0.0
+    sqs = 0.0
     for j in range(cos_t.shape[0]):
         c = cos_t[j]
         s = sin_t[j]
         s_r = s_r0 + ux * c + uy * s
         s_a = uz + r_i * (thx * s - thy * c)
         dist = math.sqrt(s_r * s_r + s_a * s_a)
-        delta = dist - a0
-        cos_a[j] = s_r / dist
-        sin_a[j] = s_a / dist
-        if delta > 0.0:
-            load = stiffness * delta * math.sqrt(delta)
-            q[j] = load
-            total += load
-            if load > q_max:
-                q_max = load
-        else:
-            q[j] = 0.0
-            unloaded += 1
-    return total, q_max, unloaded
-
-
-@kernel
-def bearing_reaction(axial_pos, cos_t, sin_t, r_i, q, cos_a, sin_a):
-    """Resultant of the ball forces on the inner ring: (F_x, F_y, F_z [N], M_x, M_y [N m]).
-
-    Ball j pushes the ring with f_j = -Q_j (cos a cos t, cos a sin t, sin a) at
-    r_j = (R_i cos t, R_i sin t, axial_pos); moments are about the point at axial position 0.
-    """
-    fx = 0.0
-    fy = 0.0
-    fz = 0.0
-    mx = 0.0
-    my = 0.0
-    for j in range(cos_t.shape[0]):
-        if q[j] == 0.0:
-            continue
-        c = cos_t[j]
-        s = sin_t[j]
-        fxj = -q[j] * cos_a[j] * c
-        fyj = -q[j] * cos_a[j] * s
-        fzj = -q[j] * sin_a[j]
-        fx += fxj
-        fy += fyj
+        inv = 1.0 / dist
+        ca = s_r * inv
+        sa = s_a * inv
+        cos_a[j] = ca
+        sin_a[j] = sa
+        delta = max(dist - a0, 0.0)
+        root = math.sqrt(delta)
+        load = stiffness * delta * root
+        q[j] = load
+        q13[j] = k13 * root
+        total += load
+        q_max = max(q_max, load)
+        unloaded += delta <= 0.0
+        fr = load * ca
+        fzj = -load * sa
+        fx -= fr * c
+        fy -= fr * s
         fz += fzj
-        mx += r_i * s * fzj - axial_pos * fyj
-        my += axial_pos * fxj - r_i * c * fzj
-    return fx, fy, fz, mx, my
+        mx += r_i * s * fzj + axial_pos * fr * s
+        my -= axial_pos * fr * c + r_i * c * fzj
+        sqc += load * c
+        sqs += load * s
+    return fx, fy, fz, mx, my, total, q_max, unloaded, sqc, sqs

@@ -46,7 +46,7 @@ def rk4_run(y0, p, dt, n_steps, n_settle, max_disp, channel_index, channels, sta
     k4 = np.empty(N_STATE)
     aux = np.zeros(N_AUX)
     scratch = np.zeros(N_AUX)
-    work = np.empty(5 * z)
+    work = np.empty(6 * z)
     store_states = states.shape[0] > 0
     for b in range(2):
         stats[b, ST_TORQUE_SUM] = 0.0
@@ -102,6 +102,6 @@ def evaluate_rhs(t, y, p):
     z = int(p[P_Z])
     dy = np.empty(N_STATE)
     aux = np.zeros(N_AUX)
-    work = np.empty(5 * z)
+    work = np.empty(6 * z)
     rhs(t, y, p, dy, aux, work)
     return dy, aux

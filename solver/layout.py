@@ -49,6 +49,7 @@ P_FRIC_CODE = 26   # friction model code (see solver.friction)
 P_SHARING = 27     # 0: load-proportional traction sharing, 1: uniform over all balls
 P_FRIC_OFF = 28    # offset of the friction-model block in p
 P_BALL_OFF = 29    # offset of the ball cos/sin offsets in p
+P_KB13 = 30        # K_b^(1/3) [N^(1/3) / m^0.5]
 N_HEADER = 32
 
 SHARING_CODES = {"load": 0, "uniform": 1}
@@ -81,6 +82,7 @@ def pack(system, operating, bc: BearingConstants, friction_code: int, sharing: s
     p = np.zeros(N_HEADER + 2 * z + friction_block.size)
     p[P_Z] = z
     p[P_KB] = bc.stiffness
+    p[P_KB13] = np.cbrt(bc.stiffness)
     p[P_A0] = bc.a0
     p[P_SR0] = bc.a0 * np.cos(bc.alpha0)
     p[P_RI] = bc.r_inner_centre

@@ -15,7 +15,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .errors import EquilibriumError, ParameterError
-from .geometry import BearingConstants, ball_angles, ball_contacts, bearing_constants, bearing_reaction
+from .geometry import BearingConstants, ball_angles, ball_contacts, bearing_constants
 from .layout import N_DOF, N_STATE, masses
 from .params import RotorBearingSystem
 
@@ -60,11 +60,13 @@ class BearingEquilibrium:
 
 
 def _contacts(x, bc: BearingConstants, cos_t, sin_t):
+    """Ball loads, contact-angle cosines and sines (Z,) and the ring force (F_x, F_y, F_z, M_x, M_y)
+    for the relative displacement ``x`` = (u_x, u_y, u_z, theta_x, theta_y) of a bearing at axial position 0."""
     z = cos_t.size
-    q, ca, sa = np.zeros(z), np.zeros(z), np.zeros(z)
-    ball_contacts(x[0], x[1], x[2], x[3], x[4], cos_t, sin_t, bc.stiffness, bc.a0 * math.cos(bc.alpha0),
-                  bc.a0, bc.r_inner_centre, q, ca, sa)
-    return q, ca, sa
+    q, q13, ca, sa = np.zeros(z), np.zeros(z), np.zeros(z), np.zeros(z)
+    out = ball_contacts(x[0], x[1], x[2], x[3], x[4], 0.0, cos_t, sin_t, bc.stiffness, np.cbrt(bc.stiffness),
+                        bc.a0 * math.cos(bc.alpha0), bc.a0, bc.r_inner_centre, q, q13, ca, sa)
+    return q, ca, sa, np.array(out[:5])
 
 
 def _newton_polish(fun, x, scale, tol=RESIDUAL_TOL, max_iter=30):
@@ -116,9 +118,7 @@ def solve_bearing(system: RotorBearingSystem, radial_load: float = 0.0, axial_lo
     f_scale = max(abs(radial_load), abs(axial_load), abs(moment) / bc.r_inner_centre)
 
     def residual(x):
-        q, ca, sa = _contacts(x, bc, cos_t, sin_t)
-        f = np.array(bearing_reaction(0.0, cos_t, sin_t, bc.r_inner_centre, q, ca, sa))
-        r = f + load
+        r = _contacts(x, bc, cos_t, sin_t)[3] + load
         r[3:] /= bc.r_inner_centre
         return r / f_scale
 
@@ -129,7 +129,7 @@ def solve_bearing(system: RotorBearingSystem, radial_load: float = 0.0, axial_lo
     x, res = _newton_polish(residual, sol.x * scale, scale)
     if not res < 1e-9:
         raise EquilibriumError(f"bearing equilibrium did not converge (relative residual {res:.3g})")
-    q, ca, sa = _contacts(x, bc, cos_t, sin_t)
+    q, ca, sa, _ = _contacts(x, bc, cos_t, sin_t)
     return BearingEquilibrium((x[0], x[1], x[2]), (x[3], x[4]), th, q, np.arctan2(sa, ca), res)
 
 

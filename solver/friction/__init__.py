@@ -92,7 +92,8 @@ def bearing_friction_torque(friction: "str | FrictionSpec", system, speed_rpm: f
         else:
             ball_loads = np.zeros(system.bearing.n_balls)
     q = np.ascontiguousarray(ball_loads, dtype=np.float64)
-    comps = friction_components(spec.registered.code, blk, 0, float(radial_load), float(axial_load), q)
+    comps = friction_components(spec.registered.code, blk, 0, float(radial_load), float(axial_load), q,
+                                np.cbrt(q))
     names = spec.registered.component_names
     used = {n: float(c) for n, c in zip(names, comps) if not n.startswith("unused")}
     return FrictionTorque(spec.model, float(sum(comps)), used)

@@ -44,43 +44,25 @@ class AnalyticalCoefficients(_Validated):
 
 
 @kernel
-def components(p, off, f_r, f_a, q):
-    """(hysteresis, slip, cage, drag) torques [N m]; ball loads ``q`` (Z,) [N]; constants in ``p[off:]``
-    (see :func:`block`): a_h, mu_s, mu_c, D_b, d_m [m], gamma, semi-axis coefficients, F_D [N]."""
-    a_h = p[off]
-    mu_s = p[off + 1]
-    mu_c = p[off + 2]
-    d_b = p[off + 3]
-    dm = p[off + 4]
-    gamma = p[off + 5]
-    ac_i = p[off + 6]
-    bc_i = p[off + 7]
-    ac_o = p[off + 8]
-    bc_o = p[off + 9]
-    f_drag = p[off + 10]
-    r_ball = 0.5 * d_b
-    z = q.shape[0]
-    m_e = 0.0
-    m_s = 0.0
-    f_cage = 0.0
-    hyst_factor = 2.0 * a_h / (3.0 * math.pi * r_ball)
-    for j in range(z):
-        qj = q[j]
-        if qj > 0.0:
-            q13 = np.cbrt(qj)
-            f_h = hyst_factor * qj * (bc_i + bc_o) * q13
-            ai = ac_i * q13 / r_ball
-            ao = ac_o * q13 / r_ball
-            fs_i = HEATHCOTE_FACTOR * mu_s * qj * ai * ai
-            fs_o = HEATHCOTE_FACTOR * mu_s * qj * ao * ao
-            m_e += f_h * 0.5 * dm
-            m_s += fs_i * 0.5 * (dm - d_b) + fs_o * 0.5 * (dm + d_b)
-            f_cage += f_h + fs_i + fs_o
-    f_cage += z * f_drag
-    m_d = z * f_drag * 0.5 * dm
-    # omega_b D_b / (2 Omega) = (d_m / (2 D_b)) (1 - gamma^2) D_b / 2 = d_m (1 - gamma^2) / 4
-    m_c = dm * (1.0 - gamma * gamma) * 0.25 * mu_c * f_cage
-    return m_e, m_s, m_c, m_d
+def components(p, off, f_r, f_a, q, q13):
+    """(hysteresis, slip, cage, drag) torques [N m] from ball loads ``q`` (Z,) [N] and ``q13`` = q^(1/3).
+
+    With a = a* Q^(1/3), b = b* Q^(1/3) every per-ball force is a constant times Q^(4/3)
+    (hysteresis) or Q^(5/3) (slip), so the sums over the balls need only S4 = sum Q^(4/3) and
+    S5 = sum Q^(5/3). ``p[off:]`` (see :func:`block`): hysteresis torque and force factors,
+    slip torque and force factors, cage factor, drag force per ball [N], drag torque [N m].
+    """
+    s4 = 0.0
+    s5 = 0.0
+    for j in range(q.shape[0]):
+        w = q[j] * q13[j]
+        s4 += w
+        s5 += w * q13[j]
+    m_e = p[off] * s4
+    m_s = p[off + 2] * s5
+    f_cage = p[off + 1] * s4 + p[off + 3] * s5 + q.shape[0] * p[off + 5]
+    m_c = p[off + 4] * f_cage
+    return m_e, m_s, m_c, p[off + 6]
 
 
 def ball_drag_force(c: AnalyticalCoefficients, system, bc, speed_rpm: float) -> float:
@@ -94,9 +76,19 @@ def ball_drag_force(c: AnalyticalCoefficients, system, bc, speed_rpm: float) -> 
 def block(coefficients: AnalyticalCoefficients, system, bc, speed_rpm: float) -> np.ndarray:
     c = coefficients
     b = system.bearing
-    return np.array([c.hysteresis, c.mu_slip, c.mu_cage, b.ball_diameter, b.pitch_diameter, bc.gamma,
-                     bc.inner.a_coef, bc.inner.b_coef, bc.outer.a_coef, bc.outer.b_coef,
-                     ball_drag_force(c, system, bc, speed_rpm)])
+    d_b, dm = b.ball_diameter, b.pitch_diameter
+    r_ball = d_b / 2.0
+    # per ball: F_h = hyst_force Q^(4/3), torque F_h dm/2 (paper Eq. 10)
+    hyst_force = 2.0 * c.hysteresis * (bc.inner.b_coef + bc.outer.b_coef) / (3.0 * math.pi * r_ball)
+    # per ball: F_s,i + F_s,o = slip_force Q^(5/3); torque F_s,i (dm - D_b)/2 + F_s,o (dm + D_b)/2
+    si = HEATHCOTE_FACTOR * c.mu_slip * (bc.inner.a_coef / r_ball) ** 2
+    so = HEATHCOTE_FACTOR * c.mu_slip * (bc.outer.a_coef / r_ball) ** 2
+    f_drag = ball_drag_force(c, system, bc, speed_rpm)
+    # omega_b D_b / (2 Omega) = (d_m / (2 D_b)) (1 - gamma^2) D_b / 2 = d_m (1 - gamma^2) / 4
+    cage = dm * (1.0 - bc.gamma ** 2) / 4.0 * c.mu_cage
+    return np.array([hyst_force * dm / 2.0, hyst_force,
+                     si * (dm - d_b) / 2.0 + so * (dm + d_b) / 2.0, si + so,
+                     cage, f_drag, b.n_balls * f_drag * dm / 2.0])
 
 
 MODEL = register(FrictionModel("analytical", CODE, AnalyticalCoefficients, block,

@@ -18,7 +18,7 @@ class NoFrictionCoefficients:
 
 
 @kernel
-def components(p, off, f_r, f_a, q):
+def components(p, off, f_r, f_a, q, q13):
     return 0.0, 0.0, 0.0, 0.0
 
 

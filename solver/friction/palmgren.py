@@ -42,7 +42,7 @@ class PalmgrenCoefficients(_Validated):
 
 
 @kernel
-def components(p, off, f_r, f_a, q):
+def components(p, off, f_r, f_a, q, q13):
     """(M0, M1, 0, 0) [N m]; ``p[off:]`` = M0 [N mm], z, y, d_m [mm], C0 [N], cot(alpha0)."""
     m0 = p[off]
     zc = p[off + 1]

@@ -1,0 +1,118 @@
+"""Reference path: the equations of motion written again in plain numpy, integrated with
+``scipy.integrate.solve_ivp``. It shares only the parameter vector, the post-processing and the
+friction-torque formulas (which have their own hand-computation tests) with the fast path; the
+contact kinematics, forces, tractions, damping and equations of motion are independent code.
+Used to cross-check the numba kernel and as the benchmark baseline.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .api import SimulationResult, build_problem, summarise
+from .errors import SimulationDiverged
+from .friction import FrictionSpec
+from .friction.dispatch import friction_torque
+from .integrate import N_STATS, ST_QMAX, ST_TORQUE_MAX, ST_TORQUE_MIN, ST_TORQUE_SUM, ST_TORQUE_SUMSQ, \
+    ST_UNLOADED_SUM
+from .layout import (CHANNEL_STATE_INDEX, N_DOF, N_STATE, P_A0, P_AF, P_AL, P_AR, P_BALL_OFF, P_CB, P_CH,
+                     P_FRIC_CODE, P_FRIC_OFF, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_IT, P_IZ, P_KB, P_KH, P_MH,
+                     P_MR, P_OMEGA, P_OMEGA_C, P_RC, P_RI, P_SHARING, P_SR0, P_THETA0, P_Z)
+from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
+
+REFERENCE_RTOL = 1e-6          # solve_ivp relative tolerance (issue: RK45, rtol 1e-6)
+# The state integrated is the deviation eta = y - y0 from the initial (static) state, so that the
+# tolerances apply to the vibration itself: at 50 N axial load the vibration displacements are of
+# order 1e-14 m against a static deflection of 1e-6 m, far below what rtol = 1e-6 on y resolves.
+REFERENCE_ATOL_POSITION = 1e-22   # [m, rad]
+REFERENCE_ATOL_VELOCITY = 1e-19   # [m/s, rad/s]
+
+
+def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
+    """dy/dt (22,) and per-bearing (torque [N m], max ball load [N], unloaded balls) at (t, y)."""
+    z = int(p[P_Z])
+    off = int(p[P_BALL_OFF])
+    phi = np.arctan2(p[off + z:off + 2 * z], p[off:off + z])
+    theta = p[P_THETA0] + p[P_OMEGA_C] * t + phi
+    c, s = np.cos(theta), np.sin(theta)
+    pos, vel = y[:N_DOF], y[N_DOF:]
+    x_r, y_r, z_r, thx, thy = pos[:5]
+    dy = np.empty(N_STATE)
+    dy[:N_DOF] = vel
+    total_f = np.zeros(3)
+    total_m = np.zeros(2)
+    info = []
+    for k, a in enumerate((p[P_AL], p[P_AR])):
+        h = 5 + 3 * k
+        u = np.array([x_r + a * thy - pos[h], y_r - a * thx - pos[h + 1], z_r - pos[h + 2]])
+        du = np.array([vel[0] + a * vel[4] - vel[h], vel[1] - a * vel[3] - vel[h + 1], vel[2] - vel[h + 2]])
+        s_r = p[P_SR0] + u[0] * c + u[1] * s
+        s_a = u[2] + p[P_RI] * (thx * s - thy * c)
+        dist = np.hypot(s_r, s_a)
+        q = p[P_KB] * np.clip(dist - p[P_A0], 0.0, None) ** 1.5
+        cos_a, sin_a = s_r / dist, s_a / dist
+        f = np.stack([-q * cos_a * c, -q * cos_a * s, -q * sin_a])         # (3, Z) on the inner ring
+        arm = np.stack([p[P_RI] * c, p[P_RI] * s, np.full(z, a)])         # (3, Z) from the COG
+        force = f.sum(axis=1)
+        torque = 0.0
+        if int(p[P_FRIC_CODE]) != 0 and q.sum() > 0.0:
+            f_r = float(np.hypot(force[0], force[1]))
+            torque = friction_torque(int(p[P_FRIC_CODE]), p, int(p[P_FRIC_OFF]), f_r, abs(float(force[2])),
+                                     q, np.cbrt(q))
+            if p[P_OMEGA] > 0.0 and torque != 0.0:
+                share = np.full(z, 1.0 / z) if p[P_SHARING] > 0.5 else q / q.sum()
+                traction = torque * share / p[P_RC]
+                f = f + np.stack([traction * s, -traction * c, np.zeros(z)])
+        moment = np.cross(arm.T, f.T).sum(axis=0)[:2]
+        force = f.sum(axis=1) - p[P_CB] * du
+        moment = moment + np.array([a * p[P_CB] * du[1], -a * p[P_CB] * du[0]])
+        total_f += force
+        total_m += moment
+        dy[N_DOF + h:N_DOF + h + 3] = (-force - p[P_KH] * pos[h:h + 3] - p[P_CH] * vel[h:h + 3]) / p[P_MH]
+        info.append((torque, float(q.max()), int((q <= 0.0).sum())))
+    ext = np.array([p[P_FX], p[P_FY], p[P_FZ]])
+    gravity = p[P_MR] * np.array([p[P_GX], p[P_GY], p[P_GZ]])
+    dy[N_DOF:N_DOF + 3] = (total_f + gravity + ext) / p[P_MR]
+    gyro = p[P_IZ] * p[P_OMEGA]
+    dy[N_DOF + 3] = (total_m[0] - gyro * vel[4] - p[P_AF] * p[P_FY]) / p[P_IT]
+    dy[N_DOF + 4] = (total_m[1] + gyro * vel[3] + p[P_AF] * p[P_FX]) / p[P_IT]
+    return dy, info
+
+
+def simulate_reference(system: RotorBearingSystem, operating: OperatingPoint | None = None,
+                       friction: "str | FrictionSpec" = "none", settings: SimulationSettings | None = None,
+                       rtol: float = REFERENCE_RTOL, method: str = "RK45") -> SimulationResult:
+    """:func:`solver.simulate` through ``solve_ivp`` (adaptive ``method``, tolerance ``rtol``), sampled
+    at the same instants as the fast kernel. Much slower; for cross-checks and benchmarks."""
+    operating = operating or OperatingPoint()
+    settings = settings or SimulationSettings()
+    p, bc, y0 = build_problem(system, operating, friction, settings)
+    atol = np.r_[np.full(N_DOF, REFERENCE_ATOL_POSITION), np.full(N_DOF, REFERENCE_ATOL_VELOCITY)]
+    t_eval = (settings.n_settle + np.arange(settings.n_window)) * settings.dt
+    t0 = time.perf_counter()
+    sol = solve_ivp(lambda t, eta: rhs_numpy(t, y0 + eta, p)[0], (0.0, t_eval[-1]), np.zeros_like(y0),
+                    method=method, t_eval=t_eval, rtol=rtol, atol=atol)
+    wall = time.perf_counter() - t0
+    if sol.status != 0 or not np.all(np.isfinite(sol.y)) or np.abs(sol.y[:N_DOF]).max() > settings.max_displacement:
+        raise SimulationDiverged(float(sol.t[-1]) if sol.t.size else 0.0, f"solve_ivp failed: {sol.message}",
+                                 settings.max_displacement)
+    n_w = t_eval.size
+    channels = np.empty((n_w, CHANNEL_STATE_INDEX.size))
+    stats = np.zeros((2, N_STATS))
+    stats[:, ST_TORQUE_MIN] = np.inf
+    stats[:, ST_TORQUE_MAX] = -np.inf
+    for i in range(n_w):
+        dy, info = rhs_numpy(t_eval[i], y0 + sol.y[:, i], p)
+        channels[i] = dy[CHANNEL_STATE_INDEX]
+        for b, (m, q_max, unloaded) in enumerate(info):
+            stats[b, ST_TORQUE_SUM] += m
+            stats[b, ST_TORQUE_SUMSQ] += m * m
+            stats[b, ST_TORQUE_MIN] = min(stats[b, ST_TORQUE_MIN], m)
+            stats[b, ST_TORQUE_MAX] = max(stats[b, ST_TORQUE_MAX], m)
+            stats[b, ST_QMAX] = max(stats[b, ST_QMAX], q_max)
+            stats[b, ST_UNLOADED_SUM] += unloaded
+    states = (y0[:, None] + sol.y).T.copy() if settings.store_signals else None
+    return summarise(channels, stats, states, system, operating, bc, settings, wall)
