@@ -26,7 +26,7 @@ class SimulationResult:
 
     ``scalars``: every scalar output by name (units in :data:`SCALAR_UNITS` via :func:`scalar_unit`);
     ``frequencies`` (M,) [Hz] and ``spectra`` {channel: (M,)} amplitude spectra in the channel's unit;
-    ``signals`` {"time": (N,), channel: (N,), dof: (N,)} the analysed window, only when
+    ``signals`` {"time": (N,), channel: (N,), dof: (N,), dof_dot: (N,)} the analysed window, only when
     ``settings.store_signals``; ``wall_time`` [s] of the integration (compilation excluded once warm).
     """
 
@@ -145,6 +145,7 @@ def summarise(channels: np.ndarray, stats: np.ndarray, states: np.ndarray | None
             signals[ch] = channels[:, c].copy()
         for i, name in enumerate(DOF_NAMES):
             signals[name] = states[:, i].copy()
+            signals[f"{name}_dot"] = states[:, N_DOF + i].copy()
     return SimulationResult(scalars, freqs, spectra, signals, wall)
 
 

@@ -51,14 +51,18 @@ def paper_settings(**overrides) -> SimulationSettings:
     return SimulationSettings(**{"dt": 1e-5, "t_end": 2.0, "t_settle": 1.0, **overrides})
 
 
-# Chosen by the convergence study in tests/test_convergence.py (see docs/solver.md): RMS of every
-# channel within 1e-4 relative of the dt = 1e-5 s, 1 s-settled answer on the same 1 s window length.
-FAST_DT = 5e-5
-FAST_SETTLE = 0.05
+# Chosen by the convergence study kept in tests/test_convergence.py (see docs/solver.md): against
+# dt = 1e-5 s with a long settling time (window start shifted by whole ball-pass periods, so that both
+# windows see the same phase of the periodic response), the RMS of every channel agrees within 1e-4.
+# Measured (max over channels, 5 operating points x models): dt = 5e-5 s leaves 2e-4 on the tiny
+# rotor translational channels (theta channels 1e-5); dt = 2.5e-5 s with 0.1 s settling leaves <= 2.5e-5;
+# 0.05 s settling leaves ~4e-4 (a slowly decaying mode).
+FAST_DT = 2.5e-5
+FAST_SETTLE = 0.1
 
 
 def fast_settings(**overrides) -> SimulationSettings:
-    """Faster preset: dt = 5e-5 s, 0.05 s settling from the static equilibrium, 1 s analysis window."""
+    """Faster preset: dt = 2.5e-5 s, 0.1 s settling from the static equilibrium, 1 s analysis window."""
     return SimulationSettings(**{"dt": FAST_DT, "t_end": FAST_SETTLE + 1.0, "t_settle": FAST_SETTLE,
                                  **overrides})
 

@@ -274,23 +274,28 @@ def field_info(obj: Any, path: str) -> Mapping[str, Any]:
 
 
 def replace_path(obj: Any, updates: Mapping[str, Any]) -> Any:
-    """A copy of ``obj`` with the dotted-path fields in ``updates`` replaced (and re-validated)."""
+    """A copy of ``obj`` with the dotted-path fields in ``updates`` replaced (and re-validated).
+
+    An unknown path raises KeyError listing every known path of ``obj``.
+    """
+    known_paths = flatten(obj)
+    for path in updates:
+        if path not in known_paths:
+            if any(k.startswith(path + ".") for k in known_paths):
+                raise KeyError(f"{path!r} is a group, not a scalar parameter")
+            raise KeyError(f"unknown parameter {path!r}; known: {', '.join(sorted(known_paths))}")
+    return _replace(obj, updates)
+
+
+def _replace(obj: Any, updates: Mapping[str, Any]) -> Any:
     grouped: dict[str, dict[str, Any]] = {}
     direct: dict[str, Any] = {}
-    known = {f.name for f in dataclasses.fields(obj)}
     for path, value in updates.items():
         head, _, rest = path.partition(".")
-        if head not in known:
-            raise KeyError(f"unknown parameter {path!r}; known: {', '.join(sorted(flatten(obj)))}")
         if rest:
             grouped.setdefault(head, {})[rest] = value
         else:
-            if _is_param_dataclass(getattr(obj, head)):
-                raise KeyError(f"{path!r} is a group, not a scalar parameter")
             direct[head] = value
     for head, sub in grouped.items():
-        inner = getattr(obj, head)
-        if not _is_param_dataclass(inner):
-            raise KeyError(f"unknown parameter {head}.{next(iter(sub))!r}")
-        direct[head] = replace_path(inner, sub)
+        direct[head] = _replace(getattr(obj, head), sub)
     return dataclasses.replace(obj, **direct)

@@ -1,0 +1,77 @@
+"""Quasi-static solver (physics spec section 8, items 2)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from solver import ParameterError, bearing_constants, replace_path, solve_bearing
+from solver.api import build_problem
+from solver.integrate import evaluate_rhs
+from solver.layout import N_DOF, masses
+from solver.params import OperatingPoint, SimulationSettings
+
+
+@pytest.fixture(scope="module")
+def zero_clearance(system):
+    return replace_path(system, {"bearing.diametral_clearance": 0.0})
+
+
+@pytest.mark.parametrize("f_r", [50.0, 500.0, 5000.0])
+def test_stribeck_zero_clearance(zero_clearance, f_r):
+    """Stribeck (1901): with zero clearance under a pure radial load, Q_max = 4.37 F_r / Z within 2%.
+    For Z = 8 with a ball under the load the exact sum gives Z / (1 + 2 cos(45 deg)^2.5) = 4.346."""
+    eq = solve_bearing(zero_clearance, radial_load=f_r)
+    assert eq.max_ball_load == pytest.approx(4.37 * f_r / 8, rel=0.02)
+    assert eq.residual < 1e-9
+    assert eq.n_loaded == 3   # balls at 0 and +-45 deg carry it
+
+
+def test_radial_equilibrium_balances_the_load(system):
+    eq = solve_bearing(system, radial_load=300.0)
+    psi = eq.ball_angles
+    fx = np.sum(eq.ball_loads * np.cos(eq.contact_angles) * np.cos(psi))
+    assert fx == pytest.approx(300.0, rel=1e-9)
+    # clearance concentrates the load: Q_max above the zero-clearance 4.37 F_r / Z
+    assert eq.max_ball_load > 4.37 * 300.0 / 8
+    assert eq.displacement[0] > bearing_constants(system.bearing, system.material).radial_gap
+
+
+def test_pure_axial_load_is_shared_equally(system):
+    """Under a pure axial load all balls carry Q = F_a / (Z sin alpha) at the same contact angle,
+    which exceeds the free contact angle alpha0 (Harris & Kotzalas, ch. 7)."""
+    eq = solve_bearing(system, axial_load=400.0)
+    assert np.allclose(eq.ball_loads, eq.ball_loads[0], rtol=1e-9)
+    alpha = eq.contact_angles[0]
+    assert eq.ball_loads[0] == pytest.approx(400.0 / (8 * math.sin(alpha)), rel=1e-9)
+    assert alpha > bearing_constants(system.bearing, system.material).alpha0
+    assert eq.residual < 1e-9
+
+
+def test_axial_load_in_either_direction(system):
+    up, down = solve_bearing(system, axial_load=100.0), solve_bearing(system, axial_load=-100.0)
+    assert up.displacement[2] == pytest.approx(-down.displacement[2], rel=1e-9)
+    assert np.allclose(up.contact_angles, -down.contact_angles)
+
+
+def test_combined_load_and_moment(system):
+    eq = solve_bearing(system, radial_load=200.0, axial_load=100.0, moment=0.5)
+    assert eq.residual < 1e-9
+    assert eq.tilt[1] != 0.0
+
+
+def test_unloaded_bearing_rejected(system):
+    with pytest.raises(ParameterError, match="no unique equilibrium"):
+        solve_bearing(system)
+
+
+def test_system_equilibrium_residual(system):
+    """The static state the dynamics start from: every generalised force below 1e-9 of the load."""
+    settings = SimulationSettings(dt=5e-5, t_end=0.01, t_settle=0.0)
+    for friction in ("none", "analytical"):
+        p, bc, y0 = build_problem(system, OperatingPoint(), friction, settings)
+        dy, _ = evaluate_rhs(0.0, y0, p)
+        forces = dy[N_DOF:] * masses(p)
+        assert np.abs(forces[:3]).max() < 1e-9 * 50.0 * 3
+        assert np.abs(forces[3:5]).max() < 1e-9 * 50.0 * 0.2
+        assert np.abs(forces[5:]).max() < 1e-9 * 50.0 * 3
