@@ -1,0 +1,30 @@
+"""Dataset generation for the rotor–bearing solver: sweeps, designs, case ids, local/Dask execution,
+partitioned Parquet storage and reading.
+
+Typical use::
+
+    import rbs_data
+    sweep = rbs_data.load_sweep("paper_speed")            # or a path to a TOML/YAML sweep file
+    summary = rbs_data.generate(sweep, "out/paper_speed")  # resumable; workers=None: all cores
+    data = rbs_data.read_dataset("out/paper_speed")        # frame, spectra, frequencies, metadata
+
+See ``docs/data.md`` for the sweep format, the schema, the id rule and the resume semantics.
+"""
+
+from .cases import Case, CaseContext, case_id, hash_case, iter_cases
+from .designs import DESIGNS, Design, design_points, get_design, register
+from .errors import DatasetMismatchError, SchemaVersionError, SweepError
+from .generate import GenerateSummary, Plan, generate, plan, run_sweep
+from .reader import Dataset, dataset_info, read_dataset, read_signals
+from .schema import PARTITION, SCHEMA_VERSION, STATUSES, spectrum_column
+from .sweep import DesignSpec, ParameterSpec, SweepDefinition, load_sweep, parse_sweep_text, shipped_sweeps
+
+__all__ = [
+    "Case", "CaseContext", "case_id", "hash_case", "iter_cases",
+    "DESIGNS", "Design", "design_points", "get_design", "register",
+    "DatasetMismatchError", "SchemaVersionError", "SweepError",
+    "GenerateSummary", "Plan", "generate", "plan", "run_sweep",
+    "Dataset", "dataset_info", "read_dataset", "read_signals",
+    "PARTITION", "SCHEMA_VERSION", "STATUSES", "spectrum_column",
+    "DesignSpec", "ParameterSpec", "SweepDefinition", "load_sweep", "parse_sweep_text", "shipped_sweeps",
+]

@@ -1,0 +1,217 @@
+"""Execution backends: where chunks run. All run the same :func:`rbs_data.worker.run_chunk`.
+
+* :class:`InlineBackend` - in this process, one chunk after another (``workers=0``; debugging, tests);
+* :class:`ProcessBackend` - a pool of local spawned processes (default: one per core), each warmed
+  up (numba kernels compiled / loaded from cache) once when it starts;
+* :class:`DaskBackend` - a Dask distributed cluster: an existing scheduler (``address``) or a
+  ``LocalCluster`` of ``n_workers`` single-threaded worker processes started for the run.
+
+:meth:`Backend.map_unordered` keeps at most ``max_in_flight`` chunks submitted, pulling tasks
+lazily from an iterator, so a large sweep is streamed and never held in memory at once.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import logging
+import multiprocessing as mp
+import os
+from abc import ABC, abstractmethod
+from typing import Any, Callable, Iterable, Iterator
+
+
+class Backend(ABC):
+    """A context manager that runs ``fn(task)`` for many tasks and yields results as they finish."""
+
+    name: str = "backend"
+    n_workers: int = 1
+
+    def __enter__(self) -> "Backend":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Release workers / cluster."""
+
+    @abstractmethod
+    def submit(self, fn: Callable, task: Any) -> Any:
+        """Start ``fn(task)``; returns a future."""
+
+    @abstractmethod
+    def wait_any(self, futures: set) -> tuple[set, set]:
+        """(done, pending) once at least one future has finished."""
+
+    @abstractmethod
+    def result(self, future: Any) -> Any:
+        """The future's value (re-raising the task's exception)."""
+
+    @abstractmethod
+    def cancel(self, futures: set) -> None:
+        """Cancel unfinished futures."""
+
+    def map_unordered(self, fn: Callable, tasks: Iterable, max_in_flight: int) -> Iterator:
+        """Yield ``fn(task)`` for every task in completion order, with at most ``max_in_flight`` running."""
+        it = iter(tasks)
+        pending: set = set()
+        try:
+            for task in it:
+                pending.add(self.submit(fn, task))
+                if len(pending) >= max_in_flight:
+                    break
+            while pending:
+                done, pending = self.wait_any(pending)
+                for fut in done:
+                    yield self.result(fut)
+                    nxt = next(it, None)
+                    if nxt is not None:
+                        pending.add(self.submit(fn, nxt))
+        finally:
+            if pending:
+                self.cancel(pending)
+
+
+class _Done:
+    """An already-finished future (for the inline backend)."""
+
+    def __init__(self, fn, task):
+        self.value, self.error = None, None
+        try:
+            self.value = fn(task)
+        except Exception as exc:  # noqa: BLE001 - re-raised by result()
+            self.error = exc
+
+
+class InlineBackend(Backend):
+    """Runs each chunk in the calling process."""
+
+    name = "inline"
+    n_workers = 1
+
+    def __init__(self):
+        from .worker import ensure_warm
+        ensure_warm()
+
+    def submit(self, fn, task):
+        return _Done(fn, task)
+
+    def wait_any(self, futures):
+        return set(futures), set()
+
+    def result(self, future):
+        if future.error is not None:
+            raise future.error
+        return future.value
+
+    def cancel(self, futures):
+        pass
+
+
+def _init_process_worker() -> None:
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the parent's to handle
+    # One numba/BLAS thread per process: the pool is the parallelism.
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+    from .worker import ensure_warm
+    ensure_warm()
+
+
+class ProcessBackend(Backend):
+    """A spawn-context ``ProcessPoolExecutor`` of ``n_workers`` processes."""
+
+    name = "processes"
+
+    def __init__(self, n_workers: int):
+        if n_workers < 1:
+            raise ValueError(f"workers = {n_workers} must be >= 1 (0 runs in-process)")
+        self.n_workers = n_workers
+        self.pool = cf.ProcessPoolExecutor(max_workers=n_workers, mp_context=mp.get_context("spawn"),
+                                           initializer=_init_process_worker)
+
+    def submit(self, fn, task):
+        return self.pool.submit(fn, task)
+
+    def wait_any(self, futures):
+        done, pending = cf.wait(futures, return_when=cf.FIRST_COMPLETED)
+        return set(done), set(pending)
+
+    def result(self, future):
+        return future.result()
+
+    def cancel(self, futures):
+        for f in futures:
+            f.cancel()
+
+    def close(self):
+        self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskBackend(Backend):
+    """Dask distributed: connect to ``address`` or start a ``LocalCluster`` of ``n_workers`` processes.
+
+    Workers of a remote cluster must have this project installed (same solver version).
+    """
+
+    name = "dask"
+
+    def __init__(self, address: str | None = None, n_workers: int | None = None):
+        from distributed import Client, LocalCluster
+        self.cluster = None
+        if address:
+            self.client = Client(address, timeout="30s")
+        else:
+            n = n_workers or os.cpu_count() or 1
+            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                        dashboard_address=None, silence_logs=logging.ERROR)
+            self.client = Client(self.cluster)
+        self.n_workers = max(1, sum(w["nthreads"] for w in self.client.scheduler_info()["workers"].values()))
+        self.address = self.client.scheduler.address
+
+    def submit(self, fn, task):
+        return self.client.submit(fn, task, pure=False)
+
+    def wait_any(self, futures):
+        from distributed import wait
+        res = wait(list(futures), return_when="FIRST_COMPLETED")
+        return set(res.done), set(res.not_done)
+
+    def result(self, future):
+        out = future.result()
+        future.release()
+        return out
+
+    def cancel(self, futures):
+        self.client.cancel(list(futures))
+
+    def close(self):
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+def check_backend_args(workers: int | None = None, scheduler: str | None = None,
+                       dask_workers: int | None = None) -> None:
+    """Raise ValueError for a contradictory or out-of-range backend choice (before any work starts)."""
+    if scheduler and dask_workers:
+        raise ValueError("give either a Dask scheduler address or a number of local Dask workers, not both")
+    if (scheduler or dask_workers is not None) and workers is not None:
+        raise ValueError("workers applies to local processes; with Dask the cluster decides "
+                         "(use dask_workers / --dask-local N for a LocalCluster)")
+    if dask_workers is not None and (isinstance(dask_workers, bool) or dask_workers < 1):
+        raise ValueError(f"dask workers = {dask_workers!r} must be >= 1")
+    if workers is not None and (isinstance(workers, bool) or workers < 0):
+        raise ValueError(f"workers = {workers!r} must be >= 0 (0 runs in-process)")
+
+
+def make_backend(workers: int | None = None, scheduler: str | None = None,
+                 dask_workers: int | None = None) -> Backend:
+    """Pick a backend: ``scheduler`` address -> Dask; ``dask_workers`` -> Dask LocalCluster;
+    else ``workers`` local processes (None: all cores; 0: in this process)."""
+    check_backend_args(workers, scheduler, dask_workers)
+    if scheduler or dask_workers:
+        return DaskBackend(address=scheduler, n_workers=dask_workers)
+    if workers is None:
+        workers = os.cpu_count() or 1
+    return InlineBackend() if workers == 0 else ProcessBackend(workers)

@@ -1,0 +1,142 @@
+"""Design plug-ins: turn a sweep's varied parameters into design points.
+
+Each design is a :class:`Design` subclass registered by name in :data:`DESIGNS`:
+
+* ``grid``  full factorial over each parameter's ``values`` (or ``n`` points from low to high);
+* ``lhs``   Latin hypercube (``scipy.stats.qmc.LatinHypercube``), ``n_samples`` points, seeded;
+* ``sobol`` scrambled Sobol sequence (``scipy.stats.qmc.Sobol``), ``n_samples`` points, seeded
+  (balance properties hold for powers of two; scipy warns otherwise).
+
+A design yields its points in blocks (arrays (b, d), columns in ``sweep.paths`` order, each in the
+parameter's unit), so a large grid is never materialised at once.
+"""
+
+from __future__ import annotations
+
+import itertools
+from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING, ClassVar, Iterator
+
+import numpy as np
+import pandas as pd
+
+if TYPE_CHECKING:
+    from .sweep import SweepDefinition
+
+DESIGNS: dict[str, type["Design"]] = {}
+
+
+def register(cls: type["Design"]) -> type["Design"]:
+    """Class decorator adding a design to :data:`DESIGNS` under ``cls.name``."""
+    DESIGNS[cls.name] = cls
+    return cls
+
+
+def get_design(name: str) -> type["Design"]:
+    """The design class called ``name``; an unknown name lists the known ones."""
+    try:
+        return DESIGNS[name]
+    except KeyError:
+        raise KeyError(f"unknown design {name!r}; known: {', '.join(DESIGNS)}") from None
+
+
+class Design(ABC):
+    """Interface of a design: a point count and the points, block by block."""
+
+    name: ClassVar[str]
+    continuous: ClassVar[bool]    # True: parameters need low/high and the design needs n_samples
+
+    @classmethod
+    @abstractmethod
+    def n_points(cls, sweep: "SweepDefinition") -> int:
+        """Number of design points."""
+
+    @classmethod
+    @abstractmethod
+    def blocks(cls, sweep: "SweepDefinition", block_size: int = 4096) -> Iterator[np.ndarray]:
+        """Design points as arrays (b, len(sweep.paths)), b <= block_size, in a fixed order."""
+
+
+@register
+class Grid(Design):
+    """Full factorial grid; the last parameter varies fastest."""
+
+    name = "grid"
+    continuous = False
+
+    @classmethod
+    def n_points(cls, sweep):
+        return int(np.prod([len(p.grid_values()) for p in sweep.parameters], dtype=np.int64))
+
+    @classmethod
+    def blocks(cls, sweep, block_size=4096):
+        axes = [p.grid_values() for p in sweep.parameters]
+        it = itertools.product(*axes)
+        while True:
+            rows = list(itertools.islice(it, block_size))
+            if not rows:
+                return
+            yield np.array(rows, dtype=object).reshape(len(rows), len(axes))
+
+
+class _QMC(Design):
+    continuous = True
+
+    @classmethod
+    def n_points(cls, sweep):
+        return int(sweep.design.n_samples)
+
+    @classmethod
+    @abstractmethod
+    def unit_sample(cls, d: int, n: int, seed: int) -> np.ndarray:
+        """(n, d) points in [0, 1)^d."""
+
+    @classmethod
+    def blocks(cls, sweep, block_size=4096):
+        u = cls.unit_sample(len(sweep.parameters), sweep.design.n_samples, sweep.design.seed)
+        pts = np.column_stack([p.scale_unit(u[:, j]) for j, p in enumerate(sweep.parameters)])
+        for start in range(0, len(pts), block_size):
+            yield pts[start:start + block_size]
+
+
+@register
+class LatinHypercube(_QMC):
+    """Latin hypercube: each parameter's range cut into n equal strata, one point per stratum."""
+
+    name = "lhs"
+
+    @classmethod
+    def unit_sample(cls, d, n, seed):
+        from scipy.stats import qmc
+        return qmc.LatinHypercube(d, rng=np.random.default_rng(seed)).random(n)
+
+
+@register
+class Sobol(_QMC):
+    """Scrambled Sobol low-discrepancy sequence."""
+
+    name = "sobol"
+
+    @classmethod
+    def unit_sample(cls, d, n, seed):
+        from scipy.stats import qmc
+        return qmc.Sobol(d, scramble=True, rng=np.random.default_rng(seed)).random(n)
+
+
+def design_points(sweep: "SweepDefinition | str", seed: int | None = None, n: int | None = None) -> pd.DataFrame:
+    """All design points of ``sweep`` as a DataFrame (one column per varied path, in its unit).
+
+    ``seed`` / ``n`` override the design's seed and sample count (lhs/sobol), e.g. for a fresh
+    evaluation set. Holds every point in memory: for huge grids iterate :meth:`Design.blocks`.
+    """
+    from .sweep import load_sweep
+    sweep = load_sweep(sweep)
+    if seed is not None or n is not None:
+        sweep = sweep.with_design(seed=seed, n_samples=n)
+    design = get_design(sweep.design.kind)
+    blocks = list(design.blocks(sweep))
+    data = np.concatenate(blocks) if blocks else np.empty((0, len(sweep.paths)))
+    frame = pd.DataFrame(data, columns=list(sweep.paths))
+    for p in sweep.parameters:
+        frame[p.path] = frame[p.path].astype("int64" if p.integer else "float64")
+    return frame

@@ -1,0 +1,43 @@
+"""A progress bar for generation: cases done / total, failures, rate [cases/s] and time left (rich)."""
+
+from __future__ import annotations
+
+from rich.console import Console
+from rich.progress import (BarColumn, MofNCompleteColumn, Progress, ProgressColumn, TextColumn,
+                           TimeElapsedColumn, TimeRemainingColumn)
+from rich.text import Text
+
+
+class _RateColumn(ProgressColumn):
+    def render(self, task) -> Text:
+        speed = task.finished_speed or task.speed
+        return Text("-- cases/s" if speed is None else f"{speed:.2f} cases/s", style="progress.data.speed")
+
+
+class GenerationProgress:
+    """Context manager; ``advance(n_cases, n_failed)`` after each committed chunk. ``enabled=False`` is silent."""
+
+    def __init__(self, total: int, description: str, enabled: bool = True):
+        self.enabled = enabled and total > 0
+        self.failed = 0
+        self._progress = None
+        if self.enabled:
+            self._progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                                      TextColumn("cases, [red]{task.fields[failed]} failed"), _RateColumn(),
+                                      TimeElapsedColumn(), TextColumn("elapsed,"), TimeRemainingColumn(), TextColumn("left"),
+                                      console=Console(stderr=True), transient=False)
+            self._task = self._progress.add_task(description, total=total, failed=0)
+
+    def __enter__(self) -> "GenerationProgress":
+        if self._progress is not None:
+            self._progress.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._progress is not None:
+            self._progress.stop()
+
+    def advance(self, n_cases: int, n_failed: int) -> None:
+        self.failed += n_failed
+        if self._progress is not None:
+            self._progress.update(self._task, advance=n_cases, failed=self.failed)

@@ -1,0 +1,222 @@
+"""The on-disk layout of a dataset and crash-safe writing.
+
+::
+
+    DATASET/
+      _dataset.json                         manifest: schema and solver version, sweep definition
+      .lock                                 held (flock) while a generator writes
+      cases/friction_model=<model>/part-<uuid>.parquet
+      signals/friction_model=<model>/part-<uuid>.parquet   (optional; same <uuid> as its cases part)
+
+A part file is written as a hidden ``.part-<uuid>.parquet.tmp`` in the same directory, flushed to
+disk and renamed (``os.replace``, atomic), so a reader never sees a half-written file and a killed
+writer leaves at most a hidden temporary that the next writer removes. The cases part is the
+commit point of a chunk: its signals part (if any) is written first, and a signals part whose
+cases part is missing (a kill between the two renames) is removed on the next open.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import uuid
+from pathlib import Path
+from typing import Iterator
+
+import pyarrow as pa
+import pyarrow.dataset as ds
+import pyarrow.parquet as pq
+
+import solver
+
+from .errors import DatasetMismatchError
+from .schema import PARTITION, SCHEMA_VERSION
+from .sweep import SweepDefinition, sweep_from_json
+
+MANIFEST = "_dataset.json"
+LOCK = ".lock"
+CASES = "cases"
+SIGNALS = "signals"
+PART_SUFFIX = ".parquet"
+TMP_SUFFIX = ".tmp"
+
+
+def part_files(root: Path, table: str = CASES) -> list[Path]:
+    """Committed part files of ``table`` under a dataset root, sorted."""
+    base = Path(root) / table
+    if not base.is_dir():
+        return []
+    return sorted(p for p in base.glob(f"{PARTITION}=*/part-*{PART_SUFFIX}") if p.is_file())
+
+
+def partitioning() -> ds.Partitioning:
+    return ds.partitioning(pa.schema([(PARTITION, pa.string())]), flavor="hive")
+
+
+def arrow_dataset(root: Path, table: str = CASES, files: list[Path] | None = None) -> ds.Dataset:
+    """A pyarrow dataset over the committed parts of ``table`` (the partition column restored)."""
+    files = part_files(root, table) if files is None else files
+    return ds.dataset([str(f) for f in files], format="parquet", partitioning=partitioning(),
+                      partition_base_dir=str(Path(root) / table))
+
+
+def existing_ids(root: Path) -> set[str]:
+    """Ids of every case already committed to the dataset."""
+    files = part_files(root)
+    if not files:
+        return set()
+    col = arrow_dataset(root, files=files).to_table(columns=["case_id"]).column("case_id")
+    return set(col.to_pylist())
+
+
+def _fsync_dir(path: Path) -> None:
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def write_atomic(table: pa.Table, path: Path) -> int:
+    """Write ``table`` to ``path`` via a hidden temporary and a rename; returns the file's bytes."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}{TMP_SUFFIX}")
+    with open(tmp, "wb") as fh:
+        pq.write_table(table, fh, compression="zstd")
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+    _fsync_dir(path.parent)
+    return path.stat().st_size
+
+
+def write_text_atomic(text: str, path: Path) -> None:
+    tmp = path.with_name(f".{path.name}{TMP_SUFFIX}")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+class DatasetWriter:
+    """Exclusive writer of one dataset directory (a context manager holding the lock).
+
+    On open: creates the layout and manifest, or checks that an existing dataset belongs to the same
+    sweep, solver version and schema version (else :class:`DatasetMismatchError`), then removes the
+    leftovers of a killed writer.
+    """
+
+    def __init__(self, root: "str | Path", sweep: SweepDefinition):
+        self.root = Path(root)
+        self.sweep = sweep
+        self._lock_fh = None
+
+    def __enter__(self) -> "DatasetWriter":
+        if self.root.exists() and not self.root.is_dir():
+            raise NotADirectoryError(f"dataset path {self.root} exists and is not a directory")
+        self.root.mkdir(parents=True, exist_ok=True)
+        self._lock()
+        try:
+            self._manifest()
+            self._clean()
+        except BaseException:
+            self._unlock()
+            raise
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._unlock()
+
+    # -- lock
+    def _lock(self) -> None:
+        self._lock_fh = open(self.root / LOCK, "a+")
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - non-POSIX: no cross-process lock
+            return
+        try:
+            fcntl.flock(self._lock_fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self._lock_fh.close()
+            self._lock_fh = None
+            raise DatasetMismatchError(f"another process is writing to dataset {self.root} "
+                                       f"(its {LOCK} is locked); wait for it or stop it") from None
+
+    def _unlock(self) -> None:
+        if self._lock_fh is not None:
+            self._lock_fh.close()   # closing releases the flock
+            self._lock_fh = None
+
+    # -- manifest
+    def _manifest(self) -> None:
+        path = self.root / MANIFEST
+        mine = {"schema_version": SCHEMA_VERSION, "solver_version": solver.SOLVER_VERSION,
+                "sweep_fingerprint": self.sweep.fingerprint, "sweep": self.sweep.to_dict()}
+        if not path.exists():
+            if part_files(self.root):
+                raise DatasetMismatchError(f"{self.root} holds case files but no {MANIFEST}; "
+                                           f"it was not written by rbs generate")
+            write_text_atomic(json.dumps(mine, indent=2, sort_keys=True) + "\n", path)
+            return
+        theirs = json.loads(path.read_text(encoding="utf-8"))
+        for key, what in (("schema_version", "dataset schema version"), ("solver_version", "solver version")):
+            if theirs.get(key) != mine[key]:
+                raise DatasetMismatchError(
+                    f"dataset {self.root} was written with {what} {theirs.get(key)!r}, this run uses "
+                    f"{mine[key]!r}; generate into a new directory")
+        if theirs.get("sweep_fingerprint") != mine["sweep_fingerprint"]:
+            other = theirs.get("sweep", {})
+            diff = sorted(k for k in set(other) | set(mine["sweep"]) if other.get(k) != mine["sweep"].get(k))
+            raise DatasetMismatchError(
+                f"dataset {self.root} belongs to sweep {other.get('name')!r} (fingerprint "
+                f"{theirs.get('sweep_fingerprint')}); this sweep {self.sweep.name!r} differs in "
+                f"{', '.join(diff) or 'its definition'}; generate into a new directory")
+
+    def _clean(self) -> None:
+        for table in (CASES, SIGNALS):
+            base = self.root / table
+            if base.is_dir():
+                for tmp in base.glob(f"{PARTITION}=*/.part-*{TMP_SUFFIX}"):
+                    tmp.unlink(missing_ok=True)
+        committed = {p.name for p in part_files(self.root, CASES)}
+        for sig in part_files(self.root, SIGNALS):
+            if sig.name not in committed:
+                sig.unlink(missing_ok=True)
+
+    # -- writing
+    def write_chunk(self, friction_model: str, cases: pa.Table, signals: pa.Table | None,
+                    metadata: dict[str, str]) -> int:
+        """Commit one chunk (signals first, then cases); returns bytes written."""
+        name = f"part-{uuid.uuid4().hex}{PART_SUFFIX}"
+        size = 0
+        part_dir = f"{PARTITION}={friction_model}"
+        if signals is not None and signals.num_rows:
+            size += write_atomic(signals, self.root / SIGNALS / part_dir / name)
+        size += write_atomic(cases.replace_schema_metadata(metadata), self.root / CASES / part_dir / name)
+        return size
+
+
+def read_manifest(root: "str | Path") -> dict:
+    """The dataset's manifest (raises FileNotFoundError if ``root`` is not a dataset)."""
+    path = Path(root) / MANIFEST
+    if not path.is_file():
+        raise FileNotFoundError(f"{root} is not an rbs dataset (no {MANIFEST})")
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def manifest_sweep(root: "str | Path") -> SweepDefinition:
+    """The sweep definition recorded in the dataset's manifest."""
+    return sweep_from_json(json.dumps(read_manifest(root)["sweep"]), source=f"{root}/{MANIFEST}")
+
+
+def disk_usage(root: "str | Path") -> int:
+    """Bytes of every file under ``root``."""
+    return sum(p.stat().st_size for p in Path(root).rglob("*") if p.is_file())
+
+
+def iter_part_metadata(root: Path, table: str = CASES) -> Iterator[tuple[Path, dict]]:
+    for f in part_files(root, table):
+        yield f, pq.read_schema(f).metadata or {}
