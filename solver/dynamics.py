@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from .jit import kernel
+from .jit import inline_kernel
 
 from .friction.dispatch import friction_torque
 from .geometry import ball_contacts
@@ -19,7 +19,7 @@ from .layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_DOF, P_A0, P_AF
                      P_THETA0, P_Z)
 
 
-@kernel
+@inline_kernel
 def bearing_force(k, axial_pos, y, p, cos_t, sin_t, q, q13, cos_a, sin_a, aux):
     """Total force of bearing ``k`` (0 left, 1 right) on the rotor: contact, friction traction and
     damping, as (F_x, F_y, F_z, M_x, M_y). Writes friction torque and load statistics into ``aux``."""
@@ -73,7 +73,7 @@ def bearing_force(k, axial_pos, y, p, cos_t, sin_t, q, q13, cos_a, sin_a, aux):
     return fx, fy, fz, mx, my
 
 
-@kernel
+@inline_kernel
 def rhs(t, y, p, dy, aux, work):
     """dy/dt of the rotor–bearing–housing system at time ``t`` [s] (physics spec section 4)."""
     z = int(p[P_Z])

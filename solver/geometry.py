@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from .jit import kernel
+from .jit import inline_kernel
 
 from .hertz import ContactConstants, combined_stiffness, contact_constants, reduced_modulus
 from .params import BearingGeometry, Material
@@ -89,7 +89,7 @@ def ball_angles(n_balls: int, theta0: float = 0.0) -> np.ndarray:
     return theta0 + 2.0 * np.pi * np.arange(n_balls) / n_balls
 
 
-@kernel
+@inline_kernel
 def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13, s_r0, a0, r_i, q, q13, cos_a,
                   sin_a):
     """Ball loads of one bearing and their resultant on the inner ring, in one pass over the balls.

@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from ..jit import kernel
+from ..jit import inline_kernel
 
 from ..params import param, _Validated
 from .base import FrictionModel, register
@@ -43,7 +43,7 @@ class AnalyticalCoefficients(_Validated):
     mu_cage: float = param(0.1, "-", 0, 1, doc="ball-cage friction coefficient mu_c")
 
 
-@kernel
+@inline_kernel
 def components(p, off, f_r, f_a, q, q13):
     """(hysteresis, slip, cage, drag) torques [N m] from ball loads ``q`` (Z,) [N] and ``q13`` = q^(1/3).
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from ..jit import kernel
+from ..jit import inline_kernel
 
 from .base import FrictionModel, register
 
@@ -17,7 +17,7 @@ class NoFrictionCoefficients:
     """The model has no constants."""
 
 
-@kernel
+@inline_kernel
 def components(p, off, f_r, f_a, q, q13):
     return 0.0, 0.0, 0.0, 0.0
 

@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from ..jit import kernel
+from ..jit import inline_kernel
 
 from ..errors import ParameterError
 from ..params import param, _Validated
@@ -41,7 +41,7 @@ class PalmgrenCoefficients(_Validated):
     y: float = param(0.55, "-", 0, 5, doc="f1 exponent (Harris)")
 
 
-@kernel
+@inline_kernel
 def components(p, off, f_r, f_a, q, q13):
     """(M0, M1, 0, 0) [N m]; ``p[off:]`` = M0 [N mm], z, y, d_m [mm], C0 [N], cot(alpha0)."""
     m0 = p[off]

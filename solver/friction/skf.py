@@ -25,7 +25,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from ..jit import kernel
+from ..jit import inline_kernel
 
 from ..params import param, _Validated
 from .base import FrictionModel, register
@@ -69,7 +69,7 @@ class SKFCoefficients(_Validated):
     seal_diameter: float = param(0.0, "m", 0, 10, doc="seal counterface diameter d_s")
 
 
-@kernel
+@inline_kernel
 def components(p, off, f_r, f_a, q, q13):
     """(rolling, sliding, seal, drag) torques [N m] for loads ``f_r``, ``f_a`` [N].
 
