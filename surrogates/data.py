@@ -1,0 +1,134 @@
+"""The one thing surrogates need from a dataset: frame, spectra, frequency axis and metadata.
+
+:class:`SurrogateData` is an in-memory view that never touches Parquet, so models and metrics can be
+built and tested on hand-made frames; :func:`load_dataset` fills it through ``rbs_data.read_dataset``.
+
+Frame conventions (those of ``rbs_data``): one row per case, a ``friction_model`` column (str), input
+columns named by dotted parameter path (``operating.speed_rpm`` [r/min], ``operating.force_x`` [N], ...),
+every scalar solver output under its own name (``rms_theta_x_ddot`` [rad/s²], ``f_bpfo`` [Hz], ...).
+``metadata`` carries ``inputs`` (list of swept input columns), ``parameter_ranges`` {path: [low, high]}
+and ``friction_models`` (list).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+import pandas as pd
+
+FRICTION_COLUMN = "friction_model"
+SPEED_COLUMN = "operating.speed_rpm"
+BASE_FREQUENCY_COLUMN = "f_bpfo"
+
+
+@dataclass(frozen=True)
+class SurrogateData:
+    """A dataset as the surrogates see it.
+
+    ``frame``: (n rows) inputs and scalar outputs; ``spectra``: {channel: (n, M) amplitude spectra};
+    ``frequencies``: (M,) [Hz]; ``metadata``: dict with ``inputs``, ``parameter_ranges``, ``friction_models``.
+    """
+
+    frame: pd.DataFrame = field(repr=False)
+    spectra: Mapping[str, np.ndarray] = field(repr=False)
+    frequencies: np.ndarray = field(repr=False)
+    metadata: Mapping[str, Any] = field(repr=False)
+
+    def __post_init__(self):
+        _validate(self)
+
+    def __len__(self) -> int:
+        return len(self.frame)
+
+    @property
+    def inputs(self) -> tuple[str, ...]:
+        """Continuous input columns (dotted parameter paths), in the dataset's order."""
+        return tuple(self.metadata["inputs"])
+
+    @property
+    def parameter_ranges(self) -> dict[str, tuple[float, float]]:
+        """Declared (low, high) of every input, in the input's unit."""
+        return {k: (float(v[0]), float(v[1])) for k, v in self.metadata["parameter_ranges"].items()}
+
+    @property
+    def friction_models(self) -> tuple[str, ...]:
+        """Friction models of the dataset (declared order)."""
+        declared = self.metadata.get("friction_models")
+        if declared:
+            return tuple(declared)
+        return tuple(sorted(self.frame[FRICTION_COLUMN].unique()))
+
+    def subset(self, rows: np.ndarray) -> "SurrogateData":
+        """The cases at integer positions ``rows`` (same metadata and frequency axis)."""
+        rows = np.asarray(rows, dtype=np.int64)
+        return SurrogateData(self.frame.iloc[rows].reset_index(drop=True),
+                             {k: v[rows] for k, v in self.spectra.items()}, self.frequencies, self.metadata)
+
+    def input_frame(self) -> pd.DataFrame:
+        """The model inputs only: the continuous inputs and ``friction_model``."""
+        return self.frame[list(self.inputs) + [FRICTION_COLUMN]]
+
+
+def _validate(data: SurrogateData) -> None:
+    frame, meta = data.frame, data.metadata
+    if not isinstance(frame, pd.DataFrame):
+        raise TypeError(f"frame must be a pandas DataFrame, got {type(frame).__name__}")
+    for key in ("inputs", "parameter_ranges"):
+        if key not in meta:
+            raise ValueError(f"dataset metadata lacks {key!r} (has: {sorted(meta)})")
+    missing = [c for c in list(meta["inputs"]) + [FRICTION_COLUMN] if c not in frame.columns]
+    if missing:
+        raise ValueError(f"dataset frame lacks the input column(s) {missing}")
+    no_range = [c for c in meta["inputs"] if c not in meta["parameter_ranges"]]
+    if no_range:
+        raise ValueError(f"metadata parameter_ranges has no range for input(s) {no_range}")
+    freqs = np.asarray(data.frequencies)
+    if freqs.ndim != 1:
+        raise ValueError(f"frequencies must be 1-D, got shape {freqs.shape}")
+    for ch, arr in data.spectra.items():
+        if np.shape(arr) != (len(frame), len(freqs)):
+            raise ValueError(f"spectra[{ch!r}] has shape {np.shape(arr)}, expected ({len(frame)}, {len(freqs)})")
+
+
+def from_arrays(frame: pd.DataFrame, spectra: Mapping[str, np.ndarray] | None, frequencies: np.ndarray | None,
+                metadata: Mapping[str, Any]) -> SurrogateData:
+    """Build a :class:`SurrogateData` from in-memory pieces (the stand-in for a Parquet dataset)."""
+    frequencies = np.zeros(0) if frequencies is None else np.asarray(frequencies, dtype=np.float64)
+    spectra = {k: np.asarray(v) for k, v in (spectra or {}).items()}
+    return SurrogateData(frame.reset_index(drop=True), spectra, frequencies, dict(metadata))
+
+
+def as_surrogate_data(obj: Any) -> SurrogateData:
+    """Accept a :class:`SurrogateData`, an ``rbs_data.Dataset``-like object or a dataset path."""
+    if isinstance(obj, SurrogateData):
+        return obj
+    if isinstance(obj, (str, os.PathLike)):
+        return load_dataset(obj)
+    if all(hasattr(obj, a) for a in ("frame", "spectra", "frequencies", "metadata")):
+        return _from_dataset(obj)
+    raise TypeError(f"cannot use a {type(obj).__name__} as a dataset: pass a path, an rbs_data Dataset "
+                    "or a SurrogateData")
+
+
+def load_dataset(path: str | os.PathLike, filters: Any = None) -> SurrogateData:
+    """Read a dataset written by ``rbs generate`` (successful cases only)."""
+    import rbs_data  # imported here so that models and metrics never depend on Parquet
+
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"no dataset at {os.fspath(path)!r}")
+    return _from_dataset(rbs_data.read_dataset(path, filters=filters, status="ok"))
+
+
+def _from_dataset(ds: Any) -> SurrogateData:
+    meta = dict(ds.metadata)
+    frame = ds.frame
+    if "status" in frame.columns:
+        ok = (frame["status"] == "ok").to_numpy()
+        if not ok.all():
+            frame = frame[ok]
+            spectra = {k: np.asarray(v)[ok] for k, v in ds.spectra.items()}
+            return from_arrays(frame, spectra, ds.frequencies, meta)
+    return from_arrays(frame, ds.spectra, ds.frequencies, meta)

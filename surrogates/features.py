@@ -1,0 +1,178 @@
+"""Model inputs: scale continuous parameters from their declared ranges, one-hot the friction model.
+
+Every check on what a user passes to ``predict`` lives here: a missing column, a parameter column the
+model was not trained on, an unknown friction model and a non-finite value are errors; a value outside
+the training range is extrapolation, announced with an :class:`ExtrapolationWarning` (or an error with
+``extrapolation="error"``).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+import pandas as pd
+
+from .data import FRICTION_COLUMN, SurrogateData
+
+EXTRAPOLATION_POLICIES = ("warn", "error", "ignore")
+_RANGE_TOL = 1e-9   # relative to the range width: round-off at the bounds is not extrapolation
+
+
+class ExtrapolationWarning(UserWarning):
+    """A query lies outside the range the model was trained on."""
+
+
+@dataclass(frozen=True)
+class FeatureSpec:
+    """How inputs become features: (n, d + m) with d scaled inputs in [-1, 1] and m one-hot models.
+
+    ``inputs``: continuous input columns; ``lows``/``highs``: their declared training ranges (input
+    units); ``friction_models``: categories of the one-hot block, in order.
+    """
+
+    inputs: tuple[str, ...]
+    lows: tuple[float, ...]
+    highs: tuple[float, ...]
+    friction_models: tuple[str, ...]
+
+    def __post_init__(self):
+        if not (len(self.inputs) == len(self.lows) == len(self.highs)):
+            raise ValueError("inputs, lows and highs must have the same length")
+        for name, lo, hi in zip(self.inputs, self.lows, self.highs):
+            if not (np.isfinite(lo) and np.isfinite(hi)) or hi < lo:
+                raise ValueError(f"range of input {name!r} is [{lo}, {hi}]; need finite low <= high")
+        if not self.friction_models:
+            raise ValueError("friction_models must name at least one model")
+
+    @classmethod
+    def from_data(cls, data: SurrogateData) -> "FeatureSpec":
+        """Inputs and declared ranges from the dataset's metadata; friction models present in it."""
+        ranges = data.parameter_ranges
+        present = set(data.frame[FRICTION_COLUMN].unique())
+        models = tuple(m for m in data.friction_models if m in present) + tuple(sorted(present - set(data.friction_models)))
+        return cls(tuple(data.inputs), tuple(ranges[c][0] for c in data.inputs),
+                   tuple(ranges[c][1] for c in data.inputs), models)
+
+    @property
+    def feature_names_in(self) -> tuple[str, ...]:
+        """Column order expected of a plain 2-D array passed to ``predict``."""
+        return self.inputs + (FRICTION_COLUMN,)
+
+    @property
+    def n_features(self) -> int:
+        return len(self.inputs) + len(self.friction_models)
+
+    def to_dict(self) -> dict:
+        return {"inputs": list(self.inputs), "lows": list(self.lows), "highs": list(self.highs),
+                "friction_models": list(self.friction_models)}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "FeatureSpec":
+        return cls(tuple(d["inputs"]), tuple(float(v) for v in d["lows"]), tuple(float(v) for v in d["highs"]),
+                   tuple(d["friction_models"]))
+
+    # -- validation ---------------------------------------------------------------------------------
+
+    def to_frame(self, X: Any) -> pd.DataFrame:
+        """Normalise a DataFrame, a mapping or a 2-D array to a frame of ``feature_names_in`` columns."""
+        if isinstance(X, SurrogateData):
+            X = X.frame
+        if isinstance(X, Mapping):
+            X = pd.DataFrame({k: np.atleast_1d(v) for k, v in X.items()})
+        if isinstance(X, pd.DataFrame):
+            return self._check_columns(X)
+        arr = np.asarray(X, dtype=object)
+        if arr.ndim == 1:
+            arr = arr[None, :]
+        if arr.ndim != 2:
+            raise ValueError(f"X must be 2-D (n, {len(self.feature_names_in)}), got shape {arr.shape}")
+        names = list(self.feature_names_in)
+        if arr.shape[1] == len(self.inputs) and len(self.friction_models) == 1:
+            names = list(self.inputs)
+        if arr.shape[1] != len(names):
+            raise ValueError(f"X has {arr.shape[1]} columns; the model expects {len(self.feature_names_in)}: "
+                             f"{list(self.feature_names_in)}")
+        return self._check_columns(pd.DataFrame(arr, columns=names))
+
+    def _check_columns(self, frame: pd.DataFrame) -> pd.DataFrame:
+        missing = [c for c in self.inputs if c not in frame.columns]
+        if missing:
+            raise ValueError(f"missing input column(s) {missing}; the model was trained on {list(self.inputs)} "
+                             f"and {FRICTION_COLUMN!r}")
+        # A dotted parameter path the model never saw would be silently ignored: refuse it.
+        unknown = [c for c in frame.columns if isinstance(c, str) and "." in c and c not in self.inputs]
+        if unknown:
+            raise ValueError(f"column(s) {unknown} were not inputs of the model (trained on {list(self.inputs)}); "
+                             "drop them or train a model on a dataset that varies them")
+        out = frame[list(self.inputs)].copy()
+        if FRICTION_COLUMN in frame.columns:
+            out[FRICTION_COLUMN] = frame[FRICTION_COLUMN].to_numpy()
+        elif len(self.friction_models) == 1:
+            out[FRICTION_COLUMN] = self.friction_models[0]
+        else:
+            raise ValueError(f"missing column {FRICTION_COLUMN!r}; the model knows {list(self.friction_models)}")
+        return out.reset_index(drop=True)
+
+    def check(self, X: Any, extrapolation: str = "warn") -> tuple[np.ndarray, np.ndarray]:
+        """Validated (continuous values (n, d) float64 in input units, friction model index (n,) int)."""
+        if extrapolation not in EXTRAPOLATION_POLICIES:
+            raise ValueError(f"extrapolation={extrapolation!r}; allowed: {list(EXTRAPOLATION_POLICIES)}")
+        frame = self.to_frame(X)
+        try:
+            values = frame[list(self.inputs)].to_numpy(dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"input columns must be numeric: {exc}") from None
+        bad = ~np.isfinite(values)
+        if bad.any():
+            r, c = np.argwhere(bad)[0]
+            raise ValueError(f"input {self.inputs[c]!r} has a non-finite value {values[r, c]!r} (row {r})")
+        models = frame[FRICTION_COLUMN].astype(str).to_numpy()
+        known = {m: i for i, m in enumerate(self.friction_models)}
+        unknown = sorted(set(models) - set(known))
+        if unknown:
+            raise ValueError(f"friction model(s) {unknown} not in the training data; "
+                             f"the model knows {list(self.friction_models)}")
+        if extrapolation != "ignore":
+            self._check_ranges(values, extrapolation)
+        return values, np.array([known[m] for m in models], dtype=np.int64)
+
+    def _check_ranges(self, values: np.ndarray, policy: str) -> None:
+        lo, hi = np.array(self.lows), np.array(self.highs)
+        tol = _RANGE_TOL * np.maximum(hi - lo, np.abs(hi) + np.abs(lo) + 1e-300)
+        outside = (values < lo - tol) | (values > hi + tol)
+        if not outside.any():
+            return
+        parts = []
+        for c in np.flatnonzero(outside.any(axis=0)):
+            v = values[outside[:, c], c]
+            parts.append(f"{self.inputs[c]} = {_fmt(v)} outside the training range [{lo[c]:g}, {hi[c]:g}] "
+                         f"({int(outside[:, c].sum())} row(s))")
+        msg = "extrapolating: " + "; ".join(parts)
+        if policy == "error":
+            raise ValueError(msg)
+        warnings.warn(msg, ExtrapolationWarning, stacklevel=4)
+
+    # -- features -----------------------------------------------------------------------------------
+
+    def transform(self, X: Any, extrapolation: str = "warn") -> np.ndarray:
+        """Features (n, d + m) float64: inputs mapped [low, high] -> [-1, 1], then the one-hot block."""
+        values, model_idx = self.check(X, extrapolation)
+        return self.encode(values, model_idx)
+
+    def encode(self, values: np.ndarray, model_idx: np.ndarray) -> np.ndarray:
+        """Features from already validated values (n, d) and model indices (n,)."""
+        lo, hi = np.array(self.lows), np.array(self.highs)
+        width = np.where(hi > lo, hi - lo, 1.0)
+        scaled = np.where(hi > lo, 2.0 * (values - lo) / width - 1.0, 0.0)
+        onehot = np.zeros((len(values), len(self.friction_models)))
+        onehot[np.arange(len(values)), model_idx] = 1.0
+        return np.hstack([scaled, onehot])
+
+
+def _fmt(v: np.ndarray) -> str:
+    if len(v) == 1:
+        return f"{v[0]:g}"
+    return f"{v.min():g}..{v.max():g}"

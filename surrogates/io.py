@@ -1,0 +1,115 @@
+"""Saving and loading models: a directory with ``config.json`` and the weights, no pickled code.
+
+``config.json`` holds the format version, the architecture name, the hyperparameters and every learned
+piece of state that is not an array (feature ranges, target scalers, training history...). Arrays go to
+``weights.pt`` (a torch state dict, read back with ``torch.load(weights_only=True)``) for torch models and
+to ``weights.npz`` (read with ``allow_pickle=False``) for the scikit-learn baselines. The weights are
+written first and ``config.json`` last, each to a temporary name and renamed, so a directory with a
+``config.json`` always holds a complete model.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+FORMAT = "rbs-surrogate"
+FORMAT_VERSION = 1
+CONFIG_FILE = "config.json"
+
+
+def encode_params(value: Any) -> Any:
+    """Hyperparameters as JSON: tuples and nested estimators are tagged so they decode exactly."""
+    from .models.base import Surrogate
+    if isinstance(value, Surrogate):
+        return {"__surrogate__": value.architecture, "params": encode_params(value.get_params(deep=False))}
+    if isinstance(value, tuple):
+        return {"__tuple__": [encode_params(v) for v in value]}
+    if isinstance(value, list):
+        return [encode_params(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): encode_params(v) for k, v in value.items()}
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def decode_params(value: Any) -> Any:
+    from .models.registry import get_architecture
+    if isinstance(value, dict):
+        if "__tuple__" in value:
+            return tuple(decode_params(v) for v in value["__tuple__"])
+        if "__surrogate__" in value:
+            return get_architecture(value["__surrogate__"])(**decode_params(value["params"]))
+        return {k: decode_params(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [decode_params(v) for v in value]
+    return value
+
+
+def save_model(model, path: str | os.PathLike) -> Path:
+    """Write ``model`` (fitted) into the directory ``path`` (created; an existing model is replaced)."""
+    import sklearn
+    import torch
+
+    model._check_fitted()
+    out = Path(path)
+    out.mkdir(parents=True, exist_ok=True)
+    state, arrays = model._state()
+    fmt = model.weights_format
+    weights = f"weights.{fmt}"
+    tmp = out / f".{weights}.tmp"
+    if fmt == "pt":
+        torch.save({k: torch.as_tensor(v) for k, v in arrays.items()}, tmp)
+    else:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **{k: np.asarray(v) for k, v in arrays.items()})
+    os.replace(tmp, out / weights)
+    config = {"format": FORMAT, "format_version": FORMAT_VERSION, "architecture": model.architecture,
+              "weights": weights, "params": encode_params(model.get_params(deep=False)), "state": state,
+              "versions": {"torch": torch.__version__, "scikit-learn": sklearn.__version__,
+                           "numpy": np.__version__}}
+    text = json.dumps(config, indent=1, allow_nan=False)
+    tmp = out / f".{CONFIG_FILE}.tmp"
+    tmp.write_text(text)
+    os.replace(tmp, out / CONFIG_FILE)
+    return out
+
+
+def read_config(path: str | os.PathLike) -> dict:
+    """The parsed ``config.json`` of a saved model, format checked."""
+    cfg_path = Path(path) / CONFIG_FILE
+    if not cfg_path.is_file():
+        raise FileNotFoundError(f"no saved model at {os.fspath(path)!r} (no {CONFIG_FILE})")
+    config = json.loads(cfg_path.read_text())
+    if config.get("format") != FORMAT:
+        raise ValueError(f"{cfg_path} is not an rbs surrogate config (format={config.get('format')!r})")
+    if config.get("format_version") != FORMAT_VERSION:
+        raise ValueError(f"{cfg_path} has format_version {config.get('format_version')!r}; "
+                         f"this version reads {FORMAT_VERSION}")
+    return config
+
+
+def load_model(path: str | os.PathLike):
+    """Rebuild a model saved by :func:`save_model`; needs no training data."""
+    import torch
+
+    from .models.registry import get_architecture
+
+    config = read_config(path)
+    cls = get_architecture(config["architecture"])
+    model = cls(**decode_params(config["params"]))
+    wpath = Path(path) / config["weights"]
+    if not wpath.is_file():
+        raise FileNotFoundError(f"saved model at {os.fspath(path)!r} lacks its weights file {config['weights']}")
+    if wpath.suffix == ".pt":
+        arrays = torch.load(wpath, map_location="cpu", weights_only=True)
+    else:
+        with np.load(wpath, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    model._set_state(config["state"], arrays)
+    return model

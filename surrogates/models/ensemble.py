@@ -1,0 +1,236 @@
+"""Deep ensemble: independently seeded copies of a torch surrogate; mean and spread of their answers.
+
+Each member gets its own seed (initial weights, validation split, batch order). The prediction is the
+mean of the members' ln(y); the uncertainty is their standard deviation, scaled per target on a
+calibration split that no member trains on, so that the central ``level`` interval covers ``level`` of
+the calibration cases (members trained by MSE share their approximation error; without the scaling
+their spread is too narrow). With ``calibrate=False`` the raw spread is used.
+
+Fitting with ``checkpoint_dir`` saves every member as it finishes; fitting again with the same data,
+parameters and directory reuses the finished members, so an interrupted fit loses at most one member.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from sklearn.base import clone
+
+from ..data import SurrogateData
+from .base import Surrogate, check_range, normal_quantile
+from .mlp import MLPSurrogate
+from .registry import register
+
+
+@register("ensemble")
+class EnsembleSurrogate(Surrogate):
+    """Ensemble of ``n_members`` clones of ``estimator`` (default: an :class:`MLPSurrogate`).
+
+    Parameters
+    ----------
+    estimator : the member template (a torch surrogate); its ``seed`` is replaced per member.
+    n_members : number of members (>= 2).
+    calibrate : scale the spread on the calibration split (see the module docstring).
+    calibration_fraction : share of cases held out for calibration (0 with ``calibrate=False``).
+    level : interval level the calibration targets.
+    seed : seeds the calibration split and the members' seeds.
+    """
+
+    def __init__(self, estimator=None, n_members=5, calibrate=True, calibration_fraction=0.1, level=0.9, seed=0):
+        self.estimator = estimator
+        self.n_members = n_members
+        self.calibrate = calibrate
+        self.calibration_fraction = calibration_fraction
+        self.level = level
+        self.seed = seed
+
+    @property
+    def weights_format(self) -> str:
+        return self._template().weights_format
+
+    def _template(self) -> Surrogate:
+        return MLPSurrogate() if self.estimator is None else self.estimator
+
+    def _validate_params(self) -> None:
+        owner = type(self).__name__
+        check_range(owner, "n_members", self.n_members, 2, 1000, integer=True)
+        check_range(owner, "level", self.level, 0, 1, lo_open=True)
+        check_range(owner, "seed", self.seed, 0, 2**32 - 1, integer=True)
+        if self.calibrate:
+            check_range(owner, "calibration_fraction", self.calibration_fraction, 0, 0.5, lo_open=True)
+        if not isinstance(self._template(), MLPSurrogate):
+            raise ValueError(f"{owner}.estimator must be a torch surrogate (MLPSurrogate), "
+                             f"got {type(self._template()).__name__}")
+        self._template()._validate_params()
+
+    def member_seeds(self) -> list[int]:
+        """The members' seeds, derived from ``seed``."""
+        ss = np.random.SeedSequence(int(self.seed)).spawn(int(self.n_members))
+        return [int(s.generate_state(1)[0]) for s in ss]
+
+    def _fit(self, features: np.ndarray, ylog: np.ndarray, data: SurrogateData, checkpoint_dir=None) -> None:
+        n = len(data)
+        cal = np.zeros(0, dtype=np.int64)
+        if self.calibrate:
+            cal = _stratified_holdout(data, float(self.calibration_fraction), int(self.seed))
+        train_rows = np.setdiff1d(np.arange(n), cal)
+        train = data.subset(train_rows)
+        fingerprint = _fingerprint(train, self._template())
+        members = []
+        for i, seed in enumerate(self.member_seeds()):
+            member = self._load_checkpoint(checkpoint_dir, i, fingerprint, seed)
+            if member is None:
+                member = clone(self._template()).set_params(seed=seed)
+                member.fit(train, description=f"member {i + 1}/{self.n_members}")
+                self._save_checkpoint(checkpoint_dir, i, fingerprint, member)
+            if member.feature_spec_ != self.feature_spec_ or member.target_names_ != self.target_names_:
+                raise ValueError("an ensemble member saw different inputs or targets than the ensemble "
+                                 "(a friction model with too few cases for the calibration split?)")
+            members.append(member)
+        self.members_ = members
+        self.calibration_factors_ = np.ones(ylog.shape[1])
+        self.calibration_cases_ = int(len(cal))
+        if self.calibrate:
+            mean, std = self._member_stats(features[cal])
+            z = np.abs(ylog[cal] - mean) / np.maximum(std, 1e-12)
+            self.calibration_factors_ = np.quantile(z, self.level, axis=0) / normal_quantile(0.5 + self.level / 2)
+
+    # -- checkpoints ----------------------------------------------------------------------------------
+
+    @staticmethod
+    def _member_dir(checkpoint_dir, i: int) -> Path:
+        return Path(checkpoint_dir) / f"member-{i:03d}"
+
+    def _load_checkpoint(self, checkpoint_dir, i: int, fingerprint: str, seed: int):
+        if checkpoint_dir is None:
+            return None
+        from ..io import load_model
+        d = self._member_dir(checkpoint_dir, i)
+        tag = d / "fingerprint.json"
+        if not tag.is_file():
+            return None
+        if json.loads(tag.read_text()) != {"fingerprint": fingerprint, "seed": seed}:
+            return None
+        return load_model(d)
+
+    def _save_checkpoint(self, checkpoint_dir, i: int, fingerprint: str, member) -> None:
+        if checkpoint_dir is None:
+            return
+        from ..io import save_model
+        d = self._member_dir(checkpoint_dir, i)
+        save_model(member, d)
+        (d / "fingerprint.json").write_text(json.dumps({"fingerprint": fingerprint, "seed": member.seed}))
+
+    # -- prediction -----------------------------------------------------------------------------------
+
+    def _member_stats(self, features: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        preds = np.stack([m._predict_log(features) for m in self.members_])      # (m, n, T)
+        return preds.mean(axis=0), preds.std(axis=0, ddof=1)
+
+    def _predict_log(self, features: np.ndarray) -> np.ndarray:
+        return self._member_stats(features)[0]
+
+    def _predict_log_std(self, features: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        mean, std = self._member_stats(features)
+        return mean, std * self.calibration_factors_
+
+    @property
+    def supports_spectra(self) -> bool:
+        return self.is_fitted and self.members_[0].supports_spectra
+
+    @property
+    def spectral_channels_(self) -> tuple[str, ...]:
+        return self.members_[0].spectral_channels_
+
+    @property
+    def frequencies_(self) -> np.ndarray:
+        return self.members_[0].frequencies_
+
+    def predict_harmonics(self, X: Any, extrapolation: str = "warn") -> tuple[np.ndarray, np.ndarray]:
+        """Geometric mean over members of the line amplitudes (n, C, K), and f_b (n,) [Hz]."""
+        first = self._first_spectral()
+        values, idx = self.feature_spec_.check(X, extrapolation)
+        feats = self.feature_spec_.encode(values, idx)
+        logs = np.mean([m._spectral_log(feats) for m in self.members_], axis=0)
+        fb = first._base_frequency(values)
+        spec = first.spectral_
+        amps = np.exp(logs).reshape(len(values), len(spec.channels), spec.basis.n_harmonics)
+        return np.where(spec.basis.valid(fb)[:, None, :], amps, np.nan), fb
+
+    def predict_spectra(self, X: Any, extrapolation: str = "warn") -> np.ndarray:
+        """(n, C, M) spectra from the members' mean ln line amplitudes."""
+        first = self._first_spectral()
+        values, idx = self.feature_spec_.check(X, extrapolation)
+        feats = self.feature_spec_.encode(values, idx)
+        logs = np.mean([m._spectral_log(feats) for m in self.members_], axis=0)
+        return first.spectral_.decode(logs, first._base_frequency(values))
+
+    def _first_spectral(self) -> MLPSurrogate:
+        self._check_fitted()
+        first = self.members_[0]
+        first._spectral()
+        return first
+
+    # -- persistence ----------------------------------------------------------------------------------
+
+    def _state(self) -> tuple[dict, dict]:
+        state = self._base_state()
+        state["calibration_factors"] = self.calibration_factors_.tolist()
+        state["calibration_cases"] = self.calibration_cases_
+        state["members"] = []
+        arrays = {}
+        for i, m in enumerate(self.members_):
+            s, a = m._state()
+            state["members"].append({"seed": m.seed, "state": s})
+            arrays.update({f"member{i}.{k}": v for k, v in a.items()})
+        return state, arrays
+
+    def _set_state(self, state: dict, arrays: dict) -> None:
+        self._set_base_state(state)
+        self.calibration_factors_ = np.asarray(state["calibration_factors"], dtype=np.float64)
+        self.calibration_cases_ = int(state.get("calibration_cases", 0))
+        members = []
+        for i, entry in enumerate(state["members"]):
+            m = clone(self._template()).set_params(seed=entry["seed"])
+            prefix = f"member{i}."
+            m._set_state(entry["state"], {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)})
+            members.append(m)
+        self.members_ = members
+
+
+def _stratified_holdout(data: SurrogateData, fraction: float, seed: int) -> np.ndarray:
+    """Row indices of a seeded holdout with ``fraction`` of each friction model's cases (at least one)."""
+    from ..data import FRICTION_COLUMN
+    rng = np.random.default_rng(seed + 7919)
+    models = data.frame[FRICTION_COLUMN].to_numpy()
+    rows = []
+    for m in sorted(set(models)):
+        idx = np.flatnonzero(models == m)
+        k = int(round(len(idx) * fraction))
+        if len(idx) >= 3:
+            rows.append(rng.choice(idx, size=max(1, k), replace=False))
+    return np.sort(np.concatenate(rows)) if rows else np.zeros(0, dtype=np.int64)
+
+
+def _fingerprint(data: SurrogateData, template: Surrogate) -> str:
+    """Hash of the training cases and the member hyperparameters (seed excluded)."""
+    from ..io import encode_params
+    h = hashlib.sha256()
+    cols = [c for c in data.frame.columns]
+    h.update(json.dumps(cols).encode())
+    h.update(pd_bytes(data))
+    for k in sorted(data.spectra):
+        h.update(k.encode())
+        h.update(np.ascontiguousarray(data.spectra[k]).tobytes())
+    params = {k: v for k, v in template.get_params(deep=False).items() if k not in ("seed", "progress")}
+    h.update(json.dumps(encode_params(params), sort_keys=True, default=repr).encode())
+    return h.hexdigest()[:32]
+
+
+def pd_bytes(data: SurrogateData) -> bytes:
+    import pandas as pd
+    return pd.util.hash_pandas_object(data.frame, index=False).to_numpy().tobytes()

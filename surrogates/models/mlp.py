@@ -1,0 +1,193 @@
+"""Torch MLP surrogate: one head for the scalar targets, one for the spectral line amplitudes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch
+
+from ..data import SurrogateData
+from ..nn import ACTIVATIONS, HeadsNet
+from ..targets import SpectralTargets, Standardizer
+from ..training import SCHEDULES, Head, TrainConfig, seeded, train_network
+from .base import Surrogate, check_choice, check_range
+from .registry import register
+
+SPECTRA_CHOICES = ("auto", True, False)
+
+
+@register("mlp")
+class MLPSurrogate(Surrogate):
+    """Two MLP heads on the scaled inputs: ln(scalar targets) and ln(line amplitudes of the spectra).
+
+    Parameters
+    ----------
+    hidden : widths of the scalar head's hidden layers.
+    spectral_hidden : widths of the spectral head's hidden layers (None: same as ``hidden``).
+    activation : "silu", "gelu", "tanh" or "relu".
+    spectra : "auto" (learn spectra when the dataset has them), True (require them) or False.
+    spectral_channels : channels whose spectra are learned (None: theta_x_ddot and theta_y_ddot).
+    max_harmonics : most ball-pass harmonics per spectrum (the axis usually needs fewer).
+    spectral_weight : weight of the spectral head's loss (heads share no weights; only the
+        plateau schedule sees the weighted sum).
+    targets : scalar target columns (None: every rms_* and ptp_* column).
+    max_epochs, batch_size, learning_rate, weight_decay, schedule, patience, val_fraction, seed,
+    device, progress : see :class:`~surrogates.training.TrainConfig`.
+    """
+
+    weights_format = "pt"
+
+    def __init__(self, hidden=(256, 256, 256, 256), spectral_hidden=None, activation="silu", spectra="auto",
+                 spectral_channels=None, max_harmonics=64, spectral_weight=1.0, targets=None, max_epochs=2000,
+                 batch_size=128, learning_rate=3e-3, weight_decay=1e-6, schedule="plateau", patience=200,
+                 val_fraction=0.15, seed=0, device="auto", progress=True):
+        self.hidden = hidden
+        self.spectral_hidden = spectral_hidden
+        self.activation = activation
+        self.spectra = spectra
+        self.spectral_channels = spectral_channels
+        self.max_harmonics = max_harmonics
+        self.spectral_weight = spectral_weight
+        self.targets = targets
+        self.max_epochs = max_epochs
+        self.batch_size = batch_size
+        self.learning_rate = learning_rate
+        self.weight_decay = weight_decay
+        self.schedule = schedule
+        self.patience = patience
+        self.val_fraction = val_fraction
+        self.seed = seed
+        self.device = device
+        self.progress = progress
+
+    # -- fitting --------------------------------------------------------------------------------------
+
+    def _validate_params(self) -> None:
+        owner = type(self).__name__
+        for name in ("hidden",) + (("spectral_hidden",) if self.spectral_hidden is not None else ()):
+            widths = getattr(self, name)
+            if isinstance(widths, (int, np.integer)):
+                raise ValueError(f"{owner}.{name} = {widths!r}; must be a sequence of layer widths, e.g. (64, 64)")
+            for w in widths:
+                check_range(owner, name, w, 1, 65536, integer=True)
+        check_choice(owner, "activation", self.activation, ACTIVATIONS)
+        check_choice(owner, "spectra", self.spectra, SPECTRA_CHOICES)
+        check_range(owner, "max_harmonics", self.max_harmonics, 1, 4096, integer=True)
+        check_range(owner, "spectral_weight", self.spectral_weight, 0, 1e6, lo_open=True)
+        check_choice(owner, "schedule", self.schedule, SCHEDULES)
+        self._train_config()   # validates the optimiser settings
+
+    def _train_config(self, description: str = "mlp") -> TrainConfig:
+        return TrainConfig(max_epochs=self.max_epochs, batch_size=self.batch_size, learning_rate=self.learning_rate,
+                           weight_decay=self.weight_decay, schedule=self.schedule, patience=self.patience,
+                           val_fraction=self.val_fraction, seed=self.seed, device=self.device,
+                           progress=self.progress, description=description)
+
+    def _wants_spectra(self, data: SurrogateData) -> bool:
+        if self.spectra is False:
+            return False
+        if self.spectra is True and not data.spectra:
+            raise ValueError("spectra=True but the dataset has no spectra")
+        return bool(data.spectra)
+
+    def _fit(self, features: np.ndarray, ylog: np.ndarray, data: SurrogateData, description: str = "mlp") -> None:
+        self.scalar_scaler_ = Standardizer.fit(ylog)
+        heads = {"scalar": Head(self.scalar_scaler_.transform(ylog))}
+        sizes = {"scalar": (tuple(self.hidden), ylog.shape[1])}
+        self.spectral_ = None
+        if self._wants_spectra(data):
+            self.spectral_ = SpectralTargets.build(data, self.spectral_channels, int(self.max_harmonics))
+            logs, mask = self.spectral_.encode(data)
+            self.spectral_scaler_ = Standardizer.fit(logs, mask)
+            heads["spectral"] = Head(self.spectral_scaler_.transform(logs) * mask, mask, float(self.spectral_weight))
+            hidden = self.hidden if self.spectral_hidden is None else self.spectral_hidden
+            sizes["spectral"] = (tuple(hidden), self.spectral_.n_outputs)
+        cfg = self._train_config(description)
+        with seeded(cfg.seed):
+            net = HeadsNet(features.shape[1], sizes, self.activation)
+            result = train_network(net, features, heads, cfg)
+        self.net_ = net
+        self.train_result_ = result.to_dict()
+        self.history_ = result.history
+
+    # -- prediction -----------------------------------------------------------------------------------
+
+    def _head(self, name: str, features: np.ndarray) -> np.ndarray:
+        x = torch.as_tensor(np.ascontiguousarray(features, dtype=np.float32))
+        with torch.inference_mode():
+            return self.net_.heads[name](x).numpy().astype(np.float64)
+
+    def _predict_log(self, features: np.ndarray) -> np.ndarray:
+        return self.scalar_scaler_.inverse(self._head("scalar", features))
+
+    @property
+    def supports_spectra(self) -> bool:
+        return getattr(self, "spectral_", None) is not None
+
+    @property
+    def spectral_channels_(self) -> tuple[str, ...]:
+        return self._spectral().channels
+
+    @property
+    def frequencies_(self) -> np.ndarray:
+        """(M,) [Hz] the frequency axis of :meth:`predict_spectra`."""
+        return self._spectral().basis.frequencies
+
+    def _spectral(self) -> SpectralTargets:
+        self._check_fitted()
+        if self.spectral_ is None:
+            raise ValueError("this model was trained without spectra")
+        return self.spectral_
+
+    def _spectral_log(self, features: np.ndarray) -> np.ndarray:
+        """(n, C·K) ln line amplitudes."""
+        return self.spectral_scaler_.inverse(self._head("spectral", features))
+
+    def predict_harmonics(self, X: Any, extrapolation: str = "warn") -> tuple[np.ndarray, np.ndarray]:
+        """(line amplitudes (n, C, K) in the channel's unit, ball-pass frequency f_b (n,) [Hz]).
+
+        Line k of channel c sits at k·f_b; lines beyond the axis are NaN.
+        """
+        spec = self._spectral()
+        values, idx = self.feature_spec_.check(X, extrapolation)
+        fb = self._base_frequency(values)
+        amps = np.exp(self._spectral_log(self.feature_spec_.encode(values, idx)))
+        amps = amps.reshape(len(values), len(spec.channels), spec.basis.n_harmonics)
+        return np.where(spec.basis.valid(fb)[:, None, :], amps, np.nan), fb
+
+    def predict_spectra(self, X: Any, extrapolation: str = "warn") -> np.ndarray:
+        spec = self._spectral()
+        values, idx = self.feature_spec_.check(X, extrapolation)
+        return spec.decode(self._spectral_log(self.feature_spec_.encode(values, idx)), self._base_frequency(values))
+
+    def _base_frequency(self, values: np.ndarray) -> np.ndarray:
+        cols = dict(zip(self.feature_spec_.inputs, values.T))
+        return self.spectral_.base(cols, n=len(values))
+
+    # -- persistence ----------------------------------------------------------------------------------
+
+    def _state(self) -> tuple[dict, dict]:
+        state = self._base_state()
+        state.update(scalar_scaler=self.scalar_scaler_.to_dict(), train_result=self.train_result_,
+                     history=self.history_, n_features=self.feature_spec_.n_features,
+                     n_scalar=len(self.target_names_))
+        if self.spectral_ is not None:
+            state.update(spectral=self.spectral_.to_dict(), spectral_scaler=self.spectral_scaler_.to_dict())
+        return state, dict(self.net_.state_dict())
+
+    def _set_state(self, state: dict, arrays: dict) -> None:
+        self._set_base_state(state)
+        self.scalar_scaler_ = Standardizer.from_dict(state["scalar_scaler"])
+        self.train_result_ = state.get("train_result", {})
+        self.history_ = state.get("history", [])
+        sizes = {"scalar": (tuple(self.hidden), int(state["n_scalar"]))}
+        self.spectral_ = None
+        if "spectral" in state:
+            self.spectral_ = SpectralTargets.from_dict(state["spectral"])
+            self.spectral_scaler_ = Standardizer.from_dict(state["spectral_scaler"])
+            hidden = self.hidden if self.spectral_hidden is None else self.spectral_hidden
+            sizes["spectral"] = (tuple(hidden), self.spectral_.n_outputs)
+        net = HeadsNet(int(state["n_features"]), sizes, self.activation)
+        net.load_state_dict(arrays)
+        self.net_ = net.eval()

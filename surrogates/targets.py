@@ -1,0 +1,128 @@
+"""Model outputs: scalar targets in log space, standardised; spectral line amplitudes likewise.
+
+Vibration amplitudes span many decades with the axial load (physics spec section 9), so every scalar
+target is learned as log(y) and every spectral line as log(A_k); both are standardised per output
+with the training mean and standard deviation. Targets that are not strictly positive are refused.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from .data import SurrogateData
+from .spectra import BaseFrequency, HarmonicBasis
+
+DEFAULT_TARGET_PREFIXES = ("rms_", "ptp_")
+DEFAULT_SPECTRAL_CHANNELS = ("theta_x_ddot", "theta_y_ddot")
+
+
+def default_targets(frame: pd.DataFrame) -> tuple[str, ...]:
+    """Every ``rms_<channel>`` and ``ptp_<channel>`` column, in the frame's order."""
+    names = tuple(c for c in frame.columns if isinstance(c, str) and c.startswith(DEFAULT_TARGET_PREFIXES))
+    if not names:
+        raise ValueError("the dataset has no rms_* / ptp_* columns to learn; pass targets=[...]")
+    return names
+
+
+def log_targets(frame: pd.DataFrame, names: Sequence[str]) -> np.ndarray:
+    """(n, T) natural log of the target columns; each must be finite and > 0."""
+    missing = [c for c in names if c not in frame.columns]
+    if missing:
+        raise ValueError(f"target column(s) {missing} not in the dataset")
+    y = frame[list(names)].to_numpy(dtype=np.float64)
+    bad = ~(np.isfinite(y) & (y > 0))
+    if bad.any():
+        c = int(np.flatnonzero(bad.any(axis=0))[0])
+        raise ValueError(f"target {names[c]!r} has {int(bad[:, c].sum())} value(s) that are not finite and > 0; "
+                         "targets are learned in log space")
+    return np.log(y)
+
+
+@dataclass(frozen=True)
+class Standardizer:
+    """z = (v - mean) / std per column; columns with zero spread get std 1."""
+
+    mean: np.ndarray
+    std: np.ndarray
+
+    @classmethod
+    def fit(cls, v: np.ndarray, mask: np.ndarray | None = None) -> "Standardizer":
+        v = np.asarray(v, dtype=np.float64)
+        m = np.ones_like(v, dtype=bool) if mask is None else mask
+        cnt = np.maximum(m.sum(axis=0), 1)
+        w = np.where(m, v, 0.0)
+        mean = w.sum(axis=0) / cnt
+        var = (np.where(m, v - mean, 0.0) ** 2).sum(axis=0) / cnt
+        std = np.sqrt(var)
+        return cls(mean, np.where(std > 1e-12, std, 1.0))
+
+    def transform(self, v: np.ndarray) -> np.ndarray:
+        return (v - self.mean) / self.std
+
+    def inverse(self, z: np.ndarray) -> np.ndarray:
+        return z * self.std + self.mean
+
+    def to_dict(self) -> dict:
+        return {"mean": self.mean.tolist(), "std": self.std.tolist()}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "Standardizer":
+        return cls(np.asarray(d["mean"], dtype=np.float64), np.asarray(d["std"], dtype=np.float64))
+
+
+@dataclass(frozen=True)
+class SpectralTargets:
+    """Spectra of ``channels`` as line amplitudes on ``basis``, lines placed by ``base``.
+
+    Flattened target layout: channel-major, (C·K,) with column c·K + (k - 1) = log A_k of channel c.
+    """
+
+    channels: tuple[str, ...]
+    basis: HarmonicBasis
+    base: BaseFrequency
+
+    @classmethod
+    def build(cls, data: SurrogateData, channels: Sequence[str] | None, max_harmonics: int) -> "SpectralTargets":
+        if channels is None:
+            channels = [c for c in DEFAULT_SPECTRAL_CHANNELS if c in data.spectra]
+            if not channels:
+                raise ValueError(f"the dataset has none of the spectra {list(DEFAULT_SPECTRAL_CHANNELS)} "
+                                 f"(has {sorted(data.spectra)}); pass spectra=False")
+        missing = [c for c in channels if c not in data.spectra]
+        if missing:
+            raise ValueError(f"spectral channel(s) {missing} not in the dataset (has {sorted(data.spectra)})")
+        base = BaseFrequency.fit(data)
+        basis = HarmonicBasis.for_axis(data.frequencies, base.minimum(data.parameter_ranges), max_harmonics)
+        return cls(tuple(channels), basis, base)
+
+    @property
+    def n_outputs(self) -> int:
+        return len(self.channels) * self.basis.n_harmonics
+
+    def encode(self, data: SurrogateData) -> tuple[np.ndarray, np.ndarray]:
+        """(log amplitudes (n, C·K) with 0 where masked, mask (n, C·K) bool)."""
+        fb = self.base(data.frame)
+        logs, masks = [], []
+        for ch in self.channels:
+            amps = self.basis.encode(data.spectra[ch], fb)
+            ok = np.isfinite(amps) & (amps > 0)
+            logs.append(np.where(ok, np.log(np.where(ok, amps, 1.0)), 0.0))
+            masks.append(ok)
+        return np.hstack(logs), np.hstack(masks)
+
+    def decode(self, log_amps: np.ndarray, f_base: np.ndarray) -> np.ndarray:
+        """Spectra (n, C, M) on the dataset axis from log amplitudes (n, C·K)."""
+        k = self.basis.n_harmonics
+        return np.stack([self.basis.decode(np.exp(log_amps[:, c * k:(c + 1) * k]), f_base)
+                         for c in range(len(self.channels))], axis=1)
+
+    def to_dict(self) -> dict:
+        return {"channels": list(self.channels), "basis": self.basis.to_dict(), "base": self.base.to_dict()}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "SpectralTargets":
+        return cls(tuple(d["channels"]), HarmonicBasis.from_dict(d["basis"]), BaseFrequency.from_dict(d["base"]))

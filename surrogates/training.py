@@ -1,0 +1,195 @@
+"""Seeded, deterministic training of a :class:`~surrogates.nn.HeadsNet` on standardised targets.
+
+AdamW, a learning-rate schedule (halve on a validation plateau, or cosine decay), masked mean squared
+error per head, early stopping per head on a validation split (each head keeps the weights of its own
+best epoch), and a progress bar with the losses. The same seed gives the same weights on the CPU;
+the global torch RNG is left as it was.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Iterator, Mapping
+
+import numpy as np
+import torch
+
+from .nn import HeadsNet, resolve_device
+
+SCHEDULES = ("plateau", "cosine")
+
+
+def _check(name, value, lo, hi, integer=False, lo_open=False):
+    from .models.base import check_range
+    check_range("TrainConfig", name, value, lo, hi, integer=integer, lo_open=lo_open)
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Optimiser and stopping settings. Learning rates in 1/step units of AdamW; epochs are full passes."""
+
+    max_epochs: int = 2000
+    batch_size: int = 128
+    learning_rate: float = 3e-3
+    weight_decay: float = 1e-6
+    schedule: str = "plateau"
+    lr_patience: int = 40          # plateau: epochs without improvement before the rate is halved
+    lr_factor: float = 0.5
+    min_learning_rate: float = 1e-5
+    patience: int = 200            # early stopping: epochs without improvement of any head
+    val_fraction: float = 0.15
+    seed: int = 0
+    device: str = "auto"
+    progress: bool = True
+    description: str = "train"
+
+    def __post_init__(self):
+        _check("max_epochs", self.max_epochs, 1, 1e7, integer=True)
+        _check("batch_size", self.batch_size, 1, 1e7, integer=True)
+        _check("learning_rate", self.learning_rate, 0, 10, lo_open=True)
+        _check("weight_decay", self.weight_decay, 0, 10)
+        if self.schedule not in SCHEDULES:
+            raise ValueError(f"TrainConfig.schedule = {self.schedule!r}; allowed: {list(SCHEDULES)}")
+        _check("lr_patience", self.lr_patience, 1, 1e7, integer=True)
+        _check("lr_factor", self.lr_factor, 0, 1, lo_open=True)
+        _check("min_learning_rate", self.min_learning_rate, 0, self.learning_rate)
+        _check("patience", self.patience, 1, 1e7, integer=True)
+        _check("val_fraction", self.val_fraction, 0, 0.9, lo_open=True)
+        _check("seed", self.seed, 0, 2**32 - 1, integer=True)
+        resolve_device(self.device)
+
+
+@dataclass(frozen=True)
+class Head:
+    """Standardised targets (n, k) of one head, a mask (n, k) of the entries that exist, a loss weight."""
+
+    target: np.ndarray
+    mask: np.ndarray | None = None
+    weight: float = 1.0
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """What happened: per-epoch history, each head's best epoch and validation loss, the device."""
+
+    history: list = field(repr=False)
+    best_epoch: dict
+    best_val_loss: dict
+    epochs_run: int
+    stopped_early: bool
+    device: str
+
+    def to_dict(self) -> dict:
+        return {"best_epoch": self.best_epoch, "best_val_loss": self.best_val_loss, "epochs_run": self.epochs_run,
+                "stopped_early": self.stopped_early, "device": self.device}
+
+
+def split_indices(n: int, val_fraction: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Seeded random (train, validation) split of range(n); validation gets round(n·fraction) >= 1 rows."""
+    if n < 2:
+        raise ValueError(f"need at least 2 cases to hold out a validation split, got {n}")
+    n_val = min(max(1, int(round(n * val_fraction))), n - 1)
+    perm = np.random.default_rng(seed).permutation(n)
+    return np.sort(perm[n_val:]), np.sort(perm[:n_val])
+
+
+@contextmanager
+def seeded(seed: int) -> Iterator[None]:
+    """Deterministic algorithms and a seeded torch RNG inside; the caller's RNG state is restored."""
+    prev = torch.are_deterministic_algorithms_enabled()
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(seed)
+        torch.use_deterministic_algorithms(True, warn_only=True)
+        try:
+            yield
+        finally:
+            torch.use_deterministic_algorithms(prev)
+
+
+def _masked_mse(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor:
+    err = (pred - target) ** 2
+    if mask is None:
+        return err.mean()
+    return (err * mask).sum() / mask.sum().clamp_min(1.0)
+
+
+def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head], config: TrainConfig
+                  ) -> TrainResult:
+    """Fit ``net`` (already built under :func:`seeded`) to ``heads``; returns with each head's best weights.
+
+    ``features`` (n, d); every head's target (n, k_head). Raises KeyboardInterrupt after restoring
+    the best weights so far when interrupted.
+    """
+    from tqdm.auto import tqdm
+
+    device = resolve_device(config.device)
+    n = len(features)
+    tr, va = split_indices(n, config.val_fraction, config.seed)
+    x = torch.as_tensor(features, dtype=torch.float32, device=device)
+    tgt = {h: torch.as_tensor(v.target, dtype=torch.float32, device=device) for h, v in heads.items()}
+    msk = {h: None if v.mask is None else torch.as_tensor(v.mask, dtype=torch.float32, device=device)
+           for h, v in heads.items()}
+    tr_t, va_t = torch.as_tensor(tr, device=device), torch.as_tensor(va, device=device)
+    net.to(device)
+    opt = torch.optim.AdamW(net.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay)
+    if config.schedule == "plateau":
+        sched = torch.optim.lr_scheduler.ReduceLROnPlateau(opt, factor=config.lr_factor, patience=config.lr_patience,
+                                                           min_lr=config.min_learning_rate)
+    else:
+        sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=config.max_epochs,
+                                                           eta_min=config.min_learning_rate)
+    gen = torch.Generator().manual_seed(config.seed)
+    best = {h: math.inf for h in heads}
+    best_epoch = {h: 0 for h in heads}
+    best_state = {h: copy.deepcopy(net.heads[h].state_dict()) for h in heads}
+    history = []
+    batch = min(config.batch_size, len(tr))
+    stopped = False
+    bar = tqdm(range(1, config.max_epochs + 1), desc=config.description, disable=not config.progress,
+               leave=False, dynamic_ncols=True)
+    epoch = 0
+    try:
+        for epoch in bar:
+            net.train()
+            perm = tr_t[torch.randperm(len(tr), generator=gen).to(device)]
+            total, count = 0.0, 0
+            for start in range(0, len(perm), batch):
+                idx = perm[start:start + batch]
+                out = net(x[idx])
+                loss = sum(heads[h].weight * _masked_mse(out[h], tgt[h][idx], None if msk[h] is None else msk[h][idx])
+                           for h in heads)
+                opt.zero_grad(set_to_none=True)
+                loss.backward()
+                opt.step()
+                total += float(loss.detach()) * len(idx)
+                count += len(idx)
+            net.eval()
+            with torch.no_grad():
+                out = net(x[va_t])
+                val = {h: float(_masked_mse(out[h], tgt[h][va_t], None if msk[h] is None else msk[h][va_t]))
+                       for h in heads}
+            for h, v in val.items():
+                if v < best[h]:
+                    best[h], best_epoch[h] = v, epoch
+                    best_state[h] = copy.deepcopy(net.heads[h].state_dict())
+            val_total = sum(heads[h].weight * val[h] for h in heads)
+            if config.schedule == "plateau":
+                sched.step(val_total)
+            else:
+                sched.step()
+            lr = opt.param_groups[0]["lr"]
+            history.append({"epoch": epoch, "train_loss": total / count, "lr": lr,
+                            **{f"val_loss_{h}": v for h, v in val.items()}})
+            bar.set_postfix(train=f"{total / count:.2e}", val=f"{val_total:.2e}", lr=f"{lr:.1e}", refresh=False)
+            if all(epoch - best_epoch[h] >= config.patience for h in heads):
+                stopped = True
+                break
+    finally:
+        bar.close()
+        for h in heads:
+            net.heads[h].load_state_dict(best_state[h])
+        net.to("cpu").eval()
+    return TrainResult(history, best_epoch, {h: float(v) for h, v in best.items()}, epoch, stopped, str(device))
