@@ -1,8 +1,10 @@
 """The 11-DOF equations of motion (physics spec section 4) as a pure numba function.
 
-``rhs(t, y, p, dy, aux, work)``: state ``y`` (22,) -> derivative ``dy`` (22,), with the layout
-of :mod:`solver.layout`. ``aux`` (N_AUX,) receives per-bearing friction torque, maximum ball
-load and number of unloaded balls; ``work`` (6 Z,) is scratch space. No allocation.
+``rhs(t, y, p, dy, aux, cos_t, sin_t, q, q13, cos_a, sin_a)``: state ``y`` (22,) -> derivative
+``dy`` (22,), with the layout of :mod:`solver.layout`. ``aux`` (N_AUX,) receives per-bearing
+friction torque, maximum ball load and number of unloaded balls; the six (Z,) arrays are scratch
+space (separate arrays rather than slices of one, so no reference counting in the hot loop).
+No allocation.
 """
 
 from __future__ import annotations
@@ -74,19 +76,13 @@ def bearing_force(k, axial_pos, y, p, cos_t, sin_t, q, q13, cos_a, sin_a, aux):
 
 
 @inline_kernel
-def rhs(t, y, p, dy, aux, work):
+def rhs(t, y, p, dy, aux, cos_t, sin_t, q, q13, cos_a, sin_a):
     """dy/dt of the rotor–bearing–housing system at time ``t`` [s] (physics spec section 4)."""
     z = int(p[P_Z])
     off = int(p[P_BALL_OFF])
     phase = p[P_THETA0] + p[P_OMEGA_C] * t
     c0 = math.cos(phase)
     s0 = math.sin(phase)
-    cos_t = work[0:z]
-    sin_t = work[z:2 * z]
-    q = work[2 * z:3 * z]
-    cos_a = work[3 * z:4 * z]
-    sin_a = work[4 * z:5 * z]
-    q13 = work[5 * z:6 * z]
     for j in range(z):
         cp = p[off + j]
         sp = p[off + z + j]

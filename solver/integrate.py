@@ -46,7 +46,8 @@ def rk4_run(y0, p, dt, n_steps, n_settle, max_disp, channel_index, channels, sta
     k4 = np.empty(N_STATE)
     aux = np.zeros(N_AUX)
     scratch = np.zeros(N_AUX)
-    work = np.empty(6 * z)
+    cos_t, sin_t, q, q13, cos_a, sin_a = (np.empty(z), np.empty(z), np.empty(z), np.empty(z), np.empty(z),
+                                          np.empty(z))
     store_states = states.shape[0] > 0
     for b in range(2):
         stats[b, ST_TORQUE_SUM] = 0.0
@@ -63,7 +64,7 @@ def rk4_run(y0, p, dt, n_steps, n_settle, max_disp, channel_index, channels, sta
             if abs(y[i]) > max_disp:
                 return STATUS_RUNAWAY, n, y
         t = n * dt
-        rhs(t, y, p, k1, aux, work)
+        rhs(t, y, p, k1, aux, cos_t, sin_t, q, q13, cos_a, sin_a)
         if n >= n_settle:
             row = n - n_settle
             for c in range(channel_index.shape[0]):
@@ -84,13 +85,13 @@ def rk4_run(y0, p, dt, n_steps, n_settle, max_disp, channel_index, channels, sta
                 stats[b, ST_UNLOADED_SUM] += aux[AUX_UNLOADED_L + b]
         for i in range(N_STATE):
             tmp[i] = y[i] + half * k1[i]
-        rhs(t + half, tmp, p, k2, scratch, work)
+        rhs(t + half, tmp, p, k2, scratch, cos_t, sin_t, q, q13, cos_a, sin_a)
         for i in range(N_STATE):
             tmp[i] = y[i] + half * k2[i]
-        rhs(t + half, tmp, p, k3, scratch, work)
+        rhs(t + half, tmp, p, k3, scratch, cos_t, sin_t, q, q13, cos_a, sin_a)
         for i in range(N_STATE):
             tmp[i] = y[i] + dt * k3[i]
-        rhs(t + dt, tmp, p, k4, scratch, work)
+        rhs(t + dt, tmp, p, k4, scratch, cos_t, sin_t, q, q13, cos_a, sin_a)
         for i in range(N_STATE):
             y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     return STATUS_OK, n_steps, y
@@ -102,6 +103,5 @@ def evaluate_rhs(t, y, p):
     z = int(p[P_Z])
     dy = np.empty(N_STATE)
     aux = np.zeros(N_AUX)
-    work = np.empty(6 * z)
-    rhs(t, y, p, dy, aux, work)
+    rhs(t, y, p, dy, aux, np.empty(z), np.empty(z), np.empty(z), np.empty(z), np.empty(z), np.empty(z))
     return dy, aux
