@@ -108,6 +108,12 @@ class InlineBackend(Backend):
         pass
 
 
+def _hold(seconds: float) -> None:
+    """Keep a fresh worker busy briefly, so that each start-up task lands on its own process."""
+    import time
+    time.sleep(seconds)
+
+
 def _init_process_worker() -> None:
     import signal
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the parent's to handle
@@ -129,6 +135,8 @@ class ProcessBackend(Backend):
         self.n_workers = n_workers
         self.pool = cf.ProcessPoolExecutor(max_workers=n_workers, mp_context=mp.get_context("spawn"),
                                            initializer=_init_process_worker)
+        # Start (and warm) every worker now rather than on demand, so start-up is paid here once.
+        cf.wait([self.pool.submit(_hold, 0.2) for _ in range(n_workers)])
 
     def submit(self, fn, task):
         return self.pool.submit(fn, task)
@@ -167,6 +175,8 @@ class DaskBackend(Backend):
                                         dashboard_address=None, silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
         self.n_workers = max(1, sum(w["nthreads"] for w in self.client.scheduler_info()["workers"].values()))
+        from .worker import ensure_warm
+        self.client.run(ensure_warm)   # load the numba kernels on every worker before timing starts
         self.address = self.client.scheduler.address
 
     def submit(self, fn, task):

@@ -11,7 +11,7 @@ from rich.text import Text
 class _RateColumn(ProgressColumn):
     def render(self, task) -> Text:
         speed = task.finished_speed or task.speed
-        return Text("-- cases/s" if speed is None else f"{speed:.2f} cases/s", style="progress.data.speed")
+        return Text("--/s" if speed is None else f"{speed:.2f}/s", style="progress.data.speed")
 
 
 class GenerationProgress:

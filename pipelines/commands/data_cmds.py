@@ -43,8 +43,13 @@ def generate_cmd(
                    f"sweep {definition.name}: {p.n_cases} cases, {p.n_existing} already in {out}, "
                    f"{p.n_missing} to compute")
         return
-    summary = generate(definition, out, workers=workers, scheduler=scheduler, dask_workers=dask_local,
-                                progress=not quiet and not as_json, limit=limit, chunk_size=chunk_size)
+    try:
+        summary = generate(definition, out, workers=workers, scheduler=scheduler, dask_workers=dask_local,
+                           progress=not quiet and not as_json, limit=limit, chunk_size=chunk_size)
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted: the cases committed to {out} are kept; run the same command again "
+                   f"to resume", err=True)
+        raise
     if as_json:
         typer.echo(json.dumps(summary.to_dict(), indent=2))
         return
