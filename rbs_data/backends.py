@@ -136,7 +136,8 @@ class ProcessBackend(Backend):
         self.pool = cf.ProcessPoolExecutor(max_workers=n_workers, mp_context=mp.get_context("spawn"),
                                            initializer=_init_process_worker)
         # Start (and warm) every worker now rather than on demand, so start-up is paid here once.
-        cf.wait([self.pool.submit(_hold, 0.2) for _ in range(n_workers)])
+        for fut in [self.pool.submit(_hold, 0.2) for _ in range(n_workers)]:
+            fut.result()   # re-raises a worker that failed to start
 
     def submit(self, fn, task):
         return self.pool.submit(fn, task)
