@@ -7,7 +7,7 @@ Frame conventions (those of ``rbs_data``): one row per case, a ``friction_model`
 columns named by dotted parameter path (``operating.speed_rpm`` [r/min], ``operating.force_x`` [N], ...),
 every scalar solver output under its own name (``rms_theta_x_ddot`` [rad/s²], ``f_bpfo`` [Hz], ...).
 ``metadata`` carries ``inputs`` (list of swept input columns), ``parameter_ranges`` {path: [low, high]}
-and ``friction_models`` (list).
+and ``friction_models`` (list); :func:`normalise_metadata` derives them from an ``rbs_data`` sweep.
 """
 
 from __future__ import annotations
@@ -123,12 +123,38 @@ def load_dataset(path: str | os.PathLike, filters: Any = None) -> SurrogateData:
 
 
 def _from_dataset(ds: Any) -> SurrogateData:
-    meta = dict(ds.metadata)
-    frame = ds.frame
+    meta = normalise_metadata(ds.metadata)
+    frame, spectra = ds.frame, ds.spectra
     if "status" in frame.columns:
         ok = (frame["status"] == "ok").to_numpy()
         if not ok.all():
             frame = frame[ok]
-            spectra = {k: np.asarray(v)[ok] for k, v in ds.spectra.items()}
-            return from_arrays(frame, spectra, ds.frequencies, meta)
-    return from_arrays(frame, ds.spectra, ds.frequencies, meta)
+            spectra = {k: np.asarray(v)[ok] for k, v in spectra.items()}
+    return from_arrays(frame, spectra, ds.frequencies, meta)
+
+
+def normalise_metadata(metadata: Mapping[str, Any]) -> dict:
+    """Add ``inputs``, ``parameter_ranges`` and ``friction_models`` derived from an ``rbs_data`` sweep.
+
+    ``rbs_data`` stores the sweep definition (``metadata["sweep"]``) and the varied columns; the
+    inputs are the varied parameters, their ranges the sweep's low/high (or the extremes of a grid's
+    values), the friction models the sweep's list.
+    """
+    meta = dict(metadata)
+    sweep = meta.get("sweep") or {}
+    if "inputs" not in meta:
+        varied = meta.get("varied_columns")
+        if varied is None:
+            varied = list(sweep.get("parameters", {}))
+        meta["inputs"] = [c for c in varied if c != FRICTION_COLUMN]
+    if "parameter_ranges" not in meta:
+        ranges = {}
+        for path, spec in sweep.get("parameters", {}).items():
+            if "values" in spec:
+                ranges[path] = [float(min(spec["values"])), float(max(spec["values"]))]
+            else:
+                ranges[path] = [float(spec["low"]), float(spec["high"])]
+        meta["parameter_ranges"] = ranges
+    if "friction_models" not in meta and "friction_models" in sweep:
+        meta["friction_models"] = list(sweep["friction_models"])
+    return meta

@@ -30,13 +30,15 @@ class FeatureSpec:
     """How inputs become features: (n, d + m) with d scaled inputs in [-1, 1] and m one-hot models.
 
     ``inputs``: continuous input columns; ``lows``/``highs``: their declared training ranges (input
-    units); ``friction_models``: categories of the one-hot block, in order.
+    units); ``friction_models``: categories of the one-hot block, in order; ``fixed``: (path, value)
+    of the parameters held constant in the training data (a query may repeat them, not change them).
     """
 
     inputs: tuple[str, ...]
     lows: tuple[float, ...]
     highs: tuple[float, ...]
     friction_models: tuple[str, ...]
+    fixed: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self):
         if not (len(self.inputs) == len(self.lows) == len(self.highs)):
@@ -54,7 +56,7 @@ class FeatureSpec:
         present = set(data.frame[FRICTION_COLUMN].unique())
         models = tuple(m for m in data.friction_models if m in present) + tuple(sorted(present - set(data.friction_models)))
         return cls(tuple(data.inputs), tuple(ranges[c][0] for c in data.inputs),
-                   tuple(ranges[c][1] for c in data.inputs), models)
+                   tuple(ranges[c][1] for c in data.inputs), models, _fixed_parameters(data))
 
     @property
     def feature_names_in(self) -> tuple[str, ...]:
@@ -67,12 +69,12 @@ class FeatureSpec:
 
     def to_dict(self) -> dict:
         return {"inputs": list(self.inputs), "lows": list(self.lows), "highs": list(self.highs),
-                "friction_models": list(self.friction_models)}
+                "friction_models": list(self.friction_models), "fixed": {k: v for k, v in self.fixed}}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "FeatureSpec":
         return cls(tuple(d["inputs"]), tuple(float(v) for v in d["lows"]), tuple(float(v) for v in d["highs"]),
-                   tuple(d["friction_models"]))
+                   tuple(d["friction_models"]), tuple((k, float(v)) for k, v in d.get("fixed", {}).items()))
 
     # -- validation ---------------------------------------------------------------------------------
 
@@ -102,11 +104,21 @@ class FeatureSpec:
         if missing:
             raise ValueError(f"missing input column(s) {missing}; the model was trained on {list(self.inputs)} "
                              f"and {FRICTION_COLUMN!r}")
-        # A dotted parameter path the model never saw would be silently ignored: refuse it.
-        unknown = [c for c in frame.columns if isinstance(c, str) and "." in c and c not in self.inputs]
-        if unknown:
-            raise ValueError(f"column(s) {unknown} were not inputs of the model (trained on {list(self.inputs)}); "
-                             "drop them or train a model on a dataset that varies them")
+        # A parameter column the model does not vary would be silently ignored: accept it only at the
+        # value the training data held it at.
+        fixed = dict(self.fixed)
+        for c in frame.columns:
+            if not isinstance(c, str) or c in self.inputs or c == FRICTION_COLUMN:
+                continue
+            if c in fixed:
+                v = pd.to_numeric(frame[c], errors="coerce").to_numpy(dtype=np.float64)
+                off = ~np.isclose(v, fixed[c], rtol=1e-9, atol=0.0)
+                if off.any():
+                    raise ValueError(f"column {c!r} = {v[off][0]:g} differs from the value the model was trained "
+                                     f"at ({fixed[c]:g}); the model does not vary {c!r} (inputs: {list(self.inputs)})")
+            elif "." in c:
+                raise ValueError(f"column {c!r} was not an input of the model (trained on {list(self.inputs)}); "
+                                 "drop it or train a model on a dataset that varies it")
         out = frame[list(self.inputs)].copy()
         if FRICTION_COLUMN in frame.columns:
             out[FRICTION_COLUMN] = frame[FRICTION_COLUMN].to_numpy()
@@ -170,6 +182,21 @@ class FeatureSpec:
         onehot = np.zeros((len(values), len(self.friction_models)))
         onehot[np.arange(len(values)), model_idx] = 1.0
         return np.hstack([scaled, onehot])
+
+
+def _fixed_parameters(data: SurrogateData) -> tuple[tuple[str, float], ...]:
+    """Numeric parameter columns that are constant in the training data (not inputs)."""
+    frame = data.frame
+    declared = data.metadata.get("input_columns")
+    candidates = declared if declared is not None else [c for c in frame.columns if isinstance(c, str) and "." in c]
+    out = []
+    for c in candidates:
+        if c in data.inputs or c == FRICTION_COLUMN or c not in frame.columns:
+            continue
+        v = pd.to_numeric(frame[c], errors="coerce").to_numpy(dtype=np.float64)
+        if len(v) and np.all(np.isfinite(v)) and np.all(v == v[0]):
+            out.append((c, float(v[0])))
+    return tuple(out)
 
 
 def _fmt(v: np.ndarray) -> str:

@@ -1,3 +1,175 @@
-"""CLI commands (placeholder until implemented)."""
+"""Surrogate commands: ``rbs train``, ``rbs evaluate`` and ``rbs predict``."""
 
-from ..cli import app  # noqa: F401
+from __future__ import annotations
+
+import json
+import warnings
+from contextlib import contextmanager
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from ..cli import app
+
+OPTION_PATHS = {"speed": "operating.speed_rpm", "fx": "operating.force_x", "fy": "operating.force_y",
+                "fz": "operating.force_z"}
+
+
+@contextmanager
+def _warnings_as_lines():
+    """Show extrapolation warnings as one ``warning: ...`` line each on stderr."""
+    from surrogates.features import ExtrapolationWarning
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ExtrapolationWarning)
+        try:
+            yield
+        finally:
+            for w in caught:
+                if issubclass(w.category, ExtrapolationWarning):
+                    typer.echo(f"warning: {w.message}", err=True)
+                else:
+                    warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+
+
+def _parse_assignments(items: List[str], what: str) -> dict:
+    """``key=value`` pairs; values parsed as JSON where they are JSON (numbers, lists, true/false)."""
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise ValueError(f"{what} {item!r} must look like key=value")
+        key, raw = item.split("=", 1)
+        try:
+            value = json.loads(raw)
+        except json.JSONDecodeError:
+            value = raw
+        out[key.strip()] = value
+    return out
+
+
+@app.command("train")
+def train_cmd(
+    dataset: Path = typer.Argument(..., help="dataset directory written by `rbs generate`"),
+    model: str = typer.Option("mlp", "--model", "-m", help="architecture: mlp, ensemble, gp or hgb"),
+    out: Path = typer.Option(..., "--out", "-o", help="model directory (config.json + weights)"),
+    seed: Optional[int] = typer.Option(None, "--seed", help="seed of the model (and of an ensemble's members)"),
+    params: List[str] = typer.Option([], "--set", help="hyperparameter, e.g. --set max_epochs=500 "
+                                                       "--set hidden=[64,64] (repeatable)"),
+    member: List[str] = typer.Option([], "--member", help="ensemble member hyperparameter, e.g. "
+                                                          "--member hidden=[128,128] (repeatable)"),
+    max_cases: Optional[int] = typer.Option(None, "--max-cases", help="train on a seeded random subset of N cases"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
+    as_json: bool = typer.Option(False, "--json", help="print the training summary as JSON"),
+) -> None:
+    """Fit a surrogate to a dataset and save it. An interrupted ensemble resumes from its finished members."""
+    from surrogates.api import TrainJob, train_model
+    from surrogates.models import make_model
+
+    hyper = _parse_assignments(params, "--set")
+    member_params = _parse_assignments(member, "--member")
+    if member_params and model != "ensemble":
+        raise ValueError("--member applies to --model ensemble only")
+    if quiet and model == "mlp":
+        hyper.setdefault("progress", False)
+    if quiet and model == "ensemble":
+        member_params.setdefault("progress", False)
+    if model == "ensemble":
+        hyper["estimator"] = make_model("mlp", **member_params)
+    job = TrainJob(dataset=str(dataset), out=str(out), architecture=model, params=hyper, seed=seed,
+                   max_cases=max_cases)
+    try:
+        _, info = train_model(job)
+    except KeyboardInterrupt:
+        if model == "ensemble":
+            typer.echo(f"interrupted: finished members are kept in {out}/checkpoints; run the same command "
+                       "again to resume", err=True)
+        raise
+    if as_json:
+        typer.echo(json.dumps(info, indent=2, default=str))
+        return
+    typer.echo(f"trained {model} on {info['n_cases']} cases in {info['fit_seconds']:.1f} s "
+               f"({len(info['targets'])} scalar targets{', spectra' if info['spectra'] else ''}) -> {out}")
+
+
+@app.command("evaluate")
+def evaluate_cmd(
+    model_dir: Path = typer.Argument(..., help="saved model directory"),
+    out: Path = typer.Option(..., "--out", "-o", help="report directory (report.md, PNGs, metrics.json)"),
+    fresh: Optional[int] = typer.Option(None, "--fresh", help="run the solver on about N new cases (N rounded up "
+                                                              "to a multiple of the friction models)"),
+    dataset: Optional[Path] = typer.Option(None, "--dataset", help="evaluate on this fresh dataset instead"),
+    seed: Optional[int] = typer.Option(None, "--seed", help="seed of the fresh design [default: training seed + 1]"),
+    design: Optional[str] = typer.Option(None, "--design", help="lhs or sobol [default: not the training design]"),
+    baseline: List[Path] = typer.Option([], "--baseline", help="saved baseline model to compare (repeatable)"),
+    workers: Optional[int] = typer.Option(None, "--workers", "-w", help="solver processes [default: all cores]"),
+    level: float = typer.Option(0.9, "--level", help="interval level for the coverage"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
+    as_json: bool = typer.Option(False, "--json", help="print the targets as JSON"),
+) -> None:
+    """Compare a model with fresh physics runs; write the markdown report with plots and metrics.json."""
+    from surrogates.api import evaluate_model
+
+    from ..evaluation_report import write_report
+
+    with _warnings_as_lines():
+        result = evaluate_model(model_dir, fresh=fresh, dataset=dataset, out_dir=out, seed=seed, design=design,
+                                workers=workers, baselines=baseline, level=level, progress=not quiet)
+        path = write_report(result, out)
+    targets = result.summary["targets"]
+    if as_json:
+        typer.echo(json.dumps({"report": str(path), "targets": targets}, indent=2))
+        return
+    for t in targets:
+        thr = t["threshold"]
+        typer.echo(f"{'pass' if t['pass'] else 'FAIL'}  {t['target']}: {t['value']:.4g} {t['rule']} {thr}")
+    typer.echo(f"report -> {path}")
+
+
+@app.command("predict")
+def predict_cmd(
+    model_dir: Path = typer.Argument(..., help="saved model directory"),
+    speed: Optional[float] = typer.Option(None, "--speed", help="shaft speed [r/min]"),
+    fx: Optional[float] = typer.Option(None, "--fx", help="external load F_x [N]"),
+    fy: Optional[float] = typer.Option(None, "--fy", help="external load F_y [N]"),
+    fz: Optional[float] = typer.Option(None, "--fz", help="external (axial) load F_z [N]"),
+    friction: Optional[str] = typer.Option(None, "--friction", help="friction model the surrogate was trained on"),
+    params: List[str] = typer.Option([], "--param", help="another input by path, e.g. "
+                                                         "--param bearing.diametral_clearance=6e-6"),
+    spectrum: bool = typer.Option(False, "--spectrum", help="include the predicted spectra (with --json)"),
+    interval: Optional[float] = typer.Option(None, "--interval", help="add a central interval, e.g. 0.9 "
+                                                                      "(ensemble, gp)"),
+    strict: bool = typer.Option(False, "--strict", help="refuse to extrapolate outside the training ranges"),
+    as_json: bool = typer.Option(False, "--json", help="print as JSON"),
+) -> None:
+    """Answer for given conditions from a saved model (microseconds instead of a solver run)."""
+    from surrogates.api import predict
+    from surrogates.io import load_model
+
+    mdl = load_model(model_dir)
+    given = {"speed": speed, "fx": fx, "fy": fy, "fz": fz}
+    cond = {OPTION_PATHS[opt]: v for opt, v in given.items() if v is not None}
+    for k, v in _parse_assignments(params, "--param").items():
+        cond[k] = float(v)
+    if friction is not None:
+        cond["friction_model"] = friction
+    missing = [c for c in mdl.feature_spec_.inputs if c not in cond]
+    if missing:
+        flags = {p: f"--{o}" for o, p in OPTION_PATHS.items()}
+        raise ValueError("the model needs " + ", ".join(flags.get(c, f"--param {c}=...") for c in missing))
+    if "friction_model" not in cond and len(mdl.feature_spec_.friction_models) > 1:
+        raise ValueError(f"--friction is needed; the model knows {list(mdl.feature_spec_.friction_models)}")
+    if spectrum and not as_json:
+        raise ValueError("--spectrum prints arrays: use it with --json")
+    with _warnings_as_lines():
+        rows = predict(mdl, {k: [v] for k, v in cond.items()}, spectra=spectrum, interval=interval,
+                       extrapolation="error" if strict else "warn")
+    row = rows[0]
+    if as_json:
+        typer.echo(json.dumps(row, indent=2))
+        return
+    for t, v in row["outputs"].items():
+        line = f"{t:<34} {v:.6g} {row['units'].get(t, '')}"
+        if "interval" in row:
+            lo, hi = row["interval"][t]
+            line += f"   [{lo:.4g}, {hi:.4g}] ({interval:.0%})"
+        typer.echo(line)

@@ -76,7 +76,10 @@ class MLPSurrogate(Surrogate):
         check_range(owner, "max_harmonics", self.max_harmonics, 1, 4096, integer=True)
         check_range(owner, "spectral_weight", self.spectral_weight, 0, 1e6, lo_open=True)
         check_choice(owner, "schedule", self.schedule, SCHEDULES)
-        self._train_config()   # validates the optimiser settings
+        try:
+            self._train_config()   # validates the optimiser settings
+        except ValueError as exc:
+            raise ValueError(str(exc).replace("TrainConfig.", f"{owner}.")) from None
 
     def _train_config(self, description: str = "mlp") -> TrainConfig:
         return TrainConfig(max_epochs=self.max_epochs, batch_size=self.batch_size, learning_rate=self.learning_rate,

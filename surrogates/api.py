@@ -1,0 +1,198 @@
+"""Workflows callable without the CLI: train a model from a dataset, evaluate it on fresh physics,
+answer a query from a saved model.
+
+* :func:`train_model` (:class:`TrainJob`) reads a dataset, fits the named architecture, saves it.
+* :func:`fresh_sweep` / :func:`generate_fresh` draw new operating points inside the training ranges
+  with another seed and design and run the solver on them through ``rbs_data`` (resumable).
+* :func:`evaluate_model` compares a saved model (and baselines) with such a fresh dataset.
+* :func:`predict` answers for given conditions, JSON-able.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from .data import FRICTION_COLUMN, SurrogateData, load_dataset
+from .evaluation import EvaluationResult, evaluate
+from .io import load_model, save_model
+from .models import Surrogate, make_model
+
+
+@dataclass(frozen=True)
+class TrainJob:
+    """One training run: ``dataset`` (path) -> ``architecture`` with ``params`` -> saved at ``out``.
+
+    ``seed`` overrides the model's seed; ``max_cases`` keeps a seeded random subset of the dataset;
+    ``checkpoint`` lets an ensemble resume from finished members (kept in ``out/checkpoints``).
+    """
+
+    dataset: str
+    out: str
+    architecture: str = "mlp"
+    params: Mapping[str, Any] = field(default_factory=dict)
+    seed: int | None = None
+    max_cases: int | None = None
+    checkpoint: bool = True
+
+    def __post_init__(self):
+        from .models import available_architectures
+        if self.architecture not in available_architectures():
+            raise KeyError(f"unknown surrogate architecture {self.architecture!r}; "
+                           f"known: {list(available_architectures())}")
+        if self.seed is not None and (not isinstance(self.seed, int) or not 0 <= self.seed < 2**32):
+            raise ValueError(f"TrainJob.seed = {self.seed!r}; must be an integer in [0, 4294967295]")
+        if self.max_cases is not None and (not isinstance(self.max_cases, int) or self.max_cases < 2):
+            raise ValueError(f"TrainJob.max_cases = {self.max_cases!r}; must be an integer >= 2")
+
+
+def build_model(architecture: str, params: Mapping[str, Any] | None = None, seed: int | None = None) -> Surrogate:
+    """An unfitted model; ``seed`` (if given) is set on it (and on an ensemble's member template)."""
+    params = dict(params or {})
+    if seed is not None:
+        params["seed"] = seed
+    return make_model(architecture, **params)
+
+
+def train_model(job: TrainJob, data: SurrogateData | None = None) -> tuple[Surrogate, dict]:
+    """Fit and save; returns (model, info with timings and sizes)."""
+    t0 = time.perf_counter()
+    data = data if data is not None else load_dataset(job.dataset)
+    if job.max_cases is not None and len(data) > job.max_cases:
+        rows = np.sort(np.random.default_rng(job.seed or 0).choice(len(data), job.max_cases, replace=False))
+        data = data.subset(rows)
+    model = build_model(job.architecture, job.params, job.seed)
+    t_read = time.perf_counter() - t0
+    fit_kw = {}
+    if job.architecture == "ensemble" and job.checkpoint:
+        fit_kw["checkpoint_dir"] = os.path.join(job.out, "checkpoints")
+    t1 = time.perf_counter()
+    model.fit(data, **fit_kw)
+    t_fit = time.perf_counter() - t1
+    save_model(model, job.out)
+    info = {"architecture": job.architecture, "out": str(job.out), "n_cases": len(data),
+            "read_seconds": t_read, "fit_seconds": t_fit, "targets": list(model.target_names_),
+            "spectra": model.supports_spectra}
+    if hasattr(model, "train_result_"):
+        info["training"] = model.train_result_
+    return model, info
+
+
+# -- fresh physics ---------------------------------------------------------------------------------
+
+def fresh_sweep(training_metadata: Mapping[str, Any], n_cases: int, seed: int | None = None,
+                design: str | None = None):
+    """The training sweep with another design and seed: about ``n_cases`` cases inside its ranges.
+
+    ``n_cases`` is rounded up to a multiple of the number of friction models (the design is crossed
+    with them). The design defaults to Sobol for an LHS/grid training set and LHS for a Sobol one;
+    the seed defaults to the training seed + 1. The same design and seed as training is refused.
+    """
+    import rbs_data
+
+    sweep_dict = training_metadata.get("sweep")
+    if not isinstance(sweep_dict, Mapping):
+        raise ValueError("the model's training metadata has no sweep definition; evaluate it on a fresh "
+                         "dataset you generated (--dataset PATH)")
+    if not isinstance(n_cases, int) or n_cases < 1:
+        raise ValueError(f"fresh = {n_cases!r}; must be an integer number of cases >= 1")
+    train = rbs_data.SweepDefinition.from_dict(sweep_dict, source="training sweep")
+    kind = design or ("lhs" if train.design.kind == "sobol" else "sobol")
+    if kind not in ("lhs", "sobol"):
+        raise ValueError(f"design = {kind!r}; a fresh set needs a continuous design: 'lhs' or 'sobol'")
+    seed = train.design.seed + 1 if seed is None else seed
+    if kind == train.design.kind and seed == train.design.seed:
+        raise ValueError(f"design {kind!r} with seed {seed} is the training set's own; choose another seed or design")
+    d = train.to_dict()
+    params = {}
+    for path, spec in d["parameters"].items():
+        if "values" in spec:
+            vals = spec["values"]
+            if any(isinstance(v, int) and not isinstance(v, bool) for v in vals):
+                raise ValueError(f"training sweep varies the integer parameter {path!r} on a grid; a fresh "
+                                 "continuous design cannot draw it")
+            spec = {"low": float(min(vals)), "high": float(max(vals))}
+        spec = {k: v for k, v in spec.items() if k != "n"}
+        params[path] = spec
+    n_points = math.ceil(n_cases / len(train.friction_models))
+    d.update(parameters=params, design={"kind": kind, "seed": int(seed), "n_samples": int(n_points)},
+             name=f"{train.name}-fresh-{kind}-{seed}")
+    return rbs_data.SweepDefinition.from_dict(d, source="fresh sweep")
+
+
+def generate_fresh(training_metadata: Mapping[str, Any], n_cases: int, out_dir: str | os.PathLike,
+                   seed: int | None = None, design: str | None = None, workers: int | None = None,
+                   progress: bool = True) -> SurrogateData:
+    """Run the solver on a fresh sweep (resumable in ``out_dir``) and read it back."""
+    import rbs_data
+
+    sweep = fresh_sweep(training_metadata, n_cases, seed, design)
+    rbs_data.generate(sweep, out_dir, workers=workers, progress=progress)
+    return load_dataset(out_dir)
+
+
+def evaluate_model(model: Surrogate | str | os.PathLike, *, fresh: int | None = None,
+                   dataset: str | os.PathLike | None = None, out_dir: str | os.PathLike | None = None,
+                   seed: int | None = None, design: str | None = None, workers: int | None = None,
+                   baselines: Sequence[str | os.PathLike] | Mapping[str, Surrogate] = (), level: float = 0.9,
+                   progress: bool = True) -> EvaluationResult:
+    """Evaluate a model (object or saved directory) against fresh physics.
+
+    Either ``fresh`` (number of new cases, generated into ``out_dir/fresh_data``) or ``dataset`` (an
+    existing fresh dataset). ``baselines``: saved model directories or {name: model}.
+    """
+    if (fresh is None) == (dataset is None):
+        raise ValueError("give exactly one of fresh (a number of new cases) or dataset (a path)")
+    mdl = load_model(model) if isinstance(model, (str, os.PathLike)) else model
+    if dataset is not None:
+        data = load_dataset(dataset)
+    else:
+        if out_dir is None:
+            raise ValueError("out_dir is needed to hold the fresh dataset")
+        data = generate_fresh(mdl.training_metadata_, fresh, Path(out_dir) / "fresh_data", seed, design, workers,
+                              progress)
+    base = {}
+    if isinstance(baselines, Mapping):
+        base = dict(baselines)
+    else:
+        for b in baselines:
+            bm = load_model(b)
+            base[f"{bm.architecture}:{Path(b).name}"] = bm
+    name = Path(model).name if isinstance(model, (str, os.PathLike)) else None
+    return evaluate(mdl, data, name=name, level=level, baselines=base)
+
+
+# -- queries ---------------------------------------------------------------------------------------
+
+def predict(model: Surrogate | str | os.PathLike, conditions: Mapping[str, Any] | pd.DataFrame, *,
+            spectra: bool = False, interval: float | None = None, extrapolation: str = "warn") -> list[dict]:
+    """Answers for the given conditions, one dict per row: inputs, targets (with units where known),
+    optionally the ``interval`` (e.g. 0.9) bounds and the spectra (frequencies in Hz)."""
+    mdl = load_model(model) if isinstance(model, (str, os.PathLike)) else model
+    frame = mdl.feature_spec_.to_frame(conditions)
+    values = mdl.predict(frame, extrapolation=extrapolation)
+    units = mdl.training_metadata_.get("units", {})
+    bounds = mdl.predict_interval(frame, interval, extrapolation="ignore") if interval else None
+    spec = mdl.predict_spectra(frame, extrapolation="ignore") if spectra else None
+    out = []
+    for i in range(len(frame)):
+        row = {"inputs": {c: (frame[c].iloc[i] if c == FRICTION_COLUMN else float(frame[c].iloc[i]))
+                          for c in frame.columns},
+               "outputs": {t: float(values[i, j]) for j, t in enumerate(mdl.target_names_)},
+               "units": {t: units.get(t, "") for t in mdl.target_names_}}
+        if bounds is not None:
+            row["interval"] = {"level": interval,
+                               **{t: [float(bounds[0][i, j]), float(bounds[1][i, j])]
+                                  for j, t in enumerate(mdl.target_names_)}}
+        if spec is not None:
+            row["spectra"] = {"frequencies_hz": mdl.frequencies_.tolist(),
+                              **{ch: spec[i, c].tolist() for c, ch in enumerate(mdl.spectral_channels_)}}
+        out.append(row)
+    return out

@@ -1,0 +1,266 @@
+"""Compare a surrogate with fresh physics runs: every figure of the evaluation report.
+
+:func:`evaluate` takes a fitted model and a fresh dataset (other seed and design than the training
+set, inside its ranges) and returns an :class:`EvaluationResult`: a JSON-able ``summary`` (per output
+and per friction model: R², median and 95th-percentile relative error, interval coverage; per spectrum:
+dominant-peak bin agreement, peak frequency and amplitude error, log-spectral distance; regimes of
+irregular physics; baselines; the issue's targets with pass/fail), a per-case ``cases`` frame for plots
+and the true and predicted spectra.
+
+Regimes (found in the fresh physics, not in the model):
+``contact_loss``: some ball of a bearing is unloaded part of the time (``unloaded_fraction`` > 0);
+``harmonic_peak``: the dominant peak of θ̈_x is a harmonic k >= 2 of the ball-pass frequency (a
+harmonic meets the ~150 Hz tilting mode); ``peak_competition``: the two strongest ball-pass lines of
+θ̈_x are within 1 dB, so which one is "dominant" hangs on a fraction of a dB; ``non_periodic``: more
+than 0.1 % of the θ̈_x spectral energy lies off the ball-pass harmonics (sub-harmonics, chaos).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+import pandas as pd
+
+from . import metrics
+from .data import FRICTION_COLUMN, SurrogateData
+from .spectra import HarmonicBasis
+
+HEADLINE = ("rms_theta_x_ddot", "rms_theta_y_ddot", "ptp_theta_x_ddot", "ptp_theta_y_ddot")
+REGIME_CHANNEL = "theta_x_ddot"
+NON_PERIODIC_SHARE = 1e-3
+COMPETITION_DB = 1.0
+
+
+@dataclass(frozen=True)
+class Targets:
+    """The issue's acceptance targets (relative errors as fractions)."""
+
+    rms_median: float = 0.02
+    rms_p95: float = 0.08
+    ptp_median: float = 0.03
+    ptp_p95: float = 0.10
+    peak_same_bin: float = 0.95
+    coverage_low: float = 0.80
+    coverage_high: float = 0.95
+
+
+@dataclass
+class EvaluationResult:
+    """``summary``: every figure (JSON-able); ``cases``: one row per fresh case; ``spectra``:
+    {"frequencies": (M,), channel: {"true": (n, M), "pred": (n, M)}}."""
+
+    summary: dict
+    cases: pd.DataFrame = field(repr=False)
+    spectra: dict = field(repr=False)
+
+
+def evaluate(model, fresh: SurrogateData, *, name: str | None = None, level: float = 0.9,
+             floor_db: float = -60.0, baselines: Mapping[str, Any] | None = None,
+             targets: Targets = Targets()) -> EvaluationResult:
+    """Evaluate ``model`` (and optional ``baselines`` {name: model}) on the fresh dataset."""
+    if len(fresh) == 0:
+        raise ValueError("the fresh dataset has no successful cases to evaluate on")
+    frame = fresh.frame
+    inputs = fresh.input_frame()
+    name = name or model.architecture
+    t0 = time.perf_counter()
+    pred = model.predict(inputs)
+    t_pred = time.perf_counter() - t0
+    interval = model.predict_interval(inputs, level) if model.supports_std else None
+
+    cases = inputs.copy()
+    summary: dict[str, Any] = {
+        "model": {"name": name, "architecture": model.architecture, "n_train_cases": int(model.n_train_cases_)},
+        "fresh": _fresh_info(fresh),
+        "level": level, "floor_db": floor_db,
+        "predict_seconds": t_pred, "scalars": {}, "spectra": {},
+    }
+    models = frame[FRICTION_COLUMN].astype(str).to_numpy()
+    for j, tname in enumerate(model.target_names_):
+        if tname not in frame.columns:
+            continue
+        y = frame[tname].to_numpy(dtype=np.float64)
+        cases[f"true_{tname}"] = y
+        cases[f"pred_{tname}"] = pred[:, j]
+        cases[f"relerr_{tname}"] = metrics.relative_error(y, pred[:, j])
+        lo = hi = None
+        if interval is not None:
+            lo, hi = interval[0][:, j], interval[1][:, j]
+            cases[f"low_{tname}"], cases[f"high_{tname}"] = lo, hi
+        summary["scalars"][tname] = _scalar_block(y, pred[:, j], lo, hi, models)
+
+    spectra_out: dict[str, Any] = {"frequencies": fresh.frequencies}
+    if model.supports_spectra:
+        spectra_out.update(_spectral(model, fresh, inputs, models, cases, summary, floor_db))
+
+    cases_regimes = _regimes(fresh, model)
+    for k, v in cases_regimes.items():
+        cases[f"regime_{k}"] = v
+    summary["regimes"] = _regime_summary(cases, cases_regimes, model)
+
+    if baselines:
+        summary["baselines"] = {}
+        for bname, bmodel in baselines.items():
+            bpred = bmodel.predict(inputs)
+            block = {}
+            for j, tname in enumerate(bmodel.target_names_):
+                if tname in frame.columns:
+                    y = frame[tname].to_numpy(dtype=np.float64)
+                    cases[f"pred_{bname}_{tname}"] = bpred[:, j]
+                    block[tname] = metrics.error_summary(y, bpred[:, j])
+            summary["baselines"][bname] = {"architecture": bmodel.architecture, "scalars": block}
+    summary["targets"] = check_targets(summary, targets)
+    return EvaluationResult(summary, cases, spectra_out)
+
+
+def _fresh_info(fresh: SurrogateData) -> dict:
+    frame = fresh.frame
+    info = {"n_cases": int(len(fresh)),
+            "per_friction_model": {str(k): int(v) for k, v in frame[FRICTION_COLUMN].value_counts().sort_index().items()},
+            "input_ranges": {c: [float(frame[c].min()), float(frame[c].max())] for c in fresh.inputs}}
+    sweep = fresh.metadata.get("sweep")
+    if isinstance(sweep, Mapping):
+        info["design"] = sweep.get("design")
+        info["sweep"] = sweep.get("name")
+    return info
+
+
+def _scalar_block(y, p, lo, hi, models) -> dict:
+    block = {"all": metrics.error_summary(y, p), "by_friction_model": {}}
+    if lo is not None:
+        block["all"]["coverage"] = metrics.interval_coverage(y, lo, hi)
+    for m in sorted(set(models)):
+        sel = models == m
+        b = metrics.error_summary(y[sel], p[sel])
+        if lo is not None:
+            b["coverage"] = metrics.interval_coverage(y[sel], lo[sel], hi[sel])
+        block["by_friction_model"][m] = b
+    return block
+
+
+def _spectral(model, fresh, inputs, models, cases, summary, floor_db) -> dict:
+    out = {}
+    pred_all = model.predict_spectra(inputs)                       # (n, C, M)
+    freqs = np.asarray(model.frequencies_)
+    if len(freqs) != len(fresh.frequencies) or not np.allclose(freqs, fresh.frequencies):
+        raise ValueError(f"the fresh dataset's frequency axis ({len(fresh.frequencies)} bins to "
+                         f"{fresh.frequencies[-1]:g} Hz) differs from the model's ({len(freqs)} bins to "
+                         f"{freqs[-1]:g} Hz): generate it with the training settings")
+    spec = _spectral_targets(model)
+    for c, ch in enumerate(model.spectral_channels_):
+        if ch not in fresh.spectra:
+            continue
+        true = np.asarray(fresh.spectra[ch], dtype=np.float64)
+        pred = pred_all[:, c, :]
+        pk = metrics.peak_errors(freqs, true, pred)
+        lsd = metrics.log_spectral_distance(true, pred, floor_db)
+        fb = spec.base(inputs)
+        rep = spec.basis.decode(spec.basis.encode(true, fb), fb)
+        rep_pk = metrics.peak_errors(freqs, true, rep)
+        cases[f"peak_true_hz_{ch}"] = pk["true_peak_hz"]
+        cases[f"peak_pred_hz_{ch}"] = pk["pred_peak_hz"]
+        cases[f"peak_same_bin_{ch}"] = pk["same_bin"]
+        cases[f"peak_amp_relerr_{ch}"] = pk["amp_rel_error"]
+        cases[f"lsd_db_{ch}"] = lsd
+        block = {"all": _spectral_block(pk, lsd), "by_friction_model": {},
+                 "representation": {"peak_same_bin_rate": float(np.mean(rep_pk["same_bin"])),
+                                    "lsd_db": metrics.distribution(metrics.log_spectral_distance(true, rep, floor_db))}}
+        for m in sorted(set(models)):
+            sel = models == m
+            block["by_friction_model"][m] = _spectral_block({k: v[sel] for k, v in pk.items()}, lsd[sel])
+        summary["spectra"][ch] = block
+        out[ch] = {"true": true, "pred": pred}
+    return out
+
+
+def _spectral_block(pk: dict, lsd: np.ndarray) -> dict:
+    return {"n": int(len(lsd)), "peak_same_bin_rate": float(np.mean(pk["same_bin"])) if len(lsd) else float("nan"),
+            "peak_freq_error_hz": metrics.distribution(pk["freq_error_hz"]),
+            "peak_amp_rel_error": metrics.distribution(pk["amp_rel_error"]),
+            "lsd_db": metrics.distribution(lsd)}
+
+
+def _spectral_targets(model):
+    first = model.members_[0] if hasattr(model, "members_") else model
+    return first.spectral_
+
+
+def _regimes(fresh: SurrogateData, model) -> dict[str, np.ndarray]:
+    frame = fresh.frame
+    n = len(frame)
+    out: dict[str, np.ndarray] = {}
+    unl = [c for c in ("unloaded_fraction_left", "unloaded_fraction_right") if c in frame.columns]
+    if unl:
+        out["contact_loss"] = (frame[unl].to_numpy(dtype=np.float64) > 0).any(axis=1)
+    pk_col = f"peak_freq_{REGIME_CHANNEL}"
+    if pk_col in frame.columns and "f_bpfo" in frame.columns:
+        order = frame[pk_col].to_numpy(dtype=np.float64) / frame["f_bpfo"].to_numpy(dtype=np.float64)
+        out["harmonic_peak"] = np.rint(order) >= 2
+    if REGIME_CHANNEL in fresh.spectra and "f_bpfo" in frame.columns and len(fresh.frequencies) > 1:
+        fb = frame["f_bpfo"].to_numpy(dtype=np.float64)
+        basis = HarmonicBasis.for_axis(fresh.frequencies, float(fb.min()))
+        s = fresh.spectra[REGIME_CHANNEL]
+        amps = np.nan_to_num(basis.encode(s, fb), nan=0.0)
+        top2 = -np.sort(-amps, axis=1)[:, :2]
+        if top2.shape[1] == 2:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                out["peak_competition"] = top2[:, 1] / top2[:, 0] >= 10 ** (-COMPETITION_DB / 20)
+        out["non_periodic"] = basis.residual_fraction(s, fb) > NON_PERIODIC_SHARE
+    return {k: np.asarray(v, dtype=bool).reshape(n) for k, v in out.items()}
+
+
+def _regime_summary(cases: pd.DataFrame, regimes: dict[str, np.ndarray], model) -> dict:
+    out = {}
+    for name, flag in regimes.items():
+        entry: dict[str, Any] = {"n": int(flag.sum()), "share": float(flag.mean()), "inside": {}, "outside": {}}
+        for side, sel in (("inside", flag), ("outside", ~flag)):
+            for t in HEADLINE:
+                if f"true_{t}" in cases:
+                    entry[side][t] = metrics.error_summary(cases.loc[sel, f"true_{t}"].to_numpy(),
+                                                           cases.loc[sel, f"pred_{t}"].to_numpy())
+                    if f"low_{t}" in cases:
+                        y = cases.loc[sel, f"true_{t}"].to_numpy()
+                        entry[side][t]["coverage"] = (metrics.interval_coverage(
+                            y, cases.loc[sel, f"low_{t}"].to_numpy(), cases.loc[sel, f"high_{t}"].to_numpy())
+                            if sel.any() else float("nan"))
+            col = f"peak_same_bin_{REGIME_CHANNEL}"
+            if col in cases and sel.any():
+                entry[side]["peak_same_bin_rate"] = float(cases.loc[sel, col].mean())
+        out[name] = entry
+    return out
+
+
+def check_targets(summary: dict, targets: Targets = Targets()) -> list[dict]:
+    """Each acceptance target with its measured value and pass/fail."""
+    rows = []
+
+    def add(name, value, rule, threshold, ok):
+        rows.append({"target": name, "value": value, "rule": rule, "threshold": threshold, "pass": bool(ok)})
+
+    for t in HEADLINE:
+        block = summary["scalars"].get(t)
+        if block is None:
+            continue
+        kind = "rms" if t.startswith("rms_") else "ptp"
+        med, p95 = getattr(targets, f"{kind}_median"), getattr(targets, f"{kind}_p95")
+        a = block["all"]
+        add(f"{t} median relative error", a["median_rel_error"], "<=", med, a["median_rel_error"] <= med)
+        add(f"{t} 95th percentile relative error", a["p95_rel_error"], "<=", p95, a["p95_rel_error"] <= p95)
+        if "coverage" in a:
+            lo, hi = targets.coverage_low, targets.coverage_high
+            add(f"{t} {summary['level']:.0%} interval coverage", a["coverage"], "in", [lo, hi],
+                lo <= a["coverage"] <= hi)
+    for ch, block in summary["spectra"].items():
+        r = block["all"]["peak_same_bin_rate"]
+        add(f"{ch} dominant peak in the right bin", r, ">=", targets.peak_same_bin, r >= targets.peak_same_bin)
+    for bname, b in summary.get("baselines", {}).items():
+        for t in HEADLINE:
+            if t in b["scalars"] and t in summary["scalars"]:
+                mine, theirs = summary["scalars"][t]["all"], b["scalars"][t]
+                for stat in ("median_rel_error", "p95_rel_error"):
+                    add(f"{t} {stat.replace('_', ' ')} vs {bname}", mine[stat], "<=", theirs[stat],
+                        mine[stat] <= theirs[stat])
+    return rows
