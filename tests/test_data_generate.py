@@ -170,3 +170,24 @@ def test_bad_backend_arguments_fail_before_any_work(tmp_path):
     with pytest.raises(ValueError, match="workers = -1 must be >= 0"):
         generate(tiny_sweep(), tmp_path / "ds", workers=-1)
     assert not (tmp_path / "ds").exists()
+
+
+def test_tasks_are_pulled_lazily():
+    from rbs_data.backends import InlineBackend
+    pulled = []
+
+    def tasks():
+        for i in range(100):
+            pulled.append(i)
+            yield i
+
+    results = InlineBackend().map_unordered(lambda t: t * 2, tasks(), max_in_flight=4)
+    first = next(results)
+    assert len(pulled) <= 5                  # at most max_in_flight (+ the replacement) pulled, not the sweep
+    assert sorted([first] + list(results)) == [2 * i for i in range(100)]
+
+
+def test_progress_bar_reports_cases_and_failures(tmp_path, capsys):
+    generate(tiny_sweep(), tmp_path / "ds", workers=0, progress=True)
+    err = capsys.readouterr().err
+    assert "6/6" in err and "0 failed" in err and "/s" in err
