@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import shutil
 import sys
@@ -60,18 +61,27 @@ def _run(label: str, make_backend, sweep: SweepDefinition, root: Path) -> dict:
 
 def scaling(args) -> dict:
     sweep = sweep40(args.preset)
-    root = Path(tempfile.mkdtemp(prefix="rbs_bench_"))
-    try:
-        runs = [_run("local-1", lambda: ProcessBackend(1), sweep, root),
-                _run("local-2", lambda: ProcessBackend(2), sweep, root),
-                _run("dask-2", lambda: DaskBackend(n_workers=2), sweep, root)]
-        frames = [read_dataset(root / r["backend"]).frame.drop(columns=["wall_time_s"]) for r in runs]
-        identical = all(f.equals(frames[0]) for f in frames[1:])
-    finally:
-        shutil.rmtree(root, ignore_errors=True)
-    by = {r["backend"]: r for r in runs}
+    backends = {"local-1": lambda: ProcessBackend(1), "local-2": lambda: ProcessBackend(2),
+                "dask-2": lambda: DaskBackend(n_workers=2)}
+    all_runs, identical = [], True
+    for rep in range(args.repeat):
+        root = Path(tempfile.mkdtemp(prefix="rbs_bench_"))
+        try:
+            runs = [_run(label, make, sweep, root) for label, make in backends.items()]
+            frames = [read_dataset(root / r["backend"]).frame.drop(columns=["wall_time_s"]) for r in runs]
+            identical &= all(f.equals(frames[0]) for f in frames[1:])
+        finally:
+            shutil.rmtree(root, ignore_errors=True)
+        for r in runs:
+            r["repeat"] = rep
+        all_runs += runs
+    # best of the repeats per backend: the machine is shared, the fastest run is the least disturbed
+    by = {label: min((r for r in all_runs if r["backend"] == label), key=lambda r: r["compute_s"])
+          for label in backends}
+    runs = list(by.values())
     res = {
-        "sweep": "bench40", "preset": args.preset, "runs": runs, "identical_rows": identical,
+        "sweep": "bench40", "preset": args.preset, "repeats": args.repeat, "best_runs": runs,
+        "all_runs": all_runs, "identical_rows": identical, "load_average_after": list(os.getloadavg()),
         "speedup_1_to_2_warm": by["local-2"]["cases_per_s_warm"] / by["local-1"]["cases_per_s_warm"],
         "speedup_1_to_2_end_to_end": by["local-2"]["cases_per_s_end_to_end"] / by["local-1"]["cases_per_s_end_to_end"],
         "dask_overhead_warm": by["dask-2"]["compute_s"] / by["local-2"]["compute_s"] - 1.0,
@@ -110,6 +120,7 @@ def main(argv=None) -> int:
     sub = ap.add_subparsers(dest="cmd", required=True)
     a = sub.add_parser("scaling", help="40 cases: local 1 and 2 workers, Dask 2 workers")
     a.add_argument("--preset", default="paper", help="settings preset of the 40 cases (paper: ~1 s per case)")
+    a.add_argument("--repeat", type=int, default=1, help="repeat and report the best run per backend")
     b = sub.add_parser("large", help="the 10,000-case fast-preset sweep")
     b.add_argument("--sweep", default="large")
     b.add_argument("--out", required=True)
