@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import os
 import platform
 import subprocess
 import tempfile
+import warnings
 from importlib import metadata
 from pathlib import Path
 from typing import Any, Iterable, Mapping
@@ -53,6 +55,7 @@ def configure(tracking_uri: str | None = None, experiment: str = "rbs",
     import mlflow
 
     uri = tracking_uri or default_tracking_uri(workdir)
+    os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")
     mlflow.set_tracking_uri(uri)
     mlflow.set_registry_uri(uri)
     exp = mlflow.get_experiment_by_name(experiment)
@@ -158,7 +161,10 @@ def log_dataset(frame, path: "str | Path", name: str, context: str, digest: str)
     import mlflow
     import mlflow.data
 
-    ds = mlflow.data.from_pandas(frame, source=str(Path(path).resolve()), name=name, digest=digest)
+    with warnings.catch_warnings():
+        # A local directory "can be interpreted in multiple ways" by MLflow's source registry; it is one.
+        warnings.filterwarnings("ignore", message="The specified dataset source", category=UserWarning)
+        ds = mlflow.data.from_pandas(frame, source=str(Path(path).resolve()), name=name, digest=digest)
     mlflow.log_input(ds, context=context)
 
 
@@ -212,10 +218,20 @@ def log_surrogate(model, model_dir: "str | Path", input_example, name: str = "mo
     example = input_example.reset_index(drop=True)
     output = model.predict_frame(example, extrapolation="ignore")
     signature = infer_signature(example, output, params={"extrapolation": "warn"})
-    return mlflow.pyfunc.log_model(name=name, python_model=SurrogatePyfunc(),
-                                   artifacts={PYFUNC_ARTIFACT: str(model_dir)}, signature=signature,
-                                   input_example=example, pip_requirements=pip_requirements(),
-                                   tags=dict(tags or {}))
+    # The wrapper is pickled by reference (pipelines.tracking.SurrogatePyfunc) and the explicit
+    # signature validates the inputs, so MLflow's advice on models-from-code and type hints is noise.
+    pyfunc_log = logging.getLogger("mlflow.pyfunc")
+    level = pyfunc_log.level
+    pyfunc_log.setLevel(logging.ERROR)
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=".*type hints.*", category=UserWarning)
+            return mlflow.pyfunc.log_model(name=name, python_model=SurrogatePyfunc(),
+                                           artifacts={PYFUNC_ARTIFACT: str(model_dir)}, signature=signature,
+                                           input_example=example, pip_requirements=pip_requirements(),
+                                           tags=dict(tags or {}))
+    finally:
+        pyfunc_log.setLevel(level)
 
 
 # --------------------------------------------------------------------------- registry
@@ -299,6 +315,7 @@ def resolve_model(uri: "str | Path", dst: "str | Path | None" = None, tracking_u
         import mlflow
         from mlflow.exceptions import MlflowException
 
+        os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")
         mlflow.set_tracking_uri(tracking_uri or default_tracking_uri())
         mlflow.set_registry_uri(tracking_uri or default_tracking_uri())
         target = Path(dst) if dst is not None else Path(tempfile.mkdtemp(prefix="rbs-model-"))

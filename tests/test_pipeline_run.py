@@ -296,3 +296,43 @@ def test_dry_run_and_configs_list(tmp_path, capsys, monkeypatch):
     assert "default" in listed and "large" in listed and " 256 + " in listed
     assert main(["run", "tiny.toml", "--workers", "1", "--scheduler", "tcp://h:1", "--dry-run"]) == 2
     assert "give one of --workers, --scheduler, --dask-local" in capsys.readouterr().err
+
+
+def test_resolve_model_uris_and_paths(runs, tmp_path):
+    from pipelines.tracking import resolve_model
+    root, uri, first, *_ = runs
+    saved = Path(first.models["gp"].model_dir)
+    assert resolve_model(saved) == saved                                   # a saved surrogate: as is
+    v = first.models["gp"].version
+    by_version = resolve_model(f"models:/tiny-surrogate/{v}", dst=tmp_path / "v", tracking_uri=uri)
+    assert (by_version / "config.json").read_text() == (saved / "config.json").read_text()
+    mlflow_dir = by_version.parent.parent                                  # <download>/artifacts/<dir>
+    assert (mlflow_dir / "MLmodel").is_file() and resolve_model(mlflow_dir) == by_version
+    by_run = resolve_model(f"runs:/{first.models['gp'].train_run_id}/model", dst=tmp_path / "r", tracking_uri=uri)
+    assert (by_run / "config.json").read_text() == (saved / "config.json").read_text()
+    with pytest.raises(FileNotFoundError, match="neither a saved surrogate"):
+        resolve_model(f"runs:/{first.models['ens'].train_run_id}/figures", dst=tmp_path / "f", tracking_uri=uri)
+    with pytest.raises(ValueError, match="cannot resolve model 'models:/nope@champion'"):
+        resolve_model("models:/nope@champion", dst=tmp_path / "n", tracking_uri=uri)
+    with pytest.raises(FileNotFoundError, match="no model at"):
+        resolve_model(tmp_path / "missing")
+
+
+def test_design_loop_command_on_the_champion(runs, tmp_path, capsys):
+    from pipelines.cli import main
+    _, uri, *_ = runs
+    code = main(["design-loop", "models:/tiny-surrogate@champion", "--limit", "1e-3", "--load", "operating.force_z",
+                 "--speed-points", "4", "--load-points", "3", "--check", "1", "--out", str(tmp_path),
+                 "--tracking-uri", uri])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    assert "none " in out and "skf " in out and "solver check:" in out
+    assert (tmp_path / "region.png").is_file() and len(pd_read(tmp_path / "checks.csv")) == 2
+    assert main(["design-loop", "models:/tiny-surrogate@champion", "--limit", "1e-3", "--load",
+                 "operating.force_x", "--tracking-uri", uri, "--out", str(tmp_path)]) == 2
+    assert "load = 'operating.force_x' must be an input" in capsys.readouterr().err
+
+
+def pd_read(path):
+    import pandas as pd
+    return pd.read_csv(path)

@@ -1,0 +1,81 @@
+"""Tracking helpers without a store: URIs, the UI command line, metadata, digests, metric flattening."""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from pipelines import tracking
+from pipelines.run import ModelOutcome, _best, flat_metrics, headline_metrics
+
+
+def test_default_tracking_uri(monkeypatch, tmp_path):
+    monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
+    assert tracking.default_tracking_uri(tmp_path) == f"sqlite:///{tmp_path.resolve()}/mlflow.db"
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", "http://mlflow.example:5000")
+    assert tracking.default_tracking_uri(tmp_path) == "http://mlflow.example:5000"
+
+
+def test_ui_command_binds_localhost():
+    from pipelines.commands.run_cmds import ui_command
+    cmd = ui_command("sqlite:////x/mlflow.db", 5001)
+    assert cmd[:4] == [sys.executable, "-m", "mlflow", "ui"]
+    assert cmd[cmd.index("--host") + 1] == "127.0.0.1" and cmd[cmd.index("--port") + 1] == "5001"
+    assert cmd[cmd.index("--backend-store-uri") + 1] == "sqlite:////x/mlflow.db"
+    with pytest.raises(ValueError, match="--port = 0"):
+        ui_command("sqlite:////x/mlflow.db", 0)
+
+
+def test_ui_refuses_a_missing_store(tmp_path, monkeypatch, capsys):
+    from pipelines.cli import main
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
+    assert main(["ui"]) == 2
+    assert "no tracking store at" in capsys.readouterr().err
+
+
+def test_reproducibility_info(tmp_path):
+    info = tracking.reproducibility_info()
+    import solver
+    assert info["solver_version"] == solver.SOLVER_VERSION
+    assert info["lib.numpy"] == np.__version__ and info["lib.pandas"] == pd.__version__
+    assert info["git_commit"] == "none" or len(info["git_commit"]) == 40
+    assert tracking.git_commit(tmp_path) == (None, None)                 # not a checkout
+    assert tracking.library_versions(["no-such-package-rbs"]) == {"no-such-package-rbs": "not installed"}
+
+
+def test_frame_digest_sees_values_and_order():
+    f = pd.DataFrame({"case_id": ["a", "b"], "x": [1.0, 2.0]})
+    d = tracking.frame_digest(f, ["case_id", "x"])
+    assert d == tracking.frame_digest(f.copy(), ["case_id", "x"]) and len(d) == 16
+    assert d != tracking.frame_digest(f.assign(x=[1.0, 2.0 + 1e-12]), ["case_id", "x"])
+    assert d != tracking.frame_digest(f.iloc[::-1], ["case_id", "x"])
+
+
+def test_flat_metrics_and_headline():
+    summary = {"scalars": {t: {"all": {"median_rel_error": v, "p95_rel_error": 2 * v, "max_rel_error": 3 * v,
+                                       "r2_log10": 1 - v, "n": 8}, "by_friction_model": {"skf": {"n": 4}}}
+                           for t, v in (("rms_a", 0.1), ("rms_b", 0.3))},
+               "spectra": {}, "targets": [{"pass": True}, {"pass": False}]}
+    flat = flat_metrics({"scalars": summary["scalars"], "x": {"flag": True, "nan": float("nan"), "s": "text"}})
+    assert flat["scalars.rms_a.all.p95_rel_error"] == pytest.approx(0.2)
+    assert flat["scalars.rms_b.by_friction_model.skf.n"] == 4 and flat["x.flag"] == 1.0
+    assert "x.nan" not in flat and "x.s" not in flat
+    head = headline_metrics(summary, ["rms_a", "rms_b"])
+    assert head["eval.median_rel_error"] == pytest.approx(0.2) and head["eval.p95_rel_error"] == pytest.approx(0.4)
+    assert head["eval.r2_log10"] == pytest.approx(0.8) and "eval.coverage" not in head
+    assert head["eval.targets_passed"] == 1 and head["eval.targets_total"] == 2
+
+
+def test_best_model_choice():
+    def o(name, v):
+        return ModelOutcome(name, "x", "", "", False, 0.0, selection_value=v)
+    outs = {"a": o("a", 0.3), "b": o("b", 0.1), "c": o("c", math.nan), "d": o("d", 0.1)}
+    assert _best(outs, higher_is_better=False) == "b"          # ties: config order; NaN never wins
+    assert _best(outs, higher_is_better=True) == "a"
+    with pytest.raises(ValueError, match="no model produced a finite"):
+        _best({"c": o("c", math.nan)}, False)
