@@ -179,7 +179,7 @@ def plot_region(region: RegionMap, path: Path, checks: pd.DataFrame | None = Non
     fig, axes = plt.subplots(1, len(models), figsize=(4.2 * len(models) + 1, 4.2), squeeze=False,
                              constrained_layout=True)
     allv = np.log10(np.concatenate([region.median[m].ravel() for m in models]))
-    levels = np.linspace(np.floor(allv.min() * 4) / 4, np.ceil(allv.max() * 4) / 4, 25)
+    levels = np.arange(np.floor(allv.min() * 4) / 4, np.ceil(allv.max() * 4) / 4 + 0.125, 0.25)
     lim = math.log10(region.limit)
     cs = None
     for ax, m in zip(axes[0], models):
@@ -199,7 +199,8 @@ def plot_region(region: RegionMap, path: Path, checks: pd.DataFrame | None = Non
         ax.set_title(f"{m}: safe {frac['safe']:.0%}, uncertain {frac['uncertain']:.0%}", fontsize=9)
         ax.set_xlabel(LABELS.get(SPEED, SPEED))
         ax.set_ylabel(LABELS.get(region.load, region.load))
-    cb = fig.colorbar(cs, ax=axes[0].tolist(), shrink=0.9)
+    cb = fig.colorbar(cs, ax=axes[0].tolist(), shrink=0.9,
+                      ticks=np.arange(np.ceil(levels[0]), np.floor(levels[-1]) + 0.5, 1.0))
     cb.set_label(f"log10 predicted {region.target}")
     fixed = ", ".join(f"{k.split('.')[-1]}={v:g}" for k, v in region.fixed.items())
     fig.suptitle(f"{region.target} < {region.limit:g}: hatched = safe at the upper end of the {region.level:.0%} "
