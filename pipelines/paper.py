@@ -21,6 +21,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 STATS = ("rms_theta_x_ddot", "rms_theta_y_ddot", "ptp_theta_x_ddot", "ptp_theta_y_ddot")
+PEAKS = ("peak_amp_theta_x_ddot", "peak_amp_theta_y_ddot")      # dominant spectral peak amplitudes
 MODELS = ("none", "palmgren", "skf", "analytical")
 FRICTION = ("palmgren", "skf", "analytical")
 NAMES = {"none": "no friction", "palmgren": "Palmgren", "skf": "SKF", "analytical": "analytical"}
@@ -182,12 +183,16 @@ def evaluate_claims(case: dict, speed, load) -> list[Claim]:
     newton = lambda v: f"{v:.0f} N"  # noqa: E731
 
     # -- 3.1, Figures 2 and 3
-    want = ["none", "analytical", "palmgren", "skf"]
-    got = {s: _order(case_tbl[s]) for s in STATS}
-    claims.append(Claim("fig2-order", "Fig. 2", "At 3000 r/min and 50 N the amplitudes rank no friction > "
-                        "analytical > Palmgren > SKF.",
-                        "; ".join(f"{s}: {_fmt_order(got[s])}" for s in STATS[:2]) + " ("
-                        + ", ".join(f"{NAMES[m]} {case_tbl[STATS[0]][m]:.4g}" for m in MODELS) + " rad/s²)",
+    held = sum(case_tbl[s][m] < case_tbl[s]["none"] for s in STATS for m in FRICTION)
+    claims.append(Claim("fig2-none-largest", "Fig. 2", "At 3000 r/min and 50 N the amplitudes without friction are "
+                        "larger than with any friction model.",
+                        "RMS θ̈x " + ", ".join(f"{NAMES[m]} {case_tbl[STATS[0]][m]:.4g}" for m in MODELS) + " rad/s²",
+                        held, len(STATS) * len(FRICTION)))
+    want = ["analytical", "palmgren", "skf"]
+    got = {s: _order({m: case_tbl[s][m] for m in want}) for s in STATS}
+    claims.append(Claim("fig2-order", "Fig. 2", "Among the friction models the amplitudes rank analytical > "
+                        "Palmgren > SKF (3000 r/min, 50 N).",
+                        "; ".join(f"{s}: {_fmt_order(got[s])}" for s in STATS[:2]),
                         sum(got[s] == want for s in STATS), len(STATS)))
     sig = {m: r.signals["theta_x_ddot"] - np.mean(r.signals["theta_x_ddot"]) for m, r in case.items()}
     corr = {m: float(np.corrcoef(sig["none"], sig[m])[0, 1]) for m in FRICTION}
@@ -216,8 +221,15 @@ def evaluate_claims(case: dict, speed, load) -> list[Claim]:
                         "BPFO " + ", ".join(f"{sc[m]['f_bpfo']:.2f}" for m in MODELS) + " Hz and dominant-peak "
                         f"frequencies {sorted(set(peaks.values()))} Hz for the four models",
                         int(len(set(peaks.values())) == 1 and len({sc[m]['f_bpfo'] for m in MODELS}) == 1), 1))
-    claims.append(_closer("fig3-closer", "Fig. 3", "The analytical model is closer to Palmgren's than to SKF's "
-                          "(3000 r/min).", [case_tbl], lambda t: "3000 r/min", "palmgren", "skf"))
+    peak_tbl = {p: {m: sc[m][p] for m in MODELS} for p in PEAKS}
+    same = [p for p, s in zip(PEAKS, STATS) if _order(peak_tbl[p]) == _order(case_tbl[s])]
+    claims.append(Claim("fig3-amplitudes", "Fig. 3", "The amplitude relations between the models in the spectra are "
+                        "those of Figure 2.", "BPFO-peak amplitude ranking θ̈x: " + _fmt_order(_order(peak_tbl[PEAKS[0]]))
+                        + "; θ̈y: " + _fmt_order(_order(peak_tbl[PEAKS[1]])) + " (the RMS rankings: "
+                        + _fmt_order(_order(case_tbl[STATS[0]])) + "; " + _fmt_order(_order(case_tbl[STATS[1]])) + ")",
+                        len(same), len(PEAKS)))
+    claims.append(_closer("fig3-closer", "Fig. 3", "In the spectra the analytical model is closer to Palmgren's than "
+                          "to SKF's (3000 r/min).", [peak_tbl], "palmgren", "skf", PEAKS))
 
     # -- 3.2, Figure 4
     speeds = [1000.0, 2000.0, 3000.0, 4000.0]
@@ -268,7 +280,7 @@ def evaluate_claims(case: dict, speed, load) -> list[Claim]:
     claims.append(_growing("fig4-spread", "Fig. 4", "The differences between the friction models grow with speed.",
                            [tbls[v] for v in speeds], [rpm(v) for v in speeds]))
     claims.append(_closer("fig4-closer", "Fig. 4", "The analytical model is closer to Palmgren's than to SKF's "
-                          "(1000–4000 r/min).", [tbls[v] for v in speeds], None, "palmgren", "skf"))
+                          "(1000–4000 r/min).", [tbls[v] for v in speeds], "palmgren", "skf"))
 
     # -- 3.3, Figure 5
     loads = [25.0, 50.0, 75.0, 100.0]
@@ -293,9 +305,9 @@ def evaluate_claims(case: dict, speed, load) -> list[Claim]:
     claims.append(_growing("fig5-spread", "Fig. 5", "The differences between the friction models grow with the "
                            "load.", [ltbl[v] for v in loads], [newton(v) for v in loads]))
     claims.append(_closer("fig5-closer-small", "Fig. 5", "At 25–50 N the analytical model is closer to Palmgren's "
-                          "than to SKF's.", [ltbl[25.0], ltbl[50.0]], None, "palmgren", "skf"))
+                          "than to SKF's.", [ltbl[25.0], ltbl[50.0]], "palmgren", "skf"))
     claims.append(_closer("fig5-closer-large", "Fig. 5", "At 75–100 N the analytical model is closer to SKF's than "
-                          "to Palmgren's.", [ltbl[75.0], ltbl[100.0]], None, "skf", "palmgren"))
+                          "to Palmgren's.", [ltbl[75.0], ltbl[100.0]], "skf", "palmgren"))
 
     # -- magnitude
     rms = [case_tbl[s][m] for s in STATS[:2] for m in MODELS]
@@ -307,18 +319,19 @@ def evaluate_claims(case: dict, speed, load) -> list[Claim]:
     return claims
 
 
-def _closer(cid, fig, text, tables, _label, near, far) -> Claim:
+def _closer(cid, fig, text, tables, near, far, stats=STATS) -> Claim:
     held = total = 0
     gaps = []
     for t in tables:
-        for s in STATS:
+        for s in stats:
             a, n, f = t[s]["analytical"], t[s][near], t[s][far]
             total += 1
             held += abs(a - n) < abs(a - f)
-        s = STATS[0]
+        s = stats[0]
         gaps.append(f"Δ(analytical, {NAMES[near]}) {abs(t[s]['analytical'] - t[s][near]):.3g} vs "
                     f"Δ(analytical, {NAMES[far]}) {abs(t[s]['analytical'] - t[s][far]):.3g}")
-    return Claim(cid, fig, text, f"{held} of {total} (point, statistic) pairs; RMS θ̈x: " + "; ".join(gaps), held, total)
+    return Claim(cid, fig, text, f"{held} of {total} (point, statistic) pairs; {stats[0]}: " + "; ".join(gaps),
+                 held, total)
 
 
 def _growing(cid, fig, text, tables, labels) -> Claim:

@@ -25,7 +25,7 @@ def case(values: dict, peak: float = 153.0, bpfo: float = 153.3) -> dict:
     out = {}
     for m, v in values.items():
         sc = {s: v for s in STATS}
-        sc.update(f_bpfo=bpfo, peak_freq_theta_x_ddot=peak, peak_freq_theta_y_ddot=peak)
+        sc.update(peak_amp_theta_x_ddot=v / 2, peak_amp_theta_y_ddot=v / 2,f_bpfo=bpfo, peak_freq_theta_x_ddot=peak, peak_freq_theta_y_ddot=peak)
         out[m] = FakeResult(sc, {"time": t, "theta_x_ddot": v * shape}, np.arange(0.0, 1001.0))
     return out
 
@@ -50,12 +50,14 @@ def claims():
 
 
 def test_case_claims(claims):
-    assert claims["fig2-order"].verdict == "agrees"
+    assert claims["fig2-none-largest"].verdict == "agrees" and claims["fig2-none-largest"].total == 12
+    assert claims["fig2-order"].verdict == "agrees"             # analytical 3 > Palmgren 2.5 > SKF 2
     assert claims["fig2-waveform"].verdict == "agrees"          # identical shapes: correlation 1
     assert claims["fig2-amplitude"].verdict == "agrees"         # (4 - 2) / 2 = 100 % >= 20 %
     assert claims["fig3-peak"].verdict == "agrees"              # |153 - 153.3| <= 1 Hz bin
     assert claims["fig3-frequency"].verdict == "agrees"
-    assert claims["fig3-closer"].verdict == "agrees"            # |3 - 2.5| < |3 - 2|
+    assert claims["fig3-amplitudes"].verdict == "agrees"        # peak amplitudes rank as the RMS
+    assert claims["fig3-closer"].verdict == "agrees"            # peaks: |1.5 - 1.25| < |1.5 - 1|
     assert claims["magnitude"].verdict == "agrees"              # 2-4 rad/s² within a decade
 
 
@@ -97,10 +99,10 @@ def test_summary_table_and_honest_magnitude():
     text = render_summary(claims, c, "fast", {"speed": study_sweep("paper_speed", "fast"),
                                                "load": study_sweep("paper_load", "fast")})
     rows = [line for line in text.splitlines() if line.startswith("| ") and line[2].isdigit()]
-    assert len(rows) == len(claims) == 22
+    assert len(rows) == len(claims) == 24
     assert all(line.count(" | ") == 4 for line in rows)        # no stray pipes inside cells
     n = sum(x.held == x.total for x in claims)
-    assert f"**{n} of 22 claims agree fully.**" in text and "six orders of magnitude" in text
+    assert f"**{n} of 24 claims agree fully.**" in text and "six orders of magnitude" in text
 
 
 def test_study_sweeps():
