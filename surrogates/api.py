@@ -92,7 +92,7 @@ def fresh_sweep(training_metadata: Mapping[str, Any], n_cases: int, seed: int | 
     """The training sweep with another design and seed: about ``n_cases`` cases inside its ranges.
 
     ``n_cases`` is rounded up to a multiple of the number of friction models (the design is crossed
-    with them). The design defaults to Sobol for an LHS/grid training set and LHS for a Sobol one;
+    with them), and for Sobol the number of points up to a power of two (its balance needs it). The design defaults to Sobol for an LHS/grid training set and LHS for a Sobol one;
     the seed defaults to the training seed + 1. The same design and seed as training is refused.
     """
     import rbs_data
@@ -122,6 +122,8 @@ def fresh_sweep(training_metadata: Mapping[str, Any], n_cases: int, seed: int | 
         spec = {k: v for k, v in spec.items() if k != "n"}
         params[path] = spec
     n_points = math.ceil(n_cases / len(train.friction_models))
+    if kind == "sobol":
+        n_points = 1 << (n_points - 1).bit_length()
     d.update(parameters=params, design={"kind": kind, "seed": int(seed), "n_samples": int(n_points)},
              name=f"{train.name}-fresh-{kind}-{seed}")
     return rbs_data.SweepDefinition.from_dict(d, source="fresh sweep")

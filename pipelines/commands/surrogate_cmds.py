@@ -18,18 +18,18 @@ OPTION_PATHS = {"speed": "operating.speed_rpm", "fx": "operating.force_x", "fy":
 
 @contextmanager
 def _warnings_as_lines():
-    """Show extrapolation warnings as one ``warning: ...`` line each on stderr."""
+    """Show extrapolation warnings as one ``warning: ...`` line each on stderr (others as usual)."""
     from surrogates.features import ExtrapolationWarning
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", ExtrapolationWarning)
-        try:
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", ExtrapolationWarning)
             yield
-        finally:
-            for w in caught:
-                if issubclass(w.category, ExtrapolationWarning):
-                    typer.echo(f"warning: {w.message}", err=True)
-                else:
-                    warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    finally:
+        for w in caught:   # replayed after the recording context is closed
+            if issubclass(w.category, ExtrapolationWarning):
+                typer.echo(f"warning: {w.message}", err=True)
+            else:
+                warnings.showwarning(w.message, w.category, w.filename, w.lineno)
 
 
 def _parse_assignments(items: List[str], what: str) -> dict:

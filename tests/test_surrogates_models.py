@@ -1,0 +1,221 @@
+"""Models: determinism under a seed, exact save/load, a known answer, the interface's errors."""
+
+import json
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from surrogates import ExtrapolationWarning, load_model, make_model
+from surrogates.models import NotFittedError, available_architectures, get_architecture
+from surrogates.models.ensemble import EnsembleSurrogate
+from surrogates.models.hgb import predict_forest, export_forest
+from surrogates.synthetic import synthetic_dataset, truth
+
+from .test_surrogates_common import tiny_mlp
+
+
+@pytest.fixture(scope="module")
+def data():
+    return synthetic_dataset(160, seed=1)
+
+
+@pytest.fixture(scope="module")
+def test_data():
+    return synthetic_dataset(80, seed=2)
+
+
+@pytest.fixture(scope="module")
+def mlp(data):
+    return tiny_mlp(seed=3).fit(data)
+
+
+def test_registry_knows_the_four_architectures_and_names_them_on_error():
+    assert set(available_architectures()) >= {"mlp", "ensemble", "gp", "hgb"}
+    with pytest.raises(KeyError, match=r"unknown surrogate architecture 'cnn'; known: \['mlp'"):
+        get_architecture("cnn")
+    with pytest.raises(ValueError, match=r"unknown parameter\(s\) \['depth'\].*valid: \[.*'hidden'"):
+        make_model("mlp", depth=3)
+
+
+def test_init_stores_hyperparameters_untouched_and_fit_validates_them(data):
+    m = make_model("mlp", hidden=[8, 8], learning_rate=-1.0)
+    assert m.get_params()["hidden"] == [8, 8] and m.get_params()["learning_rate"] == -1.0
+    assert not any(k.endswith("_") for k in vars(m))
+    with pytest.raises(ValueError, match=r"MLPSurrogate.learning_rate = -1.0; must be a number in \(0, 10\]"):
+        m.fit(data)
+    with pytest.raises(ValueError, match="MLPSurrogate.activation = 'swish'"):
+        tiny_mlp(activation="swish").fit(data)
+    with pytest.raises(ValueError, match="EnsembleSurrogate.n_members = 1"):
+        make_model("ensemble", n_members=1).fit(data)
+
+
+def test_unfitted_model_says_so():
+    with pytest.raises(NotFittedError, match="not fitted"):
+        tiny_mlp().predict(pd.DataFrame({"operating.speed_rpm": [1.0]}))
+
+
+def test_training_is_deterministic_under_a_seed(data, mlp):
+    again = tiny_mlp(seed=3).fit(data)
+    other = tiny_mlp(seed=4).fit(data)
+    X = data.input_frame()
+    np.testing.assert_array_equal(again.predict(X), mlp.predict(X))
+    np.testing.assert_array_equal(again.predict_spectra(X), mlp.predict_spectra(X))
+    assert not np.array_equal(other.predict(X), mlp.predict(X))
+    assert again.history_ == mlp.history_
+
+
+def test_training_leaves_the_global_torch_rng_alone(data):
+    import torch
+    torch.manual_seed(123)
+    expected = torch.rand(3)
+    torch.manual_seed(123)
+    tiny_mlp(max_epochs=2).fit(data)
+    assert torch.equal(torch.rand(3), expected)
+
+
+def test_history_has_losses_learning_rate_and_early_stopping(data):
+    m = tiny_mlp(max_epochs=400, patience=5, learning_rate=0.05).fit(data)
+    h = m.history_
+    assert {"epoch", "train_loss", "lr", "val_loss_scalar", "val_loss_spectral"} <= set(h[0])
+    assert m.train_result_["stopped_early"] and m.train_result_["epochs_run"] < 400
+    best = m.train_result_["best_epoch"]["scalar"]
+    assert h[best - 1]["val_loss_scalar"] == min(r["val_loss_scalar"] for r in h)
+
+
+def test_mlp_save_load_round_trips_exactly(tmp_path, data, mlp):
+    mlp.save(tmp_path / "m")
+    cfg = json.loads((tmp_path / "m" / "config.json").read_text())
+    assert cfg["architecture"] == "mlp" and cfg["weights"] == "weights.pt"
+    back = load_model(tmp_path / "m")
+    X = data.input_frame()
+    np.testing.assert_array_equal(back.predict(X), mlp.predict(X))
+    np.testing.assert_array_equal(back.predict_spectra(X), mlp.predict_spectra(X))
+    assert back.get_params() == mlp.get_params()
+    assert back.target_names_ == mlp.target_names_
+
+
+@pytest.mark.parametrize("arch,params", [("hgb", {"max_iter": 60}), ("gp", {"max_train_cases": 100})])
+def test_baseline_save_load_round_trips_exactly(tmp_path, data, arch, params):
+    m = make_model(arch, **params).fit(data)
+    m.save(tmp_path / arch)
+    assert (tmp_path / arch / "weights.npz").is_file()
+    back = load_model(tmp_path / arch)
+    X = data.input_frame()
+    np.testing.assert_array_equal(back.predict(X), m.predict(X))
+    if m.supports_std:
+        np.testing.assert_allclose(back.predict_log_std(X)[1], m.predict_log_std(X)[1], rtol=1e-12)
+
+
+def test_hgb_export_matches_scikit_learn(data):
+    from sklearn.ensemble import HistGradientBoostingRegressor
+    from surrogates.features import FeatureSpec
+    X = FeatureSpec.from_data(data).transform(data.frame)
+    y = np.log(data.frame["rms_theta_x_ddot"].to_numpy())
+    est = HistGradientBoostingRegressor(max_iter=40, random_state=0).fit(X, y)
+    np.testing.assert_allclose(predict_forest(export_forest(est), X), est.predict(X), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("arch,params", [("mlp", dict(hidden=(32, 32), max_epochs=300, batch_size=32,
+                                                      patience=300, progress=False)),
+                                         ("hgb", {"max_iter": 200}), ("gp", {"max_train_cases": 100})])
+def test_models_beat_a_constant_predictor_on_a_known_answer(data, test_data, arch, params):
+    m = make_model(arch, **params).fit(data)
+    f = test_data.frame
+    exact = truth(f["operating.speed_rpm"], f["operating.force_z"], f["friction_model"])
+    pred = m.predict(test_data.input_frame())
+    for j, t in enumerate(m.target_names_):
+        err = np.log(pred[:, j]) - np.log(exact[t])
+        const = np.log(exact[t]) - np.log(data.frame[t]).mean()
+        assert np.mean(err ** 2) < 0.05 * np.mean(const ** 2), t
+
+
+def test_spectra_follow_the_known_lines(data, test_data):
+    m = make_model("mlp", hidden=(32, 32), max_epochs=300, batch_size=32, patience=300, progress=False).fit(data)
+    amps, fb = m.predict_harmonics(test_data.input_frame())
+    np.testing.assert_allclose(fb, test_data.frame["f_bpfo"], rtol=1e-12)
+    pred = m.predict_spectra(test_data.input_frame())[:, 0]
+    true = test_data.spectra["theta_x_ddot"]
+    assert pred.shape == true.shape
+    hit = np.argmax(pred[:, 1:], axis=1) == np.argmax(true[:, 1:], axis=1)
+    assert hit.mean() > 0.9
+
+
+def test_scalar_only_models_refuse_spectra(data):
+    m = make_model("hgb", max_iter=5).fit(data)
+    with pytest.raises(ValueError, match="scalars only"):
+        m.predict_spectra(data.input_frame())
+    with pytest.raises(ValueError, match="no uncertainty"):
+        m.predict_interval(data.input_frame())
+
+
+def test_predict_checks_inputs(mlp, data):
+    X = data.input_frame().head(3).copy()
+    with pytest.warns(ExtrapolationWarning, match="operating.speed_rpm"):
+        mlp.predict(X.assign(**{"operating.speed_rpm": 9000.0}))
+    with pytest.raises(ValueError, match="'analytical'.*knows"):
+        mlp.predict(X.assign(friction_model="analytical"))
+    with pytest.raises(ValueError, match="operating.force_x.*not an input"):
+        mlp.predict(X.assign(**{"operating.force_x": 10.0}))
+    out = mlp.predict_frame(X)
+    assert list(out.columns) == list(mlp.target_names_) and len(out) == 3
+
+
+def test_non_positive_target_is_refused(data):
+    frame = data.frame.copy()
+    frame.loc[0, "ptp_theta_x_ddot"] = 0.0
+    from surrogates.data import from_arrays
+    bad = from_arrays(frame, data.spectra, data.frequencies, data.metadata)
+    with pytest.raises(ValueError, match="ptp_theta_x_ddot.*log space"):
+        tiny_mlp().fit(bad)
+
+
+def test_fit_on_frames(data):
+    X = data.input_frame()
+    y = data.frame[["rms_theta_x_ddot"]]
+    m = make_model("hgb", max_iter=20).fit(X, y)
+    assert m.target_names_ == ("rms_theta_x_ddot",) and m.predict(X).shape == (len(X), 1)
+
+
+def test_ensemble_mean_std_interval_and_round_trip(tmp_path, data):
+    ens = make_model("ensemble", estimator=tiny_mlp(), n_members=3, seed=5).fit(data)
+    X = data.input_frame()
+    mean, std = ens.predict_log_std(X)
+    members = np.stack([m.predict_log(X) for m in ens.members_])
+    np.testing.assert_allclose(mean, members.mean(axis=0))
+    np.testing.assert_allclose(std, members.std(axis=0, ddof=1) * ens.calibration_factors_)
+    lo, hi = ens.predict_interval(X, 0.9)
+    assert np.all(lo <= ens.predict(X)) and np.all(ens.predict(X) <= hi)
+    assert len({m.seed for m in ens.members_}) == 3
+    ens.save(tmp_path / "e")
+    back = load_model(tmp_path / "e")
+    np.testing.assert_array_equal(back.predict_interval(X)[1], ens.predict_interval(X)[1])
+    np.testing.assert_array_equal(back.predict_spectra(X), ens.predict_spectra(X))
+
+
+def test_ensemble_calibration_hits_its_level_on_the_calibration_split(data):
+    ens = EnsembleSurrogate(tiny_mlp(), n_members=3, calibration_fraction=0.3, level=0.8).fit(data)
+    from surrogates.models.ensemble import _stratified_holdout
+    cal = _stratified_holdout(data, 0.3, 0)
+    sub = data.subset(cal)
+    lo, hi = ens.predict_interval(sub.input_frame(), 0.8)
+    y = sub.frame[list(ens.target_names_)].to_numpy()
+    cover = np.mean((y >= lo) & (y <= hi), axis=0)
+    assert np.all(np.abs(cover - 0.8) <= 1.5 / len(cal) + 1e-9)
+
+
+def test_ensemble_resumes_from_finished_members(tmp_path, data, monkeypatch):
+    first = EnsembleSurrogate(tiny_mlp(), n_members=2, seed=1).fit(data, checkpoint_dir=tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["member-000", "member-001"]
+    from surrogates.models.mlp import MLPSurrogate
+
+    def no_training(*a, **k):
+        raise AssertionError("a finished member was trained again")
+    monkeypatch.setattr(MLPSurrogate, "fit", no_training)
+    again = EnsembleSurrogate(tiny_mlp(), n_members=2, seed=1).fit(data, checkpoint_dir=tmp_path)
+    X = data.input_frame()
+    np.testing.assert_array_equal(again.predict(X), first.predict(X))
+    # other hyperparameters: the checkpoints do not match and training is attempted
+    with pytest.raises(AssertionError, match="trained again"):
+        EnsembleSurrogate(tiny_mlp(hidden=(8,)), n_members=2, seed=1).fit(data, checkpoint_dir=tmp_path)
