@@ -43,10 +43,6 @@ def default_tracking_uri(workdir: "str | Path | None" = None) -> str:
     return f"sqlite:///{root / DB_FILE}"
 
 
-def is_local_store(uri: str) -> bool:
-    return uri.startswith("sqlite:") or uri.startswith("file:") or "://" not in uri
-
-
 def configure(tracking_uri: str | None = None, experiment: str = "rbs",
               workdir: "str | Path | None" = None) -> str:
     """Point MLflow at ``tracking_uri`` (default :func:`default_tracking_uri`) and select (create if
@@ -190,21 +186,26 @@ except Exception:  # pragma: no cover - mlflow is a dependency; keep import erro
     _PythonModel = object
 
 
-class SurrogatePyfunc(_PythonModel):
-    """MLflow pyfunc wrapper of a saved surrogate directory (the ``surrogate`` artifact).
+# MLflow asks for type hints on ``predict`` when the class is created; the explicit signature
+# logged with the model does that job.
+with warnings.catch_warnings():
+    warnings.filterwarnings("ignore", message=".*type hints.*", category=UserWarning)
 
-    ``predict(frame)`` takes the model's input columns (dotted parameter paths plus
-    ``friction_model``) and returns one column per target in its physical unit. Params:
-    ``extrapolation`` ("warn", "error" or "ignore").
-    """
+    class SurrogatePyfunc(_PythonModel):
+        """MLflow pyfunc wrapper of a saved surrogate directory (the ``surrogate`` artifact).
 
-    def load_context(self, context) -> None:
-        from surrogates import load_model
-        self.model = load_model(context.artifacts[PYFUNC_ARTIFACT])
+        ``predict(frame)`` takes the model's input columns (dotted parameter paths plus
+        ``friction_model``) and returns one column per target in its physical unit. Params:
+        ``extrapolation`` ("warn", "error" or "ignore").
+        """
 
-    def predict(self, context, model_input, params: dict | None = None):
-        extrapolation = (params or {}).get("extrapolation", "warn")
-        return self.model.predict_frame(model_input, extrapolation=extrapolation)
+        def load_context(self, context) -> None:
+            from surrogates import load_model
+            self.model = load_model(context.artifacts[PYFUNC_ARTIFACT])
+
+        def predict(self, context, model_input, params: dict | None = None):
+            extrapolation = (params or {}).get("extrapolation", "warn")
+            return self.model.predict_frame(model_input, extrapolation=extrapolation)
 
 
 def log_surrogate(model, model_dir: "str | Path", input_example, name: str = "model",
