@@ -24,6 +24,7 @@ import json
 import math
 import shutil
 import time
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
@@ -253,7 +254,7 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
     seeds = {"seeds.data": train_sweep.design.seed, "seeds.eval": eval_sweep.design.seed,
              **{f"seeds.models.{m.name}": dict(m.params).get("seed", "none") for m in cfg.models}}
 
-    with mlflow.start_run(run_name=f"{cfg.name}", tags=_run_tags(cfg, repro, "pipeline")) as parent:
+    with _tracked_run(run_name=f"{cfg.name}", tags=_run_tags(cfg, repro, "pipeline")) as parent:
         mlflow.log_params(tracking.json_params({**cfg.flat_params(), "output_dir": str(out), **seeds}))
         mlflow.log_dict(cfg.to_dict(), "config/config.json")
         if Path(cfg.source).is_file():
@@ -263,7 +264,7 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
 
         # -- data
         t0 = time.perf_counter()
-        with mlflow.start_run(run_name="data", nested=True, tags=_run_tags(cfg, repro, "data")):
+        with _tracked_run(run_name="data", nested=True, tags=_run_tags(cfg, repro, "data")):
             datasets = {"train": generate_dataset(train_sweep, out / "data" / "train", "train", cfg),
                         "eval": generate_dataset(eval_sweep, out / "data" / "eval", "eval", cfg)}
             train_data, eval_data = _log_data_stage(datasets, out)
@@ -283,7 +284,7 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
         for i, mcfg in enumerate(cfg.models, 1):
             fp = model_fingerprint(mcfg, datasets["train"])
             say.stage(2, f"train {mcfg.name} ({mcfg.architecture}) [{i}/{len(cfg.models)}]")
-            with mlflow.start_run(run_name=f"train/{mcfg.name}", nested=True,
+            with _tracked_run(run_name=f"train/{mcfg.name}", nested=True,
                                   tags={**_run_tags(cfg, repro, "train"), "rbs.model_name": mcfg.name,
                                         tracking.FINGERPRINT_TAG: fp}) as run:
                 mlflow.log_params(tracking.json_params({"architecture": mcfg.architecture,
@@ -314,7 +315,7 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
         for mcfg in cfg.models:
             say.stage(3, f"evaluate {mcfg.name} on {len(eval_data)} fresh cases")
             o = outcomes[mcfg.name]
-            with mlflow.start_run(run_name=f"evaluate/{mcfg.name}", nested=True,
+            with _tracked_run(run_name=f"evaluate/{mcfg.name}", nested=True,
                                   tags={**_run_tags(cfg, repro, "evaluate"), "rbs.model_name": mcfg.name}) as run:
                 tracking.log_dataset(eval_data.frame[digest_columns(eval_data.frame, eval_data.metadata)],
                                      datasets["eval"].path, eval_sweep.name, "evaluation", datasets["eval"].digest)
@@ -335,7 +336,7 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
         t0 = time.perf_counter()
         say.stage(4, f"register under {cfg.selection.registered_model!r}")
         best = _best(outcomes, cfg.selection.higher_is_better)
-        with mlflow.start_run(run_name="register", nested=True, tags=_run_tags(cfg, repro, "register")):
+        with _tracked_run(run_name="register", nested=True, tags=_run_tags(cfg, repro, "register")):
             for o in outcomes.values():
                 tags = {"rbs.model_name": o.name, "rbs.architecture": o.architecture, "rbs.config": cfg.name,
                         "rbs.pipeline_run": parent.info.run_id, "rbs.data.train.digest": datasets["train"].digest,
@@ -362,7 +363,7 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
             dl = cfg.design_loop
             name = dl.model or next(n for n, m in models.items() if m.supports_std)
             say.stage(5, f"design loop with {name}: {dl.target} < {dl.limit:g} over speed x {dl.load}")
-            with mlflow.start_run(run_name="design-loop", nested=True,
+            with _tracked_run(run_name="design-loop", nested=True,
                                   tags={**_run_tags(cfg, repro, "design-loop"), "rbs.model_name": name}):
                 loop = run_design_loop(models[name], dl, train_sweep, out / "design_loop")
                 mlflow.log_params(tracking.json_params({"model": name, "target": dl.target, "limit": dl.limit,
@@ -376,7 +377,7 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
         say.stage(6, f"report -> {out / 'report.md'}")
         result = PipelineResult(cfg.name, cfg.fingerprint, str(out), uri, exp_id, parent.info.run_id, datasets,
                                 outcomes, best, champ, loop, str(out / "report.md"), repro)
-        with mlflow.start_run(run_name="report", nested=True, tags=_run_tags(cfg, repro, "report")):
+        with _tracked_run(run_name="report", nested=True, tags=_run_tags(cfg, repro, "report")):
             write_pipeline_report(result, cfg, out / "report.md")
             result.stage_seconds = {**stage_s, "report": time.perf_counter() - t0}
             result.wall_time_s = time.perf_counter() - t_start
@@ -389,6 +390,18 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
         mlflow.log_metric("seconds.total", result.wall_time_s)
     say.done(result)
     return result
+
+
+@contextmanager
+def _tracked_run(**kwargs):
+    """``mlflow.start_run`` that marks the run KILLED (not FAILED) on Ctrl-C."""
+    import mlflow
+    with mlflow.start_run(**kwargs) as run:
+        try:
+            yield run
+        except KeyboardInterrupt:
+            mlflow.end_run("KILLED")
+            raise
 
 
 def _best(outcomes: Mapping[str, ModelOutcome], higher_is_better: bool) -> str:

@@ -336,3 +336,33 @@ def test_design_loop_command_on_the_champion(runs, tmp_path, capsys):
 def pd_read(path):
     import pandas as pd
     return pd.read_csv(path)
+
+
+def test_interrupted_run_resumes_without_loss_or_duplicates(runs, client, monkeypatch):
+    import pipelines.run as run_mod
+    root, uri, *_ = runs
+    cfg = root / "interrupt.toml"
+    cfg.write_text(CONFIG.replace('name = "tinyrun"', 'name = "tinyint"')
+                   .replace('registered_model = "tiny-surrogate"', 'registered_model = "tiny-int"'))
+    real = run_mod.train_model
+
+    def interrupt_gp(model_cfg, *args, **kwargs):
+        if model_cfg.name == "gp":
+            raise KeyboardInterrupt
+        return real(model_cfg, *args, **kwargs)
+
+    monkeypatch.setattr(run_mod, "train_model", interrupt_gp)
+    with pytest.raises(KeyboardInterrupt):
+        run_mod.run_pipeline(cfg, tracking_uri=uri, workdir=root)
+    killed = client.search_runs([client.get_experiment_by_name("rbs-test").experiment_id],
+                                "tags.`rbs.config` = 'tinyint'")
+    by_name = {r.info.run_name: r.info.status for r in killed}
+    assert by_name["tinyint"] == "KILLED" and by_name["train/gp"] == "KILLED"
+    assert by_name["data"] == by_name["train/ens"] == "FINISHED"
+    assert client.search_registered_models("name = 'tiny-int'") == []
+
+    monkeypatch.setattr(run_mod, "train_model", real)
+    again = run_mod.run_pipeline(cfg, tracking_uri=uri, workdir=root)
+    assert all(d.n_computed == 0 and d.n_cases == d.n_planned for d in again.datasets.values())
+    assert again.models["ens"].reused and not again.models["gp"].reused
+    assert sorted(int(v.version) for v in client.search_model_versions("name = 'tiny-int'")) == [1, 2]
