@@ -285,8 +285,8 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
             fp = model_fingerprint(mcfg, datasets["train"])
             say.stage(2, f"train {mcfg.name} ({mcfg.architecture}) [{i}/{len(cfg.models)}]")
             with _tracked_run(run_name=f"train/{mcfg.name}", nested=True,
-                                  tags={**_run_tags(cfg, repro, "train"), "rbs.model_name": mcfg.name,
-                                        tracking.FINGERPRINT_TAG: fp}) as run:
+                              tags={**_run_tags(cfg, repro, "train"), "rbs.model_name": mcfg.name,
+                                    tracking.FINGERPRINT_TAG: fp}) as run:
                 mlflow.log_params(tracking.json_params({"architecture": mcfg.architecture,
                                                         **{f"params.{k}": v for k, v in mcfg.params_dict().items()}}))
                 tracking.log_dataset(train_data.frame[digest_columns(train_data.frame, train_data.metadata)],
@@ -316,7 +316,7 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
             say.stage(3, f"evaluate {mcfg.name} on {len(eval_data)} fresh cases")
             o = outcomes[mcfg.name]
             with _tracked_run(run_name=f"evaluate/{mcfg.name}", nested=True,
-                                  tags={**_run_tags(cfg, repro, "evaluate"), "rbs.model_name": mcfg.name}) as run:
+                              tags={**_run_tags(cfg, repro, "evaluate"), "rbs.model_name": mcfg.name}) as run:
                 tracking.log_dataset(eval_data.frame[digest_columns(eval_data.frame, eval_data.metadata)],
                                      datasets["eval"].path, eval_sweep.name, "evaluation", datasets["eval"].digest)
                 result = evaluate(models[mcfg.name], eval_data, name=mcfg.name, level=cfg.evaluation.level)
@@ -364,7 +364,7 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
             name = dl.model or next(n for n, m in models.items() if m.supports_std)
             say.stage(5, f"design loop with {name}: {dl.target} < {dl.limit:g} over speed x {dl.load}")
             with _tracked_run(run_name="design-loop", nested=True,
-                                  tags={**_run_tags(cfg, repro, "design-loop"), "rbs.model_name": name}):
+                              tags={**_run_tags(cfg, repro, "design-loop"), "rbs.model_name": name}):
                 loop = run_design_loop(models[name], dl, train_sweep, out / "design_loop")
                 mlflow.log_params(tracking.json_params({"model": name, "target": dl.target, "limit": dl.limit,
                                                         "load": dl.load, "level": dl.level}))

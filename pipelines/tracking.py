@@ -186,26 +186,25 @@ except Exception:  # pragma: no cover - mlflow is a dependency; keep import erro
     _PythonModel = object
 
 
-# MLflow asks for type hints on ``predict`` when the class is created; the explicit signature
-# logged with the model does that job.
-with warnings.catch_warnings():
-    warnings.filterwarnings("ignore", message=".*type hints.*", category=UserWarning)
+class SurrogatePyfunc(_PythonModel):
+    """MLflow pyfunc wrapper of a saved surrogate directory (the ``surrogate`` artifact).
 
-    class SurrogatePyfunc(_PythonModel):
-        """MLflow pyfunc wrapper of a saved surrogate directory (the ``surrogate`` artifact).
+    ``predict(frame)`` takes the model's input columns (dotted parameter paths plus
+    ``friction_model``) and returns one column per target in its physical unit. Params:
+    ``extrapolation`` ("warn", "error" or "ignore").
+    """
 
-        ``predict(frame)`` takes the model's input columns (dotted parameter paths plus
-        ``friction_model``) and returns one column per target in its physical unit. Params:
-        ``extrapolation`` ("warn", "error" or "ignore").
-        """
+    # MLflow would wrap ``predict`` for type-hint validation and warn that it has no hints; the
+    # signature logged with the model validates the inputs instead.
+    _skip_type_hint_validation = True
 
-        def load_context(self, context) -> None:
-            from surrogates import load_model
-            self.model = load_model(context.artifacts[PYFUNC_ARTIFACT])
+    def load_context(self, context) -> None:
+        from surrogates import load_model
+        self.model = load_model(context.artifacts[PYFUNC_ARTIFACT])
 
-        def predict(self, context, model_input, params: dict | None = None):
-            extrapolation = (params or {}).get("extrapolation", "warn")
-            return self.model.predict_frame(model_input, extrapolation=extrapolation)
+    def predict(self, context, model_input, params: dict | None = None):
+        extrapolation = (params or {}).get("extrapolation", "warn")
+        return self.model.predict_frame(model_input, extrapolation=extrapolation)
 
 
 def log_surrogate(model, model_dir: "str | Path", input_example, name: str = "model",
@@ -219,18 +218,16 @@ def log_surrogate(model, model_dir: "str | Path", input_example, name: str = "mo
     example = input_example.reset_index(drop=True)
     output = model.predict_frame(example, extrapolation="ignore")
     signature = infer_signature(example, output, params={"extrapolation": "warn"})
-    # The wrapper is pickled by reference (pipelines.tracking.SurrogatePyfunc) and the explicit
-    # signature validates the inputs, so MLflow's advice on models-from-code and type hints is noise.
+    # The wrapper is pickled by reference (pipelines.tracking.SurrogatePyfunc, importable wherever
+    # rbs is installed), so MLflow's advice to log models from code is noise here.
     pyfunc_log = logging.getLogger("mlflow.pyfunc")
     level = pyfunc_log.level
     pyfunc_log.setLevel(logging.ERROR)
     try:
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message=".*type hints.*", category=UserWarning)
-            return mlflow.pyfunc.log_model(name=name, python_model=SurrogatePyfunc(),
-                                           artifacts={PYFUNC_ARTIFACT: str(model_dir)}, signature=signature,
-                                           input_example=example, pip_requirements=pip_requirements(),
-                                           tags=dict(tags or {}))
+        return mlflow.pyfunc.log_model(name=name, python_model=SurrogatePyfunc(),
+                                       artifacts={PYFUNC_ARTIFACT: str(model_dir)}, signature=signature,
+                                       input_example=example, pip_requirements=pip_requirements(),
+                                       tags=dict(tags or {}))
     finally:
         pyfunc_log.setLevel(level)
 
