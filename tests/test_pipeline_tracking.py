@@ -36,6 +36,8 @@ def test_ui_refuses_a_missing_store(tmp_path, monkeypatch, capsys):
     monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
     assert main(["ui"]) == 2
     assert "no tracking store at" in capsys.readouterr().err
+    assert main(["ui", "--tracking-uri", "http://mlflow.example:5000"]) == 0
+    assert "its UI is at http://mlflow.example:5000" in capsys.readouterr().out
 
 
 def test_reproducibility_info(tmp_path):

@@ -128,6 +128,9 @@ def ui_cmd(port: int = typer.Option(5000, "--port", "-p", help="port on 127.0.0.
     """Start the MLflow UI on http://127.0.0.1:PORT for the tracking store (Ctrl-C stops it)."""
     from ..tracking import default_tracking_uri
     uri = tracking_uri or default_tracking_uri()
+    if uri.startswith(("http://", "https://")):
+        typer.echo(f"the tracking store is an MLflow server; its UI is at {uri}")
+        return
     if uri.startswith("sqlite:///") and not Path(uri[len("sqlite:///"):]).is_file():
         raise FileNotFoundError(f"no tracking store at {uri[len('sqlite:///'):]}; run `rbs run` here first or "
                                 "pass --tracking-uri")
