@@ -24,8 +24,11 @@ def _register() -> None:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``rbs`` console script."""
     _register()
+    # the commands register on ``pipelines.cli.app``; under ``python -m pipelines.cli`` this module
+    # is ``__main__``, a different object, so take the app from the imported module
+    from pipelines.cli import app as registered_app
     try:
-        app(args=argv, standalone_mode=False)
+        registered_app(args=argv, standalone_mode=False)
     except typer.Exit as exc:
         return exc.exit_code
     except (typer.Abort, KeyboardInterrupt):
