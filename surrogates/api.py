@@ -28,13 +28,14 @@ from .models import Surrogate, make_model
 
 @dataclass(frozen=True)
 class TrainJob:
-    """One training run: ``dataset`` (path) -> ``architecture`` with ``params`` -> saved at ``out``.
+    """One training run: ``dataset`` (path, or several joined by :func:`~surrogates.data.concat`)
+    -> ``architecture`` with ``params`` -> saved at ``out``.
 
     ``seed`` overrides the model's seed; ``max_cases`` keeps a seeded random subset of the dataset;
     ``checkpoint`` lets an ensemble resume from finished members (kept in ``out/checkpoints``).
     """
 
-    dataset: str
+    dataset: str | tuple[str, ...]
     out: str
     architecture: str = "mlp"
     params: Mapping[str, Any] = field(default_factory=dict)
@@ -108,7 +109,8 @@ def fresh_sweep(training_metadata: Mapping[str, Any], n_cases: int, seed: int | 
     if kind not in ("lhs", "sobol"):
         raise ValueError(f"design = {kind!r}; a fresh set needs a continuous design: 'lhs' or 'sobol'")
     seed = train.design.seed + 1 if seed is None else seed
-    if kind == train.design.kind and seed == train.design.seed:
+    used = [(s.get("design") or {}) for s in training_metadata.get("sources", [])] or [train.design.to_dict()]
+    if any(d.get("kind") == kind and d.get("seed") == seed for d in used):
         raise ValueError(f"design {kind!r} with seed {seed} is the training set's own; choose another seed or design")
     d = train.to_dict()
     params = {}

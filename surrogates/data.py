@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
@@ -113,13 +113,72 @@ def as_surrogate_data(obj: Any) -> SurrogateData:
                     "or a SurrogateData")
 
 
-def load_dataset(path: str | os.PathLike, filters: Any = None) -> SurrogateData:
-    """Read a dataset written by ``rbs generate`` (successful cases only)."""
+def load_dataset(path: "str | os.PathLike | Sequence[str | os.PathLike]", filters: Any = None) -> SurrogateData:
+    """Read a dataset written by ``rbs generate`` (successful cases only); several paths are
+    read and joined with :func:`concat`."""
     import rbs_data  # imported here so that models and metrics never depend on Parquet
 
+    if not isinstance(path, (str, os.PathLike)):
+        paths = list(path)
+        if not paths:
+            raise ValueError("no dataset path given")
+        return concat([load_dataset(p, filters) for p in paths]) if len(paths) > 1 else load_dataset(paths[0], filters)
     if not os.path.exists(path):
         raise FileNotFoundError(f"no dataset at {os.fspath(path)!r}")
     return _from_dataset(rbs_data.read_dataset(path, filters=filters, status="ok"))
+
+
+def concat(parts: Sequence[SurrogateData]) -> SurrogateData:
+    """The cases of several datasets as one (e.g. one sweep per friction model with its own design,
+    or an extra sweep that samples a hard region more densely).
+
+    The parts must vary the same inputs, share the frequency axis and, where recorded, the solver
+    version and settings. The declared ranges become their union, the friction models the union in
+    order of appearance; a case id present twice is kept once. The metadata is the first part's, with
+    ``sweep`` widened to the union (so that a fresh evaluation draws over all of it) and
+    ``sources`` listing every part's sweep name and design.
+    """
+    parts = list(parts)
+    if len(parts) == 1:
+        return parts[0]
+    first = parts[0]
+    for i, p in enumerate(parts[1:], 1):
+        if set(p.inputs) != set(first.inputs):
+            raise ValueError(f"dataset {i} varies {list(p.inputs)}, dataset 0 varies {list(first.inputs)}")
+        if len(p.frequencies) != len(first.frequencies) or not np.allclose(p.frequencies, first.frequencies):
+            raise ValueError(f"dataset {i} has another frequency axis than dataset 0 (other solver settings?)")
+        for key in ("solver_version", "settings"):
+            if key in first.metadata and p.metadata.get(key) != first.metadata[key]:
+                raise ValueError(f"dataset {i} differs from dataset 0 in {key}; they are different physics")
+        if set(p.spectra) != set(first.spectra):
+            raise ValueError(f"dataset {i} stores spectra {sorted(p.spectra)}, dataset 0 {sorted(first.spectra)}")
+    frame = pd.concat([p.frame for p in parts], ignore_index=True)
+    spectra = {k: np.concatenate([np.asarray(p.spectra[k]) for p in parts]) for k in first.spectra}
+    if "case_id" in frame.columns:
+        keep = ~frame["case_id"].duplicated().to_numpy()
+        frame = frame[keep]
+        spectra = {k: v[keep] for k, v in spectra.items()}
+    ranges = {}
+    for c in first.inputs:
+        lows, highs = zip(*(p.parameter_ranges[c] for p in parts))
+        ranges[c] = [min(lows), max(highs)]
+    models = list(dict.fromkeys(m for p in parts for m in p.friction_models))
+    meta = dict(first.metadata)
+    meta.update(parameter_ranges=ranges, friction_models=models, inputs=list(first.inputs),
+                sources=[{"sweep": (p.metadata.get("sweep") or {}).get("name"),
+                          "design": (p.metadata.get("sweep") or {}).get("design"), "n_cases": len(p)} for p in parts])
+    sweep = meta.get("sweep")
+    if isinstance(sweep, Mapping):
+        sweep = dict(sweep)
+        params = {}
+        for path, spec in sweep.get("parameters", {}).items():
+            if path in ranges:
+                spec = {k: v for k, v in spec.items() if k not in ("values", "n")}
+                spec.update(low=ranges[path][0], high=ranges[path][1])
+            params[path] = spec
+        sweep.update(parameters=params, friction_models=models, name=f"{sweep.get('name', 'sweep')}-and-{len(parts) - 1}-more")
+        meta["sweep"] = sweep
+    return from_arrays(frame, spectra, first.frequencies, meta)
 
 
 def _from_dataset(ds: Any) -> SurrogateData:

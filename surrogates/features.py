@@ -80,38 +80,47 @@ class FeatureSpec:
 
     def to_frame(self, X: Any) -> pd.DataFrame:
         """Normalise a DataFrame, a mapping or a 2-D array to a frame of ``feature_names_in`` columns."""
+        return pd.DataFrame(self.columns(X))
+
+    def columns(self, X: Any) -> dict[str, np.ndarray]:
+        """The checked input columns {name: (n,)} of ``feature_names_in`` from a DataFrame, a mapping
+        of scalars or sequences, or a 2-D array (columns in ``feature_names_in`` order)."""
         if isinstance(X, SurrogateData):
             X = X.frame
-        if isinstance(X, Mapping):
-            X = pd.DataFrame({k: np.atleast_1d(v) for k, v in X.items()})
         if isinstance(X, pd.DataFrame):
-            return self._check_columns(X)
-        arr = np.asarray(X, dtype=object)
-        if arr.ndim == 1:
-            arr = arr[None, :]
-        if arr.ndim != 2:
-            raise ValueError(f"X must be 2-D (n, {len(self.feature_names_in)}), got shape {arr.shape}")
-        names = list(self.feature_names_in)
-        if arr.shape[1] == len(self.inputs) and len(self.friction_models) == 1:
-            names = list(self.inputs)
-        if arr.shape[1] != len(names):
-            raise ValueError(f"X has {arr.shape[1]} columns; the model expects {len(self.feature_names_in)}: "
-                             f"{list(self.feature_names_in)}")
-        return self._check_columns(pd.DataFrame(arr, columns=names))
-
-    def _check_columns(self, frame: pd.DataFrame) -> pd.DataFrame:
-        missing = [c for c in self.inputs if c not in frame.columns]
+            cols = X
+            names = list(X.columns)
+        elif isinstance(X, Mapping):
+            cols = {k: np.atleast_1d(np.asarray(v)) for k, v in X.items()}
+            names = list(cols)
+            lengths = {len(v) for v in cols.values()}
+            if len(lengths) > 1:
+                raise ValueError(f"input columns have different lengths {sorted(lengths)}")
+        else:
+            arr = np.asarray(X, dtype=object)
+            if arr.ndim == 1:
+                arr = arr[None, :]
+            if arr.ndim != 2:
+                raise ValueError(f"X must be 2-D (n, {len(self.feature_names_in)}), got shape {arr.shape}")
+            names = list(self.feature_names_in)
+            if arr.shape[1] == len(self.inputs) and len(self.friction_models) == 1:
+                names = list(self.inputs)
+            if arr.shape[1] != len(names):
+                raise ValueError(f"X has {arr.shape[1]} columns; the model expects {len(self.feature_names_in)}: "
+                                 f"{list(self.feature_names_in)}")
+            cols = {c: arr[:, i] for i, c in enumerate(names)}
+        missing = [c for c in self.inputs if c not in names]
         if missing:
             raise ValueError(f"missing input column(s) {missing}; the model was trained on {list(self.inputs)} "
                              f"and {FRICTION_COLUMN!r}")
         # A parameter column the model does not vary would be silently ignored: accept it only at the
         # value the training data held it at.
         fixed = dict(self.fixed)
-        for c in frame.columns:
+        for c in names:
             if not isinstance(c, str) or c in self.inputs or c == FRICTION_COLUMN:
                 continue
             if c in fixed:
-                v = pd.to_numeric(frame[c], errors="coerce").to_numpy(dtype=np.float64)
+                v = pd.to_numeric(pd.Series(np.asarray(cols[c])), errors="coerce").to_numpy(dtype=np.float64)
                 off = ~np.isclose(v, fixed[c], rtol=1e-9, atol=0.0)
                 if off.any():
                     raise ValueError(f"column {c!r} = {v[off][0]:g} differs from the value the model was trained "
@@ -119,37 +128,38 @@ class FeatureSpec:
             elif "." in c:
                 raise ValueError(f"column {c!r} was not an input of the model (trained on {list(self.inputs)}); "
                                  "drop it or train a model on a dataset that varies it")
-        out = frame[list(self.inputs)].copy()
-        if FRICTION_COLUMN in frame.columns:
-            out[FRICTION_COLUMN] = frame[FRICTION_COLUMN].to_numpy()
+        out = {c: np.asarray(cols[c]) for c in self.inputs}
+        n = len(out[self.inputs[0]]) if self.inputs else len(np.atleast_1d(cols.get(FRICTION_COLUMN, [])))
+        if FRICTION_COLUMN in names:
+            out[FRICTION_COLUMN] = np.asarray(cols[FRICTION_COLUMN]).astype(str)
         elif len(self.friction_models) == 1:
-            out[FRICTION_COLUMN] = self.friction_models[0]
+            out[FRICTION_COLUMN] = np.full(n, self.friction_models[0])
         else:
             raise ValueError(f"missing column {FRICTION_COLUMN!r}; the model knows {list(self.friction_models)}")
-        return out.reset_index(drop=True)
+        return out
 
     def check(self, X: Any, extrapolation: str = "warn") -> tuple[np.ndarray, np.ndarray]:
         """Validated (continuous values (n, d) float64 in input units, friction model index (n,) int)."""
         if extrapolation not in EXTRAPOLATION_POLICIES:
             raise ValueError(f"extrapolation={extrapolation!r}; allowed: {list(EXTRAPOLATION_POLICIES)}")
-        frame = self.to_frame(X)
+        cols = self.columns(X)
         try:
-            values = frame[list(self.inputs)].to_numpy(dtype=np.float64)
+            values = np.column_stack([np.asarray(cols[c], dtype=np.float64) for c in self.inputs])
         except (TypeError, ValueError) as exc:
             raise ValueError(f"input columns must be numeric: {exc}") from None
         bad = ~np.isfinite(values)
         if bad.any():
             r, c = np.argwhere(bad)[0]
             raise ValueError(f"input {self.inputs[c]!r} has a non-finite value {values[r, c]!r} (row {r})")
-        models = frame[FRICTION_COLUMN].astype(str).to_numpy()
+        uniq, inverse = np.unique(cols[FRICTION_COLUMN], return_inverse=True)
         known = {m: i for i, m in enumerate(self.friction_models)}
-        unknown = sorted(set(models) - set(known))
+        unknown = sorted(str(m) for m in uniq if m not in known)
         if unknown:
             raise ValueError(f"friction model(s) {unknown} not in the training data; "
                              f"the model knows {list(self.friction_models)}")
         if extrapolation != "ignore":
             self._check_ranges(values, extrapolation)
-        return values, np.array([known[m] for m in models], dtype=np.int64)
+        return values, np.array([known[m] for m in uniq], dtype=np.int64)[inverse.reshape(-1)]
 
     def _check_ranges(self, values: np.ndarray, policy: str) -> None:
         lo, hi = np.array(self.lows), np.array(self.highs)

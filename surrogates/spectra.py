@@ -90,10 +90,22 @@ class HarmonicBasis:
         return (centre >= 1) & (centre <= self.n_bins - 1)
 
     def _window(self, f_base: np.ndarray, half: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        fk = self.harmonic_frequencies(f_base)                                  # (n, K)
-        j = np.rint(fk / self.df)[..., None] + np.arange(-half, half + 1)       # (n, K, W)
+        """Bins (n, K, W) around each line, the kernel there, and which of them lie on the axis."""
+        pos = self.harmonic_frequencies(f_base) / self.df                     # (n, K) line position [bins]
+        centre = np.rint(pos)
+        delta = pos - centre                                                   # in [-1/2, 1/2]
+        offsets = np.arange(-half, half + 1, dtype=np.float64)
+        j = centre[..., None] + offsets                                        # (n, K, W)
         inside = (j >= 0) & (j <= self.n_bins - 1)
-        kern = np.where(inside, hann_kernel(j - fk[..., None] / self.df), 0.0)
+        # h(x) = |sin(pi x)| / |pi x (1 - x^2)| with x = m - delta and |sin(pi (m - delta))| = |sin(pi delta)|:
+        # one sine per line instead of one per bin; the removable points use the exact kernel.
+        x = offsets - delta[..., None]
+        den = np.abs(np.pi * x * (1.0 - x * x))
+        special = den < 1e-6
+        kern = np.abs(np.sin(np.pi * delta))[..., None] / np.where(special, 1.0, den)
+        if special.any():
+            kern[special] = hann_kernel(x[special])
+        kern = np.where(inside, kern, 0.0)
         return np.clip(j, 0, self.n_bins - 1).astype(np.int64), kern, inside
 
     def encode(self, spectra: np.ndarray, f_base: np.ndarray) -> np.ndarray:
@@ -110,10 +122,9 @@ class HarmonicBasis:
         """Spectra (n, M) from line amplitudes (n, K); NaN amplitudes contribute nothing."""
         a = np.nan_to_num(np.asarray(amps, dtype=np.float64), nan=0.0) * self.valid(f_base)
         j, kern, _ = self._window(f_base, self.kernel_half_width)
-        out = np.zeros((len(a), self.n_bins))
-        rows = np.broadcast_to(np.arange(len(a))[:, None, None], j.shape)
-        np.add.at(out, (rows.ravel(), j.ravel()), (a[..., None] * kern).ravel())
-        return out
+        flat = (np.arange(len(a))[:, None, None] * self.n_bins + j).ravel()
+        out = np.bincount(flat, weights=(a[..., None] * kern).ravel(), minlength=len(a) * self.n_bins)
+        return out.reshape(len(a), self.n_bins)
 
     def residual_fraction(self, spectra: np.ndarray, f_base: np.ndarray) -> np.ndarray:
         """(n,) share of spectral energy (DC bin excluded) that the lines do not explain."""

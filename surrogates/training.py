@@ -43,6 +43,7 @@ class TrainConfig:
     val_fraction: float = 0.15
     seed: int = 0
     device: str = "auto"
+    num_threads: int = 1           # CPU threads of torch while training (0: leave torch's setting)
     progress: bool = True
     description: str = "train"
 
@@ -59,6 +60,7 @@ class TrainConfig:
         _check("patience", self.patience, 1, 1e7, integer=True)
         _check("val_fraction", self.val_fraction, 0, 0.9, lo_open=True)
         _check("seed", self.seed, 0, 2**32 - 1, integer=True)
+        _check("num_threads", self.num_threads, 0, 4096, integer=True)
         resolve_device(self.device)
 
 
@@ -97,6 +99,22 @@ def split_indices(n: int, val_fraction: float, seed: int) -> tuple[np.ndarray, n
 
 
 @contextmanager
+def cpu_threads(n: int) -> Iterator[None]:
+    """torch's intra-op CPU threads set to ``n`` inside (0: unchanged).
+
+    The batches of these small networks are tiny: a hand-off between threads costs more than it
+    saves, and on a machine shared with other work it costs milliseconds per operation.
+    """
+    prev = torch.get_num_threads()
+    if n:
+        torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(prev)
+
+
+@contextmanager
 def seeded(seed: int) -> Iterator[None]:
     """Deterministic algorithms and a seeded torch RNG inside; the caller's RNG state is restored."""
     prev = torch.are_deterministic_algorithms_enabled()
@@ -114,6 +132,33 @@ def _masked_mse(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor | N
     if mask is None:
         return err.mean()
     return (err * mask).sum() / mask.sum().clamp_min(1.0)
+
+
+def _loss(out, tgt, msk, heads, idx) -> torch.Tensor:
+    return sum(heads[h].weight * _masked_mse(out[h], tgt[h][idx], None if msk[h] is None else msk[h][idx])
+               for h in heads)
+
+
+def _train_epoch(net, opt, x, tgt, msk, heads, perm, batch) -> float:
+    """One pass over the shuffled training rows ``perm``; returns the mean weighted loss."""
+    net.train()
+    total = 0.0
+    for start in range(0, len(perm), batch):
+        idx = perm[start:start + batch]
+        loss = _loss(net(x[idx]), tgt, msk, heads, idx)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        total += float(loss.detach()) * len(idx)
+    return total / len(perm)
+
+
+def _validate(net, x, tgt, msk, heads, va) -> dict[str, float]:
+    """Validation loss of each head (unweighted)."""
+    net.eval()
+    with torch.no_grad():
+        out = net(x[va])
+        return {h: float(_masked_mse(out[h], tgt[h][va], None if msk[h] is None else msk[h][va])) for h in heads}
 
 
 def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head], config: TrainConfig
@@ -151,45 +196,31 @@ def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head]
     bar = tqdm(range(1, config.max_epochs + 1), desc=config.description, disable=not config.progress,
                leave=False, dynamic_ncols=True)
     epoch = 0
-    try:
-        for epoch in bar:
-            net.train()
-            perm = tr_t[torch.randperm(len(tr), generator=gen).to(device)]
-            total, count = 0.0, 0
-            for start in range(0, len(perm), batch):
-                idx = perm[start:start + batch]
-                out = net(x[idx])
-                loss = sum(heads[h].weight * _masked_mse(out[h], tgt[h][idx], None if msk[h] is None else msk[h][idx])
-                           for h in heads)
-                opt.zero_grad(set_to_none=True)
-                loss.backward()
-                opt.step()
-                total += float(loss.detach()) * len(idx)
-                count += len(idx)
-            net.eval()
-            with torch.no_grad():
-                out = net(x[va_t])
-                val = {h: float(_masked_mse(out[h], tgt[h][va_t], None if msk[h] is None else msk[h][va_t]))
-                       for h in heads}
-            for h, v in val.items():
-                if v < best[h]:
-                    best[h], best_epoch[h] = v, epoch
-                    best_state[h] = copy.deepcopy(net.heads[h].state_dict())
-            val_total = sum(heads[h].weight * val[h] for h in heads)
-            if config.schedule == "plateau":
-                sched.step(val_total)
-            else:
-                sched.step()
-            lr = opt.param_groups[0]["lr"]
-            history.append({"epoch": epoch, "train_loss": total / count, "lr": lr,
-                            **{f"val_loss_{h}": v for h, v in val.items()}})
-            bar.set_postfix(train=f"{total / count:.2e}", val=f"{val_total:.2e}", lr=f"{lr:.1e}", refresh=False)
-            if all(epoch - best_epoch[h] >= config.patience for h in heads):
-                stopped = True
-                break
-    finally:
-        bar.close()
-        for h in heads:
-            net.heads[h].load_state_dict(best_state[h])
-        net.to("cpu").eval()
+    with cpu_threads(config.num_threads if device.type == "cpu" else 0):
+        try:
+            for epoch in bar:
+                perm = tr_t[torch.randperm(len(tr), generator=gen).to(device)]
+                train_loss = _train_epoch(net, opt, x, tgt, msk, heads, perm, batch)
+                val = _validate(net, x, tgt, msk, heads, va_t)
+                for h, v in val.items():
+                    if v < best[h]:
+                        best[h], best_epoch[h] = v, epoch
+                        best_state[h] = copy.deepcopy(net.heads[h].state_dict())
+                val_total = sum(heads[h].weight * val[h] for h in heads)
+                if config.schedule == "plateau":
+                    sched.step(val_total)
+                else:
+                    sched.step()
+                lr = opt.param_groups[0]["lr"]
+                history.append({"epoch": epoch, "train_loss": train_loss, "lr": lr,
+                                **{f"val_loss_{h}": v for h, v in val.items()}})
+                bar.set_postfix(train=f"{train_loss:.2e}", val=f"{val_total:.2e}", lr=f"{lr:.1e}", refresh=False)
+                if all(epoch - best_epoch[h] >= config.patience for h in heads):
+                    stopped = True
+                    break
+        finally:
+            bar.close()
+            for h in heads:
+                net.heads[h].load_state_dict(best_state[h])
+            net.to("cpu").eval()
     return TrainResult(history, best_epoch, {h: float(v) for h, v in best.items()}, epoch, stopped, str(device))

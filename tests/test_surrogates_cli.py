@@ -113,3 +113,25 @@ def test_evaluate_writes_the_report(model_dir, dataset, tmp_path, capsys):
     assert main(["evaluate", str(model_dir), "--fresh", "6", "--seed", "7", "--out", str(out), "--workers", "0",
                  "-q"]) == 0
     assert sorted((out / "fresh_data").rglob("*.parquet")) == parts
+
+
+def test_training_on_joined_datasets(dataset, tmp_path):
+    other = tmp_path / "other"
+    sweep = rbs_data.SweepDefinition.from_dict(tiny_sweep_dict(
+        name="surr-tiny-2", friction_models=["palmgren"], design={"kind": "lhs", "seed": 9, "n_samples": 3},
+        parameters={"operating.speed_rpm": {"low": 1000.0, "high": 2000.0},
+                    "operating.force_z": {"low": 10.0, "high": 60.0}}), source="test")
+    rbs_data.generate(sweep, other, workers=0, progress=False)
+    joined = load_dataset([dataset, other])
+    assert len(joined) == 12 + 3
+    assert joined.parameter_ranges["operating.speed_rpm"] == (1000.0, 3500.0)
+    assert joined.friction_models == ("none", "skf", "palmgren")
+    out = tmp_path / "m"
+    assert main(["train", str(dataset), str(other), "--model", "mlp", "--out", str(out), "-q", *MLP_FLAGS]) == 0
+    m = load_model(out)
+    assert m.feature_spec_.friction_models == ("none", "skf", "palmgren")
+    fresh = fresh_sweep(m.training_metadata_, 12)
+    assert {p.path: (p.low, p.high) for p in fresh.parameters}["operating.speed_rpm"] == (1000.0, 3500.0)
+    assert fresh.friction_models == ("none", "skf", "palmgren")
+    with pytest.raises(ValueError, match="training set's own"):
+        fresh_sweep(m.training_metadata_, 12, seed=9, design="lhs")

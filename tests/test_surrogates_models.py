@@ -219,3 +219,11 @@ def test_ensemble_resumes_from_finished_members(tmp_path, data, monkeypatch):
     # other hyperparameters: the checkpoints do not match and training is attempted
     with pytest.raises(AssertionError, match="trained again"):
         EnsembleSurrogate(tiny_mlp(hidden=(8,)), n_members=2, seed=1).fit(data, checkpoint_dir=tmp_path)
+
+
+def test_ensemble_members_trained_in_other_processes_are_the_same(data):
+    X = data.input_frame()
+    local = EnsembleSurrogate(tiny_mlp(), n_members=2, seed=4).fit(data)
+    pooled = EnsembleSurrogate(tiny_mlp(), n_members=2, seed=4, n_jobs=2).fit(data)
+    np.testing.assert_array_equal(pooled.predict(X), local.predict(X))
+    np.testing.assert_array_equal(pooled.predict_spectra(X), local.predict_spectra(X))

@@ -49,7 +49,8 @@ def _parse_assignments(items: List[str], what: str) -> dict:
 
 @app.command("train")
 def train_cmd(
-    dataset: Path = typer.Argument(..., help="dataset directory written by `rbs generate`"),
+    dataset: List[Path] = typer.Argument(..., help="dataset directory written by `rbs generate` (several are "
+                                                   "joined: same inputs and settings, ranges united)"),
     model: str = typer.Option("mlp", "--model", "-m", help="architecture: mlp, ensemble, gp or hgb"),
     out: Path = typer.Option(..., "--out", "-o", help="model directory (config.json + weights)"),
     seed: Optional[int] = typer.Option(None, "--seed", help="seed of the model (and of an ensemble's members)"),
@@ -75,7 +76,7 @@ def train_cmd(
         member_params.setdefault("progress", False)
     if model == "ensemble":
         hyper["estimator"] = make_model("mlp", **member_params)
-    job = TrainJob(dataset=str(dataset), out=str(out), architecture=model, params=hyper, seed=seed,
+    job = TrainJob(dataset=tuple(str(d) for d in dataset), out=str(out), architecture=model, params=hyper, seed=seed,
                    max_cases=max_cases)
     try:
         _, info = train_model(job)

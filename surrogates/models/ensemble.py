@@ -38,15 +38,19 @@ class EnsembleSurrogate(Surrogate):
     calibration_fraction : share of cases held out for calibration (0 with ``calibrate=False``).
     level : interval level the calibration targets.
     seed : seeds the calibration split and the members' seeds.
+    n_jobs : members trained at once, each in its own process (1: in this process). A member's
+        weights do not depend on where it was trained.
     """
 
-    def __init__(self, estimator=None, n_members=5, calibrate=True, calibration_fraction=0.1, level=0.9, seed=0):
+    def __init__(self, estimator=None, n_members=5, calibrate=True, calibration_fraction=0.1, level=0.9, seed=0,
+                 n_jobs=1):
         self.estimator = estimator
         self.n_members = n_members
         self.calibrate = calibrate
         self.calibration_fraction = calibration_fraction
         self.level = level
         self.seed = seed
+        self.n_jobs = n_jobs
 
     @property
     def weights_format(self) -> str:
@@ -60,6 +64,7 @@ class EnsembleSurrogate(Surrogate):
         check_range(owner, "n_members", self.n_members, 2, 1000, integer=True)
         check_range(owner, "level", self.level, 0, 1, lo_open=True)
         check_range(owner, "seed", self.seed, 0, 2**32 - 1, integer=True)
+        check_range(owner, "n_jobs", self.n_jobs, 1, 1024, integer=True)
         if self.calibrate:
             check_range(owner, "calibration_fraction", self.calibration_fraction, 0, 0.5, lo_open=True)
         if not isinstance(self._template(), MLPSurrogate):
@@ -80,17 +85,21 @@ class EnsembleSurrogate(Surrogate):
         train_rows = np.setdiff1d(np.arange(n), cal)
         train = data.subset(train_rows)
         fingerprint = _fingerprint(train, self._template())
-        members = []
-        for i, seed in enumerate(self.member_seeds()):
-            member = self._load_checkpoint(checkpoint_dir, i, fingerprint, seed)
-            if member is None:
-                member = clone(self._template()).set_params(seed=seed)
-                member.fit(train, description=f"member {i + 1}/{self.n_members}")
-                self._save_checkpoint(checkpoint_dir, i, fingerprint, member)
+        seeds = self.member_seeds()
+        members: dict[int, Surrogate] = {}
+        for i, seed in enumerate(seeds):
+            m = self._load_checkpoint(checkpoint_dir, i, fingerprint, seed)
+            if m is not None:
+                members[i] = m
+        todo = [i for i in range(len(seeds)) if i not in members]
+        for i, member in self._train_members(train, todo, seeds):
+            self._save_checkpoint(checkpoint_dir, i, fingerprint, member)
+            members[i] = member
+        members = [members[i] for i in range(len(seeds))]
+        for member in members:
             if member.feature_spec_ != self.feature_spec_ or member.target_names_ != self.target_names_:
                 raise ValueError("an ensemble member saw different inputs or targets than the ensemble "
                                  "(a friction model with too few cases for the calibration split?)")
-            members.append(member)
         self.members_ = members
         self.calibration_factors_ = np.ones(ylog.shape[1])
         self.calibration_cases_ = int(len(cal))
@@ -98,6 +107,34 @@ class EnsembleSurrogate(Surrogate):
             mean, std = self._member_stats(features[cal])
             z = np.abs(ylog[cal] - mean) / np.maximum(std, 1e-12)
             self.calibration_factors_ = np.quantile(z, self.level, axis=0) / normal_quantile(0.5 + self.level / 2)
+
+    def _train_members(self, train: SurrogateData, todo: list[int], seeds: list[int]):
+        """Yield (index, fitted member) for the members in ``todo``, in this process or ``n_jobs`` others."""
+        jobs = min(int(self.n_jobs), len(todo))
+        if jobs <= 1:
+            for i in todo:
+                member = clone(self._template()).set_params(seed=seeds[i])
+                yield i, member.fit(train, description=f"member {i + 1}/{self.n_members}")
+            return
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        from tqdm.auto import tqdm
+        from ..io import encode_params
+        params = encode_params(clone(self._template()).set_params(progress=False).get_params(deep=False))
+        with ProcessPoolExecutor(jobs, mp_context=mp.get_context("spawn")) as pool:
+            futures = {pool.submit(_fit_member, self._template().architecture, params, seeds[i], train): i
+                       for i in todo}
+            bar = tqdm(total=len(todo), desc=f"members ({jobs} processes)", leave=False,
+                       disable=not getattr(self._template(), "progress", False))
+            for fut in as_completed(futures):
+                i = futures[fut]
+                state, arrays = fut.result()
+                member = clone(self._template()).set_params(seed=seeds[i])
+                member._set_state(state, arrays)
+                bar.update()
+                yield i, member
+            bar.close()
 
     # -- checkpoints ----------------------------------------------------------------------------------
 
@@ -200,6 +237,15 @@ class EnsembleSurrogate(Surrogate):
             m._set_state(entry["state"], {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)})
             members.append(m)
         self.members_ = members
+
+
+def _fit_member(architecture: str, params: dict, seed: int, train: SurrogateData) -> tuple[dict, dict]:
+    """Worker: fit one member, return its saved state (JSON-able dict, arrays)."""
+    from ..io import decode_params
+    from .registry import get_architecture
+    member = get_architecture(architecture)(**decode_params(params)).set_params(seed=seed)
+    member.fit(train)
+    return member._state()
 
 
 def _stratified_holdout(data: SurrogateData, fraction: float, seed: int) -> np.ndarray:

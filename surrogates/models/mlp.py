@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
@@ -15,6 +16,22 @@ from .base import Surrogate, check_choice, check_range
 from .registry import register
 
 SPECTRA_CHOICES = ("auto", True, False)
+# Below this many rows a forward pass runs on one thread: on a busy machine the thread pool's
+# hand-off costs milliseconds, far more than the arithmetic of a few rows.
+SMALL_BATCH = 256
+
+
+@contextmanager
+def _single_thread(on: bool):
+    if not on:
+        yield
+        return
+    prev = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(prev)
 
 
 @register("mlp")
@@ -33,7 +50,7 @@ class MLPSurrogate(Surrogate):
         plateau schedule sees the weighted sum).
     targets : scalar target columns (None: every rms_* and ptp_* column).
     max_epochs, batch_size, learning_rate, weight_decay, schedule, patience, val_fraction, seed,
-    device, progress : see :class:`~surrogates.training.TrainConfig`.
+    device, num_threads, progress : see :class:`~surrogates.training.TrainConfig`.
     """
 
     weights_format = "pt"
@@ -41,7 +58,7 @@ class MLPSurrogate(Surrogate):
     def __init__(self, hidden=(256, 256, 256, 256), spectral_hidden=None, activation="silu", spectra="auto",
                  spectral_channels=None, max_harmonics=64, spectral_weight=1.0, targets=None, max_epochs=2000,
                  batch_size=128, learning_rate=3e-3, weight_decay=1e-6, schedule="plateau", patience=200,
-                 val_fraction=0.15, seed=0, device="auto", progress=True):
+                 val_fraction=0.15, seed=0, device="auto", num_threads=1, progress=True):
         self.hidden = hidden
         self.spectral_hidden = spectral_hidden
         self.activation = activation
@@ -59,6 +76,7 @@ class MLPSurrogate(Surrogate):
         self.val_fraction = val_fraction
         self.seed = seed
         self.device = device
+        self.num_threads = num_threads
         self.progress = progress
 
     # -- fitting --------------------------------------------------------------------------------------
@@ -85,7 +103,7 @@ class MLPSurrogate(Surrogate):
         return TrainConfig(max_epochs=self.max_epochs, batch_size=self.batch_size, learning_rate=self.learning_rate,
                            weight_decay=self.weight_decay, schedule=self.schedule, patience=self.patience,
                            val_fraction=self.val_fraction, seed=self.seed, device=self.device,
-                           progress=self.progress, description=description)
+                           num_threads=self.num_threads, progress=self.progress, description=description)
 
     def _wants_spectra(self, data: SurrogateData) -> bool:
         if self.spectra is False:
@@ -118,7 +136,7 @@ class MLPSurrogate(Surrogate):
 
     def _head(self, name: str, features: np.ndarray) -> np.ndarray:
         x = torch.as_tensor(np.ascontiguousarray(features, dtype=np.float32))
-        with torch.inference_mode():
+        with torch.inference_mode(), _single_thread(len(x) <= SMALL_BATCH):
             return self.net_.heads[name](x).numpy().astype(np.float64)
 
     def _predict_log(self, features: np.ndarray) -> np.ndarray:
