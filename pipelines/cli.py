@@ -28,7 +28,7 @@ def main(argv: list[str] | None = None) -> int:
     # is ``__main__``, a different object, so take the app from the imported module
     from pipelines.cli import app as registered_app
     try:
-        registered_app(args=argv, standalone_mode=False)
+        rv = registered_app(args=argv, standalone_mode=False)
     except typer.Exit as exc:
         return exc.exit_code
     except (typer.Abort, KeyboardInterrupt):
@@ -46,7 +46,8 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         print(f"error: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
-    return 0
+    # typer returns an exit code (130 for Ctrl-C) rather than raising in non-standalone mode
+    return rv if isinstance(rv, int) else 0
 
 
 if __name__ == "__main__":
