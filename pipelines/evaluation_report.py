@@ -253,9 +253,11 @@ def _regime_text(s: dict) -> str:
     t = "rms_theta_x_ddot"
     if "contact_loss" in reg and reg["contact_loss"]["n"] and t in reg["contact_loss"]["inside"]:
         r = reg["contact_loss"]
+        where = ", ".join(f"{c} {lo:.4g}..{hi:.4g}" for c, (lo, hi) in r.get("input_ranges", {}).items())
         parts.append(
-            f"Balls lose contact in {r['n']} of the fresh cases ({_pct(r['share'])}), all at small axial load: "
-            f"the response there is strongly nonlinear and varies non-monotonically with the load. "
+            f"Balls lose contact in {r['n']} of the fresh cases ({_pct(r['share'])}; inputs there: {where}). "
+            f"The bearing force then switches on and off as the balls pass: the response is strongly "
+            f"nonlinear and varies non-monotonically with the loads. "
             f"The surrogate's median RMS error is {_pct(r['inside'][t]['median_rel_error'])} there against "
             f"{_pct(r['outside'][t]['median_rel_error'])} elsewhere (p95 {_pct(r['inside'][t]['p95_rel_error'])} "
             f"against {_pct(r['outside'][t]['p95_rel_error'])}).")
@@ -268,8 +270,8 @@ def _regime_text(s: dict) -> str:
                      f"{_pct(r['inside'].get('peak_same_bin_rate'))} of them.")
     if "peak_competition" in reg and reg["peak_competition"]["n"]:
         r = reg["peak_competition"]
-        parts.append(f"In {r['n']} cases ({_pct(r['share'])}) the two strongest lines are within 1 dB, so the "
-                     f"dominant bin flips with a fraction of a dB; the model picks the right one in "
+        parts.append(f"In {r['n']} cases ({_pct(r['share'])}) the two strongest lines are within 3 dB, so the "
+                     f"dominant bin flips with a few dB of error; the model picks the right one in "
                      f"{_pct(r['inside'].get('peak_same_bin_rate'))} of them and in "
                      f"{_pct(r['outside'].get('peak_same_bin_rate'))} of the others.")
     if "non_periodic" in reg:

@@ -11,7 +11,7 @@ Regimes (found in the fresh physics, not in the model):
 ``contact_loss``: some ball of a bearing is unloaded part of the time (``unloaded_fraction`` > 0);
 ``harmonic_peak``: the dominant peak of θ̈_x is a harmonic k >= 2 of the ball-pass frequency (a
 harmonic meets the ~150 Hz tilting mode); ``peak_competition``: the two strongest ball-pass lines of
-θ̈_x are within 1 dB, so which one is "dominant" hangs on a fraction of a dB; ``non_periodic``: more
+θ̈_x are within 3 dB, so which one is "dominant" hangs on a few dB of modelling error; ``non_periodic``: more
 than 0.1 % of the θ̈_x spectral energy lies off the ball-pass harmonics (sub-harmonics, chaos).
 """
 
@@ -31,7 +31,7 @@ from .spectra import HarmonicBasis
 HEADLINE = ("rms_theta_x_ddot", "rms_theta_y_ddot", "ptp_theta_x_ddot", "ptp_theta_y_ddot")
 REGIME_CHANNEL = "theta_x_ddot"
 NON_PERIODIC_SHARE = 1e-3
-COMPETITION_DB = 1.0
+COMPETITION_DB = 3.0
 
 
 @dataclass(frozen=True)
@@ -213,9 +213,14 @@ def _regimes(fresh: SurrogateData, model) -> dict[str, np.ndarray]:
 
 
 def _regime_summary(cases: pd.DataFrame, regimes: dict[str, np.ndarray], model) -> dict:
+    inputs = list(model.feature_spec_.inputs)
     out = {}
     for name, flag in regimes.items():
-        entry: dict[str, Any] = {"n": int(flag.sum()), "share": float(flag.mean()), "inside": {}, "outside": {}}
+        entry: dict[str, Any] = {"n": int(flag.sum()), "share": float(flag.mean()), "inside": {}, "outside": {},
+                                 "input_ranges": {}}
+        for c in inputs:
+            if flag.any():
+                entry["input_ranges"][c] = [float(cases.loc[flag, c].min()), float(cases.loc[flag, c].max())]
         for side, sel in (("inside", flag), ("outside", ~flag)):
             for t in HEADLINE:
                 if f"true_{t}" in cases:

@@ -1,6 +1,6 @@
 """Prediction speed of a surrogate against the solver, side by side, in one run.
 
-    .venv/bin/python benchmarks/bench_predict.py [--model MODEL_DIR] [--batch 100000] [--solver-cases 5]
+    python -m pipelines.benchmarks.predict_bench [--model MODEL_DIR] [--batch 100000] [--solver-cases 5]
 
 Without ``--model`` a network of the default architecture is fitted for a few epochs on the synthetic
 dataset (speed does not depend on how well it is trained). Reported: scalar predictions per second
@@ -16,12 +16,9 @@ import json
 import statistics
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 
 def _best(fn, repeat: int) -> float:
