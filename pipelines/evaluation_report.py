@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from surrogates.evaluation import HEADLINE, EvaluationResult
+from surrogates.io import json_safe
 
 PLOT_TARGETS = HEADLINE
 FRICTION_COLUMN = "friction_model"
@@ -291,22 +292,8 @@ def write_report(result: EvaluationResult, out_dir: str | Path) -> Path:
                                                                           inputs).name}
     for ch in result.summary["spectra"]:
         figures[f"Spectra of {ch}"] = plot_spectra(result, out / f"spectra_{ch}.png", ch, inputs).name
-    (out / "metrics.json").write_text(json.dumps(_json_ready(result.summary), indent=1))
+    (out / "metrics.json").write_text(json.dumps(json_safe(result.summary), indent=1))
     result.cases.to_csv(out / "cases.csv", index=False)
     path = out / "report.md"
     path.write_text(render_markdown(result, figures))
     return path
-
-
-def _json_ready(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _json_ready(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_json_ready(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _json_ready(obj.tolist())
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj

@@ -149,7 +149,7 @@ def _spectral(model, fresh, inputs, models, cases, summary, floor_db) -> dict:
         raise ValueError(f"the fresh dataset's frequency axis ({len(fresh.frequencies)} bins to "
                          f"{fresh.frequencies[-1]:g} Hz) differs from the model's ({len(freqs)} bins to "
                          f"{freqs[-1]:g} Hz): generate it with the training settings")
-    spec = _spectral_targets(model)
+    spec = model.spectral_
     for c, ch in enumerate(model.spectral_channels_):
         if ch not in fresh.spectra:
             continue
@@ -181,11 +181,6 @@ def _spectral_block(pk: dict, lsd: np.ndarray) -> dict:
             "peak_freq_error_hz": metrics.distribution(pk["freq_error_hz"]),
             "peak_amp_rel_error": metrics.distribution(pk["amp_rel_error"]),
             "lsd_db": metrics.distribution(lsd)}
-
-
-def _spectral_targets(model):
-    first = model.members_[0] if hasattr(model, "members_") else model
-    return first.spectral_
 
 
 def _regimes(fresh: SurrogateData, model) -> dict[str, np.ndarray]:

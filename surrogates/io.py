@@ -11,6 +11,7 @@ written first and ``config.json`` last, each to a temporary name and renamed, so
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 from typing import Any
@@ -20,6 +21,24 @@ import numpy as np
 FORMAT = "rbs-surrogate"
 FORMAT_VERSION = 1
 CONFIG_FILE = "config.json"
+
+
+def json_safe(obj: Any) -> Any:
+    """A JSON-serialisable copy: numpy scalars and arrays become numbers and lists, non-finite
+    floats None, anything else unknown its repr."""
+    if isinstance(obj, dict):
+        return {str(k): json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_safe(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return json_safe(obj.tolist())
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if obj is None or isinstance(obj, (str, int, float, bool)):
+        return obj
+    return repr(obj)
 
 
 def encode_params(value: Any) -> Any:

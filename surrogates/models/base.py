@@ -11,16 +11,15 @@ A subclass sets ``architecture`` and implements ``_fit``, ``_predict_log``, ``_s
 
 from __future__ import annotations
 
-import json
-import math
 from typing import Any, ClassVar
 
 import numpy as np
 import pandas as pd
 from sklearn.base import BaseEstimator
 
-from ..data import SurrogateData, as_surrogate_data, from_arrays, FRICTION_COLUMN
+from ..data import FRICTION_COLUMN, SurrogateData, as_surrogate_data, from_arrays
 from ..features import FeatureSpec
+from ..io import json_safe
 from ..targets import default_targets, log_targets
 
 
@@ -193,22 +192,3 @@ def normal_quantile(p: float) -> float:
     """Standard normal quantile Φ⁻¹(p)."""
     from scipy.special import ndtri
     return float(ndtri(p))
-
-
-def json_safe(obj: Any) -> Any:
-    """A JSON-serialisable copy (numpy scalars and arrays become numbers and lists)."""
-    if isinstance(obj, dict):
-        return {str(k): json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [json_safe(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return json_safe(obj.tolist())
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return repr(obj)
-    try:
-        json.dumps(obj)
-        return obj
-    except TypeError:
-        return repr(obj)

@@ -15,19 +15,19 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
-from typing import Any
-
 import numpy as np
+import pandas as pd
 from sklearn.base import clone
 
 from ..data import SurrogateData
 from .base import Surrogate, check_range, normal_quantile
 from .mlp import MLPSurrogate
 from .registry import register
+from .spectral import SpectralMixin
 
 
 @register("ensemble")
-class EnsembleSurrogate(Surrogate):
+class EnsembleSurrogate(SpectralMixin, Surrogate):
     """Ensemble of ``n_members`` clones of ``estimator`` (default: an :class:`MLPSurrogate`).
 
     Parameters
@@ -176,41 +176,13 @@ class EnsembleSurrogate(Surrogate):
         return mean, std * self.calibration_factors_
 
     @property
-    def supports_spectra(self) -> bool:
-        return self.is_fitted and self.members_[0].supports_spectra
+    def spectral_(self):
+        """The members' spectral representation (shared: same data, same basis)."""
+        return self.members_[0].spectral_
 
-    @property
-    def spectral_channels_(self) -> tuple[str, ...]:
-        return self.members_[0].spectral_channels_
-
-    @property
-    def frequencies_(self) -> np.ndarray:
-        return self.members_[0].frequencies_
-
-    def predict_harmonics(self, X: Any, extrapolation: str = "warn") -> tuple[np.ndarray, np.ndarray]:
-        """Geometric mean over members of the line amplitudes (n, C, K), and f_b (n,) [Hz]."""
-        first = self._first_spectral()
-        values, idx = self.feature_spec_.check(X, extrapolation)
-        feats = self.feature_spec_.encode(values, idx)
-        logs = np.mean([m._spectral_log(feats) for m in self.members_], axis=0)
-        fb = first._base_frequency(values)
-        spec = first.spectral_
-        amps = np.exp(logs).reshape(len(values), len(spec.channels), spec.basis.n_harmonics)
-        return np.where(spec.basis.valid(fb)[:, None, :], amps, np.nan), fb
-
-    def predict_spectra(self, X: Any, extrapolation: str = "warn") -> np.ndarray:
-        """(n, C, M) spectra from the members' mean ln line amplitudes."""
-        first = self._first_spectral()
-        values, idx = self.feature_spec_.check(X, extrapolation)
-        feats = self.feature_spec_.encode(values, idx)
-        logs = np.mean([m._spectral_log(feats) for m in self.members_], axis=0)
-        return first.spectral_.decode(logs, first._base_frequency(values))
-
-    def _first_spectral(self) -> MLPSurrogate:
-        self._check_fitted()
-        first = self.members_[0]
-        first._spectral()
-        return first
+    def _spectral_log(self, features: np.ndarray) -> np.ndarray:
+        """(n, C·K) mean over members of the ln line amplitudes (a geometric mean of amplitudes)."""
+        return np.mean([m._spectral_log(features) for m in self.members_], axis=0)
 
     # -- persistence ----------------------------------------------------------------------------------
 
@@ -266,17 +238,12 @@ def _fingerprint(data: SurrogateData, template: Surrogate) -> str:
     """Hash of the training cases and the member hyperparameters (seed excluded)."""
     from ..io import encode_params
     h = hashlib.sha256()
-    cols = [c for c in data.frame.columns]
+    cols = list(data.frame.columns)
     h.update(json.dumps(cols).encode())
-    h.update(pd_bytes(data))
+    h.update(pd.util.hash_pandas_object(data.frame, index=False).to_numpy().tobytes())
     for k in sorted(data.spectra):
         h.update(k.encode())
         h.update(np.ascontiguousarray(data.spectra[k]).tobytes())
     params = {k: v for k, v in template.get_params(deep=False).items() if k not in ("seed", "progress")}
     h.update(json.dumps(encode_params(params), sort_keys=True, default=repr).encode())
     return h.hexdigest()[:32]
-
-
-def pd_bytes(data: SurrogateData) -> bytes:
-    import pandas as pd
-    return pd.util.hash_pandas_object(data.frame, index=False).to_numpy().tobytes()

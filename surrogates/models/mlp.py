@@ -14,6 +14,7 @@ from ..targets import SpectralTargets, Standardizer
 from ..training import SCHEDULES, Head, TrainConfig, seeded, train_network
 from .base import Surrogate, check_choice, check_range
 from .registry import register
+from .spectral import SpectralMixin
 
 SPECTRA_CHOICES = ("auto", True, False)
 # Below this many rows a forward pass runs on one thread: on a busy machine the thread pool's
@@ -35,7 +36,7 @@ def _single_thread(on: bool):
 
 
 @register("mlp")
-class MLPSurrogate(Surrogate):
+class MLPSurrogate(SpectralMixin, Surrogate):
     """Two MLP heads on the scaled inputs: ln(scalar targets) and ln(line amplitudes of the spectra).
 
     Parameters
@@ -56,8 +57,8 @@ class MLPSurrogate(Surrogate):
     weights_format = "pt"
 
     def __init__(self, hidden=(256, 256, 256, 256), spectral_hidden=None, activation="silu", spectra="auto",
-                 spectral_channels=None, max_harmonics=64, spectral_weight=1.0, targets=None, max_epochs=2000,
-                 batch_size=128, learning_rate=3e-3, weight_decay=1e-6, schedule="plateau", patience=200,
+                 spectral_channels=None, max_harmonics=64, spectral_weight=1.0, targets=None, max_epochs=4000,
+                 batch_size=32, learning_rate=3e-3, weight_decay=1e-6, schedule="plateau", patience=400,
                  val_fraction=0.15, seed=0, device="auto", num_threads=1, progress=True):
         self.hidden = hidden
         self.spectral_hidden = spectral_hidden
@@ -142,49 +143,9 @@ class MLPSurrogate(Surrogate):
     def _predict_log(self, features: np.ndarray) -> np.ndarray:
         return self.scalar_scaler_.inverse(self._head("scalar", features))
 
-    @property
-    def supports_spectra(self) -> bool:
-        return getattr(self, "spectral_", None) is not None
-
-    @property
-    def spectral_channels_(self) -> tuple[str, ...]:
-        return self._spectral().channels
-
-    @property
-    def frequencies_(self) -> np.ndarray:
-        """(M,) [Hz] the frequency axis of :meth:`predict_spectra`."""
-        return self._spectral().basis.frequencies
-
-    def _spectral(self) -> SpectralTargets:
-        self._check_fitted()
-        if self.spectral_ is None:
-            raise ValueError("this model was trained without spectra")
-        return self.spectral_
-
     def _spectral_log(self, features: np.ndarray) -> np.ndarray:
         """(n, C·K) ln line amplitudes."""
         return self.spectral_scaler_.inverse(self._head("spectral", features))
-
-    def predict_harmonics(self, X: Any, extrapolation: str = "warn") -> tuple[np.ndarray, np.ndarray]:
-        """(line amplitudes (n, C, K) in the channel's unit, ball-pass frequency f_b (n,) [Hz]).
-
-        Line k of channel c sits at k·f_b; lines beyond the axis are NaN.
-        """
-        spec = self._spectral()
-        values, idx = self.feature_spec_.check(X, extrapolation)
-        fb = self._base_frequency(values)
-        amps = np.exp(self._spectral_log(self.feature_spec_.encode(values, idx)))
-        amps = amps.reshape(len(values), len(spec.channels), spec.basis.n_harmonics)
-        return np.where(spec.basis.valid(fb)[:, None, :], amps, np.nan), fb
-
-    def predict_spectra(self, X: Any, extrapolation: str = "warn") -> np.ndarray:
-        spec = self._spectral()
-        values, idx = self.feature_spec_.check(X, extrapolation)
-        return spec.decode(self._spectral_log(self.feature_spec_.encode(values, idx)), self._base_frequency(values))
-
-    def _base_frequency(self, values: np.ndarray) -> np.ndarray:
-        cols = dict(zip(self.feature_spec_.inputs, values.T))
-        return self.spectral_.base(cols, n=len(values))
 
     # -- persistence ----------------------------------------------------------------------------------
 
