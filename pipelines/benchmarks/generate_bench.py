@@ -1,8 +1,8 @@
 """Generation benchmark: cases per second with 1 and 2 local workers and with Dask on 2 workers
 (a 40-case sweep), and a 10,000-case fast-preset sweep (wall time, rate, size on disk, driver memory).
 
-    python benchmarks/bench_generate.py scaling [--preset paper] [--json out.json]
-    python benchmarks/bench_generate.py large --out out/bench_large [--workers 2] [--json out.json]
+    python -m pipelines.benchmarks.generate_bench scaling [--preset paper] [--json out.json]
+    python -m pipelines.benchmarks.generate_bench large --out out/bench_large [--workers 2] [--json out.json]
 
 ``scaling`` reports, per backend, the start-up time (spawning workers / the cluster and loading the
 numba kernels) and the time for the 40 cases with the workers warm, so that both the end-to-end and
