@@ -366,3 +366,28 @@ def test_interrupted_run_resumes_without_loss_or_duplicates(runs, client, monkey
     assert all(d.n_computed == 0 and d.n_cases == d.n_planned for d in again.datasets.values())
     assert again.models["ens"].reused and not again.models["gp"].reused
     assert sorted(int(v.version) for v in client.search_model_versions("name = 'tiny-int'")) == [1, 2]
+
+
+def test_rbs_predict_from_the_champion_uri(runs, capsys):
+    """Issue 5: `rbs predict --model models:/NAME@champion` answers from the registry."""
+    import json
+
+    from surrogates import load_model
+
+    from pipelines.cli import main
+
+    root, uri, first, *_ = runs
+    best = first.models[first.best]
+    code = main(["predict", "--model", "models:/tiny-surrogate@champion", "--tracking-uri", uri,
+                 "--speed", "2500", "--fz", "20", "--friction", "skf", "--json"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    row = json.loads(out)
+    import pandas as pd
+    want = load_model(best.model_dir).predict(pd.DataFrame({"operating.speed_rpm": [2500.0],
+                                                            "operating.force_z": [20.0],
+                                                            "friction_model": ["skf"]}))
+    name = load_model(best.model_dir).target_names_[0]
+    assert row["outputs"][name] == pytest.approx(float(want[0, 0]), rel=1e-12)
+    assert main(["predict", "--model", "models:/tiny-surrogate@nosuch", "--tracking-uri", uri,
+                 "--speed", "2500", "--fz", "20", "--friction", "skf"]) != 0

@@ -128,7 +128,11 @@ def evaluate_cmd(
 
 @app.command("predict")
 def predict_cmd(
-    model_dir: Path = typer.Argument(..., help="saved model directory"),
+    model_dir: Optional[str] = typer.Argument(None, help="saved model directory (or use --model)"),
+    model_uri: Optional[str] = typer.Option(None, "--model", help="a saved model directory or an MLflow "
+                                            "model URI: models:/NAME@ALIAS, models:/NAME/VERSION, runs:/ID/PATH"),
+    tracking_uri: Optional[str] = typer.Option(None, "--tracking-uri", help="MLflow store to resolve --model "
+                                               "against (default: MLFLOW_TRACKING_URI or ./mlflow.db)"),
     speed: Optional[float] = typer.Option(None, "--speed", help="shaft speed [r/min]"),
     fx: Optional[float] = typer.Option(None, "--fx", help="external load F_x [N]"),
     fy: Optional[float] = typer.Option(None, "--fy", help="external load F_y [N]"),
@@ -146,7 +150,13 @@ def predict_cmd(
     from surrogates.api import predict
     from surrogates.io import load_model
 
-    mdl = load_model(model_dir)
+    if (model_dir is None) == (model_uri is None):
+        raise ValueError("give the model either as MODEL_DIR or as --model URI (exactly one)")
+    source = model_dir if model_dir is not None else model_uri
+    if model_uri is not None or str(source).startswith(("models:/", "runs:/")):
+        from ..tracking import resolve_model
+        source = resolve_model(source, tracking_uri=tracking_uri)
+    mdl = load_model(source)
     given = {"speed": speed, "fx": fx, "fy": fy, "fz": fz}
     cond = {OPTION_PATHS[opt]: v for opt, v in given.items() if v is not None}
     for k, v in _parse_assignments(params, "--param").items():
