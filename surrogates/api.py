@@ -55,7 +55,7 @@ class TrainJob:
 
 
 def build_model(architecture: str, params: Mapping[str, Any] | None = None, seed: int | None = None) -> Surrogate:
-    """An unfitted model; ``seed`` (if given) is set on it (and on an ensemble's member template)."""
+    """An unfitted model; ``seed`` (if given) is set on it (an ensemble derives its members' seeds from it)."""
     params = dict(params or {})
     if seed is not None:
         params["seed"] = seed
@@ -93,8 +93,9 @@ def fresh_sweep(training_metadata: Mapping[str, Any], n_cases: int, seed: int | 
     """The training sweep with another design and seed: about ``n_cases`` cases inside its ranges.
 
     ``n_cases`` is rounded up to a multiple of the number of friction models (the design is crossed
-    with them), and for Sobol the number of points up to a power of two (its balance needs it). The design defaults to Sobol for an LHS/grid training set and LHS for a Sobol one;
-    the seed defaults to the training seed + 1. The same design and seed as training is refused.
+    with them), and for Sobol the number of points up to a power of two (its balance needs it).
+    The design defaults to Sobol for an LHS/grid training set and LHS for a Sobol one; the seed
+    defaults to the training seed + 1. A design and seed that made (part of) the training set is refused.
     """
     import rbs_data
 

@@ -176,7 +176,8 @@ def concat(parts: Sequence[SurrogateData]) -> SurrogateData:
                 spec = {k: v for k, v in spec.items() if k not in ("values", "n")}
                 spec.update(low=ranges[path][0], high=ranges[path][1])
             params[path] = spec
-        sweep.update(parameters=params, friction_models=models, name=f"{sweep.get('name', 'sweep')}-and-{len(parts) - 1}-more")
+        sweep.update(parameters=params, friction_models=models,
+                     name=f"{sweep.get('name', 'sweep')}-and-{len(parts) - 1}-more")
         meta["sweep"] = sweep
     return from_arrays(frame, spectra, first.frequencies, meta)
 

@@ -119,7 +119,8 @@ def evaluate(model, fresh: SurrogateData, *, name: str | None = None, level: flo
 def _fresh_info(fresh: SurrogateData) -> dict:
     frame = fresh.frame
     info = {"n_cases": int(len(fresh)),
-            "per_friction_model": {str(k): int(v) for k, v in frame[FRICTION_COLUMN].value_counts().sort_index().items()},
+            "per_friction_model": {str(k): int(v)
+                                   for k, v in frame[FRICTION_COLUMN].value_counts().sort_index().items()},
             "input_ranges": {c: [float(frame[c].min()), float(frame[c].max())] for c in fresh.inputs}}
     sweep = fresh.metadata.get("sweep")
     if isinstance(sweep, Mapping):

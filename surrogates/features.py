@@ -54,7 +54,8 @@ class FeatureSpec:
         """Inputs and declared ranges from the dataset's metadata; friction models present in it."""
         ranges = data.parameter_ranges
         present = set(data.frame[FRICTION_COLUMN].unique())
-        models = tuple(m for m in data.friction_models if m in present) + tuple(sorted(present - set(data.friction_models)))
+        declared = tuple(m for m in data.friction_models if m in present)
+        models = declared + tuple(sorted(present - set(declared)))
         return cls(tuple(data.inputs), tuple(ranges[c][0] for c in data.inputs),
                    tuple(ranges[c][1] for c in data.inputs), models, _fixed_parameters(data))
 

@@ -52,5 +52,6 @@ class HeadsNet(nn.Module):
         self.heads = nn.ModuleDict({name: MLP(n_in, hidden, n_out, activation)
                                     for name, (hidden, n_out) in heads.items()})
 
-    def forward(self, x: torch.Tensor) -> dict[str, torch.Tensor]:
-        return {name: head(x) for name, head in self.heads.items()}
+    def forward(self, x: torch.Tensor, only: tuple[str, ...] | None = None) -> dict[str, torch.Tensor]:
+        """{head: (n, k_head)} for every head, or for the heads named in ``only``."""
+        return {name: head(x) for name, head in self.heads.items() if only is None or name in only}

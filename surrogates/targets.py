@@ -78,15 +78,28 @@ class Standardizer:
 class SpectralTargets:
     """Spectra of ``channels`` as line amplitudes on ``basis``, lines placed by ``base``.
 
-    Flattened target layout: channel-major, (C·K,) with column c·K + (k - 1) = log A_k of channel c.
+    Flattened target layout: channel-major, (C·K,) with column c·K + (k - 1) = ln A_k of channel c,
+    less ln of the channel's ``reference`` scalar (its RMS) where one is given: the head then learns
+    the shape of the spectrum, and the level comes from the scalar prediction, which is the more
+    accurate of the two (one number against K lines spanning many decades).
     """
 
     channels: tuple[str, ...]
     basis: HarmonicBasis
     base: BaseFrequency
+    reference: tuple[str | None, ...] = ()
+
+    def __post_init__(self):
+        if not self.reference:
+            object.__setattr__(self, "reference", (None,) * len(self.channels))
+        if len(self.reference) != len(self.channels):
+            raise ValueError("one reference (or None) per spectral channel")
 
     @classmethod
-    def build(cls, data: SurrogateData, channels: Sequence[str] | None, max_harmonics: int) -> "SpectralTargets":
+    def build(cls, data: SurrogateData, channels: Sequence[str] | None, max_harmonics: int,
+              scalar_targets: Sequence[str] = ()) -> "SpectralTargets":
+        """Channels (default θ̈_x, θ̈_y where present); each is referred to its ``rms_<channel>``
+        when that is among ``scalar_targets``."""
         if channels is None:
             channels = [c for c in DEFAULT_SPECTRAL_CHANNELS if c in data.spectra]
             if not channels:
@@ -97,22 +110,34 @@ class SpectralTargets:
             raise ValueError(f"spectral channel(s) {missing} not in the dataset (has {sorted(data.spectra)})")
         base = BaseFrequency.fit(data)
         basis = HarmonicBasis.for_axis(data.frequencies, base.minimum(data.parameter_ranges), max_harmonics)
-        return cls(tuple(channels), basis, base)
+        ref = tuple(f"rms_{c}" if f"rms_{c}" in scalar_targets else None for c in channels)
+        return cls(tuple(channels), basis, base, ref)
 
     @property
     def n_outputs(self) -> int:
         return len(self.channels) * self.basis.n_harmonics
 
     def encode(self, data: SurrogateData) -> tuple[np.ndarray, np.ndarray]:
-        """(log amplitudes (n, C·K) with 0 where masked, mask (n, C·K) bool)."""
+        """(ln amplitudes less ln reference (n, C·K), 0 where masked; mask (n, C·K) bool)."""
         fb = self.base(data.frame)
         logs, masks = [], []
-        for ch in self.channels:
+        for ch, ref in zip(self.channels, self.reference):
             amps = self.basis.encode(data.spectra[ch], fb)
             ok = np.isfinite(amps) & (amps > 0)
-            logs.append(np.where(ok, np.log(np.where(ok, amps, 1.0)), 0.0))
+            level = log_targets(data.frame, [ref])[:, :1] if ref else 0.0
+            logs.append(np.where(ok, np.log(np.where(ok, amps, 1.0)) - level, 0.0))
             masks.append(ok)
         return np.hstack(logs), np.hstack(masks)
+
+    def add_reference(self, logs: np.ndarray, scalar_log: np.ndarray, scalar_names: Sequence[str]) -> np.ndarray:
+        """Absolute ln amplitudes (n, C·K) from relative ones and the predicted ln scalars (n, T)."""
+        k = self.basis.n_harmonics
+        out = np.array(logs, dtype=np.float64, copy=True)
+        names = list(scalar_names)
+        for c, ref in enumerate(self.reference):
+            if ref:
+                out[:, c * k:(c + 1) * k] += scalar_log[:, [names.index(ref)]]
+        return out
 
     def decode(self, log_amps: np.ndarray, f_base: np.ndarray) -> np.ndarray:
         """Spectra (n, C, M) on the dataset axis from log amplitudes (n, C·K)."""
@@ -121,8 +146,10 @@ class SpectralTargets:
                          for c in range(len(self.channels))], axis=1)
 
     def to_dict(self) -> dict:
-        return {"channels": list(self.channels), "basis": self.basis.to_dict(), "base": self.base.to_dict()}
+        return {"channels": list(self.channels), "basis": self.basis.to_dict(), "base": self.base.to_dict(),
+                "reference": list(self.reference)}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "SpectralTargets":
-        return cls(tuple(d["channels"]), HarmonicBasis.from_dict(d["basis"]), BaseFrequency.from_dict(d["base"]))
+        return cls(tuple(d["channels"]), HarmonicBasis.from_dict(d["basis"]), BaseFrequency.from_dict(d["base"]),
+                   tuple(d.get("reference", ())))

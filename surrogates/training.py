@@ -81,7 +81,7 @@ class TrainResult:
     best_epoch: dict
     best_val_loss: dict
     epochs_run: int
-    stopped_early: bool
+    stopped_early: bool      # every head stopped by its patience before max_epochs
     device: str
 
     def to_dict(self) -> dict:
@@ -136,19 +136,21 @@ def _masked_mse(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor | N
 
 def _loss(out, tgt, msk, heads, idx) -> torch.Tensor:
     return sum(heads[h].weight * _masked_mse(out[h], tgt[h][idx], None if msk[h] is None else msk[h][idx])
-               for h in heads)
+               for h in out)
 
 
-def _train_epoch(net, opt, x, tgt, msk, heads, perm, batch) -> float:
-    """One pass over the shuffled training rows ``perm``; returns the mean weighted loss."""
+def _train_epoch(net, opts, x, tgt, msk, heads, perm, batch, active) -> float:
+    """One pass over the shuffled training rows ``perm`` for the ``active`` heads; mean weighted loss."""
     net.train()
     total = 0.0
     for start in range(0, len(perm), batch):
         idx = perm[start:start + batch]
-        loss = _loss(net(x[idx]), tgt, msk, heads, idx)
-        opt.zero_grad(set_to_none=True)
+        loss = _loss(net(x[idx], active), tgt, msk, heads, idx)
+        for h in active:
+            opts[h].zero_grad(set_to_none=True)
         loss.backward()
-        opt.step()
+        for h in active:
+            opts[h].step()
         total += float(loss.detach()) * len(idx)
     return total / len(perm)
 
@@ -157,16 +159,25 @@ def _validate(net, x, tgt, msk, heads, va) -> dict[str, float]:
     """Validation loss of each head (unweighted)."""
     net.eval()
     with torch.no_grad():
-        out = net(x[va])
+        out = net(x[va], tuple(heads))
         return {h: float(_masked_mse(out[h], tgt[h][va], None if msk[h] is None else msk[h][va])) for h in heads}
+
+
+def _scheduler(opt, config: TrainConfig):
+    if config.schedule == "plateau":
+        return torch.optim.lr_scheduler.ReduceLROnPlateau(opt, factor=config.lr_factor, patience=config.lr_patience,
+                                                          min_lr=config.min_learning_rate)
+    return torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=config.max_epochs, eta_min=config.min_learning_rate)
 
 
 def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head], config: TrainConfig
                   ) -> TrainResult:
-    """Fit ``net`` (already built under :func:`seeded`) to ``heads``; returns with each head's best weights.
+    """Fit the ``heads`` of ``net`` (built under :func:`seeded`); returns with each head's best weights.
 
-    ``features`` (n, d); every head's target (n, k_head). Raises KeyboardInterrupt after restoring
-    the best weights so far when interrupted.
+    ``features`` (n, d); every head's target (n, k_head). The heads share no weights, so each has its
+    own AdamW optimiser, learning-rate schedule and early stopping: a head that has not improved for
+    ``patience`` epochs stops training while the others go on. Raises KeyboardInterrupt after
+    restoring the best weights so far when interrupted.
     """
     from tqdm.auto import tqdm
 
@@ -179,20 +190,16 @@ def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head]
            for h, v in heads.items()}
     tr_t, va_t = torch.as_tensor(tr, device=device), torch.as_tensor(va, device=device)
     net.to(device)
-    opt = torch.optim.AdamW(net.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay)
-    if config.schedule == "plateau":
-        sched = torch.optim.lr_scheduler.ReduceLROnPlateau(opt, factor=config.lr_factor, patience=config.lr_patience,
-                                                           min_lr=config.min_learning_rate)
-    else:
-        sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=config.max_epochs,
-                                                           eta_min=config.min_learning_rate)
+    opts = {h: torch.optim.AdamW(net.heads[h].parameters(), lr=config.learning_rate, weight_decay=config.weight_decay)
+            for h in heads}
+    scheds = {h: _scheduler(opts[h], config) for h in heads}
     gen = torch.Generator().manual_seed(config.seed)
     best = {h: math.inf for h in heads}
     best_epoch = {h: 0 for h in heads}
     best_state = {h: copy.deepcopy(net.heads[h].state_dict()) for h in heads}
+    active = tuple(heads)
     history = []
     batch = min(config.batch_size, len(tr))
-    stopped = False
     bar = tqdm(range(1, config.max_epochs + 1), desc=config.description, disable=not config.progress,
                leave=False, dynamic_ncols=True)
     epoch = 0
@@ -200,27 +207,30 @@ def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head]
         try:
             for epoch in bar:
                 perm = tr_t[torch.randperm(len(tr), generator=gen).to(device)]
-                train_loss = _train_epoch(net, opt, x, tgt, msk, heads, perm, batch)
+                train_loss = _train_epoch(net, opts, x, tgt, msk, heads, perm, batch, active)
                 val = _validate(net, x, tgt, msk, heads, va_t)
-                for h, v in val.items():
-                    if v < best[h]:
-                        best[h], best_epoch[h] = v, epoch
+                for h in active:
+                    if val[h] < best[h]:
+                        best[h], best_epoch[h] = val[h], epoch
                         best_state[h] = copy.deepcopy(net.heads[h].state_dict())
-                val_total = sum(heads[h].weight * val[h] for h in heads)
-                if config.schedule == "plateau":
-                    sched.step(val_total)
-                else:
-                    sched.step()
-                lr = opt.param_groups[0]["lr"]
-                history.append({"epoch": epoch, "train_loss": train_loss, "lr": lr,
+                    if config.schedule == "plateau":
+                        scheds[h].step(val[h])
+                    else:
+                        scheds[h].step()
+                lrs = {h: opts[h].param_groups[0]["lr"] for h in heads}
+                history.append({"epoch": epoch, "train_loss": train_loss, "lr": lrs[next(iter(heads))],
+                                **{f"lr_{h}": v for h, v in lrs.items()},
                                 **{f"val_loss_{h}": v for h, v in val.items()}})
-                bar.set_postfix(train=f"{train_loss:.2e}", val=f"{val_total:.2e}", lr=f"{lr:.1e}", refresh=False)
-                if all(epoch - best_epoch[h] >= config.patience for h in heads):
-                    stopped = True
+                val_total = sum(heads[h].weight * val[h] for h in heads)
+                bar.set_postfix(train=f"{train_loss:.2e}", val=f"{val_total:.2e}",
+                                lr=f"{min(lrs.values()):.1e}", refresh=False)
+                active = tuple(h for h in active if epoch - best_epoch[h] < config.patience)
+                if not active:
                     break
         finally:
             bar.close()
             for h in heads:
                 net.heads[h].load_state_dict(best_state[h])
             net.to("cpu").eval()
+    stopped = not active
     return TrainResult(history, best_epoch, {h: float(v) for h, v in best.items()}, epoch, stopped, str(device))

@@ -46,9 +46,11 @@ class MLPSurrogate(SpectralMixin, Surrogate):
     activation : "silu", "gelu", "tanh" or "relu".
     spectra : "auto" (learn spectra when the dataset has them), True (require them) or False.
     spectral_channels : channels whose spectra are learned (None: theta_x_ddot and theta_y_ddot).
+    spectra_relative : learn each channel's lines relative to its RMS (when rms_<channel> is a
+        target) and take the level from the scalar head; False: absolute line amplitudes.
     max_harmonics : most ball-pass harmonics per spectrum (the axis usually needs fewer).
-    spectral_weight : weight of the spectral head's loss (heads share no weights; only the
-        plateau schedule sees the weighted sum).
+    spectral_weight : scale of the spectral head's loss (the heads share no weights; each has its
+        own optimiser, learning-rate schedule and early stopping).
     targets : scalar target columns (None: every rms_* and ptp_* column).
     max_epochs, batch_size, learning_rate, weight_decay, schedule, patience, val_fraction, seed,
     device, num_threads, progress : see :class:`~surrogates.training.TrainConfig`.
@@ -57,7 +59,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
     weights_format = "pt"
 
     def __init__(self, hidden=(256, 256, 256, 256), spectral_hidden=None, activation="silu", spectra="auto",
-                 spectral_channels=None, max_harmonics=64, spectral_weight=1.0, targets=None, max_epochs=4000,
+                 spectral_channels=None, spectra_relative=True, max_harmonics=64, spectral_weight=1.0, targets=None, max_epochs=4000,
                  batch_size=32, learning_rate=3e-3, weight_decay=1e-6, schedule="plateau", patience=400,
                  val_fraction=0.15, seed=0, device="auto", num_threads=1, progress=True):
         self.hidden = hidden
@@ -65,6 +67,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         self.activation = activation
         self.spectra = spectra
         self.spectral_channels = spectral_channels
+        self.spectra_relative = spectra_relative
         self.max_harmonics = max_harmonics
         self.spectral_weight = spectral_weight
         self.targets = targets
@@ -92,6 +95,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
                 check_range(owner, name, w, 1, 65536, integer=True)
         check_choice(owner, "activation", self.activation, ACTIVATIONS)
         check_choice(owner, "spectra", self.spectra, SPECTRA_CHOICES)
+        check_choice(owner, "spectra_relative", self.spectra_relative, (True, False))
         check_range(owner, "max_harmonics", self.max_harmonics, 1, 4096, integer=True)
         check_range(owner, "spectral_weight", self.spectral_weight, 0, 1e6, lo_open=True)
         check_choice(owner, "schedule", self.schedule, SCHEDULES)
@@ -119,7 +123,8 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         sizes = {"scalar": (tuple(self.hidden), ylog.shape[1])}
         self.spectral_ = None
         if self._wants_spectra(data):
-            self.spectral_ = SpectralTargets.build(data, self.spectral_channels, int(self.max_harmonics))
+            self.spectral_ = SpectralTargets.build(data, self.spectral_channels, int(self.max_harmonics),
+                                                   self.target_names_ if self.spectra_relative else ())
             logs, mask = self.spectral_.encode(data)
             self.spectral_scaler_ = Standardizer.fit(logs, mask)
             heads["spectral"] = Head(self.spectral_scaler_.transform(logs) * mask, mask, float(self.spectral_weight))
@@ -145,7 +150,10 @@ class MLPSurrogate(SpectralMixin, Surrogate):
 
     def _spectral_log(self, features: np.ndarray) -> np.ndarray:
         """(n, C·K) ln line amplitudes."""
-        return self.spectral_scaler_.inverse(self._head("spectral", features))
+        logs = self.spectral_scaler_.inverse(self._head("spectral", features))
+        if not any(self.spectral_.reference):
+            return logs
+        return self.spectral_.add_reference(logs, self._predict_log(features), self.target_names_)
 
     # -- persistence ----------------------------------------------------------------------------------
 
