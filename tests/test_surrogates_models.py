@@ -227,3 +227,22 @@ def test_ensemble_members_trained_in_other_processes_are_the_same(data):
     pooled = EnsembleSurrogate(tiny_mlp(), n_members=2, seed=4, n_jobs=2).fit(data)
     np.testing.assert_array_equal(pooled.predict(X), local.predict(X))
     np.testing.assert_array_equal(pooled.predict_spectra(X), local.predict_spectra(X))
+
+
+def test_heads_are_independent_each_with_its_own_schedule(data, mlp):
+    """The scalar head trains exactly as it would alone: own optimiser, schedule and stopping."""
+    alone = tiny_mlp(seed=3, spectra=False).fit(data)
+    X = data.input_frame()
+    np.testing.assert_array_equal(alone.predict(X), mlp.predict(X))
+    assert {"lr_scalar", "lr_spectral", "val_loss_scalar", "val_loss_spectral"} <= set(mlp.history_[0])
+
+
+def test_spectral_lines_are_referred_to_the_predicted_rms(data, mlp):
+    assert mlp.spectral_.reference == ("rms_theta_x_ddot",)
+    absolute = tiny_mlp(seed=3, spectra_relative=False).fit(data)
+    assert absolute.spectral_.reference == (None,)
+    X = data.input_frame().head(5)
+    amps, _ = mlp.predict_harmonics(X)
+    rel = mlp.spectral_scaler_.inverse(mlp._head("spectral", mlp.feature_spec_.transform(X)))
+    rms = mlp.predict(X)[:, list(mlp.target_names_).index("rms_theta_x_ddot")]
+    np.testing.assert_allclose(np.log(amps[:, 0, 0]), rel[:, 0] + np.log(rms), rtol=1e-12)
