@@ -169,7 +169,8 @@ def evaluate_model(model: Surrogate | str | os.PathLike, *, fresh: int | None = 
     else:
         for b in baselines:
             bm = load_model(b)
-            base[f"{bm.architecture}:{Path(b).name}"] = bm
+            key = Path(b).name
+            base[key if key not in base else f"{key} ({len(base)})"] = bm
     name = Path(model).name if isinstance(model, (str, os.PathLike)) else None
     return evaluate(mdl, data, name=name, level=level, baselines=base)
 

@@ -71,7 +71,7 @@ def evaluate(model, fresh: SurrogateData, *, name: str | None = None, level: flo
     t_pred = time.perf_counter() - t0
     interval = model.predict_interval(inputs, level) if model.supports_std else None
 
-    cases = inputs.copy()
+    cases = {c: inputs[c].to_numpy() for c in inputs.columns}     # per-case columns, framed at the end
     summary: dict[str, Any] = {
         "model": {"name": name, "architecture": model.architecture, "n_train_cases": int(model.n_train_cases_)},
         "fresh": _fresh_info(fresh),
@@ -96,10 +96,9 @@ def evaluate(model, fresh: SurrogateData, *, name: str | None = None, level: flo
     if model.supports_spectra:
         spectra_out.update(_spectral(model, fresh, inputs, models, cases, summary, floor_db))
 
-    cases_regimes = _regimes(fresh, model)
-    for k, v in cases_regimes.items():
+    regimes = _regimes(fresh, model)
+    for k, v in regimes.items():
         cases[f"regime_{k}"] = v
-    summary["regimes"] = _regime_summary(cases, cases_regimes, model)
 
     if baselines:
         summary["baselines"] = {}
@@ -112,6 +111,8 @@ def evaluate(model, fresh: SurrogateData, *, name: str | None = None, level: flo
                     cases[f"pred_{bname}_{tname}"] = bpred[:, j]
                     block[tname] = metrics.error_summary(y, bpred[:, j])
             summary["baselines"][bname] = {"architecture": bmodel.architecture, "scalars": block}
+    cases = pd.DataFrame(cases)
+    summary["regimes"] = _regime_summary(cases, regimes, model)
     summary["targets"] = check_targets(summary, targets)
     return EvaluationResult(summary, cases, spectra_out)
 

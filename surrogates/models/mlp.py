@@ -52,16 +52,16 @@ class MLPSurrogate(SpectralMixin, Surrogate):
     spectral_weight : scale of the spectral head's loss (the heads share no weights; each has its
         own optimiser, learning-rate schedule and early stopping).
     targets : scalar target columns (None: every rms_* and ptp_* column).
-    max_epochs, batch_size, learning_rate, weight_decay, schedule, patience, val_fraction, seed,
-    device, num_threads, progress : see :class:`~surrogates.training.TrainConfig`.
+    max_epochs, batch_size, learning_rate, weight_decay, schedule, lr_patience, patience, val_fraction,
+    seed, device, num_threads, progress : see :class:`~surrogates.training.TrainConfig`.
     """
 
     weights_format = "pt"
 
     def __init__(self, hidden=(256, 256, 256, 256), spectral_hidden=None, activation="silu", spectra="auto",
                  spectral_channels=None, spectra_relative=True, max_harmonics=64, spectral_weight=1.0, targets=None, max_epochs=4000,
-                 batch_size=32, learning_rate=3e-3, weight_decay=1e-6, schedule="plateau", patience=400,
-                 val_fraction=0.15, seed=0, device="auto", num_threads=1, progress=True):
+                 batch_size=32, learning_rate=3e-3, weight_decay=1e-6, schedule="plateau", lr_patience=40,
+                 patience=400, val_fraction=0.15, seed=0, device="auto", num_threads=1, progress=True):
         self.hidden = hidden
         self.spectral_hidden = spectral_hidden
         self.activation = activation
@@ -76,6 +76,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         self.learning_rate = learning_rate
         self.weight_decay = weight_decay
         self.schedule = schedule
+        self.lr_patience = lr_patience
         self.patience = patience
         self.val_fraction = val_fraction
         self.seed = seed
@@ -106,7 +107,8 @@ class MLPSurrogate(SpectralMixin, Surrogate):
 
     def _train_config(self, description: str = "mlp") -> TrainConfig:
         return TrainConfig(max_epochs=self.max_epochs, batch_size=self.batch_size, learning_rate=self.learning_rate,
-                           weight_decay=self.weight_decay, schedule=self.schedule, patience=self.patience,
+                           weight_decay=self.weight_decay, schedule=self.schedule, lr_patience=self.lr_patience,
+                           patience=self.patience,
                            val_fraction=self.val_fraction, seed=self.seed, device=self.device,
                            num_threads=self.num_threads, progress=self.progress, description=description)
 
