@@ -60,7 +60,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
 
     def __init__(self, hidden=(256, 256, 256, 256), spectral_hidden=None, activation="silu", spectra="auto",
                  spectral_channels=None, spectra_relative=True, max_harmonics=64, spectral_weight=1.0, targets=None, max_epochs=4000,
-                 batch_size=32, learning_rate=3e-3, weight_decay=1e-6, schedule="plateau", lr_patience=40,
+                 batch_size=32, learning_rate=3e-3, weight_decay=1e-3, schedule="plateau", lr_patience=40,
                  patience=400, val_fraction=0.15, seed=0, device="auto", num_threads=1, progress=True):
         self.hidden = hidden
         self.spectral_hidden = spectral_hidden
