@@ -58,7 +58,8 @@ def test_fixed_parameter_is_accepted_at_its_value_only():
 
 
 def test_out_of_range_warns_naming_column_value_and_range():
-    with pytest.warns(ExtrapolationWarning, match=r"operating.speed_rpm = 5000 outside the training range \[1000, 4000\]"):
+    msg = r"operating.speed_rpm = 5000 outside the training range \[1000, 4000\]"
+    with pytest.warns(ExtrapolationWarning, match=msg):
         SPEC.transform(frame(**{"operating.speed_rpm": [2500.0, 5000.0]}))
 
 

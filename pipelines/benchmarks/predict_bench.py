@@ -112,7 +112,8 @@ def main(argv=None) -> int:
     print(f"{'path':<44}{'time per case':>16}{'per second':>14}{'speed-up vs solver':>20}")
     rows = [("solver.simulate, " + label[:26], t_solver, 1.0),
             (f"predict, batched ({args.batch} validated rows)", 1 / res["batched_per_s"], res["speedup_batched"]),
-            ("network only, batched (prepared features)", 1 / res["network_only_per_s"], t_solver * res["network_only_per_s"]),
+            ("network only, batched (prepared features)", 1 / res["network_only_per_s"],
+             t_solver * res["network_only_per_s"]),
             ("predict, single validated query", t_one, res["speedup_single"])]
     if "spectra_per_s" in res:
         rows.append((f"predict_spectra, batched ({res['spectra_bins']} bins)", 1 / res["spectra_per_s"],
