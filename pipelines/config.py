@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+from rbs_data.toml_reader import TableReader
+
 CONFIGS_DIR = Path(__file__).resolve().parent / "configs"
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.\-]+$")
 
@@ -285,26 +287,16 @@ def _thaw(v: Any) -> Any:
     return v
 
 
-class _Validator:
+class _Validator(TableReader):
+    error = ConfigError
+    allowed_word = "known"
+
     def __init__(self, source: str, base_dir: "str | Path | None"):
-        self.source = source
+        super().__init__(source)
         self.base_dir = Path(base_dir) if base_dir is not None else None
 
-    def fail(self, where: str, msg: str) -> ConfigError:
-        return ConfigError(f"{self.source}: {where} {msg}")
-
-    def table(self, value: Any, where: str, allowed: tuple[str, ...]) -> Mapping[str, Any]:
-        if not isinstance(value, Mapping):
-            raise self.fail(where, f"= {value!r} must be a table")
-        unknown = [k for k in value if k not in allowed]
-        if unknown:
-            prefix = f"{where}." if where else ""
-            raise self.fail(f"{prefix}{unknown[0]}", f"is not a known key; known: {', '.join(allowed)}")
-        return value
-
     def string(self, value: Any, where: str, pattern: bool = False) -> str:
-        if not isinstance(value, str) or not value:
-            raise self.fail(where, f"= {value!r} must be a non-empty string")
+        value = super().string(value, where)
         if pattern and not _NAME_RE.match(value):
             raise self.fail(where, f"= {value!r} may only hold letters, digits, '_', '-' and '.'")
         return value

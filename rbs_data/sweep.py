@@ -24,6 +24,7 @@ from typing import Any, Mapping
 import solver
 
 from .errors import SweepError
+from .toml_reader import TableReader
 
 OPERATING_PREFIX = "operating."
 SCALES = ("linear", "log")
@@ -220,26 +221,9 @@ def _flatten_tables(table: Mapping[str, Any], is_leaf, prefix: str = "") -> dict
     return out
 
 
-class _Validator:
-    def __init__(self, source: str):
-        self.source = source
-
-    def fail(self, where: str, msg: str) -> SweepError:
-        return SweepError(f"{self.source}: {where} {msg}")
-
-    def keys(self, table: Any, where: str, allowed: tuple[str, ...]) -> Mapping[str, Any]:
-        if not isinstance(table, Mapping):
-            raise self.fail(where, f"= {table!r} must be a table")
-        unknown = [k for k in table if k not in allowed]
-        if unknown:
-            prefix = f"{where}." if where else ""
-            raise self.fail(f"{prefix}{unknown[0]}", f"is not a known key; allowed: {', '.join(allowed)}")
-        return table
-
-    def string(self, value: Any, where: str) -> str:
-        if not isinstance(value, str) or not value:
-            raise self.fail(where, f"= {value!r} must be a non-empty string")
-        return value
+class _Validator(TableReader):
+    error = SweepError
+    allowed_word = "allowed"
 
     def integer(self, value: Any, where: str, lo: int) -> int:
         if isinstance(value, bool) or not isinstance(value, int) or value < lo:
@@ -301,7 +285,7 @@ class _Validator:
     def parameter(self, path: str, table: Any, kind: str, continuous: bool,
                   base: solver.RotorBearingSystem) -> ParameterSpec:
         where = f"parameters.{json.dumps(path)}"
-        table = self.keys(table, where, PARAM_KEYS)
+        table = self.table(table, where, PARAM_KEYS)
         md, default = self.info(path, where, base)
         integer = isinstance(default, int) and not isinstance(default, bool)
         unit = md.get("unit", "")
@@ -353,7 +337,7 @@ class _Validator:
     def sweep(self, data: Mapping[str, Any]) -> SweepDefinition:
         from .designs import DESIGNS, get_design
 
-        data = self.keys(data, "", TOP_KEYS)
+        data = self.table(data, "", TOP_KEYS)
         if "name" not in data:
             raise self.fail("name", "is missing")
         name = self.string(data["name"], "name")
@@ -369,8 +353,8 @@ class _Validator:
                                              f"known: {', '.join(solver.PARAMETER_SETS)}")
         system = solver.parameter_set(pset)
 
-        settings_tbl = dict(self.keys(data.get("settings", {}), "settings",
-                                      ("preset",) + tuple(solver.flatten(solver.SimulationSettings()))))
+        settings_tbl = dict(self.table(data.get("settings", {}), "settings",
+                                       ("preset",) + tuple(solver.flatten(solver.SimulationSettings()))))
         preset = settings_tbl.pop("preset", "paper")
         if preset not in solver.SETTINGS_PRESETS:
             raise self.fail("settings.preset", f"= {preset!r} is not a known preset; "
@@ -387,7 +371,7 @@ class _Validator:
             raise self.fail("settings", f"is not allowed: {exc}") from None
         overrides = tuple(sorted(settings_tbl.items()))
 
-        design_tbl = self.keys(data.get("design", {}), "design", DESIGN_KEYS)
+        design_tbl = self.table(data.get("design", {}), "design", DESIGN_KEYS)
         kind = design_tbl.get("kind", "grid")
         if kind not in DESIGNS:
             raise self.fail("design.kind", f"= {kind!r} is not a known design; known: {', '.join(DESIGNS)}")
