@@ -96,10 +96,11 @@ class PipelineResult:
     stage_seconds: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
+        from surrogates.io import json_safe
         d = asdict(self)
         d["datasets"] = {k: asdict(v) for k, v in self.datasets.items()}
         d["models"] = {k: asdict(v) for k, v in self.models.items()}
-        return _json_safe(d)
+        return json_safe(d)
 
 
 # --------------------------------------------------------------------------- stages (no MLflow)
@@ -429,6 +430,7 @@ def _log_data_stage(datasets: Mapping[str, DatasetInfo], out: Path):
     import mlflow
     import rbs_data
     from surrogates import load_dataset
+    from surrogates.io import json_safe
 
     from . import tracking
     from .dataset_plots import plot_dataset
@@ -442,7 +444,7 @@ def _log_data_stage(datasets: Mapping[str, DatasetInfo], out: Path):
                             ("n_cases", "n_planned", "n_computed", "n_failed", "wall_time_s")})
         mlflow.log_params({f"{role}.path": d.path, f"{role}.sweep": d.sweep, f"{role}.digest": d.digest,
                            f"{role}.ids_digest": d.ids_digest})
-        mlflow.log_dict(_json_safe(rbs_data.dataset_info(d.path)), f"{role}_dataset_info.json")
+        mlflow.log_dict(json_safe(rbs_data.dataset_info(d.path)), f"{role}_dataset_info.json")
         loaded[role] = data
     figs = plot_dataset(rbs_data.read_dataset(datasets["train"].path, spectra=False), out / "figures" / "data")
     for f in figs:
@@ -576,17 +578,3 @@ def _digest(parts) -> str:
         h.update(str(p).encode())
         h.update(b"\x1e")
     return h.hexdigest()[:16]
-
-
-def _json_safe(obj: Any) -> Any:
-    if isinstance(obj, Mapping):
-        return {str(k): _json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_json_safe(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _json_safe(obj.tolist())
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj

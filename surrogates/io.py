@@ -14,7 +14,7 @@ import json
 import math
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -24,9 +24,9 @@ CONFIG_FILE = "config.json"
 
 
 def json_safe(obj: Any) -> Any:
-    """A JSON-serialisable copy: numpy scalars and arrays become numbers and lists, non-finite
-    floats None, anything else unknown its repr."""
-    if isinstance(obj, dict):
+    """A JSON-serialisable copy: mappings become dicts with str keys, tuples lists, numpy scalars and
+    arrays numbers and lists, non-finite floats None, anything else unknown its repr."""
+    if isinstance(obj, Mapping):
         return {str(k): json_safe(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [json_safe(v) for v in obj]
