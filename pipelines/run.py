@@ -32,6 +32,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from .config import SELECTION_METRICS, ModelConfig, PipelineConfig, load_config
+from .run_report import write_pipeline_report
 
 STAGES = ("data", "train", "evaluate", "register", "design-loop", "report")
 
@@ -452,7 +453,7 @@ def _log_data_stage(datasets: Mapping[str, DatasetInfo], out: Path):
     return loaded["train"], loaded["eval"]
 
 
-# --------------------------------------------------------------------------- plots and report
+# --------------------------------------------------------------------------- plots
 
 def plot_training_curves(histories: Mapping[str, list], path: Path, title: str) -> Path:
     """Training and validation loss (standardised MSE, log scale) against epoch, one colour per network."""
@@ -479,75 +480,6 @@ def plot_training_curves(histories: Mapping[str, list], path: Path, title: str) 
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
-
-
-def write_pipeline_report(result: PipelineResult, cfg: PipelineConfig, path: Path) -> Path:
-    """The pipeline's markdown report: data, models and their figures, champion, design loop, provenance."""
-    out = path.parent
-    rel = lambda p: Path(p).resolve().relative_to(out.resolve()).as_posix()  # noqa: E731
-    r = result.reproducibility
-    lines = [f"# rbs pipeline `{cfg.name}`", "", cfg.description, "",
-             f"MLflow run `{result.run_id}` in {result.tracking_uri} (experiment {cfg.experiment!r}); "
-             f"config fingerprint `{result.config_fingerprint}`; rbs {r['rbs_version']}, solver {r['solver_version']}, "
-             f"git {r['git_commit'][:12]}{' (dirty)' if r['git_dirty'] == 'true' else ''}.", "",
-             "## Data", "",
-             "| dataset | sweep | cases ok | planned | computed now | failed | digest |",
-             "|---|---|---|---|---|---|---|"]
-    for d in result.datasets.values():
-        lines.append(f"| {d.role} (`{rel(d.path)}`) | {d.sweep} | {d.n_cases} | {d.n_planned} | {d.n_computed} | "
-                     f"{d.n_failed} | `{d.digest}` |")
-    lines += ["", "Evaluation cases are fresh solver runs drawn inside the training ranges with another design "
-              "and seed; none of them is a training case.", ""]
-    figs = sorted((out / "figures" / "data").glob("*.png"))
-    for f in figs:
-        lines += [f"![{f.stem}]({rel(f)})", ""]
-    metric = cfg.selection.metric
-    lines += ["## Models", "",
-              f"Figures are the mean over {', '.join(cfg.evaluation.targets)} on the fresh cases; relative error "
-              f"= |predicted − true| / true; R² on log10 values; coverage of the {cfg.evaluation.level:.0%} interval "
-              f"(models with uncertainty). Selection by `{metric}` "
-              f"({'higher' if cfg.selection.higher_is_better else 'lower'} is better).", "",
-              "| model | architecture | fit [s] | reused | median rel. err | p95 rel. err | max rel. err | R² log10 | "
-              "coverage | version | report |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for o in result.models.values():
-        m = o.metrics
-        star = " **best**" if o.name == result.best else ""
-        lines.append(f"| {o.name}{star} | {o.architecture} | {o.fit_seconds:.1f} | {'yes' if o.reused else 'no'} | "
-                     f"{_pct(m.get('eval.median_rel_error'))} | {_pct(m.get('eval.p95_rel_error'))} | "
-                     f"{_pct(m.get('eval.max_rel_error'))} | {_num(m.get('eval.r2_log10'))} | "
-                     f"{_pct(m.get('eval.coverage'))} | {o.version} | [report]({rel(o.report)}) |")
-    c = result.champion
-    lines += ["", "## Champion", "",
-              f"`{c['uri']}` is version {c['version']} ({c['reason']}; {'moved' if c['changed'] else 'unchanged'} "
-              f"by this run). Query it with", "", "```bash",
-              f"rbs predict --model {c['uri']} --speed 3000 --fx 50 --fy 50 --fz 50 --friction skf", "```", ""]
-    best = result.models[result.best]
-    scatter = Path(best.report).parent / "scatter.png"
-    if scatter.is_file():
-        lines += [f"Predicted against true on the fresh cases ({best.name}):", "", f"![scatter]({rel(scatter)})", ""]
-    for f in sorted((out / "figures").glob("training_*.png")):
-        lines += [f"![{f.stem}]({rel(f)})", ""]
-    if result.design_loop:
-        from .design_loop import report_lines
-        lines += report_lines(result.design_loop, rel)
-    lines += ["## Reproduce", "", "```bash", f"rbs run {cfg.source if Path(cfg.source).is_file() else cfg.name}",
-              "```", "", "Re-running reuses the datasets and the trained models (same fingerprints) and gives the same "
-              "figures; `--retrain` refits with the same seeds.", "",
-              "Seeds: training design " + str(cfg.train_sweep().design.seed) + ", evaluation design "
-              + str(cfg.eval_sweep().design.seed) + ", models "
-              + ", ".join(f"{m.name} {dict(m.params).get('seed', '-')}" for m in cfg.models) + ".", "",
-              "Libraries: " + ", ".join(f"{k[4:]} {v}" for k, v in r.items() if k.startswith("lib.")) + ".", ""]
-    path.write_text("\n".join(lines))
-    return path
-
-
-def _pct(v) -> str:
-    return "–" if v is None or not math.isfinite(v) else f"{100 * v:.2f} %"
-
-
-def _num(v) -> str:
-    return "–" if v is None or not math.isfinite(v) else f"{v:.4f}"
 
 
 # --------------------------------------------------------------------------- helpers
