@@ -1,4 +1,5 @@
-"""Model inputs: scale continuous parameters from their declared ranges, one-hot the friction model.
+"""Model inputs: scale continuous parameters from their declared ranges, one-hot the friction model,
+optionally append derived physics features (:mod:`surrogates.derived`).
 
 Every check on what a user passes to ``predict`` lives here: a missing column, a parameter column the
 model was not trained on, an unknown friction model and a non-finite value are errors; a value outside
@@ -15,10 +16,12 @@ from typing import Any, Mapping
 import numpy as np
 import pandas as pd
 
+from . import derived as derived_features
 from .data import FRICTION_COLUMN, SurrogateData
 
 EXTRAPOLATION_POLICIES = ("warn", "error", "ignore")
 _RANGE_TOL = 1e-9   # relative to the range width: round-off at the bounds is not extrapolation
+_BOX_SAMPLES = 4096   # Sobol points over the declared input box that set a derived feature's scale
 
 
 class ExtrapolationWarning(UserWarning):
@@ -27,11 +30,14 @@ class ExtrapolationWarning(UserWarning):
 
 @dataclass(frozen=True)
 class FeatureSpec:
-    """How inputs become features: (n, d + m) with d scaled inputs in [-1, 1] and m one-hot models.
+    """How inputs become features: (n, d + m + k) with d scaled inputs in [-1, 1], m one-hot models
+    and k derived features.
 
     ``inputs``: continuous input columns; ``lows``/``highs``: their declared training ranges (input
     units); ``friction_models``: categories of the one-hot block, in order; ``fixed``: (path, value)
-    of the parameters held constant in the training data (a query may repeat them, not change them).
+    of the parameters held constant in the training data (a query may repeat them, not change them);
+    ``derived``: names of :mod:`surrogates.derived` features, mapped [derived_lows, derived_highs]
+    -> [-1, 1] (their range over the declared input box, so it does not depend on the sample).
     """
 
     inputs: tuple[str, ...]
@@ -39,6 +45,9 @@ class FeatureSpec:
     highs: tuple[float, ...]
     friction_models: tuple[str, ...]
     fixed: tuple[tuple[str, float], ...] = ()
+    derived: tuple[str, ...] = ()
+    derived_lows: tuple[float, ...] = ()
+    derived_highs: tuple[float, ...] = ()
 
     def __post_init__(self):
         if not (len(self.inputs) == len(self.lows) == len(self.highs)):
@@ -48,16 +57,55 @@ class FeatureSpec:
                 raise ValueError(f"range of input {name!r} is [{lo}, {hi}]; need finite low <= high")
         if not self.friction_models:
             raise ValueError("friction_models must name at least one model")
+        k = len(derived_features.feature_names(self.derived))
+        if not (len(self.derived_lows) == len(self.derived_highs) == k):
+            raise ValueError(f"derived features {list(self.derived)} have {k} columns; derived_lows/highs "
+                             f"have {len(self.derived_lows)}/{len(self.derived_highs)}")
 
     @classmethod
-    def from_data(cls, data: SurrogateData) -> "FeatureSpec":
-        """Inputs and declared ranges from the dataset's metadata; friction models present in it."""
+    def from_data(cls, data: SurrogateData, derived: "str | tuple[str, ...] | None" = None) -> "FeatureSpec":
+        """Inputs and declared ranges from the dataset's metadata; friction models present in it.
+
+        ``derived``: None or () for none, "auto" for every registered derived feature whose
+        parameters the data varies (at least one) or holds fixed (all), or a tuple of names.
+        """
         ranges = data.parameter_ranges
         present = set(data.frame[FRICTION_COLUMN].unique())
         declared = tuple(m for m in data.friction_models if m in present)
         models = declared + tuple(sorted(present - set(declared)))
-        return cls(tuple(data.inputs), tuple(ranges[c][0] for c in data.inputs),
+        spec = cls(tuple(data.inputs), tuple(ranges[c][0] for c in data.inputs),
                    tuple(ranges[c][1] for c in data.inputs), models, _fixed_parameters(data))
+        if not derived:
+            return spec
+        if isinstance(derived, str) and derived != "auto":
+            raise ValueError(f"derived = {derived!r}; allowed: 'auto', None or a tuple of names "
+                             f"from {list(derived_features.DERIVED_FEATURES)}")
+        available = set(spec.inputs) | {k for k, _ in spec.fixed}
+        names = derived_features.resolve(() if derived == "auto" else tuple(derived), available, derived == "auto")
+        if derived == "auto":
+            names = tuple(n for n in names if set(derived_features.get_derived(n).requires) & set(spec.inputs))
+        return spec.with_derived(names)
+
+    def with_derived(self, names: tuple[str, ...]) -> "FeatureSpec":
+        """This spec with the named derived features, scaled by their range over the input box."""
+        if not names:
+            return FeatureSpec(self.inputs, self.lows, self.highs, self.friction_models, self.fixed)
+        from scipy.stats import qmc
+        lo, hi = np.array(self.lows), np.array(self.highs)
+        unit = qmc.Sobol(len(self.inputs), scramble=True, seed=0).random(_BOX_SAMPLES) if self.inputs \
+            else np.zeros((1, 0))
+        corners = np.array(np.meshgrid(*[[0.0, 1.0]] * len(self.inputs))).reshape(len(self.inputs), -1).T \
+            if 0 < len(self.inputs) <= 10 else np.zeros((0, len(self.inputs)))
+        box = lo + np.vstack([unit, corners]) * (hi - lo)
+        values = derived_features.compute_all(names, self._parameters(box))
+        return FeatureSpec(self.inputs, self.lows, self.highs, self.friction_models, self.fixed, tuple(names),
+                           tuple(float(v) for v in values.min(axis=0)), tuple(float(v) for v in values.max(axis=0)))
+
+    def _parameters(self, values: np.ndarray) -> dict[str, np.ndarray]:
+        """{path: (n,)} of the inputs (columns of ``values``) and the fixed parameters, broadcast."""
+        params = {k: np.full(len(values), v) for k, v in self.fixed}
+        params.update({c: values[:, i] for i, c in enumerate(self.inputs)})
+        return params
 
     @property
     def feature_names_in(self) -> tuple[str, ...]:
@@ -66,16 +114,27 @@ class FeatureSpec:
 
     @property
     def n_features(self) -> int:
-        return len(self.inputs) + len(self.friction_models)
+        return len(self.inputs) + len(self.friction_models) + len(self.derived_lows)
+
+    @property
+    def derived_names(self) -> tuple[str, ...]:
+        """Column names of the derived block."""
+        return derived_features.feature_names(self.derived)
 
     def to_dict(self) -> dict:
-        return {"inputs": list(self.inputs), "lows": list(self.lows), "highs": list(self.highs),
-                "friction_models": list(self.friction_models), "fixed": {k: v for k, v in self.fixed}}
+        out = {"inputs": list(self.inputs), "lows": list(self.lows), "highs": list(self.highs),
+               "friction_models": list(self.friction_models), "fixed": {k: v for k, v in self.fixed}}
+        if self.derived:
+            out.update(derived=list(self.derived), derived_lows=list(self.derived_lows),
+                       derived_highs=list(self.derived_highs))
+        return out
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "FeatureSpec":
         return cls(tuple(d["inputs"]), tuple(float(v) for v in d["lows"]), tuple(float(v) for v in d["highs"]),
-                   tuple(d["friction_models"]), tuple((k, float(v)) for k, v in d.get("fixed", {}).items()))
+                   tuple(d["friction_models"]), tuple((k, float(v)) for k, v in d.get("fixed", {}).items()),
+                   tuple(d.get("derived", ())), tuple(float(v) for v in d.get("derived_lows", ())),
+                   tuple(float(v) for v in d.get("derived_highs", ())))
 
     # -- validation ---------------------------------------------------------------------------------
 
@@ -187,12 +246,20 @@ class FeatureSpec:
 
     def encode(self, values: np.ndarray, model_idx: np.ndarray) -> np.ndarray:
         """Features from already validated values (n, d) and model indices (n,)."""
-        lo, hi = np.array(self.lows), np.array(self.highs)
-        width = np.where(hi > lo, hi - lo, 1.0)
-        scaled = np.where(hi > lo, 2.0 * (values - lo) / width - 1.0, 0.0)
         onehot = np.zeros((len(values), len(self.friction_models)))
         onehot[np.arange(len(values)), model_idx] = 1.0
-        return np.hstack([scaled, onehot])
+        blocks = [_scale(values, self.lows, self.highs), onehot]
+        if self.derived:
+            extra = derived_features.compute_all(self.derived, self._parameters(values))
+            blocks.append(_scale(extra, self.derived_lows, self.derived_highs))
+        return np.hstack(blocks)
+
+
+def _scale(values: np.ndarray, lows, highs) -> np.ndarray:
+    """Map [low, high] -> [-1, 1] per column (a column with low == high maps to 0)."""
+    lo, hi = np.array(lows, dtype=np.float64), np.array(highs, dtype=np.float64)
+    width = np.where(hi > lo, hi - lo, 1.0)
+    return np.where(hi > lo, 2.0 * (values - lo) / width - 1.0, 0.0)
 
 
 def _fixed_parameters(data: SurrogateData) -> tuple[tuple[str, float], ...]:

@@ -43,7 +43,7 @@ class Surrogate(BaseEstimator):
         """
         data = as_training_data(X, y)
         self._validate_params()
-        self.feature_spec_ = FeatureSpec.from_data(data)
+        self.feature_spec_ = FeatureSpec.from_data(data, derived=self._derived_features())
         self.target_names_ = tuple(self.targets) if getattr(self, "targets", None) else default_targets(data.frame)
         self.training_metadata_ = json_safe(dict(data.metadata))
         self.n_train_cases_ = len(data)
@@ -54,6 +54,10 @@ class Surrogate(BaseEstimator):
 
     def _validate_params(self) -> None:
         """Check hyperparameters (raise ValueError naming field, value and allowed range)."""
+
+    def _derived_features(self):
+        """None, "auto" or names of the derived features (:mod:`surrogates.derived`) this model uses."""
+        return getattr(self, "derived_features", None)
 
     def _fit(self, features: np.ndarray, ylog: np.ndarray, data: SurrogateData, **fit_params) -> None:
         raise NotImplementedError
@@ -181,6 +185,16 @@ def check_range(owner: str, name: str, value: Any, lo: float, hi: float, integer
         kind = "an integer" if integer else "a number"
         left = "(" if lo_open else "["
         raise ValueError(f"{owner}.{name} = {value!r}; must be {kind} in {left}{lo:g}, {hi:g}]")
+
+
+def check_derived(owner: str, value: Any) -> None:
+    """``derived_features`` must be None, "auto" or a sequence of registered names."""
+    from ..derived import DERIVED_FEATURES
+    if value is None or value == "auto":
+        return
+    if isinstance(value, str) or not all(v in DERIVED_FEATURES for v in value):
+        raise ValueError(f"{owner}.derived_features = {value!r}; allowed: None, 'auto' or a list of "
+                         f"{list(DERIVED_FEATURES)}")
 
 
 def check_choice(owner: str, name: str, value: Any, choices) -> None:

@@ -72,6 +72,9 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
                              f"got {type(self._template()).__name__}")
         self._template()._validate_params()
 
+    def _derived_features(self):
+        return self._template()._derived_features()
+
     def member_seeds(self) -> list[int]:
         """The members' seeds, derived from ``seed``."""
         ss = np.random.SeedSequence(int(self.seed)).spawn(int(self.n_members))

@@ -14,7 +14,7 @@ from scipy.linalg import cho_solve, cholesky, solve_triangular
 
 from ..data import SurrogateData
 from ..targets import Standardizer
-from .base import Surrogate, check_choice, check_range
+from .base import Surrogate, check_choice, check_derived, check_range
 from .registry import register
 
 KERNELS = ("matern52", "matern32", "rbf")
@@ -32,20 +32,24 @@ class GPSurrogate(Surrogate):
     per_target : one set of kernel hyperparameters per target (slow: scikit-learn's likelihood gradient
         costs O(n² p) per step) instead of one set shared by all standardised targets.
     targets : scalar target columns (None: every rms_* and ptp_* column).
+    derived_features : physics features appended to the inputs (:mod:`surrogates.derived`): None
+        (default: the baseline sees the operating conditions only), "auto" or a list of names.
     seed : seeds the subset and the restarts.
     """
 
     def __init__(self, kernel="matern52", n_restarts=0, max_train_cases=1000, per_target=False, targets=None,
-                 seed=0):
+                 derived_features=None, seed=0):
         self.kernel = kernel
         self.n_restarts = n_restarts
         self.max_train_cases = max_train_cases
         self.per_target = per_target
         self.targets = targets
+        self.derived_features = derived_features
         self.seed = seed
 
     def _validate_params(self) -> None:
         owner = type(self).__name__
+        check_derived(owner, self.derived_features)
         check_choice(owner, "kernel", self.kernel, KERNELS)
         check_range(owner, "n_restarts", self.n_restarts, 0, 100, integer=True)
         check_range(owner, "max_train_cases", self.max_train_cases, 2, 1e5, integer=True)

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..data import SurrogateData
 from ..targets import Standardizer
-from .base import Surrogate, check_range
+from .base import Surrogate, check_derived, check_range
 from .registry import register
 
 
@@ -27,7 +27,7 @@ class HGBSurrogate(Surrogate):
 
     def __init__(self, max_iter=2000, learning_rate=0.05, max_leaf_nodes=31, min_samples_leaf=5,
                  l2_regularization=0.0, early_stopping=True, validation_fraction=0.15, n_iter_no_change=50,
-                 targets=None, seed=0):
+                 targets=None, derived_features=None, seed=0):
         self.max_iter = max_iter
         self.learning_rate = learning_rate
         self.max_leaf_nodes = max_leaf_nodes
@@ -37,10 +37,12 @@ class HGBSurrogate(Surrogate):
         self.validation_fraction = validation_fraction
         self.n_iter_no_change = n_iter_no_change
         self.targets = targets
+        self.derived_features = derived_features
         self.seed = seed
 
     def _validate_params(self) -> None:
         owner = type(self).__name__
+        check_derived(owner, self.derived_features)
         check_range(owner, "max_iter", self.max_iter, 1, 1e6, integer=True)
         check_range(owner, "learning_rate", self.learning_rate, 0, 10, lo_open=True)
         check_range(owner, "max_leaf_nodes", self.max_leaf_nodes, 2, 1e5, integer=True)

@@ -12,7 +12,7 @@ from ..data import SurrogateData
 from ..nn import ACTIVATIONS, HeadsNet
 from ..targets import SpectralTargets, Standardizer
 from ..training import SCHEDULES, Head, TrainConfig, seeded, train_network
-from .base import Surrogate, check_choice, check_range
+from .base import Surrogate, check_choice, check_derived, check_range
 from .registry import register
 from .spectral import SpectralMixin
 
@@ -52,6 +52,9 @@ class MLPSurrogate(SpectralMixin, Surrogate):
     spectral_weight : scale of the spectral head's loss (the heads share no weights; each has its
         own optimiser, learning-rate schedule and early stopping).
     targets : scalar target columns (None: every rms_* and ptp_* column).
+    derived_features : physics features appended to the inputs (:mod:`surrogates.derived`): "auto"
+        (every one the dataset can feed, e.g. the bearings' radial-to-axial load ratios when the
+        loads vary), None, or a list of names.
     max_epochs, batch_size, learning_rate, weight_decay, schedule, lr_patience, patience, val_fraction,
     seed, device, num_threads, progress : see :class:`~surrogates.training.TrainConfig`.
     """
@@ -59,8 +62,8 @@ class MLPSurrogate(SpectralMixin, Surrogate):
     weights_format = "pt"
 
     def __init__(self, hidden=(256, 256, 256, 256), spectral_hidden=None, activation="silu", spectra="auto",
-                 spectral_channels=None, spectra_relative=True, max_harmonics=64, spectral_weight=1.0, targets=None, max_epochs=4000,
-                 batch_size=32, learning_rate=3e-3, weight_decay=1e-3, schedule="plateau", lr_patience=40,
+                 spectral_channels=None, spectra_relative=True, max_harmonics=64, spectral_weight=1.0, targets=None,
+                 derived_features="auto", max_epochs=4000, batch_size=32, learning_rate=3e-3, weight_decay=1e-3, schedule="plateau", lr_patience=40,
                  patience=400, val_fraction=0.15, seed=0, device="auto", num_threads=1, progress=True):
         self.hidden = hidden
         self.spectral_hidden = spectral_hidden
@@ -71,6 +74,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         self.max_harmonics = max_harmonics
         self.spectral_weight = spectral_weight
         self.targets = targets
+        self.derived_features = derived_features
         self.max_epochs = max_epochs
         self.batch_size = batch_size
         self.learning_rate = learning_rate
@@ -100,6 +104,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         check_range(owner, "max_harmonics", self.max_harmonics, 1, 4096, integer=True)
         check_range(owner, "spectral_weight", self.spectral_weight, 0, 1e6, lo_open=True)
         check_choice(owner, "schedule", self.schedule, SCHEDULES)
+        check_derived(owner, self.derived_features)
         try:
             self._train_config()   # validates the optimiser settings
         except ValueError as exc:

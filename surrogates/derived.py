@@ -1,0 +1,116 @@
+"""Derived input features: closed-form physics of the operating conditions, appended to the scaled inputs.
+
+A derived feature is a plug-in registered by name in :data:`DERIVED_FEATURES`. It declares the
+parameter paths it ``requires`` and computes ``(n, k)`` values from a mapping {path: (n,) array}
+(the model's varied inputs plus the parameters its training data held fixed). The feature map
+(:class:`~surrogates.features.FeatureSpec`) scales them by their range over the declared input box,
+so a model still needs nothing but the operating conditions at prediction time.
+
+``bearing_load_ratio``: for each bearing, the ratio of its quasi-static radial load to the net axial
+load, R_b / A [-]. Why: a preloaded angular-contact ball bearing keeps every ball loaded while its
+load zone spans the whole circle, which is a condition on R / A alone (the load-distribution
+factor ε of a ball bearing under combined load is a function of F_r tan α / F_a: Harris & Kennedy,
+*Rolling Bearing Analysis*, 5th ed., 2006). Past that limit balls lose contact as they pass, and the vibration varies
+non-monotonically with the loads along lines of constant R / A (see docs/surrogates.md, "Irregular
+physics"). The radial loads follow from the rigid rotor's lever rule with the bearings at -l1 and
++l2 from the centre of gravity (physics spec section 4): a transverse force at axial position a
+from the COG puts the share (a + l1) / (l1 + l2) on the right bearing and (l2 - a) / (l1 + l2) on
+the left; the external load acts at a_F = l - l1 and gravity at the COG. A = F_z + preload + m g_z.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar, Mapping
+
+import numpy as np
+
+
+class DerivedFeature:
+    """Interface of a derived feature: ``requires`` parameter paths, ``names`` of its k columns,
+    ``compute(params)`` -> (n, k) float64 (``params``: {path: (n,) float64})."""
+
+    name: ClassVar[str] = ""
+    requires: ClassVar[tuple[str, ...]] = ()
+    names: ClassVar[tuple[str, ...]] = ()
+
+    @classmethod
+    def compute(cls, params: Mapping[str, np.ndarray]) -> np.ndarray:
+        raise NotImplementedError
+
+
+DERIVED_FEATURES: dict[str, type[DerivedFeature]] = {}
+
+
+def register(cls: type[DerivedFeature]) -> type[DerivedFeature]:
+    if cls.name in DERIVED_FEATURES and DERIVED_FEATURES[cls.name] is not cls:
+        raise ValueError(f"derived feature {cls.name!r} is already registered")
+    DERIVED_FEATURES[cls.name] = cls
+    return cls
+
+
+def get_derived(name: str) -> type[DerivedFeature]:
+    """The derived feature registered as ``name``; ValueError listing the known ones otherwise."""
+    try:
+        return DERIVED_FEATURES[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown derived feature {name!r}; known: {list(DERIVED_FEATURES)}") from None
+
+
+@register
+class BearingLoadRatio(DerivedFeature):
+    """R_left / A and R_right / A [-] (see the module docstring)."""
+
+    name = "bearing_load_ratio"
+    requires = ("operating.force_x", "operating.force_y", "operating.force_z", "rotor.mass",
+                "rotor.left_bearing_distance", "rotor.right_bearing_distance", "rotor.load_position",
+                "axial_preload", "gravity_x", "gravity_y", "gravity_z")
+    names = ("load_ratio_left", "load_ratio_right")
+
+    @classmethod
+    def compute(cls, params):
+        fx, fy, fz = params["operating.force_x"], params["operating.force_y"], params["operating.force_z"]
+        m = params["rotor.mass"]
+        l1, l2 = params["rotor.left_bearing_distance"], params["rotor.right_bearing_distance"]
+        a_f = params["rotor.load_position"] - l1          # load point from the COG [m]
+        span = l1 + l2
+        wx, wy = m * params["gravity_x"], m * params["gravity_y"]   # weight [N], acts at the COG
+        axial = fz + params["axial_preload"] + m * params["gravity_z"]
+        if np.any(axial <= 0):
+            bad = float(np.asarray(axial)[np.asarray(axial) <= 0].flat[0])
+            raise ValueError(f"derived feature {cls.name!r} needs a positive net axial load "
+                             f"F_z + preload + m g_z; got {bad:g} N")
+        out = []
+        for share_load, share_weight in (((l2 - a_f) / span, l2 / span), ((a_f + l1) / span, l1 / span)):
+            radial = np.hypot(share_load * fx + share_weight * wx, share_load * fy + share_weight * wy)
+            out.append(radial / axial)
+        return np.column_stack(out)
+
+
+def resolve(names, available: set[str], auto: bool) -> tuple[str, ...]:
+    """The derived features a model uses. ``auto``: every registered one whose required parameters
+    are all ``available`` (and that depends on at least one varied input - checked by the caller);
+    otherwise ``names`` exactly, each checked."""
+    if auto:
+        return tuple(n for n, cls in DERIVED_FEATURES.items() if set(cls.requires) <= available)
+    out = []
+    for n in names:
+        cls = get_derived(n)
+        missing = [p for p in cls.requires if p not in available]
+        if missing:
+            raise ValueError(f"derived feature {n!r} needs the parameter(s) {missing}, which the training "
+                             "data neither varies nor records as fixed")
+        out.append(n)
+    return tuple(out)
+
+
+def compute_all(names: tuple[str, ...], params: Mapping[str, np.ndarray]) -> np.ndarray:
+    """(n, sum k) values of the named derived features, in order."""
+    n = len(next(iter(params.values()))) if params else 0
+    if not names:
+        return np.zeros((n, 0))
+    return np.hstack([np.asarray(get_derived(k).compute(params), dtype=np.float64) for k in names])
+
+
+def feature_names(names: tuple[str, ...]) -> tuple[str, ...]:
+    return tuple(c for k in names for c in get_derived(k).names)
+

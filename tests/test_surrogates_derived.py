@@ -1,0 +1,96 @@
+"""Derived physics features: the lever-rule load ratios by hand, their scaling, and the error paths."""
+
+import numpy as np
+import pytest
+
+from solver.parameter_sets import liu2021
+from solver.params import flatten
+from surrogates import make_model, save_model, load_model
+from surrogates.data import from_arrays
+from surrogates.derived import DERIVED_FEATURES, BearingLoadRatio, get_derived
+from surrogates.features import FeatureSpec
+
+LOADS = ("operating.force_x", "operating.force_y", "operating.force_z")
+
+
+def liu_fixed():
+    """Every parameter of the liu2021 set as the (path, value) pairs a dataset would record as fixed."""
+    return tuple((k, float(v)) for k, v in flatten(liu2021()).items() if isinstance(v, (int, float)))
+
+
+def test_load_ratio_by_hand_for_the_paper_rotor():
+    """Lever rule on the liu2021 rotor (physics spec section 4: l1 = 0.0875 m, l2 = 0.1275 m, load at
+    l = 0.174 m from the left bearing, m = 3.5 kg, g = 9.81 m/s² along +x, 20 N preload).
+    F = (50, 40, 10) N: the load sits a_F = 0.0865 m from the COG, so the right bearing carries
+    (0.0865 + 0.0875) / 0.215 = 0.80930 of it and 0.0875 / 0.215 = 0.40698 of the 34.335 N weight:
+    R_right = |(0.80930*50 + 0.40698*34.335, 0.80930*40)| = |(54.439, 32.372)| = 63.337 N;
+    R_left = |(0.19070*50 + 0.59302*34.335, 0.19070*40)| = |(29.897, 7.628)| = 30.855 N; A = 30 N."""
+    params = dict(liu_fixed())
+    params = {k: np.array([v]) for k, v in params.items()}
+    params.update({"operating.force_x": np.array([50.0]), "operating.force_y": np.array([40.0]),
+                   "operating.force_z": np.array([10.0])})
+    got = BearingLoadRatio.compute(params)
+    np.testing.assert_allclose(got, [[30.855 / 30.0, 63.337 / 30.0]], rtol=2e-4)
+
+
+def test_nonpositive_axial_load_is_an_error_not_a_clamp():
+    params = {k: np.array([v]) for k, v in liu_fixed()}
+    params.update({"operating.force_x": np.array([50.0]), "operating.force_y": np.array([40.0]),
+                   "operating.force_z": np.array([-25.0])})
+    with pytest.raises(ValueError, match="positive net axial load.*-5 N"):
+        BearingLoadRatio.compute(params)
+
+
+def test_unknown_derived_feature_lists_the_known_ones():
+    with pytest.raises(ValueError, match="unknown derived feature 'nope'.*bearing_load_ratio"):
+        get_derived("nope")
+    assert "bearing_load_ratio" in DERIVED_FEATURES
+
+
+def loads_data(n=64, fixed=True):
+    rng = np.random.default_rng(0)
+    frame = {"operating.force_x": rng.uniform(25, 100, n), "operating.force_y": rng.uniform(25, 100, n),
+             "operating.force_z": rng.uniform(0, 100, n), "friction_model": ["none"] * n}
+    if fixed:
+        for k, v in liu_fixed():
+            if k not in frame:
+                frame[k] = np.full(n, v)
+    ratio = BearingLoadRatio.compute({k: np.asarray(v) for k, v in frame.items() if k != "friction_model"}
+                                     | {k: np.full(n, v) for k, v in liu_fixed() if k not in frame})
+    frame["rms_theta_x_ddot"] = np.exp(ratio[:, 1])
+    import pandas as pd
+    meta = {"inputs": list(LOADS), "parameter_ranges": {"operating.force_x": [25, 100], "operating.force_y": [25, 100],
+                                                        "operating.force_z": [0, 100]},
+            "input_columns": list(LOADS) + ([k for k, _ in liu_fixed() if k not in LOADS] if fixed else [])}
+    return from_arrays(pd.DataFrame(frame), None, None, meta)
+
+
+def test_auto_uses_the_ratio_when_the_data_can_feed_it_and_scales_it_over_the_box():
+    data = loads_data()
+    spec = FeatureSpec.from_data(data, derived="auto")
+    assert spec.derived == ("bearing_load_ratio",)
+    assert spec.derived_names == ("load_ratio_left", "load_ratio_right")
+    x = spec.transform(data.frame)
+    assert x.shape == (len(data), spec.n_features) == (len(data), 3 + 1 + 2)
+    assert np.all(np.abs(x[:, -2:]) <= 1.0 + 1e-6)      # the box range bounds every in-range case
+    # the scale comes from the declared box, not from the sample: a subset gets the same spec
+    assert FeatureSpec.from_data(data.subset(np.arange(5)), derived="auto") == spec
+    assert FeatureSpec.from_dict(spec.to_dict()) == spec
+
+
+def test_auto_without_the_rotor_parameters_uses_none_but_naming_it_fails():
+    data = loads_data(fixed=False)
+    assert FeatureSpec.from_data(data, derived="auto").derived == ()
+    with pytest.raises(ValueError, match="bearing_load_ratio.*needs the parameter.*rotor.mass"):
+        FeatureSpec.from_data(data, derived=("bearing_load_ratio",))
+
+
+def test_model_with_derived_features_round_trips_and_rejects_bad_names(tmp_path):
+    data = loads_data()
+    m = make_model("mlp", hidden=(8,), max_epochs=5, progress=False, spectra=False).fit(data)
+    assert m.feature_spec_.derived == ("bearing_load_ratio",)
+    save_model(m, tmp_path / "m")
+    np.testing.assert_array_equal(load_model(tmp_path / "m").predict(data.frame), m.predict(data.frame))
+    with pytest.raises(ValueError, match=r"MLPSurrogate.derived_features = \['ratio'\]"):
+        make_model("mlp", derived_features=["ratio"]).fit(data)
+    assert make_model("gp").derived_features is None    # baselines see the operating conditions only
