@@ -12,7 +12,7 @@ See ``docs/data.md`` for the sweep format, the schema, the id rule and the resum
 """
 
 from .cases import Case, CaseContext, case_id, hash_case, iter_cases
-from .designs import DESIGNS, Design, design_points, get_design, register
+from .designs import DESIGNS, Design, design_points, friction_model_seed, get_design, point_blocks, register
 from .errors import DatasetMismatchError, SchemaVersionError, SweepError
 from .generate import GenerateSummary, Plan, generate, plan, run_sweep
 from .reader import Dataset, dataset_info, read_dataset, read_signals
@@ -21,7 +21,7 @@ from .sweep import DesignSpec, ParameterSpec, SweepDefinition, load_sweep, parse
 
 __all__ = [
     "Case", "CaseContext", "case_id", "hash_case", "iter_cases",
-    "DESIGNS", "Design", "design_points", "get_design", "register",
+    "DESIGNS", "Design", "design_points", "friction_model_seed", "get_design", "point_blocks", "register",
     "DatasetMismatchError", "SchemaVersionError", "SweepError",
     "GenerateSummary", "Plan", "generate", "plan", "run_sweep",
     "Dataset", "dataset_info", "read_dataset", "read_signals",

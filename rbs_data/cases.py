@@ -25,7 +25,7 @@ from typing import Any, Iterator, Mapping
 
 import solver
 
-from .designs import get_design
+from .designs import point_blocks
 from .sweep import OPERATING_PREFIX, SweepDefinition
 
 ID_LENGTH = 16   # hex characters (64 bits)
@@ -126,13 +126,15 @@ class CaseContext:
 
 def iter_cases(sweep: SweepDefinition, context: CaseContext | None = None,
                block_size: int = 4096) -> Iterator[Case]:
-    """Every case of the sweep, streamed: design point by design point, friction models innermost."""
+    """Every case of the sweep, streamed: design point by design point, friction models innermost
+    (a ``per_friction_model`` design: block by block, each model's own points in turn; see
+    :func:`rbs_data.designs.point_blocks`)."""
     context = context or CaseContext(sweep)
     paths = sweep.paths
-    for block in get_design(sweep.design.kind).blocks(sweep, block_size):
+    for models, block in point_blocks(sweep, block_size):
         for row in block:
             updates = {k: context.normalise(k, v) for k, v in zip(paths, row)}
-            for model in sweep.friction_models:
+            for model in models:
                 yield context.make_case(updates, model, normalised=True)
 
 

@@ -34,7 +34,7 @@ _NAME_RE = re.compile(r"^[A-Za-z0-9_.\-]+$")
 
 TOP_KEYS = ("name", "description", "parameter_set", "settings", "design", "parameters", "fixed",
             "friction_models", "store_signals", "spectra_channels")
-DESIGN_KEYS = ("kind", "seed", "n_samples")
+DESIGN_KEYS = ("kind", "seed", "n_samples", "per_friction_model")
 PARAM_KEYS = ("low", "high", "n", "values", "scale")
 
 
@@ -95,16 +95,25 @@ class ParameterSpec:
 @dataclass(frozen=True)
 class DesignSpec:
     """Which design generates the points: ``kind`` (a name in :data:`rbs_data.designs.DESIGNS`),
-    ``seed`` (int >= 0, for the random designs) and ``n_samples`` (lhs/sobol)."""
+    ``seed`` (int >= 0, for the random designs) and ``n_samples`` (lhs/sobol).
+
+    ``per_friction_model`` (lhs/sobol only): False crosses one set of ``n_samples`` points with
+    every friction model; True gives friction model number i (in the sweep's order) its own
+    ``n_samples`` points, drawn with the seed :func:`rbs_data.designs.friction_model_seed`
+    ``(seed, i)``.
+    """
 
     kind: str = "grid"
     seed: int = 0
     n_samples: int | None = None
+    per_friction_model: bool = False
 
     def to_dict(self) -> dict:
         out: dict[str, Any] = {"kind": self.kind, "seed": self.seed}
         if self.n_samples is not None:
             out["n_samples"] = self.n_samples
+        if self.per_friction_model:          # only when set: a crossed sweep keeps its fingerprint
+            out["per_friction_model"] = True
         return out
 
 
@@ -113,7 +122,8 @@ class SweepDefinition:
     """A validated sweep: build it with :meth:`from_dict`, :func:`load_sweep` or :meth:`with_design`.
 
     ``parameters`` vary according to ``design``; ``fixed`` overrides parameter-set or operating-point
-    values for every case; the continuous design is crossed with ``friction_models``.
+    values for every case; the design is crossed with ``friction_models`` (or, with
+    ``design.per_friction_model``, drawn anew for each of them).
     ``settings_preset`` plus ``settings_overrides`` give the solver's :class:`~solver.SimulationSettings`.
     """
 
@@ -155,12 +165,13 @@ class SweepDefinition:
         return solver.replace_path(solver.OperatingPoint(), op_fixed)
 
     def n_points(self) -> int:
-        """Number of design points (before crossing with the friction models)."""
+        """Number of design points per friction model (the crossed design's points, or each
+        model's own with ``design.per_friction_model``)."""
         from .designs import get_design
         return get_design(self.design.kind).n_points(self)
 
     def n_cases(self) -> int:
-        """Number of cases: design points x friction models."""
+        """Number of cases: :meth:`n_points` x friction models."""
         return self.n_points() * len(self.friction_models)
 
     def with_design(self, *, seed: int | None = None, n_samples: int | None = None,
@@ -385,7 +396,15 @@ class _Validator(TableReader):
         elif n_samples is not None:
             raise self.fail("design.n_samples", f"= {n_samples!r} is only used by lhs/sobol; the grid "
                                                 f"takes n or values per parameter")
-        design = DesignSpec(kind, seed, n_samples)
+        per_model = design_tbl.get("per_friction_model", False)
+        if not isinstance(per_model, bool):
+            raise self.fail("design.per_friction_model", f"= {per_model!r} must be true or false")
+        if per_model and not design_cls.continuous:
+            continuous = ", ".join(k for k, c in DESIGNS.items() if c.continuous)
+            raise self.fail("design.per_friction_model",
+                            f"= true is only allowed for the continuous designs ({continuous}); "
+                            f"design.kind = {kind!r} gives every friction model the same points")
+        design = DesignSpec(kind, seed, n_samples, per_model)
 
         fixed_tbl = data.get("fixed", {})
         if not isinstance(fixed_tbl, Mapping):

@@ -95,7 +95,10 @@ def fresh_sweep(training_metadata: Mapping[str, Any], n_cases: int, seed: int | 
     ``n_cases`` is rounded up to a multiple of the number of friction models (the design is crossed
     with them), and for Sobol the number of points up to a power of two (its balance needs it).
     The design defaults to Sobol for an LHS/grid training set and LHS for a Sobol one; the seed
-    defaults to the training seed + 1. A design and seed that made (part of) the training set is refused.
+    defaults to the training seed + 1. A design and seed that made (part of) the training set is
+    refused: the training design's own seed, and for a ``per_friction_model`` training design also
+    each friction model's derived seed (``rbs_data.designs.friction_model_seed``). The fresh design
+    is crossed with the friction models even when the training design is drawn per model.
     """
     import rbs_data
 
@@ -111,8 +114,15 @@ def fresh_sweep(training_metadata: Mapping[str, Any], n_cases: int, seed: int | 
         raise ValueError(f"design = {kind!r}; a fresh set needs a continuous design: 'lhs' or 'sobol'")
     seed = train.design.seed + 1 if seed is None else seed
     used = [(s.get("design") or {}) for s in training_metadata.get("sources", [])] or [train.design.to_dict()]
-    if any(d.get("kind") == kind and d.get("seed") == seed for d in used):
-        raise ValueError(f"design {kind!r} with seed {seed} is the training set's own; choose another seed or design")
+    for d in used:
+        if d.get("kind") != kind:
+            continue
+        own = {d.get("seed")}
+        if d.get("per_friction_model") and isinstance(d.get("seed"), int):
+            own |= {rbs_data.friction_model_seed(d["seed"], i) for i in range(len(train.friction_models))}
+        if seed in own:
+            raise ValueError(f"design {kind!r} with seed {seed} is the training set's own; choose another "
+                             "seed or design")
     d = train.to_dict()
     params = {}
     for path, spec in d["parameters"].items():

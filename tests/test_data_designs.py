@@ -69,3 +69,66 @@ def test_registry_lists_known_designs():
     assert set(DESIGNS) == {"grid", "lhs", "sobol"}
     with pytest.raises(KeyError, match="unknown design 'halton'; known: grid, lhs, sobol"):
         get_design("halton")
+
+
+def per_model_sweep(kind="lhs", n=20, seed=3, models=("none", "palmgren", "skf")):
+    s = lhs_sweep(kind, n=n, seed=seed)
+    d = s.to_dict()
+    d["design"]["per_friction_model"] = True
+    d["friction_models"] = list(models)
+    return type(s).from_dict(d, source="test sweep")
+
+
+@pytest.mark.parametrize("kind", ["lhs", "sobol"])
+def test_per_friction_model_gives_each_model_its_own_points(kind):
+    from rbs_data.cases import iter_cases
+    from rbs_data.designs import friction_model_seed
+
+    s = per_model_sweep(kind, n=16)
+    assert s.n_points() == 16 and s.n_cases() == 48          # n_samples per model
+    pts = design_points(s)
+    assert list(pts.columns) == list(s.paths) + ["friction_model"]
+    assert list(pts["friction_model"]) == [m for m in s.friction_models for _ in range(16)]
+    np.testing.assert_array_equal(pts.to_numpy(), design_points(s).to_numpy())     # deterministic
+    by_model = {m: g[list(s.paths)].to_numpy() for m, g in pts.groupby("friction_model")}
+    for a in s.friction_models:
+        for p in s.parameters:
+            col = pts.loc[pts["friction_model"] == a, p.path]
+            assert col.between(p.low, p.high).all()
+        for b in s.friction_models:
+            if a < b:
+                assert not np.isin(by_model[a], by_model[b]).any(), (a, b)
+    # model i's points are the plain design drawn with the derived seed, which is not seed + i
+    plain = lhs_sweep(kind, n=16)
+    for i, m in enumerate(s.friction_models):
+        derived = friction_model_seed(3, i)
+        assert derived not in (3, 3 + i)
+        np.testing.assert_array_equal(by_model[m], design_points(plain, seed=derived).to_numpy())
+        assert not np.isin(by_model[m], design_points(plain, seed=3 + i).to_numpy()).any()
+    assert "friction_model" not in design_points(plain).columns
+    # the cases are each model's own points, every point once
+    cases = list(iter_cases(s))
+    assert len(cases) == 48 and len({c.case_id for c in cases}) == 48
+    for m in s.friction_models:
+        got = sorted(tuple(c.updates[p] for p in s.paths) for c in cases if c.friction_model == m)
+        assert got == sorted(map(tuple, by_model[m].tolist()))
+
+
+def test_lhs_stratification_holds_per_friction_model():
+    n = 20
+    pts = design_points(per_model_sweep(n=n))
+    for _, g in pts.groupby("friction_model"):
+        for path, lo, hi in (("operating.speed_rpm", 1000.0, 4000.0), ("operating.force_x", 25.0, 100.0)):
+            strata = np.floor((g[path].to_numpy() - lo) / (hi - lo) * n).astype(int)
+            assert sorted(strata) == list(range(n))
+        logs = np.log(g["rotor.mass"].to_numpy())
+        strata = np.floor(logs / np.log(100.0) * n).astype(int)
+        assert sorted(strata) == list(range(n))
+
+
+def test_per_friction_model_seed_and_sample_overrides():
+    s = per_model_sweep(n=8)
+    other = design_points(s, seed=4)
+    assert len(other) == 24 and not np.isin(other["operating.speed_rpm"],
+                                            design_points(s)["operating.speed_rpm"]).any()
+    assert len(design_points(s, n=5)) == 15

@@ -128,6 +128,33 @@ def test_limit_and_plan(tmp_path):
     assert len(read_dataset(path)) == 6
 
 
+def test_per_friction_model_sweep_resumes_and_rebuilds_from_its_metadata(tmp_path):
+    from rbs_data.designs import design_points
+    from rbs_data.sweep import SweepDefinition
+    sweep = tiny_sweep(design={"kind": "lhs", "seed": 5, "n_samples": 3, "per_friction_model": True},
+                       parameters={"operating.speed_rpm": {"low": 1000.0, "high": 4000.0},
+                                   "operating.force_x": {"low": 25.0, "high": 100.0}})
+    path = tmp_path / "ds"
+    assert plan(sweep, path).n_missing == 6
+    s = generate(sweep, path, workers=0, progress=False, limit=4, chunk_size=2)
+    assert (s.n_computed, s.n_remaining) == (4, 2)
+    s = generate(sweep, path, workers=0, progress=False)
+    assert (s.n_existing, s.n_computed, s.n_remaining) == (4, 2, 0)
+    assert generate(sweep, path, workers=0, progress=False).n_computed == 0
+    data = read_dataset(path)
+    f = data.frame
+    assert f["case_id"].is_unique and sorted(f["case_id"]) == sorted(c.case_id for c in iter_cases(sweep))
+    pts = design_points(sweep)
+    for model in sweep.friction_models:         # each model ran on its own points
+        mine = pts[pts["friction_model"] == model]
+        assert sorted(f.loc[f["friction_model"] == model, "operating.speed_rpm"]) == \
+            sorted(mine["operating.speed_rpm"])
+    assert set(f.loc[f["friction_model"] == "none", "operating.speed_rpm"]).isdisjoint(
+        f.loc[f["friction_model"] == "skf", "operating.speed_rpm"])
+    again = SweepDefinition.from_dict(data.metadata["sweep"])
+    assert again.design.per_friction_model and again.fingerprint == sweep.fingerprint
+
+
 def test_signals_table_keyed_by_case_id(tmp_path):
     sweep = tiny_sweep(store_signals=True, friction_models=["none"],
                        parameters={"operating.speed_rpm": {"values": [1000.0, 3000.0]}})

@@ -71,6 +71,22 @@ def test_round_trip_through_dict_and_with_design():
     assert t.fingerprint != s.fingerprint and s.with_design(seed=7).fingerprint == s.fingerprint
 
 
+def test_per_friction_model_round_trips_and_changes_the_fingerprint():
+    s = parse_sweep_text(TOML, "toml")
+    assert "per_friction_model" not in s.to_dict()["design"]       # crossed sweeps keep their fingerprint
+    d = s.to_dict()
+    d["design"]["per_friction_model"] = True
+    t = SweepDefinition.from_dict(d)
+    assert t.design.per_friction_model and not s.design.per_friction_model
+    assert t.to_dict()["design"] == {"kind": "lhs", "seed": 7, "n_samples": 10, "per_friction_model": True}
+    assert SweepDefinition.from_dict(t.to_dict()) == t
+    assert t.fingerprint != s.fingerprint and (t.n_points(), t.n_cases()) == (s.n_points(), s.n_cases())
+    u = t.with_design(seed=8)
+    assert u.design.per_friction_model and u.design.seed == 8
+    toml = TOML.replace("n_samples = 10", "n_samples = 10\nper_friction_model = true")
+    assert parse_sweep_text(toml, "toml") == t
+
+
 @pytest.mark.parametrize("changes, expected", [
     ({"nmae": "x"}, "nmae is not a known key"),
     ({"parameters": {"operating.sped_rpm": {"values": [1.0]}}}, "'operating.sped_rpm' is not a parameter"),
@@ -92,6 +108,11 @@ def test_round_trip_through_dict_and_with_design():
     ({"design": {"kind": "lhs", "seed": 1}}, "design.n_samples is missing"),
     ({"design": {"kind": "sobol", "n_samples": 8, "seed": -1}}, "design.seed = -1 must be an integer >= 0"),
     ({"design": {"kind": "grid", "n_samples": 8}}, "design.n_samples = 8 is only used by lhs/sobol"),
+    ({"design": {"kind": "grid", "per_friction_model": True}},
+     "design.per_friction_model = true is only allowed for the continuous designs (lhs, sobol); "
+     "design.kind = 'grid'"),
+    ({"design": {"kind": "lhs", "n_samples": 4, "per_friction_model": "yes"}},
+     "design.per_friction_model = 'yes' must be true or false"),
     ({"design": {"kind": "lhs", "n_samples": 8}}, 'parameters."operating.speed_rpm".values is only used by the grid'),
     ({"friction_models": ["skf", "coulomb"]}, "friction_models contains 'coulomb', not a known name; "
                                               "known: none, palmgren, skf, analytical"),

@@ -87,6 +87,31 @@ def test_fresh_sweep_changes_design_and_seed_only(dataset):
         fresh_sweep(meta, 9, seed=3, design="lhs")
 
 
+def test_fresh_sweep_of_a_per_friction_model_training_sweep():
+    d = tiny_sweep_dict(design={"kind": "lhs", "seed": 3, "n_samples": 4, "per_friction_model": True},
+                        parameters={"operating.speed_rpm": {"low": 1500.0, "high": 3500.0},
+                                    "operating.force_z": {"low": 10.0, "high": 60.0}})
+    train = rbs_data.SweepDefinition.from_dict(d, source="test")
+    meta = {"sweep": train.to_dict()}
+    fresh = fresh_sweep(meta, 8, seed=4, design="lhs")
+    assert fresh.design.to_dict() == {"kind": "lhs", "seed": 4, "n_samples": 4}    # crossed
+    assert fresh.friction_models == train.friction_models
+    assert {c.case_id for c in rbs_data.iter_cases(fresh)}.isdisjoint(c.case_id for c in rbs_data.iter_cases(train))
+    with pytest.raises(ValueError, match="training set's own"):
+        fresh_sweep(meta, 8, seed=3, design="lhs")
+    for i in range(len(train.friction_models)):     # a model's derived seed would repeat its points
+        with pytest.raises(ValueError, match="training set's own"):
+            fresh_sweep(meta, 8, seed=rbs_data.friction_model_seed(3, i), design="lhs")
+    assert fresh_sweep(meta, 8, seed=rbs_data.friction_model_seed(3, 0), design="sobol").design.kind == "sobol"
+    joined = {**meta, "sources": [{"sweep": "a", "design": train.design.to_dict()},
+                                  {"sweep": "b", "design": {"kind": "lhs", "seed": 9, "n_samples": 2}}]}
+    with pytest.raises(ValueError, match="training set's own"):
+        fresh_sweep(joined, 8, seed=rbs_data.friction_model_seed(3, 1), design="lhs")
+    with pytest.raises(ValueError, match="training set's own"):
+        fresh_sweep(joined, 8, seed=9, design="lhs")
+    assert fresh_sweep(joined, 8).design.to_dict() == {"kind": "sobol", "seed": 4, "n_samples": 4}
+
+
 def load_model_meta(dataset):
     return dict(load_dataset(dataset).metadata)
 
