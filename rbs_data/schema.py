@@ -106,7 +106,8 @@ def dataset_metadata(sweep: SweepDefinition, schema: pa.Schema, frequencies: np.
         "sweep": sweep.to_dict(),
         "sweep_fingerprint": sweep.fingerprint,
     }
-    return {META_PREFIX + k: json.dumps(v, sort_keys=True) for k, v in meta.items()}
+    # The sweep keeps its key order: the order of its parameters is the design's column order.
+    return {META_PREFIX + k: json.dumps(v, sort_keys=k != "sweep") for k, v in meta.items()}
 
 
 def with_metadata(table: pa.Table, metadata: Mapping[str, str]) -> pa.Table:

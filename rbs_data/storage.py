@@ -159,7 +159,8 @@ class DatasetWriter:
             if part_files(self.root):
                 raise DatasetMismatchError(f"{self.root} holds case files but no {MANIFEST}; "
                                            f"it was not written by rbs generate")
-            write_text_atomic(json.dumps(mine, indent=2, sort_keys=True) + "\n", path)
+            # not sort_keys: the sweep's parameter order is the design's column order
+            write_text_atomic(json.dumps(mine, indent=2) + "\n", path)
             return
         theirs = json.loads(path.read_text(encoding="utf-8"))
         for key, what in (("schema_version", "dataset schema version"), ("solver_version", "solver version")):

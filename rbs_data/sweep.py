@@ -491,7 +491,12 @@ def load_sweep(sweep: "str | Path | SweepDefinition") -> SweepDefinition:
 
 
 def sweep_from_json(text: str, source: str = "dataset") -> SweepDefinition:
-    """Inverse of :meth:`SweepDefinition.to_json` (for definitions stored with a dataset)."""
+    """A definition from the JSON text of its :meth:`SweepDefinition.to_dict` (as stored with a dataset).
+
+    The order of ``parameters`` is the design's column order, so the text must keep it:
+    :meth:`SweepDefinition.to_json` sorts keys (for the fingerprint) and gives the parameters in
+    alphabetical order, which changes the points of a continuous design with several parameters.
+    """
     return SweepDefinition.from_dict(json.loads(text), source=source)
 
 

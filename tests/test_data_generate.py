@@ -17,7 +17,7 @@ from rbs_data.cases import iter_cases
 from rbs_data.errors import DatasetMismatchError
 from rbs_data.generate import generate, plan
 from rbs_data.reader import read_dataset, read_signals
-from rbs_data.storage import DatasetWriter, part_files
+from rbs_data.storage import DatasetWriter, manifest_sweep, part_files
 from tests.test_data_common import TINY_SETTINGS, tiny_sweep
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -151,8 +151,9 @@ def test_per_friction_model_sweep_resumes_and_rebuilds_from_its_metadata(tmp_pat
             sorted(mine["operating.speed_rpm"])
     assert set(f.loc[f["friction_model"] == "none", "operating.speed_rpm"]).isdisjoint(
         f.loc[f["friction_model"] == "skf", "operating.speed_rpm"])
-    again = SweepDefinition.from_dict(data.metadata["sweep"])
-    assert again.design.per_friction_model and again.fingerprint == sweep.fingerprint
+    again = SweepDefinition.from_dict(data.metadata["sweep"])     # parameters not in alphabetical order
+    assert again == sweep and again.design.per_friction_model
+    assert manifest_sweep(path) == sweep
 
 
 def test_signals_table_keyed_by_case_id(tmp_path):
