@@ -1,6 +1,6 @@
 """Pipeline configs: frozen, typed, validated once when read from TOML.
 
-A config names the training sweep (an ``rbs_data`` sweep), the fresh evaluation set, the surrogate
+A config names the training sweep(s) (``rbs_data`` sweeps), the fresh evaluation set, the surrogate
 models to train, how the champion is chosen and registered, the design loop and how to execute.
 Every error names the field (a dotted path into the file), the value and what is allowed; unknown
 keys are refused with the list of known ones. ``rbs run`` reads a config with :func:`load_config`
@@ -32,7 +32,7 @@ FRESH_DESIGNS = ("lhs", "sobol")
 
 TOP_KEYS = ("name", "description", "experiment", "output_dir", "seed", "data", "evaluation", "models",
             "selection", "design_loop", "execution")
-DATA_KEYS = ("sweep", "n_samples", "seed")
+DATA_KEYS = ("sweep", "sweeps", "n_samples", "seed")
 EVAL_KEYS = ("n_cases", "seed", "design", "level", "targets")
 MODEL_KEYS = ("name", "architecture", "params")
 SELECTION_KEYS = ("metric", "registered_model", "alias")
@@ -49,13 +49,20 @@ class ConfigError(ValueError):
 
 @dataclass(frozen=True)
 class DataConfig:
-    """The training dataset: an ``rbs_data`` sweep (shipped name or file), optionally with another
-    design sample count / seed than the file's."""
+    """The training data: one ``rbs_data`` sweep (``sweep = "name-or-file"``), optionally with another
+    design sample count / seed than the file's, or several (``sweeps = [...]``, no overrides), each
+    generated into its own dataset and trained on together (``surrogates.load_dataset`` of all)."""
 
-    sweep: str = "default"
+    sweeps: tuple[str, ...] = ("default",)     # shipped names or files, as given
     n_samples: int | None = None
     seed: int | None = None
-    sweep_path: str = field(default="", compare=False)   # resolved file of ``sweep``
+    sweep_paths: tuple[str, ...] = field(default=(), compare=False)   # resolved files ("": a shipped name)
+
+    @property
+    def sources(self) -> tuple[str, ...]:
+        """Each sweep as a resolved file path, or its shipped name."""
+        paths = self.sweep_paths or ("",) * len(self.sweeps)
+        return tuple(p or name for name, p in zip(self.sweeps, paths))
 
 
 @dataclass(frozen=True)
@@ -173,19 +180,26 @@ class PipelineConfig:
                 return m
         raise KeyError(f"no model {name!r} in config {self.name!r}; models: {', '.join(m.name for m in self.models)}")
 
-    def train_sweep(self):
-        """The training :class:`rbs_data.SweepDefinition` (design overrides applied)."""
+    def train_sweeps(self) -> tuple:
+        """The training sweeps (:class:`rbs_data.SweepDefinition`), in config order, design overrides applied."""
         import rbs_data
-        sweep = rbs_data.load_sweep(self.data.sweep_path or self.data.sweep)
+        sweeps = tuple(rbs_data.load_sweep(src) for src in self.data.sources)
         if self.data.n_samples is not None or self.data.seed is not None:
-            sweep = sweep.with_design(seed=self.data.seed, n_samples=self.data.n_samples)
-        return sweep
+            sweeps = (sweeps[0].with_design(seed=self.data.seed, n_samples=self.data.n_samples),)
+        return sweeps
+
+    def train_sweep(self):
+        """The training sweep; with several, their union as the joined training data records it
+        (:func:`training_metadata`): the first sweep widened to every range and friction model. Its
+        design is the first sweep's: count cases with :meth:`train_sweeps`."""
+        return joined_sweep(self.train_sweeps())
 
     def eval_sweep(self):
-        """The fresh evaluation sweep (``surrogates.api.fresh_sweep`` of the training sweep)."""
+        """The fresh evaluation sweep: ``surrogates.api.fresh_sweep`` of the training data's metadata
+        (with several sweeps: over the union of their ranges, refusing each one's design and seed)."""
         from surrogates.api import fresh_sweep
         e = self.evaluation
-        return fresh_sweep({"sweep": self.train_sweep().to_dict()}, e.n_cases, e.seed, e.design)
+        return fresh_sweep(training_metadata(self.train_sweeps()), e.n_cases, e.seed, e.design)
 
     def output_path(self, base: "str | Path | None" = None) -> Path:
         """Output directory: ``output_dir`` (relative to ``base`` or the working directory)."""
@@ -197,7 +211,8 @@ class PipelineConfig:
         """Plain TOML/JSON-able form; ``from_dict(to_dict())`` gives an equal config."""
         out: dict[str, Any] = {"name": self.name, "description": self.description, "experiment": self.experiment,
                                "output_dir": self.output_dir, "seed": self.seed}
-        data = {"sweep": self.data.sweep_path or self.data.sweep}
+        sources = self.data.sources
+        data: dict[str, Any] = {"sweep": sources[0]} if len(sources) == 1 else {"sweeps": list(sources)}
         if self.data.n_samples is not None:
             data["n_samples"] = self.data.n_samples
         if self.data.seed is not None:
@@ -264,7 +279,7 @@ class PipelineConfig:
     def from_dict(cls, data: Mapping[str, Any], source: str = "config",
                   base_dir: "str | Path | None" = None) -> "PipelineConfig":
         """Validate a parsed config; raises :class:`ConfigError` naming field, value and rule.
-        ``base_dir``: directory a relative ``data.sweep`` file path is resolved against first."""
+        ``base_dir``: directory a relative ``data.sweep(s)`` file path is resolved against first."""
         return _Validator(source, base_dir).config(data)
 
 
@@ -325,31 +340,84 @@ class _Validator(TableReader):
         return value
 
     # -- sections
-    def data_section(self, tbl: Mapping[str, Any]) -> tuple[DataConfig, Any]:
+    def one_sweep(self, name: str, where: str):
+        """(resolved file or "", sweep) of a shipped sweep name or a sweep file (relative: to the
+        config's directory first)."""
         import rbs_data
-        tbl = self.table(tbl, "data", DATA_KEYS)
-        name = self.string(tbl.get("sweep", "default"), "data.sweep")
         path = Path(name).expanduser()
         candidates = []
         if not path.is_absolute() and self.base_dir is not None:
             candidates.append(self.base_dir / path)
         candidates.append(path)
         resolved = next((str(p.resolve()) for p in candidates if p.is_file()), "")
+        try:
+            return resolved, rbs_data.load_sweep(resolved or name)
+        except (FileNotFoundError, rbs_data.SweepError) as exc:
+            raise self.fail(where, f"= {name!r}: {exc}") from None
+
+    def data_section(self, tbl: Mapping[str, Any]) -> tuple[DataConfig, tuple]:
+        import rbs_data
+        tbl = self.table(tbl, "data", DATA_KEYS)
+        if "sweeps" in tbl:
+            if "sweep" in tbl:
+                raise self.fail("data.sweeps", "cannot be combined with data.sweep; give one sweep as "
+                                               "sweep = \"name\" or several as sweeps = [\"a\", \"b\"]")
+            names = tbl["sweeps"]
+            if not isinstance(names, list) or not names:
+                raise self.fail("data.sweeps", f"= {names!r} must be a non-empty list of shipped sweep names "
+                                               "or sweep files")
+            wheres = [f"data.sweeps[{i}]" for i in range(len(names))]
+        else:
+            names, wheres = [tbl.get("sweep", "default")], ["data.sweep"]
+        names = [self.string(n, w) for n, w in zip(names, wheres)]
+        resolved, sweeps = zip(*(self.one_sweep(n, w) for n, w in zip(names, wheres)))
         n_samples = self.integer(tbl.get("n_samples"), "data.n_samples", 1, optional=True)
         seed = self.integer(tbl.get("seed"), "data.seed", 0, optional=True)
+        if n_samples is not None or seed is not None:
+            bad = "data.n_samples" if n_samples is not None else "data.seed"
+            if len(sweeps) > 1:
+                raise self.fail(bad, f"cannot be set with several sweeps (data.sweeps lists {len(sweeps)}); "
+                                     "set n_samples and seed in each sweep file")
+            if sweeps[0].design.kind == "grid":
+                raise self.fail(bad, f"cannot be set: sweep {sweeps[0].name!r} uses the grid design "
+                                     f"(n_samples and seed apply to lhs/sobol)")
+            try:
+                sweeps = (sweeps[0].with_design(seed=seed, n_samples=n_samples),)
+            except rbs_data.SweepError as exc:
+                raise self.fail(bad, f"is not usable with sweep {sweeps[0].name!r}: {exc}") from None
+        self.check_sweeps(sweeps, names, wheres)
         try:
-            sweep = rbs_data.load_sweep(resolved or name)
-            if n_samples is not None or seed is not None:
-                if sweep.design.kind == "grid":
-                    bad = "data.n_samples" if n_samples is not None else "data.seed"
-                    raise self.fail(bad, f"cannot be set: sweep {sweep.name!r} uses the grid design "
-                                         f"(n_samples and seed apply to lhs/sobol)")
-                sweep = sweep.with_design(seed=seed, n_samples=n_samples)
-        except (FileNotFoundError, rbs_data.SweepError) as exc:
-            raise self.fail("data.sweep", f"= {name!r}: {exc}") from None
-        return DataConfig(name, n_samples, seed, resolved), sweep
+            joined_sweep(sweeps)
+        except ValueError as exc:
+            raise self.fail("data.sweeps", f"cannot be joined into one training set: their union (the first "
+                                           f"sweep widened to every range) is not a valid sweep: {exc}") from None
+        return DataConfig(tuple(names), n_samples, seed, tuple(resolved)), sweeps
 
-    def eval_section(self, tbl: Mapping[str, Any], sweep) -> EvaluationConfig:
+    def check_sweeps(self, sweeps: tuple, names: list[str], wheres: list[str]) -> None:
+        """Several training sweeps are joined into one training set: unique names (each names its
+        dataset directory) and the same inputs and physics (only ranges, designs and friction models
+        may differ)."""
+        import solver
+        first = sweeps[0]
+        same = (("varied parameters", lambda s: sorted(s.paths)), ("settings", lambda s: solver.flatten(s.settings)),
+                ("spectra_channels", lambda s: sorted(s.spectra_channels)),
+                ("parameter_set", lambda s: s.parameter_set), ("fixed", lambda s: dict(s.fixed)))
+        for i, s in enumerate(sweeps[1:], 1):
+            where = f"{wheres[i]} = {names[i]!r}"
+            if any(s.name == t.name for t in sweeps[:i]):
+                raise self.fail(where, f"gives a second sweep named {s.name!r}; the training sweeps need "
+                                       "distinct names (each is generated into data/train-<name>)")
+            for what, key in same:
+                mine, theirs = key(s), key(first)
+                if mine != theirs:
+                    if isinstance(mine, dict):     # name the differing entries only
+                        keys = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
+                        mine, theirs = ({k: d.get(k) for k in keys} for d in (mine, theirs))
+                    raise self.fail(where, f"(sweep {s.name!r}) differs from {wheres[0]} (sweep {first.name!r}) "
+                                           f"in its {what}: {mine!r} against {theirs!r}; joined training "
+                                           "sweeps may differ only in ranges, designs and friction models")
+
+    def eval_section(self, tbl: Mapping[str, Any], sweeps: tuple) -> EvaluationConfig:
         from surrogates.api import fresh_sweep
         tbl = self.table(tbl, "evaluation", EVAL_KEYS)
         n = self.integer(tbl.get("n_cases", 64), "evaluation.n_cases", 1)
@@ -367,10 +435,11 @@ class _Validator(TableReader):
             if t not in known:
                 raise self.fail("evaluation.targets", f"contains {t!r}, not a target; known: {', '.join(known)}")
         try:
-            fresh_sweep({"sweep": sweep.to_dict()}, n, seed, design)
+            fresh_sweep(training_metadata(sweeps), n, seed, design)
         except ValueError as exc:
             where = "evaluation.seed" if "seed" in str(exc) else "evaluation.design"
-            raise self.fail(where, f"is not usable with the training sweep {sweep.name!r}: {exc}") from None
+            what = " + ".join(repr(s.name) for s in sweeps)
+            raise self.fail(where, f"is not usable with the training sweep {what}: {exc}") from None
         return EvaluationConfig(n, seed, design, level, tuple(targets))
 
     def models_section(self, value: Any, seed: int) -> tuple[ModelConfig, ...]:
@@ -524,16 +593,46 @@ class _Validator(TableReader):
         if not isinstance(output_dir, str):
             raise self.fail("output_dir", f"= {output_dir!r} must be a string (a directory path)")
         seed = self.integer(data.get("seed", 0), "seed", 0, 2**32 - 1)
-        data_cfg, sweep = self.data_section(data.get("data", {}))
-        evaluation = self.eval_section(data.get("evaluation", {}), sweep)
+        data_cfg, sweeps = self.data_section(data.get("data", {}))
+        evaluation = self.eval_section(data.get("evaluation", {}), sweeps)
         models = self.models_section(data.get("models"), seed)
         selection = self.selection_section(data.get("selection", {}))
-        design = self.design_section(data.get("design_loop", {}), sweep, models)
+        design = self.design_section(data.get("design_loop", {}), joined_sweep(sweeps), models)
         execution = self.exec_section(data.get("execution", {}))
         self.check_targets(models, evaluation, design)
         return PipelineConfig(name=name, models=models, description=description, experiment=experiment,
                               output_dir=output_dir, seed=seed, data=data_cfg, evaluation=evaluation,
                               selection=selection, design_loop=design, execution=execution, source=self.source)
+
+
+def joined_sweep(sweeps):
+    """The one training sweep, or for several their union as :func:`training_metadata` records it
+    (validated): the first sweep widened to every range and friction model, with the first's design."""
+    import rbs_data
+    sweeps = tuple(sweeps)
+    if len(sweeps) == 1:
+        return sweeps[0]
+    return rbs_data.SweepDefinition.from_dict(training_metadata(sweeps)["sweep"], source="training sweeps")
+
+
+def training_metadata(sweeps) -> dict:
+    """What the training data's metadata (``surrogates.load_dataset`` of the sweeps' datasets) says
+    about its sweep, from the sweep definitions alone: ``{"sweep": ...}`` for one sweep; for several,
+    ``surrogates.data.concat``'s join: ``sweep`` widened to the union of the ranges and friction
+    models, and ``sources`` with each sweep's name and design. ``fresh_sweep`` draws from it."""
+    sweeps = tuple(sweeps)
+    if len(sweeps) == 1:
+        return {"sweep": sweeps[0].to_dict()}
+    import pandas as pd
+
+    import solver
+    from surrogates.data import FRICTION_COLUMN, concat, from_arrays, normalise_metadata
+    parts = []
+    for s in sweeps:      # an empty dataset per sweep: concat joins their metadata as it joins the data
+        meta = normalise_metadata({"sweep": s.to_dict(), "settings": solver.flatten(s.settings)})
+        parts.append(from_arrays(pd.DataFrame(columns=[*meta["inputs"], FRICTION_COLUMN]), {}, None, meta))
+    meta = concat(parts).metadata
+    return {"sweep": meta["sweep"], "sources": meta["sources"]}
 
 
 def _channels() -> tuple[str, ...]:

@@ -9,7 +9,8 @@ library versions) matches the saved one is reused instead of refitted (``retrain
 the same weights), and a registered version with the same fingerprint is reused instead of
 registering a duplicate. Output layout under the output directory::
 
-    data/train, data/eval          the rbs_data datasets (Parquet)
+    data/train, data/eval          the rbs_data datasets (Parquet); with several training sweeps
+                                   data/train-<sweep name> each instead of data/train
     models/<name>/                 saved surrogates (+ <name>.fingerprint.json)
     evaluation/<name>/             per-model evaluation report (report.md, metrics.json, PNGs)
     design_loop/                   operating-region map and solver check
@@ -42,7 +43,12 @@ STAGES = ("data", "train", "evaluate", "register", "design-loop", "report")
 @dataclass(frozen=True)
 class DatasetInfo:
     """One dataset of the run. ``digest``: sha256 of case ids, friction models, varied inputs and
-    rms/ptp outputs (16 hex); ``ids_digest``: of the sorted case ids alone."""
+    rms/ptp outputs (16 hex); ``ids_digest``: of the sorted case ids alone.
+
+    With several training sweeps each is a dataset of role ``train/<sweep name>``, and the role
+    ``train`` is their join: ``parts`` names their roles, ``path`` is the run's data folder, the
+    counts are sums (``n_cases``: distinct successful cases), and the digests hash the parts'
+    digests in order, so a model's fingerprint covers every part."""
 
     role: str
     path: str
@@ -54,6 +60,7 @@ class DatasetInfo:
     digest: str
     ids_digest: str
     wall_time_s: float
+    parts: tuple[str, ...] = ()
 
 
 @dataclass
@@ -122,6 +129,28 @@ def generate_dataset(sweep, path: Path, role: str, config: PipelineConfig) -> Da
     return DatasetInfo(role, str(path), sweep.name, int(len(ok)), sweep.n_cases(), summary.n_computed,
                        int(len(frame) - len(ok)), dataset_digest(ok, data.metadata),
                        _digest([frame["case_id"].sort_values().str.cat(sep=",")]), time.perf_counter() - t0)
+
+
+def planned_datasets(config: PipelineConfig, out: Path) -> dict[str, tuple[Any, Path]]:
+    """The run's datasets by role, each with its sweep and directory under ``out/data``: ``train``
+    (one training sweep) or ``train/<sweep name>`` per training sweep (several, in config order,
+    in ``data/train-<sweep name>``), then ``eval`` (``config.eval_sweep()``)."""
+    sweeps = config.train_sweeps()
+    if len(sweeps) == 1:
+        planned = {"train": (sweeps[0], out / "data" / "train")}
+    else:
+        planned = {f"train/{s.name}": (s, out / "data" / f"train-{s.name}") for s in sweeps}
+    planned["eval"] = (config.eval_sweep(), out / "data" / "eval")
+    return planned
+
+
+def joined_dataset(parts: "list[DatasetInfo]", n_cases: int, path: Path) -> DatasetInfo:
+    """The ``train`` dataset joining the training ``parts`` (see :class:`DatasetInfo`)."""
+    return DatasetInfo("train", str(path), " + ".join(p.sweep for p in parts), n_cases,
+                       sum(p.n_planned for p in parts), sum(p.n_computed for p in parts),
+                       sum(p.n_failed for p in parts), _digest([p.digest for p in parts]),
+                       _digest([p.ids_digest for p in parts]), sum(p.wall_time_s for p in parts),
+                       tuple(p.role for p in parts))
 
 
 def dataset_digest(frame, metadata: Mapping[str, Any]) -> str:
@@ -252,8 +281,11 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
     exp_id = tracking.configure(tracking_uri, cfg.experiment, workdir)
     uri = mlflow.get_tracking_uri()
     repro = tracking.reproducibility_info()
-    train_sweep, eval_sweep = cfg.train_sweep(), cfg.eval_sweep()
-    seeds = {"seeds.data": train_sweep.design.seed, "seeds.eval": eval_sweep.design.seed,
+    planned = planned_datasets(cfg, out)
+    train_sweeps, train_sweep, eval_sweep = cfg.train_sweeps(), cfg.train_sweep(), planned["eval"][0]
+    data_seeds = ({"seeds.data": train_sweep.design.seed} if len(train_sweeps) == 1 else
+                  {f"seeds.data.{s.name}": s.design.seed for s in train_sweeps})
+    seeds = {**data_seeds, "seeds.eval": eval_sweep.design.seed,
              **{f"seeds.models.{m.name}": dict(m.params).get("seed", "none") for m in cfg.models}}
 
     with _tracked_run(run_name=f"{cfg.name}", tags=_run_tags(cfg, repro, "pipeline")) as parent:
@@ -262,14 +294,14 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
         if Path(cfg.source).is_file():
             mlflow.log_artifact(cfg.source, "config")
         mlflow.log_dict(repro, "config/reproducibility.json")
-        say.stage(1, f"data: {train_sweep.n_cases()} training + {eval_sweep.n_cases()} fresh cases -> {out / 'data'}")
+        n_train = sum(s.n_cases() for s in train_sweeps)
+        say.stage(1, f"data: {n_train} training + {eval_sweep.n_cases()} fresh cases -> {out / 'data'}")
 
         # -- data
         t0 = time.perf_counter()
         with _tracked_run(run_name="data", nested=True, tags=_run_tags(cfg, repro, "data")):
-            datasets = {"train": generate_dataset(train_sweep, out / "data" / "train", "train", cfg),
-                        "eval": generate_dataset(eval_sweep, out / "data" / "eval", "eval", cfg)}
-            train_data, eval_data = _log_data_stage(datasets, out)
+            generated = {role: generate_dataset(sweep, path, role, cfg) for role, (sweep, path) in planned.items()}
+            datasets, train_data, eval_data = _log_data_stage(generated, out)
         stage_s["data"] = time.perf_counter() - t0
         overlap = len(set(train_data.frame["case_id"]) & set(eval_data.frame["case_id"]))
         if overlap:
@@ -292,7 +324,7 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
                 mlflow.log_params(tracking.json_params({"architecture": mcfg.architecture,
                                                         **{f"params.{k}": v for k, v in mcfg.params_dict().items()}}))
                 tracking.log_dataset(train_data.frame[digest_columns(train_data.frame, train_data.metadata)],
-                                     datasets["train"].path, f"{train_sweep.name}", "training",
+                                     datasets["train"].path, datasets["train"].sweep, "training",
                                      datasets["train"].digest)
                 model, reused, fit_s = train_model(mcfg, train_data, fp, out, retrain, cfg.execution.progress)
                 mlflow.set_tag("rbs.reused", str(reused).lower())
@@ -426,31 +458,50 @@ def _run_tags(cfg: PipelineConfig, repro: Mapping[str, str], stage: str) -> dict
     return tags
 
 
-def _log_data_stage(datasets: Mapping[str, DatasetInfo], out: Path):
-    """Log both datasets (MLflow inputs, counts, info, plots); returns (train, eval) SurrogateData."""
+def _log_data_stage(generated: Mapping[str, DatasetInfo], out: Path):
+    """Log every generated dataset (MLflow inputs, counts, info, plots) and, with several training
+    sweeps, their join; returns (datasets by role, train, eval SurrogateData). The training data is
+    what ``surrogates.load_dataset`` of every training dataset gives (``surrogates.concat`` of them)."""
     import mlflow
     import rbs_data
-    from surrogates import load_dataset
+    from surrogates import concat, load_dataset
     from surrogates.io import json_safe
 
     from . import tracking
     from .dataset_plots import plot_dataset
 
-    loaded = {}
-    for role, d in datasets.items():
-        data = load_dataset(d.path)
-        frame = data.frame[digest_columns(data.frame, data.metadata)]
-        tracking.log_dataset(frame, d.path, d.sweep, "training" if role == "train" else "evaluation", d.digest)
+    def log_counts(role: str, d: DatasetInfo) -> None:
         mlflow.log_metrics({f"{role}.{k}": float(getattr(d, k)) for k in
                             ("n_cases", "n_planned", "n_computed", "n_failed", "wall_time_s")})
         mlflow.log_params({f"{role}.path": d.path, f"{role}.sweep": d.sweep, f"{role}.digest": d.digest,
                            f"{role}.ids_digest": d.ids_digest})
-        mlflow.log_dict(json_safe(rbs_data.dataset_info(d.path)), f"{role}_dataset_info.json")
+
+    loaded = {}
+    for role, d in generated.items():
+        data = load_dataset(d.path)
+        frame = data.frame[digest_columns(data.frame, data.metadata)]
+        tracking.log_dataset(frame, d.path, d.sweep, "evaluation" if role == "eval" else "training", d.digest)
+        log_counts(role, d)
+        mlflow.log_dict(json_safe(rbs_data.dataset_info(d.path)), f"{role.replace('/', '-')}_dataset_info.json")
         loaded[role] = data
-    figs = plot_dataset(rbs_data.read_dataset(datasets["train"].path, spectra=False), out / "figures" / "data")
-    for f in figs:
-        mlflow.log_artifact(str(f), "figures")
-    return loaded["train"], loaded["eval"]
+    train_roles = [r for r in generated if r != "eval"]
+    datasets = dict(generated)
+    if len(train_roles) > 1:
+        train = concat([loaded[r] for r in train_roles])
+        datasets.pop("eval")
+        datasets["train"] = joined_dataset([generated[r] for r in train_roles], len(train), out / "data")
+        datasets["eval"] = generated["eval"]
+        log_counts("train", datasets["train"])
+        mlflow.log_param("train.parts", ",".join(train_roles))
+    else:
+        train = loaded["train"]
+    for role in train_roles:
+        sub = role.partition("/")[2]
+        figs = plot_dataset(rbs_data.read_dataset(generated[role].path, spectra=False),
+                            out / "figures" / "data" / sub if sub else out / "figures" / "data")
+        for f in figs:
+            mlflow.log_artifact(str(f), f"figures/{sub}" if sub else "figures")
+    return datasets, train, loaded["eval"]
 
 
 # --------------------------------------------------------------------------- plots

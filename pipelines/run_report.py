@@ -17,6 +17,7 @@ def write_pipeline_report(result: PipelineResult, cfg: PipelineConfig, path: Pat
     out = path.parent
     rel = lambda p: Path(p).resolve().relative_to(out.resolve()).as_posix()  # noqa: E731
     r = result.reproducibility
+    sweeps = cfg.train_sweeps()
     lines = [f"# rbs pipeline `{cfg.name}`", "", cfg.description, "",
              f"MLflow run `{result.run_id}` in {result.tracking_uri} (experiment {cfg.experiment!r}); "
              f"config fingerprint `{result.config_fingerprint}`; rbs {r['rbs_version']}, solver {r['solver_version']}, "
@@ -25,13 +26,14 @@ def write_pipeline_report(result: PipelineResult, cfg: PipelineConfig, path: Pat
              "| dataset | sweep | cases ok | planned | computed now | failed | digest |",
              "|---|---|---|---|---|---|---|"]
     for d in result.datasets.values():
-        lines.append(f"| {d.role} (`{rel(d.path)}`) | {d.sweep} | {d.n_cases} | {d.n_planned} | {d.n_computed} | "
+        where = f"joins {', '.join(d.parts)}" if d.parts else f"`{rel(d.path)}`"
+        lines.append(f"| {d.role} ({where}) | {d.sweep} | {d.n_cases} | {d.n_planned} | {d.n_computed} | "
                      f"{d.n_failed} | `{d.digest}` |")
     lines += ["", "Evaluation cases are fresh solver runs drawn inside the training ranges with another design "
               "and seed; none of them is a training case.", ""]
-    figs = sorted((out / "figures" / "data").glob("*.png"))
-    for f in figs:
-        lines += [f"![{f.stem}]({rel(f)})", ""]
+    figs_dir = out / "figures" / "data"          # one subfolder per training sweep when there are several
+    for f in sorted(figs_dir.rglob("*.png")):
+        lines += [f"![{f.relative_to(figs_dir).with_suffix('').as_posix()}]({rel(f)})", ""]
     metric = cfg.selection.metric
     lines += ["## Models", "",
               f"Figures are the mean over {', '.join(cfg.evaluation.targets)} on the fresh cases; relative error "
@@ -65,7 +67,8 @@ def write_pipeline_report(result: PipelineResult, cfg: PipelineConfig, path: Pat
     lines += ["## Reproduce", "", "```bash", f"rbs run {cfg.source if Path(cfg.source).is_file() else cfg.name}",
               "```", "", "Re-running reuses the datasets and the trained models (same fingerprints) and gives the same "
               "figures; `--retrain` refits with the same seeds.", "",
-              "Seeds: training design " + str(cfg.train_sweep().design.seed) + ", evaluation design "
+              "Seeds: training design " + ", ".join(f"{s.design.seed}" + (f" ({s.name})" if len(sweeps) > 1 else "")
+                                                    for s in sweeps) + ", evaluation design "
               + str(cfg.eval_sweep().design.seed) + ", models "
               + ", ".join(f"{m.name} {dict(m.params).get('seed', '-')}" for m in cfg.models) + ".", "",
               "Libraries: " + ", ".join(f"{k[4:]} {v}" for k, v in r.items() if k.startswith("lib.")) + ".", ""]

@@ -154,3 +154,68 @@ def test_missing_file_lists_shipped_configs(tmp_path):
     bad.write_text("name = [")
     with pytest.raises(ConfigError, match="not valid TOML"):
         load_config(bad)
+
+
+@pytest.fixture()
+def two_sweeps(tmp_path, sweep_path):
+    focus = tmp_path / "focus.toml"
+    focus.write_text(SWEEP.replace('name = "tinycfg"', 'name = "tinyfocus"').replace("seed = 3", "seed = 8")
+                     .replace("high = 60.0", "high = 20.0").replace("n_samples = 6", "n_samples = 6\nper_friction_model = true"))
+    return sweep_path, focus
+
+
+def test_several_training_sweeps(two_sweeps):
+    a, b = two_sweeps
+    data = base(a)
+    data["data"] = {"sweeps": [str(a), str(b)]}
+    cfg = PipelineConfig.from_dict(data, source="cfg.toml")
+    assert [s.name for s in cfg.train_sweeps()] == ["tinycfg", "tinyfocus"]
+    assert cfg.train_sweeps()[1].design.per_friction_model
+    assert cfg.to_dict()["data"] == {"sweeps": [str(a.resolve()), str(b.resolve())]}
+    assert PipelineConfig.from_dict(cfg.to_dict()) == cfg
+    assert cfg.flat_params()["data.sweeps"] == f'["{a.resolve()}", "{b.resolve()}"]'
+    union = cfg.train_sweep()                     # the joined training data's sweep
+    assert {p.path: (p.low, p.high) for p in union.parameters} == {
+        "operating.speed_rpm": (1500.0, 3500.0), "operating.force_z": (0.0, 60.0)}
+    fresh = cfg.eval_sweep()
+    assert fresh.design.to_dict() == {"kind": "sobol", "seed": 11, "n_samples": 2}
+    assert [(p.low, p.high) for p in fresh.parameters] == [(p.low, p.high) for p in union.parameters]
+    one = PipelineConfig.from_dict({**data, "data": {"sweeps": [str(a)]}})   # a list of one is `sweep`
+    assert one.to_dict()["data"] == {"sweep": str(a.resolve())} and one.train_sweeps() == cfg.train_sweeps()[:1]
+    assert PipelineConfig.from_dict({**data, "data": {"sweeps": [str(a)], "seed": 5}}).train_sweep().design.seed == 5
+    assert cfg.fingerprint != one.fingerprint
+    # either part's design and seed is refused for the fresh set
+    fails({**data, "evaluation": {"n_cases": 4, "seed": 8, "design": "lhs"}}, "evaluation.seed",
+          "'tinycfg' + 'tinyfocus'", "training set's own")
+
+
+@pytest.mark.parametrize("sweeps_value, extra, fragments", [
+    ("A", {"sweep": "default"}, ["data.sweeps cannot be combined with data.sweep"]),
+    ([], {}, ["data.sweeps = [] must be a non-empty list"]),
+    ("default", {}, ["data.sweeps = 'default' must be a non-empty list"]),
+    (["A", 3], {}, ["data.sweeps[1] = 3 must be a non-empty string"]),
+    (["A", "no_such_sweep"], {}, ["data.sweeps[1] = 'no_such_sweep'", "shipped:"]),
+    (["A", "A"], {}, ["data.sweeps[1] = ", "second sweep named 'tinycfg'"]),
+    (["A", "B"], {"seed": 4}, ["data.seed cannot be set with several sweeps"]),
+    (["A", "B"], {"n_samples": 4}, ["data.n_samples cannot be set with several sweeps"]),
+    (["A", "default"], {}, ["data.sweeps[1] = 'default' (sweep 'default') differs from data.sweeps[0]",
+                            "varied parameters"]),
+])
+def test_invalid_sweeps_lists_name_the_key(two_sweeps, sweeps_value, extra, fragments):
+    a, b = two_sweeps
+    sub = {"A": str(a), "B": str(b)}
+    value = [sub.get(v, v) if isinstance(v, str) else v for v in sweeps_value] \
+        if isinstance(sweeps_value, list) else sub.get(sweeps_value, sweeps_value)
+    data = base(a)
+    data["data"] = {"sweeps": value, **extra}
+    msg = fails(data, *fragments)
+    assert msg.startswith("cfg.toml: data.") and "\n" not in msg
+
+
+def test_joined_sweeps_must_share_the_physics(two_sweeps):
+    a, b = two_sweeps
+    b.write_text(b.read_text().replace("t_end = 0.15", "t_end = 0.2"))
+    data = base(a)
+    data["data"] = {"sweeps": [str(a), str(b)]}
+    msg = fails(data, "data.sweeps[1]", "in its settings: {'t_end': 0.2} against {'t_end': 0.15}")
+    assert "\n" not in msg

@@ -4,6 +4,7 @@ re-running is idempotent and retraining reproduces the figures; a bad config fai
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -391,3 +392,87 @@ def test_rbs_predict_from_the_champion_uri(runs, capsys):
     assert row["outputs"][name] == pytest.approx(float(want[0, 0]), rel=1e-12)
     assert main(["predict", "--model", "models:/tiny-surrogate@nosuch", "--tracking-uri", uri,
                  "--speed", "2500", "--fz", "20", "--friction", "skf"]) != 0
+
+
+SWEEP_B = SWEEP.replace('name = "tinyrun"', 'name = "tinyfocus"').replace("seed = 3", "seed = 6") \
+    .replace("n_samples = 10", "n_samples = 3\nper_friction_model = true").replace("high = 60.0", "high = 20.0")
+
+TWO_SWEEPS = """
+name = "tinytwo"
+experiment = "rbs-test"
+[data]
+sweeps = ["sweep.toml", "focus.toml"]
+[evaluation]
+n_cases = 4
+seed = 4
+[[models]]
+name = "hgb"
+architecture = "hgb"
+[models.params]
+max_iter = 10
+[selection]
+registered_model = "tiny-two"
+[design_loop]
+enabled = false
+[execution]
+workers = 0
+progress = false
+"""
+
+
+def test_two_training_sweeps_are_generated_apart_and_trained_on_together(tmp_path, capsys, monkeypatch):
+    import mlflow
+    from surrogates import load_dataset
+    from surrogates.api import fresh_sweep
+
+    from pipelines.cli import main
+    from pipelines.config import load_config
+    from pipelines.run import joined_dataset, model_fingerprint, run_pipeline
+
+    root, uri = tmp_path, f"sqlite:///{tmp_path / 'mlflow.db'}"
+    (root / "sweep.toml").write_text(SWEEP)
+    (root / "focus.toml").write_text(SWEEP_B)
+    (root / "two.toml").write_text(TWO_SWEEPS)
+    monkeypatch.chdir(root)
+    assert main(["run", "two.toml", "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "train/tinyrun sweep tinyrun: 20 cases" in out and "train/tinyfocus sweep tinyfocus: 6 cases" in out
+
+    first = run_pipeline(root / "two.toml", tracking_uri=uri, workdir=root)
+    d = first.datasets
+    assert list(d) == ["train/tinyrun", "train/tinyfocus", "train", "eval"]
+    data_dir = Path(first.output_dir) / "data"
+    assert Path(d["train/tinyrun"].path) == data_dir / "train-tinyrun"
+    assert Path(d["train/tinyfocus"].path) == data_dir / "train-tinyfocus"
+    train = d["train"]
+    assert train.parts == ("train/tinyrun", "train/tinyfocus") and train.n_planned == 26
+    assert train.n_cases == d["train/tinyrun"].n_cases + d["train/tinyfocus"].n_cases
+    # the fresh set is fresh_sweep of the joined training data: over the union box, crossed
+    cfg = load_config(root / "two.toml")
+    joined = load_dataset([d["train/tinyrun"].path, d["train/tinyfocus"].path])
+    assert fresh_sweep(joined.metadata, 4, 4) == cfg.eval_sweep()
+    assert {p.path: (p.low, p.high) for p in cfg.eval_sweep().parameters} == {
+        "operating.speed_rpm": (1500.0, 3500.0), "operating.force_z": (0.0, 60.0)}
+    # the model's fingerprint covers every part
+    other = joined_dataset([d["train/tinyrun"], dataclasses.replace(d["train/tinyfocus"], digest="0" * 16)],
+                           train.n_cases, data_dir)
+    assert model_fingerprint(cfg.models[0], other) != first.models["hgb"].fingerprint
+    report = Path(first.report).read_text()
+    assert "| train (joins train/tinyrun, train/tinyfocus) | tinyrun + tinyfocus | " in report
+    assert "training design 3 (tinyrun), 6 (tinyfocus)" in report
+    # MLflow: each part is a training input of the data stage, the join the input of training
+    client = mlflow.MlflowClient(uri)
+    kids = children(client, first.run_id)
+    inputs = [(i.dataset.digest, [t.value for t in i.tags if t.key == "mlflow.data.context"][0])
+              for i in kids["data"].inputs.dataset_inputs]
+    assert sorted(inputs) == sorted([(d["train/tinyrun"].digest, "training"), (d["train/tinyfocus"].digest, "training"),
+                                     (d["eval"].digest, "evaluation")])
+    assert [i.dataset.digest for i in kids["train/hgb"].inputs.dataset_inputs] == [train.digest]
+    params = client.get_run(first.run_id).data.params
+    assert params["seeds.data.tinyrun"] == "3" and params["seeds.data.tinyfocus"] == "6"
+    assert kids["data"].data.params["train.parts"] == "train/tinyrun,train/tinyfocus"
+    assert (Path(first.output_dir) / "figures" / "data" / "tinyfocus").is_dir()
+    # a re-run computes nothing and reuses the model
+    again = run_pipeline(root / "two.toml", tracking_uri=uri, workdir=root)
+    assert all(x.n_computed == 0 for x in again.datasets.values())
+    assert again.models["hgb"].reused and again.datasets["train"].digest == train.digest

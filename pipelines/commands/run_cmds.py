@@ -77,10 +77,12 @@ def run_cmd(
 
 def _plan(cfg) -> dict:
     import rbs_data
+
+    from ..run import planned_datasets
     out = cfg.output_path(Path.cwd())
     plans = {}
-    for role, sweep in (("train", cfg.train_sweep()), ("eval", cfg.eval_sweep())):
-        p = rbs_data.plan(sweep, out / "data" / role)
+    for role, (sweep, path) in planned_datasets(cfg, out).items():
+        p = rbs_data.plan(sweep, path)
         plans[role] = {"sweep": sweep.name, "cases": p.n_cases, "existing": p.n_existing, "missing": p.n_missing,
                        "design": sweep.design.to_dict(), "friction_models": list(sweep.friction_models)}
     return {"config": cfg.name, "source": cfg.source, "fingerprint": cfg.fingerprint, "output_dir": str(out),
@@ -110,7 +112,8 @@ def configs_cmd() -> None:
     from ..config import load_config, shipped_configs
     for name, path in shipped_configs().items():
         cfg = load_config(path)
-        typer.echo(f"{name:<10} {cfg.train_sweep().n_cases():>6} + {cfg.eval_sweep().n_cases():>4} cases  "
+        n_train = sum(s.n_cases() for s in cfg.train_sweeps())
+        typer.echo(f"{name:<10} {n_train:>6} + {cfg.eval_sweep().n_cases():>4} cases  "
                    f"{', '.join(m.name for m in cfg.models):<28} {cfg.description}")
 
 
