@@ -145,7 +145,8 @@ def test_invalid_syntax_and_missing_files(tmp_path):
     bad.write_text("name = [unclosed")
     with pytest.raises(SweepError, match="not valid TOML"):
         load_sweep(bad)
-    with pytest.raises(FileNotFoundError, match="shipped: default, large, paper_load, paper_speed"):
+    with pytest.raises(FileNotFoundError, match="shipped: default, large-contact-loss, large-uniform, large, "
+                                                "paper_load, paper_speed"):
         load_sweep("paper_sped")
 
 
@@ -164,6 +165,13 @@ def test_shipped_sweeps_load_and_match_the_paper():
     assert list(design_points(load)["operating.force_x"]) == [25.0 + 5.0 * k for k in range(16)]
     assert load.base_operating.speed_rpm == 2000.0
     assert load_sweep("large").n_cases() == 10_000
+    default, uniform, focus = (load_sweep(n) for n in ("default", "large-uniform", "large-contact-loss"))
+    for s, seed, fz_high in ((uniform, 2024, 100.0), (focus, 2026, 20.0)):
+        assert s.design.to_dict() == {"kind": "lhs", "seed": seed, "n_samples": 250, "per_friction_model": True}
+        assert s.n_cases() == 1000 and s.friction_models == default.friction_models
+        assert (s.settings, s.spectra_channels, s.fixed) == (default.settings, default.spectra_channels, default.fixed)
+        box = {p.path: (p.low, p.high) for p in s.parameters}
+        assert box == {**{p.path: (p.low, p.high) for p in default.parameters}, "operating.force_z": (0.0, fz_high)}
     assert 100 <= load_sweep("default").n_cases() <= 1000
 
 
