@@ -7,10 +7,11 @@ parameter paths it ``requires`` and computes ``(n, k)`` values from a mapping {p
 so a model still needs nothing but the operating conditions at prediction time.
 
 ``bearing_load_ratio``: for each bearing, the ratio of its quasi-static radial load to the net axial
-load, R_b / A [-]. Why: a preloaded angular-contact ball bearing keeps every ball loaded while its
-load zone spans the whole circle, which is a condition on R / A alone (the load-distribution
-factor ε of a ball bearing under combined load is a function of F_r tan α / F_a: Harris & Kennedy,
-*Rolling Bearing Analysis*, 5th ed., 2006). Past that limit balls lose contact as they pass, and the vibration varies
+load, R_b / A [-]. Why: an axially preloaded deep-groove ball bearing (free contact angle 5.3°
+in the liu2021 set) keeps every ball loaded while its load zone spans the whole circle, which is a
+condition on R / A alone (the load-distribution factor ε of a ball bearing under combined load is
+a function of F_r tan α / F_a: Harris & Kennedy, *Rolling Bearing Analysis*, 5th ed., 2006). Past
+that limit balls lose contact as they pass, and the vibration varies
 non-monotonically with the loads along lines of constant R / A (see docs/surrogates.md, "Irregular
 physics"). The radial loads follow from the rigid rotor's lever rule with the bearings at -l1 and
 +l2 from the centre of gravity (physics spec section 4): a transverse force at axial position a
