@@ -83,8 +83,9 @@ class EvaluationConfig:
 @dataclass(frozen=True)
 class ModelConfig:
     """One surrogate to train: a unique ``name``, a registered ``architecture`` and its hyperparameters
-    (``params`` as sorted (key, value) pairs; lists become tuples). A nested ``estimator`` table
-    ``{architecture = "mlp", ...}`` is an ensemble's member template."""
+    (``params`` as sorted (key, value) pairs; lists become tuples). A nested table
+    ``{architecture = "mlp", ...}`` is a model: an ensemble's ``estimator``, a distilled model's
+    ``teacher`` and ``student``."""
 
     name: str
     architecture: str
@@ -95,15 +96,22 @@ class ModelConfig:
 
     def build(self):
         """A new, unfitted surrogate (``surrogates.make_model``)."""
-        from surrogates import make_model
-        kwargs = {}
-        for k, v in self.params:
-            if k == "estimator" and isinstance(v, tuple) and v and isinstance(v[0], tuple):
-                sub = dict(v)
-                arch = sub.pop("architecture")
-                v = make_model(arch, **sub)
-            kwargs[k] = v
-        return make_model(self.architecture, **kwargs)
+        return _build_model(self.architecture, self.params)
+
+
+NESTED_MODEL_KEYS = ("estimator", "teacher", "student")   # hyperparameters that are models themselves
+
+
+def _build_model(architecture: str, params: tuple):
+    """``surrogates.make_model`` of frozen params; a nested model table becomes a model, recursively."""
+    from surrogates import make_model
+    kwargs = {}
+    for k, v in params:
+        if k in NESTED_MODEL_KEYS and isinstance(v, tuple) and v and isinstance(v[0], tuple):
+            sub = tuple(p for p in v if p[0] != "architecture")
+            v = _build_model(dict(v)["architecture"], sub)
+        kwargs[k] = v
+    return make_model(architecture, **kwargs)
 
 
 @dataclass(frozen=True)
@@ -467,15 +475,22 @@ class _Validator(TableReader):
             params = dict(params)
             if "seed" in get_architecture(arch)._get_param_names():
                 params.setdefault("seed", seed)
-            est = params.get("estimator")
-            if est is not None:
-                if not isinstance(est, Mapping) or est.get("architecture") not in known:
-                    raise self.fail(f"{where}.params.estimator", f"= {est!r} must be a table with an architecture "
-                                                                 f"(known: {', '.join(known)}) and its parameters")
+            for key in NESTED_MODEL_KEYS:
+                self.check_nested(params.get(key), f"{where}.params.{key}", known)
             model = ModelConfig(name, arch, tuple(sorted((k, _freeze(v)) for k, v in params.items())))
             self.check_model(model, where)
             out.append(model)
         return tuple(out)
+
+    def check_nested(self, est: Any, where: str, known) -> None:
+        """A nested model table (an ensemble's member, a distilled model's teacher or student)."""
+        if est is None:
+            return
+        if not isinstance(est, Mapping) or est.get("architecture") not in known:
+            raise self.fail(where, f"= {est!r} must be a table with an architecture "
+                                   f"(known: {', '.join(known)}) and its parameters")
+        for key in NESTED_MODEL_KEYS:
+            self.check_nested(est.get(key), f"{where}.{key}", known)
 
     def check_model(self, model: ModelConfig, where: str) -> None:
         """Build the model and check its hyperparameters now, so a bad value fails before any work."""

@@ -128,6 +128,21 @@ def test_invalid_values_name_field_value_and_rule(sweep_path, mutate, fragments)
     assert msg.startswith("cfg.toml: ")
 
 
+def test_distilled_model_builds_its_nested_teacher_and_student(sweep_path):
+    data = base(sweep_path)
+    data["models"].append({"name": "dist", "architecture": "distilled",
+                           "params": {"n_synthetic": 10,
+                                      "teacher": {"architecture": "ensemble", "n_members": 2,
+                                                  "estimator": {"architecture": "mlp", "hidden": [4]}},
+                                      "student": {"architecture": "mlp", "hidden": [8]}}})
+    cfg = PipelineConfig.from_dict(data, source="cfg.toml")
+    model = [m for m in cfg.models if m.name == "dist"][0].build()
+    assert model.teacher.n_members == 2 and model.teacher.estimator.hidden == (4,)
+    assert model.student.hidden == (8,)
+    data["models"][-1]["params"]["teacher"]["estimator"] = {"architecture": "cnn"}
+    fails(data, "models[2].params.teacher.estimator", "must be a table with an architecture")
+
+
 def test_model_targets_must_cover_evaluation_targets(sweep_path):
     data = base(sweep_path)
     data["models"][1]["params"] = {"targets": ["rms_theta_x_ddot"]}

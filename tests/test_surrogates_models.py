@@ -246,3 +246,47 @@ def test_spectral_lines_are_referred_to_the_predicted_rms(data, mlp):
     rel = mlp.spectral_scaler_.inverse(mlp._head("spectral", mlp.feature_spec_.transform(X)))
     rms = mlp.predict(X)[:, list(mlp.target_names_).index("rms_theta_x_ddot")]
     np.testing.assert_allclose(np.log(amps[:, 0, 0]), rel[:, 0] + np.log(rms), rtol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def distilled(data):
+    teacher = make_model("ensemble", estimator=tiny_mlp(max_epochs=200, patience=200), n_members=3, seed=2)
+    student = tiny_mlp(hidden=(32, 32), max_epochs=300, patience=300)
+    return make_model("distilled", teacher=teacher, student=student, n_synthetic=600, seed=4).fit(data)
+
+
+def test_distilled_student_answers_what_its_teacher_answers(distilled, test_data):
+    """The student is trained on the teacher's mean and calibrated spread of ln y: on fresh inputs
+    it must reproduce both far closer than the teacher's own uncertainty, and its interval must hold
+    its prediction."""
+    X = test_data.input_frame()
+    t_mean, t_std = distilled.teacher_.predict_log_std(X)
+    s_mean, s_std = distilled.predict_log_std(X)
+    assert np.median(np.abs(s_mean - t_mean)) < 0.5 * np.median(t_std)
+    assert np.median(np.abs(np.log(s_std / t_std))) < np.log(1.5)
+    lo, hi = distilled.predict_interval(X, 0.9)
+    assert np.all(lo <= distilled.predict(X)) and np.all(distilled.predict(X) <= hi)
+    np.testing.assert_array_equal(distilled.predict_spectra(X), distilled.teacher_.predict_spectra(X))
+    assert distilled.n_synthetic_ == 600 and len(distilled.teacher_.members_) == 3
+
+
+def test_distilled_round_trips_and_validates(tmp_path, distilled, data):
+    distilled.save(tmp_path / "d")
+    back = load_model(tmp_path / "d")
+    X = data.input_frame()
+    np.testing.assert_array_equal(back.predict_interval(X)[1], distilled.predict_interval(X)[1])
+    np.testing.assert_array_equal(back.predict_spectra(X), distilled.predict_spectra(X))
+    with pytest.raises(ValueError, match=r"DistilledSurrogate.jitter = 0.9; must be a number in \[0, 0.5\]"):
+        make_model("distilled", jitter=0.9).fit(data)
+    with pytest.raises(ValueError, match="DistilledSurrogate.teacher must be an EnsembleSurrogate"):
+        make_model("distilled", teacher=tiny_mlp()).fit(data)
+
+
+def test_distilled_synthetic_points_stay_in_the_box_and_follow_the_data(distilled, data):
+    pts = distilled._synthetic_inputs(data)
+    spec = distilled.feature_spec_
+    values = pts[list(spec.inputs)].to_numpy()
+    assert np.all(values >= np.array(spec.lows)) and np.all(values <= np.array(spec.highs))
+    assert len(pts) == 600 and set(pts["friction_model"]) == set(spec.friction_models)
+    again = distilled._synthetic_inputs(data)
+    pd.testing.assert_frame_equal(pts, again)     # seeded

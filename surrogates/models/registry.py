@@ -44,4 +44,4 @@ def make_model(name: str, **params: Any):
 
 
 def _load_builtin() -> None:
-    from . import ensemble, gp, hgb, mlp  # noqa: F401 - registration side effect
+    from . import distilled, ensemble, gp, hgb, mlp  # noqa: F401 - registration side effect

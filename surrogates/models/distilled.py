@@ -1,0 +1,174 @@
+"""Distilled ensemble: one MLP trained to answer what a deep ensemble answers, five times faster.
+
+A deep ensemble's mean is more accurate than any of its members (their errors partly cancel), but
+it costs ``n_members`` networks per query. :class:`DistilledSurrogate` fits the ensemble (the
+*teacher*), queries it at ``n_synthetic`` extra input points, and trains one MLP (the *student*)
+on the teacher's mean ln y and its calibrated standard deviation of ln y there, plus the true
+values and the teacher's spread at the training cases. The student's one forward pass then gives
+the mean and the uncertainty. Spectra come from the teacher (they are not the hot path).
+
+Synthetic points: ``box_share`` of them on a scrambled Sobol sequence over the declared input box
+(friction models in turn), the rest near the training cases (a random case's inputs moved
+uniformly by up to ``jitter`` of each input's range, reflected at the box edges, with that case's
+friction model), so that the student sees most points where the training design put them (e.g. a
+densely sampled hard region) and still covers the whole box.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from sklearn.base import clone
+
+from ..data import FRICTION_COLUMN, SurrogateData, from_arrays
+from .base import Surrogate, check_range
+from .ensemble import EnsembleSurrogate
+from .mlp import MLPSurrogate
+from .registry import register
+from .spectral import SpectralMixin
+
+STD_SUFFIX = "__std"   # student target column of a target's standard deviation of ln y
+
+
+@register("distilled")
+class DistilledSurrogate(SpectralMixin, Surrogate):
+    """One MLP trained on a deep ensemble's answers (see the module docstring).
+
+    Parameters
+    ----------
+    teacher : the ensemble template (default: ``EnsembleSurrogate()``).
+    student : the MLP template (default: ``MLPSurrogate()``); its ``targets`` and ``spectra`` are set
+        by the fit (the scalar targets and their spreads; no spectra).
+    n_synthetic : teacher queries added to the training cases (>= 0).
+    box_share : share of them spread over the whole input box, in [0, 1].
+    jitter : how far the other ones move from a training case, as a share of each input's range,
+        in [0, 0.5].
+    seed : seeds the synthetic points and the student.
+    """
+
+    weights_format = "pt"
+
+    def __init__(self, teacher=None, student=None, n_synthetic=8000, box_share=0.5, jitter=0.05, seed=0):
+        self.teacher = teacher
+        self.student = student
+        self.n_synthetic = n_synthetic
+        self.box_share = box_share
+        self.jitter = jitter
+        self.seed = seed
+
+    def _teacher(self) -> EnsembleSurrogate:
+        return EnsembleSurrogate() if self.teacher is None else self.teacher
+
+    def _student(self) -> MLPSurrogate:
+        return MLPSurrogate() if self.student is None else self.student
+
+    def _derived_features(self):
+        return self._teacher()._derived_features()
+
+    def _validate_params(self) -> None:
+        owner = type(self).__name__
+        if not isinstance(self._teacher(), EnsembleSurrogate):
+            raise ValueError(f"{owner}.teacher must be an EnsembleSurrogate, got {type(self._teacher()).__name__}")
+        if not isinstance(self._student(), MLPSurrogate):
+            raise ValueError(f"{owner}.student must be an MLPSurrogate, got {type(self._student()).__name__}")
+        check_range(owner, "n_synthetic", self.n_synthetic, 0, 1e7, integer=True)
+        check_range(owner, "box_share", self.box_share, 0, 1)
+        check_range(owner, "jitter", self.jitter, 0, 0.5)
+        check_range(owner, "seed", self.seed, 0, 2**32 - 1, integer=True)
+        self._teacher()._validate_params()
+        self._student()._validate_params()
+
+    # -- fitting --------------------------------------------------------------------------------------
+
+    def _fit(self, features: np.ndarray, ylog: np.ndarray, data: SurrogateData, checkpoint_dir=None) -> None:
+        teacher = clone(self._teacher()).fit(data, checkpoint_dir=checkpoint_dir)
+        if teacher.feature_spec_ != self.feature_spec_ or teacher.target_names_ != self.target_names_:
+            raise ValueError("the teacher saw different inputs or targets than the distilled model")
+        synthetic = self._synthetic_inputs(data)
+        syn_mean, syn_std = teacher._predict_log_std(self.feature_spec_.transform(synthetic, extrapolation="error"))
+        _, real_std = teacher._predict_log_std(features)
+        names = list(self.target_names_)
+        std_names = [t + STD_SUFFIX for t in names]
+        fixed = {k: v for k, v in self.feature_spec_.fixed}
+        real = data.frame[list(self.feature_spec_.inputs) + [FRICTION_COLUMN]].reset_index(drop=True)
+        real = real.assign(**{k: v for k, v in fixed.items()},
+                           **dict(zip(names, np.exp(ylog).T)), **dict(zip(std_names, real_std.T)))
+        syn = synthetic.assign(**{k: v for k, v in fixed.items()},
+                               **dict(zip(names, np.exp(syn_mean).T)), **dict(zip(std_names, syn_std.T)))
+        frame = pd.concat([real, syn], ignore_index=True)
+        meta = dict(data.metadata)
+        meta["input_columns"] = list(self.feature_spec_.inputs) + list(fixed)
+        student = clone(self._student()).set_params(targets=tuple(names + std_names), spectra=False,
+                                                    seed=int(self.seed))
+        student.fit(from_arrays(frame, None, None, meta), description="student")
+        if student.feature_spec_ != self.feature_spec_:
+            raise ValueError("the student saw different inputs than the distilled model")
+        self.teacher_ = teacher
+        self.student_ = student
+        self.n_synthetic_ = len(synthetic)
+
+    def _synthetic_inputs(self, data: SurrogateData) -> pd.DataFrame:
+        """(n_synthetic rows) inputs and friction model of the teacher queries."""
+        import warnings
+
+        from scipy.stats import qmc
+        spec = self.feature_spec_
+        lo, hi = np.array(spec.lows), np.array(spec.highs)
+        n = int(self.n_synthetic)
+        n_box = int(round(float(self.box_share) * n))
+        rng = np.random.default_rng(int(self.seed))
+        d = len(spec.inputs)
+        with warnings.catch_warnings():   # any n is fine here: the points only need to cover the box
+            warnings.filterwarnings("ignore", message=".*balance properties of Sobol")
+            unit_box = qmc.Sobol(d, scramble=True, seed=rng).random(n_box) if n_box else np.zeros((0, d))
+        models_box = np.array(spec.friction_models)[np.arange(n_box) % len(spec.friction_models)]
+        rows = rng.integers(0, len(data), n - n_box)
+        width = np.where(hi > lo, hi - lo, 1.0)
+        start = (data.frame[list(spec.inputs)].to_numpy(dtype=np.float64)[rows] - lo) / width
+        moved = start + rng.uniform(-1.0, 1.0, start.shape) * float(self.jitter)
+        moved = np.abs(moved)                       # reflect at 0 ...
+        moved = 1.0 - np.abs(1.0 - moved)           # ... and at 1
+        unit = np.vstack([unit_box, moved])
+        frame = pd.DataFrame(lo + unit * (hi - lo), columns=list(spec.inputs))
+        frame[FRICTION_COLUMN] = np.concatenate([models_box, data.frame[FRICTION_COLUMN].to_numpy()[rows]])
+        return frame
+
+    # -- prediction -----------------------------------------------------------------------------------
+
+    def _predict_log(self, features: np.ndarray) -> np.ndarray:
+        return self.student_._predict_log(features)[:, :len(self.target_names_)]
+
+    def _predict_log_std(self, features: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        out = self.student_._predict_log(features)
+        t = len(self.target_names_)
+        return out[:, :t], np.exp(out[:, t:])
+
+    @property
+    def spectral_(self):
+        return self.teacher_.spectral_
+
+    def _spectral_log(self, features: np.ndarray) -> np.ndarray:
+        return self.teacher_._spectral_log(features)
+
+    # -- persistence ----------------------------------------------------------------------------------
+
+    def _state(self) -> tuple[dict, dict]:
+        state = self._base_state()
+        state["n_synthetic"] = int(self.n_synthetic_)
+        arrays = {}
+        for name, model in (("teacher", self.teacher_), ("student", self.student_)):
+            s, a = model._state()
+            state[name] = s
+            arrays.update({f"{name}.{k}": v for k, v in a.items()})
+        return state, arrays
+
+    def _set_state(self, state: dict, arrays: dict) -> None:
+        self._set_base_state(state)
+        self.n_synthetic_ = int(state.get("n_synthetic", 0))
+        for name, template in (("teacher", self._teacher()), ("student", self._student())):
+            model = clone(template)
+            if name == "student":
+                model.set_params(spectra=False, seed=int(self.seed))
+            prefix = f"{name}."
+            model._set_state(state[name], {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)})
+            setattr(self, f"{name}_", model)
