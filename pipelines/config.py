@@ -99,7 +99,7 @@ class ModelConfig:
         return _build_model(self.architecture, self.params)
 
 
-NESTED_MODEL_KEYS = ("estimator", "teacher", "student")   # hyperparameters that are models themselves
+NESTED_MODEL_KEYS = ("estimator", "teacher", "student", "spread_student")   # hyperparameters that are models themselves
 
 
 def _build_model(architecture: str, params: tuple):

@@ -252,7 +252,8 @@ def test_spectral_lines_are_referred_to_the_predicted_rms(data, mlp):
 def distilled(data):
     teacher = make_model("ensemble", estimator=tiny_mlp(max_epochs=200, patience=200), n_members=3, seed=2)
     student = tiny_mlp(hidden=(32, 32), max_epochs=300, patience=300)
-    return make_model("distilled", teacher=teacher, student=student, n_synthetic=600, seed=4).fit(data)
+    return make_model("distilled", teacher=teacher, student=student, spread_student=student, n_synthetic=600,
+                      seed=4).fit(data)
 
 
 def test_distilled_student_answers_what_its_teacher_answers(distilled, test_data):

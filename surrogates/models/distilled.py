@@ -3,9 +3,9 @@
 A deep ensemble's mean is more accurate than any of its members (their errors partly cancel), but
 it costs ``n_members`` networks per query. :class:`DistilledSurrogate` fits the ensemble (the
 *teacher*), queries it at ``n_synthetic`` extra input points, and trains one MLP (the *student*)
-on the teacher's mean ln y and its calibrated standard deviation of ln y there, plus the true
-values and the teacher's spread at the training cases. The student's one forward pass then gives
-the mean and the uncertainty. Spectra come from the teacher (they are not the hot path).
+on the teacher's mean ln y there plus the true values at the training cases; a second, smaller MLP learns the
+teacher's calibrated standard deviation of ln y at the same points. ``predict`` runs one network;
+``predict_interval`` two. Spectra come from the teacher (they are not the hot path).
 
 Synthetic points: ``box_share`` of them on a scrambled Sobol sequence over the declared input box
 (friction models in turn), the rest near the training cases (a random case's inputs moved
@@ -37,8 +37,13 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
     Parameters
     ----------
     teacher : the ensemble template (default: ``EnsembleSurrogate()``).
-    student : the MLP template (default: ``MLPSurrogate()``); its ``targets`` and ``spectra`` are set
-        by the fit (the scalar targets and their spreads; no spectra).
+    student : the MLP template (default: ``MLPSurrogate(batch_size=128, patience=200)``: the student
+        sees five times more rows than the teacher's members, so larger batches keep an epoch short);
+        its ``targets`` and ``spectra`` are set by the fit (the scalar targets and their spreads; no
+        spectra).
+    spread_student : the MLP template of the spread (default: ``MLPSurrogate(hidden=(64, 64),
+        batch_size=128, patience=200)``); trained apart from the mean (see ``_fit``), only
+        ``predict_log_std`` / ``predict_interval`` run it.
     n_synthetic : teacher queries added to the training cases (>= 0).
     box_share : share of them spread over the whole input box, in [0, 1].
     jitter : how far the other ones move from a training case, as a share of each input's range,
@@ -48,9 +53,11 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
 
     weights_format = "pt"
 
-    def __init__(self, teacher=None, student=None, n_synthetic=8000, box_share=0.5, jitter=0.05, seed=0):
+    def __init__(self, teacher=None, student=None, spread_student=None, n_synthetic=8000, box_share=0.5,
+                 jitter=0.05, seed=0):
         self.teacher = teacher
         self.student = student
+        self.spread_student = spread_student
         self.n_synthetic = n_synthetic
         self.box_share = box_share
         self.jitter = jitter
@@ -60,7 +67,11 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         return EnsembleSurrogate() if self.teacher is None else self.teacher
 
     def _student(self) -> MLPSurrogate:
-        return MLPSurrogate() if self.student is None else self.student
+        return MLPSurrogate(batch_size=128, patience=200) if self.student is None else self.student
+
+    def _spread_student(self) -> MLPSurrogate:
+        return (MLPSurrogate(hidden=(64, 64), batch_size=128, patience=200) if self.spread_student is None
+                else self.spread_student)
 
     def _derived_features(self):
         return self._teacher()._derived_features()
@@ -69,14 +80,16 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         owner = type(self).__name__
         if not isinstance(self._teacher(), EnsembleSurrogate):
             raise ValueError(f"{owner}.teacher must be an EnsembleSurrogate, got {type(self._teacher()).__name__}")
-        if not isinstance(self._student(), MLPSurrogate):
-            raise ValueError(f"{owner}.student must be an MLPSurrogate, got {type(self._student()).__name__}")
+        for name, model in (("student", self._student()), ("spread_student", self._spread_student())):
+            if not isinstance(model, MLPSurrogate):
+                raise ValueError(f"{owner}.{name} must be an MLPSurrogate, got {type(model).__name__}")
         check_range(owner, "n_synthetic", self.n_synthetic, 0, 1e7, integer=True)
         check_range(owner, "box_share", self.box_share, 0, 1)
         check_range(owner, "jitter", self.jitter, 0, 0.5)
         check_range(owner, "seed", self.seed, 0, 2**32 - 1, integer=True)
         self._teacher()._validate_params()
         self._student()._validate_params()
+        self._spread_student()._validate_params()
 
     # -- fitting --------------------------------------------------------------------------------------
 
@@ -98,13 +111,20 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         frame = pd.concat([real, syn], ignore_index=True)
         meta = dict(data.metadata)
         meta["input_columns"] = list(self.feature_spec_.inputs) + list(fixed)
-        student = clone(self._student()).set_params(targets=tuple(names + std_names), spectra=False,
-                                                    seed=int(self.seed))
-        student.fit(from_arrays(frame, None, None, meta), description="student")
-        if student.feature_spec_ != self.feature_spec_:
-            raise ValueError("the student saw different inputs than the distilled model")
+        table = from_arrays(frame, None, None, meta)
+        # Two students, each with its own early stopping: the spread is a noisy function of the
+        # inputs, and sharing a loss with it stops the mean's training far too early.
+        student = clone(self._student()).set_params(targets=tuple(names), spectra=False, seed=int(self.seed))
+        student.fit(table, description="student (mean)")
+        spread = clone(self._spread_student()).set_params(targets=tuple(std_names), spectra=False,
+                                                          seed=int(self.seed))
+        spread.fit(table, description="student (spread)")
+        for m in (student, spread):
+            if m.feature_spec_ != self.feature_spec_:
+                raise ValueError("a student saw different inputs than the distilled model")
         self.teacher_ = teacher
         self.student_ = student
+        self.spread_student_ = spread
         self.n_synthetic_ = len(synthetic)
 
     def _synthetic_inputs(self, data: SurrogateData) -> pd.DataFrame:
@@ -136,12 +156,10 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
     # -- prediction -----------------------------------------------------------------------------------
 
     def _predict_log(self, features: np.ndarray) -> np.ndarray:
-        return self.student_._predict_log(features)[:, :len(self.target_names_)]
+        return self.student_._predict_log(features)
 
     def _predict_log_std(self, features: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        out = self.student_._predict_log(features)
-        t = len(self.target_names_)
-        return out[:, :t], np.exp(out[:, t:])
+        return self.student_._predict_log(features), np.exp(self.spread_student_._predict_log(features))
 
     @property
     def spectral_(self):
@@ -156,7 +174,8 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         state = self._base_state()
         state["n_synthetic"] = int(self.n_synthetic_)
         arrays = {}
-        for name, model in (("teacher", self.teacher_), ("student", self.student_)):
+        for name, model in (("teacher", self.teacher_), ("student", self.student_),
+                            ("spread_student", self.spread_student_)):
             s, a = model._state()
             state[name] = s
             arrays.update({f"{name}.{k}": v for k, v in a.items()})
@@ -165,9 +184,10 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
     def _set_state(self, state: dict, arrays: dict) -> None:
         self._set_base_state(state)
         self.n_synthetic_ = int(state.get("n_synthetic", 0))
-        for name, template in (("teacher", self._teacher()), ("student", self._student())):
+        for name, template in (("teacher", self._teacher()), ("student", self._student()),
+                               ("spread_student", self._spread_student())):
             model = clone(template)
-            if name == "student":
+            if name != "teacher":
                 model.set_params(spectra=False, seed=int(self.seed))
             prefix = f"{name}."
             model._set_state(state[name], {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)})
