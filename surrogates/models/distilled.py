@@ -37,14 +37,17 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
     Parameters
     ----------
     teacher : the ensemble template (default: ``EnsembleSurrogate()``).
-    student : the MLP template (default: ``MLPSurrogate(batch_size=128, patience=200)``: the student
+    student : the MLP template (default: ``MLPSurrogate(batch_size=128, patience=400)``: the student
         sees five times more rows than the teacher's members, so larger batches keep an epoch short);
         its ``targets`` and ``spectra`` are set by the fit (the scalar targets and their spreads; no
         spectra).
     spread_student : the MLP template of the spread (default: ``MLPSurrogate(hidden=(64, 64),
         batch_size=128, patience=200)``); trained apart from the mean (see ``_fit``), only
         ``predict_log_std`` / ``predict_interval`` run it.
-    n_synthetic : teacher queries added to the training cases (>= 0).
+    n_synthetic : teacher queries added to the training cases (>= 0). Chosen by the student's
+        distance from its teacher at 4000 other queries (not by any physics run): against a
+        5-member ensemble on 2000 cases, 8000 queries (patience 200) leave |Δ ln y| 0.49 % median,
+        4.1 % p95; 16000 (patience 400) 0.29 % and 2.8 %.
     box_share : share of them spread over the whole input box, in [0, 1].
     jitter : how far the other ones move from a training case, as a share of each input's range,
         in [0, 0.5].
@@ -53,7 +56,7 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
 
     weights_format = "pt"
 
-    def __init__(self, teacher=None, student=None, spread_student=None, n_synthetic=8000, box_share=0.5,
+    def __init__(self, teacher=None, student=None, spread_student=None, n_synthetic=16000, box_share=0.5,
                  jitter=0.05, seed=0):
         self.teacher = teacher
         self.student = student
@@ -67,7 +70,7 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         return EnsembleSurrogate() if self.teacher is None else self.teacher
 
     def _student(self) -> MLPSurrogate:
-        return MLPSurrogate(batch_size=128, patience=200) if self.student is None else self.student
+        return MLPSurrogate(batch_size=128, patience=400) if self.student is None else self.student
 
     def _spread_student(self) -> MLPSurrogate:
         return (MLPSurrogate(hidden=(64, 64), batch_size=128, patience=200) if self.spread_student is None
