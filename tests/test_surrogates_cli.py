@@ -70,7 +70,7 @@ def test_predict_errors_are_one_line(model_dir, capsys):
 
 def test_train_errors_are_one_line(dataset, tmp_path, capsys):
     assert main(["train", str(dataset), "--model", "transformer", "--out", str(tmp_path / "x")]) == 2
-    assert "known: ['mlp', 'ensemble', 'gp', 'hgb']" in capsys.readouterr().err
+    assert "known: ['mlp', 'ensemble', 'gp', 'hgb', 'distilled']" in capsys.readouterr().err
     assert main(["train", str(tmp_path / "none"), "--out", str(tmp_path / "x")]) == 2
     assert "no dataset" in capsys.readouterr().err
 
