@@ -28,7 +28,8 @@ import numpy as np
 
 class DerivedFeature:
     """Interface of a derived feature: ``requires`` parameter paths, ``names`` of its k columns,
-    ``compute(params)`` -> (n, k) float64 (``params``: {path: (n,) float64})."""
+    ``compute(params)`` -> (n, k) float64 (``params``: {path: (n,) float64 array, or a float for a
+    parameter the training data held fixed; the result broadcasts like numpy arithmetic)."""
 
     name: ClassVar[str] = ""
     requires: ClassVar[tuple[str, ...]] = ()
@@ -87,12 +88,14 @@ class BearingLoadRatio(DerivedFeature):
         return np.column_stack(out)
 
 
-def resolve(names, available: set[str], auto: bool) -> tuple[str, ...]:
+def resolve(names, inputs: set[str], fixed: set[str], auto: bool) -> tuple[str, ...]:
     """The derived features a model uses. ``auto``: every registered one whose required parameters
-    are all ``available`` (and that depends on at least one varied input - checked by the caller);
-    otherwise ``names`` exactly, each checked."""
+    are all varied ``inputs`` or ``fixed``, at least one of them varied; otherwise ``names`` exactly,
+    each checked."""
+    available = inputs | fixed
     if auto:
-        return tuple(n for n, cls in DERIVED_FEATURES.items() if set(cls.requires) <= available)
+        return tuple(n for n, cls in DERIVED_FEATURES.items()
+                     if set(cls.requires) <= available and set(cls.requires) & inputs)
     out = []
     for n in names:
         cls = get_derived(n)
@@ -104,12 +107,14 @@ def resolve(names, available: set[str], auto: bool) -> tuple[str, ...]:
     return tuple(out)
 
 
-def compute_all(names: tuple[str, ...], params: Mapping[str, np.ndarray]) -> np.ndarray:
-    """(n, sum k) values of the named derived features, in order."""
-    n = len(next(iter(params.values()))) if params else 0
-    if not names:
-        return np.zeros((n, 0))
-    return np.hstack([np.asarray(get_derived(k).compute(params), dtype=np.float64) for k in names])
+def compute_all(names: tuple[str, ...], params: Mapping[str, "np.ndarray | float"], n: int) -> np.ndarray:
+    """(n, sum k) values of the named derived features, in order (a feature of fixed parameters only
+    is broadcast to the n rows)."""
+    blocks = []
+    for k in names:
+        cls = get_derived(k)
+        blocks.append(np.broadcast_to(np.asarray(cls.compute(params), dtype=np.float64), (n, len(cls.names))))
+    return np.hstack(blocks) if blocks else np.zeros((n, 0))
 
 
 def feature_names(names: tuple[str, ...]) -> tuple[str, ...]:

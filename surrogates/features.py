@@ -80,10 +80,8 @@ class FeatureSpec:
         if isinstance(derived, str) and derived != "auto":
             raise ValueError(f"derived = {derived!r}; allowed: 'auto', None or a tuple of names "
                              f"from {list(derived_features.DERIVED_FEATURES)}")
-        available = set(spec.inputs) | {k for k, _ in spec.fixed}
-        names = derived_features.resolve(() if derived == "auto" else tuple(derived), available, derived == "auto")
-        if derived == "auto":
-            names = tuple(n for n in names if set(derived_features.get_derived(n).requires) & set(spec.inputs))
+        names = derived_features.resolve(() if derived == "auto" else tuple(derived), set(spec.inputs),
+                                         {k for k, _ in spec.fixed}, derived == "auto")
         return spec.with_derived(names)
 
     def with_derived(self, names: tuple[str, ...]) -> "FeatureSpec":
@@ -97,13 +95,14 @@ class FeatureSpec:
         corners = np.array(np.meshgrid(*[[0.0, 1.0]] * len(self.inputs))).reshape(len(self.inputs), -1).T \
             if 0 < len(self.inputs) <= 10 else np.zeros((0, len(self.inputs)))
         box = lo + np.vstack([unit, corners]) * (hi - lo)
-        values = derived_features.compute_all(names, self._parameters(box))
+        values = derived_features.compute_all(names, self._parameters(box), len(box))
         return FeatureSpec(self.inputs, self.lows, self.highs, self.friction_models, self.fixed, tuple(names),
                            tuple(float(v) for v in values.min(axis=0)), tuple(float(v) for v in values.max(axis=0)))
 
-    def _parameters(self, values: np.ndarray) -> dict[str, np.ndarray]:
-        """{path: (n,)} of the inputs (columns of ``values``) and the fixed parameters, broadcast."""
-        params = {k: np.full(len(values), v) for k, v in self.fixed}
+    def _parameters(self, values: np.ndarray) -> dict[str, "np.ndarray | float"]:
+        """{path: (n,) column of ``values``} of the inputs and {path: value} of the fixed parameters
+        (scalars: ``encode`` is on the prediction path, and numpy broadcasts them)."""
+        params: dict[str, np.ndarray | float] = dict(self.fixed)
         params.update({c: values[:, i] for i, c in enumerate(self.inputs)})
         return params
 
@@ -250,7 +249,7 @@ class FeatureSpec:
         onehot[np.arange(len(values)), model_idx] = 1.0
         blocks = [_scale(values, self.lows, self.highs), onehot]
         if self.derived:
-            extra = derived_features.compute_all(self.derived, self._parameters(values))
+            extra = derived_features.compute_all(self.derived, self._parameters(values), len(values))
             blocks.append(_scale(extra, self.derived_lows, self.derived_highs))
         return np.hstack(blocks)
 

@@ -107,9 +107,9 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         std_names = [t + STD_SUFFIX for t in names]
         fixed = {k: v for k, v in self.feature_spec_.fixed}
         real = data.frame[list(self.feature_spec_.inputs) + [FRICTION_COLUMN]].reset_index(drop=True)
-        real = real.assign(**{k: v for k, v in fixed.items()},
+        real = real.assign(**fixed,
                            **dict(zip(names, np.exp(ylog).T)), **dict(zip(std_names, real_std.T)))
-        syn = synthetic.assign(**{k: v for k, v in fixed.items()},
+        syn = synthetic.assign(**fixed,
                                **dict(zip(names, np.exp(syn_mean).T)), **dict(zip(std_names, syn_std.T)))
         frame = pd.concat([real, syn], ignore_index=True)
         meta = dict(data.metadata)
