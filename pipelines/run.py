@@ -190,7 +190,7 @@ def train_model(model_cfg: ModelConfig, train_data, fingerprint: str, out: Path,
     if not progress:
         _quiet(model)
     fit_kw = {}
-    if model_cfg.architecture in ("ensemble", "distilled"):   # finished members survive an interruption
+    if model.resumable:                          # finished members survive an interruption
         fit_kw["checkpoint_dir"] = str(out / "checkpoints" / model_cfg.name)
     t0 = time.perf_counter()
     model.fit(train_data, **fit_kw)

@@ -72,7 +72,7 @@ def train_model(job: TrainJob, data: SurrogateData | None = None) -> tuple[Surro
     model = build_model(job.architecture, job.params, job.seed)
     t_read = time.perf_counter() - t0
     fit_kw = {}
-    if job.architecture in ("ensemble", "distilled") and job.checkpoint:
+    if model.resumable and job.checkpoint:
         fit_kw["checkpoint_dir"] = os.path.join(job.out, "checkpoints")
     t1 = time.perf_counter()
     model.fit(data, **fit_kw)

@@ -32,6 +32,8 @@ class Surrogate(BaseEstimator):
 
     architecture: ClassVar[str] = ""
     weights_format: ClassVar[str] = "npz"   # "pt" (torch state dict) or "npz" (numpy arrays)
+    # True when fit(data, checkpoint_dir=DIR) saves finished parts (ensemble members) to resume from
+    resumable: ClassVar[bool] = False
 
     # -- fitting --------------------------------------------------------------------------------------
 

@@ -55,6 +55,7 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
     """
 
     weights_format = "pt"
+    resumable = True      # the teacher's finished members
 
     def __init__(self, teacher=None, student=None, spread_student=None, n_synthetic=16000, box_share=0.5,
                  jitter=0.05, seed=0):

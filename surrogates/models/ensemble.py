@@ -42,6 +42,8 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         weights do not depend on where it was trained.
     """
 
+    resumable = True
+
     def __init__(self, estimator=None, n_members=5, calibrate=True, calibration_fraction=0.1, level=0.9, seed=0,
                  n_jobs=1):
         self.estimator = estimator
