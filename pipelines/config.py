@@ -18,10 +18,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+from rbs_data.paths import name_problem
 from rbs_data.toml_reader import TableReader
 
 CONFIGS_DIR = Path(__file__).resolve().parent / "configs"
-_NAME_RE = re.compile(r"^[A-Za-z0-9_.\-]+$")
 
 # Evaluation figures the champion can be chosen by, and whether larger is better. Each is the mean,
 # over ``evaluation.targets``, of the figure in surrogates.evaluation's summary on the fresh cases.
@@ -320,8 +320,9 @@ class _Validator(TableReader):
 
     def string(self, value: Any, where: str, pattern: bool = False) -> str:
         value = super().string(value, where)
-        if pattern and not _NAME_RE.match(value):
-            raise self.fail(where, f"= {value!r} may only hold letters, digits, '_', '-' and '.'")
+        problem = name_problem(value) if pattern else None
+        if problem:
+            raise self.fail(where, f"= {value!r} {problem}")
         return value
 
     def integer(self, value: Any, where: str, lo: int, hi: int | None = None, optional: bool = False) -> int | None:

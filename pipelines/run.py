@@ -23,7 +23,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import shutil
 import time
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
@@ -31,6 +30,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
+from rbs_data.paths import inside, remove_tree
 
 from .config import SELECTION_METRICS, ModelConfig, PipelineConfig, load_config
 from .run_report import write_pipeline_report
@@ -180,8 +180,8 @@ def train_model(model_cfg: ModelConfig, train_data, fingerprint: str, out: Path,
     ``out/models/<name>`` and its fingerprint written beside it after the save completed."""
     from surrogates import load_model, save_model
 
-    model_dir = out / "models" / model_cfg.name
-    tag = out / "models" / f"{model_cfg.name}.fingerprint.json"
+    model_dir = inside(out / "models", model_cfg.name)
+    tag = inside(out / "models", f"{model_cfg.name}.fingerprint.json")
     if not retrain and tag.is_file() and (model_dir / "config.json").is_file():
         saved = json.loads(tag.read_text())
         if saved.get("fingerprint") == fingerprint:
@@ -191,7 +191,7 @@ def train_model(model_cfg: ModelConfig, train_data, fingerprint: str, out: Path,
         _quiet(model)
     fit_kw = {}
     if model.resumable:                          # finished members survive an interruption
-        fit_kw["checkpoint_dir"] = str(out / "checkpoints" / model_cfg.name)
+        fit_kw["checkpoint_dir"] = str(inside(out / "checkpoints", model_cfg.name))
     t0 = time.perf_counter()
     model.fit(train_data, **fit_kw)
     fit_seconds = time.perf_counter() - t0
@@ -200,7 +200,7 @@ def train_model(model_cfg: ModelConfig, train_data, fingerprint: str, out: Path,
     save_model(model, model_dir)
     tag.write_text(json.dumps({"fingerprint": fingerprint, "fit_seconds": fit_seconds}))
     if "checkpoint_dir" in fit_kw:               # the saved model now holds every member
-        shutil.rmtree(fit_kw["checkpoint_dir"], ignore_errors=True)
+        remove_tree(fit_kw["checkpoint_dir"], out / "checkpoints")
     return model, False, fit_seconds
 
 

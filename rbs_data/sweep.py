@@ -24,13 +24,13 @@ from typing import Any, Mapping
 import solver
 
 from .errors import SweepError
+from .paths import name_problem
 from .toml_reader import TableReader
 
 OPERATING_PREFIX = "operating."
 SCALES = ("linear", "log")
 DEFAULT_CHANNELS = ("theta_x_ddot", "theta_y_ddot")
 SWEEPS_DIR = Path(__file__).resolve().parent / "sweeps"
-_NAME_RE = re.compile(r"^[A-Za-z0-9_.\-]+$")
 
 TOP_KEYS = ("name", "description", "parameter_set", "settings", "design", "parameters", "fixed",
             "friction_models", "store_signals", "spectra_channels")
@@ -352,8 +352,9 @@ class _Validator(TableReader):
         if "name" not in data:
             raise self.fail("name", "is missing")
         name = self.string(data["name"], "name")
-        if not _NAME_RE.match(name):
-            raise self.fail("name", f"= {name!r} may only hold letters, digits, '_', '-' and '.'")
+        problem = name_problem(name)
+        if problem:
+            raise self.fail("name", f"= {name!r} {problem}")
         description = data.get("description", "")
         if not isinstance(description, str):
             raise self.fail("description", f"= {description!r} must be a string")

@@ -21,6 +21,7 @@ import numpy as np
 FORMAT = "rbs-surrogate"
 FORMAT_VERSION = 1
 CONFIG_FILE = "config.json"
+WEIGHT_FILES = ("weights.pt", "weights.npz")
 
 
 def json_safe(obj: Any) -> Any:
@@ -122,7 +123,13 @@ def load_model(path: str | os.PathLike):
     config = read_config(path)
     cls = get_architecture(config["architecture"])
     model = cls(**decode_params(config["params"]))
-    wpath = Path(path) / config["weights"]
+    weights = config.get("weights")
+    if weights not in WEIGHT_FILES:
+        raise ValueError(f"{Path(path) / CONFIG_FILE}: weights = {weights!r} is not allowed; "
+                         f"expected one of {', '.join(WEIGHT_FILES)} inside the model directory")
+    wpath = Path(path) / weights
+    if wpath.is_symlink() or not wpath.resolve().parent == Path(path).resolve():
+        raise ValueError(f"{wpath}: the weights file must lie in the model directory, not point elsewhere")
     if not wpath.is_file():
         raise FileNotFoundError(f"saved model at {os.fspath(path)!r} lacks its weights file {config['weights']}")
     if wpath.suffix == ".pt":
