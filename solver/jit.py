@@ -1,17 +1,168 @@
-"""The numba decorators of the kernels.
+"""The numba decorators of the kernels, and a disk cache keyed on the solver's own sources.
 
 ``cache=True`` so a second process loads the compiled code from disk. The fast-math flags let
 LLVM reassociate and contract floating-point expressions, but deliberately exclude ``nnan`` and
 ``ninf``: the integrator's divergence check relies on NaN and infinity behaving as IEEE says.
+
+Why a custom cache location: numba invalidates a cached function only when the file that defines
+it changes, but the kernels inline functions from other files (a friction formula in
+``friction/skf.py`` is compiled into ``integrate.rk4_run``), so an edit there left ``simulate()``
+returning the old numbers. :class:`SolverCacheLocator` puts the cache of every function defined
+under ``solver/`` in a directory named by :data:`SOURCE_HASH`, a SHA-256 over the path and content
+of every ``solver/**/*.py`` computed at import: any edit of any solver source selects a fresh,
+empty directory (older ones are removed, best effort). The locator is registered in numba's list
+of cache locators when this module is imported, so it works whether or not numba was imported
+(and its config read) before; functions outside ``solver/`` keep numba's own locators.
+
+The directory also carries the jit options of the decorator (:func:`jit`): numba's cache index
+does not include options such as ``parallel=``, so two kernels built by one factory that differ
+only in their options would otherwise load each other's machine code.
+
+Where: ``solver/__pycache__/numba-<hash>/<options>/<subpackage>`` in the source tree; under
+``$NUMBA_CACHE_DIR/rbs-solver/`` when that is set; under the user cache directory when the tree is
+not writable.
 """
 
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
 from numba import njit
+from numba.core import caching, config
+
+PACKAGE_DIR = Path(__file__).resolve().parent
+CACHE_PREFIX = "numba-"
+OPTIONS_ATTR = "__rbs_jit_options__"
+
+
+def source_hash(package_dir: Path = PACKAGE_DIR) -> str:
+    """SHA-256 (hex, 16 characters) over the relative path and bytes of every ``*.py`` under
+    ``package_dir``, in sorted order."""
+    h = hashlib.sha256()
+    for path in sorted(package_dir.rglob("*.py")):
+        if "__pycache__" in path.parts:
+            continue
+        h.update(path.relative_to(package_dir).as_posix().encode())
+        h.update(b"\0")
+        h.update(path.read_bytes())
+        h.update(b"\0")
+    return h.hexdigest()[:16]
+
+
+SOURCE_HASH = source_hash()
+
+
+def _writable(path: Path) -> bool:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=path).close()
+        return True
+    except OSError:
+        return False
+
+
+def _cache_root() -> Path:
+    """Directory holding one ``numba-<hash>`` directory per source version."""
+    if config.CACHE_DIR:
+        return Path(config.CACHE_DIR) / "rbs-solver" / hashlib.sha1(str(PACKAGE_DIR).encode()).hexdigest()[:12]
+    in_tree = PACKAGE_DIR / "__pycache__"
+    if _writable(in_tree):
+        return in_tree
+    user = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return user / "rbs-solver" / hashlib.sha1(str(PACKAGE_DIR).encode()).hexdigest()[:12]
+
+
+CACHE_ROOT = _cache_root()
+CACHE_DIR = CACHE_ROOT / f"{CACHE_PREFIX}{SOURCE_HASH}"
+
+
+def _prune_stale(root: Path = CACHE_ROOT, keep: Path = CACHE_DIR) -> None:
+    """Remove the cache directories of other source versions (best effort)."""
+    try:
+        entries = list(root.iterdir())
+    except OSError:
+        return
+    for entry in entries:
+        if entry.is_dir() and entry.name.startswith(CACHE_PREFIX) and entry != keep:
+            shutil.rmtree(entry, ignore_errors=True)
+
+
+_prune_stale()
+
+
+def options_tag(options: dict) -> str:
+    """Short, stable name of a set of jit options (part of the cache directory)."""
+    text = repr(sorted((k, sorted(v) if isinstance(v, (set, frozenset)) else v) for k, v in options.items()))
+    return "opt-" + hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+class SolverCacheLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocator):
+    """numba cache locator for functions defined under ``solver/``: the cache directory is named by
+    the hash of every solver source (:data:`SOURCE_HASH`) and the function's jit options."""
+
+    def __init__(self, py_func, py_file):
+        self._py_file = py_file
+        self._lineno = py_func.__code__.co_firstlineno
+        tag = getattr(py_func, OPTIONS_ATTR, "opt-untagged")
+        rel = _solver_subpath(py_file)
+        if rel is None:   # a function outside solver/ decorated with :func:`jit`
+            rel = Path("external") / self.get_suitable_cache_subpath(py_file)
+        self._cache_path = str(CACHE_DIR / tag / rel)
+
+    def get_cache_path(self):
+        return self._cache_path
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if _solver_subpath(py_file) is None and not hasattr(py_func, OPTIONS_ATTR):
+            return None   # neither a solver function nor decorated by jit(): numba's own locators
+        return super().from_function(py_func, py_file)
+
+
+def _solver_subpath(py_file: str) -> "Path | None":
+    """Directory of ``py_file`` relative to the solver package, or None when outside it."""
+    try:
+        return Path(py_file).resolve().parent.relative_to(PACKAGE_DIR)
+    except (ValueError, OSError):
+        return None
+
+
+def _register_locator() -> None:
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+    # drop a locator registered by an earlier import of a solver copy (tests import copies)
+    impl._locator_classes[:] = [c for c in impl._locator_classes if c.__name__ != SolverCacheLocator.__name__]
+    impl._locator_classes.insert(0, SolverCacheLocator)
+
+
+_register_locator()
 
 FASTMATH_FLAGS = {"nsz", "arcp", "contract", "afn", "reassoc"}
+DEFAULT_OPTIONS = dict(fastmath=FASTMATH_FLAGS, error_model="numpy")
 
-kernel = njit(cache=True, fastmath=FASTMATH_FLAGS, error_model="numpy")
+
+def jit(**options):
+    """``njit(cache=True, **options)`` with the cache directory keyed on ``options`` (see module doc).
+
+    Use this, not ``numba.njit``, for every kernel under ``solver/``, including kernels built by a
+    factory with varying options (``parallel=``, ``fastmath=``).
+    """
+    opts = {**DEFAULT_OPTIONS, **options}
+    tag = options_tag(opts)
+
+    def decorate(func):
+        setattr(func, OPTIONS_ATTR, tag)
+        return njit(cache=True, **opts)(func)
+
+    return decorate
+
+
+kernel = jit()
 
 # Functions called inside the integration loop: inlined into their caller at numba-IR level, so
 # that LLVM optimises the whole right-hand side at once (numba otherwise calls them through
 # function pointers). They stay callable from Python.
-inline_kernel = njit(cache=True, fastmath=FASTMATH_FLAGS, error_model="numpy", inline="always")
+inline_kernel = jit(inline="always")
