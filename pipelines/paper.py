@@ -14,17 +14,24 @@ Orderings are read as the paper writes them: "as follows: A, B, C, D" means A > 
 from __future__ import annotations
 
 import json
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 
+from solver.friction import get_model
+from solver.friction.none import CODE as NO_FRICTION_CODE
+
 STATS = ("rms_theta_x_ddot", "rms_theta_y_ddot", "ptp_theta_x_ddot", "ptp_theta_y_ddot")
 PEAKS = ("peak_amp_theta_x_ddot", "peak_amp_theta_y_ddot")      # dominant spectral peak amplitudes
-MODELS = ("none", "palmgren", "skf", "analytical")
-FRICTION = ("palmgren", "skf", "analytical")
-NAMES = {"none": "no friction", "palmgren": "Palmgren", "skf": "SKF", "analytical": "analytical"}
+# The paper's four models (its section 3 compares exactly these), each checked against the solver's
+# friction registry at import (an unknown name fails listing the registered ones); labels and the
+# no-friction model come from the registry.
+MODELS = tuple(get_model(m).name for m in ("none", "palmgren", "skf", "analytical"))
+FRICTION = tuple(m for m in MODELS if get_model(m).code != NO_FRICTION_CODE)
+NAMES = {m: get_model(m).display_name for m in MODELS}
 PRESETS = ("fast", "paper")
 CASE = {"speed_rpm": 3000.0, "force_x": 50.0, "force_y": 50.0, "force_z": 50.0}
 SIMILAR_WAVEFORM = 0.9        # correlation of θ̈_x waveforms counted as "similar"

@@ -10,14 +10,16 @@ import numpy as np
 from .errors import SimulationDiverged
 from .friction import FrictionSpec, as_spec
 from .geometry import bearing_constants
-from .integrate import N_STATS, ST_QMAX, ST_TORQUE_MAX, ST_TORQUE_MIN, ST_TORQUE_SUM, ST_TORQUE_SUMSQ, \
-    ST_UNLOADED_SUM, STATUS_NONFINITE, STATUS_OK, rk4_run
+from .integrate import (N_STATS, ST_QMAX, ST_TORQUE_M2, ST_TORQUE_MAX, ST_TORQUE_MEAN, ST_TORQUE_MIN,
+                        ST_UNLOADED_SUM, STATUS_NONFINITE, STATUS_OK, rk4_run)
 from .layout import CHANNEL_STATE_INDEX, CHANNEL_UNITS, CHANNELS, DOF_NAMES, N_DOF, N_STATE, pack
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
 from .signals import amplitude_spectrum, dominant_peak, peak_to_peak, rms
 from .static import solve_system
 
-SOLVER_VERSION = "1.0.0"   # bump when a change alters any simulated number
+# Bump when a change alters any simulated number (tests/golden.json holds the numbers of this version).
+# 1.1.0: friction-torque mean and std by Welford's update (the std was E[M^2] - mean^2, which cancelled).
+SOLVER_VERSION = "1.1.0"
 
 
 @dataclass(frozen=True)
@@ -125,8 +127,8 @@ def summarise(channels: np.ndarray, stats: np.ndarray, states: np.ndarray | None
     z = system.bearing.n_balls
     drive = 0.0
     for b, side in enumerate(("left", "right")):
-        mean = stats[b, ST_TORQUE_SUM] / n_w
-        var = max(stats[b, ST_TORQUE_SUMSQ] / n_w - mean * mean, 0.0)
+        mean = stats[b, ST_TORQUE_MEAN]
+        var = stats[b, ST_TORQUE_M2] / n_w
         scalars[f"friction_torque_mean_{side}"] = float(mean)
         scalars[f"friction_torque_std_{side}"] = float(np.sqrt(var))
         scalars[f"friction_torque_ripple_{side}"] = float(stats[b, ST_TORQUE_MAX] - stats[b, ST_TORQUE_MIN])

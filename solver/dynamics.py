@@ -14,10 +14,11 @@ import math
 from .jit import inline_kernel
 
 from .friction.dispatch import friction_torque
+from .friction.none import CODE as NO_FRICTION
 from .geometry import ball_contacts
 from .layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_DOF, P_A0, P_AF, P_AL, P_AR, P_BALL_OFF,
                      P_CB, P_CH, P_FRIC_CODE, P_FRIC_OFF, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_IT, P_IZ,
-                     P_KB, P_KB13, P_KH, P_MH, P_MR, P_OMEGA, P_OMEGA_C, P_RC, P_RI, P_SHARING, P_SPEED_RPM, P_SR0,
+                     P_KB, P_KB13, P_KH, P_MH, P_MR, P_OMEGA, P_OMEGA_C, P_RC, P_RI, P_SHARING, P_SR0,
                      P_THETA0, P_Z)
 
 
@@ -36,7 +37,7 @@ def bearing_force(k, axial_pos, y, p, cos_t, sin_t, q, q13, cos_a, sin_a, aux):
 
     torque = 0.0
     code = int(p[P_FRIC_CODE])
-    if code != 0 and total > 0.0:
+    if code != NO_FRICTION and total > 0.0:
         f_r = math.sqrt(fx * fx + fy * fy)
         torque = friction_torque(code, p, int(p[P_FRIC_OFF]), f_r, abs(fz), q, q13)
         if p[P_OMEGA] > 0.0 and torque != 0.0:

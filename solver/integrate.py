@@ -2,7 +2,9 @@
 
 Only the analysed channels (accelerations, from the first RK stage, i.e. at the step's own
 time) are stored, for the steps of the analysis window; per-bearing friction-torque and
-ball-load statistics are accumulated on the fly. Full states are stored only when asked.
+ball-load statistics are accumulated on the fly (the torque's mean and variance by Welford's
+update, :func:`accumulate_torque`, which does not cancel as E[M^2] - E[M]^2 does when the torque's
+fluctuation is small against its mean). Full states are stored only when asked.
 """
 
 from __future__ import annotations
@@ -10,9 +12,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from .jit import kernel
 
 from .dynamics import rhs
+from .jit import inline_kernel, kernel
 from .layout import AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_AUX, N_DOF, N_STATE, P_Z
 
 STATUS_OK = 0
@@ -20,13 +22,22 @@ STATUS_NONFINITE = 1
 STATUS_RUNAWAY = 2
 
 # per-bearing statistics rows of ``stats`` (2, N_STATS)
-ST_TORQUE_SUM = 0
-ST_TORQUE_SUMSQ = 1
+ST_TORQUE_MEAN = 0    # running mean of the friction torque [N m]
+ST_TORQUE_M2 = 1      # running sum of squared deviations from the mean [N^2 m^2] (Welford)
 ST_TORQUE_MIN = 2
 ST_TORQUE_MAX = 3
 ST_QMAX = 4
 ST_UNLOADED_SUM = 5
 N_STATS = 6
+
+
+@inline_kernel
+def accumulate_torque(stats, b, count, m):
+    """Welford's update of bearing ``b``'s torque mean and M2 in ``stats`` with sample ``m`` [N m],
+    the ``count``-th (from 1). Variance = M2 / count (Welford 1962; Knuth, TAOCP vol. 2, 4.2.2)."""
+    delta = m - stats[b, ST_TORQUE_MEAN]
+    stats[b, ST_TORQUE_MEAN] += delta / count
+    stats[b, ST_TORQUE_M2] += delta * (m - stats[b, ST_TORQUE_MEAN])
 
 
 @kernel
@@ -50,8 +61,8 @@ def rk4_run(y0, p, dt, n_steps, n_settle, max_disp, channel_index, channels, sta
                                           np.empty(z))
     store_states = states.shape[0] > 0
     for b in range(2):
-        stats[b, ST_TORQUE_SUM] = 0.0
-        stats[b, ST_TORQUE_SUMSQ] = 0.0
+        stats[b, ST_TORQUE_MEAN] = 0.0
+        stats[b, ST_TORQUE_M2] = 0.0
         stats[b, ST_TORQUE_MIN] = np.inf
         stats[b, ST_TORQUE_MAX] = -np.inf
         stats[b, ST_QMAX] = 0.0
@@ -74,8 +85,7 @@ def rk4_run(y0, p, dt, n_steps, n_settle, max_disp, channel_index, channels, sta
                     states[row, i] = y[i]
             for b in range(2):
                 m = aux[AUX_TORQUE_L + b]
-                stats[b, ST_TORQUE_SUM] += m
-                stats[b, ST_TORQUE_SUMSQ] += m * m
+                accumulate_torque(stats, b, row + 1, m)
                 if m < stats[b, ST_TORQUE_MIN]:
                     stats[b, ST_TORQUE_MIN] = m
                 if m > stats[b, ST_TORQUE_MAX]:

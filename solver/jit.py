@@ -144,14 +144,15 @@ FASTMATH_FLAGS = {"nsz", "arcp", "contract", "afn", "reassoc"}
 DEFAULT_OPTIONS = dict(fastmath=FASTMATH_FLAGS, error_model="numpy")
 
 
-def jit(**options):
+def jit(cache_tag: str = "", **options):
     """``njit(cache=True, **options)`` with the cache directory keyed on ``options`` (see module doc).
 
     Use this, not ``numba.njit``, for every kernel under ``solver/``, including kernels built by a
-    factory with varying options (``parallel=``, ``fastmath=``).
+    factory with varying options (``parallel=``, ``fastmath=``). ``cache_tag`` adds whatever else
+    distinguishes generated kernels whose bytecode is the same (numba keys its index on bytecode).
     """
     opts = {**DEFAULT_OPTIONS, **options}
-    tag = options_tag(opts)
+    tag = options_tag(opts) + (f"-{cache_tag}" if cache_tag else "")
 
     def decorate(func):
         setattr(func, OPTIONS_ATTR, tag)

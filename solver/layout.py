@@ -1,8 +1,14 @@
 """Layout of the flat float64 parameter vector ``p`` read by the numba kernels, and of the state.
 
-The kernels take all physical constants from ``p`` (indices below, module-level constants that
-numba folds at compile time); nothing physical is hard-coded in a kernel. :func:`pack` builds
-``p`` from the frozen parameter objects.
+The kernels take all physical constants from ``p``, by the slot names below (module-level integer
+constants, which numba folds at compile time); nothing physical is hard-coded in a kernel. The same
+names index ``p`` in the scipy reference path (:mod:`solver.reference`), the quasi-static solver and
+the tests: nothing reads ``p`` by a bare number. :func:`pack` builds ``p`` from the frozen parameter
+objects; :data:`HEADER_SLOTS` lists the slots in index order and :func:`header` reads them by name.
+
+``p`` = header (N_HEADER,) | ball cos offsets (Z,) | ball sin offsets (Z,) | friction block;
+``p[P_BALL_OFF]`` and ``p[P_FRIC_OFF]`` hold the offsets of the last two parts. A batched
+(structure-of-arrays) kernel indexes the same slot names per case.
 
 State vector y (22,): positions then velocities of
 ``x_r, y_r, z_r, theta_x, theta_y, x_hL, y_hL, z_hL, x_hR, y_hR, z_hR`` [m, rad].
@@ -44,13 +50,18 @@ P_FZ = 21          # external axial load plus preload [N]
 P_OMEGA = 22       # shaft speed [rad/s]
 P_OMEGA_C = 23     # cage speed [rad/s]
 P_THETA0 = 24      # angle of ball 1 at t = 0 [rad]
-P_SPEED_RPM = 25   # shaft speed [r/min], for the empirical friction models
-P_FRIC_CODE = 26   # friction model code (see solver.friction)
-P_SHARING = 27     # 0: load-proportional traction sharing, 1: uniform over all balls
-P_FRIC_OFF = 28    # offset of the friction-model block in p
-P_BALL_OFF = 29    # offset of the ball cos/sin offsets in p
-P_KB13 = 30        # K_b^(1/3) [N^(1/3) / m^0.5]
-N_HEADER = 32
+P_FRIC_CODE = 25   # friction model code (see solver.friction)
+P_SHARING = 26     # 0: load-proportional traction sharing, 1: uniform over all balls
+P_FRIC_OFF = 27    # offset of the friction-model block in p
+P_BALL_OFF = 28    # offset of the ball cos/sin offsets in p
+P_KB13 = 29        # K_b^(1/3) [N^(1/3) / m^0.5]
+N_HEADER = 30
+
+# slot names in index order (every P_* constant above; checked contiguous at import)
+HEADER_SLOTS = tuple(name for name, _ in sorted(((n, v) for n, v in globals().items() if n.startswith("P_")),
+                                               key=lambda item: item[1]))
+if [globals()[n] for n in HEADER_SLOTS] != list(range(N_HEADER)):
+    raise AssertionError(f"solver.layout: header slots must be 0..{N_HEADER - 1}, each once")
 
 SHARING_CODES = {"load": 0, "uniform": 1}
 
@@ -73,7 +84,13 @@ N_AUX = 6
 
 def pack(system, operating, bc: BearingConstants, friction_code: int, sharing: str,
          friction_block: np.ndarray, theta0: float) -> np.ndarray:
-    """Build the kernel parameter vector ``p`` (float64) from the parameter objects."""
+    """Build the kernel parameter vector ``p`` (float64) from the parameter objects.
+
+    ``friction_code`` must have a branch in the friction dispatch (else an error naming the known
+    models; the kernel itself would return NaN torques for it)."""
+    from .friction.dispatch import check_code
+
+    check_code(friction_code)
     if sharing not in SHARING_CODES:
         raise ValueError(f"friction sharing {sharing!r} is not known; known: {', '.join(SHARING_CODES)}")
     z = system.bearing.n_balls
@@ -106,7 +123,6 @@ def pack(system, operating, bc: BearingConstants, friction_code: int, sharing: s
     p[P_OMEGA] = omega
     p[P_OMEGA_C] = omega * bc.cage_ratio()
     p[P_THETA0] = theta0
-    p[P_SPEED_RPM] = operating.speed_rpm
     p[P_FRIC_CODE] = friction_code
     p[P_SHARING] = SHARING_CODES[sharing]
     p[P_BALL_OFF] = N_HEADER
@@ -123,3 +139,8 @@ def masses(p: np.ndarray) -> np.ndarray:
     """Generalised masses (11,) for the DOF order of the state [kg, kg m^2]."""
     mr, it, mh = p[P_MR], p[P_IT], p[P_MH]
     return np.array([mr, mr, mr, it, it, mh, mh, mh, mh, mh, mh])
+
+
+def header(p: np.ndarray) -> dict[str, float]:
+    """The scalar slots of ``p`` by name (``{"P_Z": 8.0, ...}``), for inspection and tests."""
+    return {name: float(p[i]) for i, name in enumerate(HEADER_SLOTS)}

@@ -16,11 +16,42 @@ from .api import SimulationResult, build_problem, summarise
 from .errors import SimulationDiverged
 from .friction import FrictionSpec
 from .friction.dispatch import friction_torque
-from .integrate import N_STATS, ST_QMAX, ST_TORQUE_MAX, ST_TORQUE_MIN, ST_TORQUE_SUM, ST_TORQUE_SUMSQ, \
-    ST_UNLOADED_SUM
-from .layout import (CHANNEL_STATE_INDEX, N_DOF, N_STATE, P_A0, P_AF, P_AL, P_AR, P_BALL_OFF, P_CB, P_CH,
-                     P_FRIC_CODE, P_FRIC_OFF, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_IT, P_IZ, P_KB, P_KH, P_MH,
-                     P_MR, P_OMEGA, P_OMEGA_C, P_RC, P_RI, P_SHARING, P_SR0, P_THETA0, P_Z)
+from .friction.none import CODE as NO_FRICTION
+from .integrate import N_STATS, ST_QMAX, ST_TORQUE_MAX, ST_TORQUE_MIN, ST_UNLOADED_SUM, accumulate_torque
+from .layout import (
+    CHANNEL_STATE_INDEX,
+    N_DOF,
+    N_STATE,
+    P_A0,
+    P_AF,
+    P_AL,
+    P_AR,
+    P_BALL_OFF,
+    P_CB,
+    P_CH,
+    P_FRIC_CODE,
+    P_FRIC_OFF,
+    P_FX,
+    P_FY,
+    P_FZ,
+    P_GX,
+    P_GY,
+    P_GZ,
+    P_IT,
+    P_IZ,
+    P_KB,
+    P_KH,
+    P_MH,
+    P_MR,
+    P_OMEGA,
+    P_OMEGA_C,
+    P_RC,
+    P_RI,
+    P_SHARING,
+    P_SR0,
+    P_THETA0,
+    P_Z,
+)
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
 
 REFERENCE_RTOL = 1e-6          # solve_ivp relative tolerance (issue: RK45, rtol 1e-6)
@@ -58,7 +89,7 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
         arm = np.stack([p[P_RI] * c, p[P_RI] * s, np.full(z, a)])         # (3, Z) from the COG
         force = f.sum(axis=1)
         torque = 0.0
-        if int(p[P_FRIC_CODE]) != 0 and q.sum() > 0.0:
+        if int(p[P_FRIC_CODE]) != NO_FRICTION and q.sum() > 0.0:
             f_r = float(np.hypot(force[0], force[1]))
             torque = friction_torque(int(p[P_FRIC_CODE]), p, int(p[P_FRIC_OFF]), f_r, abs(float(force[2])),
                                      q, np.cbrt(q))
@@ -108,8 +139,7 @@ def simulate_reference(system: RotorBearingSystem, operating: OperatingPoint | N
         dy, info = rhs_numpy(t_eval[i], y0 + sol.y[:, i], p)
         channels[i] = dy[CHANNEL_STATE_INDEX]
         for b, (m, q_max, unloaded) in enumerate(info):
-            stats[b, ST_TORQUE_SUM] += m
-            stats[b, ST_TORQUE_SUMSQ] += m * m
+            accumulate_torque(stats, b, i + 1, m)
             stats[b, ST_TORQUE_MIN] = min(stats[b, ST_TORQUE_MIN], m)
             stats[b, ST_TORQUE_MAX] = max(stats[b, ST_TORQUE_MAX], m)
             stats[b, ST_QMAX] = max(stats[b, ST_QMAX], q_max)

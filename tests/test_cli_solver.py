@@ -33,11 +33,11 @@ def test_simulate_writes_plots(capsys, tmp_path):
 
 
 def test_friction_json_matches_library(capsys, system):
-    from solver import bearing_friction_torque
+    from solver import available_models, bearing_friction_torque
     code, out, _ = run(capsys, "friction", "--speed", "2000", "--radial", "80", "--axial", "10", "--json")
     assert code == 0
     data = json.loads(out)["models"]
-    assert list(data) == ["none", "palmgren", "skf", "analytical"]
+    assert list(data) == list(available_models())
     assert data["skf"]["total_N_m"] == pytest.approx(bearing_friction_torque("skf", system, 2000, 80, 10).total)
 
 

@@ -7,8 +7,15 @@ import sys
 import numpy as np
 import pytest
 
-from solver import (CHANNELS, OperatingPoint, SimulationSettings, bearing_constants, fast_settings,
-                    simulate)
+from solver import (
+    CHANNELS,
+    OperatingPoint,
+    SimulationSettings,
+    available_models,
+    bearing_constants,
+    fast_settings,
+    simulate,
+)
 from solver.parameter_sets import FAST_DT, FAST_SETTLE
 from solver.reference import simulate_reference
 
@@ -42,7 +49,7 @@ def test_fast_kernel_agrees_with_solve_ivp_reference(system, op, friction):
 
 
 @pytest.mark.parametrize("op, friction", [
-    (PAPER_CASE, "none"), (PAPER_CASE, "palmgren"), (PAPER_CASE, "skf"), (PAPER_CASE, "analytical"),
+    *((PAPER_CASE, m) for m in available_models()),
     (OperatingPoint(speed_rpm=1000, force_z=0.0), "none"), (OperatingPoint(speed_rpm=4000, force_z=-20.0), "skf"),
 ])
 def test_fast_preset_convergence_study(system, op, friction):

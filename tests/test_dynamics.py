@@ -3,8 +3,18 @@
 import numpy as np
 import pytest
 
-from solver import (CHANNELS, OperatingPoint, SimulationDiverged, SimulationSettings, available_models,
-                    fast_settings, replace_path, scalar_names, scalar_unit, simulate)
+from solver import (
+    CHANNELS,
+    OperatingPoint,
+    SimulationDiverged,
+    SimulationSettings,
+    available_models,
+    fast_settings,
+    replace_path,
+    scalar_names,
+    scalar_unit,
+    simulate,
+)
 
 
 @pytest.fixture(scope="module")
@@ -57,7 +67,7 @@ def test_spectral_peaks_at_multiples_of_bpfo(system, rpm, force_z):
 
 def test_friction_changes_amplitude(runs_3000):
     base = runs_3000["none"].scalars["rms_theta_x_ddot"]
-    for m in ("palmgren", "skf", "analytical"):
+    for m in (m for m in available_models() if m != "none"):
         r = runs_3000[m].scalars
         assert r["rms_theta_x_ddot"] != pytest.approx(base, rel=1e-3)
         assert r["friction_torque_mean_left"] > 0 and r["drive_torque_mean"] > 0

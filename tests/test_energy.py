@@ -1,11 +1,10 @@
 """Conservation of energy without damping and rotation (physics spec section 8)."""
 
 import numpy as np
-import pytest
 
 from solver import OperatingPoint, SimulationSettings, replace_path, simulate
 from solver.api import build_problem
-from solver.layout import N_DOF, P_AF, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_MR, masses
+from solver.layout import N_DOF, P_AF, P_AL, P_AR, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_KH, P_MR, masses
 from tests.test_kinematics import potential
 
 
@@ -14,12 +13,12 @@ def total_energy(states, p, bc):
     m = masses(p)
     q, v = states[:, :N_DOF], states[:, N_DOF:]
     kinetic = 0.5 * np.sum(m * v ** 2, axis=1)
-    k_h = p[13]
+    k_h = p[P_KH]
     springs = 0.5 * k_h * np.sum(q[:, 5:] ** 2, axis=1)
     th = 2 * np.pi * np.arange(bc.n_balls) / bc.n_balls
     cos_t, sin_t = np.cos(th), np.sin(th)
     hertz = np.zeros(len(q))
-    for k, a in enumerate((p[6], p[7])):
+    for k, a in enumerate((p[P_AL], p[P_AR])):
         h = 5 + 3 * k
         for i, row in enumerate(q):
             rel = [row[0] + a * row[4] - row[h], row[1] - a * row[3] - row[h + 1], row[2] - row[h + 2], row[3], row[4]]

@@ -33,11 +33,13 @@ from rbs_data.sweep import SweepDefinition, load_sweep
 
 
 def sweep40(preset: str) -> SweepDefinition:
-    """10 speeds from 1000 to 4000 r/min x the four friction models = 40 cases."""
+    """10 speeds from 1000 to 4000 r/min x every registered friction model (4: 40 cases)."""
+    from solver import available_models
+
     return SweepDefinition.from_dict({
         "name": "bench40", "settings": {"preset": preset}, "design": {"kind": "grid"},
         "parameters": {"operating.speed_rpm": {"low": 1000.0, "high": 4000.0, "n": 10}},
-        "friction_models": ["none", "palmgren", "skf", "analytical"]})
+        "friction_models": list(available_models())})
 
 
 def _run(label: str, make_backend, sweep: SweepDefinition, root: Path) -> dict:

@@ -13,7 +13,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
-from . import analytical, none, palmgren, skf  # noqa: F401  (registration)
+
+# registration: every model module, imported before .dispatch, which is generated from the registry
+from . import analytical, none, palmgren, skf  # noqa: F401
 from .analytical import AnalyticalCoefficients
 from .base import FrictionModel, available_models, get_model, register
 from .dispatch import friction_components, friction_torque

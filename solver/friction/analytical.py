@@ -20,9 +20,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from ..jit import inline_kernel
 
-from ..params import param, _Validated
+from ..jit import inline_kernel
+from ..params import _Validated, param
 from .base import FrictionModel, register
 
 CODE = 3

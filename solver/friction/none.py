@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from ..jit import inline_kernel
 
+from ..jit import inline_kernel
 from .base import FrictionModel, register
 
 CODE = 0
@@ -28,4 +28,4 @@ def block(coefficients, system, bc, speed_rpm: float) -> np.ndarray:
 
 MODEL = register(FrictionModel("none", CODE, NoFrictionCoefficients, block,
                                ("zero", "unused1", "unused2", "unused3"), components,
-                               doc="no friction"))
+                               doc="no friction", label="no friction"))

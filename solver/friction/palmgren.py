@@ -18,10 +18,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from ..jit import inline_kernel
 
 from ..errors import ParameterError
-from ..params import param, _Validated
+from ..jit import inline_kernel
+from ..params import _Validated, param
 from .base import FrictionModel, register
 
 CODE = 1
@@ -81,4 +81,4 @@ def block(coefficients: PalmgrenCoefficients, system, bc, speed_rpm: float) -> n
 
 MODEL = register(FrictionModel("palmgren", CODE, PalmgrenCoefficients, block,
                                ("load_independent", "load_dependent", "unused2", "unused3"), components,
-                               doc="Palmgren M0 + M1 (Harris)"))
+                               doc="Palmgren M0 + M1 (Harris)", label="Palmgren"))

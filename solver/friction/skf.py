@@ -25,9 +25,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from ..jit import inline_kernel
 
-from ..params import param, _Validated
+from ..jit import inline_kernel
+from ..params import _Validated, param
 from .base import FrictionModel, register
 
 CODE = 2
@@ -127,4 +127,4 @@ def block(coefficients: SKFCoefficients, system, bc, speed_rpm: float) -> np.nda
 
 MODEL = register(FrictionModel("skf", CODE, SKFCoefficients, block,
                                ("rolling", "sliding", "seal", "drag"), components,
-                               doc="SKF four-component model"))
+                               doc="SKF four-component model", label="SKF"))
