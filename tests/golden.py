@@ -1,0 +1,124 @@
+"""Golden values of the solver: a few short simulations, every friction model, both traction-sharing
+modes, stored in ``tests/golden.json`` with the ``SOLVER_VERSION`` they belong to (issue 9.3).
+
+``tests/test_golden.py`` fails when a stored number changes while ``SOLVER_VERSION`` did not (bump it
+in ``solver/api.py``, then regenerate), and when the version changed but the file was not
+regenerated. Regenerate with::
+
+    python -m tests.golden --write
+
+which refuses to store changed numbers under the version they were recorded for (bump first).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+GOLDEN_PATH = Path(__file__).with_name("golden.json")
+REGENERATE = "python -m tests.golden --write"
+RTOL = 1e-6          # relative change that counts as a changed number (rounding-level changes pass)
+# The torque's std and ripple of a model whose torque barely varies are rounding noise of its mean:
+# compared to within this fraction of the same bearing's mean torque instead.
+NOISE_FLOOR = 1e-9
+
+# 40 ms simulated at dt = 5e-5 s after 10 ms discarded: ~10 ms of wall time per case once compiled
+SETTINGS = {"dt": 5e-5, "t_end": 0.05, "t_settle": 0.01}
+# The paper's case without its 50 N axial load (the 20 N preload only): vibration of order 1 rad/s^2.
+# With 50 N axial the vibration from the equilibrium start is ~1e-7 rad/s^2, set by the equilibrium
+# solver's residual, and a 1e-13 change of the load moves it by 1e-5: not a reproducible number.
+OPERATING = {"speed_rpm": 3000.0, "force_x": 50.0, "force_y": 50.0, "force_z": 0.0}
+EXTRA_CASES = (   # (name, operating overrides, model, sharing, settings overrides)
+    ("palmgren-load-1000rpm-axial-against-preload", {"speed_rpm": 1000.0, "force_z": -10.0}, "palmgren", "load",
+     {}),
+    ("skf-load-4000rpm-paper-start", {"speed_rpm": 4000.0, "force_x": 80.0, "force_z": 50.0}, "skf", "load",
+     {"initial": "paper"}),
+)
+
+
+def cases() -> list[tuple[str, dict, str, str, dict]]:
+    """(name, operating point, friction model, sharing, settings) of every golden case: every
+    registered model with each sharing mode at the paper's case, plus :data:`EXTRA_CASES`."""
+    from solver import available_models
+    from solver.friction import SHARING_MODES
+
+    out = [(f"{m}-{s}", dict(OPERATING), m, s, dict(SETTINGS)) for m in available_models() for s in SHARING_MODES]
+    out += [(n, {**OPERATING, **op}, m, s, {**SETTINGS, **st}) for n, op, m, s, st in EXTRA_CASES]
+    return out
+
+
+def compute() -> dict[str, dict[str, float]]:
+    """Every scalar of every golden case, {case: {scalar: value}}."""
+    from solver import FrictionSpec, OperatingPoint, SimulationSettings, liu2021, simulate
+
+    system = liu2021()
+    return {name: dict(simulate(system, OperatingPoint(**op), FrictionSpec(model, sharing=sharing),
+                                SimulationSettings(**st)).scalars)
+            for name, op, model, sharing, st in cases()}
+
+
+def load(path: Path = GOLDEN_PATH) -> dict:
+    return json.loads(path.read_text())
+
+
+def differences(stored: dict[str, dict[str, float]], current: dict[str, dict[str, float]]) -> list[str]:
+    """Human-readable list of the numbers that changed beyond RTOL (and of added/removed cases/scalars)."""
+    out = []
+    for case in sorted(set(stored) ^ set(current)):
+        out.append(f"case {case!r} is {'new' if case in current else 'gone'}")
+    for case in sorted(set(stored) & set(current)):
+        old, new = stored[case], current[case]
+        for k in sorted(set(old) ^ set(new)):
+            out.append(f"{case}: scalar {k!r} is {'new' if k in new else 'gone'}")
+        for k in sorted(set(old) & set(new)):
+            a, b = old[k], new[k]
+            floor = 0.0
+            if k.startswith(("friction_torque_std_", "friction_torque_ripple_")):
+                floor = NOISE_FLOOR * abs(old.get("friction_torque_mean_" + k.rsplit("_", 1)[1], 0.0))
+            if not (math.isclose(a, b, rel_tol=RTOL, abs_tol=floor) or (math.isnan(a) and math.isnan(b))):
+                out.append(f"{case}: {k} = {b!r}, golden {a!r}")
+    return out
+
+
+def write(path: Path = GOLDEN_PATH, force: bool = False) -> str:
+    """Store the current numbers with the current SOLVER_VERSION; refuses changed numbers under an
+    unchanged version unless ``force``."""
+    from solver import SOLVER_VERSION
+
+    current = compute()
+    if path.exists() and not force:
+        old = load(path)
+        diff = differences(old["cases"], current)
+        if diff and old["solver_version"] == SOLVER_VERSION:
+            raise SystemExit(f"{len(diff)} golden numbers changed but SOLVER_VERSION is still {SOLVER_VERSION}: "
+                             f"bump it in solver/api.py first (or --force). First changes:\n  "
+                             + "\n  ".join(diff[:10]))
+    payload = {"solver_version": SOLVER_VERSION, "regenerate": REGENERATE, "settings": SETTINGS,
+               "rtol": RTOL, "cases": current}
+    path.write_text(json.dumps(payload, indent=1, sort_keys=True) + "\n")
+    return f"wrote {len(current)} golden cases for SOLVER_VERSION {SOLVER_VERSION} to {path}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m tests.golden", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--write", action="store_true", help="regenerate tests/golden.json")
+    ap.add_argument("--force", action="store_true", help="overwrite changed numbers without a version bump")
+    args = ap.parse_args(argv)
+    if args.write:
+        print(write(force=args.force))
+        return 0
+    from solver import SOLVER_VERSION
+
+    old = load()
+    diff = differences(old["cases"], compute())
+    print(f"golden.json: SOLVER_VERSION {old['solver_version']} (current {SOLVER_VERSION}); "
+          f"{len(diff)} changed numbers")
+    print("\n".join(diff[:50]))
+    return 1 if diff else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
