@@ -1,10 +1,10 @@
 """Bearing kinematics shared by the quasi-static solver and the dynamics.
 
 :class:`BearingConstants` holds the derived geometry (free contact angle, curvature-centre
-radius, Hertz constants, characteristic frequency ratios). The two numba functions
-:func:`ball_contacts` and :func:`bearing_reaction` are the only place where ring displacements
-become ball loads and ball loads become ring forces, so the static and dynamic paths cannot
-disagree (physics spec, section 3).
+radius, Hertz constants, characteristic frequency ratios). The numba function
+:func:`ball_contacts` is the only place where ring displacements become ball loads and ball loads
+become the ring's resultant force and moment, used by the quasi-static solver, the dynamics and the
+modal test alike, so the paths cannot disagree (physics spec, section 3).
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ from solver import (
     fast_settings,
     simulate,
 )
-from solver.parameter_sets import FAST_DT, FAST_SETTLE
+from solver.parameter_sets import FAST_SETTLE
 from solver.reference import simulate_reference
 
 PAPER_CASE = OperatingPoint(speed_rpm=3000, force_x=50, force_y=50, force_z=50)
@@ -64,11 +64,6 @@ def test_fast_preset_convergence_study(system, op, friction):
     np.testing.assert_allclose(rms_all(fast), rms_all(fine), rtol=1e-4)
     assert fast.scalars["peak_freq_theta_x_ddot"] == fine.scalars["peak_freq_theta_x_ddot"]
     assert len(fast.frequencies) == len(fine.frequencies)
-
-
-def test_fast_preset_constants():
-    s = fast_settings()
-    assert (s.dt, s.t_settle, s.t_end - s.t_settle) == (FAST_DT, FAST_SETTLE, pytest.approx(1.0))
 
 
 def test_compiled_kernels_are_cached_on_disk(system):

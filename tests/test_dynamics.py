@@ -120,10 +120,19 @@ def test_signals_on_request(system, short_settings):
     assert simulate(system, OperatingPoint(), "skf", short_settings).signals is None
 
 
-def test_paper_initial_condition_runs(system, short_settings):
-    from dataclasses import replace
-    r = simulate(system, OperatingPoint(), "none", replace(short_settings, initial="paper"))
-    assert np.isfinite(r.scalars["rms_theta_x_ddot"])
+def test_paper_initial_condition_decays_to_the_same_steady_response(system):
+    """The paper's start (1e-6 m on every translational DOF, at rest) is what the state holds at t = 0,
+    and its transient dies out: after 0.2 s the response is that of the static-equilibrium start
+    within 1e-3 in RMS (preload-only case, where the vibration is of order 0.05 rad/s^2)."""
+    op = OperatingPoint(force_z=0.0)
+    start = simulate(system, op, "none", SimulationSettings(dt=5e-5, t_end=0.01, t_settle=0.0, initial="paper",
+                                                            store_signals=True)).signals
+    assert start["x_r"][0] == start["z_hR"][0] == 1e-6 and start["theta_x"][0] == 0.0 == start["x_r_dot"][0]
+    window = dict(dt=5e-5, t_end=0.3, t_settle=0.2)
+    paper = simulate(system, op, "none", SimulationSettings(**window, initial="paper")).scalars
+    equilibrium = simulate(system, op, "none", SimulationSettings(**window)).scalars
+    for ch in ("theta_x_ddot", "theta_y_ddot"):
+        assert paper[f"rms_{ch}"] == pytest.approx(equilibrium[f"rms_{ch}"], rel=1e-3)
 
 
 def test_another_bearing_can_be_described(system, short_settings):
@@ -133,5 +142,6 @@ def test_another_bearing_can_be_described(system, short_settings):
                                   "bearing.outer_groove_radius": 6.7e-3, "bearing.bore": 40e-3,
                                   "bearing.outside_diameter": 80e-3, "bearing.static_load_rating": 19e3})
     r = simulate(other, OperatingPoint(), "analytical", short_settings)
-    gamma = 12.7e-3 * np.cos(r.scalars["f_bpfo"] * 0 + np.arccos(1 - 5e-6 / (2 * 0.6e-3))) / 60e-3
+    alpha0 = np.arccos(1 - 5e-6 / (2 * 0.6e-3))           # A0 = r_i + r_o - D_b = 0.6 mm
+    gamma = 12.7e-3 * np.cos(alpha0) / 60e-3
     assert r.scalars["f_bpfo"] == pytest.approx(9 * 50 * (1 - gamma) / 2, rel=1e-9)

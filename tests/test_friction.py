@@ -11,12 +11,16 @@ from solver.errors import UnknownNameError
 from solver.friction import AnalyticalCoefficients, SKFCoefficients
 
 
-def test_registry_lists_four_models():
-    assert available_models() == ("none", "palmgren", "skf", "analytical")
+def test_registry_holds_the_paper_models_in_code_order():
+    names = available_models()
+    assert {"none", "palmgren", "skf", "analytical"} <= set(names)
+    assert [get_model(n).code for n in names] == sorted(get_model(n).code for n in names)
+    assert get_model(names[0]).code == 0 == get_model("none").code
 
 
 def test_unknown_model_lists_known():
-    with pytest.raises(UnknownNameError, match="unknown friction model 'coulomb'; known: none, palmgren, skf, analytical"):
+    known = ", ".join(available_models())
+    with pytest.raises(UnknownNameError, match=f"unknown friction model 'coulomb'; known: {known}$"):
         get_model("coulomb")
     with pytest.raises(UnknownNameError, match="known: none"):
         FrictionSpec("coulomb")
@@ -83,13 +87,15 @@ def test_skf_hand_computation(system, n, f_r, f_a):
 
 
 def test_skf_blend_mu(system):
-    """SKF's mixed-film blend: mu = phi_bl mu_bl + (1 - phi_bl) mu_EHL, phi_bl = exp(-2.6e-8 (n nu)^1.4 d_m)."""
-    nu, n, dm = 0.37 / 960 * 1e6, 10.0, 65.0
+    """SKF's mixed-film blend: mu = phi_bl mu_bl + (1 - phi_bl) mu_EHL, phi_bl = exp(-2.6e-8 (n nu)^1.4 d_m),
+    in the sliding torque G_sl mu with G_sl = S1 d_m^-0.26 F_r^(5/3) at F_a = 0 (worked by hand)."""
+    nu, n, dm, f_r = 0.37 / 960 * 1e6, 10.0, 65.0, 80.0
     spec = FrictionSpec("skf", SKFCoefficients(mu_mode="blend"))
     phi_bl = math.exp(-2.6e-8 * (n * nu) ** 1.4 * dm)
     mu = phi_bl * 0.15 + (1 - phi_bl) * 0.05
-    base = bearing_friction_torque("skf", system, n, 80.0, 0.0).components["sliding"]
-    assert bearing_friction_torque(spec, system, n, 80.0, 0.0).components["sliding"] == pytest.approx(base / 0.02 * mu)
+    g_sl = 2.84e-3 * dm ** -0.26 * f_r ** (5 / 3)
+    got = bearing_friction_torque(spec, system, n, f_r, 0.0).components["sliding"]
+    assert got == pytest.approx(g_sl * mu * 1e-3, rel=1e-12)
 
 
 @pytest.mark.parametrize("n", [3000.0, 1500.0])
@@ -128,10 +134,20 @@ def test_analytical_drag_with_full_oil_is_about_one_newton_metre(system):
 
 
 def test_analytical_without_ball_loads_uses_static_solver(system):
+    """Without ball loads the analytical model takes them from the bearing's quasi-static equilibrium
+    under the given loads: its hysteresis torque is then 2 a_h (b*_i + b*_o) / (3 pi R) (d_m / 2)
+    sum Q_j^(4/3) (paper Eq. 10, b = b* Q^(1/3)) with loads that balance F_r = 100 N."""
+    from solver import bearing_constants, solve_bearing
+    bc = bearing_constants(system.bearing, system.material)
+    eq = solve_bearing(system, radial_load=100.0)
+    q = eq.ball_loads
+    assert np.sum(q * np.cos(eq.contact_angles) * np.cos(eq.ball_angles)) == pytest.approx(100.0, rel=1e-9)
+    r_ball, dm = 15.081e-3 / 2, 65e-3
+    _, b_i = bc.inner.semi_axes(1.0)
+    _, b_o = bc.outer.semi_axes(1.0)
+    expected = 2 * 0.01 * (b_i + b_o) / (3 * math.pi * r_ball) * dm / 2 * np.sum(q ** (4 / 3))
     t = bearing_friction_torque("analytical", system, 3000, 100.0, 0.0)
-    from solver import solve_bearing
-    q = solve_bearing(system, radial_load=100.0).ball_loads
-    assert t.total == pytest.approx(bearing_friction_torque("analytical", system, 3000, 100.0, 0.0, q).total)
+    assert t.components["hysteresis"] == pytest.approx(expected, rel=1e-9) and expected > 0
 
 
 def test_negative_loads_rejected(system):

@@ -55,9 +55,18 @@ def test_axial_load_in_either_direction(system):
 
 
 def test_combined_load_and_moment(system):
+    """Radial, axial and moment load at once: the ball forces balance all three (radial along x,
+    axial along z, the moment about y from the axial force components at radius R_i), and the ring
+    tilts about y only."""
     eq = solve_bearing(system, radial_load=200.0, axial_load=100.0, moment=0.5)
     assert eq.residual < 1e-9
-    assert eq.tilt[1] != 0.0
+    q, a, psi = eq.ball_loads, eq.contact_angles, eq.ball_angles
+    r_i = bearing_constants(system.bearing, system.material).r_inner_centre
+    assert np.sum(q * np.cos(a) * np.cos(psi)) == pytest.approx(200.0, rel=1e-9)
+    assert np.sum(q * np.cos(a) * np.sin(psi)) == pytest.approx(0.0, abs=1e-9 * 200.0)
+    assert np.sum(q * np.sin(a)) == pytest.approx(100.0, rel=1e-9)
+    assert r_i * np.sum(q * np.sin(a) * np.cos(psi)) == pytest.approx(-0.5, rel=1e-9)   # the reaction
+    assert eq.tilt[1] > 0.0 and abs(eq.tilt[0]) < 1e-12 * eq.tilt[1]
 
 
 def test_unloaded_bearing_rejected(system):
