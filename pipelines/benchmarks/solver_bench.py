@@ -20,8 +20,6 @@ import argparse
 import json
 import time
 
-import numpy as np
-
 
 def run(reference_span: float = 0.2, models: tuple[str, ...] | None = None, repeats: int = 3) -> dict:
     import solver
@@ -32,11 +30,12 @@ def run(reference_span: float = 0.2, models: tuple[str, ...] | None = None, repe
     paper = solver.paper_settings()
     fast = solver.fast_settings()
     short = solver.SimulationSettings(dt=1e-5, t_end=reference_span, t_settle=reference_span / 2)
-    t0 = time.perf_counter()
-    solver.simulate(system, op, "skf", solver.SimulationSettings(dt=1e-5, t_end=0.01, t_settle=0.0))
+    models = models or solver.available_models()
+    t0 = time.perf_counter()   # any model compiles the whole kernel (the dispatch holds every model)
+    solver.simulate(system, op, models[0], solver.SimulationSettings(dt=1e-5, t_end=0.01, t_settle=0.0))
     warmup = time.perf_counter() - t0
     rows = {}
-    for model in models or solver.available_models():
+    for model in models:
         kernel = min(solver.simulate(system, op, model, paper).wall_time for _ in range(repeats))
         fast_wall = min(solver.simulate(system, op, model, fast).wall_time for _ in range(repeats))
         mine = solver.simulate(system, op, model, short)
