@@ -18,6 +18,7 @@ from .generate import GenerateSummary, Plan, generate, plan, run_sweep
 from .reader import Dataset, dataset_info, read_dataset, read_signals
 from .schema import PARTITION, SCHEMA_VERSION, STATUSES, spectrum_column
 from .sweep import DesignSpec, ParameterSpec, SweepDefinition, load_sweep, parse_sweep_text, shipped_sweeps
+from .sweep_ops import fresh_sweep, sweep_sources, union_sweep
 
 __all__ = [
     "Case", "CaseContext", "case_id", "hash_case", "iter_cases",
@@ -27,4 +28,5 @@ __all__ = [
     "Dataset", "dataset_info", "read_dataset", "read_signals",
     "PARTITION", "SCHEMA_VERSION", "STATUSES", "spectrum_column",
     "DesignSpec", "ParameterSpec", "SweepDefinition", "load_sweep", "parse_sweep_text", "shipped_sweeps",
+    "fresh_sweep", "sweep_sources", "union_sweep",
 ]

@@ -21,7 +21,7 @@ import hashlib
 import json
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any, Iterator, Mapping
+from typing import Any, Iterable, Iterator, Mapping
 
 import solver
 
@@ -123,6 +123,20 @@ class CaseContext:
         operating = solver.replace_path(self.operating, op_up) if op_up else self.operating
         return system, operating
 
+    def simulate(self, case: Case) -> solver.SimulationResult:
+        """Run the solver on one case (in this process; a failure raises the solver's error)."""
+        system, operating = self.build(case.updates)
+        return solver.simulate(system, operating, friction=case.friction_model, settings=self.settings)
+
+
+def point_cases(sweep: SweepDefinition, points: "Iterable[tuple[str, Mapping[str, Any]]]",
+                context: CaseContext | None = None) -> "list[Case]":
+    """Cases at chosen points of the sweep's input space (e.g. the cells a design loop checks):
+    ``points`` are (friction model, {input path: value}) pairs, each on top of the sweep's base
+    parameter set, operating point and settings, with the id a generated case would have."""
+    context = context or CaseContext(sweep)
+    return [context.make_case(dict(values), model) for model, values in points]
+
 
 def iter_cases(sweep: SweepDefinition, context: CaseContext | None = None,
                block_size: int = 4096) -> Iterator[Case]:
@@ -144,4 +158,4 @@ def case_table(sweep: SweepDefinition) -> "list[Case]":
 
 
 __all__ = ["Case", "CaseContext", "canonical_json", "case_id", "case_table", "hash_case", "input_values",
-           "iter_cases", "settings_identity", "ID_LENGTH"]
+           "iter_cases", "point_cases", "settings_identity", "ID_LENGTH"]

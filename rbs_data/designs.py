@@ -163,8 +163,9 @@ def point_blocks(sweep: "SweepDefinition", block_size: int = 4096) -> Iterator[t
             yield (model,), block
 
 
-def design_points(sweep: "SweepDefinition | str", seed: int | None = None, n: int | None = None) -> pd.DataFrame:
-    """All design points of ``sweep`` as a DataFrame (one column per varied path, in its unit).
+def design_points(sweep: "SweepDefinition", seed: int | None = None, n: int | None = None) -> pd.DataFrame:
+    """All design points of ``sweep`` (a :class:`~rbs_data.sweep.SweepDefinition`; load a file with
+    :func:`rbs_data.load_sweep` first) as a DataFrame (one column per varied path, in its unit).
 
     ``seed`` / ``n`` override the design's seed and sample count (lhs/sobol), e.g. for a fresh
     evaluation set. A crossed design gives its ``n_points()`` points, each run with every friction
@@ -172,8 +173,9 @@ def design_points(sweep: "SweepDefinition | str", seed: int | None = None, n: in
     model in the sweep's order, with a column ``friction_model`` naming the model they belong to.
     Holds every point in memory: for huge grids iterate :meth:`Design.blocks`.
     """
-    from .sweep import load_sweep
-    sweep = load_sweep(sweep)
+    if not hasattr(sweep, "design"):
+        raise TypeError(f"design_points needs a SweepDefinition, got {type(sweep).__name__}; "
+                        "load a sweep file with rbs_data.load_sweep first")
     if seed is not None or n is not None:
         sweep = sweep.with_design(seed=seed, n_samples=n)
     per_model: dict[str, list[np.ndarray]] = {}        # model -> its blocks ("": a crossed design)

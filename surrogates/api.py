@@ -10,7 +10,6 @@ answer a query from a saved model.
 
 from __future__ import annotations
 
-import math
 import os
 import time
 from dataclasses import dataclass, field
@@ -90,56 +89,18 @@ def train_model(job: TrainJob, data: SurrogateData | None = None) -> tuple[Surro
 
 def fresh_sweep(training_metadata: Mapping[str, Any], n_cases: int, seed: int | None = None,
                 design: str | None = None):
-    """The training sweep with another design and seed: about ``n_cases`` cases inside its ranges.
-
-    ``n_cases`` is rounded up to a multiple of the number of friction models (the design is crossed
-    with them), and for Sobol the number of points up to a power of two (its balance needs it).
-    The design defaults to Sobol for an LHS/grid training set and LHS for a Sobol one; the seed
-    defaults to the training seed + 1. A design and seed that made (part of) the training set is
-    refused: the training design's own seed, and for a ``per_friction_model`` training design also
-    each friction model's derived seed (``rbs_data.designs.friction_model_seed``). The fresh design
-    is crossed with the friction models even when the training design is drawn per model.
-    """
+    """A fresh evaluation sweep for a model trained on ``training_metadata`` (a model's
+    ``training_metadata_`` or a ``SurrogateData.metadata``): :func:`rbs_data.fresh_sweep` of its
+    ``sweep``, refusing the design of each of its ``sources`` (the sweeps joined into it) and seed."""
     import rbs_data
 
     sweep_dict = training_metadata.get("sweep")
     if not isinstance(sweep_dict, Mapping):
         raise ValueError("the model's training metadata has no sweep definition; evaluate it on a fresh "
                          "dataset you generated (--dataset PATH)")
-    if not isinstance(n_cases, int) or n_cases < 1:
-        raise ValueError(f"fresh = {n_cases!r}; must be an integer number of cases >= 1")
     train = rbs_data.SweepDefinition.from_dict(sweep_dict, source="training sweep")
-    kind = design or ("lhs" if train.design.kind == "sobol" else "sobol")
-    if kind not in ("lhs", "sobol"):
-        raise ValueError(f"design = {kind!r}; a fresh set needs a continuous design: 'lhs' or 'sobol'")
-    seed = train.design.seed + 1 if seed is None else seed
-    used = [(s.get("design") or {}) for s in training_metadata.get("sources", [])] or [train.design.to_dict()]
-    for d in used:
-        if d.get("kind") != kind:
-            continue
-        own = {d.get("seed")}
-        if d.get("per_friction_model") and isinstance(d.get("seed"), int):
-            own |= {rbs_data.friction_model_seed(d["seed"], i) for i in range(len(train.friction_models))}
-        if seed in own:
-            raise ValueError(f"design {kind!r} with seed {seed} is the training set's own; choose another "
-                             "seed or design")
-    d = train.to_dict()
-    params = {}
-    for path, spec in d["parameters"].items():
-        if "values" in spec:
-            vals = spec["values"]
-            if any(isinstance(v, int) and not isinstance(v, bool) for v in vals):
-                raise ValueError(f"training sweep varies the integer parameter {path!r} on a grid; a fresh "
-                                 "continuous design cannot draw it")
-            spec = {"low": float(min(vals)), "high": float(max(vals))}
-        spec = {k: v for k, v in spec.items() if k != "n"}
-        params[path] = spec
-    n_points = math.ceil(n_cases / len(train.friction_models))
-    if kind == "sobol":
-        n_points = 1 << (n_points - 1).bit_length()
-    d.update(parameters=params, design={"kind": kind, "seed": int(seed), "n_samples": int(n_points)},
-             name=f"{train.name}-fresh-{kind}-{seed}")
-    return rbs_data.SweepDefinition.from_dict(d, source="fresh sweep")
+    used = [(s.get("design") or {}) for s in training_metadata.get("sources", [])]
+    return rbs_data.fresh_sweep(train, n_cases, seed, design, used_designs=used or None)
 
 
 def generate_fresh(training_metadata: Mapping[str, Any], n_cases: int, out_dir: str | os.PathLike,

@@ -168,17 +168,9 @@ def concat(parts: Sequence[SurrogateData]) -> SurrogateData:
                 sources=[{"sweep": (p.metadata.get("sweep") or {}).get("name"),
                           "design": (p.metadata.get("sweep") or {}).get("design"), "n_cases": len(p)} for p in parts])
     sweep = meta.get("sweep")
-    if isinstance(sweep, Mapping):
-        sweep = dict(sweep)
-        params = {}
-        for path, spec in sweep.get("parameters", {}).items():
-            if path in ranges:
-                spec = {k: v for k, v in spec.items() if k not in ("values", "n")}
-                spec.update(low=ranges[path][0], high=ranges[path][1])
-            params[path] = spec
-        sweep.update(parameters=params, friction_models=models,
-                     name=f"{sweep.get('name', 'sweep')}-and-{len(parts) - 1}-more")
-        meta["sweep"] = sweep
+    if isinstance(sweep, Mapping):           # the one union rule of rbs_data (its sweeps' union_sweep)
+        from rbs_data.sweep_ops import widened
+        meta["sweep"] = widened(sweep, ranges, models, len(parts) - 1)
     return from_arrays(frame, spectra, first.frequencies, meta)
 
 
