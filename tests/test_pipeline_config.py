@@ -82,6 +82,25 @@ def test_fingerprint_ignores_execution_only(sweep_path):
     assert cfg.with_overrides(**{"evaluation.n_cases": 8}).fingerprint != cfg.fingerprint
 
 
+def test_fingerprint_covers_the_sweep_content_not_its_path(tmp_path, sweep_path):
+    """Issue 9.5: the config names a sweep file; its fingerprint must follow the file's content."""
+    cfg = PipelineConfig.from_dict(base(sweep_path))
+    moved = tmp_path / "elsewhere" / "renamed.toml"
+    moved.parent.mkdir()
+    moved.write_text(SWEEP)
+    same = PipelineConfig.from_dict({**base(sweep_path), "data": {"sweep": str(moved)}})
+    assert same.to_dict()["data"] != cfg.to_dict()["data"] and same.fingerprint == cfg.fingerprint
+    before = cfg.fingerprint
+    sweep_path.write_text(SWEEP.replace("high = 60.0", "high = 70.0"))
+    assert cfg.fingerprint == before                      # the config holds the definition it validated
+    assert cfg.train_sweep().parameters[1].high == 60.0
+    edited = PipelineConfig.from_dict(base(sweep_path))
+    assert edited.to_dict() == cfg.to_dict() and edited != cfg
+    assert edited.fingerprint != before and edited.train_sweep().parameters[1].high == 70.0
+    overridden = PipelineConfig.from_dict({**base(sweep_path), "data": {"sweep": str(sweep_path), "seed": 9}})
+    assert overridden.train_sweep().design.seed == 9 and overridden.fingerprint != edited.fingerprint
+
+
 def test_relative_sweep_resolves_against_the_config_file(tmp_path, sweep_path):
     cfg_file = tmp_path / "sub" / "p.toml"
     cfg_file.parent.mkdir()
