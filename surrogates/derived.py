@@ -17,6 +17,8 @@ physics"). The radial loads follow from the rigid rotor's lever rule with the be
 +l2 from the centre of gravity (physics spec section 4): a transverse force at axial position a
 from the COG puts the share (a + l1) / (l1 + l2) on the right bearing and (l2 - a) / (l1 + l2) on
 the left; the external load acts at a_F = l - l1 and gravity at the COG. A = F_z + preload + m g_z.
+The lever rule itself is the solver's (:mod:`solver.load_sharing`), the one the static equilibrium
+starts from.
 """
 
 from __future__ import annotations
@@ -70,22 +72,20 @@ class BearingLoadRatio(DerivedFeature):
 
     @classmethod
     def compute(cls, params):
+        from solver.load_sharing import radial_bearing_loads
+
         fx, fy, fz = params["operating.force_x"], params["operating.force_y"], params["operating.force_z"]
         m = params["rotor.mass"]
         l1, l2 = params["rotor.left_bearing_distance"], params["rotor.right_bearing_distance"]
-        a_f = params["rotor.load_position"] - l1          # load point from the COG [m]
-        span = l1 + l2
-        wx, wy = m * params["gravity_x"], m * params["gravity_y"]   # weight [N], acts at the COG
         axial = fz + params["axial_preload"] + m * params["gravity_z"]
         if np.any(axial <= 0):
             bad = float(np.asarray(axial)[np.asarray(axial) <= 0].flat[0])
             raise ValueError(f"derived feature {cls.name!r} needs a positive net axial load "
                              f"F_z + preload + m g_z; got {bad:g} N")
-        out = []
-        for share_load, share_weight in (((l2 - a_f) / span, l2 / span), ((a_f + l1) / span, l1 / span)):
-            radial = np.hypot(share_load * fx + share_weight * wx, share_load * fy + share_weight * wy)
-            out.append(radial / axial)
-        return np.column_stack(out)
+        # bearings at -l1 and +l2 from the COG, the load at l - l1, the weight m g at the COG
+        left, right = radial_bearing_loads(fx, fy, m * params["gravity_x"], m * params["gravity_y"],
+                                           -np.asarray(l1), l2, params["rotor.load_position"] - l1)
+        return np.column_stack([left / axial, right / axial])
 
 
 def resolve(names, inputs: set[str], fixed: set[str], auto: bool) -> tuple[str, ...]:

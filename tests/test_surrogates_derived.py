@@ -94,3 +94,20 @@ def test_model_with_derived_features_round_trips_and_rejects_bad_names(tmp_path)
     with pytest.raises(ValueError, match=r"MLPSurrogate.derived_features = \['ratio'\]"):
         make_model("mlp", derived_features=["ratio"]).fit(data)
     assert make_model("gp").derived_features is None    # baselines see the operating conditions only
+
+
+def test_lever_rule_balances_forces_and_moments():
+    """solver.load_sharing (the one lever rule, used by the feature): the support reactions cancel the
+    load and the weight, and their moments about the COG cancel the load's (simply supported rotor)."""
+    from solver.load_sharing import radial_bearing_loads, support_reactions
+
+    rng = np.random.default_rng(1)
+    fx, fy, wx, wy = (rng.uniform(-100, 100, 50) for _ in range(4))
+    a_l, a_r, a_f = -rng.uniform(0.05, 0.1, 50), rng.uniform(0.05, 0.15, 50), rng.uniform(-0.1, 0.2, 50)
+    (lx, ly), (rx, ry) = support_reactions(fx, fy, wx, wy, a_l, a_r, a_f)
+    np.testing.assert_allclose(lx + rx + fx + wx, 0, atol=1e-9)
+    np.testing.assert_allclose(ly + ry + fy + wy, 0, atol=1e-9)
+    np.testing.assert_allclose(a_l * lx + a_r * rx + a_f * fx, 0, atol=1e-9)
+    np.testing.assert_allclose(a_l * ly + a_r * ry + a_f * fy, 0, atol=1e-9)
+    left, right = radial_bearing_loads(fx, fy, wx, wy, a_l, a_r, a_f)
+    np.testing.assert_allclose((left, right), (np.hypot(lx, ly), np.hypot(rx, ry)))
