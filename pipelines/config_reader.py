@@ -11,17 +11,38 @@ from __future__ import annotations
 import json
 import math
 import re
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import rbs_data
 from rbs_data.sweep_ops import parameter_range
 from rbs_data.toml_reader import TableReader
 
-from .config import (DATA_KEYS, DESIGN_KEYS, EVAL_KEYS, EXEC_KEYS, FRESH_DESIGNS, HEADLINE_TARGETS, MODEL_KEYS,
-                     NESTED_MODEL_KEYS, SELECTION_KEYS, SELECTION_METRICS, TOP_KEYS, ConfigError, DataConfig,
-                     DesignLoopConfig, EvaluationConfig, ExecutionConfig, ModelConfig, PipelineConfig,
-                     SelectionConfig, evaluation_sweep, freeze)
+from .config import (
+    DATA_KEYS,
+    DESIGN_KEYS,
+    EVAL_KEYS,
+    EXEC_KEYS,
+    FRESH_DESIGNS,
+    HEADLINE_TARGETS,
+    MODEL_KEYS,
+    NESTED_MODEL_KEYS,
+    SELECTION_KEYS,
+    SELECTION_METRICS,
+    TOP_KEYS,
+    ConfigError,
+    DataConfig,
+    DesignLoopConfig,
+    EvaluationConfig,
+    ExecutionConfig,
+    ModelConfig,
+    PipelineConfig,
+    SelectionConfig,
+    evaluation_sweep,
+    freeze,
+)
+
 
 class ConfigReader(TableReader):
     """Validator of one parsed pipeline config; ``base_dir``: where relative sweep files are looked up first."""

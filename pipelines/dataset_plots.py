@@ -57,7 +57,7 @@ def plot_response(dataset, x: str, out_path: "str | Path", yscale: str = "auto")
         ax.set_ylabel(f"{col} [{units.get(col, '-')}]")
         ax.grid(True, alpha=0.3)
         ax.legend(title="friction model", fontsize=8)
-    sweep_name = dataset.metadata.get("sweep", {}).get("name", "")
+    sweep_name = dataset.metadata.sweep.name
     note = f" (other inputs vary: {', '.join(others)})" if others else ""
     fig.suptitle(f"{sweep_name}: response against {x}{note}", fontsize=10)
     out = Path(out_path)

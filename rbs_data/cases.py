@@ -19,9 +19,10 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
-from functools import lru_cache
-from typing import Any, Iterable, Iterator, Mapping
+from functools import cache
+from typing import Any
 
 import solver
 
@@ -36,7 +37,7 @@ def canonical_json(obj: Any) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
 
 
-@lru_cache(maxsize=None)
+@cache
 def friction_identity(model: str) -> str:
     """Canonical JSON of a friction model's name, default coefficients and sharing mode."""
     spec = solver.FrictionSpec(model=model)

@@ -13,6 +13,7 @@ import pyarrow.compute as pc
 import pyarrow.dataset as ds
 import pyarrow.parquet as pq
 
+from .metadata import DatasetMetadata
 from .schema import PARTITION, STATUSES, check_schema_version, decode_metadata, spectrum_column
 from .storage import CASES, SIGNALS, arrow_dataset, disk_usage, part_files, read_manifest
 from .sweep import SweepDefinition
@@ -28,38 +29,41 @@ class Dataset:
     ``frame``: one row per case, sorted by ``case_id``: ids, ``friction_model``, status, inputs,
     scalar outputs, ``wall_time_s`` (units in ``metadata["units"]``).
     ``spectra``: {channel: (n, M) float32}, row i belongs to ``frame.iloc[i]`` (NaN rows for failed cases).
-    ``frequencies``: (M,) [Hz]. ``metadata``: the ``rbs.*`` schema metadata (schema_version,
-    solver_version, units, input_columns, varied_columns, output_columns, spectra, settings, sweep).
+    ``frequencies``: (M,) [Hz]. ``metadata``: the validated :class:`~rbs_data.metadata.DatasetMetadata`
+    (a plain ``rbs.*`` metadata dict given here is validated into one).
     """
 
     frame: pd.DataFrame
     spectra: dict
     frequencies: np.ndarray
-    metadata: dict
+    metadata: DatasetMetadata
     path: str = ""
+
+    def __post_init__(self):
+        object.__setattr__(self, "metadata", DatasetMetadata.from_dict(self.metadata, self.path or "dataset"))
 
     def __len__(self) -> int:
         return len(self.frame)
 
     @property
     def input_columns(self) -> list[str]:
-        return list(self.metadata["input_columns"])
+        return list(self.metadata.input_columns)
 
     @property
     def varied_columns(self) -> list[str]:
-        return list(self.metadata["varied_columns"])
+        return list(self.metadata.varied_columns)
 
     @property
     def output_columns(self) -> list[str]:
-        return list(self.metadata["output_columns"])
+        return list(self.metadata.output_columns)
 
     @property
     def units(self) -> dict[str, str]:
-        return dict(self.metadata["units"])
+        return dict(self.metadata.units)
 
     @property
     def sweep(self) -> SweepDefinition:
-        return SweepDefinition.from_dict(self.metadata["sweep"], source=f"{self.path} metadata")
+        return self.metadata.sweep
 
 
 def _checked_parts(root: Path) -> tuple[list[Path], dict[str, Any], pa.Schema]:
@@ -210,7 +214,7 @@ def dataset_info(path: "str | Path") -> dict[str, Any]:
     counts = {m: {s: int(n) for s, n in g["status"].value_counts().sort_index().items()}
               for m, g in f.groupby(PARTITION, sort=True)}
     failed = f[f["status"] != "ok"]
-    ranges = {c: [_num(f[c].min()), _num(f[c].max())] for c in meta["varied_columns"] if c != PARTITION}
+    ranges = {c: [_num(f[c].min()), _num(f[c].max())] for c in meta.varied_columns if c != PARTITION}
     ok = f[f["status"] == "ok"]
     outs = {c: [_num(ok[c].min()), _num(ok[c].max())] for c in HEADLINE_OUTPUTS if c in ok and len(ok)}
     freqs = data.frequencies
@@ -220,12 +224,12 @@ def dataset_info(path: "str | Path") -> dict[str, Any]:
         failures=[{"case_id": r.case_id, PARTITION: r.friction_model, "status": r.status, "error": r.error}
                   for r in failed.head(10).itertuples()],
         input_ranges=ranges, output_ranges=outs,
-        units={c: meta["units"][c] for c in list(ranges) + list(outs)},
-        spectra={"channels": list(meta["spectra"]), "bins": len(freqs),
+        units={c: meta.units[c] for c in list(ranges) + list(outs)},
+        spectra={"channels": list(meta.spectra), "bins": len(freqs),
                  "f_min_hz": float(freqs[0]) if len(freqs) else None,
                  "f_max_hz": float(freqs[-1]) if len(freqs) else None,
                  "df_hz": float(freqs[1] - freqs[0]) if len(freqs) > 1 else None},
-        settings=meta["settings"], wall_time_s_total=float(f["wall_time_s"].sum()),
+        settings=dict(meta.settings), wall_time_s_total=float(f["wall_time_s"].sum()),
     )
     return info
 

@@ -21,7 +21,7 @@ scalars                float64                      every ``solver.scalar_names(
 Each field carries ``unit`` and ``role`` in its field metadata. The schema metadata (keys
 ``rbs.*``, JSON values) holds the schema version, solver version, frequency axis [Hz], units of
 every column, the input / varied / output column names, the spectra channels and the sweep
-definition; see :func:`dataset_metadata`.
+definition; see :func:`dataset_metadata` and :class:`rbs_data.metadata.DatasetMetadata`.
 """
 
 from __future__ import annotations
@@ -106,8 +106,8 @@ def dataset_metadata(sweep: SweepDefinition, schema: pa.Schema, frequencies: np.
         "sweep": sweep.to_dict(),
         "sweep_fingerprint": sweep.fingerprint,
     }
-    # The sweep keeps its key order: the order of its parameters is the design's column order.
-    return {META_PREFIX + k: json.dumps(v, sort_keys=k != "sweep") for k, v in meta.items()}
+    from .metadata import DatasetMetadata      # the typed contract, validated here and again on read
+    return DatasetMetadata.from_dict(meta, where=f"sweep {sweep.name!r}").to_schema_metadata()
 
 
 def with_metadata(table: pa.Table, metadata: Mapping[str, str]) -> pa.Table:

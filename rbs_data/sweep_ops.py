@@ -14,7 +14,8 @@ building sweep dictionaries themselves.
 from __future__ import annotations
 
 import math
-from typing import Any, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
 from .designs import friction_model_seed
 from .sweep import ParameterSpec, SweepDefinition

@@ -8,13 +8,14 @@ integers, names) are :class:`rbs_data.toml_reader.TableReader`'s, shared with th
 from __future__ import annotations
 
 import json
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import solver
 
 from .designs import DESIGNS, get_design
 from .errors import SweepError
-from .sweep import (DEFAULT_CHANNELS, OPERATING_PREFIX, SCALES, DesignSpec, ParameterSpec, SweepDefinition)
+from .sweep import DEFAULT_CHANNELS, OPERATING_PREFIX, SCALES, DesignSpec, ParameterSpec, SweepDefinition
 from .toml_reader import TableReader
 
 TOP_KEYS = ("name", "description", "parameter_set", "settings", "design", "parameters", "fixed",
@@ -114,7 +115,7 @@ class SweepReader(TableReader):
                 raise self.fail(f"{where}.values", f"= {list(vals)!r} repeats a value")
             return ParameterSpec(path, values=out, unit=unit, integer=integer)
         if integer:
-            raise self.fail(where, f"is an integer parameter; give it as values = [...] on a grid design")
+            raise self.fail(where, "is an integer parameter; give it as values = [...] on a grid design")
         for k in ("low", "high"):
             if k not in table:
                 raise self.fail(f"{where}.{k}", "is missing" + ("" if continuous else " (or give values = [...])"))

@@ -6,7 +6,8 @@ once, so both file formats word their errors alike."""
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 from .paths import name_problem
 

@@ -192,7 +192,7 @@ def normalise_metadata(metadata: Mapping[str, Any]) -> dict:
     inputs are the varied parameters, their ranges the sweep's low/high (or the extremes of a grid's
     values), the friction models the sweep's list.
     """
-    meta = dict(metadata)
+    meta = metadata.to_dict() if hasattr(metadata, "to_dict") else dict(metadata)   # rbs_data.DatasetMetadata
     sweep = meta.get("sweep") or {}
     if "inputs" not in meta:
         varied = meta.get("varied_columns")

@@ -151,7 +151,7 @@ def test_per_friction_model_sweep_resumes_and_rebuilds_from_its_metadata(tmp_pat
             sorted(mine["operating.speed_rpm"])
     assert set(f.loc[f["friction_model"] == "none", "operating.speed_rpm"]).isdisjoint(
         f.loc[f["friction_model"] == "skf", "operating.speed_rpm"])
-    again = SweepDefinition.from_dict(data.metadata["sweep"])     # parameters not in alphabetical order
+    again = SweepDefinition.from_dict(data.metadata.to_dict()["sweep"])     # parameters not in alphabetical order
     assert again == sweep and again.design.per_friction_model
     assert manifest_sweep(path) == sweep
 

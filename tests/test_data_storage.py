@@ -49,7 +49,7 @@ def test_schema_and_metadata_round_trip(tiny_dataset):
     assert schema.field("case_id").nullable is False and schema.field("bearing.n_balls").type == pa.int64()
     assert "friction_model" not in schema.names        # lives in the hive path
     data = read_dataset(path)
-    assert data.metadata == meta
+    assert data.metadata.to_dict() == meta
     assert data.sweep == sweep
     assert json.loads((path / MANIFEST).read_text())["sweep_fingerprint"] == sweep.fingerprint
 
