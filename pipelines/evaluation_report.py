@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from surrogates.evaluation import HEADLINE, EvaluationResult
+from surrogates.evaluation import HEADLINE, EvaluationResult, EvaluationSummary
 from surrogates.io import json_safe
 
 PLOT_TARGETS = HEADLINE
@@ -154,47 +154,48 @@ def _table(header: list[str], rows: list[list[str]]) -> list[str]:
 
 def render_markdown(result: EvaluationResult, figures: dict[str, str]) -> str:
     s = result.summary
-    lines = [f"# Surrogate evaluation: {s['model']['name']} ({s['model']['architecture']})", ""]
-    fr = s["fresh"]
-    lines += [f"Trained on {s['model']['n_train_cases']} cases; evaluated on {fr['n_cases']} fresh physics runs "
-              f"(design {fr.get('design')}, per friction model {fr['per_friction_model']}). "
+    lines = [f"# Surrogate evaluation: {s.model.name} ({s.model.architecture})", ""]
+    fr = s.fresh
+    lines += [f"Trained on {s.model.n_train_cases} cases; evaluated on {fr.n_cases} fresh physics runs "
+              f"(design {None if fr.design is None else dict(fr.design)}, per friction model "
+              f"{dict(fr.per_friction_model)}). "
               f"Relative errors are |predicted - true| / true. R² (log10) is computed on log10 values.", ""]
     lines += ["## Targets", ""]
     rows = []
-    for t in s["targets"]:
-        thr = t["threshold"]
-        thr_s = f"[{_pct(thr[0])}, {_pct(thr[1])}]" if isinstance(thr, list) else (
-            _pct(thr) if "error" in t["target"] or "coverage" in t["target"] or "bin" in t["target"] else _num(thr))
-        rows.append([t["target"], _pct(t["value"]), f"{t['rule']} {thr_s}", "pass" if t["pass"] else "**FAIL**"])
+    for t in s.targets:
+        thr = t.threshold
+        thr_s = f"[{_pct(thr[0])}, {_pct(thr[1])}]" if isinstance(thr, tuple) else (
+            _pct(thr) if "error" in t.target or "coverage" in t.target or "bin" in t.target else _num(thr))
+        rows.append([t.target, _pct(t.value), f"{t.rule} {thr_s}", "pass" if t.passed else "**FAIL**"])
     lines += _table(["target", "measured", "required", ""], rows) + [""]
 
     lines += ["## Scalars (all friction models)", ""]
     rows = []
-    for t, b in s["scalars"].items():
+    for t, b in s.scalars.items():
         a = b["all"]
         rows.append([t, _num(a.get("r2_log10")), _num(a.get("r2")), _pct(a["median_rel_error"]),
                      _pct(a["p95_rel_error"]), _pct(a["max_rel_error"]), _pct(a.get("coverage"))])
     lines += _table(["output", "R² (log10)", "R²", "median rel. err", "p95 rel. err", "max rel. err",
-                     f"{s['level']:.0%} coverage"], rows) + [""]
+                     f"{s.level:.0%} coverage"], rows) + [""]
 
     lines += ["## Per friction model (θ̈ RMS and PTP)", ""]
     rows = []
     for t in HEADLINE:
-        if t not in s["scalars"]:
+        if t not in s.scalars:
             continue
-        for m, b in s["scalars"][t]["by_friction_model"].items():
+        for m, b in s.scalars[t]["by_friction_model"].items():
             rows.append([t, m, str(b["n"]), _num(b.get("r2_log10")), _pct(b["median_rel_error"]),
                          _pct(b["p95_rel_error"]), _pct(b.get("coverage"))])
     lines += _table(["output", "friction", "n", "R² (log10)", "median", "p95", "coverage"], rows) + [""]
 
-    if s["spectra"]:
+    if s.spectra:
         lines += ["## Spectra", "",
                   f"Dominant peak = largest bin above DC. Log-spectral distance (LSD) = RMS over bins of the dB "
-                  f"difference, floored at {s['floor_db']:g} dB below the true peak. 'Representation' is the "
+                  f"difference, floored at {s.floor_db:g} dB below the true peak. 'Representation' is the "
                   "ball-pass-line encoding of the true spectrum decoded again: the best any model of this form "
                   "can do.", ""]
         rows = []
-        for ch, b in s["spectra"].items():
+        for ch, b in s.spectra.items():
             a = b["all"]
             rows.append([ch, "all", _pct(a["peak_same_bin_rate"]), _num(a["peak_freq_error_hz"]["median"], ".2f"),
                          _num(a["peak_freq_error_hz"]["p95"], ".2f"), _pct(a["peak_amp_rel_error"]["median"]),
@@ -213,7 +214,7 @@ def render_markdown(result: EvaluationResult, figures: dict[str, str]) -> str:
 
     lines += ["## Irregular physics", "", _regime_text(s), ""]
     rows = []
-    for name, r in s["regimes"].items():
+    for name, r in s.regimes.items():
         for t in ("rms_theta_x_ddot", "ptp_theta_x_ddot"):
             if t in r["inside"]:
                 ins, out = r["inside"][t], r["outside"][t]
@@ -225,16 +226,16 @@ def render_markdown(result: EvaluationResult, figures: dict[str, str]) -> str:
     lines += _table(["regime", "cases", "output", "median inside", "p95 inside", "median outside", "p95 outside",
                      "coverage inside", "peak bin inside", "peak bin outside"], rows) + [""]
 
-    if s.get("baselines"):
+    if s.baselines:
         lines += ["## Against the baselines", ""]
         rows = []
         for t in HEADLINE:
-            if t not in s["scalars"]:
+            if t not in s.scalars:
                 continue
-            a = s["scalars"][t]["all"]
-            rows.append([t, s["model"]["name"], _num(a.get("r2_log10")), _pct(a["median_rel_error"]),
+            a = s.scalars[t]["all"]
+            rows.append([t, s.model.name, _num(a.get("r2_log10")), _pct(a["median_rel_error"]),
                          _pct(a["p95_rel_error"])])
-            for bname, b in s["baselines"].items():
+            for bname, b in s.baselines.items():
                 if t in b["scalars"]:
                     bb = b["scalars"][t]
                     rows.append([t, bname, _num(bb.get("r2_log10")), _pct(bb["median_rel_error"]),
@@ -248,9 +249,9 @@ def render_markdown(result: EvaluationResult, figures: dict[str, str]) -> str:
     return "\n".join(lines)
 
 
-def _regime_text(s: dict) -> str:
+def _regime_text(s: EvaluationSummary) -> str:
     parts = []
-    reg = s["regimes"]
+    reg = s.regimes
     t = "rms_theta_x_ddot"
     if "contact_loss" in reg and reg["contact_loss"]["n"] and t in reg["contact_loss"]["inside"]:
         r = reg["contact_loss"]
@@ -263,7 +264,7 @@ def _regime_text(s: dict) -> str:
             f"{_pct(r['outside'][t]['median_rel_error'])} elsewhere (p95 {_pct(r['inside'][t]['p95_rel_error'])} "
             f"against {_pct(r['outside'][t]['p95_rel_error'])}).")
         if "coverage" in r["inside"][t]:
-            parts.append(f"Its {s['level']:.0%} interval covers {_pct(r['inside'][t]['coverage'])} of those cases.")
+            parts.append(f"Its {s.level:.0%} interval covers {_pct(r['inside'][t]['coverage'])} of those cases.")
     if "harmonic_peak" in reg and reg["harmonic_peak"]["n"]:
         r = reg["harmonic_peak"]
         parts.append(f"In {r['n']} cases ({_pct(r['share'])}) the dominant peak is a ball-pass harmonic k >= 2 "
@@ -286,13 +287,13 @@ def write_report(result: EvaluationResult, out_dir: str | Path) -> Path:
     """Write report.md, metrics.json, cases.csv and the PNGs into ``out_dir``; returns report.md's path."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    inputs = [c for c in result.summary["fresh"]["input_ranges"]]
+    inputs = list(result.summary.fresh.input_ranges)
     figures = {"Predicted against true": plot_scatter(result, out / "scatter.png").name,
                "Relative error against the inputs": plot_error_vs_inputs(result, out / "error_vs_inputs.png",
                                                                           inputs).name}
-    for ch in result.summary["spectra"]:
+    for ch in result.summary.spectra:
         figures[f"Spectra of {ch}"] = plot_spectra(result, out / f"spectra_{ch}.png", ch, inputs).name
-    (out / "metrics.json").write_text(json.dumps(json_safe(result.summary), indent=1))
+    (out / "metrics.json").write_text(json.dumps(json_safe(result.summary.to_dict()), indent=1))
     result.cases.to_csv(out / "cases.csv", index=False)
     path = out / "report.md"
     path.write_text(render_markdown(result, figures))
