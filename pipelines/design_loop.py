@@ -5,8 +5,8 @@ The surrogate (one with uncertainty: ensemble or gp) predicts ln(target) with a 
 on a speed × load grid inside its training ranges, the other inputs held fixed. A grid cell is
 *safe* when the upper end of the central ``level`` interval lies below the limit, *unsafe* when the
 lower end lies above it, and *uncertain* otherwise. A few cells per friction model, near the safe
-boundary, are re-computed with the solver (the training sweep's parameter set and settings) to check
-the map. Output: ``region.png`` (one panel per friction model), ``region.json``, ``checks.csv``.
+boundary, are re-computed with the solver (as cases of the training sweep: ``rbs_data.point_cases``) to
+check the map. Output: ``region.png`` (one panel per friction model), ``region.json``, ``checks.csv``.
 """
 
 from __future__ import annotations
@@ -139,21 +139,17 @@ def choose_checks(region: RegionMap, n_check: int, seed: int = 0) -> list[tuple[
 
 
 def solver_checks(region: RegionMap, sweep, cells: list[tuple[str, int, int]]) -> pd.DataFrame:
-    """Run the solver at ``cells`` with the training sweep's parameter set, fixed values and settings;
-    one row per cell: inputs, the prediction, its interval, the solver's value and the verdicts."""
-    import solver
+    """Run the solver at ``cells`` as cases of the training sweep (``rbs_data.point_cases``: its
+    parameter set, fixed values and settings); one row per cell: inputs, the prediction, its
+    interval, the solver's value and the verdicts."""
+    import rbs_data
 
-    base = solver.parameter_set(sweep.parameter_set)
-    sys_fixed = {k: v for k, v in sweep.fixed if not k.startswith("operating.")}
-    base = solver.replace_path(base, sys_fixed) if sys_fixed else base
+    context = rbs_data.CaseContext(sweep)
+    points = [(m, {SPEED: float(region.speeds[si]), region.load: float(region.loads[li]), **region.fixed})
+              for m, li, si in cells]
     rows = []
-    for m, li, si in cells:
-        point = {SPEED: float(region.speeds[si]), region.load: float(region.loads[li]), **region.fixed}
-        op = solver.replace_path(sweep.base_operating, {k[len("operating."):]: v for k, v in point.items()
-                                                        if k.startswith("operating.")})
-        system = solver.replace_path(base, {k: v for k, v in point.items() if not k.startswith("operating.")}) \
-            if any(not k.startswith("operating.") for k in point) else base
-        res = solver.simulate(system, op, friction=m, settings=sweep.settings)
+    for (m, li, si), (_, point), case in zip(cells, points, rbs_data.point_cases(sweep, points, context)):
+        res = context.simulate(case)
         true = float(res.scalars[region.target])
         status = int(region.status(m)[li, si])
         pred_safe = {1: "safe", 0: "uncertain", -1: "unsafe"}[status]

@@ -1,5 +1,5 @@
 """The markdown report of an ``rbs run`` (``report.md`` in the output directory): data, models and
-their figures, champion, design loop, provenance. Written by :func:`pipelines.run.run_pipeline`."""
+their figures, champion, design loop, provenance. Written by the ``report`` stage (:mod:`pipelines.stages.report`)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from .config import PipelineConfig
-    from .run import PipelineResult
+    from .results import PipelineResult
 
 
 def write_pipeline_report(result: PipelineResult, cfg: PipelineConfig, path: Path) -> Path:

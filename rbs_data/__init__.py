@@ -11,7 +11,7 @@ Typical use::
 See ``docs/data.md`` for the sweep format, the schema, the id rule and the resume semantics.
 """
 
-from .cases import Case, CaseContext, case_id, hash_case, iter_cases
+from .cases import Case, CaseContext, case_id, hash_case, iter_cases, point_cases
 from .designs import DESIGNS, Design, design_points, friction_model_seed, get_design, point_blocks, register
 from .errors import DatasetMismatchError, SchemaVersionError, SweepError
 from .generate import GenerateSummary, Plan, generate, plan, run_sweep
@@ -21,7 +21,7 @@ from .sweep import DesignSpec, ParameterSpec, SweepDefinition, load_sweep, parse
 from .sweep_ops import fresh_sweep, sweep_sources, union_sweep
 
 __all__ = [
-    "Case", "CaseContext", "case_id", "hash_case", "iter_cases",
+    "Case", "CaseContext", "case_id", "hash_case", "iter_cases", "point_cases",
     "DESIGNS", "Design", "design_points", "friction_model_seed", "get_design", "point_blocks", "register",
     "DatasetMismatchError", "SchemaVersionError", "SweepError",
     "GenerateSummary", "Plan", "generate", "plan", "run_sweep",

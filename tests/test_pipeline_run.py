@@ -341,18 +341,19 @@ def pd_read(path):
 
 def test_interrupted_run_resumes_without_loss_or_duplicates(runs, client, monkeypatch):
     import pipelines.run as run_mod
+    import pipelines.stages.train as train_stage
     root, uri, *_ = runs
     cfg = root / "interrupt.toml"
     cfg.write_text(CONFIG.replace('name = "tinyrun"', 'name = "tinyint"')
                    .replace('registered_model = "tiny-surrogate"', 'registered_model = "tiny-int"'))
-    real = run_mod.train_model
+    real = train_stage.train_model
 
     def interrupt_gp(model_cfg, *args, **kwargs):
         if model_cfg.name == "gp":
             raise KeyboardInterrupt
         return real(model_cfg, *args, **kwargs)
 
-    monkeypatch.setattr(run_mod, "train_model", interrupt_gp)
+    monkeypatch.setattr(train_stage, "train_model", interrupt_gp)
     with pytest.raises(KeyboardInterrupt):
         run_mod.run_pipeline(cfg, tracking_uri=uri, workdir=root)
     killed = client.search_runs([client.get_experiment_by_name("rbs-test").experiment_id],
@@ -362,7 +363,7 @@ def test_interrupted_run_resumes_without_loss_or_duplicates(runs, client, monkey
     assert by_name["data"] == by_name["train/ens"] == "FINISHED"
     assert client.search_registered_models("name = 'tiny-int'") == []
 
-    monkeypatch.setattr(run_mod, "train_model", real)
+    monkeypatch.setattr(train_stage, "train_model", real)
     again = run_mod.run_pipeline(cfg, tracking_uri=uri, workdir=root)
     assert all(d.n_computed == 0 and d.n_cases == d.n_planned for d in again.datasets.values())
     assert again.models["ens"].reused and not again.models["gp"].reused

@@ -67,7 +67,11 @@ def test_flat_metrics_and_headline():
     assert flat["scalars.rms_a.all.p95_rel_error"] == pytest.approx(0.2)
     assert flat["scalars.rms_b.by_friction_model.skf.n"] == 4 and flat["x.flag"] == 1.0
     assert "x.nan" not in flat and "x.s" not in flat
-    head = headline_metrics(summary, ["rms_a", "rms_b"])
+    from surrogates.evaluation import EvaluationSummary, FreshInfo, ModelInfo, TargetCheck
+    typed = EvaluationSummary(ModelInfo("m", "x", 8), FreshInfo(8, {"skf": 8}, {}), 0.9, -60.0, 0.0,
+                              summary["scalars"], summary["spectra"], {},
+                              (TargetCheck("a", 0.1, "<=", 0.2, True), TargetCheck("b", 0.3, "<=", 0.2, False)))
+    head = headline_metrics(typed, ["rms_a", "rms_b"])
     assert head["eval.median_rel_error"] == pytest.approx(0.2) and head["eval.p95_rel_error"] == pytest.approx(0.4)
     assert head["eval.r2_log10"] == pytest.approx(0.8) and "eval.coverage" not in head
     assert head["eval.targets_passed"] == 1 and head["eval.targets_total"] == 2

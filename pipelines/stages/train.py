@@ -1,0 +1,164 @@
+"""Stage ``train``: fit (or reuse) every configured surrogate on the training data.
+
+A model whose fingerprint (training data digest, architecture, hyperparameters, seeds, library
+versions) matches the one saved beside it in ``models/<name>.fingerprint.json`` is loaded instead of
+refitted; ``retrain`` refits, to the same weights. Training curves go to ``figures/training_<name>.png``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Mapping
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from rbs_data.paths import inside, remove_tree
+
+from ..results import DatasetInfo, ModelOutcome, digest
+from .base import Stage, StageContext, register_stage, run_tags, tracked_run
+from .data import model_frame
+
+
+def model_fingerprint(model_cfg, train: DatasetInfo) -> str:
+    """sha256 (16 hex) of what determines a trained model: training data, architecture, params
+    (seeds included) and the versions of the numerical libraries."""
+    from ..tracking import library_versions
+    return digest([train.digest, model_cfg.architecture, json.dumps(model_cfg.params_dict(), sort_keys=True),
+                   json.dumps(library_versions(("torch", "scikit-learn", "numpy")), sort_keys=True)])
+
+
+def train_model(model_cfg, train_data, fingerprint: str, out: Path, retrain: bool = False, progress: bool = True):
+    """Fit (or reuse) one model; returns (model, reused, fit_seconds). The model is saved in
+    ``out/models/<name>`` and its fingerprint written beside it after the save completed."""
+    from surrogates import load_model, save_model
+
+    model_dir = inside(out / "models", model_cfg.name)
+    tag = inside(out / "models", f"{model_cfg.name}.fingerprint.json")
+    if not retrain and tag.is_file() and (model_dir / "config.json").is_file():
+        saved = json.loads(tag.read_text())
+        if saved.get("fingerprint") == fingerprint:
+            return load_model(model_dir), True, float(saved.get("fit_seconds", float("nan")))
+    model = model_cfg.build()
+    if not progress:
+        _quiet(model)
+    fit_kw = {}
+    if model.resumable:                          # finished members survive an interruption
+        fit_kw["checkpoint_dir"] = str(inside(out / "checkpoints", model_cfg.name))
+    t0 = time.perf_counter()
+    model.fit(train_data, **fit_kw)
+    fit_seconds = time.perf_counter() - t0
+    if tag.exists():
+        tag.unlink()
+    save_model(model, model_dir)
+    tag.write_text(json.dumps({"fingerprint": fingerprint, "fit_seconds": fit_seconds}))
+    if "checkpoint_dir" in fit_kw:               # the saved model now holds every member
+        remove_tree(fit_kw["checkpoint_dir"], out / "checkpoints")
+    return model, False, fit_seconds
+
+
+def _quiet(model) -> None:
+    if "progress" in model.get_params(deep=False):
+        model.set_params(progress=False)
+    est = model.get_params(deep=False).get("estimator")
+    if est is not None and "progress" in est.get_params(deep=False):
+        est.set_params(progress=False)
+
+
+def training_histories(model) -> dict[str, list]:
+    """{prefix: per-epoch history} of a torch model ("" for one network, "member<i>." per ensemble member)."""
+    if getattr(model, "history_", None):
+        return {"": list(model.history_)}
+    members = getattr(model, "members_", None) or []
+    return {f"member{i}.": list(m.history_) for i, m in enumerate(members) if getattr(m, "history_", None)}
+
+
+def plot_training_curves(histories: Mapping[str, list], path: Path, title: str) -> Path:
+    """Training and validation loss (standardised MSE, log scale) against epoch, one colour per network."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(7, 4.2), constrained_layout=True)
+    for i, (prefix, hist) in enumerate(histories.items()):
+        color = f"C{i}"
+        epochs = [h["epoch"] for h in hist]
+        ax.semilogy(epochs, [h["train_loss"] for h in hist], color=color, lw=0.9,
+                    label=f"{prefix.rstrip('.') or 'network'} train")
+        for key, ls in (("val_loss_scalar", "--"), ("val_loss_spectral", ":")):
+            if key in hist[0]:
+                ax.semilogy(epochs, [h[key] for h in hist], color=color, lw=0.9, ls=ls,
+                            label=f"{prefix.rstrip('.') or 'network'} {key.replace('_', ' ')}")
+    ax.set_xlabel("epoch")
+    ax.set_ylabel("loss (standardised MSE)")
+    ax.set_title(f"training curves: {title}")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, ncol=2)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+@register_stage
+class TrainStage(Stage):
+    """Fit or reuse each configured model, in config order."""
+
+    name = "train"
+    order = 30
+    requires = ("datasets", "train_data")
+    provides = ("models", "outcomes", "histories")
+
+    def fit_one(self, ctx: StageContext, i: int, mcfg, inputs: Mapping[str, Any]):
+        """(model, outcome, histories, curve figure or None) of the ``i``-th configured model."""
+        cfg, out = ctx.config, ctx.out
+        fp = model_fingerprint(mcfg, inputs["datasets"]["train"])
+        ctx.say(self.name, f"train {mcfg.name} ({mcfg.architecture}) [{i}/{len(cfg.models)}]")
+        model, reused, fit_s = train_model(mcfg, inputs["train_data"], fp, out, ctx.retrain, cfg.execution.progress)
+        histories = training_histories(model)
+        fig = (plot_training_curves(histories, out / "figures" / f"training_{mcfg.name}.png", mcfg.name)
+               if histories else None)
+        outcome = ModelOutcome(mcfg.name, mcfg.architecture, str(out / "models" / mcfg.name), fp, reused, fit_s)
+        return model, outcome, histories, fig
+
+    def run(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
+        models, outcomes, histories = {}, {}, {}
+        for i, mcfg in enumerate(ctx.config.models, 1):
+            models[mcfg.name], outcomes[mcfg.name], histories[mcfg.name], _ = self.fit_one(ctx, i, mcfg, inputs)
+        return {"models": models, "outcomes": outcomes, "histories": histories}
+
+    def run_tracked(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
+        import mlflow
+
+        from .. import tracking
+
+        train, data = inputs["datasets"]["train"], inputs["train_data"]
+        example = data.input_frame().head(5)
+        models, outcomes, histories = {}, {}, {}
+        for i, mcfg in enumerate(ctx.config.models, 1):
+            fp = model_fingerprint(mcfg, train)
+            tags = {**run_tags(ctx, "train"), "rbs.model_name": mcfg.name, tracking.FINGERPRINT_TAG: fp}
+            with tracked_run(run_name=f"train/{mcfg.name}", nested=True, tags=tags) as run:
+                mlflow.log_params(tracking.json_params({"architecture": mcfg.architecture,
+                                                        **{f"params.{k}": v for k, v in mcfg.params_dict().items()}}))
+                tracking.log_dataset(model_frame(data), train.path, train.sweep, "training", train.digest)
+                model, o, hist, fig = self.fit_one(ctx, i, mcfg, inputs)
+                mlflow.set_tag("rbs.reused", str(o.reused).lower())
+                mlflow.log_metric("fit_seconds", o.fit_seconds)
+                for prefix, h in hist.items():
+                    tracking.log_step_metrics(h, prefix)
+                if fig is not None:
+                    mlflow.log_artifact(str(fig), "figures")
+                info = tracking.log_surrogate(model, o.model_dir, example,
+                                              tags={"rbs.model_name": mcfg.name, tracking.FINGERPRINT_TAG: fp})
+                models[mcfg.name], histories[mcfg.name] = model, hist
+                outcomes[mcfg.name] = replace(o, model_uri=info.model_uri, train_run_id=run.info.run_id)
+        return {"models": models, "outcomes": outcomes, "histories": histories}
+
+    def work(self, outputs: Mapping[str, Any]) -> int:
+        return sum(not o.reused for o in outputs["outcomes"].values())
+
+    def summary(self, outputs: Mapping[str, Any]) -> Any:
+        return {n: {"fingerprint": o.fingerprint, "model_dir": o.model_dir, "fit_seconds": o.fit_seconds}
+                for n, o in outputs["outcomes"].items()}
