@@ -53,6 +53,10 @@ class ReportStage(Stage):
         return outputs
 
     def summary(self, outputs: Mapping[str, Any]) -> Any:
+        import re
+
         result = outputs["result"]
-        return {"report": open(result.report, encoding="utf-8").read(), "best": result.best,
-                "datasets": sorted(result.datasets), "models": sorted(result.models)}
+        text = open(result.report, encoding="utf-8").read()
+        return {"best": result.best, "champion": result.champion["uri"], "figures": re.findall(r"!\[[^]]*\]\(([^)]+)\)", text),
+                "datasets": {r: d.digest for r, d in result.datasets.items()},
+                "models": {n: o.metrics for n, o in result.models.items()}}

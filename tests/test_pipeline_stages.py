@@ -1,0 +1,177 @@
+"""Conformance suite of the pipeline stages (issue 9.6), parametrised over the stage registry: a newly
+registered stage is covered without anyone writing a test for it.
+
+Each stage declares what it reads and writes (and is fed by the stages before it), its pure core
+runs with MLflow unimportable, a second run of the whole core chain with the same inputs reproduces
+its outputs and does no expensive work, and an unknown stage name lists the known ones."""
+
+from __future__ import annotations
+
+import sys
+
+import pytest
+
+from pipelines.stages import STAGES, StageContext, available_stages, get_stage, register_stage
+from pipelines.stages.base import INITIAL_STATE, Stage
+
+SWEEP = """
+name = "tinystage"
+friction_models = ["none", "skf"]
+[settings]
+preset = "fast"
+dt = 5e-5
+t_end = 0.15
+t_settle = 0.05
+[design]
+kind = "lhs"
+seed = 3
+n_samples = 5
+[parameters."operating.speed_rpm"]
+low = 1500.0
+high = 3500.0
+[parameters."operating.force_z"]
+low = 0.0
+high = 60.0
+"""
+
+CONFIG = """
+name = "tinystage"
+[data]
+sweep = "sweep.toml"
+[evaluation]
+n_cases = 4
+seed = 4
+[[models]]
+name = "gp"
+architecture = "gp"
+[design_loop]
+limit = 1e-3
+load = "operating.force_z"
+speed_points = 3
+load_points = 3
+n_check = 1
+[execution]
+workers = 0
+progress = false
+"""
+
+NAMES = available_stages()
+
+
+@pytest.fixture(scope="module")
+def core_runs(tmp_path_factory):
+    """The core chain run twice on the same inputs, with ``import mlflow`` failing throughout."""
+    from pipelines.config import load_config
+    from pipelines.run import run_stages
+    from pipelines.tracking import reproducibility_info
+
+    root = tmp_path_factory.mktemp("stages")
+    (root / "sweep.toml").write_text(SWEEP)
+    (root / "tiny.toml").write_text(CONFIG)
+    cfg = load_config(root / "tiny.toml")
+    ctx = StageContext(cfg, root / "out", repro=reproducibility_info())
+    with pytest.MonkeyPatch.context() as mp:
+        for mod in [m for m in sys.modules if m == "mlflow" or m.startswith("mlflow.")]:
+            mp.delitem(sys.modules, mod)
+        mp.setitem(sys.modules, "mlflow", None)          # any import of mlflow now raises ImportError
+        states = []
+        for _ in range(2):
+            state, outputs = {"stage_seconds": {}}, {}
+            for name in NAMES:
+                stage = get_stage(name)
+                outputs[name] = stage.run(ctx, {k: state[k] for k in stage.requires})
+                state.update(outputs[name])
+            states.append(outputs)
+        again = run_stages(ctx, tracked=False)             # the runner's own loop gives the same end state
+    return ctx, states, again
+
+
+def test_the_pipeline_has_its_six_stages_in_order():
+    assert NAMES[:1] == ("data",) and NAMES[-1] == "report"
+    assert {"data", "train", "evaluate", "register", "design-loop", "report"} <= set(NAMES)
+    assert NAMES.index("train") < NAMES.index("evaluate") < NAMES.index("register") < NAMES.index("design-loop")
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_stage_declares_inputs_and_outputs_fed_by_earlier_stages(name):
+    stage = get_stage(name)
+    assert isinstance(stage, Stage) and stage.name == name and type(stage) is STAGES[name]
+    assert stage.provides and all(isinstance(k, str) and k for k in stage.requires + stage.provides)
+    earlier = set(INITIAL_STATE)
+    for other in NAMES[:NAMES.index(name)]:
+        earlier |= set(get_stage(other).provides)
+    missing = [k for k in stage.requires if k not in earlier]
+    assert not missing, f"stage {name!r} requires {missing}, which no earlier stage provides"
+    assert len({STAGES[n].order for n in NAMES}) == len(NAMES)            # the order is unambiguous
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_core_runs_without_mlflow_and_returns_what_it_declares(core_runs, name):
+    _, (first, _), _ = core_runs
+    assert set(first[name]) == set(get_stage(name).provides)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_rerun_with_the_same_inputs_is_idempotent(core_runs, name):
+    _, (first, second), _ = core_runs
+    stage = get_stage(name)
+    assert stage.summary(second[name]) == stage.summary(first[name])
+    assert stage.work(second[name]) == 0
+
+
+def test_the_first_run_did_the_work_and_wrote_its_files(core_runs):
+    ctx, (first, second), again = core_runs
+    assert get_stage("data").work(first["data"]) == 14          # 10 training + 4 fresh cases
+    assert get_stage("train").work(first["train"]) == 1 and second["train"]["outcomes"]["gp"].reused
+    assert first["register"]["champion"]["version"] == "" and first["register"]["best"] == "gp"
+    assert (ctx.out / "report.md").is_file() and (ctx.out / "run.json").is_file()
+    assert (ctx.out / "design_loop" / "region.png").is_file()
+    assert again["result"].models["gp"].metrics == first["report"]["result"].models["gp"].metrics
+    assert set(again["stage_seconds"]) == set(NAMES)
+
+
+def test_unknown_stage_lists_the_known_ones():
+    with pytest.raises(KeyError, match="unknown pipeline stage 'adaptive'; known: data, train, evaluate"):
+        get_stage("adaptive")
+
+
+def test_a_new_stage_is_one_registration(monkeypatch, tmp_path):
+    """A registered stage runs at its place, fed by the state; a disabled one provides None."""
+    from pipelines.run import run_stages
+
+    monkeypatch.setattr("pipelines.stages.base.STAGES", {})
+    import pipelines.stages.base as base
+    seen = []
+
+    class First(Stage):
+        name, order, provides = "first", 10, ("x",)
+
+        def run(self, ctx, inputs):
+            seen.append(self.name)
+            return {"x": 2}
+
+        run_tracked = run
+
+    class Later(Stage):
+        name, order, requires, provides = "later", 30, ("x", "y"), ("z",)
+
+        def run(self, ctx, inputs):
+            seen.append(self.name)
+            return {"z": inputs["x"] * 10 + (inputs["y"] is None)}
+
+        run_tracked = run
+
+    class Off(Stage):
+        name, order, requires, provides = "off", 20, ("x",), ("y",)
+
+        def enabled(self, ctx):
+            return False
+
+    for cls in (Later, First, Off):
+        register_stage(cls)
+    assert base.available_stages() == ("first", "off", "later")
+    with pytest.raises(ValueError, match="already registered"):
+        register_stage(type("Later", (Stage,), {"name": "later"}))
+    state = run_stages(StageContext(None, tmp_path), tracked=False)
+    assert seen == ["first", "later"] and state["y"] is None and state["z"] == 21
+    assert set(state["stage_seconds"]) == {"first", "later"}
