@@ -13,9 +13,10 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -179,13 +180,13 @@ def plot_region(region: RegionMap, path: Path, checks: pd.DataFrame | None = Non
     lim = math.log10(region.limit)
     cs = None
     for ax, m in zip(axes[0], models):
-        s, l = region.speeds, region.loads
-        cs = ax.contourf(s, l, np.log10(region.median[m]), levels=levels, cmap="viridis")
+        sp, ld = region.speeds, region.loads
+        cs = ax.contourf(sp, ld, np.log10(region.median[m]), levels=levels, cmap="viridis")
         for arr, style in ((region.median[m], "-"), (region.upper[m], "--"), (region.lower[m], ":")):
             if arr.min() < region.limit < arr.max():
-                ax.contour(s, l, np.log10(arr), levels=[lim], colors="w", linestyles=style, linewidths=1.4)
+                ax.contour(sp, ld, np.log10(arr), levels=[lim], colors="w", linestyles=style, linewidths=1.4)
         safe = region.status(m) == 1
-        ax.contourf(s, l, safe.astype(float), levels=[0.5, 1.5], colors="none", hatches=["//"])
+        ax.contourf(sp, ld, safe.astype(float), levels=[0.5, 1.5], colors="none", hatches=["//"])
         if checks is not None and len(checks):
             c = checks[checks[FRICTION] == m]
             for _, r in c.iterrows():

@@ -55,7 +55,7 @@ def fails(data: dict, *fragments: str) -> str:
 def test_shipped_configs_load_and_round_trip():
     shipped = shipped_configs()
     assert {"default", "large"} <= set(shipped)
-    for name, path in shipped.items():
+    for name in shipped:
         cfg = load_config(name)
         again = PipelineConfig.from_dict(cfg.to_dict(), source="round trip")
         assert again == cfg and again.fingerprint == cfg.fingerprint
@@ -194,7 +194,8 @@ def test_missing_file_lists_shipped_configs(tmp_path):
 def two_sweeps(tmp_path, sweep_path):
     focus = tmp_path / "focus.toml"
     focus.write_text(SWEEP.replace('name = "tinycfg"', 'name = "tinyfocus"').replace("seed = 3", "seed = 8")
-                     .replace("high = 60.0", "high = 20.0").replace("n_samples = 6", "n_samples = 6\nper_friction_model = true"))
+                     .replace("high = 60.0", "high = 20.0")
+                     .replace("n_samples = 6", "n_samples = 6\nper_friction_model = true"))
     return sweep_path, focus
 
 

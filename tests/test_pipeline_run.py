@@ -157,7 +157,7 @@ def test_training_curves_are_step_metrics(runs, client):
 
 def test_evaluation_figures_are_metrics_and_reports_artifacts(runs, client):
     _, _, first, *_ = runs
-    for name, o in first.models.items():
+    for o in first.models.values():
         run = client.get_run(o.eval_run_id)
         m = run.data.metrics
         assert math.isclose(m["eval.p95_rel_error"], o.selection_value)
@@ -175,9 +175,9 @@ def test_evaluation_figures_are_metrics_and_reports_artifacts(runs, client):
 
 def test_registered_model_signature_alias_and_predictions(runs, client):
     import mlflow
-    from surrogates import load_model
 
     from pipelines.tracking import resolve_model
+    from surrogates import load_model
 
     root, uri, first, *_ = runs
     name = "tiny-surrogate"
@@ -374,9 +374,8 @@ def test_rbs_predict_from_the_champion_uri(runs, capsys):
     """Issue 5: `rbs predict --model models:/NAME@champion` answers from the registry."""
     import json
 
-    from surrogates import load_model
-
     from pipelines.cli import main
+    from surrogates import load_model
 
     root, uri, first, *_ = runs
     best = first.models[first.best]
@@ -423,12 +422,12 @@ progress = false
 
 def test_two_training_sweeps_are_generated_apart_and_trained_on_together(tmp_path, capsys, monkeypatch):
     import mlflow
-    from surrogates import load_dataset
-    from surrogates.api import fresh_sweep
 
     from pipelines.cli import main
     from pipelines.config import load_config
     from pipelines.run import joined_dataset, model_fingerprint, run_pipeline
+    from surrogates import load_dataset
+    from surrogates.api import fresh_sweep
 
     root, uri = tmp_path, f"sqlite:///{tmp_path / 'mlflow.db'}"
     (root / "sweep.toml").write_text(SWEEP)

@@ -5,7 +5,7 @@ import pytest
 
 from solver.parameter_sets import liu2021
 from solver.params import flatten
-from surrogates import make_model, save_model, load_model
+from surrogates import load_model, make_model, save_model
 from surrogates.data import from_arrays
 from surrogates.derived import DERIVED_FEATURES, BearingLoadRatio, get_derived
 from surrogates.features import FeatureSpec

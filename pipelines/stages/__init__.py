@@ -5,9 +5,19 @@ A new stage is one module here with a :class:`~pipelines.stages.base.Stage` subc
 import below; the conformance suite (tests/test_pipeline_stages.py) then covers it.
 """
 
-from .base import (STAGES, Reporter, RunInfo, Stage, StageContext, available_stages, get_stage, register_stage,
-                   run_tags, tracked_run)
-from . import data, train, evaluate, register, design_loop, report  # noqa: E402,F401,I001 - registrations
+from . import data, design_loop, evaluate, register, report, train  # noqa: F401 - each module registers its stage
+from .base import (
+    STAGES,
+    Reporter,
+    RunInfo,
+    Stage,
+    StageContext,
+    available_stages,
+    get_stage,
+    register_stage,
+    run_tags,
+    tracked_run,
+)
 
 __all__ = ["STAGES", "Reporter", "RunInfo", "Stage", "StageContext", "available_stages", "get_stage",
            "register_stage", "run_tags", "tracked_run"]

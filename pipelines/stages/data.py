@@ -111,6 +111,7 @@ class DataStage(Stage):
 
     def run_tracked(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
         import mlflow
+
         import rbs_data
         from surrogates.io import json_safe
 

@@ -57,6 +57,7 @@ class ReportStage(Stage):
 
         result = outputs["result"]
         text = open(result.report, encoding="utf-8").read()
-        return {"best": result.best, "champion": result.champion["uri"], "figures": re.findall(r"!\[[^]]*\]\(([^)]+)\)", text),
+        return {"best": result.best, "champion": result.champion["uri"],
+                "figures": re.findall(r"!\[[^]]*\]\(([^)]+)\)", text),
                 "datasets": {r: d.digest for r, d in result.datasets.items()},
                 "models": {n: o.metrics for n, o in result.models.items()}}
