@@ -69,7 +69,7 @@ class EvaluationConfig:
     """Fresh physics runs for evaluation: about ``n_cases`` new cases (rounded up to a multiple of
     the friction models) drawn inside the training ranges by ``design`` ("lhs" or "sobol"; None:
     the one the training set does not use) with ``seed`` (None: the training seed + 1), as
-    ``surrogates.api.fresh_sweep`` draws them. ``level``: interval level whose coverage is reported
+    ``rbs_data.fresh_sweep`` draws them. ``level``: interval level whose coverage is reported
     for models with uncertainty; ``targets``: the outputs the selection metric averages over."""
 
     n_cases: int = 64
