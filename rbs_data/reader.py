@@ -27,7 +27,7 @@ class Dataset:
     """A dataset in memory.
 
     ``frame``: one row per case, sorted by ``case_id``: ids, ``friction_model``, status, inputs,
-    scalar outputs, ``wall_time_s`` (units in ``metadata["units"]``).
+    scalar outputs, ``wall_time_s`` (units in ``metadata.units``).
     ``spectra``: {channel: (n, M) float32}, row i belongs to ``frame.iloc[i]`` (NaN rows for failed cases).
     ``frequencies``: (M,) [Hz]. ``metadata``: the validated :class:`~rbs_data.metadata.DatasetMetadata`
     (a plain ``rbs.*`` metadata dict given here is validated into one).

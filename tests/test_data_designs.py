@@ -132,3 +132,9 @@ def test_per_friction_model_seed_and_sample_overrides():
     assert len(other) == 24 and not np.isin(other["operating.speed_rpm"],
                                             design_points(s)["operating.speed_rpm"]).any()
     assert len(design_points(s, n=5)) == 15
+
+
+def test_design_points_take_a_definition_not_a_file():
+    """Issue 9.5: designs do not load sweep files (the caller does, with rbs_data.load_sweep)."""
+    with pytest.raises(TypeError, match="needs a SweepDefinition, got str; load a sweep file"):
+        design_points("paper_speed")
