@@ -74,15 +74,14 @@ def core_runs(tmp_path_factory):
         for mod in [m for m in sys.modules if m == "mlflow" or m.startswith("mlflow.")]:
             mp.delitem(sys.modules, mod)
         mp.setitem(sys.modules, "mlflow", None)          # any import of mlflow now raises ImportError
-        states = []
-        for _ in range(2):
-            state, outputs = {"stage_seconds": {}}, {}
-            for name in NAMES:
-                stage = get_stage(name)
-                outputs[name] = stage.run(ctx, {k: state[k] for k in stage.requires})
-                state.update(outputs[name])
-            states.append(outputs)
-        again = run_stages(ctx, tracked=False)             # the runner's own loop gives the same end state
+        state, first = {"stage_seconds": {}}, {}
+        for name in NAMES:                                 # stage by stage, keeping each one's outputs
+            stage = get_stage(name)
+            first[name] = stage.run(ctx, {k: state[k] for k in stage.requires})
+            state.update(first[name])
+        again = run_stages(ctx, tracked=False)             # the same inputs again, through the runner's loop
+    second = {n: {k: again[k] for k in get_stage(n).provides} for n in NAMES}
+    states = (first, second)
     return ctx, states, again
 
 
@@ -126,7 +125,7 @@ def test_the_first_run_did_the_work_and_wrote_its_files(core_runs):
     assert first["register"]["champion"]["version"] == "" and first["register"]["best"] == "gp"
     assert (ctx.out / "report.md").is_file() and (ctx.out / "run.json").is_file()
     assert (ctx.out / "design_loop" / "region.png").is_file()
-    assert again["result"].models["gp"].metrics == first["report"]["result"].models["gp"].metrics
+    assert again["result"].models["gp"].reused and not first["report"]["result"].models["gp"].reused
     assert set(again["stage_seconds"]) == set(NAMES)
 
 
