@@ -180,3 +180,26 @@ def test_dict_without_parameters_is_one_point_per_model():
     del d["parameters"]
     s = SweepDefinition.from_dict(d)
     assert s.n_cases() == 2
+
+
+def test_union_sweep_widens_ranges_and_unites_friction_models():
+    """Issue 9.5: rbs_data builds the union of training sweeps (and the fresh set over it)."""
+    from rbs_data.sweep_ops import fresh_sweep, union_sweep
+    lhs = {"kind": "lhs", "seed": 3, "n_samples": 4}
+    a = tiny_sweep(name="a", design=lhs, friction_models=["none", "skf"],
+                   parameters={"operating.speed_rpm": {"low": 1000.0, "high": 2000.0}})
+    b = tiny_sweep(name="b", design={**lhs, "seed": 7}, friction_models=["palmgren", "skf"],
+                   parameters={"operating.speed_rpm": {"low": 1500.0, "high": 3000.0, "scale": "log"}})
+    u = union_sweep([a, b])
+    assert union_sweep([a]) is a
+    assert u.name == "a-and-1-more" and u.design == a.design
+    assert u.friction_models == ("none", "skf", "palmgren")
+    assert (u.parameters[0].low, u.parameters[0].high, u.parameters[0].scale) == (1000.0, 3000.0, "linear")
+    with pytest.raises(SweepError, match="parameters"):            # a grid loses its point counts
+        union_sweep([tiny_sweep(name="g1"), tiny_sweep(name="g2")])
+    used = [a.design.to_dict(), b.design.to_dict()]
+    with pytest.raises(ValueError, match="design 'lhs' with seed 7 is the training set's own"):
+        fresh_sweep(u, 6, seed=7, design="lhs", used_designs=used)
+    fresh = fresh_sweep(u, 6, seed=7, design="sobol", used_designs=used)
+    assert fresh.design.n_samples == 2 and fresh.friction_models == u.friction_models     # 6 / 3 models
+    assert fresh_sweep(u, 6, used_designs=used).design.to_dict() == {"kind": "sobol", "seed": 4, "n_samples": 2}
