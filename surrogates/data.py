@@ -168,17 +168,9 @@ def concat(parts: Sequence[SurrogateData]) -> SurrogateData:
                 sources=[{"sweep": (p.metadata.get("sweep") or {}).get("name"),
                           "design": (p.metadata.get("sweep") or {}).get("design"), "n_cases": len(p)} for p in parts])
     sweep = meta.get("sweep")
-    if isinstance(sweep, Mapping):
-        sweep = dict(sweep)
-        params = {}
-        for path, spec in sweep.get("parameters", {}).items():
-            if path in ranges:
-                spec = {k: v for k, v in spec.items() if k not in ("values", "n")}
-                spec.update(low=ranges[path][0], high=ranges[path][1])
-            params[path] = spec
-        sweep.update(parameters=params, friction_models=models,
-                     name=f"{sweep.get('name', 'sweep')}-and-{len(parts) - 1}-more")
-        meta["sweep"] = sweep
+    if isinstance(sweep, Mapping):           # the one union rule of rbs_data (its sweeps' union_sweep)
+        from rbs_data.sweep_ops import widened
+        meta["sweep"] = widened(sweep, ranges, models, len(parts) - 1)
     return from_arrays(frame, spectra, first.frequencies, meta)
 
 
@@ -200,7 +192,7 @@ def normalise_metadata(metadata: Mapping[str, Any]) -> dict:
     inputs are the varied parameters, their ranges the sweep's low/high (or the extremes of a grid's
     values), the friction models the sweep's list.
     """
-    meta = dict(metadata)
+    meta = metadata.to_dict() if hasattr(metadata, "to_dict") else dict(metadata)   # rbs_data.DatasetMetadata
     sweep = meta.get("sweep") or {}
     if "inputs" not in meta:
         varied = meta.get("varied_columns")

@@ -5,7 +5,9 @@ set, inside its ranges) and returns an :class:`EvaluationResult`: a JSON-able ``
 and per friction model: R², median and 95th-percentile relative error, interval coverage; per spectrum:
 dominant-peak bin agreement, peak frequency and amplitude error, log-spectral distance; regimes of
 irregular physics; baselines; the issue's targets with pass/fail), a per-case ``cases`` frame for plots
-and the true and predicted spectra.
+and the true and predicted spectra. The summary is a typed :class:`EvaluationSummary` (``to_dict`` is
+its JSON form, ``metrics.json``; ``from_dict`` validates one read back); the per-output and
+per-spectrum blocks inside it are plain ``{figure: value}`` tables of :mod:`surrogates.metrics`.
 
 Regimes (found in the fresh physics, not in the model):
 ``contact_loss``: some ball of a bearing is unloaded part of the time (``unloaded_fraction`` > 0);
@@ -18,14 +20,16 @@ than 0.1 % of the θ̈_x spectral energy lies off the ball-pass harmonics (sub-h
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from . import metrics
 from .data import FRICTION_COLUMN, SurrogateData
+from .evaluation_summary import EvaluationSummary, FreshInfo, ModelInfo, TargetCheck
 from .spectra import HarmonicBasis
 
 HEADLINE = ("rms_theta_x_ddot", "rms_theta_y_ddot", "ptp_theta_x_ddot", "ptp_theta_y_ddot")
@@ -49,10 +53,10 @@ class Targets:
 
 @dataclass
 class EvaluationResult:
-    """``summary``: every figure (JSON-able); ``cases``: one row per fresh case; ``spectra``:
-    {"frequencies": (M,), channel: {"true": (n, M), "pred": (n, M)}}."""
+    """``summary``: every figure (:class:`EvaluationSummary`); ``cases``: one row per fresh case;
+    ``spectra``: {"frequencies": (M,), channel: {"true": (n, M), "pred": (n, M)}}."""
 
-    summary: dict
+    summary: EvaluationSummary
     cases: pd.DataFrame = field(repr=False)
     spectra: dict = field(repr=False)
 
@@ -114,7 +118,7 @@ def evaluate(model, fresh: SurrogateData, *, name: str | None = None, level: flo
     cases = pd.DataFrame(cases)
     summary["regimes"] = _regime_summary(cases, regimes, model)
     summary["targets"] = check_targets(summary, targets)
-    return EvaluationResult(summary, cases, spectra_out)
+    return EvaluationResult(EvaluationSummary.from_dict(summary), cases, spectra_out)
 
 
 def _fresh_info(fresh: SurrogateData) -> dict:
@@ -235,8 +239,11 @@ def _regime_summary(cases: pd.DataFrame, regimes: dict[str, np.ndarray], model) 
     return out
 
 
-def check_targets(summary: dict, targets: Targets = Targets()) -> list[dict]:
-    """Each acceptance target with its measured value and pass/fail."""
+def check_targets(summary: "Mapping[str, Any] | EvaluationSummary", targets: Targets = Targets()) -> list[dict]:
+    """Each acceptance target with its measured value and pass/fail, in the plain form of
+    :meth:`TargetCheck.to_dict` (``summary``: a summary or its plain form, targets not needed)."""
+    if isinstance(summary, EvaluationSummary):
+        summary = summary.to_dict()
     rows = []
 
     def add(name, value, rule, threshold, ok):
@@ -266,3 +273,7 @@ def check_targets(summary: dict, targets: Targets = Targets()) -> list[dict]:
                     add(f"{t} {stat.replace('_', ' ')} vs {bname}", mine[stat], "<=", theirs[stat],
                         mine[stat] <= theirs[stat])
     return rows
+
+
+__all__ = ["COMPETITION_DB", "HEADLINE", "EvaluationResult", "EvaluationSummary", "FreshInfo", "ModelInfo",
+           "NON_PERIODIC_SHARE", "TargetCheck", "Targets", "check_targets", "evaluate"]

@@ -55,7 +55,7 @@ def fails(data: dict, *fragments: str) -> str:
 def test_shipped_configs_load_and_round_trip():
     shipped = shipped_configs()
     assert {"default", "large"} <= set(shipped)
-    for name, path in shipped.items():
+    for name in shipped:
         cfg = load_config(name)
         again = PipelineConfig.from_dict(cfg.to_dict(), source="round trip")
         assert again == cfg and again.fingerprint == cfg.fingerprint
@@ -80,6 +80,25 @@ def test_fingerprint_ignores_execution_only(sweep_path):
     cfg = PipelineConfig.from_dict(base(sweep_path))
     assert cfg.with_overrides(**{"execution.workers": 0}).fingerprint == cfg.fingerprint
     assert cfg.with_overrides(**{"evaluation.n_cases": 8}).fingerprint != cfg.fingerprint
+
+
+def test_fingerprint_covers_the_sweep_content_not_its_path(tmp_path, sweep_path):
+    """Issue 9.5: the config names a sweep file; its fingerprint must follow the file's content."""
+    cfg = PipelineConfig.from_dict(base(sweep_path))
+    moved = tmp_path / "elsewhere" / "renamed.toml"
+    moved.parent.mkdir()
+    moved.write_text(SWEEP)
+    same = PipelineConfig.from_dict({**base(sweep_path), "data": {"sweep": str(moved)}})
+    assert same.to_dict()["data"] != cfg.to_dict()["data"] and same.fingerprint == cfg.fingerprint
+    before = cfg.fingerprint
+    sweep_path.write_text(SWEEP.replace("high = 60.0", "high = 70.0"))
+    assert cfg.fingerprint == before                      # the config holds the definition it validated
+    assert cfg.train_sweep().parameters[1].high == 60.0
+    edited = PipelineConfig.from_dict(base(sweep_path))
+    assert edited.to_dict() == cfg.to_dict() and edited != cfg
+    assert edited.fingerprint != before and edited.train_sweep().parameters[1].high == 70.0
+    overridden = PipelineConfig.from_dict({**base(sweep_path), "data": {"sweep": str(sweep_path), "seed": 9}})
+    assert overridden.train_sweep().design.seed == 9 and overridden.fingerprint != edited.fingerprint
 
 
 def test_relative_sweep_resolves_against_the_config_file(tmp_path, sweep_path):
@@ -175,7 +194,8 @@ def test_missing_file_lists_shipped_configs(tmp_path):
 def two_sweeps(tmp_path, sweep_path):
     focus = tmp_path / "focus.toml"
     focus.write_text(SWEEP.replace('name = "tinycfg"', 'name = "tinyfocus"').replace("seed = 3", "seed = 8")
-                     .replace("high = 60.0", "high = 20.0").replace("n_samples = 6", "n_samples = 6\nper_friction_model = true"))
+                     .replace("high = 60.0", "high = 20.0")
+                     .replace("n_samples = 6", "n_samples = 6\nper_friction_model = true"))
     return sweep_path, focus
 
 

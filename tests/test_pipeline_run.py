@@ -157,7 +157,7 @@ def test_training_curves_are_step_metrics(runs, client):
 
 def test_evaluation_figures_are_metrics_and_reports_artifacts(runs, client):
     _, _, first, *_ = runs
-    for name, o in first.models.items():
+    for o in first.models.values():
         run = client.get_run(o.eval_run_id)
         m = run.data.metrics
         assert math.isclose(m["eval.p95_rel_error"], o.selection_value)
@@ -175,9 +175,9 @@ def test_evaluation_figures_are_metrics_and_reports_artifacts(runs, client):
 
 def test_registered_model_signature_alias_and_predictions(runs, client):
     import mlflow
-    from surrogates import load_model
 
     from pipelines.tracking import resolve_model
+    from surrogates import load_model
 
     root, uri, first, *_ = runs
     name = "tiny-surrogate"
@@ -341,18 +341,19 @@ def pd_read(path):
 
 def test_interrupted_run_resumes_without_loss_or_duplicates(runs, client, monkeypatch):
     import pipelines.run as run_mod
+    import pipelines.stages.train as train_stage
     root, uri, *_ = runs
     cfg = root / "interrupt.toml"
     cfg.write_text(CONFIG.replace('name = "tinyrun"', 'name = "tinyint"')
                    .replace('registered_model = "tiny-surrogate"', 'registered_model = "tiny-int"'))
-    real = run_mod.train_model
+    real = train_stage.train_model
 
     def interrupt_gp(model_cfg, *args, **kwargs):
         if model_cfg.name == "gp":
             raise KeyboardInterrupt
         return real(model_cfg, *args, **kwargs)
 
-    monkeypatch.setattr(run_mod, "train_model", interrupt_gp)
+    monkeypatch.setattr(train_stage, "train_model", interrupt_gp)
     with pytest.raises(KeyboardInterrupt):
         run_mod.run_pipeline(cfg, tracking_uri=uri, workdir=root)
     killed = client.search_runs([client.get_experiment_by_name("rbs-test").experiment_id],
@@ -362,7 +363,7 @@ def test_interrupted_run_resumes_without_loss_or_duplicates(runs, client, monkey
     assert by_name["data"] == by_name["train/ens"] == "FINISHED"
     assert client.search_registered_models("name = 'tiny-int'") == []
 
-    monkeypatch.setattr(run_mod, "train_model", real)
+    monkeypatch.setattr(train_stage, "train_model", real)
     again = run_mod.run_pipeline(cfg, tracking_uri=uri, workdir=root)
     assert all(d.n_computed == 0 and d.n_cases == d.n_planned for d in again.datasets.values())
     assert again.models["ens"].reused and not again.models["gp"].reused
@@ -373,9 +374,8 @@ def test_rbs_predict_from_the_champion_uri(runs, capsys):
     """Issue 5: `rbs predict --model models:/NAME@champion` answers from the registry."""
     import json
 
-    from surrogates import load_model
-
     from pipelines.cli import main
+    from surrogates import load_model
 
     root, uri, first, *_ = runs
     best = first.models[first.best]
@@ -422,12 +422,12 @@ progress = false
 
 def test_two_training_sweeps_are_generated_apart_and_trained_on_together(tmp_path, capsys, monkeypatch):
     import mlflow
-    from surrogates import load_dataset
-    from surrogates.api import fresh_sweep
 
     from pipelines.cli import main
     from pipelines.config import load_config
     from pipelines.run import joined_dataset, model_fingerprint, run_pipeline
+    from surrogates import load_dataset
+    from surrogates.api import fresh_sweep
 
     root, uri = tmp_path, f"sqlite:///{tmp_path / 'mlflow.db'}"
     (root / "sweep.toml").write_text(SWEEP)
