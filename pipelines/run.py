@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
+from rbs_data.jsonfile import read_json_object, write_json_atomic
 from rbs_data.paths import inside, remove_tree
 
 from .config import SELECTION_METRICS, ModelConfig, PipelineConfig, load_config
@@ -183,7 +184,7 @@ def train_model(model_cfg: ModelConfig, train_data, fingerprint: str, out: Path,
     model_dir = inside(out / "models", model_cfg.name)
     tag = inside(out / "models", f"{model_cfg.name}.fingerprint.json")
     if not retrain and tag.is_file() and (model_dir / "config.json").is_file():
-        saved = json.loads(tag.read_text())
+        saved = read_json_object(tag, "model fingerprint")
         if saved.get("fingerprint") == fingerprint:
             return load_model(model_dir), True, float(saved.get("fit_seconds", float("nan")))
     model = model_cfg.build()
@@ -198,7 +199,7 @@ def train_model(model_cfg: ModelConfig, train_data, fingerprint: str, out: Path,
     if tag.exists():
         tag.unlink()
     save_model(model, model_dir)
-    tag.write_text(json.dumps({"fingerprint": fingerprint, "fit_seconds": fit_seconds}))
+    write_json_atomic({"fingerprint": fingerprint, "fit_seconds": fit_seconds}, tag, allow_nan=True)
     if "checkpoint_dir" in fit_kw:               # the saved model now holds every member
         remove_tree(fit_kw["checkpoint_dir"], out / "checkpoints")
     return model, False, fit_seconds
@@ -415,7 +416,7 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
             write_pipeline_report(result, cfg, out / "report.md")
             result.stage_seconds = {**stage_s, "report": time.perf_counter() - t0}
             result.wall_time_s = time.perf_counter() - t_start
-            (out / "run.json").write_text(json.dumps(result.to_dict(), indent=1))
+            write_json_atomic(result.to_dict(), out / "run.json", indent=1, allow_nan=True)
             mlflow.log_artifact(str(out / "report.md"))
             mlflow.log_artifact(str(out / "run.json"))
             mlflow.log_artifacts(str(out / "figures"), "figures")

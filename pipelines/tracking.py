@@ -4,19 +4,28 @@ registry (versions, the champion alias) and :func:`resolve_model` for ``rbs pred
 The only module of the project that imports MLflow besides the CLI commands. The store defaults to
 SQLite in the working directory (``sqlite:///<cwd>/mlflow.db``) with artifacts in ``<cwd>/mlruns``;
 ``MLFLOW_TRACKING_URI`` or an explicit ``tracking_uri`` (e.g. ``http://host:5000``) points it at a
-server instead.
+server instead. A server is first asked to answer within :data:`TRACKING_TIMEOUT_S` seconds
+(``RBS_TRACKING_TIMEOUT`` or ``--tracking-timeout`` overrides it), so an unreachable one fails in
+seconds with one line instead of after MLflow's minutes of retries.
+
+Logged surrogates are MLflow models from code (:mod:`pipelines.pyfunc_model`): no pickle is written,
+and loading one runs that file's code, which only reads the saved surrogate's JSON and weights.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import logging
+import math
 import os
 import platform
+import shutil
+import socket
 import subprocess
+import sys
 import tempfile
 import warnings
+from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
 from typing import Any, Iterable, Mapping
@@ -30,6 +39,53 @@ FINGERPRINT_TAG = "rbs.model_fingerprint"
 LIBRARIES = ("numpy", "scipy", "numba", "pandas", "pyarrow", "torch", "scikit-learn", "mlflow", "dask",
              "matplotlib")
 _MODEL_URI_SCHEMES = ("models:/", "runs:/", "mlflow-artifacts:/")
+TRACKING_TIMEOUT_S = 10.0                 # default wait for a tracking server to answer [s]
+TRACKING_TIMEOUT_ENV = "RBS_TRACKING_TIMEOUT"
+HTTP_RETRIES = 1                          # MLflow's HTTP retries once the server has answered
+MODEL_CODE = Path(__file__).with_name("pyfunc_model.py")
+
+
+def tracking_timeout(timeout: float | None = None) -> float:
+    """Seconds to wait for a tracking server: ``timeout``, else ``$RBS_TRACKING_TIMEOUT``, else the default."""
+    where = "--tracking-timeout"
+    if timeout is None:
+        raw = os.environ.get(TRACKING_TIMEOUT_ENV)
+        if raw is None or not raw.strip():
+            return TRACKING_TIMEOUT_S
+        where = f"${TRACKING_TIMEOUT_ENV}"
+        try:
+            timeout = float(raw)
+        except ValueError:
+            raise ValueError(f"{where} = {raw!r} is not a number of seconds") from None
+    if isinstance(timeout, bool) or not (math.isfinite(timeout) and timeout > 0):
+        raise ValueError(f"{where} = {timeout!r} must be a positive number of seconds")
+    return float(timeout)
+
+
+def check_server(uri: str, timeout: float | None = None) -> None:
+    """For an ``http(s)://`` tracking URI: connect to the server within ``timeout`` seconds (see
+    :func:`tracking_timeout`) or raise ConnectionError saying what was waited for; then bound
+    MLflow's own HTTP timeout and retries the same way (unless the user set them). Other URIs: no-op."""
+    from urllib.parse import urlsplit
+
+    if not uri.startswith(("http://", "https://")):
+        return
+    wait = tracking_timeout(timeout)
+    parts = urlsplit(uri)
+    host = parts.hostname or "localhost"
+    port = parts.port or (443 if parts.scheme == "https" else 80)
+    if sys.stderr.isatty():
+        print(f"waiting up to {wait:g} s for the MLflow tracking server {uri}", file=sys.stderr)
+    try:
+        with socket.create_connection((host, port), timeout=wait):
+            pass
+    except OSError as exc:
+        why = "timed out" if isinstance(exc, TimeoutError) else (exc.strerror or type(exc).__name__).lower()
+        raise ConnectionError(f"MLflow tracking server {uri} did not answer within {wait:g} s ({why}); "
+                              f"check the address, or wait longer with --tracking-timeout / "
+                              f"${TRACKING_TIMEOUT_ENV}") from None
+    os.environ.setdefault("MLFLOW_HTTP_REQUEST_TIMEOUT", str(max(1, math.ceil(wait))))
+    os.environ.setdefault("MLFLOW_HTTP_REQUEST_MAX_RETRIES", str(HTTP_RETRIES))
 
 
 # --------------------------------------------------------------------------- store
@@ -51,6 +107,7 @@ def configure(tracking_uri: str | None = None, experiment: str = "rbs",
     import mlflow
 
     uri = tracking_uri or default_tracking_uri(workdir)
+    check_server(uri)
     os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")
     mlflow.set_tracking_uri(uri)
     mlflow.set_registry_uri(uri)
@@ -218,18 +275,11 @@ def log_surrogate(model, model_dir: "str | Path", input_example, name: str = "mo
     example = input_example.reset_index(drop=True)
     output = model.predict_frame(example, extrapolation="ignore")
     signature = infer_signature(example, output, params={"extrapolation": "warn"})
-    # The wrapper is pickled by reference (pipelines.tracking.SurrogatePyfunc, importable wherever
-    # rbs is installed), so MLflow's advice to log models from code is noise here.
-    pyfunc_log = logging.getLogger("mlflow.pyfunc")
-    level = pyfunc_log.level
-    pyfunc_log.setLevel(logging.ERROR)
-    try:
-        return mlflow.pyfunc.log_model(name=name, python_model=SurrogatePyfunc(),
-                                       artifacts={PYFUNC_ARTIFACT: str(model_dir)}, signature=signature,
-                                       input_example=example, pip_requirements=pip_requirements(),
-                                       tags=dict(tags or {}))
-    finally:
-        pyfunc_log.setLevel(level)
+    # Models from code: MLflow stores pipelines/pyfunc_model.py instead of a cloudpickle of the wrapper.
+    return mlflow.pyfunc.log_model(name=name, python_model=str(MODEL_CODE),
+                                   artifacts={PYFUNC_ARTIFACT: str(model_dir)}, signature=signature,
+                                   input_example=example, pip_requirements=pip_requirements(),
+                                   tags=dict(tags or {}))
 
 
 # --------------------------------------------------------------------------- registry
@@ -299,36 +349,68 @@ def promote_if_better(name: str, version: str, metric: str, value: float, higher
 
 # --------------------------------------------------------------------------- resolving model URIs
 
-def resolve_model(uri: "str | Path", dst: "str | Path | None" = None, tracking_uri: str | None = None) -> Path:
+def resolve_model(uri: "str | Path", dst: "str | Path | None" = None, tracking_uri: str | None = None,
+                  timeout: float | None = None) -> Path:
     """A local directory holding a saved surrogate (``surrogates.load_model`` reads it).
 
     ``uri``: ``models:/NAME@ALIAS``, ``models:/NAME/VERSION``, ``runs:/RUN_ID/PATH`` or another
     MLflow artifact URI (downloaded to ``dst``, default a temporary directory), a local MLflow model
     directory (one with an ``MLmodel`` file), or a saved surrogate directory (returned as is).
-    ``tracking_uri``: the store to resolve against (default :func:`default_tracking_uri`).
-    Raises FileNotFoundError for a path that holds neither, ValueError for a URI MLflow cannot find.
+    ``tracking_uri``: the store to resolve against (default :func:`default_tracking_uri`); a server
+    must answer within ``timeout`` seconds (:func:`tracking_timeout`). A temporary directory is the
+    caller's to remove: :func:`resolved_model` does that. Raises FileNotFoundError for a path that
+    holds neither, ValueError for a URI MLflow cannot find, ConnectionError for a server that does not answer.
     """
     text = str(uri)
     if text.startswith(_MODEL_URI_SCHEMES):
         import mlflow
         from mlflow.exceptions import MlflowException
 
+        store = tracking_uri or default_tracking_uri()
+        check_server(store, timeout)
         os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")
-        mlflow.set_tracking_uri(tracking_uri or default_tracking_uri())
-        mlflow.set_registry_uri(tracking_uri or default_tracking_uri())
-        target = Path(dst) if dst is not None else Path(tempfile.mkdtemp(prefix="rbs-model-"))
+        mlflow.set_tracking_uri(store)
+        mlflow.set_registry_uri(store)
+        made = dst is None
+        target = Path(tempfile.mkdtemp(prefix="rbs-model-")) if made else Path(dst)
         target.mkdir(parents=True, exist_ok=True)
         try:
             local = mlflow.artifacts.download_artifacts(artifact_uri=text, dst_path=str(target))
+            return _surrogate_dir(Path(local), text)
         except MlflowException as exc:
+            if made:
+                shutil.rmtree(target, ignore_errors=True)
             raise ValueError(f"cannot resolve model {text!r} in {mlflow.get_tracking_uri()}: "
-                             f"{exc.message}") from None
-        return _surrogate_dir(Path(local), text)
+                             f"{one_line(exc.message)}") from None
+        except BaseException:
+            if made:
+                shutil.rmtree(target, ignore_errors=True)
+            raise
     path = Path(text).expanduser()
     if not path.exists():
         raise FileNotFoundError(f"no model at {text!r}: give a saved surrogate directory, an MLflow model "
                                 "directory or a models:/NAME@ALIAS, models:/NAME/VERSION or runs:/ URI")
     return _surrogate_dir(path, text)
+
+
+@contextmanager
+def resolved_model(uri: "str | Path", tracking_uri: str | None = None, timeout: float | None = None):
+    """:func:`resolve_model` as a context manager: yields the surrogate directory and removes the
+    temporary download (if one was made) on exit, so ``rbs predict --model models:/...`` leaves nothing."""
+    text = str(uri)
+    if not text.startswith(_MODEL_URI_SCHEMES):
+        yield resolve_model(text, tracking_uri=tracking_uri, timeout=timeout)
+        return
+    tmp = Path(tempfile.mkdtemp(prefix="rbs-model-"))
+    try:
+        yield resolve_model(text, dst=tmp, tracking_uri=tracking_uri, timeout=timeout)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def one_line(text: object) -> str:
+    """``text`` folded onto one line (MLflow's messages can span several)."""
+    return " ".join(str(text).split())
 
 
 def _surrogate_dir(path: Path, uri: str) -> Path:
@@ -337,7 +419,12 @@ def _surrogate_dir(path: Path, uri: str) -> Path:
     mlmodel = path / "MLmodel"
     if mlmodel.is_file():
         import yaml
-        spec = yaml.safe_load(mlmodel.read_text())
+        try:
+            spec = yaml.safe_load(mlmodel.read_text())
+        except (yaml.YAMLError, UnicodeDecodeError) as exc:
+            raise ValueError(f"{mlmodel}: not a readable MLmodel file ({one_line(exc)})") from None
+        if not isinstance(spec, dict):
+            raise ValueError(f"{mlmodel}: not an MLmodel file (holds no mapping)")
         rel = (spec.get("flavors", {}).get("python_function", {}).get("artifacts", {})
                .get(PYFUNC_ARTIFACT, {}).get("path"))
         if rel and (path / rel / "config.json").is_file():
@@ -354,4 +441,5 @@ def json_params(d: Mapping[str, Any]) -> dict[str, str]:
 
 __all__ = ["configure", "default_tracking_uri", "reproducibility_info", "git_commit", "library_versions",
            "log_step_metrics", "log_dataset", "frame_digest", "SurrogatePyfunc", "log_surrogate", "register",
-           "find_version", "champion", "promote_if_better", "resolve_model"]
+           "find_version", "champion", "promote_if_better", "resolve_model", "resolved_model", "check_server",
+           "tracking_timeout"]

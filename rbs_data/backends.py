@@ -8,14 +8,24 @@
 
 :meth:`Backend.map_unordered` keeps at most ``max_in_flight`` chunks submitted, pulling tasks
 lazily from an iterator, so a large sweep is streamed and never held in memory at once.
+
+No worker outlives its parent: each pool process asks the kernel for SIGKILL when its parent dies
+(``prctl(PR_SET_PDEATHSIG)`` on Linux) and runs a watchdog thread that exits the process once its
+parent process id changes (every platform, within :data:`WATCHDOG_INTERVAL_S`). Connecting to a Dask
+scheduler waits at most :data:`DASK_CONNECT_TIMEOUT_S` seconds (``RBS_DASK_TIMEOUT`` overrides it).
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
 import logging
+import math
 import multiprocessing as mp
 import os
+import signal
+import sys
+import threading
+import time
 from abc import ABC, abstractmethod
 from typing import Any, Callable, Iterable, Iterator
 
@@ -114,8 +124,53 @@ def _hold(seconds: float) -> None:
     time.sleep(seconds)
 
 
-def _init_process_worker() -> None:
-    import signal
+WATCHDOG_INTERVAL_S = 1.0        # how often a pool worker checks that its parent is alive [s]
+DASK_CONNECT_TIMEOUT_S = 10.0    # default wait for a Dask scheduler to answer [s]
+DASK_TIMEOUT_ENV = "RBS_DASK_TIMEOUT"
+PR_SET_PDEATHSIG = 1             # <linux/prctl.h>
+
+
+def dask_timeout(timeout: float | None = None) -> float:
+    """Seconds to wait for a Dask scheduler: ``timeout``, else ``$RBS_DASK_TIMEOUT``, else the default."""
+    where = "timeout"
+    if timeout is None:
+        raw = os.environ.get(DASK_TIMEOUT_ENV)
+        if raw is None or not raw.strip():
+            return DASK_CONNECT_TIMEOUT_S
+        where = f"${DASK_TIMEOUT_ENV}"
+        try:
+            timeout = float(raw)
+        except ValueError:
+            raise ValueError(f"{where} = {raw!r} is not a number of seconds") from None
+    if isinstance(timeout, bool) or not (math.isfinite(timeout) and timeout > 0):
+        raise ValueError(f"{where} = {timeout!r} must be a positive number of seconds")
+    return float(timeout)
+
+
+def die_with_parent(parent_pid: int, interval: float = WATCHDOG_INTERVAL_S) -> None:
+    """Make this process end when ``parent_pid`` does: a parent-death signal (Linux) and a watchdog thread."""
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no prctl: the watchdog remains
+            pass
+    if os.getppid() != parent_pid:      # the parent died before the signal was armed
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(interval)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="rbs-parent-watchdog", daemon=True).start()
+
+
+def _init_process_worker(parent_pid: int | None = None) -> None:
+    if parent_pid is not None:
+        die_with_parent(parent_pid)
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the parent's to handle
     # One numba/BLAS thread per process: the pool is the parallelism.
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
@@ -134,7 +189,7 @@ class ProcessBackend(Backend):
             raise ValueError(f"workers = {n_workers} must be >= 1 (0 runs in-process)")
         self.n_workers = n_workers
         self.pool = cf.ProcessPoolExecutor(max_workers=n_workers, mp_context=mp.get_context("spawn"),
-                                           initializer=_init_process_worker)
+                                           initializer=_init_process_worker, initargs=(os.getpid(),))
         # Start (and warm) every worker now rather than on demand, so start-up is paid here once.
         for fut in [self.pool.submit(_hold, 0.2) for _ in range(n_workers)]:
             fut.result()   # re-raises a worker that failed to start
@@ -165,11 +220,17 @@ class DaskBackend(Backend):
 
     name = "dask"
 
-    def __init__(self, address: str | None = None, n_workers: int | None = None):
+    def __init__(self, address: str | None = None, n_workers: int | None = None, timeout: float | None = None):
         from distributed import Client, LocalCluster
         self.cluster = None
         if address:
-            self.client = Client(address, timeout="30s")
+            wait = dask_timeout(timeout)
+            try:
+                self.client = Client(address, timeout=f"{wait}s")
+            except (OSError, TimeoutError) as exc:
+                raise ConnectionError(f"Dask scheduler {address} did not answer within {wait:g} s "
+                                      f"(set ${DASK_TIMEOUT_ENV} or --dask-timeout to wait longer): "
+                                      f"{' '.join(str(exc).split())[:200] or type(exc).__name__}") from None
         else:
             n = n_workers or os.cpu_count() or 1
             self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,

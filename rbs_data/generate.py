@@ -26,6 +26,19 @@ from .progress import GenerationProgress
 
 MAX_CHUNK = 64          # cases per chunk at most (a chunk is one part file)
 CHUNKS_PER_WORKER = 8   # aim for this many chunks per worker, for load balance
+# Cases one sweep may hold. Planning keeps every case id in memory (about 100 bytes each) and at
+# ~0.1 s per case a million cases is a day of 2-core compute; larger sweeps are refused up front.
+MAX_CASES = 1_000_000
+
+
+def check_size(sweep: SweepDefinition) -> int:
+    """The sweep's case count, or ValueError if it exceeds :data:`MAX_CASES` (checked before any allocation)."""
+    n = sweep.n_cases()
+    if n > MAX_CASES:
+        raise ValueError(f"sweep {sweep.name!r} has {n} cases ({sweep.n_points()} points x "
+                         f"{len(sweep.friction_models)} friction models), more than the limit {MAX_CASES} "
+                         "(rbs_data.generate.MAX_CASES); split it or lower design.n_samples / the grid's n")
+    return n
 
 
 @dataclass(frozen=True)
@@ -68,6 +81,7 @@ class Plan:
 def plan(sweep: "SweepDefinition | str | Path", out_dir: "str | Path") -> Plan:
     """How many of the sweep's cases ``out_dir`` already holds."""
     sweep = load_sweep(sweep)
+    check_size(sweep)
     done = existing_ids(Path(out_dir))
     ids = {c.case_id for c in iter_cases(sweep)}
     return Plan(len(ids), len(ids & done))
@@ -115,6 +129,7 @@ def generate(sweep: "SweepDefinition | str | Path", out_dir: "str | Path", *, wo
     """
     t0 = time.perf_counter()
     sweep = load_sweep(sweep)
+    check_size(sweep)
     if limit is not None and (isinstance(limit, bool) or limit < 0):
         raise ValueError(f"limit = {limit!r} must be an integer >= 0")
     if chunk_size is not None and chunk_size < 1:
@@ -135,14 +150,17 @@ def generate(sweep: "SweepDefinition | str | Path", out_dir: "str | Path", *, wo
         del sweep_ids
 
         own = backend is None and n_todo > 0
-        be = make_backend(workers, scheduler, dask_workers) if own else backend
-        size = chunk_size or auto_chunk_size(n_todo, be.n_workers if be else 1)
-
-        def make_task(model, cases):
-            return ChunkTask(model, cases, context, schema, freqs, sweep.spectra_channels)
-
+        be = backend
         n_done = n_failed = written = 0
+        size = chunk_size or 1
         try:
+            if own:
+                be = make_backend(workers, scheduler, dask_workers)
+            size = chunk_size or auto_chunk_size(n_todo, be.n_workers if be else 1)
+
+            def make_task(model, cases):
+                return ChunkTask(model, cases, context, schema, freqs, sweep.spectra_channels)
+
             if n_todo:
                 tasks = _chunks(sweep, context, done, limit, size, make_task)
                 with GenerationProgress(n_todo, f"{sweep.name} [{be.name} x{be.n_workers}]", progress) as bar:
@@ -152,8 +170,10 @@ def generate(sweep: "SweepDefinition | str | Path", out_dir: "str | Path", *, wo
                         n_failed += res.n_failed
                         bar.advance(res.cases.num_rows, res.n_failed)
         except BaseException:
-            if own:
+            if own and be is not None:
                 _abort(be)
+            if n_done == 0:
+                writer.abandon_if_empty()   # a run that committed nothing leaves no new directory behind
             raise
         else:
             if own:

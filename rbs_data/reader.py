@@ -14,7 +14,7 @@ import pyarrow.dataset as ds
 import pyarrow.parquet as pq
 
 from .schema import PARTITION, STATUSES, check_schema_version, decode_metadata, spectrum_column
-from .storage import CASES, SIGNALS, arrow_dataset, disk_usage, part_files, read_manifest
+from .storage import CASES, SIGNALS, disk_usage, part_files, read_manifest, read_part_schema, read_parts
 from .sweep import SweepDefinition
 
 _CONSISTENT_KEYS = (b"rbs.schema_version", b"rbs.solver_version", b"rbs.sweep_fingerprint", b"rbs.frequencies_hz")
@@ -69,11 +69,11 @@ def _checked_parts(root: Path) -> tuple[list[Path], dict[str, Any], pa.Schema]:
     files = part_files(root, CASES)
     if not files:
         raise FileNotFoundError(f"{root} holds no case files (expected {CASES}/{PARTITION}=*/part-*.parquet)")
-    first_schema = pq.read_schema(files[0])
+    first_schema = read_part_schema(files[0], root)
     first = first_schema.metadata or {}
     check_schema_version(decode_metadata(first), str(files[0]))
     for f in files[1:]:
-        raw = pq.read_schema(f).metadata or {}
+        raw = read_part_schema(f, root).metadata or {}
         if any(raw.get(k) != first.get(k) for k in _CONSISTENT_KEYS):
             check_schema_version(decode_metadata(raw), str(f))
             bad = [k.decode() for k in _CONSISTENT_KEYS if raw.get(k) != first.get(k)]
@@ -159,7 +159,7 @@ def read_dataset(path: "str | Path", filters: Any = None, columns: Iterable[str]
     if st is not None:
         expr = st if expr is None else (expr & st)
     load = list(ALWAYS) + frame_cols + [stored[ch] for ch in channels]
-    table = arrow_dataset(root, files=files).to_table(columns=load, filter=expr)
+    table = read_parts(root, files, columns=load, filter=expr)
     table = table.sort_by("case_id")
     ids = table.column("case_id")
     if len(pc.unique(ids)) != len(ids):
@@ -177,7 +177,7 @@ def read_signals(path: "str | Path", case_ids: Iterable[str] | None = None) -> d
     if not files:
         return {}
     expr = None if case_ids is None else pc.field("case_id").isin(list(case_ids))
-    table = arrow_dataset(root, SIGNALS, files).to_table(filter=expr)
+    table = read_parts(root, files, SIGNALS, filter=expr)
     out: dict[str, dict[str, np.ndarray]] = {}
     names = [n for n in table.column_names if n not in ("case_id", PARTITION)]
     for i, cid in enumerate(table.column("case_id").to_pylist()):

@@ -194,6 +194,10 @@ class OperatingPoint(_Validated):
 
 
 INITIAL_CONDITIONS = ("equilibrium", "paper")
+# Time steps one simulation may take: t_end / dt. The analysed window and the stored signals hold one
+# value per step and channel (8 bytes each), so 2e7 steps (200 s at the paper's dt = 1e-5 s, 100 times
+# its 2 s) keep a simulation's arrays within a few GB; more is refused before anything is allocated.
+MAX_STEPS = 20_000_000
 
 
 @dataclass(frozen=True)
@@ -214,6 +218,10 @@ class SimulationSettings(_Validated):
     store_signals: bool = field(default=False, metadata=dict(doc="return the analysed time signals"))
 
     def _check(self) -> None:
+        if self.n_steps > MAX_STEPS:
+            raise ParameterError(f"settings.t_end / dt = {self.t_end:g} s / {self.dt:g} s = {self.n_steps:.3g} "
+                                 f"steps, more than the limit {MAX_STEPS:.3g} (solver.params.MAX_STEPS); "
+                                 "shorten t_end or increase dt")
         if not self.t_settle < self.t_end:
             raise ParameterError(f"settings.t_settle = {self.t_settle!r} s must be below t_end = {self.t_end!r} s")
         n_window = round((self.t_end - self.t_settle) / self.dt)

@@ -17,7 +17,16 @@ from scipy.optimize import least_squares
 from .errors import EquilibriumError, ParameterError
 from .geometry import BearingConstants, ball_angles, ball_contacts, bearing_constants
 from .layout import N_DOF, N_STATE, masses
-from .params import RotorBearingSystem
+from .params import OperatingPoint, RotorBearingSystem, SimulationSettings, field_info
+
+# The loads a bearing may be given are the operating point's external-force range [N]
+# (solver.params.OperatingPoint.force_*), so the static and the dynamic solver accept the same inputs.
+LOAD_BOUND = float(field_info(OperatingPoint(), "force_x")["hi"])
+# Tilting moment bound [N m]: LOAD_BOUND on a 1 m lever (beyond any bearing of the parameter ranges).
+MOMENT_BOUND = LOAD_BOUND * 1.0
+# An equilibrium whose displacement (m) or tilt (rad) exceeds this is refused: the same guard, with the
+# same default, as the dynamics' divergence check (solver.params.SimulationSettings.max_displacement).
+MAX_DISPLACEMENT = SimulationSettings.__dataclass_fields__["max_displacement"].default
 
 STRIBECK_FACTOR = 4.37   # Q_max ~ 4.37 F_r / Z for zero clearance (Stribeck); used for the initial guess only
 RESIDUAL_TOL = 1e-11     # relative residual at which Newton polishing stops
@@ -98,15 +107,23 @@ def _newton_polish(fun, x, scale, tol=RESIDUAL_TOL, max_iter=30):
 
 
 def solve_bearing(system: RotorBearingSystem, radial_load: float = 0.0, axial_load: float = 0.0,
-                  moment: float = 0.0, theta0: float = 0.0) -> BearingEquilibrium:
+                  moment: float = 0.0, theta0: float = 0.0,
+                  max_displacement: float = MAX_DISPLACEMENT) -> BearingEquilibrium:
     """Equilibrium of one bearing of ``system`` under loads applied to its inner ring.
 
-    ``radial_load`` [N] acts along +x, ``axial_load`` [N] along +z, the tilting ``moment`` [N m]
-    about +y; the outer ring is fixed. ``theta0`` [rad] places ball 1 (0: under the radial load).
+    ``radial_load`` [N] acts along +x, ``axial_load`` [N] along +z (each within +-:data:`LOAD_BOUND`),
+    the tilting ``moment`` [N m] about +y (within +-:data:`MOMENT_BOUND`); the outer ring is fixed.
+    ``theta0`` [rad] places ball 1 (0: under the radial load). An equilibrium with a displacement, or a
+    tilt times the pitch radius, beyond ``max_displacement`` [m] (default: the dynamics' divergence limit) raises
+    :class:`EquilibriumError`: the bearing does not carry that load within its elastic contacts.
     """
-    for name, value in (("radial_load", radial_load), ("axial_load", axial_load), ("moment", moment)):
+    for name, value, bound, unit in (("radial_load", radial_load, LOAD_BOUND, "N"),
+                                     ("axial_load", axial_load, LOAD_BOUND, "N"),
+                                     ("moment", moment, MOMENT_BOUND, "N m")):
         if not math.isfinite(value):
             raise ParameterError(f"{name} = {value!r} must be finite")
+        if abs(value) > bound:
+            raise ParameterError(f"{name} = {value:g} {unit} is out of range; allowed [{-bound:g}, {bound:g}] {unit}")
     bc = bearing_constants(system.bearing, system.material)
     if radial_load == 0 and axial_load == 0 and moment == 0:
         raise ParameterError("radial_load, axial_load and moment are all 0: the unloaded bearing has "
@@ -129,6 +146,13 @@ def solve_bearing(system: RotorBearingSystem, radial_load: float = 0.0, axial_lo
     x, res = _newton_polish(residual, sol.x * scale, scale)
     if not res < 1e-9:
         raise EquilibriumError(f"bearing equilibrium did not converge (relative residual {res:.3g})")
+    # translations [m], and the tilts as the displacement they give at the pitch radius [m]
+    worst = float(max(np.abs(x[:3]).max(), np.abs(x[3:]).max() * 0.5 * system.bearing.pitch_diameter))
+    if not worst <= max_displacement:
+        raise EquilibriumError(
+            f"bearing equilibrium under F_r = {radial_load:g} N, F_a = {axial_load:g} N, M = {moment:g} N m "
+            f"needs a ring displacement of {worst:.3g} m, beyond the limit {max_displacement:g} m "
+            "(settings.max_displacement, the dynamics' divergence guard): more load than the bearing carries")
     q, ca, sa, _ = _contacts(x, bc, cos_t, sin_t)
     return BearingEquilibrium((x[0], x[1], x[2]), (x[3], x[4]), th, q, np.arctan2(sa, ca), res)
 

@@ -51,13 +51,39 @@ def test_bearing_json(capsys):
     (("simulate", "--speed", "-5"), "operating.speed_rpm = -5.0 is out of range"),
     (("simulate", "--friction", "coulomb"), "unknown friction model 'coulomb'; known: none, palmgren"),
     (("simulate", "--set", "bearing.bogus=3"), "unknown parameter 'bearing.bogus'"),
-    (("simulate", "--set", "bearing.width"), "expected PATH=VALUE"),
+    (("simulate", "--set", "bearing.width"), "Invalid value for '--set': 'bearing.width' must look like KEY=VALUE"),
+    (("simulate", "--set", "bearing.width=wide"), "Invalid value for '--set': 'bearing.width=wide': 'wide' is not a"),
+    (("friction", "--speed", "inf"), "Invalid value for '--speed': 'inf' is not a finite number"),
+    (("friction", "--speed", "fast"), "Invalid value for '--speed'"),
+    (("friction", "--radial", "1e9"), "--radial = 1e+09 N is out of range; allowed [-1e+06, 1e+06] N"),
+    (("bearing", "--radial", "1e9"), "radial_load = 1e+09 N is out of range; allowed [-1e+06, 1e+06] N"),
+    (("bearing", "--axial", "-1e7"), "axial_load = -1e+07 N is out of range"),
+    (("bearing", "--radial", "1e6"), "beyond the limit 0.001 m (settings.max_displacement"),
+    (("simulate", "--dt", "1e-8", "--t-end", "1000"), "steps, more than the limit 2e+07"),
     (("simulate", "--preset", "turbo"), "unknown settings preset 'turbo'"),
     (("bearing",), "no unique equilibrium"),
     (("simulate", "--dt", "1e-3", "--t-end", "0.5", "--t-settle", "0.1", "--friction", "none"), "Nyquist"),
 ])
 def test_bad_input_is_one_line_and_nonzero(capsys, args, fragment):
     code, out, err = run(capsys, *args)
-    assert code != 0
+    assert code == 2
     assert fragment in err
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_help_keeps_bracketed_units_and_defaults(capsys):
+    """rich markup is off: '[r/min]' and '[default: ...]' reach the help text (issue 13.2)."""
+    code, out, _ = run(capsys, "friction", "--help")
+    assert code == 0
+    assert "shaft speed [r/min]" in out and "[default: 3000.0]" in out
+
+
+def test_bearing_text_output_keeps_units(capsys):
+    code, out, _ = run(capsys, "bearing", "--radial", "100")
+    assert code == 0
+    assert "displacement [um]:" in out and "angle [deg]" in out
+
+
+def test_rbs_alone_prints_help_and_exits_0(capsys):
+    code, out, err = run(capsys)
+    assert code == 0 and "Usage: rbs" in out and err == ""

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import List, Optional
 
 import typer
 
 from ..cli import app
+from .options import FLOAT
 
-dataset_app = typer.Typer(no_args_is_help=True, help="Inspect and plot generated datasets.")
+dataset_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None, help="Inspect and plot generated datasets.")
 app.add_typer(dataset_app, name="dataset")
 
 
@@ -23,6 +25,8 @@ def generate_cmd(
                                           help="local worker processes [default: all cores; 0: in-process]"),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786"),
     dask_local: Optional[int] = typer.Option(None, "--dask-local", help="start a Dask LocalCluster of N workers"),
+    dask_timeout: Optional[float] = typer.Option(None, "--dask-timeout", help="seconds to wait for the --scheduler "
+                                                 "to answer [default: $RBS_DASK_TIMEOUT or 10]", **FLOAT),
     limit: Optional[int] = typer.Option(None, "--limit", help="compute at most N of the missing cases"),
     chunk_size: Optional[int] = typer.Option(None, "--chunk-size", help="cases per chunk / part file [default: auto]"),
     dry_run: bool = typer.Option(False, "--dry-run", help="validate the sweep and count cases; compute nothing"),
@@ -30,9 +34,16 @@ def generate_cmd(
     as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
 ) -> None:
     """Run a sweep into a partitioned Parquet dataset; computes only the cases not yet in OUT."""
+    from rbs_data.backends import DASK_TIMEOUT_ENV
+    from rbs_data.backends import dask_timeout as checked_dask_timeout
     from rbs_data.generate import generate, plan
     from rbs_data.sweep import load_sweep
 
+    if dask_timeout is not None:
+        if not dask_timeout > 0:
+            raise ValueError(f"--dask-timeout = {dask_timeout:g} must be a positive number of seconds")
+        os.environ[DASK_TIMEOUT_ENV] = repr(dask_timeout)    # read where the scheduler is contacted
+    checked_dask_timeout()   # a bad $RBS_DASK_TIMEOUT is refused before any work
     definition = load_sweep(sweep)
     if dry_run:
         p = plan(definition, out)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-import subprocess
+import os
 import sys
 from pathlib import Path
 from typing import List, Optional
@@ -11,6 +11,11 @@ from typing import List, Optional
 import typer
 
 from ..cli import app
+from .options import FLOAT, LEVEL, NUMBER_KV, assignments, no_new_empty_dirs
+
+# Sizes the design loop accepts: its map holds one prediction per cell and friction model.
+MAX_GRID_CELLS = 1_000_000      # speed x load cells (a 1000 x 1000 map)
+MAX_CHECK_RUNS = 1_000          # solver runs per friction model checking the map
 
 TRACKING_HELP = "MLflow tracking URI [default: $MLFLOW_TRACKING_URI or sqlite:///./mlflow.db]"
 
@@ -139,10 +144,11 @@ def ui_cmd(port: int = typer.Option(5000, "--port", "-p", help="port on 127.0.0.
                                 "pass --tracking-uri")
     cmd = ui_command(uri, port)
     typer.echo(f"MLflow UI for {uri} on http://127.0.0.1:{port} (Ctrl-C to stop)", err=True)
-    try:
-        subprocess.run(cmd, check=False)
-    except KeyboardInterrupt:
-        pass
+    sys.stdout.flush()
+    sys.stderr.flush()
+    # Replace this process with the server: a signal to this PID (Ctrl-C, SIGTERM) reaches MLflow,
+    # which forwards it to its workers; no rbs process is left to outlive or orphan it.
+    os.execv(cmd[0], cmd)
 
 
 @app.command("reproduce-paper")
@@ -170,14 +176,14 @@ def reproduce_paper_cmd(
 @app.command("design-loop")
 def design_loop_cmd(
     model: str = typer.Argument(..., help="model: saved directory, MLflow model directory or models:/NAME@ALIAS"),
-    limit: float = typer.Option(..., "--limit", help="upper limit of the target [its unit; rad/s² for θ̈]"),
+    limit: float = typer.Option(..., "--limit", help="upper limit of the target [its unit; rad/s² for θ̈]", **FLOAT),
     target: str = typer.Option("rms_theta_x_ddot", "--target", help="rms_/ptp_ output to keep below the limit"),
     load: str = typer.Option("operating.force_z", "--load", help="load input for the second axis"),
     fixed: List[str] = typer.Option([], "--fixed", help="other input held fixed, e.g. --fixed operating.force_x=50 "
-                                                        "[default: middle of its range]"),
+                                                        "[default: middle of its range]", **NUMBER_KV),
     speed_points: int = typer.Option(31, "--speed-points", help="grid points in speed"),
     load_points: int = typer.Option(31, "--load-points", help="grid points in load"),
-    level: float = typer.Option(0.9, "--level", help="central interval level"),
+    level: float = typer.Option(0.9, "--level", help="central interval level, in (0, 1)", **LEVEL),
     check: int = typer.Option(2, "--check", help="solver runs per friction model to check the map (0: none)"),
     out: Path = typer.Option(Path("rbs_outputs/design_loop"), "--out", "-o", help="output directory"),
     tracking_uri: Optional[str] = typer.Option(None, "--tracking-uri", help=TRACKING_HELP),
@@ -188,28 +194,27 @@ def design_loop_cmd(
 
     from ..config import DesignLoopConfig
     from ..design_loop import run_design_loop
-    from ..tracking import resolve_model
+    from ..tracking import resolved_model
 
-    fixed_values = {}
-    for item in fixed:
-        if "=" not in item:
-            raise ValueError(f"--fixed {item!r} must look like path=value")
-        k, v = item.split("=", 1)
-        try:
-            fixed_values[k.strip()] = float(v)
-        except ValueError:
-            raise ValueError(f"--fixed {item!r}: {v!r} is not a number") from None
+    fixed_values = {k: float(v) for k, v in assignments(fixed, "--fixed").items()}
     for name, v, lo in (("--speed-points", speed_points, 2), ("--load-points", load_points, 2), ("--check", check, 0)):
         if v < lo:
             raise ValueError(f"{name} = {v} must be >= {lo}")
-    mdl = load_model(resolve_model(model, tracking_uri=tracking_uri))
+    if speed_points * load_points > MAX_GRID_CELLS:
+        raise ValueError(f"--speed-points x --load-points = {speed_points} x {load_points} = "
+                         f"{speed_points * load_points} grid cells exceeds the limit {MAX_GRID_CELLS}")
+    if check > MAX_CHECK_RUNS:
+        raise ValueError(f"--check = {check} solver runs per friction model exceeds the limit {MAX_CHECK_RUNS}")
+    with resolved_model(model, tracking_uri=tracking_uri) as local:
+        mdl = load_model(local)
     sweep_dict = mdl.training_metadata_.get("sweep")
     if not isinstance(sweep_dict, dict):
         raise ValueError("the model's training metadata has no sweep; the solver check needs it")
     sweep = rbs_data.SweepDefinition.from_dict(sweep_dict, source="the model's training sweep")
     dl = DesignLoopConfig(True, None, target, limit, load, speed_points, load_points, level,
                           tuple(sorted(fixed_values.items())), check)
-    s = run_design_loop(mdl, dl, sweep, out)
+    with no_new_empty_dirs(out):
+        s = run_design_loop(mdl, dl, sweep, out)
     for m, f in s["fractions"].items():
         typer.echo(f"{m:<12} safe {f['safe']:6.1%}  uncertain {f['uncertain']:6.1%}  unsafe {f['unsafe']:6.1%}")
     if s["checks"]:

@@ -12,25 +12,30 @@ from rich.console import Console
 from rich.table import Table
 
 from ..cli import app
+from .options import FLOAT, NUMBER_KV, assignments
 
-console = Console()
+# markup off: "[um]", "[deg]" and the like are units, not rich styles
+console = Console(markup=False)
 
 SET_HELP = "override a parameter of the set, PATH=VALUE (e.g. bearing.diametral_clearance=1e-5); repeatable"
 
 
-def _system(parameter_set: str, overrides: list[str]):
+def _system(parameter_set: str, overrides: list):
+    """The named parameter set with the ``--set PATH=VALUE`` overrides applied (and validated)."""
     import solver
     system = solver.parameter_set(parameter_set)
-    updates = {}
-    for item in overrides or []:
-        path, sep, value = item.partition("=")
-        if not sep:
-            raise ValueError(f"--set {item!r}: expected PATH=VALUE")
-        try:
-            updates[path.strip()] = int(value) if value.strip().isdigit() else float(value)
-        except ValueError:
-            raise ValueError(f"--set {item!r}: {value!r} is not a number") from None
+    updates = assignments(overrides, "--set")
     return solver.replace_path(system, updates) if updates else system
+
+
+def _check_loads(**loads: float) -> None:
+    """Refuse a load outside the operating point's range of external forces (the solver's bounds)."""
+    import solver
+    md = solver.field_info(solver.OperatingPoint(), "force_x")
+    for flag, value in loads.items():
+        if not md["lo"] <= value <= md["hi"]:
+            raise ValueError(f"--{flag} = {value:g} N is out of range; allowed [{md['lo']:g}, {md['hi']:g}] N "
+                             "(the bounds of operating.force_*)")
 
 
 def _models(friction: str) -> list[str]:
@@ -45,19 +50,19 @@ def _models(friction: str) -> list[str]:
 
 @app.command()
 def simulate(
-    speed: float = typer.Option(3000.0, help="shaft speed [r/min]"),
-    fx: float = typer.Option(50.0, help="external load F_x [N]"),
-    fy: float = typer.Option(50.0, help="external load F_y [N]"),
-    fz: float = typer.Option(50.0, help="external axial load F_z [N] (the preload comes on top)"),
+    speed: float = typer.Option(3000.0, help="shaft speed [r/min]", **FLOAT),
+    fx: float = typer.Option(50.0, help="external load F_x [N]", **FLOAT),
+    fy: float = typer.Option(50.0, help="external load F_y [N]", **FLOAT),
+    fz: float = typer.Option(50.0, help="external axial load F_z [N] (the preload comes on top)", **FLOAT),
     friction: str = typer.Option("none", help="friction model, a comma list, or 'all'"),
     sharing: str = typer.Option("load", help="traction sharing between balls: load | uniform"),
     preset: str = typer.Option("paper", help="settings preset: paper (dt 1e-5 s, 2 s) | fast"),
-    dt: Optional[float] = typer.Option(None, help="time step [s] (overrides the preset)"),
-    t_end: Optional[float] = typer.Option(None, help="simulated time [s]"),
-    t_settle: Optional[float] = typer.Option(None, help="discarded initial time [s]"),
+    dt: Optional[float] = typer.Option(None, help="time step [s] (overrides the preset)", **FLOAT),
+    t_end: Optional[float] = typer.Option(None, help="simulated time [s]", **FLOAT),
+    t_settle: Optional[float] = typer.Option(None, help="discarded initial time [s]", **FLOAT),
     initial: Optional[str] = typer.Option(None, help="equilibrium | paper"),
     parameter_set: str = typer.Option("liu2021", help="named parameter set"),
-    set_: list[str] = typer.Option([], "--set", help=SET_HELP),
+    set_: list[str] = typer.Option([], "--set", help=SET_HELP, **NUMBER_KV),
     as_json: bool = typer.Option(False, "--json", help="print every output as JSON"),
     spectra: bool = typer.Option(False, help="with --json, include the spectra"),
     plot: Optional[Path] = typer.Option(None, help="write time-signal and spectrum PNGs into this folder"),
@@ -108,17 +113,19 @@ def simulate(
 
 @app.command("friction")
 def friction_cmd(
-    speed: float = typer.Option(3000.0, help="shaft speed [r/min]"),
-    radial: float = typer.Option(50.0, help="radial bearing load F_r [N]"),
-    axial: float = typer.Option(35.0, help="axial bearing load F_a [N]"),
+    speed: float = typer.Option(3000.0, help="shaft speed [r/min]", **FLOAT),
+    radial: float = typer.Option(50.0, help="radial bearing load F_r [N]", **FLOAT),
+    axial: float = typer.Option(35.0, help="axial bearing load F_a [N]", **FLOAT),
     model: str = typer.Option("all", help="friction model, a comma list, or 'all'"),
     parameter_set: str = typer.Option("liu2021", help="named parameter set"),
-    set_: list[str] = typer.Option([], "--set", help=SET_HELP),
+    set_: list[str] = typer.Option([], "--set", help=SET_HELP, **NUMBER_KV),
     as_json: bool = typer.Option(False, "--json", help="print as JSON"),
 ):
     """Friction torque of one bearing for each model at given loads, speed and lubricant."""
     import solver
     system = _system(parameter_set, set_)
+    solver.OperatingPoint(speed_rpm=speed)   # the speed's range is the operating point's
+    _check_loads(radial=radial, axial=axial)
     out = {}
     for m in _models(model):
         t = solver.bearing_friction_torque(m, system, speed, radial, axial)
@@ -139,11 +146,11 @@ def friction_cmd(
 
 @app.command()
 def bearing(
-    radial: float = typer.Option(0.0, help="radial load on the inner ring along +x [N]"),
-    axial: float = typer.Option(0.0, help="axial load along +z [N]"),
-    moment: float = typer.Option(0.0, help="tilting moment about +y [N m]"),
+    radial: float = typer.Option(0.0, help="radial load on the inner ring along +x [N]", **FLOAT),
+    axial: float = typer.Option(0.0, help="axial load along +z [N]", **FLOAT),
+    moment: float = typer.Option(0.0, help="tilting moment about +y [N m]", **FLOAT),
     parameter_set: str = typer.Option("liu2021", help="named parameter set"),
-    set_: list[str] = typer.Option([], "--set", help=SET_HELP),
+    set_: list[str] = typer.Option([], "--set", help=SET_HELP, **NUMBER_KV),
     as_json: bool = typer.Option(False, "--json", help="print as JSON"),
 ):
     """Quasi-static equilibrium of one bearing: ring displacement, tilt, ball loads, contact angles."""

@@ -11,6 +11,7 @@ from typing import List, Optional
 import typer
 
 from ..cli import app
+from .options import FLOAT, JSON_KV, LEVEL, NUMBER_KV, assignments
 
 OPTION_PATHS = {"speed": "operating.speed_rpm", "fx": "operating.force_x", "fy": "operating.force_y",
                 "fz": "operating.force_z"}
@@ -32,21 +33,6 @@ def _warnings_as_lines():
                 warnings.showwarning(w.message, w.category, w.filename, w.lineno)
 
 
-def _parse_assignments(items: List[str], what: str) -> dict:
-    """``key=value`` pairs; values parsed as JSON where they are JSON (numbers, lists, true/false)."""
-    out = {}
-    for item in items or []:
-        if "=" not in item:
-            raise ValueError(f"{what} {item!r} must look like key=value")
-        key, raw = item.split("=", 1)
-        try:
-            value = json.loads(raw)
-        except json.JSONDecodeError:
-            value = raw
-        out[key.strip()] = value
-    return out
-
-
 @app.command("train")
 def train_cmd(
     dataset: List[Path] = typer.Argument(..., help="dataset directory written by `rbs generate` (several are "
@@ -55,9 +41,9 @@ def train_cmd(
     out: Path = typer.Option(..., "--out", "-o", help="model directory (config.json + weights)"),
     seed: Optional[int] = typer.Option(None, "--seed", help="seed of the model (and of an ensemble's members)"),
     params: List[str] = typer.Option([], "--set", help="hyperparameter, e.g. --set max_epochs=500 "
-                                                       "--set hidden=[64,64] (repeatable)"),
+                                                       "--set hidden=[64,64] (repeatable)", **JSON_KV),
     member: List[str] = typer.Option([], "--member", help="ensemble member hyperparameter, e.g. "
-                                                          "--member hidden=[128,128] (repeatable)"),
+                                                          "--member hidden=[128,128] (repeatable)", **JSON_KV),
     max_cases: Optional[int] = typer.Option(None, "--max-cases", help="train on a seeded random subset of N cases"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
     as_json: bool = typer.Option(False, "--json", help="print the training summary as JSON"),
@@ -66,8 +52,8 @@ def train_cmd(
     from surrogates.api import TrainJob, train_model
     from surrogates.models import make_model
 
-    hyper = _parse_assignments(params, "--set")
-    member_params = _parse_assignments(member, "--member")
+    hyper = assignments(params, "--set")
+    member_params = assignments(member, "--member")
     if member_params and model != "ensemble":
         raise ValueError("--member applies to --model ensemble only")
     if quiet and model == "mlp":
@@ -103,7 +89,7 @@ def evaluate_cmd(
     design: Optional[str] = typer.Option(None, "--design", help="lhs or sobol [default: not the training design]"),
     baseline: List[Path] = typer.Option([], "--baseline", help="saved baseline model to compare (repeatable)"),
     workers: Optional[int] = typer.Option(None, "--workers", "-w", help="solver processes [default: all cores]"),
-    level: float = typer.Option(0.9, "--level", help="interval level for the coverage"),
+    level: float = typer.Option(0.9, "--level", help="interval level for the coverage, in (0, 1)", **LEVEL),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
     as_json: bool = typer.Option(False, "--json", help="print the targets as JSON"),
 ) -> None:
@@ -133,16 +119,19 @@ def predict_cmd(
                                             "model URI: models:/NAME@ALIAS, models:/NAME/VERSION, runs:/ID/PATH"),
     tracking_uri: Optional[str] = typer.Option(None, "--tracking-uri", help="MLflow store to resolve --model "
                                                "against (default: MLFLOW_TRACKING_URI or ./mlflow.db)"),
-    speed: Optional[float] = typer.Option(None, "--speed", help="shaft speed [r/min]"),
-    fx: Optional[float] = typer.Option(None, "--fx", help="external load F_x [N]"),
-    fy: Optional[float] = typer.Option(None, "--fy", help="external load F_y [N]"),
-    fz: Optional[float] = typer.Option(None, "--fz", help="external (axial) load F_z [N]"),
+    tracking_timeout: Optional[float] = typer.Option(None, "--tracking-timeout", help="seconds to wait for a "
+                                                     "tracking server [default: $RBS_TRACKING_TIMEOUT or 10]",
+                                                     **FLOAT),
+    speed: Optional[float] = typer.Option(None, "--speed", help="shaft speed [r/min]", **FLOAT),
+    fx: Optional[float] = typer.Option(None, "--fx", help="external load F_x [N]", **FLOAT),
+    fy: Optional[float] = typer.Option(None, "--fy", help="external load F_y [N]", **FLOAT),
+    fz: Optional[float] = typer.Option(None, "--fz", help="external (axial) load F_z [N]", **FLOAT),
     friction: Optional[str] = typer.Option(None, "--friction", help="friction model the surrogate was trained on"),
     params: List[str] = typer.Option([], "--param", help="another input by path, e.g. "
-                                                         "--param bearing.diametral_clearance=6e-6"),
+                                                         "--param bearing.diametral_clearance=6e-6", **NUMBER_KV),
     spectrum: bool = typer.Option(False, "--spectrum", help="include the predicted spectra (with --json)"),
     interval: Optional[float] = typer.Option(None, "--interval", help="add a central interval, e.g. 0.9 "
-                                                                      "(ensemble, gp)"),
+                                                                      "(ensemble, gp)", **LEVEL),
     strict: bool = typer.Option(False, "--strict", help="refuse to extrapolate outside the training ranges"),
     as_json: bool = typer.Option(False, "--json", help="print as JSON"),
 ) -> None:
@@ -153,13 +142,12 @@ def predict_cmd(
     if (model_dir is None) == (model_uri is None):
         raise ValueError("give the model either as MODEL_DIR or as --model URI (exactly one)")
     source = model_dir if model_dir is not None else model_uri
-    if model_uri is not None or str(source).startswith(("models:/", "runs:/")):
-        from ..tracking import resolve_model
-        source = resolve_model(source, tracking_uri=tracking_uri)
-    mdl = load_model(source)
+    from ..tracking import resolved_model
+    with resolved_model(source, tracking_uri=tracking_uri, timeout=tracking_timeout) as local:
+        mdl = load_model(local)     # fully in memory: the temporary download is removed on exit
     given = {"speed": speed, "fx": fx, "fy": fy, "fz": fz}
     cond = {OPTION_PATHS[opt]: v for opt, v in given.items() if v is not None}
-    for k, v in _parse_assignments(params, "--param").items():
+    for k, v in assignments(params, "--param").items():
         cond[k] = float(v)
     if friction is not None:
         cond["friction_model"] = friction
