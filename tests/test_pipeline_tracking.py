@@ -81,3 +81,71 @@ def test_best_model_choice():
     assert _best(outs, higher_is_better=True) == "a"
     with pytest.raises(ValueError, match="no model produced a finite"):
         _best({"c": o("c", math.nan)}, False)
+
+
+def closed_port() -> int:
+    """A localhost TCP port nobody listens on (bound, then released)."""
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_unreachable_tracking_server_fails_fast_naming_what_was_awaited(capsys):
+    """Issue 13.6: a closed port is reported in one line with the stated timeout (no MLflow retries)."""
+    from pipelines.cli import main
+    uri = f"http://127.0.0.1:{closed_port()}"
+    with pytest.raises(ConnectionError, match=r"MLflow tracking server .* did not answer within 0.5 s"):
+        tracking.check_server(uri, timeout=0.5)
+    assert main(["predict", "--model", "models:/m@champion", "--tracking-uri", uri, "--tracking-timeout", "0.5",
+                 "--speed", "1000"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: MLflow tracking server {uri} did not answer within 0.5 s") and "\n" not in err
+
+
+def test_tracking_timeout_from_env(monkeypatch):
+    monkeypatch.setenv(tracking.TRACKING_TIMEOUT_ENV, "2.5")
+    assert tracking.tracking_timeout() == 2.5
+    monkeypatch.setenv(tracking.TRACKING_TIMEOUT_ENV, "soon")
+    with pytest.raises(ValueError, match=r"\$RBS_TRACKING_TIMEOUT = 'soon' is not a number of seconds"):
+        tracking.tracking_timeout()
+    with pytest.raises(ValueError, match="must be a positive number"):
+        tracking.tracking_timeout(0.0)
+    monkeypatch.delenv(tracking.TRACKING_TIMEOUT_ENV)
+    assert tracking.tracking_timeout() == tracking.TRACKING_TIMEOUT_S
+
+
+def test_logged_model_needs_no_pickle_and_predict_leaves_no_temporary(tmp_path, monkeypatch, capsys):
+    """Issue 13.7/13.5: the pyfunc model is logged from code (no pickle among its artifacts),
+    mlflow.pyfunc.load_model predicts like the saved surrogate, and `rbs predict --model runs:/...`
+    removes its download."""
+    import tempfile
+
+    import mlflow
+
+    from pipelines.cli import main
+    from surrogates import load_model, make_model, save_model
+    from surrogates.synthetic import synthetic_dataset
+
+    monkeypatch.chdir(tmp_path)
+    model = make_model("hgb", max_iter=10).fit(synthetic_dataset(40, seed=1))
+    save_model(model, tmp_path / "saved")
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    tracking.configure(uri, experiment="no-pickle", workdir=tmp_path)
+    query = pd.DataFrame({"operating.speed_rpm": [2000.0, 3000.0], "operating.force_z": [10.0, 40.0],
+                          "friction_model": ["none", "skf"]})
+    with mlflow.start_run() as run:
+        info = tracking.log_surrogate(model, tmp_path / "saved", query)
+    files = [p for p in (tmp_path / "mlruns").rglob("*") if p.is_file()]
+    assert any(p.name == "pyfunc_model.py" for p in files)
+    assert not [p for p in files if p.suffix in (".pkl", ".pickle") or "cloudpickle" in p.name]
+    got = mlflow.pyfunc.load_model(info.model_uri).predict(query)
+    np.testing.assert_allclose(got.to_numpy(), load_model(tmp_path / "saved").predict(query), rtol=1e-12)
+
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
+    capsys.readouterr()
+    assert main(["predict", "--model", f"runs:/{run.info.run_id}/model", "--tracking-uri", uri,
+                 "--speed", "2000", "--fz", "10", "--friction", "none", "--json"]) == 0
+    assert list(scratch.iterdir()) == []
