@@ -27,8 +27,17 @@ class Terminated(KeyboardInterrupt):
     are shut down and nothing half-written is committed."""
 
 
+_TERMINATED = []     # set by the SIGTERM handler: typer may turn the interrupt into exit code 130
+
+
 def _on_sigterm(signum, frame) -> None:
+    _TERMINATED.append(signum)
     raise Terminated()
+
+
+def _terminated() -> int:
+    print("error: terminated", file=sys.stderr)
+    return 128 + signal.SIGTERM
 
 
 def _click_exceptions() -> tuple[type[BaseException], ...]:
@@ -78,14 +87,14 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signal.SIGTERM, _on_sigterm)
     except ValueError:      # not the main thread (e.g. called from a test's worker thread)
         previous = None
+    _TERMINATED.clear()
     try:
         rv = registered_app(args=argv, standalone_mode=False, prog_name="rbs")
     except typer.Exit as exc:
-        return exc.exit_code
-    except Terminated:
-        print("error: terminated", file=sys.stderr)
-        return 128 + signal.SIGTERM
+        return _terminated() if _TERMINATED else exc.exit_code
     except (typer.Abort, KeyboardInterrupt):
+        if _TERMINATED:
+            return _terminated()
         print("error: interrupted", file=sys.stderr)
         return 130
     except Exception as exc:  # noqa: BLE001 - the CLI's contract is one line, not a traceback
@@ -103,6 +112,8 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+    if _TERMINATED:
+        return _terminated()
     # typer returns an exit code (130 for Ctrl-C) rather than raising in non-standalone mode
     return rv if isinstance(rv, int) else 0
 
