@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import warnings
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -201,7 +202,9 @@ def _read_weights(wpath: Path) -> dict:
         raise CorruptFileError(f"{wpath}: the weights file is empty (0 bytes)")
     try:
         if wpath.suffix == ".pt":
-            arrays = torch.load(wpath, map_location="cpu", weights_only=True)
+            with warnings.catch_warnings():     # torch warns about foreign pickle protocols: the error says it
+                warnings.simplefilter("ignore")
+                arrays = torch.load(wpath, map_location="cpu", weights_only=True)
         else:
             with np.load(wpath, allow_pickle=False) as z:
                 arrays = {k: z[k] for k in z.files}
