@@ -126,3 +126,113 @@ def test_info_summarises(tiny_dataset):
     assert info["output_ranges"]["rms_theta_x_ddot"] == [data.frame["rms_theta_x_ddot"].min(),
                                                          data.frame["rms_theta_x_ddot"].max()]
     assert isinstance(data.frame, pd.DataFrame)
+
+
+@pytest.fixture(scope="module")
+def signals_dataset(tmp_path_factory):
+    path = tmp_path_factory.mktemp("sig") / "ds"
+    generate(tiny_sweep(store_signals=True, friction_models=["none"]), path, workers=0, progress=False)
+    return path
+
+
+def test_plain_tools_read_the_cases_only(signals_dataset):
+    """Issue 13.8: with signals stored, pandas.read_parquet(root) and pyarrow.dataset(root) return the
+    case rows alone (signals live under _signals, a path pyarrow skips), with the friction model."""
+    import pyarrow.dataset as ds
+
+    from rbs_data.reader import read_signals
+    from rbs_data.storage import SIGNALS
+
+    assert (signals_dataset / SIGNALS).is_dir() and not (signals_dataset / "signals").exists()
+    ours = read_dataset(signals_dataset, status="all", spectra=False).frame
+    plain = pd.read_parquet(signals_dataset)
+    assert len(plain) == len(ours) and set(plain["case_id"]) == set(ours["case_id"])
+    assert set(plain["friction_model"].astype(str)) == {"none"} and "time" not in plain.columns
+    table = ds.dataset(signals_dataset, format="parquet", partitioning="hive").to_table(columns=["case_id"])
+    assert table.num_rows == len(ours)
+    sig = pd.read_parquet(signals_dataset / SIGNALS)
+    assert set(sig["case_id"]) == set(read_signals(signals_dataset))
+
+
+def test_old_signals_layout_is_read_and_migrated(signals_dataset, tmp_path):
+    """A dataset written before the _signals layout (signals/) reads as before; the next writer moves it."""
+    from rbs_data.reader import read_signals
+    from rbs_data.storage import LEGACY_SIGNALS, SIGNALS
+
+    old = tmp_path / "old"
+    shutil.copytree(signals_dataset, old)
+    (old / SIGNALS).rename(old / LEGACY_SIGNALS)
+    want = read_signals(signals_dataset)
+    got = read_signals(old)
+    assert set(got) == set(want) and all(np.array_equal(got[c]["time"], want[c]["time"]) for c in want)
+    summary = generate(tiny_sweep(store_signals=True, friction_models=["none"]), old, workers=0, progress=False)
+    assert summary.n_computed == 0
+    assert (old / SIGNALS).is_dir() and not (old / LEGACY_SIGNALS).exists()
+    assert set(read_signals(old)) == set(want)
+
+
+@pytest.mark.parametrize("damage, fragment", [
+    (lambda p: p.write_bytes(b""), "the dataset part file is empty (0 bytes)"),
+    (lambda p: p.write_bytes(p.read_bytes()[:100]), "the dataset part file is not a readable Parquet file"),
+    (lambda p: p.write_bytes(b"PAR1" + b"\x00" * 64 + b"PAR1"), "the dataset part file is not a readable Parquet"),
+])
+def test_damaged_part_file_is_named(tiny_dataset, tmp_path, damage, fragment):
+    from rbs_data.jsonfile import CorruptFileError
+    from rbs_data.storage import existing_ids
+
+    path, _ = tiny_dataset
+    copy = tmp_path / "copy"
+    shutil.copytree(path, copy)
+    bad = part_files(copy)[-1]
+    damage(bad)
+    for call in (lambda: read_dataset(copy), lambda: existing_ids(copy), lambda: dataset_info(copy)):
+        with pytest.raises(CorruptFileError) as err:
+            call()
+        assert str(err.value).startswith(f"{bad}: {fragment}")
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ("", "the dataset manifest is empty (0 bytes)"),
+    ("{", "the dataset manifest is not valid JSON (Expecting property name enclosed in double quotes at line 1, "
+          "column 2)"),
+    ("[]", "the dataset manifest holds a JSON list, expected an object"),
+    ('{"schema_version": 1}', "the dataset manifest lacks solver_version, sweep_fingerprint, sweep"),
+])
+def test_damaged_manifest_is_named(tiny_dataset, tmp_path, text, fragment):
+    from rbs_data.jsonfile import CorruptFileError
+
+    path, sweep = tiny_dataset
+    copy = tmp_path / "copy"
+    shutil.copytree(path, copy)
+    (copy / MANIFEST).write_text(text)
+    with pytest.raises(CorruptFileError, match="the dataset manifest"):
+        dataset_info(copy)
+    with pytest.raises(CorruptFileError) as err:
+        generate(sweep, copy, workers=0, progress=False)
+    assert str(err.value) == f"{copy / MANIFEST}: {fragment}"
+
+
+def test_atomic_json_leaves_no_temporary_and_replaces(tmp_path):
+    from rbs_data.jsonfile import read_json_object, write_json_atomic
+
+    target = tmp_path / "run.json"
+    write_json_atomic({"a": 1}, target)
+    write_json_atomic({"a": 2}, target, indent=1)
+    assert read_json_object(target) == {"a": 2} and [p.name for p in tmp_path.iterdir()] == ["run.json"]
+    with pytest.raises(ValueError):
+        write_json_atomic({"a": float("nan")}, target)      # strict JSON by default
+    assert read_json_object(target) == {"a": 2} and [p.name for p in tmp_path.iterdir()] == ["run.json"]
+
+
+def test_oversized_sweep_is_refused_before_allocating(tmp_path):
+    from rbs_data.generate import MAX_CASES, plan
+
+    d = {"name": "big", "friction_models": ["none"],
+         "design": {"kind": "lhs", "n_samples": 10 ** 9},
+         "parameters": {"operating.speed_rpm": {"low": 1000.0, "high": 2000.0}}}
+    from rbs_data.sweep import SweepDefinition
+    big = SweepDefinition.from_dict(d)
+    for call in (lambda: plan(big, tmp_path / "ds"), lambda: generate(big, tmp_path / "ds", workers=0)):
+        with pytest.raises(ValueError, match=f"1000000000 cases .* more than the limit {MAX_CASES}"):
+            call()
+    assert not (tmp_path / "ds").exists()
