@@ -73,7 +73,7 @@ def _usage_error(exc: BaseException) -> int:
 
 
 def _register() -> None:
-    from .commands import data_cmds, solver_cmds, surrogate_cmds, run_cmds  # noqa: F401
+    from .commands import data_cmds, run_cmds, solver_cmds, surrogate_cmds  # noqa: F401
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -100,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:  # noqa: BLE001 - the CLI's contract is one line, not a traceback
         if isinstance(exc, _click_exceptions()):
             return _usage_error(exc)
-        from solver.errors import SimulationDiverged, EquilibriumError
+        from solver.errors import EquilibriumError, SimulationDiverged
         if isinstance(exc, USER_ERRORS + (SimulationDiverged, EquilibriumError, MemoryError)):
             msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
             if isinstance(exc, MemoryError):

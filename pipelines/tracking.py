@@ -25,10 +25,11 @@ import subprocess
 import sys
 import tempfile
 import warnings
+from collections.abc import Iterable, Mapping
 from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 import numpy as np
 

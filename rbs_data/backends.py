@@ -27,7 +27,8 @@ import sys
 import threading
 import time
 from abc import ABC, abstractmethod
-from typing import Any, Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
+from typing import Any
 
 
 class Backend(ABC):
@@ -42,7 +43,7 @@ class Backend(ABC):
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def close(self) -> None:
+    def close(self) -> None:  # noqa: B027 - optional hook: a backend without resources needs none
         """Release workers / cluster."""
 
     @abstractmethod

@@ -12,17 +12,17 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Iterator
 
 from .backends import Backend, check_backend_args, make_backend
 from .cases import CaseContext, iter_cases
+from .progress import GenerationProgress
 from .schema import case_schema, dataset_metadata, frequency_axis
 from .storage import DatasetWriter, existing_ids
 from .sweep import SweepDefinition, load_sweep
 from .worker import ChunkTask, run_chunk
-from .progress import GenerationProgress
 
 MAX_CHUNK = 64          # cases per chunk at most (a chunk is one part file)
 CHUNKS_PER_WORKER = 8   # aim for this many chunks per worker, for load balance

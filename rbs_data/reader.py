@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -13,7 +14,7 @@ import pyarrow.compute as pc
 import pyarrow.dataset as ds
 import pyarrow.parquet as pq
 
-from .schema import PARTITION, STATUSES, check_schema_version, decode_metadata, spectrum_column
+from .schema import PARTITION, STATUSES, check_schema_version, decode_metadata
 from .storage import CASES, SIGNALS, disk_usage, part_files, read_manifest, read_part_schema, read_parts
 from .sweep import SweepDefinition
 

@@ -198,8 +198,7 @@ def solve_system(p: np.ndarray, bc: BearingConstants, t: float = 0.0) -> SystemE
     dynamics start from.
     """
     from .integrate import evaluate_rhs
-    from .layout import (P_AF, P_AL, P_AR, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_KH, P_MR, P_OMEGA_C,
-                         P_THETA0)
+    from .layout import P_AF, P_AL, P_AR, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_KH, P_MR, P_OMEGA_C, P_THETA0
 
     m = masses(p)
     mr = p[P_MR]

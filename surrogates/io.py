@@ -14,10 +14,12 @@ import json
 import math
 import os
 import warnings
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
+
 
 class CorruptFileError(ValueError):
     """A saved model's file exists but cannot be read or does not fit; the message names the file."""

@@ -195,7 +195,8 @@ GENERATE = [
     Case("gen-chunk-zero", ("generate", "s.toml", "--out", "ds", "--chunk-size", "0"), "chunk_size = 0 must be >= 1",
          files=(("s.toml", sweep_text()),)),
     Case("gen-scheduler", ("generate", "s.toml", "--out", "ds", "--scheduler", f"tcp://127.0.0.1:{PORT}",
-                           "--dask-timeout", "0.5"), f"Dask scheduler tcp://127.0.0.1:{PORT} did not answer within 0.5 s",
+                           "--dask-timeout", "0.5"),
+         f"Dask scheduler tcp://127.0.0.1:{PORT} did not answer within 0.5 s",
          files=(("s.toml", sweep_text()),)),
     Case("gen-dask-timeout", ("generate", "s.toml", "--out", "ds", "--dask-timeout", "0"),
          "--dask-timeout = 0 must be a positive", files=(("s.toml", sweep_text()),)),
@@ -252,7 +253,8 @@ PREDICT = [
     Case("pred-none", ("predict", "--speed", "1"), "give the model either as MODEL_DIR or as --model"),
     Case("pred-both", ("predict", "{M}", "--model", "{M}", "--speed", "1"), "exactly one"),
     Case("pred-missing", ("predict", "nothing", "--speed", "1"), "no model at 'nothing'"),
-    Case("pred-config-empty", ("predict", "{C:config-empty}", "--speed", "1"), "config.json: the model config is empty"),
+    Case("pred-config-empty", ("predict", "{C:config-empty}", "--speed", "1"),
+         "config.json: the model config is empty"),
     Case("pred-config-garbage", ("predict", "{C:config-garbage}", "--speed", "1"), "config.json: the model config is "
          "not valid JSON"),
     Case("pred-config-list", ("predict", "{C:config-list}", "--speed", "1"), "config.json: the model config holds a "

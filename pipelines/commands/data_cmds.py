@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import List, Optional
 
 import typer
 
@@ -21,14 +20,14 @@ def generate_cmd(
     sweep: str = typer.Argument(..., help="sweep file (.toml/.yaml) or the name of a shipped sweep "
                                           "(see `rbs dataset sweeps`)"),
     out: Path = typer.Option(..., "--out", "-o", help="dataset directory (created; re-running resumes)"),
-    workers: Optional[int] = typer.Option(None, "--workers", "-w",
+    workers: int | None = typer.Option(None, "--workers", "-w",
                                           help="local worker processes [default: all cores; 0: in-process]"),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786"),
-    dask_local: Optional[int] = typer.Option(None, "--dask-local", help="start a Dask LocalCluster of N workers"),
-    dask_timeout: Optional[float] = typer.Option(None, "--dask-timeout", help="seconds to wait for the --scheduler "
+    scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786"),
+    dask_local: int | None = typer.Option(None, "--dask-local", help="start a Dask LocalCluster of N workers"),
+    dask_timeout: float | None = typer.Option(None, "--dask-timeout", help="seconds to wait for the --scheduler "
                                                  "to answer [default: $RBS_DASK_TIMEOUT or 10]", **FLOAT),
-    limit: Optional[int] = typer.Option(None, "--limit", help="compute at most N of the missing cases"),
-    chunk_size: Optional[int] = typer.Option(None, "--chunk-size", help="cases per chunk / part file [default: auto]"),
+    limit: int | None = typer.Option(None, "--limit", help="compute at most N of the missing cases"),
+    chunk_size: int | None = typer.Option(None, "--chunk-size", help="cases per chunk / part file [default: auto]"),
     dry_run: bool = typer.Option(False, "--dry-run", help="validate the sweep and count cases; compute nothing"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
     as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
@@ -105,11 +104,12 @@ def info_cmd(path: Path = typer.Argument(..., help="dataset directory"),
 @dataset_app.command("plot")
 def plot_cmd(path: Path = typer.Argument(..., help="dataset directory"),
              out: Path = typer.Option(..., "--out", "-o", help="directory for the PNG figures"),
-             x: Optional[List[str]] = typer.Option(None, "--x", help="x-axis input column(s) "
+             x: list[str] | None = typer.Option(None, "--x", help="x-axis input column(s) "
                                                    "[default: every varied input]"),
              yscale: str = typer.Option("auto", "--yscale", help="auto, linear or log")) -> None:
     """Paper Fig. 4/5 style panels: RMS and PTP of theta_x'' and theta_y'' per friction model."""
     from rbs_data.reader import read_dataset
+
     from ..dataset_plots import plot_dataset
 
     data = read_dataset(path, spectra=False)

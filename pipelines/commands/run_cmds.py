@@ -6,7 +6,6 @@ import json
 import os
 import sys
 from pathlib import Path
-from typing import List, Optional
 
 import typer
 
@@ -20,7 +19,7 @@ MAX_CHECK_RUNS = 1_000          # solver runs per friction model checking the ma
 TRACKING_HELP = "MLflow tracking URI [default: $MLFLOW_TRACKING_URI or sqlite:///./mlflow.db]"
 
 
-def _backend_overrides(workers: Optional[int], scheduler: Optional[str], dask_local: Optional[int]) -> dict:
+def _backend_overrides(workers: int | None, scheduler: str | None, dask_local: int | None) -> dict:
     given = {k: v for k, v in (("workers", workers), ("scheduler", scheduler), ("dask_workers", dask_local))
              if v is not None}
     if len(given) > 1:
@@ -32,15 +31,15 @@ def _backend_overrides(workers: Optional[int], scheduler: Optional[str], dask_lo
 
 @app.command("run")
 def run_cmd(
-    config: Optional[str] = typer.Argument(None, help="pipeline config (.toml) or a shipped config's name "
+    config: str | None = typer.Argument(None, help="pipeline config (.toml) or a shipped config's name "
                                                       "(see `rbs configs`) [default: default]"),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help="output directory [default: the config's "
+    out: Path | None = typer.Option(None, "--out", "-o", help="output directory [default: the config's "
                                                                  "output_dir or rbs_outputs/<name>]"),
-    tracking_uri: Optional[str] = typer.Option(None, "--tracking-uri", help=TRACKING_HELP),
-    workers: Optional[int] = typer.Option(None, "--workers", "-w", help="local solver processes "
+    tracking_uri: str | None = typer.Option(None, "--tracking-uri", help=TRACKING_HELP),
+    workers: int | None = typer.Option(None, "--workers", "-w", help="local solver processes "
                                                                         "[default: all cores; 0: in-process]"),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786"),
-    dask_local: Optional[int] = typer.Option(None, "--dask-local", help="start a Dask LocalCluster of N workers"),
+    scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786"),
+    dask_local: int | None = typer.Option(None, "--dask-local", help="start a Dask LocalCluster of N workers"),
     retrain: bool = typer.Option(False, "--retrain", help="refit models even when a saved one has the same "
                                                           "fingerprint"),
     dry_run: bool = typer.Option(False, "--dry-run", help="validate the config and show the plan; do no work"),
@@ -132,7 +131,7 @@ def ui_command(tracking_uri: str, port: int) -> list[str]:
 
 @app.command("ui")
 def ui_cmd(port: int = typer.Option(5000, "--port", "-p", help="port on 127.0.0.1"),
-           tracking_uri: Optional[str] = typer.Option(None, "--tracking-uri", help=TRACKING_HELP)) -> None:
+           tracking_uri: str | None = typer.Option(None, "--tracking-uri", help=TRACKING_HELP)) -> None:
     """Start the MLflow UI on http://127.0.0.1:PORT for the tracking store (Ctrl-C stops it)."""
     from ..tracking import default_tracking_uri
     uri = tracking_uri or default_tracking_uri()
@@ -156,11 +155,11 @@ def reproduce_paper_cmd(
     out: Path = typer.Option(Path("rbs_outputs/paper"), "--out", "-o", help="output directory"),
     preset: str = typer.Option("fast", "--preset", help="solver settings: fast (minutes) or paper "
                                                         "(dt 1e-5 s, 2 s; the paper's)"),
-    workers: Optional[int] = typer.Option(None, "--workers", "-w", help="local solver processes [default: all cores]"),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address"),
-    dask_local: Optional[int] = typer.Option(None, "--dask-local", help="start a Dask LocalCluster of N workers"),
+    workers: int | None = typer.Option(None, "--workers", "-w", help="local solver processes [default: all cores]"),
+    scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address"),
+    dask_local: int | None = typer.Option(None, "--dask-local", help="start a Dask LocalCluster of N workers"),
     track: bool = typer.Option(True, "--track/--no-track", help="log the run to MLflow (experiment rbs-paper)"),
-    tracking_uri: Optional[str] = typer.Option(None, "--tracking-uri", help=TRACKING_HELP),
+    tracking_uri: str | None = typer.Option(None, "--tracking-uri", help=TRACKING_HELP),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bars"),
 ) -> None:
     """The paper's section 3 with the four friction models: Figures 2–5 analogues and summary.md."""
@@ -179,14 +178,14 @@ def design_loop_cmd(
     limit: float = typer.Option(..., "--limit", help="upper limit of the target [its unit; rad/s² for θ̈]", **FLOAT),
     target: str = typer.Option("rms_theta_x_ddot", "--target", help="rms_/ptp_ output to keep below the limit"),
     load: str = typer.Option("operating.force_z", "--load", help="load input for the second axis"),
-    fixed: List[str] = typer.Option([], "--fixed", help="other input held fixed, e.g. --fixed operating.force_x=50 "
+    fixed: list[str] = typer.Option([], "--fixed", help="other input held fixed, e.g. --fixed operating.force_x=50 "
                                                         "[default: middle of its range]", **NUMBER_KV),
     speed_points: int = typer.Option(31, "--speed-points", help="grid points in speed"),
     load_points: int = typer.Option(31, "--load-points", help="grid points in load"),
     level: float = typer.Option(0.9, "--level", help="central interval level, in (0, 1)", **LEVEL),
     check: int = typer.Option(2, "--check", help="solver runs per friction model to check the map (0: none)"),
     out: Path = typer.Option(Path("rbs_outputs/design_loop"), "--out", "-o", help="output directory"),
-    tracking_uri: Optional[str] = typer.Option(None, "--tracking-uri", help=TRACKING_HELP),
+    tracking_uri: str | None = typer.Option(None, "--tracking-uri", help=TRACKING_HELP),
 ) -> None:
     """Operating region (speed × load) where the predicted target stays below LIMIT, per friction model."""
     import rbs_data

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 from dataclasses import replace
 from pathlib import Path
-from typing import Optional
 
 import typer
 from rich.console import Console
@@ -57,15 +56,15 @@ def simulate(
     friction: str = typer.Option("none", help="friction model, a comma list, or 'all'"),
     sharing: str = typer.Option("load", help="traction sharing between balls: load | uniform"),
     preset: str = typer.Option("paper", help="settings preset: paper (dt 1e-5 s, 2 s) | fast"),
-    dt: Optional[float] = typer.Option(None, help="time step [s] (overrides the preset)", **FLOAT),
-    t_end: Optional[float] = typer.Option(None, help="simulated time [s]", **FLOAT),
-    t_settle: Optional[float] = typer.Option(None, help="discarded initial time [s]", **FLOAT),
-    initial: Optional[str] = typer.Option(None, help="equilibrium | paper"),
+    dt: float | None = typer.Option(None, help="time step [s] (overrides the preset)", **FLOAT),
+    t_end: float | None = typer.Option(None, help="simulated time [s]", **FLOAT),
+    t_settle: float | None = typer.Option(None, help="discarded initial time [s]", **FLOAT),
+    initial: str | None = typer.Option(None, help="equilibrium | paper"),
     parameter_set: str = typer.Option("liu2021", help="named parameter set"),
     set_: list[str] = typer.Option([], "--set", help=SET_HELP, **NUMBER_KV),
     as_json: bool = typer.Option(False, "--json", help="print every output as JSON"),
     spectra: bool = typer.Option(False, help="with --json, include the spectra"),
-    plot: Optional[Path] = typer.Option(None, help="write time-signal and spectrum PNGs into this folder"),
+    plot: Path | None = typer.Option(None, help="write time-signal and spectrum PNGs into this folder"),
 ):
     """Simulate one operating point and print RMS, PTP, peaks and friction statistics."""
     import solver
@@ -161,8 +160,8 @@ def bearing(
     if as_json:
         typer.echo(json.dumps(d, indent=2))
         return
-    console.print(f"displacement [um]: " + ", ".join(f"{1e6 * v:.4f}" for v in d["displacement_m"]))
-    console.print(f"tilt [mrad]: " + ", ".join(f"{1e3 * v:.5f}" for v in d["tilt_rad"]))
+    console.print("displacement [um]: " + ", ".join(f"{1e6 * v:.4f}" for v in d["displacement_m"]))
+    console.print("tilt [mrad]: " + ", ".join(f"{1e3 * v:.5f}" for v in d["tilt_rad"]))
     table = Table(title=f"ball loads (max {d['max_ball_load_N']:.4g} N, {d['loaded_balls']} loaded)")
     for col in ("ball", "angle [deg]", "load [N]", "contact angle [deg]"):
         table.add_column(col, justify="right")

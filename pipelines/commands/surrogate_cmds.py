@@ -6,7 +6,6 @@ import json
 import warnings
 from contextlib import contextmanager
 from pathlib import Path
-from typing import List, Optional
 
 import typer
 
@@ -35,16 +34,16 @@ def _warnings_as_lines():
 
 @app.command("train")
 def train_cmd(
-    dataset: List[Path] = typer.Argument(..., help="dataset directory written by `rbs generate` (several are "
+    dataset: list[Path] = typer.Argument(..., help="dataset directory written by `rbs generate` (several are "
                                                    "joined: same inputs and settings, ranges united)"),
     model: str = typer.Option("mlp", "--model", "-m", help="architecture: mlp, ensemble, gp or hgb"),
     out: Path = typer.Option(..., "--out", "-o", help="model directory (config.json + weights)"),
-    seed: Optional[int] = typer.Option(None, "--seed", help="seed of the model (and of an ensemble's members)"),
-    params: List[str] = typer.Option([], "--set", help="hyperparameter, e.g. --set max_epochs=500 "
+    seed: int | None = typer.Option(None, "--seed", help="seed of the model (and of an ensemble's members)"),
+    params: list[str] = typer.Option([], "--set", help="hyperparameter, e.g. --set max_epochs=500 "
                                                        "--set hidden=[64,64] (repeatable)", **JSON_KV),
-    member: List[str] = typer.Option([], "--member", help="ensemble member hyperparameter, e.g. "
+    member: list[str] = typer.Option([], "--member", help="ensemble member hyperparameter, e.g. "
                                                           "--member hidden=[128,128] (repeatable)", **JSON_KV),
-    max_cases: Optional[int] = typer.Option(None, "--max-cases", help="train on a seeded random subset of N cases"),
+    max_cases: int | None = typer.Option(None, "--max-cases", help="train on a seeded random subset of N cases"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
     as_json: bool = typer.Option(False, "--json", help="print the training summary as JSON"),
 ) -> None:
@@ -82,13 +81,13 @@ def train_cmd(
 def evaluate_cmd(
     model_dir: Path = typer.Argument(..., help="saved model directory"),
     out: Path = typer.Option(..., "--out", "-o", help="report directory (report.md, PNGs, metrics.json)"),
-    fresh: Optional[int] = typer.Option(None, "--fresh", help="run the solver on about N new cases (N rounded up "
+    fresh: int | None = typer.Option(None, "--fresh", help="run the solver on about N new cases (N rounded up "
                                                               "to a multiple of the friction models)"),
-    dataset: Optional[Path] = typer.Option(None, "--dataset", help="evaluate on this fresh dataset instead"),
-    seed: Optional[int] = typer.Option(None, "--seed", help="seed of the fresh design [default: training seed + 1]"),
-    design: Optional[str] = typer.Option(None, "--design", help="lhs or sobol [default: not the training design]"),
-    baseline: List[Path] = typer.Option([], "--baseline", help="saved baseline model to compare (repeatable)"),
-    workers: Optional[int] = typer.Option(None, "--workers", "-w", help="solver processes [default: all cores]"),
+    dataset: Path | None = typer.Option(None, "--dataset", help="evaluate on this fresh dataset instead"),
+    seed: int | None = typer.Option(None, "--seed", help="seed of the fresh design [default: training seed + 1]"),
+    design: str | None = typer.Option(None, "--design", help="lhs or sobol [default: not the training design]"),
+    baseline: list[Path] = typer.Option([], "--baseline", help="saved baseline model to compare (repeatable)"),
+    workers: int | None = typer.Option(None, "--workers", "-w", help="solver processes [default: all cores]"),
     level: float = typer.Option(0.9, "--level", help="interval level for the coverage, in (0, 1)", **LEVEL),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
     as_json: bool = typer.Option(False, "--json", help="print the targets as JSON"),
@@ -114,23 +113,23 @@ def evaluate_cmd(
 
 @app.command("predict")
 def predict_cmd(
-    model_dir: Optional[str] = typer.Argument(None, help="saved model directory (or use --model)"),
-    model_uri: Optional[str] = typer.Option(None, "--model", help="a saved model directory or an MLflow "
+    model_dir: str | None = typer.Argument(None, help="saved model directory (or use --model)"),
+    model_uri: str | None = typer.Option(None, "--model", help="a saved model directory or an MLflow "
                                             "model URI: models:/NAME@ALIAS, models:/NAME/VERSION, runs:/ID/PATH"),
-    tracking_uri: Optional[str] = typer.Option(None, "--tracking-uri", help="MLflow store to resolve --model "
+    tracking_uri: str | None = typer.Option(None, "--tracking-uri", help="MLflow store to resolve --model "
                                                "against (default: MLFLOW_TRACKING_URI or ./mlflow.db)"),
-    tracking_timeout: Optional[float] = typer.Option(None, "--tracking-timeout", help="seconds to wait for a "
+    tracking_timeout: float | None = typer.Option(None, "--tracking-timeout", help="seconds to wait for a "
                                                      "tracking server [default: $RBS_TRACKING_TIMEOUT or 10]",
                                                      **FLOAT),
-    speed: Optional[float] = typer.Option(None, "--speed", help="shaft speed [r/min]", **FLOAT),
-    fx: Optional[float] = typer.Option(None, "--fx", help="external load F_x [N]", **FLOAT),
-    fy: Optional[float] = typer.Option(None, "--fy", help="external load F_y [N]", **FLOAT),
-    fz: Optional[float] = typer.Option(None, "--fz", help="external (axial) load F_z [N]", **FLOAT),
-    friction: Optional[str] = typer.Option(None, "--friction", help="friction model the surrogate was trained on"),
-    params: List[str] = typer.Option([], "--param", help="another input by path, e.g. "
+    speed: float | None = typer.Option(None, "--speed", help="shaft speed [r/min]", **FLOAT),
+    fx: float | None = typer.Option(None, "--fx", help="external load F_x [N]", **FLOAT),
+    fy: float | None = typer.Option(None, "--fy", help="external load F_y [N]", **FLOAT),
+    fz: float | None = typer.Option(None, "--fz", help="external (axial) load F_z [N]", **FLOAT),
+    friction: str | None = typer.Option(None, "--friction", help="friction model the surrogate was trained on"),
+    params: list[str] = typer.Option([], "--param", help="another input by path, e.g. "
                                                          "--param bearing.diametral_clearance=6e-6", **NUMBER_KV),
     spectrum: bool = typer.Option(False, "--spectrum", help="include the predicted spectra (with --json)"),
-    interval: Optional[float] = typer.Option(None, "--interval", help="add a central interval, e.g. 0.9 "
+    interval: float | None = typer.Option(None, "--interval", help="add a central interval, e.g. 0.9 "
                                                                       "(ensemble, gp)", **LEVEL),
     strict: bool = typer.Option(False, "--strict", help="refuse to extrapolate outside the training ranges"),
     as_json: bool = typer.Option(False, "--json", help="print as JSON"),
