@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import (BarColumn, MofNCompleteColumn, Progress, ProgressColumn, TextColumn,
                            TimeElapsedColumn, TimeRemainingColumn)
 from rich.text import Text
@@ -26,7 +27,8 @@ class GenerationProgress:
                                       TextColumn("cases, [red]{task.fields[failed]} failed"), _RateColumn(),
                                       TimeElapsedColumn(), TextColumn("elapsed,"), TimeRemainingColumn(), TextColumn("left"),
                                       console=Console(stderr=True), transient=False)
-            self._task = self._progress.add_task(description, total=total, failed=0)
+            # the description is text ("default [processes x2]"), not rich markup
+            self._task = self._progress.add_task(escape(description), total=total, failed=0)
 
     def __enter__(self) -> "GenerationProgress":
         if self._progress is not None:

@@ -149,3 +149,23 @@ def test_logged_model_needs_no_pickle_and_predict_leaves_no_temporary(tmp_path, 
     assert main(["predict", "--model", f"runs:/{run.info.run_id}/model", "--tracking-uri", uri,
                  "--speed", "2000", "--fz", "10", "--friction", "none", "--json"]) == 0
     assert list(scratch.iterdir()) == []
+
+
+def test_ui_replaces_itself_with_the_server(tmp_path, monkeypatch):
+    """Issue 13.5: `rbs ui` execs MLflow (no rbs parent left to outlive or orphan the server)."""
+    from pipelines.cli import main
+
+    (tmp_path / "mlflow.db").write_bytes(b"")
+    calls = []
+
+    def fake_execv(path, argv):
+        calls.append((path, argv))
+        raise SystemExit(0)
+
+    monkeypatch.setattr("os.execv", fake_execv)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
+    with pytest.raises(SystemExit):
+        main(["ui", "--port", "5123"])
+    (path, argv), = calls
+    assert path == sys.executable and argv[1:4] == ["-m", "mlflow", "ui"] and argv[-1] == "5123"
