@@ -4,8 +4,15 @@ from __future__ import annotations
 
 from rich.console import Console
 from rich.markup import escape
-from rich.progress import (BarColumn, MofNCompleteColumn, Progress, ProgressColumn, TextColumn,
-                           TimeElapsedColumn, TimeRemainingColumn)
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    ProgressColumn,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 from rich.text import Text
 
 
@@ -25,7 +32,8 @@ class GenerationProgress:
         if self.enabled:
             self._progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                                       TextColumn("cases, [red]{task.fields[failed]} failed"), _RateColumn(),
-                                      TimeElapsedColumn(), TextColumn("elapsed,"), TimeRemainingColumn(), TextColumn("left"),
+                                      TimeElapsedColumn(), TextColumn("elapsed,"), TimeRemainingColumn(),
+                                      TextColumn("left"),
                                       console=Console(stderr=True), transient=False)
             # the description is text ("default [processes x2]"), not rich markup
             self._task = self._progress.add_task(escape(description), total=total, failed=0)
