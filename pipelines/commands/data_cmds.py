@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
-from typing import List, Optional
 
 import typer
 
 from ..cli import app
+from .options import FLOAT
 
-dataset_app = typer.Typer(no_args_is_help=True, help="Inspect and plot generated datasets.")
+dataset_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None, help="Inspect and plot generated datasets.")
 app.add_typer(dataset_app, name="dataset")
 
 
@@ -19,20 +20,29 @@ def generate_cmd(
     sweep: str = typer.Argument(..., help="sweep file (.toml/.yaml) or the name of a shipped sweep "
                                           "(see `rbs dataset sweeps`)"),
     out: Path = typer.Option(..., "--out", "-o", help="dataset directory (created; re-running resumes)"),
-    workers: Optional[int] = typer.Option(None, "--workers", "-w",
+    workers: int | None = typer.Option(None, "--workers", "-w",
                                           help="local worker processes [default: all cores; 0: in-process]"),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786"),
-    dask_local: Optional[int] = typer.Option(None, "--dask-local", help="start a Dask LocalCluster of N workers"),
-    limit: Optional[int] = typer.Option(None, "--limit", help="compute at most N of the missing cases"),
-    chunk_size: Optional[int] = typer.Option(None, "--chunk-size", help="cases per chunk / part file [default: auto]"),
+    scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786"),
+    dask_local: int | None = typer.Option(None, "--dask-local", help="start a Dask LocalCluster of N workers"),
+    dask_timeout: float | None = typer.Option(None, "--dask-timeout", help="seconds to wait for the --scheduler "
+                                                 "to answer [default: $RBS_DASK_TIMEOUT or 10]", **FLOAT),
+    limit: int | None = typer.Option(None, "--limit", help="compute at most N of the missing cases"),
+    chunk_size: int | None = typer.Option(None, "--chunk-size", help="cases per chunk / part file [default: auto]"),
     dry_run: bool = typer.Option(False, "--dry-run", help="validate the sweep and count cases; compute nothing"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
     as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
 ) -> None:
     """Run a sweep into a partitioned Parquet dataset; computes only the cases not yet in OUT."""
+    from rbs_data.backends import DASK_TIMEOUT_ENV
+    from rbs_data.backends import dask_timeout as checked_dask_timeout
     from rbs_data.generate import generate, plan
     from rbs_data.sweep import load_sweep
 
+    if dask_timeout is not None:
+        if not dask_timeout > 0:
+            raise ValueError(f"--dask-timeout = {dask_timeout:g} must be a positive number of seconds")
+        os.environ[DASK_TIMEOUT_ENV] = repr(dask_timeout)    # read where the scheduler is contacted
+    checked_dask_timeout()   # a bad $RBS_DASK_TIMEOUT is refused before any work
     definition = load_sweep(sweep)
     if dry_run:
         p = plan(definition, out)
@@ -94,11 +104,12 @@ def info_cmd(path: Path = typer.Argument(..., help="dataset directory"),
 @dataset_app.command("plot")
 def plot_cmd(path: Path = typer.Argument(..., help="dataset directory"),
              out: Path = typer.Option(..., "--out", "-o", help="directory for the PNG figures"),
-             x: Optional[List[str]] = typer.Option(None, "--x", help="x-axis input column(s) "
+             x: list[str] | None = typer.Option(None, "--x", help="x-axis input column(s) "
                                                    "[default: every varied input]"),
              yscale: str = typer.Option("auto", "--yscale", help="auto, linear or log")) -> None:
     """Paper Fig. 4/5 style panels: RMS and PTP of theta_x'' and theta_y'' per friction model."""
     from rbs_data.reader import read_dataset
+
     from ..dataset_plots import plot_dataset
 
     data = read_dataset(path, spectra=False)

@@ -3,10 +3,11 @@ JSON summary (``run.json``, a :class:`~pipelines.results.PipelineResult`)."""
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Mapping
 from typing import Any
+
+from rbs_data.jsonfile import write_json_atomic
 
 from ..results import PipelineResult
 from .base import Stage, StageContext, register_stage, run_tags, tracked_run
@@ -34,7 +35,7 @@ class ReportStage(Stage):
         write_pipeline_report(result, cfg, out / "report.md")
         result.stage_seconds = {**inputs["stage_seconds"], "report": time.perf_counter() - t0}
         result.wall_time_s = time.perf_counter() - ctx.t_start
-        (out / "run.json").write_text(json.dumps(result.to_dict(), indent=1))
+        write_json_atomic(result.to_dict(), out / "run.json", indent=1, allow_nan=True)
         return {"result": result}
 
     def run_tracked(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:

@@ -14,6 +14,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from rbs_data.jsonfile import read_json_object, write_json_atomic
 from rbs_data.paths import inside, remove_tree
 
 from ..results import DatasetInfo, ModelOutcome, digest
@@ -37,7 +38,7 @@ def train_model(model_cfg, train_data, fingerprint: str, out: Path, retrain: boo
     model_dir = inside(out / "models", model_cfg.name)
     tag = inside(out / "models", f"{model_cfg.name}.fingerprint.json")
     if not retrain and tag.is_file() and (model_dir / "config.json").is_file():
-        saved = json.loads(tag.read_text())
+        saved = read_json_object(tag, "model fingerprint")
         if saved.get("fingerprint") == fingerprint:
             return load_model(model_dir), True, float(saved.get("fit_seconds", float("nan")))
     model = model_cfg.build()
@@ -52,7 +53,7 @@ def train_model(model_cfg, train_data, fingerprint: str, out: Path, retrain: boo
     if tag.exists():
         tag.unlink()
     save_model(model, model_dir)
-    tag.write_text(json.dumps({"fingerprint": fingerprint, "fit_seconds": fit_seconds}))
+    write_json_atomic({"fingerprint": fingerprint, "fit_seconds": fit_seconds}, tag, allow_nan=True)
     if "checkpoint_dir" in fit_kw:               # the saved model now holds every member
         remove_tree(fit_kw["checkpoint_dir"], out / "checkpoints")
     return model, False, fit_seconds
