@@ -16,6 +16,12 @@ from rich.progress import (
 from rich.text import Text
 
 
+def _console() -> Console:
+    """stderr; when it is not a terminal (a log file, CI) wide enough that no column is cut off."""
+    console = Console(stderr=True)
+    return console if console.is_terminal else Console(stderr=True, width=160)
+
+
 class _RateColumn(ProgressColumn):
     def render(self, task) -> Text:
         speed = task.finished_speed or task.speed
@@ -34,7 +40,7 @@ class GenerationProgress:
                                       TextColumn("cases, [red]{task.fields[failed]} failed"), _RateColumn(),
                                       TimeElapsedColumn(), TextColumn("elapsed,"), TimeRemainingColumn(),
                                       TextColumn("left"),
-                                      console=Console(stderr=True), transient=False)
+                                      console=_console(), transient=False)
             # the description is text ("default [processes x2]"), not rich markup
             self._task = self._progress.add_task(escape(description), total=total, failed=0)
 
