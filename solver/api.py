@@ -2,20 +2,15 @@
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import SimulationDiverged
-from .friction import FrictionSpec, as_spec
-from .geometry import bearing_constants
-from .integrate import N_STATS, ST_QMAX, ST_TORQUE_MAX, ST_TORQUE_MIN, ST_TORQUE_SUM, ST_TORQUE_SUMSQ, \
-    ST_UNLOADED_SUM, STATUS_NONFINITE, STATUS_OK, rk4_run
-from .layout import CHANNEL_STATE_INDEX, CHANNEL_UNITS, CHANNELS, DOF_NAMES, N_DOF, N_STATE, pack
+from .friction import FrictionSpec
+from .integrate import ST_QMAX, ST_TORQUE_MAX, ST_TORQUE_MIN, ST_TORQUE_SUM, ST_TORQUE_SUMSQ, ST_UNLOADED_SUM
+from .layout import CHANNEL_UNITS, CHANNELS, DOF_NAMES, N_DOF
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
-from .signals import amplitude_spectrum, dominant_peak, peak_to_peak, rms
-from .static import solve_system
+from .signals import amplitude_spectrum, peak_to_peak, rms
 
 SOLVER_VERSION = "1.0.0"   # bump when a change alters any simulated number
 
@@ -80,89 +75,90 @@ def simulate(system: RotorBearingSystem, operating: OperatingPoint | None = None
 
     Starts from the quasi-static equilibrium (or the paper's 1e-6 m displacements), integrates with
     RK4 at ``settings.dt`` to ``settings.t_end``, and analyses the window after ``settings.t_settle``.
-    Raises :class:`~solver.errors.SimulationDiverged` on a non-finite state or runaway displacement.
+    The batch of one of :func:`solver.batch.simulate_batch` (same kernel, same numbers as inside any
+    batch). Raises :class:`~solver.errors.SimulationDiverged` on a non-finite state or runaway
+    displacement, :class:`~solver.errors.EquilibriumError` when no start state is found.
     """
-    operating = operating or OperatingPoint()
-    settings = settings or SimulationSettings()
-    p, bc, y0 = build_problem(system, operating, friction, settings)
-
-    n_w = settings.n_window
-    channels = np.empty((n_w, len(CHANNELS)))
-    states = np.empty((n_w if settings.store_signals else 0, N_STATE))
-    stats = np.empty((2, N_STATS))
-    t0 = time.perf_counter()
-    status, step, _ = rk4_run(y0, p, settings.dt, settings.n_steps, settings.n_settle,
-                              settings.max_displacement, CHANNEL_STATE_INDEX, channels, states, stats)
-    wall = time.perf_counter() - t0
-    if status != STATUS_OK:
-        reason = "non-finite state" if status == STATUS_NONFINITE else "runaway displacement"
-        raise SimulationDiverged(step * settings.dt, reason, settings.max_displacement)
-
-    return summarise(channels, stats, states if settings.store_signals else None, system, operating, bc,
-                     settings, wall)
+    from .batch import simulate_batch
+    out = simulate_batch([(system, operating or OperatingPoint(), friction)], settings or SimulationSettings())[0]
+    if isinstance(out, BaseException):
+        raise out
+    return out
 
 
 def summarise(channels: np.ndarray, stats: np.ndarray, states: np.ndarray | None, system: RotorBearingSystem,
               operating: OperatingPoint, bc, settings: SimulationSettings, wall: float) -> SimulationResult:
-    """Build the :class:`SimulationResult` from the analysed window.
+    """Build the :class:`SimulationResult` of one case from its analysed window.
 
     ``channels`` (N, len(CHANNELS)) accelerations sampled every ``settings.dt`` from ``settings.t_settle``;
     ``stats`` (2, N_STATS) per-bearing accumulators (see :mod:`solver.integrate`); ``states`` (N, 22) or None.
     """
-    n_w = channels.shape[0]
-    freqs, spec_all = amplitude_spectrum(channels.T, settings.dt, settings.f_max)
-    scalars: dict[str, float] = {}
-    rms_all, ptp_all = rms(channels.T), peak_to_peak(channels.T)
-    spectra = {}
-    for c, ch in enumerate(CHANNELS):
-        f_pk, a_pk = dominant_peak(freqs, spec_all[c])
-        scalars[f"rms_{ch}"] = float(rms_all[c])
-        scalars[f"ptp_{ch}"] = float(ptp_all[c])
-        scalars[f"peak_freq_{ch}"] = f_pk
-        scalars[f"peak_amp_{ch}"] = a_pk
-        spectra[ch] = spec_all[c]
-    scalars.update(bc.characteristic_frequencies(operating.speed_rpm))
-    z = system.bearing.n_balls
-    drive = 0.0
-    for b, side in enumerate(("left", "right")):
-        mean = stats[b, ST_TORQUE_SUM] / n_w
-        var = max(stats[b, ST_TORQUE_SUMSQ] / n_w - mean * mean, 0.0)
-        scalars[f"friction_torque_mean_{side}"] = float(mean)
-        scalars[f"friction_torque_std_{side}"] = float(np.sqrt(var))
-        scalars[f"friction_torque_ripple_{side}"] = float(stats[b, ST_TORQUE_MAX] - stats[b, ST_TORQUE_MIN])
-        scalars[f"max_ball_load_{side}"] = float(stats[b, ST_QMAX])
-        scalars[f"unloaded_fraction_{side}"] = float(stats[b, ST_UNLOADED_SUM] / (n_w * z))
-        drive += mean
-    if operating.omega == 0.0:
-        drive = 0.0   # no rotation: no traction is applied, the drive supplies nothing
-    scalars["drive_torque_mean"] = float(drive)
-    scalars["friction_power_mean"] = float(drive * operating.omega)
+    return summarise_batch(np.ascontiguousarray(channels.T)[None], stats[None],
+                           None if states is None else np.ascontiguousarray(states.T)[None], [system],
+                           [operating], [bc], settings, wall)[0]
 
-    signals = None
-    if states is not None:
-        signals = {"time": (settings.n_settle + np.arange(n_w)) * settings.dt}
+
+def summarise_batch(channels: np.ndarray, stats: np.ndarray, states: np.ndarray | None, systems, operatings, bcs,
+                    settings: SimulationSettings, wall: float) -> list[SimulationResult]:
+    """:class:`SimulationResult` of every case of a batch, the spectra and statistics over the batch at once.
+
+    ``channels`` (B, len(CHANNELS), N) accelerations sampled every ``settings.dt`` from ``settings.t_settle``;
+    ``stats`` (B, 2, N_STATS) per-bearing accumulators (see :mod:`solver.integrate`); ``states``
+    (B, 22, N) or None; ``systems``, ``operatings``, ``bcs`` one per case; ``wall`` [s] per case.
+    """
+    n_w = channels.shape[2]
+    freqs, spec_all = amplitude_spectrum(channels, settings.dt, settings.f_max)     # (B, C, M)
+    rms_all, ptp_all = rms(channels), peak_to_peak(channels)                       # (B, C)
+    i_pk = np.argmax(spec_all[:, :, 1:], axis=2) + 1                               # largest bin above DC
+    a_pk = np.take_along_axis(spec_all, i_pk[:, :, None], axis=2)[:, :, 0]
+    mean = stats[:, :, ST_TORQUE_SUM] / n_w                                         # (B, 2)
+    std = np.sqrt(np.maximum(stats[:, :, ST_TORQUE_SUMSQ] / n_w - mean * mean, 0.0))
+    ripple = stats[:, :, ST_TORQUE_MAX] - stats[:, :, ST_TORQUE_MIN]
+    out = []
+    for b in range(channels.shape[0]):
+        system, operating, bc = systems[b], operatings[b], bcs[b]
+        scalars: dict[str, float] = {}
+        spectra = {}
         for c, ch in enumerate(CHANNELS):
-            signals[ch] = channels[:, c].copy()
-        for i, name in enumerate(DOF_NAMES):
-            signals[name] = states[:, i].copy()
-            signals[f"{name}_dot"] = states[:, N_DOF + i].copy()
-    return SimulationResult(scalars, freqs, spectra, signals, wall)
+            scalars[f"rms_{ch}"] = float(rms_all[b, c])
+            scalars[f"ptp_{ch}"] = float(ptp_all[b, c])
+            scalars[f"peak_freq_{ch}"] = float(freqs[i_pk[b, c]])
+            scalars[f"peak_amp_{ch}"] = float(a_pk[b, c])
+            spectra[ch] = spec_all[b, c].copy()
+        scalars.update(bc.characteristic_frequencies(operating.speed_rpm))
+        z = system.bearing.n_balls
+        drive = 0.0
+        for k, side in enumerate(("left", "right")):
+            scalars[f"friction_torque_mean_{side}"] = float(mean[b, k])
+            scalars[f"friction_torque_std_{side}"] = float(std[b, k])
+            scalars[f"friction_torque_ripple_{side}"] = float(ripple[b, k])
+            scalars[f"max_ball_load_{side}"] = float(stats[b, k, ST_QMAX])
+            scalars[f"unloaded_fraction_{side}"] = float(stats[b, k, ST_UNLOADED_SUM] / (n_w * z))
+            drive += float(mean[b, k])
+        if operating.omega == 0.0:
+            drive = 0.0   # no rotation: no traction is applied, the drive supplies nothing
+        scalars["drive_torque_mean"] = float(drive)
+        scalars["friction_power_mean"] = float(drive * operating.omega)
+
+        signals = None
+        if states is not None:
+            signals = {"time": (settings.n_settle + np.arange(n_w)) * settings.dt}
+            for c, ch in enumerate(CHANNELS):
+                signals[ch] = channels[b, c].copy()
+            for i, name in enumerate(DOF_NAMES):
+                signals[name] = states[b, i].copy()
+                signals[f"{name}_dot"] = states[b, N_DOF + i].copy()
+        out.append(SimulationResult(scalars, freqs, spectra, signals, wall))
+    return out
 
 
 def build_problem(system: RotorBearingSystem, operating: OperatingPoint, friction: "str | FrictionSpec",
                   settings: SimulationSettings):
-    """(kernel parameter vector p, bearing constants, initial state y0 (22,)) of one simulation."""
-    spec = as_spec(friction)
-    bc = bearing_constants(system.bearing, system.material)
-    p = pack(system, operating, bc, spec.registered.code, spec.sharing,
-             spec.block(system, bc, operating.speed_rpm), settings.cage_angle0)
-    return p, bc, initial_state(p, bc, settings)
-
-
-def initial_state(p: np.ndarray, bc, settings: SimulationSettings) -> np.ndarray:
-    """State at t = 0: the quasi-static equilibrium, or the paper's uniform small displacement."""
-    if settings.initial == "paper":
-        y0 = np.zeros(N_STATE)
-        y0[[0, 1, 2, 5, 6, 7, 8, 9, 10]] = settings.initial_displacement
-        return y0
-    return solve_system(p, bc).state()
+    """(kernel parameter vector p, bearing constants, initial state y0 (22,)) of one simulation, as
+    :func:`simulate` builds them (the scipy reference starts from the same state)."""
+    from .batch import pack_batch, prepare, start_states
+    case = prepare(system, operating, friction, settings)
+    y0, errors = start_states(pack_batch([case]), [case], settings)
+    if errors[0] is not None:
+        raise errors[0]
+    return case.p, case.bc, y0[:, 0].copy()

@@ -1,128 +1,206 @@
-"""The 11-DOF equations of motion (physics spec section 4) as a pure numba function.
+"""The 11-DOF equations of motion (physics spec section 4) for a block of cases, as numba code.
 
-``rhs(t, y, p, dy, aux, cos_t, sin_t, q, q13, cos_a, sin_a)``: state ``y`` (22,) -> derivative
-``dy`` (22,), with the layout of :mod:`solver.layout`. ``aux`` (N_AUX,) receives per-bearing
-friction torque, maximum ball load and number of unloaded balls; the six (Z,) arrays are scratch
-space (separate arrays rather than slices of one, so no reference counting in the hot loop).
-No allocation.
+One kernel serves every case: a block holds :data:`BLOCK` cases side by side (structure of arrays,
+the case index ``c`` last and innermost in every loop), and :func:`rhs_block` evaluates the
+right-hand side of all of them at once. Loops over the cases are branch-free (``max``/``sqrt`` and
+selects), so LLVM vectorises them across the cases; the loop over the balls is outside them. A
+single simulation is a block with one real case (the other lanes repeat it and are discarded).
+
+Layout (all float64 unless said):
+
+* state ``y`` (N_STATE, BLOCK): row i is state component i of :mod:`solver.layout` for every case;
+* parameters ``P`` (N_HEADER, B): column c is the header of case c's flat vector ``p``
+  (:func:`solver.layout.pack`), so ``P[P_KB, c]`` is case c's ball stiffness; the block starting at
+  case ``c0`` reads columns ``c0 .. c0 + BLOCK - 1``;
+* friction constants ``FP`` (B * nf,): case c's friction block (``p[P_FRIC_OFF:]``) at
+  ``FP[c * nf:]`` (the friction kernels' ``(p, off)`` convention), friction model codes ``codes`` (B,);
+* ball offsets ``cphi, sphi`` (Z,): cos and sin of 2 pi j / Z, shared by the cases of a batch (a
+  batch holds one ball count);
+* cage phase ``cc, ss`` (BLOCK,): cos and sin of theta_0 + omega_c t of each case at the time of the
+  evaluation (the integrator advances them by rotation, see :mod:`solver.integrate`).
+
+Outputs: ``dy`` (N_STATE, BLOCK); ``aux`` (N_AUX, BLOCK) per-bearing friction torque, maximum ball
+load and number of unloaded balls; ``acc`` (N_ACC, BLOCK) is scratch. No allocation.
+
+Where later options enter (issue 10): waviness and ball-diameter terms add to the approach inside
+:func:`solver.geometry.ball_load` (per ball and case, from per-case amplitude/phase rows of ``P``);
+the film changes that contact law; the per-ball centrifugal equilibrium replaces it by a fixed number
+of Newton steps per ball (no data-dependent loop trip count, so the case loop still vectorises);
+unbalance adds rotating forces to the rotor rows at the end of :func:`rhs_block`, from the same
+cage-style rotation of the shaft angle.
 """
 
 from __future__ import annotations
 
 import math
 
+from .friction.dispatch import friction_torque_sums
+from .geometry import ball_load
 from .jit import inline_kernel
+from .layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_AUX, N_DOF, N_HEADER, N_STATE, P_A0, P_AF,
+                     P_AL, P_AR, P_CB, P_CH, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_IT, P_IZ, P_KB, P_KB13, P_KH,
+                     P_MH, P_MR, P_OMEGA, P_RC, P_RI, P_SHARING, P_SR0)
 
-from .friction.dispatch import friction_torque
-from .geometry import ball_contacts
-from .layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_DOF, P_A0, P_AF, P_AL, P_AR, P_BALL_OFF,
-                     P_CB, P_CH, P_FRIC_CODE, P_FRIC_OFF, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_IT, P_IZ,
-                     P_KB, P_KB13, P_KH, P_MH, P_MR, P_OMEGA, P_OMEGA_C, P_RC, P_RI, P_SHARING, P_SPEED_RPM, P_SR0,
-                     P_THETA0, P_Z)
+BLOCK = 8   # cases per block: one AVX-512 register of float64 (measured in pipelines/benchmarks/batch_bench.py)
+
+# Rows of the block's workspace ``ws`` (N_WS, BLOCK). Everything a block touches in its time loop
+# lives in this one array, so that LLVM sees one base pointer with constant row offsets, proves the
+# rows independent and vectorises the case loops (separate arrays may alias as far as it knows).
+WS_P = 0                          # N_HEADER rows: the block's columns of P, copied once
+WS_ACC = N_HEADER                 # N_ACC rows of scratch, below
+A_UX, A_UY, A_UZ = 0, 1, 2            # inner-ring displacement relative to the housing [m]
+A_FX, A_FY, A_FZ, A_MX, A_MY = 3, 4, 5, 6, 7   # bearing force and moment on the rotor [N, N m]
+A_TOTAL, A_QMAX, A_UNLOADED = 8, 9, 10  # sum and max of the ball loads [N], unloaded balls
+A_SQC, A_SQS = 11, 12                  # sum Q cos t, sum Q sin t [N]
+A_SC, A_SS = 13, 14                    # sum cos t, sum sin t over all balls
+A_S4, A_S5 = 15, 16                    # sum Q^(4/3), sum Q^(5/3) (analytical friction)
+A_RFX, A_RFY, A_RFZ, A_RMX, A_RMY = 17, 18, 19, 20, 21   # rotor force sums over both bearings
+N_ACC = 22
+WS_Y = WS_ACC + N_ACC             # state (N_STATE rows)
+WS_TMP = WS_Y + N_STATE           # RK stage state
+WS_K1 = WS_TMP + N_STATE          # RK stage derivatives k1 .. k4
+WS_K2 = WS_K1 + N_STATE
+WS_K3 = WS_K2 + N_STATE
+WS_K4 = WS_K3 + N_STATE
+WS_AUX = WS_K4 + N_STATE          # aux outputs of the first stage (N_AUX rows)
+WS_AUX2 = WS_AUX + N_AUX          # aux outputs of the other stages (discarded)
+WS_PH = WS_AUX2 + N_AUX           # cos, sin of the cage phase: at t, t + dt/2, t + dt, and of omega_c dt/2
+WS_BAD = WS_PH + 8                # divergence flags: non-finite, runaway
+N_WS = WS_BAD + 2
 
 
 @inline_kernel
-def bearing_force(k, axial_pos, y, p, cos_t, sin_t, q, q13, cos_a, sin_a, aux):
-    """Total force of bearing ``k`` (0 left, 1 right) on the rotor: contact, friction traction and
-    damping, as (F_x, F_y, F_z, M_x, M_y). Writes friction torque and load statistics into ``aux``."""
+def load_block(ws, P, c0):
+    """Copy the block's parameter columns ``P[:, c0:c0 + BLOCK]`` into its workspace."""
+    for i in range(N_HEADER):
+        for c in range(BLOCK):
+            ws[WS_P + i, c] = P[i, c0 + c]
+
+
+@inline_kernel
+def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
+    """Force of bearing ``k`` (0 left, 1 right) on the rotor for the block of cases starting at ``c0``:
+    contact, friction traction and damping, into the ``A_FX .. A_MY`` rows; friction torque and load
+    statistics into the ``aux`` rows. ``y``, ``aux``, ``ph`` are row offsets into ``ws``."""
     h = 5 + 3 * k
-    v = N_DOF
-    ux = y[0] + axial_pos * y[4] - y[h]
-    uy = y[1] - axial_pos * y[3] - y[h + 1]
-    uz = y[2] - y[h + 2]
-    fx, fy, fz, mx, my, total, q_max, unloaded, sqc, sqs = ball_contacts(
-        ux, uy, uz, y[3], y[4], axial_pos, cos_t, sin_t, p[P_KB], p[P_KB13], p[P_SR0], p[P_A0], p[P_RI],
-        q, q13, cos_a, sin_a)
+    v = y + N_DOF
+    arow = WS_P + (P_AL if k == 0 else P_AR)
+    acc = WS_ACC
+    for c in range(BLOCK):
+        a = ws[arow, c]
+        ws[acc + A_UX, c] = ws[y, c] + a * ws[y + 4, c] - ws[y + h, c]
+        ws[acc + A_UY, c] = ws[y + 1, c] - a * ws[y + 3, c] - ws[y + h + 1, c]
+        ws[acc + A_UZ, c] = ws[y + 2, c] - ws[y + h + 2, c]
+    for r in range(A_FX, A_S5 + 1):
+        for c in range(BLOCK):
+            ws[acc + r, c] = 0.0
+    for j in range(cphi.shape[0]):
+        cpj = cphi[j]
+        spj = sphi[j]
+        for c in range(BLOCK):
+            a = ws[arow, c]
+            r_i = ws[WS_P + P_RI, c]
+            ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+            st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+            load, q13, ca, sa, delta = ball_load(ct, st, ws[acc + A_UX, c], ws[acc + A_UY, c], ws[acc + A_UZ, c],
+                                                 ws[y + 3, c], ws[y + 4, c], ws[WS_P + P_SR0, c],
+                                                 ws[WS_P + P_A0, c], r_i, ws[WS_P + P_KB, c], ws[WS_P + P_KB13, c])
+            fr = load * ca
+            fzj = -load * sa
+            ws[acc + A_FX, c] -= fr * ct
+            ws[acc + A_FY, c] -= fr * st
+            ws[acc + A_FZ, c] += fzj
+            ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
+            ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
+            ws[acc + A_TOTAL, c] += load
+            ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], load)
+            ws[acc + A_UNLOADED, c] += 1.0 if delta <= 0.0 else 0.0
+            ws[acc + A_SQC, c] += load * ct
+            ws[acc + A_SQS, c] += load * st
+            ws[acc + A_SC, c] += ct
+            ws[acc + A_SS, c] += st
+            w = load * q13
+            ws[acc + A_S4, c] += w
+            ws[acc + A_S5, c] += w * q13
 
-    torque = 0.0
-    code = int(p[P_FRIC_CODE])
-    if code != 0 and total > 0.0:
-        f_r = math.sqrt(fx * fx + fy * fy)
-        torque = friction_torque(code, p, int(p[P_FRIC_OFF]), f_r, abs(fz), q, q13)
-        if p[P_OMEGA] > 0.0 and torque != 0.0:
-            # traction T_j on the rotor opposes the surface velocity Omega z x r_j:
-            # force T_j (sin t_j, -cos t_j, 0) at r_j; T_j = scale * Q_j (load) or scale (uniform)
-            if p[P_SHARING] > 0.5:
-                scale = torque / p[P_RC] / cos_t.shape[0]
-                wc = 0.0
-                ws = 0.0
-                for j in range(cos_t.shape[0]):
-                    wc += cos_t[j]
-                    ws += sin_t[j]
-            else:
-                scale = torque / p[P_RC] / total
-                wc = sqc
-                ws = sqs
-            fx += scale * ws
-            fy -= scale * wc
-            mx += axial_pos * scale * wc
-            my += axial_pos * scale * ws
-    aux[AUX_TORQUE_L + k] = torque
-    aux[AUX_QMAX_L + k] = q_max
-    aux[AUX_UNLOADED_L + k] = unloaded
-
-    cb = p[P_CB]
-    dux = y[v] + axial_pos * y[v + 4] - y[v + h]
-    duy = y[v + 1] - axial_pos * y[v + 3] - y[v + h + 1]
-    duz = y[v + 2] - y[v + h + 2]
-    fdx = -cb * dux
-    fdy = -cb * duy
-    fx += fdx
-    fy += fdy
-    fz -= cb * duz
-    mx -= axial_pos * fdy
-    my += axial_pos * fdx
-    return fx, fy, fz, mx, my
+    # friction torque: one scalar call per case (the empirical laws need pow/sin); chunks are sorted
+    # by model, so the branch on the code is predictable
+    z = float(cphi.shape[0])
+    for c in range(BLOCK):
+        code = codes[c0 + c]
+        torque = 0.0
+        if code != 0 and ws[acc + A_TOTAL, c] > 0.0:
+            f_r = math.sqrt(ws[acc + A_FX, c] * ws[acc + A_FX, c] + ws[acc + A_FY, c] * ws[acc + A_FY, c])
+            torque = friction_torque_sums(code, FP, (c0 + c) * nf, f_r, abs(ws[acc + A_FZ, c]), ws[acc + A_S4, c],
+                                          ws[acc + A_S5, c])
+        ws[aux + AUX_TORQUE_L + k, c] = torque
+    # tractions T_j on the rotor oppose the surface velocity Omega z x r_j: force T_j (sin t_j, -cos t_j, 0)
+    # at r_j; T_j = scale Q_j (load sharing) or scale (uniform sharing)
+    for c in range(BLOCK):
+        a = ws[arow, c]
+        uniform = ws[WS_P + P_SHARING, c] > 0.5
+        torque = ws[aux + AUX_TORQUE_L + k, c]
+        share = z if uniform else ws[acc + A_TOTAL, c]
+        spin = 1.0 if ws[WS_P + P_OMEGA, c] > 0.0 else 0.0
+        scale = spin * torque / ws[WS_P + P_RC, c] / max(share, 1e-300)
+        wc = ws[acc + A_SC, c] if uniform else ws[acc + A_SQC, c]
+        wsn = ws[acc + A_SS, c] if uniform else ws[acc + A_SQS, c]
+        fx = ws[acc + A_FX, c] + scale * wsn
+        fy = ws[acc + A_FY, c] - scale * wc
+        mx = ws[acc + A_MX, c] + a * scale * wc
+        my = ws[acc + A_MY, c] + a * scale * wsn
+        cb = ws[WS_P + P_CB, c]
+        fdx = -cb * (ws[v, c] + a * ws[v + 4, c] - ws[v + h, c])
+        fdy = -cb * (ws[v + 1, c] - a * ws[v + 3, c] - ws[v + h + 1, c])
+        ws[acc + A_FX, c] = fx + fdx
+        ws[acc + A_FY, c] = fy + fdy
+        ws[acc + A_FZ, c] -= cb * (ws[v + 2, c] - ws[v + h + 2, c])
+        ws[acc + A_MX, c] = mx - a * fdy
+        ws[acc + A_MY, c] = my + a * fdx
+        ws[aux + AUX_QMAX_L + k, c] = ws[acc + A_QMAX, c]
+        ws[aux + AUX_UNLOADED_L + k, c] = ws[acc + A_UNLOADED, c]
 
 
 @inline_kernel
-def rhs(t, y, p, dy, aux, cos_t, sin_t, q, q13, cos_a, sin_a):
-    """dy/dt of the rotor–bearing–housing system at time ``t`` [s] (physics spec section 4)."""
-    z = int(p[P_Z])
-    off = int(p[P_BALL_OFF])
-    phase = p[P_THETA0] + p[P_OMEGA_C] * t
-    c0 = math.cos(phase)
-    s0 = math.sin(phase)
-    for j in range(z):
-        cp = p[off + j]
-        sp = p[off + z + j]
-        cos_t[j] = c0 * cp - s0 * sp
-        sin_t[j] = s0 * cp + c0 * sp
-
+def rhs_block(ws, y, dy, aux, ph, c0, FP, nf, codes, cphi, sphi):
+    """dy/dt of the rotor–bearing–housing system for the block of cases starting at ``c0``
+    (physics spec section 4): state rows ``ws[y:y + N_STATE]`` -> derivative rows ``ws[dy:dy + N_STATE]``,
+    aux rows ``ws[aux:aux + N_AUX]``, cage phase cos/sin rows ``ws[ph]``, ``ws[ph + 1]``."""
     v = N_DOF
+    acc = WS_ACC
     for i in range(N_DOF):
-        dy[i] = y[v + i]
-
-    mr = p[P_MR]
-    it = p[P_IT]
-    mh = p[P_MH]
-    kh = p[P_KH]
-    ch = p[P_CH]
-    omega = p[P_OMEGA]
-    a_f = p[P_AF]
-    fx_ext = p[P_FX]
-    fy_ext = p[P_FY]
-    sfx = 0.0
-    sfy = 0.0
-    sfz = 0.0
-    smx = 0.0
-    smy = 0.0
+        for c in range(BLOCK):
+            ws[dy + i, c] = ws[y + v + i, c]
+    for r in range(A_RFX, A_RMY + 1):
+        for c in range(BLOCK):
+            ws[acc + r, c] = 0.0
     for k in range(2):
-        axial_pos = p[P_AL] if k == 0 else p[P_AR]
-        fx, fy, fz, mx, my = bearing_force(k, axial_pos, y, p, cos_t, sin_t, q, q13, cos_a, sin_a, aux)
-        sfx += fx
-        sfy += fy
-        sfz += fz
-        smx += mx
-        smy += my
+        bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi)
         h = 5 + 3 * k
-        dy[v + h] = (-fx - kh * y[h] - ch * y[v + h]) / mh
-        dy[v + h + 1] = (-fy - kh * y[h + 1] - ch * y[v + h + 1]) / mh
-        dy[v + h + 2] = (-fz - kh * y[h + 2] - ch * y[v + h + 2]) / mh
-
-    gyro = p[P_IZ] * omega
-    dy[v] = (sfx + mr * p[P_GX] + fx_ext) / mr
-    dy[v + 1] = (sfy + mr * p[P_GY] + fy_ext) / mr
-    dy[v + 2] = (sfz + mr * p[P_GZ] + p[P_FZ]) / mr
-    dy[v + 3] = (smx - gyro * y[v + 4] - a_f * fy_ext) / it
-    dy[v + 4] = (smy + gyro * y[v + 3] + a_f * fx_ext) / it
+        for c in range(BLOCK):
+            fx = ws[acc + A_FX, c]
+            fy = ws[acc + A_FY, c]
+            fz = ws[acc + A_FZ, c]
+            ws[acc + A_RFX, c] += fx
+            ws[acc + A_RFY, c] += fy
+            ws[acc + A_RFZ, c] += fz
+            ws[acc + A_RMX, c] += ws[acc + A_MX, c]
+            ws[acc + A_RMY, c] += ws[acc + A_MY, c]
+            kh = ws[WS_P + P_KH, c]
+            ch = ws[WS_P + P_CH, c]
+            mh = ws[WS_P + P_MH, c]
+            ws[dy + v + h, c] = (-fx - kh * ws[y + h, c] - ch * ws[y + v + h, c]) / mh
+            ws[dy + v + h + 1, c] = (-fy - kh * ws[y + h + 1, c] - ch * ws[y + v + h + 1, c]) / mh
+            ws[dy + v + h + 2, c] = (-fz - kh * ws[y + h + 2, c] - ch * ws[y + v + h + 2, c]) / mh
+    for c in range(BLOCK):
+        mr = ws[WS_P + P_MR, c]
+        it = ws[WS_P + P_IT, c]
+        a_f = ws[WS_P + P_AF, c]
+        fx_ext = ws[WS_P + P_FX, c]
+        fy_ext = ws[WS_P + P_FY, c]
+        gyro = ws[WS_P + P_IZ, c] * ws[WS_P + P_OMEGA, c]
+        ws[dy + v, c] = (ws[acc + A_RFX, c] + mr * ws[WS_P + P_GX, c] + fx_ext) / mr
+        ws[dy + v + 1, c] = (ws[acc + A_RFY, c] + mr * ws[WS_P + P_GY, c] + fy_ext) / mr
+        ws[dy + v + 2, c] = (ws[acc + A_RFZ, c] + mr * ws[WS_P + P_GZ, c] + ws[WS_P + P_FZ, c]) / mr
+        ws[dy + v + 3, c] = (ws[acc + A_RMX, c] - gyro * ws[y + v + 4, c] - a_f * fy_ext) / it
+        ws[dy + v + 4, c] = (ws[acc + A_RMY, c] + gyro * ws[y + v + 3, c] + a_f * fx_ext) / it

@@ -90,6 +90,26 @@ def ball_angles(n_balls: int, theta0: float = 0.0) -> np.ndarray:
 
 
 @inline_kernel
+def ball_load(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13):
+    """The contact law of one ball: the only place where a ring displacement becomes a ball load.
+
+    Ball at angle t (``c`` = cos t, ``s`` = sin t); inner-ring displacement ``ux, uy, uz`` [m] and tilts
+    ``thx, thy`` [rad] relative to the outer ring; ``s_r0`` = A0 cos(alpha0), ``a0`` = A0, ``r_i`` = R_i
+    [m]; ``stiffness`` K_b [N/m^1.5] and ``k13`` its cube root. Branch-free (``max``/``sqrt`` only) so
+    that a loop over balls or over cases that calls it vectorises.
+
+    Returns (Q [N], Q^(1/3) [N^(1/3)], cos a, sin a of the contact angle, approach delta [m]).
+    """
+    s_r = s_r0 + ux * c + uy * s
+    s_a = uz + r_i * (thx * s - thy * c)
+    dist = math.sqrt(s_r * s_r + s_a * s_a)
+    inv = 1.0 / dist
+    delta = max(dist - a0, 0.0)
+    root = math.sqrt(delta)
+    return stiffness * delta * root, k13 * root, s_r * inv, s_a * inv, delta
+
+
+@inline_kernel
 def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13, s_r0, a0, r_i, q, q13, cos_a,
                   sin_a):
     """Ball loads of one bearing and their resultant on the inner ring, in one pass over the balls.
@@ -101,12 +121,12 @@ def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13,
 
     Writes (Z,) arrays: ``q`` ball loads [N], ``q13`` = q^(1/3) [N^(1/3)], ``cos_a``, ``sin_a`` of the
     contact angles. Ball j pushes the ring with f_j = -Q_j (cos a cos t, cos a sin t, sin a) at
-    r_j = (R_i cos t, R_i sin t, axial_pos).
+    r_j = (R_i cos t, R_i sin t, axial_pos). The contact law is :func:`ball_load`, the same function the
+    batched dynamics (:mod:`solver.dynamics`) call.
 
     Returns (F_x, F_y, F_z [N], M_x, M_y [N m], sum q [N], max q [N], unloaded count,
     sum q cos t, sum q sin t [N]).
     """
-    # Branch-free so that LLVM can vectorise the loop over the balls.
     fx = 0.0
     fy = 0.0
     fz = 0.0
@@ -120,19 +140,11 @@ def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13,
     for j in range(cos_t.shape[0]):
         c = cos_t[j]
         s = sin_t[j]
-        s_r = s_r0 + ux * c + uy * s
-        s_a = uz + r_i * (thx * s - thy * c)
-        dist = math.sqrt(s_r * s_r + s_a * s_a)
-        inv = 1.0 / dist
-        ca = s_r * inv
-        sa = s_a * inv
+        load, root13, ca, sa, delta = ball_load(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13)
         cos_a[j] = ca
         sin_a[j] = sa
-        delta = max(dist - a0, 0.0)
-        root = math.sqrt(delta)
-        load = stiffness * delta * root
         q[j] = load
-        q13[j] = k13 * root
+        q13[j] = root13
         total += load
         q_max = max(q_max, load)
         unloaded += delta <= 0.0

@@ -1,8 +1,20 @@
-"""Fixed-step RK4 integration of :func:`solver.dynamics.rhs` in one numba loop.
+"""Fixed-step RK4 integration of a batch of cases in one numba call: the only integrator.
 
-Only the analysed channels (accelerations, from the first RK stage, i.e. at the step's own
-time) are stored, for the steps of the analysis window; per-bearing friction-torque and
-ball-load statistics are accumulated on the fly. Full states are stored only when asked.
+:func:`rk4_batch` advances B cases (B a multiple of :data:`~solver.dynamics.BLOCK`; each case its
+own parameters and friction model; shared dt and step count) block by block; every block runs all
+its steps before the next starts, so its working set stays in the first-level cache.
+:func:`rk4_batch_parallel` is the same loop with the blocks spread over numba's threads (``prange``);
+it is a separate function, so numba's disk cache cannot hand one variant the other's machine code.
+
+Only the analysed channels (accelerations, from the first RK stage, i.e. at the step's own time)
+are stored, for the steps of the analysis window, as ``channels[case, channel, step]``; per-bearing
+friction-torque and ball-load statistics are accumulated on the fly. Full states are stored only
+when asked. A case that diverges (non-finite state or runaway displacement) is marked with its
+status and step and goes on being computed in its own lane, which never touches another case's.
+
+The cage phase of each case is advanced by rotation: exact cos/sin of theta_0 + omega_c t every
+:data:`ANCHOR_STEPS` steps, a rotation by omega_c dt / 2 per half step in between (no trigonometric
+call in the vector loop).
 """
 
 from __future__ import annotations
@@ -10,16 +22,25 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from .jit import kernel
+from numba import njit, prange
 
-from .dynamics import rhs
-from .layout import AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_AUX, N_DOF, N_STATE, P_Z
+from .dynamics import BLOCK, N_WS, WS_AUX, WS_AUX2, WS_BAD, WS_K1, WS_K2, WS_K3, WS_K4, WS_P, WS_PH, WS_TMP, WS_Y, \
+    load_block, rhs_block
+from .jit import FASTMATH_FLAGS, inline_kernel, kernel
+from .layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_AUX, N_DOF, N_HEADER, N_STATE, P_BALL_OFF,
+                     P_FRIC_CODE, P_FRIC_OFF, P_OMEGA_C, P_THETA0, P_Z)
+
+# parallel=True variant, a function of its own (see the module docstring)
+parallel_kernel = njit(cache=True, parallel=True, fastmath=FASTMATH_FLAGS, error_model="numpy")
 
 STATUS_OK = 0
 STATUS_NONFINITE = 1
 STATUS_RUNAWAY = 2
 
-# per-bearing statistics rows of ``stats`` (2, N_STATS)
+ANCHOR_STEPS = 64   # steps between exact evaluations of the cage phase (rotation error ~ 64 ulp at most)
+FINITE_MAX = 1.7976931348623157e308   # largest float64: |x| <= it is false for inf and NaN
+
+# per-bearing statistics of ``stats`` (B, 2, N_STATS)
 ST_TORQUE_SUM = 0
 ST_TORQUE_SUMSQ = 1
 ST_TORQUE_MIN = 2
@@ -29,79 +50,188 @@ ST_UNLOADED_SUM = 5
 N_STATS = 6
 
 
-@kernel
-def rk4_run(y0, p, dt, n_steps, n_settle, max_disp, channel_index, channels, states, stats):
-    """Integrate from ``y0`` (22,) for ``n_steps`` steps of ``dt`` [s].
+@inline_kernel
+def _phase(ws, t, row):
+    """cos and sin of every lane's cage phase theta_0 + omega_c t into rows ``row``, ``row + 1``."""
+    for c in range(BLOCK):
+        ph = ws[WS_P + P_THETA0, c] + ws[WS_P + P_OMEGA_C, c] * t
+        ws[row, c] = math.cos(ph)
+        ws[row + 1, c] = math.sin(ph)
 
-    For steps n >= n_settle, writes accelerations ``dy[channel_index]`` to ``channels[n - n_settle]``,
-    states to ``states[n - n_settle]`` if ``states`` has rows, and accumulates ``stats`` (2, N_STATS).
-    Returns (status, step at which it stopped, final state).
-    """
-    z = int(p[P_Z])
-    y = y0.copy()
-    tmp = np.empty(N_STATE)
-    k1 = np.empty(N_STATE)
-    k2 = np.empty(N_STATE)
-    k3 = np.empty(N_STATE)
-    k4 = np.empty(N_STATE)
-    aux = np.zeros(N_AUX)
-    scratch = np.zeros(N_AUX)
-    cos_t, sin_t, q, q13, cos_a, sin_a = (np.empty(z), np.empty(z), np.empty(z), np.empty(z), np.empty(z),
-                                          np.empty(z))
-    store_states = states.shape[0] > 0
-    for b in range(2):
-        stats[b, ST_TORQUE_SUM] = 0.0
-        stats[b, ST_TORQUE_SUMSQ] = 0.0
-        stats[b, ST_TORQUE_MIN] = np.inf
-        stats[b, ST_TORQUE_MAX] = -np.inf
-        stats[b, ST_QMAX] = 0.0
-        stats[b, ST_UNLOADED_SUM] = 0.0
+
+@inline_kernel
+def _rotate(ws, src, dst):
+    """Rows ``dst, dst + 1`` = the phase in rows ``src, src + 1`` advanced by omega_c dt / 2."""
+    rc = WS_PH + 6
+    for c in range(BLOCK):
+        a = ws[src, c]
+        b = ws[src + 1, c]
+        ws[dst, c] = a * ws[rc, c] - b * ws[rc + 1, c]
+        ws[dst + 1, c] = b * ws[rc, c] + a * ws[rc + 1, c]
+
+
+@inline_kernel
+def _stage(ws, dst, src, h, k):
+    """Rows ``dst`` = ``y`` + h * rows ``k`` (an RK stage state)."""
+    for i in range(N_STATE):
+        for c in range(BLOCK):
+            ws[dst + i, c] = ws[WS_Y + i, c] + h * ws[k + i, c]
+
+
+@inline_kernel
+def run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_disp, channel_index, channels,
+              states, stats, status, stop, y_end):
+    """Integrate the block ``blk`` (cases ``blk * BLOCK ..``) of the batch; see :func:`rk4_batch`."""
+    c0 = blk * BLOCK
+    ws = np.zeros((N_WS, BLOCK))
+    load_block(ws, P, c0)
     half = 0.5 * dt
+    p0, p_half, p1 = WS_PH, WS_PH + 2, WS_PH + 4     # phase rows at t, t + dt/2, t + dt
+    for c in range(BLOCK):
+        w = ws[WS_P + P_OMEGA_C, c] * half
+        ws[WS_PH + 6, c] = math.cos(w)
+        ws[WS_PH + 7, c] = math.sin(w)
+        status[c0 + c] = STATUS_OK
+        stop[c0 + c] = n_steps
+        for b in range(2):
+            stats[c0 + c, b, ST_TORQUE_SUM] = 0.0
+            stats[c0 + c, b, ST_TORQUE_SUMSQ] = 0.0
+            stats[c0 + c, b, ST_TORQUE_MIN] = np.inf
+            stats[c0 + c, b, ST_TORQUE_MAX] = -np.inf
+            stats[c0 + c, b, ST_QMAX] = 0.0
+            stats[c0 + c, b, ST_UNLOADED_SUM] = 0.0
+    for i in range(N_STATE):
+        for c in range(BLOCK):
+            ws[WS_Y + i, c] = y0[i, c0 + c]
+    store_states = states.shape[2] > 0
+    n_failed = 0
     for n in range(n_steps):
+        if n % ANCHOR_STEPS == 0:
+            _phase(ws, n * dt, p0)
+        for c in range(BLOCK):
+            ws[WS_BAD, c] = 0.0
+            ws[WS_BAD + 1, c] = 0.0
         for i in range(N_DOF):
-            if not math.isfinite(y[i]) or not math.isfinite(y[N_DOF + i]):
-                return STATUS_NONFINITE, n, y
-            if abs(y[i]) > max_disp:
-                return STATUS_RUNAWAY, n, y
-        t = n * dt
-        rhs(t, y, p, k1, aux, cos_t, sin_t, q, q13, cos_a, sin_a)
+            for c in range(BLOCK):
+                x = ws[WS_Y + i, c]
+                bad = not (abs(x) <= FINITE_MAX and abs(ws[WS_Y + N_DOF + i, c]) <= FINITE_MAX)
+                ws[WS_BAD, c] = max(ws[WS_BAD, c], 1.0 if bad else 0.0)
+                ws[WS_BAD + 1, c] = max(ws[WS_BAD + 1, c], 1.0 if abs(x) > max_disp else 0.0)
+        for c in range(BLOCK):
+            if status[c0 + c] == STATUS_OK and (ws[WS_BAD, c] > 0.0 or ws[WS_BAD + 1, c] > 0.0):
+                status[c0 + c] = STATUS_NONFINITE if ws[WS_BAD, c] > 0.0 else STATUS_RUNAWAY
+                stop[c0 + c] = n
+                n_failed += 1
+        if n_failed == BLOCK:
+            break
+        rhs_block(ws, WS_Y, WS_K1, WS_AUX, p0, c0, FP, nf, codes, cphi, sphi)
         if n >= n_settle:
             row = n - n_settle
-            for c in range(channel_index.shape[0]):
-                channels[row, c] = k1[channel_index[c]]
+            for ci in range(channel_index.shape[0]):
+                idx = WS_K1 + channel_index[ci]
+                for c in range(BLOCK):
+                    channels[c0 + c, ci, row] = ws[idx, c]
             if store_states:
                 for i in range(N_STATE):
-                    states[row, i] = y[i]
+                    for c in range(BLOCK):
+                        states[c0 + c, i, row] = ws[WS_Y + i, c]
             for b in range(2):
-                m = aux[AUX_TORQUE_L + b]
-                stats[b, ST_TORQUE_SUM] += m
-                stats[b, ST_TORQUE_SUMSQ] += m * m
-                if m < stats[b, ST_TORQUE_MIN]:
-                    stats[b, ST_TORQUE_MIN] = m
-                if m > stats[b, ST_TORQUE_MAX]:
-                    stats[b, ST_TORQUE_MAX] = m
-                if aux[AUX_QMAX_L + b] > stats[b, ST_QMAX]:
-                    stats[b, ST_QMAX] = aux[AUX_QMAX_L + b]
-                stats[b, ST_UNLOADED_SUM] += aux[AUX_UNLOADED_L + b]
+                for c in range(BLOCK):
+                    m = ws[WS_AUX + AUX_TORQUE_L + b, c]
+                    e = c0 + c
+                    stats[e, b, ST_TORQUE_SUM] += m
+                    stats[e, b, ST_TORQUE_SUMSQ] += m * m
+                    stats[e, b, ST_TORQUE_MIN] = min(stats[e, b, ST_TORQUE_MIN], m)
+                    stats[e, b, ST_TORQUE_MAX] = max(stats[e, b, ST_TORQUE_MAX], m)
+                    stats[e, b, ST_QMAX] = max(stats[e, b, ST_QMAX], ws[WS_AUX + AUX_QMAX_L + b, c])
+                    stats[e, b, ST_UNLOADED_SUM] += ws[WS_AUX + AUX_UNLOADED_L + b, c]
+        _rotate(ws, p0, p_half)
+        _stage(ws, WS_TMP, WS_Y, half, WS_K1)
+        rhs_block(ws, WS_TMP, WS_K2, WS_AUX2, p_half, c0, FP, nf, codes, cphi, sphi)
+        _stage(ws, WS_TMP, WS_Y, half, WS_K2)
+        rhs_block(ws, WS_TMP, WS_K3, WS_AUX2, p_half, c0, FP, nf, codes, cphi, sphi)
+        _stage(ws, WS_TMP, WS_Y, dt, WS_K3)
+        _rotate(ws, p_half, p1)
+        rhs_block(ws, WS_TMP, WS_K4, WS_AUX2, p1, c0, FP, nf, codes, cphi, sphi)
         for i in range(N_STATE):
-            tmp[i] = y[i] + half * k1[i]
-        rhs(t + half, tmp, p, k2, scratch, cos_t, sin_t, q, q13, cos_a, sin_a)
+            for c in range(BLOCK):
+                ws[WS_Y + i, c] += dt / 6.0 * (ws[WS_K1 + i, c] + 2.0 * ws[WS_K2 + i, c] + 2.0 * ws[WS_K3 + i, c]
+                                               + ws[WS_K4 + i, c])
+        for c in range(BLOCK):
+            ws[p0, c] = ws[p1, c]
+            ws[p0 + 1, c] = ws[p1 + 1, c]
+    for i in range(N_STATE):
+        for c in range(BLOCK):
+            y_end[i, c0 + c] = ws[WS_Y + i, c]
+
+
+@kernel
+def rk4_batch(y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_disp, channel_index, channels, states,
+              stats, status, stop, y_end):
+    """Integrate B cases from ``y0`` (N_STATE, B) for ``n_steps`` steps of ``dt`` [s], one thread.
+
+    ``P`` (N_HEADER, B), ``FP`` (B * nf,), ``codes`` (B,), ``cphi, sphi`` (Z,): see
+    :mod:`solver.dynamics`. For steps n >= n_settle, writes accelerations ``dy[channel_index]`` to
+    ``channels[:, :, n - n_settle]`` (B, n_channels, n_window), states to ``states`` (B, N_STATE,
+    n_window) if its last axis is not empty, and accumulates ``stats`` (B, 2, N_STATS). Writes each
+    case's ``status`` (B,), the step ``stop`` (B,) at which it diverged (n_steps if it did not) and its
+    final state ``y_end`` (N_STATE, B). B must be a multiple of BLOCK.
+    """
+    for blk in range(P.shape[1] // BLOCK):
+        run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_disp, channel_index,
+                  channels, states, stats, status, stop, y_end)
+
+
+@parallel_kernel
+def rk4_batch_parallel(y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_disp, channel_index, channels,
+                       states, stats, status, stop, y_end):
+    """:func:`rk4_batch` with the blocks spread over numba's threads (same numbers, case by case)."""
+    for blk in prange(P.shape[1] // BLOCK):
+        run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_disp, channel_index,
+                  channels, states, stats, status, stop, y_end)
+
+
+@kernel
+def rhs_batch(t, Y, P, FP, nf, codes, cphi, sphi, dy, aux):
+    """dy/dt (N_STATE, B) and aux (N_AUX, B) of every case of a batch at time ``t`` [s] and states ``Y``."""
+    ws = np.zeros((N_WS, BLOCK))
+    for blk in range(P.shape[1] // BLOCK):
+        c0 = blk * BLOCK
+        load_block(ws, P, c0)
+        _phase(ws, t, WS_PH)
         for i in range(N_STATE):
-            tmp[i] = y[i] + half * k2[i]
-        rhs(t + half, tmp, p, k3, scratch, cos_t, sin_t, q, q13, cos_a, sin_a)
+            for c in range(BLOCK):
+                ws[WS_Y + i, c] = Y[i, c0 + c]
+        rhs_block(ws, WS_Y, WS_K1, WS_AUX, WS_PH, c0, FP, nf, codes, cphi, sphi)
         for i in range(N_STATE):
-            tmp[i] = y[i] + dt * k3[i]
-        rhs(t + dt, tmp, p, k4, scratch, cos_t, sin_t, q, q13, cos_a, sin_a)
-        for i in range(N_STATE):
-            y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    return STATUS_OK, n_steps, y
+            for c in range(BLOCK):
+                dy[i, c0 + c] = ws[WS_K1 + i, c]
+        for i in range(N_AUX):
+            for c in range(BLOCK):
+                aux[i, c0 + c] = ws[WS_AUX + i, c]
 
 
 @kernel
 def evaluate_rhs(t, y, p):
-    """Convenience wrapper: (dy (22,), aux (N_AUX,)) at (t, y)."""
+    """dy/dt (22,) and aux (N_AUX,) of the single case packed in ``p`` at (t, y): the batched
+    right-hand side with one case in every lane."""
     z = int(p[P_Z])
-    dy = np.empty(N_STATE)
-    aux = np.zeros(N_AUX)
-    rhs(t, y, p, dy, aux, np.empty(z), np.empty(z), np.empty(z), np.empty(z), np.empty(z), np.empty(z))
-    return dy, aux
+    off = int(p[P_BALL_OFF])
+    foff = int(p[P_FRIC_OFF])
+    nf = max(p.shape[0] - foff, 1)
+    P = np.empty((N_HEADER, BLOCK))
+    Y = np.empty((N_STATE, BLOCK))
+    FP = np.zeros(BLOCK * nf)
+    codes = np.empty(BLOCK, dtype=np.int64)
+    for c in range(BLOCK):
+        for i in range(N_HEADER):
+            P[i, c] = p[i]
+        for i in range(N_STATE):
+            Y[i, c] = y[i]
+        for i in range(p.shape[0] - foff):
+            FP[c * nf + i] = p[foff + i]
+        codes[c] = int(p[P_FRIC_CODE])
+    dy = np.empty((N_STATE, BLOCK))
+    aux = np.zeros((N_AUX, BLOCK))
+    rhs_batch(t, Y, P, FP, nf, codes, p[off:off + z].copy(), p[off + z:off + 2 * z].copy(), dy, aux)
+    return dy[:, 0].copy(), aux[:, 0].copy()

@@ -44,23 +44,18 @@ class AnalyticalCoefficients(_Validated):
 
 
 @inline_kernel
-def components(p, off, f_r, f_a, q, q13):
-    """(hysteresis, slip, cage, drag) torques [N m] from ball loads ``q`` (Z,) [N] and ``q13`` = q^(1/3).
+def components(p, off, f_r, f_a, s4, s5):
+    """(hysteresis, slip, cage, drag) torques [N m] from the ball-load sums ``s4`` = sum Q^(4/3) and
+    ``s5`` = sum Q^(5/3) over the Z balls [N^(4/3), N^(5/3)].
 
     With a = a* Q^(1/3), b = b* Q^(1/3) every per-ball force is a constant times Q^(4/3)
-    (hysteresis) or Q^(5/3) (slip), so the sums over the balls need only S4 = sum Q^(4/3) and
-    S5 = sum Q^(5/3). ``p[off:]`` (see :func:`block`): hysteresis torque and force factors,
-    slip torque and force factors, cage factor, drag force per ball [N], drag torque [N m].
+    (hysteresis) or Q^(5/3) (slip), so the sums over the balls need only S4 and S5.
+    ``p[off:]`` (see :func:`block`): hysteresis torque and force factors, slip torque and force
+    factors, cage factor, drag force per ball [N], drag torque [N m], number of balls Z.
     """
-    s4 = 0.0
-    s5 = 0.0
-    for j in range(q.shape[0]):
-        w = q[j] * q13[j]
-        s4 += w
-        s5 += w * q13[j]
     m_e = p[off] * s4
     m_s = p[off + 2] * s5
-    f_cage = p[off + 1] * s4 + p[off + 3] * s5 + q.shape[0] * p[off + 5]
+    f_cage = p[off + 1] * s4 + p[off + 3] * s5 + p[off + 7] * p[off + 5]
     m_c = p[off + 4] * f_cage
     return m_e, m_s, m_c, p[off + 6]
 
@@ -88,7 +83,7 @@ def block(coefficients: AnalyticalCoefficients, system, bc, speed_rpm: float) ->
     cage = dm * (1.0 - bc.gamma ** 2) / 4.0 * c.mu_cage
     return np.array([hyst_force * dm / 2.0, hyst_force,
                      si * (dm - d_b) / 2.0 + so * (dm + d_b) / 2.0, si + so,
-                     cage, f_drag, b.n_balls * f_drag * dm / 2.0])
+                     cage, f_drag, b.n_balls * f_drag * dm / 2.0, float(b.n_balls)])
 
 
 MODEL = register(FrictionModel("analytical", CODE, AnalyticalCoefficients, block,

@@ -4,9 +4,10 @@ A friction model turns the instantaneous loads of one bearing into a friction to
 M_f [N m]. Each model is one module holding
 
 * a frozen ``Coefficients`` dataclass (its empirical constants, each cited),
-* a numba function ``components(p, off, f_r, f_a, q, q13) -> (c0, c1, c2, c3)`` reading its constants
+* a numba function ``components(p, off, f_r, f_a, s4, s5) -> (c0, c1, c2, c3)`` reading its constants
   from ``p[off:]`` and returning its torque components [N m] for radial and axial bearing load
-  ``f_r``, ``f_a`` [N], ball loads ``q`` (Z,) [N] and their cube roots ``q13`` (Z,),
+  ``f_r``, ``f_a`` [N] and the ball-load sums ``s4`` = sum Q_j^(4/3), ``s5`` = sum Q_j^(5/3) over the
+  balls (scalars, so that the batched dynamics call it per case without per-ball arrays),
 * a :class:`FrictionModel` instance registered here by name.
 
 The dynamics call the numba function through :func:`solver.friction.dispatch.friction_components`

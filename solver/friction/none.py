@@ -18,7 +18,7 @@ class NoFrictionCoefficients:
 
 
 @inline_kernel
-def components(p, off, f_r, f_a, q, q13):
+def components(p, off, f_r, f_a, s4, s5):
     return 0.0, 0.0, 0.0, 0.0
 
 

@@ -42,7 +42,7 @@ class PalmgrenCoefficients(_Validated):
 
 
 @inline_kernel
-def components(p, off, f_r, f_a, q, q13):
+def components(p, off, f_r, f_a, s4, s5):
     """(M0, M1, 0, 0) [N m]; ``p[off:]`` = M0 [N mm], z, y, d_m [mm], C0 [N], cot(alpha0)."""
     m0 = p[off]
     zc = p[off + 1]
