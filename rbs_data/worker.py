@@ -67,32 +67,49 @@ def _classify(exc: BaseException) -> str:
     return "error"
 
 
-def run_case(task: ChunkTask, case: Case) -> tuple[dict, solver.SimulationResult | None]:
-    """Simulate one case; returns (row fields except inputs, result or None)."""
-    t0 = time.perf_counter()
-    result, status, error = None, "ok", None
+def build_case(task: ChunkTask, case: Case):
+    """The solver objects (system, operating point) of one case, or the exception that makes it invalid."""
     try:
-        system, operating = task.context.build(case.updates)
-        result = solver.simulate(system, operating, friction=case.friction_model, settings=task.context.settings)
+        return task.context.build(case.updates)
     except MemoryError:
         raise
-    except Exception as exc:  # noqa: BLE001 - every solver failure becomes a recorded row
-        status = _classify(exc)
-        error = str(exc) if status != "error" else f"{type(exc).__name__}: {exc}"
-    wall = time.perf_counter() - t0
-    if result is not None and not np.array_equal(result.frequencies, task.frequencies):
-        raise RuntimeError(f"case {case.case_id}: the solver's frequency axis ({len(result.frequencies)} bins) "
-                           f"differs from the dataset's ({len(task.frequencies)} bins)")
-    return {"case_id": case.case_id, "status": status, "error": error, WALL_TIME: wall}, result
+    except Exception as exc:  # noqa: BLE001 - an invalid case becomes a recorded row
+        return exc
+
+
+def _row(case: Case, outcome, wall: float) -> dict:
+    status, error = "ok", None
+    if isinstance(outcome, BaseException):
+        status = _classify(outcome)
+        error = str(outcome) if status != "error" else f"{type(outcome).__name__}: {outcome}"
+    return {"case_id": case.case_id, "status": status, "error": error, WALL_TIME: wall}
 
 
 def run_chunk(task: ChunkTask) -> ChunkResult:
-    """Simulate every case of ``task``; never raises for a failed case."""
+    """Simulate every case of ``task`` in one batch; never raises for a failed case."""
     ensure_warm()
+    t0 = time.perf_counter()
+    built = [build_case(task, case) for case in task.cases]
+    todo = [i for i, b in enumerate(built) if not isinstance(b, BaseException)]
+    outcomes = list(built)
+    if todo:
+        try:
+            sims = solver.simulate_batch([(*built[i], task.cases[i].friction_model) for i in todo],
+                                         task.context.settings)
+        except MemoryError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - a batch-level failure is recorded on each of its cases
+            sims = [exc] * len(todo)
+        for i, out in zip(todo, sims):
+            outcomes[i] = out
+    wall = (time.perf_counter() - t0) / max(1, len(task.cases))
     rows, results = [], []
-    for case in task.cases:
-        row, res = run_case(task, case)
-        rows.append(row)
+    for case, out in zip(task.cases, outcomes):
+        res = None if isinstance(out, BaseException) else out
+        if res is not None and not np.array_equal(res.frequencies, task.frequencies):
+            raise RuntimeError(f"case {case.case_id}: the solver's frequency axis ({len(res.frequencies)} bins) "
+                               f"differs from the dataset's ({len(task.frequencies)} bins)")
+        rows.append(_row(case, out, wall))
         results.append(res)
     cases = _case_table(task, rows, results)
     signals = _signals_table(task, results) if task.context.settings.store_signals else None

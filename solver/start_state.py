@@ -124,8 +124,13 @@ def newton_batch(fun: BatchResidual, x0: np.ndarray, scale: np.ndarray) -> tuple
             try:
                 step[ok] = np.linalg.solve(js[ok], -r[ok][:, :, None])[:, :, 0] * scale[ok]
             except np.linalg.LinAlgError:
+                # one singular Jacobian: every case on its own, least squares only where singular
+                # (so that no case's step depends on another case of the batch)
                 for k in np.nonzero(ok)[0]:
-                    step[k] = np.linalg.lstsq(js[k], -r[k], rcond=None)[0] * scale[k]
+                    try:
+                        step[k] = np.linalg.solve(js[k], -r[k]) * scale[k]
+                    except np.linalg.LinAlgError:
+                        step[k] = np.linalg.lstsq(js[k], -r[k], rcond=None)[0] * scale[k]
         lam = np.where(ok, 1.0, 0.0)
         pending = ok.copy()
         improved = np.zeros(x.shape[0], dtype=bool)

@@ -66,9 +66,9 @@ def test_fast_preset_constants():
 
 def test_compiled_kernels_are_cached_on_disk(system):
     """numba cache=True: a fresh process loads the compiled integrator instead of compiling it."""
-    code = ("from solver import *; from solver.integrate import rk4_run; "
+    code = ("from solver import *; from solver.integrate import rk4_batch; "
             "simulate(liu2021(), OperatingPoint(), 'skf', SimulationSettings(dt=5e-5, t_end=0.01, t_settle=0.0)); "
-            "print(sum(rk4_run.stats.cache_hits.values()), sum(rk4_run.stats.cache_misses.values()))")
+            "print(sum(rk4_batch.stats.cache_hits.values()), sum(rk4_batch.stats.cache_misses.values()))")
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)   # fills the cache if empty
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout.split()
     hits, misses = int(out[0]), int(out[1])

@@ -30,16 +30,18 @@ def rows(path):
 
 
 def test_failed_cases_are_rows_and_do_not_stop_the_sweep(tmp_path, monkeypatch):
-    real = solver.simulate
+    real = solver.simulate_batch
 
-    def flaky(system, operating, friction, settings):
-        if operating.speed_rpm == 2000.0:
-            raise solver.EquilibriumError("quasi-static solver did not converge (test)")
-        if operating.speed_rpm == 3000.0 and friction == "skf":
-            raise ZeroDivisionError("boom")
-        return real(system, operating, friction, settings)
+    def flaky(cases, settings):
+        out = real(cases, settings)
+        for i, (system, operating, friction) in enumerate(cases):
+            if operating.speed_rpm == 2000.0:
+                out[i] = solver.EquilibriumError("quasi-static solver did not converge (test)")
+            if operating.speed_rpm == 3000.0 and friction == "skf":
+                out[i] = ZeroDivisionError("boom")
+        return out
 
-    monkeypatch.setattr(solver, "simulate", flaky)
+    monkeypatch.setattr(solver, "simulate_batch", flaky)
     s = generate(tiny_sweep(), tmp_path / "ds", workers=0, progress=False, chunk_size=3)
     assert (s.n_computed, s.n_failed) == (6, 3)
     f = read_dataset(tmp_path / "ds", status="all").frame.set_index(["operating.speed_rpm", "friction_model"])
@@ -79,11 +81,11 @@ import sys, time
 import rbs_data.worker as w
 from rbs_data.generate import generate
 from tests.test_data_common import tiny_sweep
-orig = w.run_case
+orig = w.build_case
 def slow(task, case):
     time.sleep(0.05)
     return orig(task, case)
-w.run_case = slow
+w.build_case = slow
 generate(tiny_sweep(parameters={"operating.speed_rpm": {"low": 1000.0, "high": 4000.0, "n": 12}}),
          sys.argv[1], workers=0, chunk_size=2, progress=False)
 """
