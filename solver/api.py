@@ -7,12 +7,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .friction import FrictionSpec
-from .integrate import ST_QMAX, ST_TORQUE_MAX, ST_TORQUE_MIN, ST_TORQUE_SUM, ST_TORQUE_SUMSQ, ST_UNLOADED_SUM
+from .integrate import ST_QMAX, ST_TORQUE_M2, ST_TORQUE_MAX, ST_TORQUE_MEAN, ST_TORQUE_MIN, ST_UNLOADED_SUM
 from .layout import CHANNEL_UNITS, CHANNELS, DOF_NAMES, N_DOF
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
 from .signals import amplitude_spectrum, peak_to_peak, rms
 
-SOLVER_VERSION = "1.0.0"   # bump when a change alters any simulated number
+# Bump when a change alters any simulated number (tests/golden.json holds the numbers of this version).
+# 1.1.0: friction-torque mean and std by Welford's update (the std was E[M^2] - mean^2, which cancelled).
+SOLVER_VERSION = "1.1.0"
 
 
 @dataclass(frozen=True)
@@ -111,8 +113,8 @@ def summarise_batch(channels: np.ndarray, stats: np.ndarray, states: np.ndarray 
     rms_all, ptp_all = rms(channels), peak_to_peak(channels)                       # (B, C)
     i_pk = np.argmax(spec_all[:, :, 1:], axis=2) + 1                               # largest bin above DC
     a_pk = np.take_along_axis(spec_all, i_pk[:, :, None], axis=2)[:, :, 0]
-    mean = stats[:, :, ST_TORQUE_SUM] / n_w                                         # (B, 2)
-    std = np.sqrt(np.maximum(stats[:, :, ST_TORQUE_SUMSQ] / n_w - mean * mean, 0.0))
+    mean = stats[:, :, ST_TORQUE_MEAN]                                             # (B, 2)
+    std = np.sqrt(stats[:, :, ST_TORQUE_M2] / n_w)
     ripple = stats[:, :, ST_TORQUE_MAX] - stats[:, :, ST_TORQUE_MIN]
     out = []
     for b in range(channels.shape[0]):

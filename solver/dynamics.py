@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 
 from .friction.dispatch import friction_torque_sums
+from .friction.none import CODE as NO_FRICTION
 from .geometry import ball_load
 from .jit import inline_kernel
 from .layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_AUX, N_DOF, N_HEADER, N_STATE, P_A0, P_AF,
@@ -129,7 +130,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
     for c in range(BLOCK):
         code = codes[c0 + c]
         torque = 0.0
-        if code != 0 and ws[acc + A_TOTAL, c] > 0.0:
+        if code != NO_FRICTION and ws[acc + A_TOTAL, c] > 0.0:
             f_r = math.sqrt(ws[acc + A_FX, c] * ws[acc + A_FX, c] + ws[acc + A_FY, c] * ws[acc + A_FY, c])
             torque = friction_torque_sums(code, FP, (c0 + c) * nf, f_r, abs(ws[acc + A_FZ, c]), ws[acc + A_S4, c],
                                           ws[acc + A_S5, c])

@@ -22,16 +22,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from .dynamics import BLOCK, N_WS, WS_AUX, WS_AUX2, WS_BAD, WS_K1, WS_K2, WS_K3, WS_K4, WS_P, WS_PH, WS_TMP, WS_Y, \
     load_block, rhs_block
-from .jit import FASTMATH_FLAGS, inline_kernel, kernel
+from .jit import inline_kernel, jit, kernel
 from .layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_AUX, N_DOF, N_HEADER, N_STATE, P_BALL_OFF,
                      P_FRIC_CODE, P_FRIC_OFF, P_OMEGA_C, P_THETA0, P_Z)
 
-# parallel=True variant, a function of its own (see the module docstring)
-parallel_kernel = njit(cache=True, parallel=True, fastmath=FASTMATH_FLAGS, error_model="numpy")
+# parallel=True variant: a function of its own, and its own cache directory (solver.jit keys it on the options)
+parallel_kernel = jit(parallel=True)
 
 STATUS_OK = 0
 STATUS_NONFINITE = 1
@@ -41,13 +41,30 @@ ANCHOR_STEPS = 64   # steps between exact evaluations of the cage phase (rotatio
 FINITE_MAX = 1.7976931348623157e308   # largest float64: |x| <= it is false for inf and NaN
 
 # per-bearing statistics of ``stats`` (B, 2, N_STATS)
-ST_TORQUE_SUM = 0
-ST_TORQUE_SUMSQ = 1
+ST_TORQUE_MEAN = 0    # running mean of the friction torque [N m]
+ST_TORQUE_M2 = 1      # running sum of squared deviations from the mean [N^2 m^2] (Welford)
 ST_TORQUE_MIN = 2
 ST_TORQUE_MAX = 3
 ST_QMAX = 4
 ST_UNLOADED_SUM = 5
 N_STATS = 6
+
+
+@inline_kernel
+def welford(mean, m2, count, m):
+    """Welford's update of a running (mean, M2) with sample ``m``, the ``count``-th (from 1); variance =
+    M2 / count (Welford 1962; Knuth, TAOCP vol. 2, 4.2.2). Does not cancel as E[M^2] - E[M]^2 does when
+    the torque's fluctuation is small against its mean."""
+    delta = m - mean
+    mean += delta / count
+    return mean, m2 + delta * (m - mean)
+
+
+@inline_kernel
+def accumulate_torque(stats, b, count, m):
+    """:func:`welford` on bearing ``b``'s torque statistics ``stats`` (2, N_STATS) of one case."""
+    stats[b, ST_TORQUE_MEAN], stats[b, ST_TORQUE_M2] = welford(stats[b, ST_TORQUE_MEAN], stats[b, ST_TORQUE_M2],
+                                                               count, m)
 
 
 @inline_kernel
@@ -94,8 +111,8 @@ def run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_
         status[c0 + c] = STATUS_OK
         stop[c0 + c] = n_steps
         for b in range(2):
-            stats[c0 + c, b, ST_TORQUE_SUM] = 0.0
-            stats[c0 + c, b, ST_TORQUE_SUMSQ] = 0.0
+            stats[c0 + c, b, ST_TORQUE_MEAN] = 0.0
+            stats[c0 + c, b, ST_TORQUE_M2] = 0.0
             stats[c0 + c, b, ST_TORQUE_MIN] = np.inf
             stats[c0 + c, b, ST_TORQUE_MAX] = -np.inf
             stats[c0 + c, b, ST_QMAX] = 0.0
@@ -139,8 +156,8 @@ def run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_
                 for c in range(BLOCK):
                     m = ws[WS_AUX + AUX_TORQUE_L + b, c]
                     e = c0 + c
-                    stats[e, b, ST_TORQUE_SUM] += m
-                    stats[e, b, ST_TORQUE_SUMSQ] += m * m
+                    stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2] = welford(
+                        stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2], row + 1, m)
                     stats[e, b, ST_TORQUE_MIN] = min(stats[e, b, ST_TORQUE_MIN], m)
                     stats[e, b, ST_TORQUE_MAX] = max(stats[e, b, ST_TORQUE_MAX], m)
                     stats[e, b, ST_QMAX] = max(stats[e, b, ST_QMAX], ws[WS_AUX + AUX_QMAX_L + b, c])

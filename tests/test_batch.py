@@ -19,8 +19,8 @@ def assert_same(a, b):
 def mixed_cases(system):
     """More cases than one block, friction models interleaved, speeds and loads varied."""
     models = available_models()
-    return [(system, OperatingPoint(speed_rpm=1000.0 + 250.0 * i, force_x=50.0 + 5.0 * i, force_z=50.0 - 10.0 * (i % 3)),
-             models[i % len(models)]) for i in range(BLOCK + 3)]
+    return [(system, OperatingPoint(speed_rpm=1000.0 + 250.0 * i, force_x=50.0 + 5.0 * i,
+                                    force_z=50.0 - 10.0 * (i % 3)), models[i % len(models)]) for i in range(BLOCK + 3)]
 
 
 @pytest.fixture(scope="module")
