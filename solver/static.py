@@ -117,16 +117,45 @@ def solve_bearing(system: RotorBearingSystem, radial_load: float = 0.0, axial_lo
     load = np.array([radial_load, 0.0, axial_load, 0.0, moment])
     f_scale = max(abs(radial_load), abs(axial_load), abs(moment) / bc.r_inner_centre)
 
-    def residual(x):
-        r = _contacts(x, bc, cos_t, sin_t)[3] + load
-        r[3:] /= bc.r_inner_centre
-        return r / f_scale
+    def solve(applied, x0, length):
+        def residual(x):
+            r = _contacts(x, bc, cos_t, sin_t)[3] + applied
+            r[3:] /= bc.r_inner_centre
+            return r / f_scale
+
+        scale = np.array([length, length, length, length / bc.r_inner_centre, length / bc.r_inner_centre])
+        sol = least_squares(lambda s: residual(s * scale), x0 / scale, method="lm", xtol=1e-15, ftol=1e-15,
+                            gtol=1e-15, max_nfev=4000)
+        return _newton_polish(residual, sol.x * scale, scale)
 
     x0, length = _bearing_guess(bc, radial_load, axial_load, moment, z)
-    scale = np.array([length, length, length, length / bc.r_inner_centre, length / bc.r_inner_centre])
-    sol = least_squares(lambda s: residual(s * scale), x0 / scale, method="lm", xtol=1e-15, ftol=1e-15,
-                        gtol=1e-15, max_nfev=4000)
-    x, res = _newton_polish(residual, sol.x * scale, scale)
+    if moment:
+        x0[4] = _tilt_guess(bc, x0, moment, cos_t, sin_t)
+        length = max(length, abs(x0[4]) * bc.r_inner_centre)
+    x, res = solve(load, x0, length)
+    if not res < 1e-9 and moment and (radial_load or axial_load):
+        # continuation: the moment alone (its own start above always converges), then the forces in
+        # growing fractions, each step from the last answer; failing that, the forces alone, then the
+        # moment. A large clearance lets a direct start fall into a local minimum.
+        only_moment, only_forces = np.array([0, 0, 0, 0, 1.0]), np.array([1.0, 1, 1, 1, 0])
+        for first, second in ((only_moment, only_forces), (only_forces, only_moment)):
+            xs, ls = _bearing_guess(bc, *(load * first)[[0, 2, 4]], z)
+            if first[4]:
+                xs[4] = _tilt_guess(bc, xs, moment, cos_t, sin_t)
+                ls = max(ls, abs(xs[4]) * bc.r_inner_centre)
+            xs, rs = solve(load * first, xs, ls)
+            done, step = 0.0, 1.0 / 8.0
+            while rs < 1e-9 and done < 1.0 and step > 1e-3:
+                frac = min(1.0, done + step)
+                length = max(ls, float(np.abs(xs[:3]).max()), abs(xs[4]) * bc.r_inner_centre)
+                xt, rt = solve(load * (first + frac * second), xs, length)
+                if rt < 1e-9:
+                    xs, rs, done, step = xt, rt, frac, 2.0 * step
+                else:
+                    step *= 0.5
+            if done == 1.0:
+                x, res = xs, rs
+                break
     if not res < 1e-9:
         raise EquilibriumError(f"bearing equilibrium did not converge (relative residual {res:.3g})")
     q, ca, sa, _ = _contacts(x, bc, cos_t, sin_t)
@@ -149,6 +178,38 @@ def _bearing_guess(bc: BearingConstants, f_r, f_a, moment, z):
     if moment:
         tilt = math.copysign(length / bc.r_inner_centre, moment)
     return np.array([ux, 0.0, uz, 0.0, tilt]), length
+
+
+def _tilt_guess(bc: BearingConstants, x0, moment, cos_t, sin_t, max_doublings=60):
+    """Starting tilt theta_y [rad] under ``moment`` [N m]: the tilt at which the contact model's own moment,
+    with the translations of ``x0`` held, balances it (bisection; the moment grows monotonically with the
+    tilt). Inside the clearance no ball touches and no moment builds up, so a tilt scaled from the radial
+    play alone (the former guess, A0 (1 - cos alpha0) / R_i) leaves the solver with a zero Jacobian: the
+    free tilt is A0 sin(alpha0) / R_i, and more under a moment. Falls back to that free tilt if the moment
+    is not reached."""
+    def excess(tilt):
+        """|moment| less the restoring moment of the balls at tilt ``tilt`` (> 0: not reached yet)."""
+        x = x0.copy()
+        x[4] = math.copysign(tilt, moment)
+        return abs(moment) + math.copysign(1.0, moment) * _contacts(x, bc, cos_t, sin_t)[3][4]
+
+    free = bc.a0 * math.sin(bc.alpha0) / bc.r_inner_centre
+    lo, hi = 0.0, max(free, 1e-9)
+    for _ in range(max_doublings):
+        if excess(hi) <= 0.0:
+            break
+        lo, hi = hi, 2.0 * hi
+    else:
+        return math.copysign(max(free, 1e-9), moment)
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        if excess(mid) > 0.0:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-12 * hi:
+            break
+    return math.copysign(0.5 * (lo + hi), moment)
 
 
 @dataclass(frozen=True)

@@ -75,3 +75,42 @@ def test_system_equilibrium_residual(system):
         assert np.abs(forces[:3]).max() < 1e-9 * 50.0 * 3
         assert np.abs(forces[3:5]).max() < 1e-9 * 50.0 * 0.2
         assert np.abs(forces[5:]).max() < 1e-9 * 50.0 * 3
+
+
+CLEARANCES = [0.0, 1e-6, 5e-6, 5e-5, 2e-4, 1e-3]   # m: zero, the paper's 5 um, up to the validated maximum
+
+
+@pytest.mark.parametrize("clearance", CLEARANCES)
+@pytest.mark.parametrize("moment", [1.0, -0.01, 50.0])
+def test_pure_moment_converges_for_any_clearance(system, clearance, moment):
+    """Issue 10.8a: a pure tilting moment (``rbs bearing --moment 1`` failed: its start tilt lay inside the
+    clearance, where no ball touches). The answer carries the moment and no force: the balls at 0 and 180
+    deg pair up on opposite groove sides (Harris & Kotzalas, ch. 7, moment loading)."""
+    sys_c = replace_path(system, {"bearing.diametral_clearance": clearance})
+    eq = solve_bearing(sys_c, moment=moment)
+    assert eq.residual < 1e-9
+    assert math.copysign(1.0, eq.tilt[1]) == math.copysign(1.0, moment)
+    bc = bearing_constants(sys_c.bearing, sys_c.material)
+    # the tilt exceeds the free tilt A0 sin(alpha0) / R_i at which the balls first touch
+    assert abs(eq.tilt[1]) > bc.a0 * math.sin(bc.alpha0) / bc.r_inner_centre
+    # the balls' moment on the ring, M_y = -r_x f_z = sum Q sin(alpha) R_i cos(psi) (spec section 3, a_k = 0),
+    # balances the applied one
+    m_y = np.sum(eq.ball_loads * np.sin(eq.contact_angles) * bc.r_inner_centre * np.cos(eq.ball_angles))
+    assert m_y == pytest.approx(-moment, rel=1e-8)
+    fz = np.sum(eq.ball_loads * np.sin(eq.contact_angles))
+    assert abs(fz) < 1e-8 * abs(moment) / bc.r_inner_centre
+
+
+@pytest.mark.parametrize("clearance", CLEARANCES)
+@pytest.mark.parametrize("loads", [dict(radial_load=50.0, moment=1.0), dict(radial_load=1000.0, moment=-5.0),
+                                   dict(axial_load=20.0, moment=0.3), dict(radial_load=-300.0, axial_load=300.0,
+                                                                           moment=3.0),
+                                   dict(radial_load=100.0), dict(axial_load=-50.0)])
+def test_combined_loads_converge_for_any_clearance(system, clearance, loads):
+    """Issue 10.8a: every load combination converges from zero to large clearance (a large clearance let
+    the direct start of radial load plus moment fall into a local minimum; continuation in the load
+    reaches it)."""
+    eq = solve_bearing(replace_path(system, {"bearing.diametral_clearance": clearance}), **loads)
+    assert eq.residual < 1e-9
+    fx = np.sum(eq.ball_loads * np.cos(eq.contact_angles) * np.cos(eq.ball_angles))
+    assert fx == pytest.approx(loads.get("radial_load", 0.0), abs=1e-8 * 1000)
