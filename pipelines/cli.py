@@ -19,6 +19,7 @@ USER_ERRORS: tuple[type[BaseException], ...] = (ValueError, KeyError, FileNotFou
 
 def _register() -> None:
     from .commands import data_cmds, solver_cmds, surrogate_cmds, run_cmds  # noqa: F401
+    from .commands import modes_cmds  # noqa: F401
 
 
 def main(argv: list[str] | None = None) -> int:
