@@ -10,11 +10,13 @@ from .friction import FrictionSpec
 from .integrate import ST_QMAX, ST_TORQUE_M2, ST_TORQUE_MAX, ST_TORQUE_MEAN, ST_TORQUE_MIN, ST_UNLOADED_SUM
 from .layout import CHANNEL_UNITS, CHANNELS, DOF_NAMES, N_DOF
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
-from .signals import amplitude_spectrum, peak_to_peak, rms
+from .signals import amplitude_spectrum, hann_rms, peak_to_peak
 
 # Bump when a change alters any simulated number (tests/golden.json holds the numbers of this version).
 # 1.1.0: friction-torque mean and std by Welford's update (the std was E[M^2] - mean^2, which cancelled).
-SOLVER_VERSION = "1.1.0"
+# 1.2.0: RMS outputs Hann-weighted (solver.signals.hann_rms): the plain RMS depended on where the window
+#        started by up to 6e-3 relative (a partial ball-pass period at the ends), now <= 2e-6 (issue 10.8b).
+SOLVER_VERSION = "1.2.0"
 
 
 @dataclass(frozen=True)
@@ -110,7 +112,7 @@ def summarise_batch(channels: np.ndarray, stats: np.ndarray, states: np.ndarray 
     """
     n_w = channels.shape[2]
     freqs, spec_all = amplitude_spectrum(channels, settings.dt, settings.f_max)     # (B, C, M)
-    rms_all, ptp_all = rms(channels), peak_to_peak(channels)                       # (B, C)
+    rms_all, ptp_all = hann_rms(channels), peak_to_peak(channels)                  # (B, C), window-start free
     i_pk = np.argmax(spec_all[:, :, 1:], axis=2) + 1                               # largest bin above DC
     a_pk = np.take_along_axis(spec_all, i_pk[:, :, None], axis=2)[:, :, 0]
     mean = stats[:, :, ST_TORQUE_MEAN]                                             # (B, 2)

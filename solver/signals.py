@@ -1,4 +1,11 @@
-"""Signal statistics: RMS, peak-to-peak, amplitude spectrum, dominant peak."""
+"""Signal statistics: RMS (plain and Hann-weighted), peak-to-peak, amplitude spectrum, dominant peak.
+
+The simulation's RMS outputs are Hann-weighted (:func:`hann_rms`, since SOLVER_VERSION 1.2.0): the plain
+RMS of a periodic response over a window that holds a non-whole number of its periods depends on where
+the window starts (up to 6e-3 relative over a 1 s window at 1000 r/min); the Hann weight tapers the
+partial period at the ends away, leaving <= 2e-6 (measured by ``docs/scripts/window_stats.py``, see
+docs/solver.md), without needing to know the period (it also holds for incommensurate lines).
+"""
 
 from __future__ import annotations
 
@@ -9,6 +16,25 @@ def rms(x: np.ndarray, axis: int = -1) -> np.ndarray:
     """Root mean square of the signal less its mean, along ``axis``."""
     x = np.asarray(x, dtype=np.float64)
     return np.sqrt(np.mean((x - x.mean(axis=axis, keepdims=True)) ** 2, axis=axis))
+
+
+def hann_window(n: int) -> np.ndarray:
+    """Periodic Hann window of ``n`` samples, 0.5 (1 - cos(2 pi k / n)) (exact amplitude at bin frequencies)."""
+    return np.hanning(n + 1)[:-1]
+
+
+def hann_rms(x: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Hann-weighted RMS about the Hann-weighted mean along ``axis``: sqrt(sum w (x - xbar_w)^2 / sum w).
+
+    For a stationary signal it estimates the same RMS as :func:`rms` (a sine of amplitude A gives
+    A / sqrt(2) once the window holds several periods), but the edges, where a partial period sits,
+    weigh nothing: the estimate no longer depends on where the window starts. The leakage of a line at
+    frequency f into the estimate falls like the Hann window's side lobes, ~ (f T)^-3."""
+    x = np.moveaxis(np.asarray(x, dtype=np.float64), axis, -1)
+    w = hann_window(x.shape[-1])
+    total = w.sum()
+    mean = (x @ w) / total
+    return np.sqrt(((x - mean[..., None]) ** 2) @ w / total)
 
 
 def peak_to_peak(x: np.ndarray, axis: int = -1) -> np.ndarray:
@@ -24,7 +50,7 @@ def amplitude_spectrum(x: np.ndarray, dt: float, f_max: float) -> tuple[np.ndarr
     """
     x = np.asarray(x, dtype=np.float64)
     n = x.shape[-1]
-    window = np.hanning(n + 1)[:-1]     # periodic Hann: exact amplitude at bin frequencies
+    window = hann_window(n)     # periodic Hann: exact amplitude at bin frequencies
     xw = (x - x.mean(axis=-1, keepdims=True)) * window
     spec = np.abs(np.fft.rfft(xw, axis=-1)) * (2.0 / window.sum())
     freqs = np.fft.rfftfreq(n, dt)

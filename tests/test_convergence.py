@@ -80,3 +80,19 @@ def test_compiled_kernels_are_cached_on_disk(system):
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout.split()
     hits, misses = int(out[0]), int(out[1])
     assert hits >= 1 and misses == 0
+
+
+@pytest.mark.parametrize("op, friction", [(OperatingPoint(speed_rpm=1000, force_z=0.0), "none"),
+                                          (PAPER_CASE, "analytical")])
+def test_window_statistics_do_not_depend_on_the_window_start(system, op, friction):
+    """Issue 10.8b: moving the start of the 1 s analysis window of a settled response (by fractions of a
+    ball-pass period and by several periods) changes every RMS, PTP and peak amplitude by less than 1e-4
+    relative. The plain RMS moved by up to 6e-3 (a partial period at the window's ends); the
+    Hann-weighted RMS (solver.signals.hann_rms) leaves ~2e-6 (docs/solver.md)."""
+    out = []
+    for t_settle in (0.2, 0.2013, 0.2031, 0.2077, 0.25):
+        r = simulate(system, op, friction, SimulationSettings(dt=FAST_DT, t_settle=t_settle, t_end=t_settle + 1.0))
+        out.append([r.scalars[f"{stat}_{ch}"] for stat in ("rms", "ptp", "peak_amp") for ch in CHANNELS])
+    out = np.array(out)
+    spread = (out.max(axis=0) - out.min(axis=0)) / np.abs(out).min(axis=0)
+    assert spread.max() < 1e-4, spread
