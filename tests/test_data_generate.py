@@ -169,7 +169,8 @@ def test_signals_table_keyed_by_case_id(tmp_path):
     s = sig[cid]
     assert len(s["time"]) == 2000 and s["time"][0] == pytest.approx(0.05)
     x = s["theta_x_ddot"]
-    assert np.sqrt(np.mean((x - x.mean()) ** 2)) == pytest.approx(data.frame["rms_theta_x_ddot"].iloc[0], rel=1e-12)
+    from solver.signals import hann_rms   # the RMS outputs are Hann-weighted (SOLVER_VERSION 1.2.0)
+    assert hann_rms(x) == pytest.approx(data.frame["rms_theta_x_ddot"].iloc[0], rel=1e-12)
     assert set(read_signals(tmp_path / "ds", [cid])) == {cid}
 
 

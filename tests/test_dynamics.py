@@ -115,8 +115,8 @@ def test_signals_on_request(system, short_settings):
     from dataclasses import replace
     r = simulate(system, OperatingPoint(), "skf", replace(short_settings, store_signals=True))
     assert r.signals["time"][0] == pytest.approx(0.05) and len(r.signals["time"]) == short_settings.n_window
-    assert np.sqrt(np.mean((r.signals["theta_x_ddot"] - r.signals["theta_x_ddot"].mean()) ** 2)) == \
-        pytest.approx(r.scalars["rms_theta_x_ddot"])
+    from solver.signals import hann_rms   # the RMS outputs are Hann-weighted (SOLVER_VERSION 1.2.0)
+    assert hann_rms(r.signals["theta_x_ddot"]) == pytest.approx(r.scalars["rms_theta_x_ddot"], rel=1e-12)
     assert simulate(system, OperatingPoint(), "skf", short_settings).signals is None
 
 
