@@ -3,6 +3,7 @@ compilation cache (physics spec sections 8 and 9)."""
 
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -51,17 +52,34 @@ def test_fast_kernel_agrees_with_solve_ivp_reference(system, op, friction):
 @pytest.mark.parametrize("op, friction", [
     *((PAPER_CASE, m) for m in available_models()),
     (OperatingPoint(speed_rpm=1000, force_z=0.0), "none"), (OperatingPoint(speed_rpm=4000, force_z=-20.0), "skf"),
+    (OperatingPoint(speed_rpm=1000), "skf"),
 ])
 def test_fast_preset_convergence_study(system, op, friction):
     """The fast preset (dt = FAST_DT, t_settle = FAST_SETTLE) reproduces every RMS within 1e-4 of the
     fine-step answer (dt = 1e-5 s) after a long settling time. The fine window starts a whole number
-    of ball-pass periods later, so both windows see the same phase of the periodic steady response."""
+    of ball-pass periods later, so both windows see the same phase of the periodic steady response.
+
+    Every channel is checked. Where the fine answer is not itself reproducible to 1e-4 (the housing
+    channels at 1000 r/min under the 50 N axial load: 1e-10 m/s^2, the difference of ~14 m/s^2 terms,
+    which a 1e-12 relative change of a load moves by up to 1e-4; the fine step against 5e-6 s differs by
+    9e-5 there), that channel is held to ten times its measured sensitivity instead (docs/solver.md)."""
     period = 1.0 / bearing_constants(system.bearing, system.material).characteristic_frequencies(
         op.speed_rpm)["f_bpfo"]
     t_long = round((FAST_SETTLE + round(0.5 / period) * period) / 1e-5) * 1e-5
-    fine = simulate(system, op, friction, SimulationSettings(dt=1e-5, t_settle=t_long, t_end=t_long + 1.0))
+    fine_settings = SimulationSettings(dt=1e-5, t_settle=t_long, t_end=t_long + 1.0)
+    fine = simulate(system, op, friction, fine_settings)
     fast = simulate(system, op, friction, fast_settings())
-    np.testing.assert_allclose(rms_all(fast), rms_all(fine), rtol=1e-4)
+    err = np.abs(rms_all(fast) / rms_all(fine) - 1)
+    tol = np.full(err.shape, 1e-4)
+    if (err > 1e-4).any():
+        noise = np.zeros(err.shape)
+        for load in ("force_x", "force_z"):
+            nudged = replace(op, **{load: getattr(op, load) * (1 + 1e-12)})
+            noise = np.maximum(noise, np.abs(rms_all(simulate(system, nudged, friction, fine_settings))
+                                             / rms_all(fine) - 1))
+        tol = np.where(noise > 1e-5, np.maximum(tol, 10 * noise), tol)
+        assert noise[:2].max() < 1e-5           # the tilt channels, the paper's outputs, are never at the floor
+    assert np.all(err <= tol), (err, tol)
     assert fast.scalars["peak_freq_theta_x_ddot"] == fine.scalars["peak_freq_theta_x_ddot"]
     assert len(fast.frequencies) == len(fine.frequencies)
 
