@@ -35,18 +35,28 @@ def plot_campbell(campbell, path: Path, title: str = "", f_max: float | None = N
             ax.plot([], [], " ", label=f"{name}: {np.nanmin(f):.0f}-{np.nanmax(f):.0f} Hz (above)")
             continue
         whirl = "forward" if "(forward)" in name else "backward" if "(backward)" in name else ""
+        over = " (overdamped)" if np.nanmin(campbell.damping[name]) >= 1.0 else ""
         ax.plot(speeds, f, WHIRL_STYLE[whirl], marker=".", ms=4, lw=1.5, color=colours[shown % len(colours)],
-                label=name)
+                label=name + over)
         shown += 1
     for key, f in exc.items():
         colour, style = EXCITATION_STYLE.get(key, ("grey", ":"))
         ax.plot(speeds, f, style, color=colour, lw=1.2, label=key)
-    for x in campbell.crossings:
-        if x["frequency_hz"] <= f_max:
-            colour = EXCITATION_STYLE.get(x["excitation"], ("grey", ":"))[0]
-            ax.plot(x["speed_rpm"], x["frequency_hz"], "o", mfc="none", mec=colour, ms=9, mew=1.5)
-            ax.annotate(f"{x['speed_rpm']:.0f} r/min", (x["speed_rpm"], x["frequency_hz"]),
-                        textcoords="offset points", xytext=(6, -12), fontsize=8, color=colour)
+    # crossings: a circle each; one label per cluster (a split pair crosses a line at nearly one speed)
+    marked: list = []
+    for x in sorted(campbell.crossings, key=lambda c: (c["excitation"], c["speed_rpm"])):
+        if x["frequency_hz"] > f_max:
+            continue
+        colour = EXCITATION_STYLE.get(x["excitation"], ("grey", ":"))[0]
+        ax.plot(x["speed_rpm"], x["frequency_hz"], "o", mfc="none", mec=colour, ms=9, mew=1.5)
+        near = [m for m in marked if m[0] == x["excitation"] and abs(m[1] - x["speed_rpm"]) <= 0.02 * m[1]]
+        if near:
+            near[0][2].append(x["speed_rpm"])
+        else:
+            marked.append((x["excitation"], x["speed_rpm"], [x["speed_rpm"]], x["frequency_hz"], colour))
+    for _, _, group, freq, colour in marked:
+        text = f"{min(group):.0f}" + (f"-{max(group):.0f}" if max(group) - min(group) >= 1 else "") + " r/min"
+        ax.annotate(text, (group[0], freq), textcoords="offset points", xytext=(6, -12), fontsize=8, color=colour)
     ax.set_xlim(speeds.min(), speeds.max())
     ax.set_ylim(0.0, f_max)
     ax.set_xlabel("shaft speed [r/min]")
