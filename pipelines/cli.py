@@ -73,7 +73,7 @@ def _usage_error(exc: BaseException) -> int:
 
 
 def _register() -> None:
-    from .commands import data_cmds, run_cmds, solver_cmds, surrogate_cmds  # noqa: F401
+    from .commands import data_cmds, modes_cmds, run_cmds, solver_cmds, surrogate_cmds  # noqa: F401
 
 
 def main(argv: list[str] | None = None) -> int:

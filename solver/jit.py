@@ -6,7 +6,7 @@ LLVM reassociate and contract floating-point expressions, but deliberately exclu
 
 Why a custom cache location: numba invalidates a cached function only when the file that defines
 it changes, but the kernels inline functions from other files (a friction formula in
-``friction/skf.py`` is compiled into ``integrate.rk4_run``), so an edit there left ``simulate()``
+``friction/skf.py`` is compiled into ``integrate.rk4_batch``), so an edit there left ``simulate()``
 returning the old numbers. :class:`SolverCacheLocator` puts the cache of every function defined
 under ``solver/`` in a directory named by :data:`SOURCE_HASH`, a SHA-256 over the path and content
 of every ``solver/**/*.py`` computed at import: any edit of any solver source selects a fresh,

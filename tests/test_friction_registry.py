@@ -13,9 +13,9 @@ from solver.api import build_problem
 from solver.errors import UnknownNameError
 from solver.friction import base, dispatch
 from solver.friction.base import FrictionModel, conformance_errors, register
-from solver.integrate import N_STATS, STATUS_NONFINITE, rk4_run
+from solver.integrate import STATUS_NONFINITE
 from solver.jit import inline_kernel
-from solver.layout import CHANNEL_STATE_INDEX, CHANNELS, N_STATE, P_FRIC_CODE, pack
+from solver.layout import pack
 
 UNKNOWN_CODE = 1 + max(get_model(m).code for m in available_models())
 
@@ -26,12 +26,12 @@ class _NoCoefficients:
 
 
 @inline_kernel
-def _constant_kernel(p, off, f_r, f_a, q, q13):
+def _constant_kernel(p, off, f_r, f_a, s4, s5):
     return 1.0, 2.0, 3.0, p[off]
 
 
 @inline_kernel
-def _three_components(p, off, f_r, f_a, q, q13):
+def _three_components(p, off, f_r, f_a, s4, s5):
     return 1.0, 2.0, 3.0
 
 
@@ -69,25 +69,27 @@ def test_unknown_code_is_refused_at_pack_time_naming_the_known_models(system):
 
 
 def test_integrator_stops_on_an_unknown_code(system):
-    """Past the pack-time check (p edited by hand), the NaN torques trip the non-finite check."""
+    """Past the pack-time check (codes edited by hand), the NaN torques trip the non-finite check."""
+    from solver.batch import integrate_batch, pack_batch, prepare, start_states
     settings = SimulationSettings(dt=5e-5, t_end=0.01, t_settle=0.0)
-    p, _, y0 = build_problem(system, OperatingPoint(), "skf", settings)
-    p[P_FRIC_CODE] = UNKNOWN_CODE
-    n = settings.n_steps
-    status, step, _ = rk4_run(y0, p, settings.dt, n, 0, 1e-3, CHANNEL_STATE_INDEX, np.empty((n, len(CHANNELS))),
-                              np.empty((0, N_STATE)), np.empty((2, N_STATS)))
-    assert status == STATUS_NONFINITE and step <= 2
+    case = prepare(system, OperatingPoint(), "skf", settings)
+    batch = pack_batch([case])
+    y0, _ = start_states(batch, [case], settings)
+    batch.codes[:] = UNKNOWN_CODE
+    run = integrate_batch(batch, y0, settings)
+    assert run.status[0] == STATUS_NONFINITE and run.stop[0] <= 2
 
 
 def test_a_fifth_model_needs_no_dispatch_edit():
     """The generator gives a new model its branch; the known ones keep theirs."""
     fifth = fake_model()
     generated = dispatch.generate_dispatch((*dispatch.MODELS, fifth))
-    q = np.full(8, 10.0)
-    assert generated(UNKNOWN_CODE, np.array([4.0]), 0, 1.0, 1.0, q, q) == (1.0, 2.0, 3.0, 4.0)
+    s4, s5 = 10.0 ** (4 / 3) * 8, 10.0 ** (5 / 3) * 8    # ball-load sums of eight 10 N balls
+    assert generated(UNKNOWN_CODE, np.array([4.0]), 0, 1.0, 1.0, s4, s5) == (1.0, 2.0, 3.0, 4.0)
     p = get_model("palmgren")
-    assert generated(p.code, np.array([5.0, 0.0, 0.0, 65.0, 24e3, 1.0]), 0, 0.0, 0.0, q, q) == (5e-3, 0.0, 0.0, 0.0)
-    assert all(math.isnan(c) for c in generated(UNKNOWN_CODE + 1, np.zeros(1), 0, 1.0, 1.0, q, q))
+    assert generated(p.code, np.array([5.0, 0.0, 0.0, 65.0, 24e3, 1.0]), 0, 0.0, 0.0, s4, s5) == \
+        (5e-3, 0.0, 0.0, 0.0)
+    assert all(math.isnan(c) for c in generated(UNKNOWN_CODE + 1, np.zeros(1), 0, 1.0, 1.0, s4, s5))
 
 
 def test_generated_dispatch_is_cached_per_registry():

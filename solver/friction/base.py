@@ -4,13 +4,16 @@ A friction model turns the instantaneous loads of one bearing into a friction to
 M_f [N m]. Each model is one module holding
 
 * a frozen ``Coefficients`` dataclass (its empirical constants, each cited),
-* a numba function ``components(p, off, f_r, f_a, q, q13) -> (c0, c1, c2, c3)`` reading its constants
+* a numba function ``components(p, off, f_r, f_a, s4, s5) -> (c0, c1, c2, c3)`` reading its constants
   from ``p[off:]`` and returning its torque components [N m] for radial and axial bearing load
-  ``f_r``, ``f_a`` [N], ball loads ``q`` (Z,) [N] and their cube roots ``q13`` (Z,),
+  ``f_r``, ``f_a`` [N] and the ball-load sums ``s4`` = sum Q_j^(4/3), ``s5`` = sum Q_j^(5/3) over the
+  balls (scalars, so that the batched dynamics call it once per case without per-ball arrays; a model
+  that needs another function of the ball loads adds its sum to the contact loop of
+  :mod:`solver.dynamics` and to :func:`solver.friction.dispatch.load_sums`),
 * a :class:`FrictionModel` instance registered here by name (:func:`register` checks that it
   conforms to this interface).
 
-The dynamics call the numba function through :func:`solver.friction.dispatch.friction_components`
+The dynamics call the numba function through :func:`solver.friction.dispatch.friction_components_sums`
 by the model's integer code (numba cannot call through a Python registry in the inner loop); that
 dispatch is generated from this registry. Adding a model is therefore one module plus its import in
 :mod:`solver.friction` (``from . import analytical, none, palmgren, skf``), which registers it
@@ -62,14 +65,14 @@ class FrictionModel:
 _REGISTRY: dict[str, FrictionModel] = {}
 _SEALED = False   # set once the numba dispatch has been generated from the registry
 
-KERNEL_ARGS = ("p", "off", "f_r", "f_a", "q", "q13")
+KERNEL_ARGS = ("p", "off", "f_r", "f_a", "s4", "s5")
 BLOCK_ARGS = 4    # block(coefficients, system, bearing_constants, speed_rpm)
 N_COMPONENTS = 4
 
 
 def conformance_errors(model: FrictionModel) -> list[str]:
     """What makes ``model`` not a valid plug-in (empty when it is): the fixed kernel signature
-    ``components(p, off, f_r, f_a, q, q13)`` returning a 4-tuple on every path, four component
+    ``components(p, off, f_r, f_a, s4, s5)`` returning a 4-tuple on every path, four component
     names, a frozen coefficients dataclass and a ``block(coefficients, system, bc, speed_rpm)``."""
     errors = []
     if not (isinstance(model.name, str) and model.name.isidentifier()):

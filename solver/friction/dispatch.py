@@ -23,7 +23,7 @@ from ..jit import inline_kernel, jit
 from .base import FrictionModel, registered_models, seal
 
 UNKNOWN_TORQUE = math.nan   # every component of an unhandled code [N m]: NaN, so the run fails
-ARGS = "p, off, f_r, f_a, q, q13"   # the fixed kernel signature (checked by base.register)
+ARGS = "p, off, f_r, f_a, s4, s5"   # the fixed kernel signature (checked by base.register)
 
 
 def registry_tag(models: tuple[FrictionModel, ...]) -> str:
@@ -34,8 +34,8 @@ def registry_tag(models: tuple[FrictionModel, ...]) -> str:
 
 
 def dispatch_source(models: tuple[FrictionModel, ...]) -> str:
-    """Python source of ``friction_components(code, p, off, f_r, f_a, q, q13)`` over ``models``."""
-    lines = [f"def friction_components(code, {ARGS}):",
+    """Python source of ``friction_components_sums(code, p, off, f_r, f_a, s4, s5)`` over ``models``."""
+    lines = [f"def friction_components_sums(code, {ARGS}):",
              '    """The four torque components [N m] of model ``code`` for one bearing (generated)."""']
     for m in models:
         lines += [f"    if code == {int(m.code)}:   # {m.name}",
@@ -49,19 +49,47 @@ def generate_dispatch(models: tuple[FrictionModel, ...]):
     namespace = {"UNKNOWN_TORQUE": UNKNOWN_TORQUE, "__name__": __name__}
     namespace.update({f"kernel_{int(m.code)}": m.kernel for m in models})
     exec(compile(dispatch_source(models), __file__, "exec"), namespace)   # source generated above
-    func = namespace["friction_components"]
+    func = namespace["friction_components_sums"]
     func.__module__ = __name__
     return jit(cache_tag=registry_tag(models), inline="always")(func)
 
 
 MODELS = seal()
 HANDLED_CODES = frozenset(m.code for m in MODELS)
-friction_components = generate_dispatch(MODELS)
+friction_components_sums = generate_dispatch(MODELS)
+
+
+@inline_kernel
+def friction_torque_sums(code, p, off, f_r, f_a, s4, s5):
+    """Total friction torque [N m] of model ``code`` for one bearing, from its loads and ball-load sums
+    (what the batched dynamics call, once per case)."""
+    c0, c1, c2, c3 = friction_components_sums(code, p, off, f_r, f_a, s4, s5)
+    return c0 + c1 + c2 + c3
+
+
+@inline_kernel
+def load_sums(q, q13):
+    """(sum Q^(4/3), sum Q^(5/3)) of ball loads ``q`` (Z,) [N] with cube roots ``q13`` (Z,)."""
+    s4 = 0.0
+    s5 = 0.0
+    for j in range(q.shape[0]):
+        w = q[j] * q13[j]
+        s4 += w
+        s5 += w * q13[j]
+    return s4, s5
+
+
+@inline_kernel
+def friction_components(code, p, off, f_r, f_a, q, q13):
+    """The four torque components [N m] of model ``code`` for one bearing with ball loads ``q`` (Z,) [N]
+    and their cube roots ``q13`` (Z,)."""
+    s4, s5 = load_sums(q, q13)
+    return friction_components_sums(code, p, off, f_r, f_a, s4, s5)
 
 
 @inline_kernel
 def friction_torque(code, p, off, f_r, f_a, q, q13):
-    """Total friction torque [N m] of model ``code`` for one bearing."""
+    """Total friction torque [N m] of model ``code`` for one bearing with ball loads ``q`` (Z,)."""
     c0, c1, c2, c3 = friction_components(code, p, off, f_r, f_a, q, q13)
     return c0 + c1 + c2 + c3
 
