@@ -17,7 +17,7 @@ from solver import (
     fast_settings,
     simulate,
 )
-from solver.parameter_sets import FAST_SETTLE
+from solver.parameter_sets import FAST_DT, FAST_SETTLE
 from solver.reference import simulate_reference
 
 PAPER_CASE = OperatingPoint(speed_rpm=3000, force_x=50, force_y=50, force_z=50)

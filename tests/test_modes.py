@@ -239,7 +239,7 @@ def test_cli_modes_json(capsys):
     assert code == 0
     data = __import__("json").loads(out)
     assert {"parameter_set", "operating_point", "solver_version", "excitations_hz", "modes"} <= set(data)
-    assert data["overrides"] == ["housing.stiffness=1e8"]
+    assert data["overrides"] == {"housing.stiffness": 1e8}
     first = data["modes"][0]
     assert {"frequency_hz", "damping_ratio", "dominant_dof", "group", "whirl"} <= set(first)
     assert first["group"] == "rotor tilt" and first["frequency_hz"] > 160.0   # a stiffer housing raises it

@@ -11,6 +11,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ..cli import app
+from .options import FLOAT, NUMBER_KV
 from .solver_cmds import SET_HELP, _system
 
 console = Console(markup=False)
@@ -49,14 +50,14 @@ def _check_operating(**values: float) -> None:
 
 @app.command()
 def modes(
-    speed: float = typer.Option(3000.0, help="shaft speed [r/min]"),
-    fx: float = typer.Option(50.0, help="external load F_x [N]"),
-    fy: float = typer.Option(50.0, help="external load F_y [N]"),
-    fz: float = typer.Option(50.0, help="external axial load F_z [N] (the preload comes on top)"),
+    speed: float = typer.Option(3000.0, help="shaft speed [r/min]", **FLOAT),
+    fx: float = typer.Option(50.0, help="external load F_x [N]", **FLOAT),
+    fy: float = typer.Option(50.0, help="external load F_y [N]", **FLOAT),
+    fz: float = typer.Option(50.0, help="external axial load F_z [N] (the preload comes on top)", **FLOAT),
     friction: str = typer.Option("none", help="friction model (its tractions enter the linearisation)"),
     sharing: str = typer.Option("load", help="traction sharing between balls: load | uniform"),
     parameter_set: str = typer.Option("liu2021", help="named parameter set"),
-    set_: list[str] = typer.Option([], "--set", help=SET_HELP),
+    set_: list[str] = typer.Option([], "--set", help=SET_HELP, **NUMBER_KV),
     speeds: str | None = typer.Option(None, help="Campbell diagram over LO:HI:N speeds [r/min], e.g. 0:6000:61"),
     plot: Path = typer.Option(Path("campbell.png"), help="with --speeds: the Campbell diagram's PNG"),
     as_json: bool = typer.Option(False, "--json", help="print as JSON"),
@@ -74,7 +75,7 @@ def modes(
     system = _system(parameter_set, set_)
     spec = solver.FrictionSpec(friction, sharing=sharing)
     op = solver.OperatingPoint(speed_rpm=speed, force_x=fx, force_y=fy, force_z=fz)
-    head = {"parameter_set": parameter_set, "overrides": list(set_), "friction": friction, "sharing": sharing,
+    head = {"parameter_set": parameter_set, "overrides": dict(set_), "friction": friction, "sharing": sharing,
             "operating_point": {"speed_rpm": speed, "force_x_N": fx, "force_y_N": fy, "force_z_N": fz},
             "solver_version": solver.SOLVER_VERSION}
     if grid is None:
