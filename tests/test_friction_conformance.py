@@ -30,7 +30,7 @@ def components(name, system, speed, f_r, f_a, q=None):
     blk = np.asarray(m.block(m.default_coefficients(), system, bearing_constants(system.bearing, system.material),
                              speed), dtype=float)
     python = bearing_friction_torque(name, system, speed, f_r, f_a, ball_loads=q)
-    own = m.kernel(blk, 0, f_r, f_a, q, np.cbrt(q))
+    own = m.kernel(blk, 0, f_r, f_a, *dispatch.load_sums(q, np.cbrt(q)))
     routed = dispatch.friction_components(m.code, blk, 0, f_r, f_a, q, np.cbrt(q))
     return python, own, routed, blk
 
@@ -105,7 +105,7 @@ def test_kernel_reads_only_its_block(system, name):
     pad = 7
     p = np.concatenate([np.full(pad, np.nan), blk, np.full(pad, np.nan)])
     q = solve_bearing(system, radial_load=150.0, axial_load=40.0).ball_loads
-    assert get_model(name).kernel(p, pad, 150.0, 40.0, q, np.cbrt(q)) == own
+    assert get_model(name).kernel(p, pad, 150.0, 40.0, *dispatch.load_sums(q, np.cbrt(q))) == own
 
 
 @pytest.mark.parametrize("name", MODELS)
