@@ -37,7 +37,7 @@ import math
 from .friction.dispatch import friction_torque_sums
 from .friction.none import CODE as NO_FRICTION
 from .geometry import ball_load
-from .jit import inline_kernel
+from .jit import inline_kernel, kernel
 from .layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_AUX, N_DOF, N_HEADER, N_STATE, P_A0, P_AF,
                      P_AL, P_AR, P_CB, P_CH, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_IT, P_IZ, P_KB, P_KB13, P_KH,
                      P_MH, P_MR, P_OMEGA, P_RC, P_RI, P_SHARING, P_SR0)
@@ -56,7 +56,8 @@ A_SQC, A_SQS = 11, 12                  # sum Q cos t, sum Q sin t [N]
 A_SC, A_SS = 13, 14                    # sum cos t, sum sin t over all balls
 A_S4, A_S5 = 15, 16                    # sum Q^(4/3), sum Q^(5/3) (analytical friction)
 A_RFX, A_RFY, A_RFZ, A_RMX, A_RMY = 17, 18, 19, 20, 21   # rotor force sums over both bearings
-N_ACC = 22
+A_TORQUE = 22                          # friction torque of the bearing [N m]
+N_ACC = 23
 WS_Y = WS_ACC + N_ACC             # state (N_STATE rows)
 WS_TMP = WS_Y + N_STATE           # RK stage state
 WS_K1 = WS_TMP + N_STATE          # RK stage derivatives k1 .. k4
@@ -76,6 +77,30 @@ def load_block(ws, P, c0):
     for i in range(N_HEADER):
         for c in range(BLOCK):
             ws[WS_P + i, c] = P[i, c0 + c]
+
+
+@kernel
+def friction_block(ws, c0, FP, nf, codes):
+    """Friction torque [N m] of every case of the block into row ``A_TORQUE``, from the bearing's
+    contact resultant (rows ``A_FX .. A_FZ``) and ball-load sums (``A_S4``, ``A_S5``); zero without
+    friction or without load.
+
+    One loop, one code path for every lane whatever its neighbours' models (so that a case's numbers
+    do not depend on its batch; two paths compiled separately round differently). The laws are
+    branch-free and use :mod:`solver.vmath` (3x faster than libm's pow here); LLVM does not vectorise
+    this loop (the generated if-chain over the models and the gathers of the constants stop it), so
+    the friction laws remain the costliest part of an RK stage for SKF. Not inlined: one
+    compiled copy of every friction law serves the 8 calls of an RK step (inlining them multiplied the
+    compile time by ten).
+    """
+    acc = WS_ACC
+    for c in range(BLOCK):
+        code = codes[c0 + c]
+        f_r = math.sqrt(ws[acc + A_FX, c] * ws[acc + A_FX, c] + ws[acc + A_FY, c] * ws[acc + A_FY, c])
+        torque = friction_torque_sums(code, FP, (c0 + c) * nf, f_r, abs(ws[acc + A_FZ, c]), ws[acc + A_S4, c],
+                                      ws[acc + A_S5, c])
+        on = code != NO_FRICTION and ws[acc + A_TOTAL, c] > 0.0
+        ws[acc + A_TORQUE, c] = torque if on else 0.0
 
 
 @inline_kernel
@@ -124,23 +149,15 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             ws[acc + A_S4, c] += w
             ws[acc + A_S5, c] += w * q13
 
-    # friction torque: one scalar call per case (the empirical laws need pow/sin); chunks are sorted
-    # by model, so the branch on the code is predictable
+    friction_block(ws, c0, FP, nf, codes)
     z = float(cphi.shape[0])
-    for c in range(BLOCK):
-        code = codes[c0 + c]
-        torque = 0.0
-        if code != NO_FRICTION and ws[acc + A_TOTAL, c] > 0.0:
-            f_r = math.sqrt(ws[acc + A_FX, c] * ws[acc + A_FX, c] + ws[acc + A_FY, c] * ws[acc + A_FY, c])
-            torque = friction_torque_sums(code, FP, (c0 + c) * nf, f_r, abs(ws[acc + A_FZ, c]), ws[acc + A_S4, c],
-                                          ws[acc + A_S5, c])
-        ws[aux + AUX_TORQUE_L + k, c] = torque
     # tractions T_j on the rotor oppose the surface velocity Omega z x r_j: force T_j (sin t_j, -cos t_j, 0)
     # at r_j; T_j = scale Q_j (load sharing) or scale (uniform sharing)
     for c in range(BLOCK):
         a = ws[arow, c]
         uniform = ws[WS_P + P_SHARING, c] > 0.5
-        torque = ws[aux + AUX_TORQUE_L + k, c]
+        torque = ws[acc + A_TORQUE, c]
+        ws[aux + AUX_TORQUE_L + k, c] = torque
         share = z if uniform else ws[acc + A_TOTAL, c]
         spin = 1.0 if ws[WS_P + P_OMEGA, c] > 0.0 else 0.0
         scale = spin * torque / ws[WS_P + P_RC, c] / max(share, 1e-300)

@@ -22,6 +22,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..jit import inline_kernel
 from ..params import _Validated, param
+from ..vmath import vpow
 from .base import FrictionModel, register
 
 CODE = 1
@@ -43,7 +44,10 @@ class PalmgrenCoefficients(_Validated):
 
 @inline_kernel
 def components(p, off, f_r, f_a, s4, s5):
-    """(M0, M1, 0, 0) [N m]; ``p[off:]`` = M0 [N mm], z, y, d_m [mm], C0 [N], cot(alpha0)."""
+    """(M0, M1, 0, 0) [N m]; ``p[off:]`` = M0 [N mm], z, y, d_m [mm], C0 [N], cot(alpha0).
+
+    Branch-free (selects, :func:`solver.vmath.vpow`), so that the batched kernel's loop over cases
+    calling it vectorises; f1 = 0 at zero load."""
     m0 = p[off]
     zc = p[off + 1]
     yc = p[off + 2]
@@ -51,10 +55,9 @@ def components(p, off, f_r, f_a, s4, s5):
     c0 = p[off + 4]
     cot_a0 = p[off + 5]
     p_s = max(0.6 * f_r + 0.5 * f_a, f_r)
-    f1 = zc * (p_s / c0) ** yc if p_s > 0.0 else 0.0
-    p1 = f_r
-    if f_a > 0.0:
-        p1 = max(0.9 * f_a * cot_a0 - 0.1 * f_r, f_r)
+    f1 = zc * vpow(p_s / c0, yc)
+    p1_axial = max(0.9 * f_a * cot_a0 - 0.1 * f_r, f_r)
+    p1 = p1_axial if f_a > 0.0 else f_r
     m1 = f1 * p1 * dm
     return m0 * NMM_TO_NM, m1 * NMM_TO_NM, 0.0, 0.0
 

@@ -28,6 +28,7 @@ import numpy as np
 
 from ..jit import inline_kernel
 from ..params import _Validated, param
+from ..vmath import vpow, vsin
 from .base import FrictionModel, register
 
 CODE = 2
@@ -36,6 +37,7 @@ ISH_FACTOR = 1.84e-9     # inlet shear heating reduction constant (SKF)
 ISH_SPEED_EXP = 1.28
 ISH_VISC_EXP = 0.64
 ROLLING_EXP = 0.6        # M_rr = G_rr (nu n)^0.6
+ROLLING_LOAD_EXP = 0.54  # G_rr = R1 d_m^1.96 (F_r + R2 F_a / sin alpha_F)^0.54 (SKF)
 BLEND_FACTOR = 2.6e-8    # phi_bl = 1/exp(2.6e-8 (n nu)^1.4 d_m) (SKF)
 BLEND_EXP = 1.4
 DRAG_FACTOR = 0.4        # M_drag = 0.4 V_M K_ball d_m^5 n^2 (SKF, ball bearings)
@@ -74,7 +76,10 @@ def components(p, off, f_r, f_a, s4, s5):
     """(rolling, sliding, seal, drag) torques [N m] for loads ``f_r``, ``f_a`` [N].
 
     ``p[off:]`` (see :func:`block`): R1 d_m^1.96, R2, S1 d_m^-0.26, S1 d_m^-0.145, S2 d_m^1.5, C0 [N],
-    phi_ish phi_rs (nu n)^0.6, mu_sl, M_seal [N mm], M_drag [N mm].
+    phi_ish phi_rs (nu n)^0.6, mu_sl, M_seal [N mm], M_drag [N mm]. Branch-free (both load cases are
+    formed and one is selected; powers and sine by :mod:`solver.vmath`), so that the batched
+    kernel's loop over cases calling it vectorises. alpha_F stays in the range of
+    :func:`~solver.vmath.vsin` (alpha_F <= 90 deg) for F_a <= 223 C0.
     """
     rr_geom = p[off]
     r2 = p[off + 1]
@@ -86,15 +91,15 @@ def components(p, off, f_r, f_a, s4, s5):
     mu = p[off + 7]
     m_seal = p[off + 8]
     m_drag = p[off + 9]
-    if f_a > 0.0:
-        sin_af = math.sin(ALPHA_F_DEG * (f_a / c0) ** ALPHA_F_EXP * math.pi / 180.0)
-        g_rr = rr_geom * (f_r + r2 * f_a / sin_af) ** 0.54
-        fa2 = f_a * f_a
-        fr2 = f_r * f_r
-        g_sl = sl_geom1 * np.cbrt(fr2 * fr2 * f_r + s2_geom * fa2 * fa2 / sin_af)
-    else:
-        g_rr = rr_geom * f_r ** 0.54
-        g_sl = sl_geom0 * f_r * np.cbrt(f_r * f_r)
+    axial = f_a > 0.0
+    sin_af = vsin(ALPHA_F_DEG * vpow(f_a / c0, ALPHA_F_EXP) * (math.pi / 180.0))
+    fa2 = f_a * f_a
+    fr2 = f_r * f_r
+    rr_load = f_r + r2 * f_a / sin_af if axial else f_r
+    g_rr = rr_geom * vpow(rr_load, ROLLING_LOAD_EXP)
+    sl_load = fr2 * fr2 * f_r + s2_geom * fa2 * fa2 / sin_af if axial else fr2
+    root = vpow(sl_load, 1.0 / 3.0)
+    g_sl = sl_geom1 * root if axial else sl_geom0 * f_r * root
     return rolling_speed * g_rr * NMM_TO_NM, g_sl * mu * NMM_TO_NM, m_seal * NMM_TO_NM, m_drag * NMM_TO_NM
 
 

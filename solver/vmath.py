@@ -1,0 +1,156 @@
+"""Elementary functions in plain arithmetic, so that a loop over cases calling them vectorises.
+
+This numba build has no vector maths library: ``x ** y``, ``math.sin`` and ``np.cbrt`` inside a loop
+are scalar library calls, which stop LLVM from vectorising the loop (and cost 15-25 ns each). The
+friction laws of Palmgren and SKF need them once per bearing and RHS evaluation, so in the batched
+kernel they cost more than the whole contact computation. The versions here use only multiply, add,
+divide, compare/select and ``floor`` (an LLVM intrinsic with a vector form), no branches:
+
+* :func:`vlog` ln x for normal x > 0: exponent and mantissa from the bits (an LLVM bitcast, which
+  vectorises), mantissa in [sqrt(1/2), sqrt(2)), ln m = 2 atanh((m - 1)/(m + 1)) by its odd series
+  to u^23 (truncation < 3e-19 relative);
+* :func:`vexp` e^t: t = k ln 2 + r with |r| <= ln 2 / 2 (ln 2 in two parts, Cody–Waite), Taylor series
+  of e^r to r^16 (truncation < 4e-18), times 2^k built from its exponent bits;
+* :func:`vpow` x^y = e^(y ln x) for normal x > 0, 0 below (the friction laws' convention at zero load);
+* :func:`vsin` sin x for |x| <= pi/2 by its Taylor series to x^23 (truncation < 2e-18 there).
+
+Accuracy: the kernels are compiled with fast-math reassociation, which may merge the two parts of
+ln 2 (Cody–Waite), so e^t carries up to about (|t| / ln 2 + 4) ulp and ln x an absolute error of
+(|log2 x| + 4) ulp; x^y has the relative error of e^(y ln x) in double precision, about
+|y ln x| * 2^-52 (below 1e-14 for the friction laws' arguments) against libm's pow. Checked against
+numpy in tests/test_vmath.py.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
+
+from .jit import inline_kernel
+
+LN2_HI = 6.93147180369123816490e-01   # ln 2, upper bits (exact product with small integers; fdlibm)
+LN2_LO = 1.90821492927058770002e-10   # ln 2 - LN2_HI (fdlibm)
+INV_LN2 = 1.44269504088896338700e+00  # 1 / ln 2
+SQRT2 = 1.4142135623730951
+EXP_MAX = 708.0                       # e^t overflows beyond ~709.78; clamped here (result inf-free)
+MANT_BITS = 52                        # IEEE 754 binary64: mantissa bits
+EXP_MASK = 0x7FF                      # exponent field
+EXP_BIAS = 1023
+MANT_MASK = (1 << 52) - 1
+ONE_BITS = 1023 << 52                 # the bits of 1.0
+TINY = 2.2250738585072014e-308        # smallest normal float64
+
+
+@intrinsic
+def _as_int(typingctx, x):
+    """The bits of a float64 as an int64 (an LLVM bitcast, vectorisable)."""
+    sig = types.int64(types.float64)
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(64))
+    return sig, codegen
+
+
+@intrinsic
+def _as_float(typingctx, i):
+    """The float64 with the bits of an int64 (an LLVM bitcast, vectorisable)."""
+    sig = types.float64(types.int64)
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+    return sig, codegen
+
+
+@inline_kernel
+def _reduce(x):
+    """(m, e) with x = m 2^e, m in [sqrt(1/2), sqrt(2)), for a normal x > 0: exponent and mantissa
+    read from the bits (IEEE 754 binary64), then folded (branch-free)."""
+    bits = _as_int(x)
+    e = float(((bits >> MANT_BITS) & EXP_MASK) - EXP_BIAS)
+    m = _as_float((bits & MANT_MASK) | ONE_BITS)          # in [1, 2)
+    hi = m >= SQRT2
+    m = m * 0.5 if hi else m
+    e = e + 1.0 if hi else e
+    return m, e
+
+
+@inline_kernel
+def vlog(x):
+    """Natural logarithm of x > 0 (normal numbers)."""
+    m, e = _reduce(x)
+    u = (m - 1.0) / (m + 1.0)
+    u2 = u * u
+    # 2 atanh(u) = 2 (u + u^3/3 + u^5/5 + ...), |u| <= 0.1716, u^2 <= 0.0295
+    s = 1.0 / 23.0
+    s = s * u2 + 1.0 / 21.0
+    s = s * u2 + 1.0 / 19.0
+    s = s * u2 + 1.0 / 17.0
+    s = s * u2 + 1.0 / 15.0
+    s = s * u2 + 1.0 / 13.0
+    s = s * u2 + 1.0 / 11.0
+    s = s * u2 + 1.0 / 9.0
+    s = s * u2 + 1.0 / 7.0
+    s = s * u2 + 1.0 / 5.0
+    s = s * u2 + 1.0 / 3.0
+    log_m = 2.0 * u + 2.0 * u * u2 * s
+    return e * LN2_HI + (log_m + e * LN2_LO)
+
+
+@inline_kernel
+def vexp(t):
+    """e^t for |t| <= EXP_MAX."""
+    t = min(max(t, -EXP_MAX), EXP_MAX)
+    k = np.floor(t * INV_LN2 + 0.5)
+    r = (t - k * LN2_HI) - k * LN2_LO
+    # e^r, |r| <= 0.3466, Taylor to r^16 (Horner)
+    p = 1.0 / 20922789888000.0          # 1/16!
+    p = p * r + 1.0 / 1307674368000.0   # 1/15!
+    p = p * r + 1.0 / 87178291200.0     # 1/14!
+    p = p * r + 1.0 / 6227020800.0      # 1/13!
+    p = p * r + 1.0 / 479001600.0       # 1/12!
+    p = p * r + 1.0 / 39916800.0        # 1/11!
+    p = p * r + 1.0 / 3628800.0         # 1/10!
+    p = p * r + 1.0 / 362880.0          # 1/9!
+    p = p * r + 1.0 / 40320.0           # 1/8!
+    p = p * r + 1.0 / 5040.0            # 1/7!
+    p = p * r + 1.0 / 720.0             # 1/6!
+    p = p * r + 1.0 / 120.0             # 1/5!
+    p = p * r + 1.0 / 24.0              # 1/4!
+    p = p * r + 1.0 / 6.0
+    p = p * r + 0.5
+    p = p * r + 1.0
+    p = p * r + 1.0
+    # times 2^k, |k| <= 1023, by binary selects: exact multiplications by powers of two, largest first,
+    # so that no intermediate over- or underflows before the result does
+    # times 2^k, |k| <= 1022: two exact factors 2^(k1), 2^(k - k1) built from their exponent bits
+    ki = int(k)
+    k1 = ki >> 1
+    return (p * _as_float((k1 + EXP_BIAS) << MANT_BITS)) * _as_float((ki - k1 + EXP_BIAS) << MANT_BITS)
+
+
+@inline_kernel
+def vpow(x, y):
+    """x^y for normal x > 0 (e^(y ln x)); 0 for x below the smallest normal number (2.2e-308)."""
+    ok = x >= TINY
+    v = vexp(y * vlog(x if ok else 1.0))
+    return v if ok else 0.0
+
+
+@inline_kernel
+def vsin(x):
+    """sin x for |x| <= pi/2 (Taylor series to x^23)."""
+    x2 = x * x
+    s = -1.0 / 25852016738884976640000.0   # -1/23!
+    s = s * x2 + 1.0 / 51090942171709440000.0   # 1/21!
+    s = s * x2 - 1.0 / 121645100408832000.0     # -1/19!
+    s = s * x2 + 1.0 / 355687428096000.0        # 1/17!
+    s = s * x2 - 1.0 / 1307674368000.0          # -1/15!
+    s = s * x2 + 1.0 / 6227020800.0             # 1/13!
+    s = s * x2 - 1.0 / 39916800.0               # -1/11!
+    s = s * x2 + 1.0 / 362880.0                 # 1/9!
+    s = s * x2 - 1.0 / 5040.0                   # -1/7!
+    s = s * x2 + 1.0 / 120.0                    # 1/5!
+    s = s * x2 - 1.0 / 6.0
+    return x + x * x2 * s

@@ -1,0 +1,39 @@
+"""The arithmetic elementary functions of the batched friction laws against numpy's (libm) ones, to
+the accuracy stated in solver/vmath.py."""
+
+import numpy as np
+import pytest
+
+from solver.vmath import vexp, vlog, vpow, vsin
+
+ULP = 2.0 ** -52
+
+
+@pytest.fixture(scope="module")
+def rng():
+    return np.random.default_rng(11)
+
+
+def test_log_and_exp(rng):
+    x = np.concatenate([10.0 ** rng.uniform(-300, 300, 2000), rng.uniform(0.5, 2.0, 2000), [1.0, 2.0, 0.5]])
+    err = np.abs(np.array([vlog(v) for v in x]) - np.log(x))
+    assert np.all(err <= (np.abs(np.log2(x)) + 4.0) * ULP)
+    assert vlog(1.0) == 0.0
+    t = np.concatenate([rng.uniform(-700, 700, 2000), rng.uniform(-1, 1, 2000), [0.0]])
+    rel = np.abs(np.array([vexp(v) for v in t]) / np.exp(t) - 1.0)
+    assert np.all(rel <= (np.abs(t) / np.log(2.0) + 4.0) * ULP)
+    assert vexp(0.0) == 1.0
+
+
+def test_pow_over_the_friction_laws_arguments(rng):
+    """x^y for loads of 1e-8 .. 1e7 N and load ratios, the exponents of Palmgren and SKF."""
+    x = 10.0 ** rng.uniform(-8, 7, 4000)
+    for y in (0.55, 0.24, 0.54, 1.0 / 3.0, 1.96, 2.5):
+        rel = np.abs(np.array([vpow(v, y) for v in x]) / x ** y - 1.0)
+        assert np.all(rel <= (2.0 * np.abs(y * np.log(x)) + 8.0) * ULP), y
+    assert vpow(0.0, 0.55) == 0.0 and vpow(-1.0, 0.5) == 0.0 and vpow(1e-310, 0.5) == 0.0 and vpow(1.0, 0.7) == 1.0
+
+
+def test_sin_on_its_range(rng):
+    x = np.concatenate([rng.uniform(-np.pi / 2, np.pi / 2, 4000), [0.0, 1e-300, np.pi / 2]])
+    np.testing.assert_allclose([vsin(v) for v in x], np.sin(x), rtol=4 * ULP, atol=1e-300)
