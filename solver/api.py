@@ -14,7 +14,11 @@ from .signals import amplitude_spectrum, peak_to_peak, rms
 
 # Bump when a change alters any simulated number (tests/golden.json holds the numbers of this version).
 # 1.1.0: friction-torque mean and std by Welford's update (the std was E[M^2] - mean^2, which cancelled).
-SOLVER_VERSION = "1.1.0"
+# 1.2.0: one batched kernel (issue 11): start state by the batched Newton of solver.start_state instead
+#        of Levenberg-Marquardt + polish, cage phase by rotation, ball sums in ball order per case,
+#        Palmgren/SKF powers and sine by solver.vmath; changes at the rounding level (golden cases:
+#        RMS <= 2e-11, PTP <= 3e-10, torques <= 1e-15 relative).
+SOLVER_VERSION = "1.2.0"
 
 
 @dataclass(frozen=True)
