@@ -4,7 +4,8 @@ ratios measured in one process.
 * ``kernel``: ns per case and step, per friction model, at B = 1, 8, 32, 128, 512 cases per kernel
   call, on 1 thread (``solver.integrate.rk4_batch``) and 2 threads (``rk4_batch_parallel``), against
   the scalar kernel of solver 1.1.0 (one case per call, kept below as the baseline and nowhere
-  else); integrator time only (start states computed before the clock starts);
+  else), the three timed in turn within each repeat; integrator time only (start states computed
+  before the clock starts). B = 1 pays for a whole block of BLOCK lanes;
 * ``overhead``: a batch of fast-preset cases through :func:`solver.simulate_batch` (packing, batched
   start-state Newton, kernel, FFTs and summaries) against its kernel time alone;
 * ``paper``: the paper's case (2 s at dt = 1e-5 s) per case inside a batch of one block, 1 and 2 threads;
@@ -222,8 +223,8 @@ def _best(fn, repeats: int) -> float:
     return best
 
 
-def _scalar_ns(prepared, y0, settings, repeats: int) -> float:
-    """ns per case-step of the baseline scalar kernel over the prepared cases (one call each)."""
+def _scalar_run(prepared, y0, settings):
+    """A callable running the baseline scalar kernel over the prepared cases (one call each)."""
     from solver.integrate import N_STATS
     from solver.layout import CHANNEL_STATE_INDEX, CHANNELS
     channels = np.empty((settings.n_window, len(CHANNELS)))
@@ -234,36 +235,43 @@ def _scalar_ns(prepared, y0, settings, repeats: int) -> float:
             status, _ = scalar_rk4(y0[:, k].copy(), c.p, settings.dt, settings.n_steps, settings.n_settle,
                                    settings.max_displacement, CHANNEL_STATE_INDEX, channels, stats)
             assert status == 0
-    go()   # compile / load
-    return 1e9 * _best(go, repeats) / (len(prepared) * settings.n_steps)
+    return go
 
 
 def kernel_part(steps: int, repeats: int, models=None) -> dict:
+    """Per model and B: best-of-``repeats`` of the scalar baseline (8 cases), the batched kernel on 1
+    and on 2 threads, timed in turn within each repeat (so that a change of machine load hits all three)."""
     import numba
     import solver
     from solver.batch import integrate_batch
-    settings = solver.SimulationSettings(dt=solver.parameter_sets.FAST_DT, t_end=steps * solver.parameter_sets.FAST_DT,
-                                         t_settle=steps // 2 * solver.parameter_sets.FAST_DT)
+    dt = solver.parameter_sets.FAST_DT
+    settings = solver.SimulationSettings(dt=dt, t_end=steps * dt, t_settle=steps // 2 * dt)
     threads = min(2, numba.config.NUMBA_NUM_THREADS)
     out = {}
     for model in models or solver.available_models():
-        batch8, y08, prep8 = _packed(_cases(model, 8), settings)
-        scalar = _scalar_ns(prep8, y08, settings, repeats)
+        _, y08, prep8 = _packed(_cases(model, 8), settings)
+        scalar = _scalar_run(prep8, y08, settings)
+        scalar()   # compile / load
         rows = {}
         for b in BATCH_SIZES:
             batch, y0, _ = _packed(_cases(model, b), settings)
             integrate_batch(batch, y0, settings)                  # compile / load
-            t1 = _best(lambda: integrate_batch(batch, y0, settings, threads=1), repeats)
             numba.set_num_threads(threads)
             integrate_batch(batch, y0, settings, threads=threads)
-            t2 = _best(lambda: integrate_batch(batch, y0, settings, threads=threads), repeats)
+            ts = t1 = t2 = math.inf
+            for _ in range(repeats):
+                ts = min(ts, _best(scalar, 1))
+                t1 = min(t1, _best(lambda bt=batch, y=y0: integrate_batch(bt, y, settings, threads=1), 1))
+                t2 = min(t2, _best(lambda bt=batch, y=y0: integrate_batch(bt, y, settings, threads=threads), 1))
+            ns_s = 1e9 * ts / (8 * settings.n_steps)
             ns1 = 1e9 * t1 / (b * settings.n_steps)
             ns2 = 1e9 * t2 / (b * settings.n_steps)
-            rows[b] = {"ns_per_case_step_1t": ns1, f"ns_per_case_step_{threads}t": ns2,
-                       "speedup_vs_scalar_1t": scalar / ns1, "gain_2t_over_1t": t1 / t2}
-            print(f"{model:<11} B={b:<4} 1 thread {ns1:8.1f} ns  {threads} threads {ns2:8.1f} ns   "
-                  f"x{scalar / ns1:5.2f} vs scalar ({scalar:.0f} ns), 2t/1t x{t1 / t2:4.2f}", flush=True)
-        out[model] = {"scalar_ns_per_step": scalar, "batched": rows}
+            rows[b] = {"scalar_ns_per_step": ns_s, "ns_per_case_step_1t": ns1, f"ns_per_case_step_{threads}t": ns2,
+                       "speedup_vs_scalar_1t": ns_s / ns1, "speedup_vs_scalar_2t": ns_s / ns2,
+                       "gain_2t_over_1t": t1 / t2}
+            print(f"{model:<11} B={b:<4} scalar {ns_s:7.0f} ns | batched 1 thread {ns1:7.1f} ns (x{ns_s / ns1:5.2f}) | "
+                  f"{threads} threads {ns2:7.1f} ns (x{ns_s / ns2:5.2f}, {t1 / t2:4.2f} over 1)", flush=True)
+        out[model] = {"batched": rows}
     return {"steps": settings.n_steps, "dt": settings.dt, "threads": threads, "models": out}
 
 
@@ -280,7 +288,7 @@ def overhead_part(n_cases: int, repeats: int) -> dict:
     for m in models:
         sub = [c for c in cases if c[2] == m]
         batch, y0, _ = _packed(sub, settings)
-        kern += _best(lambda: integrate_batch(batch, y0, settings), repeats)
+        kern += _best(lambda bt=batch, y=y0: integrate_batch(bt, y, settings), repeats)
     res = {"cases": len(cases), "total_s": total, "kernel_s": kern, "overhead_fraction": total / kern - 1.0,
            "per_case_total_ms": 1e3 * total / len(cases), "per_case_kernel_ms": 1e3 * kern / len(cases)}
     print(f"overhead: {len(cases)} fast cases, simulate_batch {total:.2f} s, kernel {kern:.2f} s -> "
@@ -300,8 +308,8 @@ def paper_part(repeats: int, models=None) -> dict:
     for model in models or solver.available_models():
         batch, y0, _ = _packed(_cases(model, BLOCK * threads), settings)
         numba.set_num_threads(threads)
-        t1 = _best(lambda: integrate_batch(batch, y0, settings, threads=1), repeats)
-        t2 = _best(lambda: integrate_batch(batch, y0, settings, threads=threads), repeats)
+        t1 = _best(lambda bt=batch, y=y0: integrate_batch(bt, y, settings, threads=1), repeats)
+        t2 = _best(lambda bt=batch, y=y0: integrate_batch(bt, y, settings, threads=threads), repeats)
         n = BLOCK * threads
         out[model] = {"per_case_s_1t": t1 / n, f"per_case_s_{threads}t": t2 / n}
         print(f"paper case {model:<11} {t1 / n:.4f} s per case (1 thread), {t2 / n:.4f} s ({threads} threads), "
@@ -319,9 +327,9 @@ def reference_part(span: float, models=None) -> dict:
         case = _cases(model, 1)[0]
         ref = simulate_reference(*case, settings=settings, rtol=1e-6)
         batch, y0, _ = _packed(_cases(model, 8), settings)
-        t8 = _best(lambda: integrate_batch(batch, y0, settings), 2) / 8
+        t8 = _best(lambda bt=batch, y=y0: integrate_batch(bt, y, settings), 2) / 8
         one, y1, _ = _packed([case], settings)
-        t1 = _best(lambda: integrate_batch(one, y1, settings), 2)
+        t1 = _best(lambda bt=one, y=y1: integrate_batch(bt, y, settings), 2)
         mine = solver.simulate(*case, settings=settings)
         agree = max(abs(mine.scalars[f"rms_{c}"] / ref.scalars[f"rms_{c}"] - 1.0) for c in solver.CHANNELS)
         out[model] = {"reference_s": ref.wall_time, "kernel_s_batch_of_one": t1, "kernel_s_per_case_in_8": t8,
