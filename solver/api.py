@@ -20,6 +20,8 @@ from .signals import amplitude_spectrum, peak_to_peak, rms
 #        RMS <= 2e-11, PTP <= 3e-10, torques <= 1e-15 relative).
 SOLVER_VERSION = "1.2.0"
 
+SUMMARY_CASES = 8   # cases whose spectra and statistics are computed together (memory, not numbers)
+
 
 @dataclass(frozen=True)
 class SimulationResult:
@@ -113,8 +115,15 @@ def summarise_batch(channels: np.ndarray, stats: np.ndarray, states: np.ndarray 
     (B, 22, N) or None; ``systems``, ``operatings``, ``bcs`` one per case; ``wall`` [s] per case.
     """
     n_w = channels.shape[2]
-    freqs, spec_all = amplitude_spectrum(channels, settings.dt, settings.f_max)     # (B, C, M)
-    rms_all, ptp_all = rms(channels), peak_to_peak(channels)                       # (B, C)
+    # spectra and statistics over the batch, SUMMARY_CASES cases at a time (row by row the same numbers;
+    # the temporaries stay small instead of several times the batch's channel memory)
+    parts = [(amplitude_spectrum(channels[k:k + SUMMARY_CASES], settings.dt, settings.f_max),
+              rms(channels[k:k + SUMMARY_CASES]), peak_to_peak(channels[k:k + SUMMARY_CASES]))
+             for k in range(0, channels.shape[0], SUMMARY_CASES)]
+    freqs = parts[0][0][0]
+    spec_all = np.concatenate([sp for (_, sp), _, _ in parts])                   # (B, C, M)
+    rms_all = np.concatenate([r for _, r, _ in parts])                            # (B, C)
+    ptp_all = np.concatenate([q for _, _, q in parts])
     i_pk = np.argmax(spec_all[:, :, 1:], axis=2) + 1                               # largest bin above DC
     a_pk = np.take_along_axis(spec_all, i_pk[:, :, None], axis=2)[:, :, 0]
     mean = stats[:, :, ST_TORQUE_MEAN]                                             # (B, 2)

@@ -211,7 +211,8 @@ def simulate_batch(cases: Sequence[tuple], settings: SimulationSettings | None =
             else:
                 ok.append(k)
         if ok:
-            sel = np.array(ok)
+            # a view of the first lanes when every case succeeded (no copy of the channel memory)
+            sel = slice(0, len(ok)) if ok == list(range(len(ok))) else np.array(ok)
             results = summarise_batch(run.channels[sel], run.stats[sel],
                                       run.states[sel] if settings.store_signals else None,
                                       [group[k].system for k in ok], [group[k].operating for k in ok],

@@ -25,8 +25,10 @@ def amplitude_spectrum(x: np.ndarray, dt: float, f_max: float) -> tuple[np.ndarr
     x = np.asarray(x, dtype=np.float64)
     n = x.shape[-1]
     window = np.hanning(n + 1)[:-1]     # periodic Hann: exact amplitude at bin frequencies
-    xw = (x - x.mean(axis=-1, keepdims=True)) * window
-    spec = np.abs(np.fft.rfft(xw, axis=-1)) * (2.0 / window.sum())
+    xw = x - x.mean(axis=-1, keepdims=True)
+    xw *= window                        # in place: one temporary of the size of x, not two
+    spec = np.abs(np.fft.rfft(xw, axis=-1))
+    spec *= 2.0 / window.sum()
     freqs = np.fft.rfftfreq(n, dt)
     keep = freqs <= f_max * (1.0 + 1e-12)
     return freqs[keep], spec[..., keep]

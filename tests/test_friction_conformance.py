@@ -56,14 +56,16 @@ def test_four_finite_nonnegative_components_everywhere(system, name):
 
 @pytest.mark.parametrize("name", MODELS)
 def test_python_path_equals_the_dispatched_kernel(system, name):
-    """``bearing_friction_torque`` and the dispatch by code give the model's own kernel, bit for bit."""
+    """``bearing_friction_torque`` and the dispatch by code give the model's own kernel, to the last
+    bits: they are separately compiled copies of one formula, and under the kernels' fast-math
+    contraction the polynomials of ``solver.vmath`` may round differently in each (a few ulp allowed)."""
     for speed in SPEEDS[1:]:
         for f_r, f_a in LOADS:
             python, own, routed, _ = components(name, system, speed, f_r, f_a)
-            assert tuple(routed) == tuple(own)
+            assert tuple(routed) == pytest.approx(tuple(own), rel=2e-15, abs=0.0)
             for label, c in zip(get_model(name).component_names, own):
                 if not label.startswith("unused"):
-                    assert python.components[label] == c
+                    assert python.components[label] == pytest.approx(c, rel=2e-15, abs=0.0)
 
 
 @pytest.mark.parametrize("name", MODELS)
@@ -105,7 +107,7 @@ def test_kernel_reads_only_its_block(system, name):
     pad = 7
     p = np.concatenate([np.full(pad, np.nan), blk, np.full(pad, np.nan)])
     q = solve_bearing(system, radial_load=150.0, axial_load=40.0).ball_loads
-    assert get_model(name).kernel(p, pad, 150.0, 40.0, q, np.cbrt(q)) == own
+    assert get_model(name).kernel(p, pad, 150.0, 40.0, *dispatch.load_sums(q, np.cbrt(q))) == own
 
 
 @pytest.mark.parametrize("name", MODELS)
