@@ -16,6 +16,7 @@ kernel calls of at most :data:`MAX_CHANNEL_BYTES` of stored channels.
 
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import dataclass
 from typing import Sequence
@@ -144,12 +145,28 @@ class BatchRun:
     wall: float              # [s]
 
 
-def integrate_batch(batch: PackedBatch, y0: np.ndarray, settings: SimulationSettings, threads: int = 1
-                    ) -> BatchRun:
-    """Run the kernel on a packed batch (``threads`` > 1: the parallel variant over blocks)."""
+_BUFFERS = threading.local()   # per thread: the last kernel call's channel array, reused for the same shape
+
+
+def _channel_buffer(shape: tuple) -> np.ndarray:
+    """An uninitialised (B, channels, window) array, the previous call's when the shape is the same:
+    a fresh array of this size is mapped from the system page by page as the kernel first writes it,
+    which costs more than the FFTs here (measured: 1.7 s for 164 MB on the loaded machine). The
+    results never keep a view of it (summarise_batch copies what it keeps)."""
+    buf = getattr(_BUFFERS, "channels", None)
+    if buf is None or buf.shape != shape:
+        buf = _BUFFERS.channels = np.empty(shape)
+    return buf
+
+
+def integrate_batch(batch: PackedBatch, y0: np.ndarray, settings: SimulationSettings, threads: int = 1,
+                    reuse: bool = False) -> BatchRun:
+    """Run the kernel on a packed batch (``threads`` > 1: the parallel variant over blocks). ``reuse``:
+    write the channels into the module's reusable buffer (the caller must not keep them)."""
     bp = batch.P.shape[1]
     n_w = settings.n_window
-    channels = np.empty((bp, len(CHANNELS), n_w))
+    shape = (bp, len(CHANNELS), n_w)
+    channels = _channel_buffer(shape) if reuse else np.empty(shape)
     states = np.empty((bp, N_STATE, n_w if settings.store_signals else 0))
     stats = np.empty((bp, 2, N_STATS))
     status = np.empty(bp, dtype=np.int64)
@@ -200,7 +217,7 @@ def simulate_batch(cases: Sequence[tuple], settings: SimulationSettings | None =
         group = [prepared[i] for i in idx]
         batch = pack_batch(group)
         y0, errors = start_states(batch, group, settings)
-        run = integrate_batch(batch, y0, settings, threads)
+        run = integrate_batch(batch, y0, settings, threads, reuse=True)
         ok = []
         for k, i in enumerate(idx):
             if errors[k] is not None:
@@ -217,6 +234,6 @@ def simulate_batch(cases: Sequence[tuple], settings: SimulationSettings | None =
                                       run.states[sel] if settings.store_signals else None,
                                       [group[k].system for k in ok], [group[k].operating for k in ok],
                                       [group[k].bc for k in ok], settings, run.wall / len(idx))
-            for k, res in zip(ok, results):
+            for k, res in zip(ok, results, strict=True):
                 out[idx[k]] = res
     return out

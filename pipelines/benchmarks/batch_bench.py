@@ -284,11 +284,10 @@ def overhead_part(n_cases: int, repeats: int) -> dict:
     cases = [c for m in models for c in _cases(m, n_cases // len(models))]
     solver.simulate_batch(cases[:8], solver.SimulationSettings(dt=5e-5, t_end=0.01, t_settle=0.0))
     total = _best(lambda: solver.simulate_batch(cases, settings), repeats)
-    kern = 0.0
-    for m in models:
-        sub = [c for c in cases if c[2] == m]
-        batch, y0, _ = _packed(sub, settings)
-        kern += _best(lambda bt=batch, y=y0: integrate_batch(bt, y, settings), repeats)
+    # the same cases as one packed batch (simulate_batch packs them so: one ball count, sorted by model),
+    # with the channel buffer warm as in simulate_batch's steady state
+    batch, y0, _ = _packed(sorted(cases, key=lambda c: solver.get_model(c[2]).code), settings)
+    kern = _best(lambda: integrate_batch(batch, y0, settings, reuse=True), repeats)
     res = {"cases": len(cases), "total_s": total, "kernel_s": kern, "overhead_fraction": total / kern - 1.0,
            "per_case_total_ms": 1e3 * total / len(cases), "per_case_kernel_ms": 1e3 * kern / len(cases)}
     print(f"overhead: {len(cases)} fast cases, simulate_batch {total:.2f} s, kernel {kern:.2f} s -> "
