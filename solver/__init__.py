@@ -20,10 +20,28 @@ from .errors import EquilibriumError, ParameterError, SimulationDiverged, Unknow
 from .friction import FrictionSpec, available_models, bearing_friction_torque, get_model
 from .geometry import BearingConstants, bearing_constants
 from .layout import CHANNEL_UNITS, CHANNELS
-from .parameter_sets import (PARAMETER_SETS, SETTINGS_PRESETS, fast_settings, liu2021, paper_settings,
-                             parameter_set, settings_preset)
-from .params import (BearingGeometry, Housing, Lubricant, Material, OperatingPoint, Rotor,
-                     RotorBearingSystem, SimulationSettings, field_info, flatten, replace_path)
+from .parameter_sets import (
+                             PARAMETER_SETS,
+                             SETTINGS_PRESETS,
+                             fast_settings,
+                             liu2021,
+                             paper_settings,
+                             parameter_set,
+                             settings_preset,
+)
+from .params import (
+                             BearingGeometry,
+                             Housing,
+                             Lubricant,
+                             Material,
+                             OperatingPoint,
+                             Rotor,
+                             RotorBearingSystem,
+                             SimulationSettings,
+                             field_info,
+                             flatten,
+                             replace_path,
+)
 from .static import BearingEquilibrium, SystemEquilibrium, solve_bearing
 
 __all__ = [

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -28,8 +28,18 @@ from .errors import EquilibriumError, SimulationDiverged
 from .friction import as_spec
 from .geometry import bearing_constants
 from .integrate import N_STATS, STATUS_NONFINITE, STATUS_OK, rk4_batch, rk4_batch_parallel
-from .layout import CHANNEL_STATE_INDEX, CHANNELS, N_DOF, N_HEADER, N_STATE, P_BALL_OFF, P_FRIC_CODE, \
-    P_FRIC_OFF, P_Z, pack
+from .layout import (
+    CHANNEL_STATE_INDEX,
+    CHANNELS,
+    N_DOF,
+    N_HEADER,
+    N_STATE,
+    P_BALL_OFF,
+    P_FRIC_CODE,
+    P_FRIC_OFF,
+    P_Z,
+    pack,
+)
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
 
 MAX_CHANNEL_BYTES = 256 * 2 ** 20   # stored channels of one kernel call at most [bytes]; larger groups are split

@@ -38,9 +38,39 @@ from .friction.dispatch import friction_torque_sums
 from .friction.none import CODE as NO_FRICTION
 from .geometry import ball_load
 from .jit import inline_kernel, kernel
-from .layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_AUX, N_DOF, N_HEADER, N_STATE, P_A0, P_AF,
-                     P_AL, P_AR, P_CB, P_CH, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_IT, P_IZ, P_KB, P_KB13, P_KH,
-                     P_MH, P_MR, P_OMEGA, P_RC, P_RI, P_SHARING, P_SR0)
+from .layout import (
+    AUX_QMAX_L,
+    AUX_TORQUE_L,
+    AUX_UNLOADED_L,
+    N_AUX,
+    N_DOF,
+    N_HEADER,
+    N_STATE,
+    P_A0,
+    P_AF,
+    P_AL,
+    P_AR,
+    P_CB,
+    P_CH,
+    P_FX,
+    P_FY,
+    P_FZ,
+    P_GX,
+    P_GY,
+    P_GZ,
+    P_IT,
+    P_IZ,
+    P_KB,
+    P_KB13,
+    P_KH,
+    P_MH,
+    P_MR,
+    P_OMEGA,
+    P_RC,
+    P_RI,
+    P_SHARING,
+    P_SR0,
+)
 
 BLOCK = 8   # cases per block: one AVX-512 register of float64 (measured in pipelines/benchmarks/batch_bench.py)
 

@@ -14,9 +14,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from .jit import inline_kernel
 
 from .hertz import ContactConstants, combined_stiffness, contact_constants, reduced_modulus
+from .jit import inline_kernel
 from .params import BearingGeometry, Material
 
 

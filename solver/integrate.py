@@ -24,11 +24,39 @@ import math
 import numpy as np
 from numba import prange
 
-from .dynamics import BLOCK, N_WS, WS_AUX, WS_AUX2, WS_BAD, WS_K1, WS_K2, WS_K3, WS_K4, WS_P, WS_PH, WS_TMP, WS_Y, \
-    load_block, rhs_block
+from .dynamics import (
+    BLOCK,
+    N_WS,
+    WS_AUX,
+    WS_AUX2,
+    WS_BAD,
+    WS_K1,
+    WS_K2,
+    WS_K3,
+    WS_K4,
+    WS_P,
+    WS_PH,
+    WS_TMP,
+    WS_Y,
+    load_block,
+    rhs_block,
+)
 from .jit import inline_kernel, jit, kernel
-from .layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_AUX, N_DOF, N_HEADER, N_STATE, P_BALL_OFF,
-                     P_FRIC_CODE, P_FRIC_OFF, P_OMEGA_C, P_THETA0, P_Z)
+from .layout import (
+    AUX_QMAX_L,
+    AUX_TORQUE_L,
+    AUX_UNLOADED_L,
+    N_AUX,
+    N_DOF,
+    N_HEADER,
+    N_STATE,
+    P_BALL_OFF,
+    P_FRIC_CODE,
+    P_FRIC_OFF,
+    P_OMEGA_C,
+    P_THETA0,
+    P_Z,
+)
 
 # parallel=True variant: a function of its own, and its own cache directory (solver.jit keys it on the options)
 parallel_kernel = jit(parallel=True)

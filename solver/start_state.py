@@ -17,8 +17,25 @@ import numpy as np
 
 from .dynamics import BLOCK
 from .integrate import rhs_batch
-from .layout import (N_AUX, N_DOF, N_STATE, P_AF, P_AL, P_AR, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_IT, P_KH,
-                     P_MH, P_MR, P_RI)
+from .layout import (
+    N_AUX,
+    N_DOF,
+    N_STATE,
+    P_AF,
+    P_AL,
+    P_AR,
+    P_FX,
+    P_FY,
+    P_FZ,
+    P_GX,
+    P_GY,
+    P_GZ,
+    P_IT,
+    P_KH,
+    P_MH,
+    P_MR,
+    P_RI,
+)
 
 STRIBECK_FACTOR = 4.37   # Q_max ~ 4.37 F_r / Z for zero clearance (Stribeck); initial guess only
 NEWTON_TOL = 1e-13       # relative residual at which a case stops iterating [-]

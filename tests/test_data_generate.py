@@ -34,7 +34,7 @@ def test_failed_cases_are_rows_and_do_not_stop_the_sweep(tmp_path, monkeypatch):
 
     def flaky(cases, settings):
         out = real(cases, settings)
-        for i, (system, operating, friction) in enumerate(cases):
+        for i, (_system, operating, friction) in enumerate(cases):
             if operating.speed_rpm == 2000.0:
                 out[i] = solver.EquilibriumError("quasi-static solver did not converge (test)")
             if operating.speed_rpm == 3000.0 and friction == "skf":

@@ -40,10 +40,44 @@ from solver.friction.none import CODE as NO_FRICTION
 from solver.geometry import ball_contacts
 from solver.integrate import ST_QMAX, ST_TORQUE_MAX, ST_TORQUE_MIN, ST_UNLOADED_SUM, accumulate_torque
 from solver.jit import inline_kernel, kernel
-from solver.layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_AUX, N_DOF, N_STATE, P_A0, P_AF, P_AL, P_AR,
-                           P_BALL_OFF, P_CB, P_CH, P_FRIC_CODE, P_FRIC_OFF, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_IT,
-                           P_IZ, P_KB, P_KB13, P_KH, P_MH, P_MR, P_OMEGA, P_OMEGA_C, P_RC, P_RI, P_SHARING, P_SR0,
-                           P_THETA0, P_Z)
+from solver.layout import (
+    AUX_QMAX_L,
+    AUX_TORQUE_L,
+    AUX_UNLOADED_L,
+    N_AUX,
+    N_DOF,
+    N_STATE,
+    P_A0,
+    P_AF,
+    P_AL,
+    P_AR,
+    P_BALL_OFF,
+    P_CB,
+    P_CH,
+    P_FRIC_CODE,
+    P_FRIC_OFF,
+    P_FX,
+    P_FY,
+    P_FZ,
+    P_GX,
+    P_GY,
+    P_GZ,
+    P_IT,
+    P_IZ,
+    P_KB,
+    P_KB13,
+    P_KH,
+    P_MH,
+    P_MR,
+    P_OMEGA,
+    P_OMEGA_C,
+    P_RC,
+    P_RI,
+    P_SHARING,
+    P_SR0,
+    P_THETA0,
+    P_Z,
+)
 
 BATCH_SIZES = (1, 8, 32, 128, 512)
 
@@ -242,6 +276,7 @@ def kernel_part(steps: int, repeats: int, models=None) -> dict:
     """Per model and B: best-of-``repeats`` of the scalar baseline (8 cases), the batched kernel on 1
     and on 2 threads, timed in turn within each repeat (so that a change of machine load hits all three)."""
     import numba
+
     import solver
     from solver.batch import integrate_batch
     dt = solver.parameter_sets.FAST_DT
@@ -298,6 +333,7 @@ def overhead_part(n_cases: int, repeats: int) -> dict:
 
 def paper_part(repeats: int, models=None) -> dict:
     import numba
+
     import solver
     from solver.batch import integrate_batch
     from solver.dynamics import BLOCK
