@@ -16,7 +16,13 @@ from .signals import amplitude_spectrum, hann_rms, peak_to_peak
 # 1.1.0: friction-torque mean and std by Welford's update (the std was E[M^2] - mean^2, which cancelled).
 # 1.2.0: RMS outputs Hann-weighted (solver.signals.hann_rms): the plain RMS depended on where the window
 #        started by up to 6e-3 relative (a partial ball-pass period at the ends), now <= 2e-6 (issue 10.8b).
-SOLVER_VERSION = "1.2.0"
+# 1.3.0: one batched kernel (issue 11): start state by the batched Newton of solver.start_state instead
+#        of Levenberg-Marquardt + polish, cage phase by rotation, ball sums in ball order per case,
+#        Palmgren/SKF powers and sine by solver.vmath; changes at the rounding level (golden cases:
+#        RMS <= 2e-11, PTP <= 3e-10, torques <= 1e-15 relative).
+SOLVER_VERSION = "1.3.0"
+
+SUMMARY_CASES = 8   # cases whose spectra and statistics are computed together (memory, not numbers)
 
 
 @dataclass(frozen=True)
@@ -111,8 +117,15 @@ def summarise_batch(channels: np.ndarray, stats: np.ndarray, states: np.ndarray 
     (B, 22, N) or None; ``systems``, ``operatings``, ``bcs`` one per case; ``wall`` [s] per case.
     """
     n_w = channels.shape[2]
-    freqs, spec_all = amplitude_spectrum(channels, settings.dt, settings.f_max)     # (B, C, M)
-    rms_all, ptp_all = hann_rms(channels), peak_to_peak(channels)                  # (B, C), window-start free
+    # spectra and statistics over the batch, SUMMARY_CASES cases at a time (row by row the same numbers;
+    # the temporaries stay small instead of several times the batch's channel memory)
+    parts = [(amplitude_spectrum(channels[k:k + SUMMARY_CASES], settings.dt, settings.f_max),
+              hann_rms(channels[k:k + SUMMARY_CASES]), peak_to_peak(channels[k:k + SUMMARY_CASES]))
+             for k in range(0, channels.shape[0], SUMMARY_CASES)]
+    freqs = parts[0][0][0]
+    spec_all = np.concatenate([sp for (_, sp), _, _ in parts])                   # (B, C, M)
+    rms_all = np.concatenate([r for _, r, _ in parts])                            # (B, C), window-start free
+    ptp_all = np.concatenate([q for _, _, q in parts])
     i_pk = np.argmax(spec_all[:, :, 1:], axis=2) + 1                               # largest bin above DC
     a_pk = np.take_along_axis(spec_all, i_pk[:, :, None], axis=2)[:, :, 0]
     mean = stats[:, :, ST_TORQUE_MEAN]                                             # (B, 2)

@@ -30,7 +30,7 @@ def components(name, system, speed, f_r, f_a, q=None):
     blk = np.asarray(m.block(m.default_coefficients(), system, bearing_constants(system.bearing, system.material),
                              speed), dtype=float)
     python = bearing_friction_torque(name, system, speed, f_r, f_a, ball_loads=q)
-    own = m.kernel(blk, 0, f_r, f_a, *dispatch.load_sums(q, np.cbrt(q)))
+    own = m.kernel(blk, 0, f_r, f_a, *dispatch.load_sums(q, np.cbrt(q)))   # the kernels take ball-load sums
     routed = dispatch.friction_components(m.code, blk, 0, f_r, f_a, q, np.cbrt(q))
     return python, own, routed, blk
 
@@ -56,14 +56,16 @@ def test_four_finite_nonnegative_components_everywhere(system, name):
 
 @pytest.mark.parametrize("name", MODELS)
 def test_python_path_equals_the_dispatched_kernel(system, name):
-    """``bearing_friction_torque`` and the dispatch by code give the model's own kernel, bit for bit."""
+    """``bearing_friction_torque`` and the dispatch by code give the model's own kernel, to the last
+    bits: they are separately compiled copies of one formula, and under the kernels' fast-math
+    contraction the polynomials of ``solver.vmath`` may round differently in each (a few ulp allowed)."""
     for speed in SPEEDS[1:]:
         for f_r, f_a in LOADS:
             python, own, routed, _ = components(name, system, speed, f_r, f_a)
-            assert tuple(routed) == tuple(own)
+            assert tuple(routed) == pytest.approx(tuple(own), rel=2e-15, abs=0.0)
             for label, c in zip(get_model(name).component_names, own):
                 if not label.startswith("unused"):
-                    assert python.components[label] == c
+                    assert python.components[label] == pytest.approx(c, rel=2e-15, abs=0.0)
 
 
 @pytest.mark.parametrize("name", MODELS)
