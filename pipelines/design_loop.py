@@ -213,9 +213,9 @@ def run_design_loop(model, dl: DesignLoopConfig, sweep, out_dir: "str | Path") -
     ``sweep``: the model's training sweep (for the solver checks). Returns a JSON-able summary with
     ``metrics`` (safe fractions, check agreement) and the file paths."""
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     region = operating_map(model, dl)
     checks = solver_checks(region, sweep, choose_checks(region, dl.n_check)) if dl.n_check else pd.DataFrame()
+    out.mkdir(parents=True, exist_ok=True)      # only once the map and its checks exist: nothing left on error
     png = plot_region(region, out / "region.png", checks)
     checks.to_csv(out / "checks.csv", index=False)
     metrics: dict[str, float] = {}

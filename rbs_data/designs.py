@@ -29,6 +29,9 @@ import pandas as pd
 if TYPE_CHECKING:
     from .sweep import SweepDefinition
 
+# Design points design_points() materialises at once (8 bytes x varied parameters each).
+MAX_POINTS = 1_000_000
+
 DESIGNS: dict[str, type["Design"]] = {}
 
 
@@ -179,6 +182,10 @@ def design_points(sweep: "SweepDefinition", seed: int | None = None, n: int | No
                         "load a sweep file with rbs_data.load_sweep first")
     if seed is not None or n is not None:
         sweep = sweep.with_design(seed=seed, n_samples=n)
+    if sweep.n_points() > MAX_POINTS:
+        raise ValueError(f"sweep {sweep.name!r} has {sweep.n_points()} design points, more than the limit "
+                         f"{MAX_POINTS} that design_points holds in memory (rbs_data.designs.MAX_POINTS); "
+                         "iterate Design.blocks instead, or lower design.n_samples / the grid's n")
     per_model: dict[str, list[np.ndarray]] = {}        # model -> its blocks ("": a crossed design)
     for models, block in point_blocks(sweep):
         per_model.setdefault(models[0] if sweep.design.per_friction_model else "", []).append(block)

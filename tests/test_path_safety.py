@@ -93,3 +93,15 @@ def test_saved_model_weights_cannot_point_outside(tmp_path):
     (d / "weights.npz").symlink_to(secret)
     with pytest.raises(ValueError, match="model directory"):
         load_model(d)
+
+
+def test_design_points_refuses_a_huge_design_before_allocating():
+    """A 1e9-sample design died with MemoryError from Python (issue 13.4): refused with size and limit."""
+    from rbs_data.designs import MAX_POINTS, design_points
+    from rbs_data.sweep import SweepDefinition
+
+    sweep = SweepDefinition.from_dict({"name": "huge", "friction_models": ["none"],
+                                       "design": {"kind": "lhs", "n_samples": 10},
+                                       "parameters": {"operating.speed_rpm": {"low": 1000.0, "high": 2000.0}}})
+    with pytest.raises(ValueError, match=f"1000000000 design points, more than the limit {MAX_POINTS}"):
+        design_points(sweep, n=10**9)
