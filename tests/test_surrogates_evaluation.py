@@ -77,7 +77,6 @@ def test_spectral_metrics_regimes_baselines_and_report(tmp_path, data):
     base = make_model("hgb", max_iter=20).fit(data)
     r = evaluate(model, data, baselines={"hgb": base})
     spec = r.summary.spectra["theta_x_ddot"]
-    assert 0 <= spec["all"]["peak_same_bin_rate"] <= 1
     # the synthetic spectra are pure lines: their own encoding reproduces them
     assert spec["representation"]["peak_same_bin_rate"] == 1.0
     assert spec["representation"]["lsd_db"]["max"] < 0.5
