@@ -291,3 +291,41 @@ def test_distilled_synthetic_points_stay_in_the_box_and_follow_the_data(distille
     assert len(pts) == 600 and set(pts["friction_model"]) == set(spec.friction_models)
     again = distilled._synthetic_inputs(data)
     pd.testing.assert_frame_equal(pts, again)     # seeded
+
+
+def test_progress_on_a_composite_reaches_every_sub_model(data, capfd):
+    """Issue 9.8: ``progress=False`` on the distilled model silences its teacher's members and both
+    students, whatever their templates say; ``progress=True`` draws a bar for each of them."""
+    loud = tiny_mlp(max_epochs=2, progress=True)
+    model = make_model("distilled", teacher=make_model("ensemble", estimator=loud, n_members=2),
+                       student=loud, spread_student=loud, n_synthetic=40, progress=False)
+    capfd.readouterr()
+    model.fit(data)
+    assert capfd.readouterr().err == ""
+    quiet = tiny_mlp(max_epochs=2, progress=False)
+    model = make_model("distilled", teacher=make_model("ensemble", estimator=quiet, n_members=2),
+                       student=quiet, spread_student=quiet, n_synthetic=40, progress=True)
+    model.fit(data)
+    err = capfd.readouterr().err
+    for bar in ("member 1/2", "member 2/2", "student (mean)", "student (spread)"):
+        assert bar in err, bar
+    assert make_model("ensemble").progress is None      # default: the template's own setting
+
+
+def test_distilled_uses_a_fitted_teacher_as_it_is(data, distilled, monkeypatch):
+    """A fitted ensemble passed as ``teacher`` is not trained again, and the students come out as
+    they do when the distilled model trains that same teacher itself."""
+    from surrogates.models.ensemble import EnsembleSurrogate as Ens
+    teacher = distilled.teacher_
+    params = {k: v for k, v in distilled.get_params(deep=False).items() if k != "teacher"}
+
+    def no_training(*a, **k):
+        raise AssertionError("the fitted teacher was trained again")
+    monkeypatch.setattr(Ens, "_fit", no_training)
+    reused = make_model("distilled", teacher=teacher, **params).fit(data)
+    assert reused.teacher_ is teacher
+    X = data.input_frame()
+    np.testing.assert_array_equal(reused.predict(X), distilled.predict(X))
+    np.testing.assert_array_equal(reused.predict_interval(X)[0], distilled.predict_interval(X)[0])
+    with pytest.raises(ValueError, match="teacher is fitted on other data.*number of cases"):
+        make_model("distilled", teacher=teacher, **params).fit(data.subset(np.arange(100)))

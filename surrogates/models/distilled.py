@@ -21,7 +21,7 @@ import pandas as pd
 from sklearn.base import clone
 
 from ..data import FRICTION_COLUMN, SurrogateData, from_arrays
-from .base import Surrogate, check_range
+from .base import Surrogate, check_choice, check_range
 from .ensemble import EnsembleSurrogate
 from .mlp import MLPSurrogate
 from .registry import register
@@ -36,7 +36,11 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
 
     Parameters
     ----------
-    teacher : the ensemble template (default: ``EnsembleSurrogate()``).
+    teacher : the ensemble template (default: ``EnsembleSurrogate()``), fitted by ``fit``; or an
+        ensemble already fitted on the same data (e.g. the pipeline's own ``ensemble`` model), which
+        ``fit`` then uses as it is instead of training a second one. A fitted teacher must have seen
+        the same inputs, targets and number of cases as the distilled model (checked). ``clone``
+        gives, as always, an unfitted copy: a clone trains its teacher.
     student : the MLP template (default: ``MLPSurrogate(batch_size=128, patience=400)``: the student
         sees five times more rows than the teacher's members, so larger batches keep an epoch short);
         its ``targets`` and ``spectra`` are set by the fit (the scalar targets and their spreads; no
@@ -52,13 +56,15 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
     jitter : how far the other ones move from a training case, as a share of each input's range,
         in [0, 0.5].
     seed : seeds the synthetic points and the student.
+    progress : progress bars of everything this model trains (the teacher's members and both
+        students): None leaves each template's own ``progress``, True / False sets it on all of them.
     """
 
     weights_format = "pt"
     resumable = True      # the teacher's finished members
 
     def __init__(self, teacher=None, student=None, spread_student=None, n_synthetic=16000, box_share=0.5,
-                 jitter=0.05, seed=0):
+                 jitter=0.05, seed=0, progress=None):
         self.teacher = teacher
         self.student = student
         self.spread_student = spread_student
@@ -66,6 +72,7 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         self.box_share = box_share
         self.jitter = jitter
         self.seed = seed
+        self.progress = progress
 
     def _teacher(self) -> EnsembleSurrogate:
         return EnsembleSurrogate() if self.teacher is None else self.teacher
@@ -91,14 +98,36 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         check_range(owner, "box_share", self.box_share, 0, 1)
         check_range(owner, "jitter", self.jitter, 0, 0.5)
         check_range(owner, "seed", self.seed, 0, 2**32 - 1, integer=True)
+        check_choice(owner, "progress", self.progress, (None, True, False))
         self._teacher()._validate_params()
         self._student()._validate_params()
         self._spread_student()._validate_params()
 
     # -- fitting --------------------------------------------------------------------------------------
 
+    def _sub_model(self, template: Surrogate, **params) -> Surrogate:
+        """An unfitted copy of ``template`` with ``params`` and the distilled model's ``progress`` (when set)."""
+        model = clone(template).set_params(**params)
+        if self.progress is not None:
+            model.set_params(progress=bool(self.progress))
+        return model
+
+    def _fitted_teacher(self, data: SurrogateData, checkpoint_dir=None) -> EnsembleSurrogate:
+        """The given teacher when it is fitted (checked against this fit's data), else a fitted copy."""
+        given = self._teacher()
+        if not given.is_fitted:
+            return self._sub_model(given).fit(data, checkpoint_dir=checkpoint_dir)
+        mismatch = [name for name, mine, theirs in
+                    (("inputs", self.feature_spec_, given.feature_spec_),
+                     ("targets", self.target_names_, given.target_names_),
+                     ("number of cases", self.n_train_cases_, given.n_train_cases_)) if mine != theirs]
+        if mismatch:
+            raise ValueError(f"{type(self).__name__}.teacher is fitted on other data than this fit's: its "
+                             f"{', '.join(mismatch)} differ; pass an unfitted teacher to train one here")
+        return given
+
     def _fit(self, features: np.ndarray, ylog: np.ndarray, data: SurrogateData, checkpoint_dir=None) -> None:
-        teacher = clone(self._teacher()).fit(data, checkpoint_dir=checkpoint_dir)
+        teacher = self._fitted_teacher(data, checkpoint_dir)
         if teacher.feature_spec_ != self.feature_spec_ or teacher.target_names_ != self.target_names_:
             raise ValueError("the teacher saw different inputs or targets than the distilled model")
         synthetic = self._synthetic_inputs(data)
@@ -118,10 +147,10 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         table = from_arrays(frame, None, None, meta)
         # Two students, each with its own early stopping: the spread is a noisy function of the
         # inputs, and sharing a loss with it stops the mean's training far too early.
-        student = clone(self._student()).set_params(targets=tuple(names), spectra=False, seed=int(self.seed))
+        student = self._sub_model(self._student(), targets=tuple(names), spectra=False, seed=int(self.seed))
         student.fit(table, description="student (mean)")
-        spread = clone(self._spread_student()).set_params(targets=tuple(std_names), spectra=False,
-                                                          seed=int(self.seed))
+        spread = self._sub_model(self._spread_student(), targets=tuple(std_names), spectra=False,
+                                 seed=int(self.seed))
         spread.fit(table, description="student (spread)")
         for m in (student, spread):
             if m.feature_spec_ != self.feature_spec_:
@@ -190,9 +219,8 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         self.n_synthetic_ = int(state.get("n_synthetic", 0))
         for name, template in (("teacher", self._teacher()), ("student", self._student()),
                                ("spread_student", self._spread_student())):
-            model = clone(template)
-            if name != "teacher":
-                model.set_params(spectra=False, seed=int(self.seed))
+            model = self._sub_model(template) if name == "teacher" else \
+                self._sub_model(template, spectra=False, seed=int(self.seed))
             prefix = f"{name}."
             model._set_state(state[name], {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)})
             setattr(self, f"{name}_", model)

@@ -20,7 +20,7 @@ import pandas as pd
 from sklearn.base import clone
 
 from ..data import SurrogateData
-from .base import Surrogate, check_range, normal_quantile
+from .base import Surrogate, check_choice, check_range, normal_quantile
 from .mlp import MLPSurrogate
 from .registry import register
 from .spectral import SpectralMixin
@@ -40,12 +40,14 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
     seed : seeds the calibration split and the members' seeds.
     n_jobs : members trained at once, each in its own process (1: in this process). A member's
         weights do not depend on where it was trained.
+    progress : progress bars of the members' training: None leaves the template's own ``progress``,
+        True / False sets it on every member (so ``set_params(progress=False)`` silences the whole fit).
     """
 
     resumable = True
 
     def __init__(self, estimator=None, n_members=5, calibrate=True, calibration_fraction=0.1, level=0.9, seed=0,
-                 n_jobs=1):
+                 n_jobs=1, progress=None):
         self.estimator = estimator
         self.n_members = n_members
         self.calibrate = calibrate
@@ -53,6 +55,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         self.level = level
         self.seed = seed
         self.n_jobs = n_jobs
+        self.progress = progress
 
     @property
     def weights_format(self) -> str:
@@ -61,12 +64,20 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
     def _template(self) -> Surrogate:
         return MLPSurrogate() if self.estimator is None else self.estimator
 
+    def _member_template(self) -> Surrogate:
+        """A fresh copy of the template with the ensemble's ``progress`` (when set) applied."""
+        member = clone(self._template())
+        if self.progress is not None:
+            member.set_params(progress=bool(self.progress))
+        return member
+
     def _validate_params(self) -> None:
         owner = type(self).__name__
         check_range(owner, "n_members", self.n_members, 2, 1000, integer=True)
         check_range(owner, "level", self.level, 0, 1, lo_open=True)
         check_range(owner, "seed", self.seed, 0, 2**32 - 1, integer=True)
         check_range(owner, "n_jobs", self.n_jobs, 1, 1024, integer=True)
+        check_choice(owner, "progress", self.progress, (None, True, False))
         if self.calibrate:
             check_range(owner, "calibration_fraction", self.calibration_fraction, 0, 0.5, lo_open=True)
         if not isinstance(self._template(), MLPSurrogate):
@@ -118,7 +129,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         jobs = min(int(self.n_jobs), len(todo))
         if jobs <= 1:
             for i in todo:
-                member = clone(self._template()).set_params(seed=seeds[i])
+                member = self._member_template().set_params(seed=seeds[i])
                 yield i, member.fit(train, description=f"member {i + 1}/{self.n_members}")
             return
         import multiprocessing as mp
@@ -126,16 +137,17 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
 
         from tqdm.auto import tqdm
         from ..io import encode_params
-        params = encode_params(clone(self._template()).set_params(progress=False).get_params(deep=False))
+        template = self._member_template()
+        params = encode_params(clone(template).set_params(progress=False).get_params(deep=False))
         with ProcessPoolExecutor(jobs, mp_context=mp.get_context("spawn")) as pool:
             futures = {pool.submit(_fit_member, self._template().architecture, params, seeds[i], train): i
                        for i in todo}
             bar = tqdm(total=len(todo), desc=f"members ({jobs} processes)", leave=False,
-                       disable=not getattr(self._template(), "progress", False))
+                       disable=not getattr(template, "progress", False))
             for fut in as_completed(futures):
                 i = futures[fut]
                 state, arrays = fut.result()
-                member = clone(self._template()).set_params(seed=seeds[i])
+                member = clone(template).set_params(seed=seeds[i])
                 member._set_state(state, arrays)
                 bar.update()
                 yield i, member
@@ -209,7 +221,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         self.calibration_cases_ = int(state.get("calibration_cases", 0))
         members = []
         for i, entry in enumerate(state["members"]):
-            m = clone(self._template()).set_params(seed=entry["seed"])
+            m = self._member_template().set_params(seed=entry["seed"])
             prefix = f"member{i}."
             m._set_state(entry["state"], {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)})
             members.append(m)
