@@ -2,17 +2,24 @@
 
 AdamW, a learning-rate schedule (halve on a validation plateau, or cosine decay), masked mean squared
 error per head, early stopping per head on a validation split (each head keeps the weights of its own
-best epoch), and a progress bar with the losses. The same seed gives the same weights on the CPU;
-the global torch RNG is left as it was.
+best epoch), and a progress bar with the losses. Optionally a second phase: full-batch L-BFGS from
+each head's best weights (``lbfgs_iterations``), early-stopped on the same validation split. The
+same seed gives the same weights on the CPU; the global torch RNG is left as it was.
+
+Why the second phase: on ~2000 cases the error of these regressions is set by how far the optimiser
+gets, not by the data (the validation loss still falls after thousands of AdamW epochs), and a
+minibatch step costs about as much in optimiser bookkeeping as in arithmetic. A few hundred AdamW
+epochs find the basin; L-BFGS on the whole training split then converges in it with curvature
+information at one forward and backward pass per iteration.
 """
 
 from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Iterator, Mapping
 
 import numpy as np
 import torch
@@ -20,6 +27,8 @@ import torch
 from .nn import HeadsNet, resolve_device
 
 SCHEDULES = ("plateau", "cosine")
+LBFGS_CHUNK = 20        # L-BFGS iterations between validation checks
+LBFGS_HISTORY = 50      # curvature pairs L-BFGS keeps
 
 
 def _check(name, value, lo, hi, integer=False, lo_open=False):
@@ -40,6 +49,8 @@ class TrainConfig:
     lr_factor: float = 0.5
     min_learning_rate: float = 1e-5
     patience: int = 200            # early stopping: epochs without improvement of any head
+    lbfgs_iterations: int = 0      # full-batch L-BFGS iterations per head after the AdamW phase (0: none)
+    lbfgs_patience: int = 200      # L-BFGS iterations without a better validation loss before it stops
     val_fraction: float = 0.15
     seed: int = 0
     device: str = "auto"
@@ -58,6 +69,8 @@ class TrainConfig:
         _check("lr_factor", self.lr_factor, 0, 1, lo_open=True)
         _check("min_learning_rate", self.min_learning_rate, 0, self.learning_rate)
         _check("patience", self.patience, 1, 1e7, integer=True)
+        _check("lbfgs_iterations", self.lbfgs_iterations, 0, 1e7, integer=True)
+        _check("lbfgs_patience", self.lbfgs_patience, 1, 1e7, integer=True)
         _check("val_fraction", self.val_fraction, 0, 0.9, lo_open=True)
         _check("seed", self.seed, 0, 2**32 - 1, integer=True)
         _check("num_threads", self.num_threads, 0, 4096, integer=True)
@@ -83,10 +96,11 @@ class TrainResult:
     epochs_run: int
     stopped_early: bool      # every head stopped by its patience before max_epochs
     device: str
+    lbfgs_iterations: dict = field(default_factory=dict)   # per head: L-BFGS iterations run, and the best one
 
     def to_dict(self) -> dict:
         return {"best_epoch": self.best_epoch, "best_val_loss": self.best_val_loss, "epochs_run": self.epochs_run,
-                "stopped_early": self.stopped_early, "device": self.device}
+                "stopped_early": self.stopped_early, "device": self.device, "lbfgs_iterations": self.lbfgs_iterations}
 
 
 def split_indices(n: int, val_fraction: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -170,13 +184,71 @@ def _scheduler(opt, config: TrainConfig):
     return torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=config.max_epochs, eta_min=config.min_learning_rate)
 
 
+def _refine(net, x, tgt, msk, heads, tr, va, config: TrainConfig, best: dict, epoch: int) -> tuple[list, dict]:
+    """Full-batch L-BFGS per head from its current (best) weights; each head keeps the weights of its
+    best validation loss (``best`` is updated). Returns (history rows, {head: [iterations run, best one]})."""
+    rows, done = [], {}
+    for h in heads:
+        m = msk[h]
+        sub = _refine_head(net.heads[h], h, (x[tr], tgt[h][tr], None if m is None else m[tr]),
+                           (x[va], tgt[h][va], None if m is None else m[va]), config, best[h], epoch)
+        rows += sub["rows"]
+        best[h] = sub["best"]
+        done[h] = [sub["iterations"], sub["best_iteration"]]
+    return rows, done
+
+
+def _refine_head(head, name: str, train: tuple, val: tuple, config: TrainConfig, best: float, epoch: int) -> dict:
+    """L-BFGS on one head: ``train`` / ``val`` are (inputs, targets, mask or None)."""
+    from tqdm.auto import tqdm
+
+    xtr, ytr, mtr = train
+    opt = torch.optim.LBFGS(head.parameters(), lr=1.0, max_iter=LBFGS_CHUNK, history_size=LBFGS_HISTORY,
+                            line_search_fn="strong_wolfe")
+
+    def closure():
+        opt.zero_grad(set_to_none=True)
+        loss = _masked_mse(head(xtr), ytr, mtr)
+        loss.backward()
+        return loss
+
+    best_state = copy.deepcopy(head.state_dict())
+    rows, best_it, it = [], 0, 0
+    bar = tqdm(total=config.lbfgs_iterations, desc=f"{config.description} L-BFGS {name}",
+               disable=not config.progress, leave=False, dynamic_ncols=True)
+    try:
+        while it < config.lbfgs_iterations and it - best_it < config.lbfgs_patience:
+            head.train()
+            opt.param_groups[0]["max_iter"] = min(LBFGS_CHUNK, config.lbfgs_iterations - it)
+            loss = float(opt.step(closure).detach())
+            n_iter = int(opt.state[opt._params[0]].get("n_iter", 0))
+            if n_iter <= it:                  # converged: L-BFGS made no further iteration
+                break
+            bar.update(n_iter - it)
+            it = n_iter
+            head.eval()
+            with torch.no_grad():
+                v = float(_masked_mse(head(val[0]), val[1], val[2]))
+            rows.append({"epoch": epoch + it, "lbfgs_iteration": it, f"lbfgs_train_loss_{name}": loss,
+                         f"val_loss_{name}": v})
+            if v < best:
+                best, best_it = v, it
+                best_state = copy.deepcopy(head.state_dict())
+            bar.set_postfix(train=f"{loss:.2e}", val=f"{v:.2e}", refresh=False)
+    finally:
+        bar.close()
+        head.load_state_dict(best_state)
+    return {"rows": rows, "best": best, "iterations": it, "best_iteration": best_it}
+
+
 def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head], config: TrainConfig
                   ) -> TrainResult:
     """Fit the ``heads`` of ``net`` (built under :func:`seeded`); returns with each head's best weights.
 
     ``features`` (n, d); every head's target (n, k_head). The heads share no weights, so each has its
     own AdamW optimiser, learning-rate schedule and early stopping: a head that has not improved for
-    ``patience`` epochs stops training while the others go on. Raises KeyboardInterrupt after
+    ``patience`` epochs stops training while the others go on. With ``lbfgs_iterations`` each head
+    is then refined by full-batch L-BFGS (:func:`_refine`). Raises KeyboardInterrupt after
     restoring the best weights so far when interrupted.
     """
     from tqdm.auto import tqdm
@@ -203,34 +275,52 @@ def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head]
     bar = tqdm(range(1, config.max_epochs + 1), desc=config.description, disable=not config.progress,
                leave=False, dynamic_ncols=True)
     epoch = 0
+    lbfgs: dict = {}
     with cpu_threads(config.num_threads if device.type == "cpu" else 0):
         try:
-            for epoch in bar:
-                perm = tr_t[torch.randperm(len(tr), generator=gen).to(device)]
-                train_loss = _train_epoch(net, opts, x, tgt, msk, heads, perm, batch, active)
-                val = _validate(net, x, tgt, msk, heads, va_t)
-                for h in active:
-                    if val[h] < best[h]:
-                        best[h], best_epoch[h] = val[h], epoch
-                        best_state[h] = copy.deepcopy(net.heads[h].state_dict())
-                    if config.schedule == "plateau":
-                        scheds[h].step(val[h])
-                    else:
-                        scheds[h].step()
-                lrs = {h: opts[h].param_groups[0]["lr"] for h in heads}
-                history.append({"epoch": epoch, "train_loss": train_loss, "lr": lrs[next(iter(heads))],
-                                **{f"lr_{h}": v for h, v in lrs.items()},
-                                **{f"val_loss_{h}": v for h, v in val.items()}})
-                val_total = sum(heads[h].weight * val[h] for h in heads)
-                bar.set_postfix(train=f"{train_loss:.2e}", val=f"{val_total:.2e}",
-                                lr=f"{min(lrs.values()):.1e}", refresh=False)
-                active = tuple(h for h in active if epoch - best_epoch[h] < config.patience)
-                if not active:
-                    break
+            _first_order(bar, net, opts, scheds, x, tgt, msk, heads, tr, tr_t, va_t, gen, config, batch, best,
+                         best_epoch, best_state, history, device)
+            epoch = len(history)
+            active = tuple(h for h in heads if epoch - best_epoch[h] < config.patience)
+            if config.lbfgs_iterations:
+                rows, lbfgs = _refine(net, x, tgt, msk, heads, tr_t, va_t, config, best, epoch)
+                history.extend(rows)
         finally:
-            bar.close()
-            for h in heads:
-                net.heads[h].load_state_dict(best_state[h])
             net.to("cpu").eval()
     stopped = not active
-    return TrainResult(history, best_epoch, {h: float(v) for h, v in best.items()}, epoch, stopped, str(device))
+    return TrainResult(history, best_epoch, {h: float(v) for h, v in best.items()}, epoch, stopped, str(device),
+                       lbfgs)
+
+
+def _first_order(bar, net, opts, scheds, x, tgt, msk, heads, tr, tr_t, va_t, gen, config, batch, best, best_epoch,
+                 best_state, history, device) -> None:
+    """The AdamW phase: epochs until every head ran out of patience (or max_epochs); each head ends on
+    the weights of its best epoch, also when interrupted."""
+    active = tuple(heads)
+    try:
+        for epoch in bar:
+            perm = tr_t[torch.randperm(len(tr), generator=gen).to(device)]
+            train_loss = _train_epoch(net, opts, x, tgt, msk, heads, perm, batch, active)
+            val = _validate(net, x, tgt, msk, heads, va_t)
+            for h in active:
+                if val[h] < best[h]:
+                    best[h], best_epoch[h] = val[h], epoch
+                    best_state[h] = copy.deepcopy(net.heads[h].state_dict())
+                if config.schedule == "plateau":
+                    scheds[h].step(val[h])
+                else:
+                    scheds[h].step()
+            lrs = {h: opts[h].param_groups[0]["lr"] for h in heads}
+            history.append({"epoch": epoch, "train_loss": train_loss, "lr": lrs[next(iter(heads))],
+                            **{f"lr_{h}": v for h, v in lrs.items()},
+                            **{f"val_loss_{h}": v for h, v in val.items()}})
+            val_total = sum(heads[h].weight * val[h] for h in heads)
+            bar.set_postfix(train=f"{train_loss:.2e}", val=f"{val_total:.2e}",
+                            lr=f"{min(lrs.values()):.1e}", refresh=False)
+            active = tuple(h for h in active if epoch - best_epoch[h] < config.patience)
+            if not active:
+                break
+    finally:
+        bar.close()
+        for h in heads:
+            net.heads[h].load_state_dict(best_state[h])

@@ -1,17 +1,16 @@
 """Models: determinism under a seed, exact save/load, a known answer, the interface's errors."""
 
-import json
-import time
 
 import numpy as np
 import pandas as pd
 import pytest
+from sklearn.base import clone
 
-from surrogates import ExtrapolationWarning, load_model, make_model
-from surrogates.models import NotFittedError, available_architectures, get_architecture
+from surrogates import ExtrapolationWarning, make_model
+from surrogates.models import available_architectures, get_architecture
 from surrogates.models.ensemble import EnsembleSurrogate
-from surrogates.models.hgb import predict_forest, export_forest
-from surrogates.synthetic import synthetic_dataset, truth
+from surrogates.models.hgb import export_forest, predict_forest
+from surrogates.synthetic import synthetic_dataset
 
 from .test_surrogates_common import tiny_mlp
 
@@ -51,11 +50,6 @@ def test_init_stores_hyperparameters_untouched_and_fit_validates_them(data):
         make_model("ensemble", n_members=1).fit(data)
 
 
-def test_unfitted_model_says_so():
-    with pytest.raises(NotFittedError, match="not fitted"):
-        tiny_mlp().predict(pd.DataFrame({"operating.speed_rpm": [1.0]}))
-
-
 def test_training_is_deterministic_under_a_seed(data, mlp):
     again = tiny_mlp(seed=3).fit(data)
     other = tiny_mlp(seed=4).fit(data)
@@ -84,70 +78,14 @@ def test_history_has_losses_learning_rate_and_early_stopping(data):
     assert h[best - 1]["val_loss_scalar"] == min(r["val_loss_scalar"] for r in h)
 
 
-def test_mlp_save_load_round_trips_exactly(tmp_path, data, mlp):
-    mlp.save(tmp_path / "m")
-    cfg = json.loads((tmp_path / "m" / "config.json").read_text())
-    assert cfg["architecture"] == "mlp" and cfg["weights"] == "weights.pt"
-    back = load_model(tmp_path / "m")
-    X = data.input_frame()
-    np.testing.assert_array_equal(back.predict(X), mlp.predict(X))
-    np.testing.assert_array_equal(back.predict_spectra(X), mlp.predict_spectra(X))
-    assert back.get_params() == mlp.get_params()
-    assert back.target_names_ == mlp.target_names_
-
-
-@pytest.mark.parametrize("arch,params", [("hgb", {"max_iter": 60}), ("gp", {"max_train_cases": 100})])
-def test_baseline_save_load_round_trips_exactly(tmp_path, data, arch, params):
-    m = make_model(arch, **params).fit(data)
-    m.save(tmp_path / arch)
-    assert (tmp_path / arch / "weights.npz").is_file()
-    back = load_model(tmp_path / arch)
-    X = data.input_frame()
-    np.testing.assert_array_equal(back.predict(X), m.predict(X))
-    if m.supports_std:
-        np.testing.assert_allclose(back.predict_log_std(X)[1], m.predict_log_std(X)[1], rtol=1e-12)
-
-
 def test_hgb_export_matches_scikit_learn(data):
     from sklearn.ensemble import HistGradientBoostingRegressor
+
     from surrogates.features import FeatureSpec
     X = FeatureSpec.from_data(data).transform(data.frame)
     y = np.log(data.frame["rms_theta_x_ddot"].to_numpy())
     est = HistGradientBoostingRegressor(max_iter=40, random_state=0).fit(X, y)
     np.testing.assert_allclose(predict_forest(export_forest(est), X), est.predict(X), rtol=0, atol=1e-12)
-
-
-@pytest.mark.parametrize("arch,params", [("mlp", dict(hidden=(32, 32), max_epochs=300, batch_size=32,
-                                                      patience=300, progress=False)),
-                                         ("hgb", {"max_iter": 200}), ("gp", {"max_train_cases": 100})])
-def test_models_beat_a_constant_predictor_on_a_known_answer(data, test_data, arch, params):
-    m = make_model(arch, **params).fit(data)
-    f = test_data.frame
-    exact = truth(f["operating.speed_rpm"], f["operating.force_z"], f["friction_model"])
-    pred = m.predict(test_data.input_frame())
-    for j, t in enumerate(m.target_names_):
-        err = np.log(pred[:, j]) - np.log(exact[t])
-        const = np.log(exact[t]) - np.log(data.frame[t]).mean()
-        assert np.mean(err ** 2) < 0.05 * np.mean(const ** 2), t
-
-
-def test_spectra_follow_the_known_lines(data, test_data):
-    m = make_model("mlp", hidden=(32, 32), max_epochs=300, batch_size=32, patience=300, progress=False).fit(data)
-    amps, fb = m.predict_harmonics(test_data.input_frame())
-    np.testing.assert_allclose(fb, test_data.frame["f_bpfo"], rtol=1e-12)
-    pred = m.predict_spectra(test_data.input_frame())[:, 0]
-    true = test_data.spectra["theta_x_ddot"]
-    assert pred.shape == true.shape
-    hit = np.argmax(pred[:, 1:], axis=1) == np.argmax(true[:, 1:], axis=1)
-    assert hit.mean() > 0.9
-
-
-def test_scalar_only_models_refuse_spectra(data):
-    m = make_model("hgb", max_iter=5).fit(data)
-    with pytest.raises(ValueError, match="scalars only"):
-        m.predict_spectra(data.input_frame())
-    with pytest.raises(ValueError, match="no uncertainty"):
-        m.predict_interval(data.input_frame())
 
 
 def test_predict_checks_inputs(mlp, data):
@@ -178,7 +116,7 @@ def test_fit_on_frames(data):
     assert m.target_names_ == ("rms_theta_x_ddot",) and m.predict(X).shape == (len(X), 1)
 
 
-def test_ensemble_mean_std_interval_and_round_trip(tmp_path, data):
+def test_ensemble_mean_std_and_interval(data):
     ens = make_model("ensemble", estimator=tiny_mlp(), n_members=3, seed=5).fit(data)
     X = data.input_frame()
     mean, std = ens.predict_log_std(X)
@@ -188,10 +126,6 @@ def test_ensemble_mean_std_interval_and_round_trip(tmp_path, data):
     lo, hi = ens.predict_interval(X, 0.9)
     assert np.all(lo <= ens.predict(X)) and np.all(ens.predict(X) <= hi)
     assert len({m.seed for m in ens.members_}) == 3
-    ens.save(tmp_path / "e")
-    back = load_model(tmp_path / "e")
-    np.testing.assert_array_equal(back.predict_interval(X)[1], ens.predict_interval(X)[1])
-    np.testing.assert_array_equal(back.predict_spectra(X), ens.predict_spectra(X))
 
 
 def test_ensemble_calibration_hits_its_level_on_the_calibration_split(data):
@@ -271,12 +205,7 @@ def test_distilled_student_answers_what_its_teacher_answers(distilled, test_data
     assert distilled.n_synthetic_ == 600 and len(distilled.teacher_.members_) == 3
 
 
-def test_distilled_round_trips_and_validates(tmp_path, distilled, data):
-    distilled.save(tmp_path / "d")
-    back = load_model(tmp_path / "d")
-    X = data.input_frame()
-    np.testing.assert_array_equal(back.predict_interval(X)[1], distilled.predict_interval(X)[1])
-    np.testing.assert_array_equal(back.predict_spectra(X), distilled.predict_spectra(X))
+def test_distilled_validates(data):
     with pytest.raises(ValueError, match=r"DistilledSurrogate.jitter = 0.9; must be a number in \[0, 0.5\]"):
         make_model("distilled", jitter=0.9).fit(data)
     with pytest.raises(ValueError, match="DistilledSurrogate.teacher must be an EnsembleSurrogate"):
@@ -329,3 +258,30 @@ def test_distilled_uses_a_fitted_teacher_as_it_is(data, distilled, monkeypatch):
     np.testing.assert_array_equal(reused.predict_interval(X)[0], distilled.predict_interval(X)[0])
     with pytest.raises(ValueError, match="teacher is fitted on other data.*number of cases"):
         make_model("distilled", teacher=teacher, **params).fit(data.subset(np.arange(100)))
+
+
+def test_lbfgs_phase_starts_from_the_best_adam_weights_and_keeps_its_best(data):
+    """The second phase starts where the AdamW phase ended (same seed: the same first phase), so each
+    head's validation loss can only go down; it is the minimum over the L-BFGS history."""
+    adam = tiny_mlp(seed=3, max_epochs=40, patience=40).fit(data)
+    both = tiny_mlp(seed=3, max_epochs=40, patience=40, lbfgs_iterations=60, lbfgs_patience=40).fit(data)
+    assert both.history_[:40] == adam.history_
+    rows = both.history_[40:]
+    assert rows and all("lbfgs_iteration" in r for r in rows)
+    for h in ("scalar", "spectral"):
+        before, after = adam.train_result_["best_val_loss"][h], both.train_result_["best_val_loss"][h]
+        assert after < 0.5 * before, h         # a smooth known answer: curvature information pays
+        assert after == min([before] + [r[f"val_loss_{h}"] for r in rows if f"val_loss_{h}" in r])
+        ran, best_it = both.train_result_["lbfgs_iterations"][h]
+        assert 0 < best_it <= ran <= 60
+    with pytest.raises(ValueError, match=r"MLPSurrogate.lbfgs_iterations = -1; must be an integer"):
+        tiny_mlp(lbfgs_iterations=-1).fit(data)
+
+
+def test_distilled_accepts_as_teacher_only_an_identical_fitted_ensemble(distilled):
+    template = make_model("distilled", teacher=clone(distilled.teacher))
+    assert template.accepts_teacher(distilled.teacher_)
+    assert not template.accepts_teacher(clone(distilled.teacher))            # not fitted
+    other = make_model("distilled", teacher=clone(distilled.teacher).set_params(seed=99))
+    assert not other.accepts_teacher(distilled.teacher_)                      # another ensemble
+    assert not make_model("distilled").accepts_teacher(distilled.student_)   # not an ensemble

@@ -112,6 +112,18 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
             model.set_params(progress=bool(self.progress))
         return model
 
+    def accepts_teacher(self, model) -> bool:
+        """True when ``model`` is a fitted ensemble with this model's teacher hyperparameters (``progress``
+        aside), i.e. what ``fit`` would train as the teacher on the same data: pass it as ``teacher``
+        (``set_params(teacher=model)``) and it is used instead of a second, identical training."""
+        from ..io import encode_params
+
+        def params(m):
+            return {k: v for k, v in encode_params(m.get_params(deep=False)).items() if k != "progress"}
+        template = self._teacher()
+        return (isinstance(model, EnsembleSurrogate) and model.is_fitted and not template.is_fitted
+                and params(model) == params(template))
+
     def _fitted_teacher(self, data: SurrogateData, checkpoint_dir=None) -> EnsembleSurrogate:
         """The given teacher when it is fitted (checked against this fit's data), else a fitted copy."""
         given = self._teacher()

@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
+
 import numpy as np
 import pandas as pd
 from sklearn.base import clone
@@ -136,6 +137,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
         from tqdm.auto import tqdm
+
         from ..io import encode_params
         template = self._member_template()
         params = encode_params(clone(template).set_params(progress=False).get_params(deep=False))

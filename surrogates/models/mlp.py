@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from contextlib import contextmanager
-from typing import Any
 
 import numpy as np
 import torch
@@ -55,16 +54,18 @@ class MLPSurrogate(SpectralMixin, Surrogate):
     derived_features : physics features appended to the inputs (:mod:`surrogates.derived`): "auto"
         (every one the dataset can feed, e.g. the bearings' radial-to-axial load ratios when the
         loads vary), None, or a list of names.
-    max_epochs, batch_size, learning_rate, weight_decay, schedule, lr_patience, patience, val_fraction,
-    seed, device, num_threads, progress : see :class:`~surrogates.training.TrainConfig`.
+    max_epochs, batch_size, learning_rate, weight_decay, schedule, lr_patience, patience, lbfgs_iterations,
+    lbfgs_patience, val_fraction, seed, device, num_threads, progress : see
+    :class:`~surrogates.training.TrainConfig`.
     """
 
     weights_format = "pt"
 
     def __init__(self, hidden=(256, 256, 256, 256), spectral_hidden=None, activation="silu", spectra="auto",
                  spectral_channels=None, spectra_relative=True, max_harmonics=64, spectral_weight=1.0, targets=None,
-                 derived_features="auto", max_epochs=4000, batch_size=32, learning_rate=3e-3, weight_decay=1e-3, schedule="plateau", lr_patience=40,
-                 patience=400, val_fraction=0.15, seed=0, device="auto", num_threads=1, progress=True):
+                 derived_features="auto", max_epochs=4000, batch_size=32, learning_rate=3e-3, weight_decay=1e-3,
+                 schedule="plateau", lr_patience=40, patience=400, lbfgs_iterations=0, lbfgs_patience=200,
+                 val_fraction=0.15, seed=0, device="auto", num_threads=1, progress=True):
         self.hidden = hidden
         self.spectral_hidden = spectral_hidden
         self.activation = activation
@@ -82,6 +83,8 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         self.schedule = schedule
         self.lr_patience = lr_patience
         self.patience = patience
+        self.lbfgs_iterations = lbfgs_iterations
+        self.lbfgs_patience = lbfgs_patience
         self.val_fraction = val_fraction
         self.seed = seed
         self.device = device
@@ -113,9 +116,10 @@ class MLPSurrogate(SpectralMixin, Surrogate):
     def _train_config(self, description: str = "mlp") -> TrainConfig:
         return TrainConfig(max_epochs=self.max_epochs, batch_size=self.batch_size, learning_rate=self.learning_rate,
                            weight_decay=self.weight_decay, schedule=self.schedule, lr_patience=self.lr_patience,
-                           patience=self.patience,
-                           val_fraction=self.val_fraction, seed=self.seed, device=self.device,
-                           num_threads=self.num_threads, progress=self.progress, description=description)
+                           patience=self.patience, lbfgs_iterations=self.lbfgs_iterations,
+                           lbfgs_patience=self.lbfgs_patience, val_fraction=self.val_fraction, seed=self.seed,
+                           device=self.device, num_threads=self.num_threads, progress=self.progress,
+                           description=description)
 
     def _wants_spectra(self, data: SurrogateData) -> bool:
         if self.spectra is False:
