@@ -55,6 +55,9 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
     box_share : share of them spread over the whole input box, in [0, 1].
     jitter : how far the other ones move from a training case, as a share of each input's range,
         in [0, 0.5].
+    warm_start : start the student from the teacher's first member's scalar head (mapped to the
+        student's target scaling) instead of random weights, when their widths match; the student then
+        only has to move from one member's answer to the ensemble's mean.
     seed : seeds the synthetic points and the student.
     progress : progress bars of everything this model trains (the teacher's members and both
         students): None leaves each template's own ``progress``, True / False sets it on all of them.
@@ -64,13 +67,14 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
     resumable = True      # the teacher's finished members
 
     def __init__(self, teacher=None, student=None, spread_student=None, n_synthetic=16000, box_share=0.5,
-                 jitter=0.05, seed=0, progress=None):
+                 jitter=0.05, warm_start=False, seed=0, progress=None):
         self.teacher = teacher
         self.student = student
         self.spread_student = spread_student
         self.n_synthetic = n_synthetic
         self.box_share = box_share
         self.jitter = jitter
+        self.warm_start = warm_start
         self.seed = seed
         self.progress = progress
 
@@ -97,6 +101,7 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         check_range(owner, "n_synthetic", self.n_synthetic, 0, 1e7, integer=True)
         check_range(owner, "box_share", self.box_share, 0, 1)
         check_range(owner, "jitter", self.jitter, 0, 0.5)
+        check_choice(owner, "warm_start", self.warm_start, (True, False))
         check_range(owner, "seed", self.seed, 0, 2**32 - 1, integer=True)
         check_choice(owner, "progress", self.progress, (None, True, False))
         self._teacher()._validate_params()
@@ -160,7 +165,8 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         # Two students, each with its own early stopping: the spread is a noisy function of the
         # inputs, and sharing a loss with it stops the mean's training far too early.
         student = self._sub_model(self._student(), targets=tuple(names), spectra=False, seed=int(self.seed))
-        student.fit(table, description="student (mean)")
+        init = self._warm_member(teacher, student)
+        student.fit(table, description="student (mean)", **({"init": init} if init is not None else {}))
         spread = self._sub_model(self._spread_student(), targets=tuple(std_names), spectra=False,
                                  seed=int(self.seed))
         spread.fit(table, description="student (spread)")
@@ -171,6 +177,15 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         self.student_ = student
         self.spread_student_ = spread
         self.n_synthetic_ = len(synthetic)
+
+    def _warm_member(self, teacher: EnsembleSurrogate, student: MLPSurrogate):
+        """The teacher member the student starts from (``warm_start``), or None."""
+        if not self.warm_start:
+            return None
+        member = teacher.members_[0]
+        same = (isinstance(member, MLPSurrogate) and tuple(member.hidden) == tuple(student.hidden)
+                and member.activation == student.activation)
+        return member if same else None
 
     def _synthetic_inputs(self, data: SurrogateData) -> pd.DataFrame:
         """(n_synthetic rows) inputs and friction model of the teacher queries."""

@@ -128,7 +128,11 @@ class MLPSurrogate(SpectralMixin, Surrogate):
             raise ValueError("spectra=True but the dataset has no spectra")
         return bool(data.spectra)
 
-    def _fit(self, features: np.ndarray, ylog: np.ndarray, data: SurrogateData, description: str = "mlp") -> None:
+    def _fit(self, features: np.ndarray, ylog: np.ndarray, data: SurrogateData, description: str = "mlp",
+             init: "MLPSurrogate | None" = None) -> None:
+        """``init``: a fitted MLP with the same inputs, scalar targets and scalar-head shape whose scalar
+        head is the starting point (a warm start, e.g. a distilled model's student from a teacher's
+        member) instead of a random initialisation."""
         self.scalar_scaler_ = Standardizer.fit(ylog)
         heads = {"scalar": Head(self.scalar_scaler_.transform(ylog))}
         sizes = {"scalar": (tuple(self.hidden), ylog.shape[1])}
@@ -144,10 +148,31 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         cfg = self._train_config(description)
         with seeded(cfg.seed):
             net = HeadsNet(features.shape[1], sizes, self.activation)
+            if init is not None:
+                self._warm_start(net, init)
             result = train_network(net, features, heads, cfg)
         self.net_ = net
         self.train_result_ = result.to_dict()
         self.history_ = result.history
+
+    def _warm_start(self, net: HeadsNet, init: "MLPSurrogate") -> None:
+        """Copy ``init``'s scalar head into ``net``, its output layer mapped from ``init``'s target
+        standardisation to this model's (an exact affine change: same ln y before and after)."""
+        if not isinstance(init, MLPSurrogate) or not init.is_fitted:
+            raise ValueError(f"warm start from {type(init).__name__}: needs a fitted MLPSurrogate")
+        mine, theirs = net.heads["scalar"], init.net_.heads["scalar"]
+        shapes = [tuple(p.shape) for p in mine.parameters()], [tuple(p.shape) for p in theirs.parameters()]
+        if (init.feature_spec_ != self.feature_spec_ or init.target_names_ != self.target_names_
+                or shapes[0] != shapes[1] or init.activation != self.activation):
+            raise ValueError("warm start: the initial MLP has other inputs, targets, widths or activation")
+        state = {k: v.clone() for k, v in theirs.state_dict().items()}
+        last = max(int(k.split(".")[0]) for k in state)
+        scale = torch.as_tensor(init.scalar_scaler_.std / self.scalar_scaler_.std, dtype=torch.float32)
+        shift = torch.as_tensor((init.scalar_scaler_.mean - self.scalar_scaler_.mean) / self.scalar_scaler_.std,
+                                dtype=torch.float32)
+        state[f"{last}.weight"] = state[f"{last}.weight"] * scale[:, None]
+        state[f"{last}.bias"] = state[f"{last}.bias"] * scale + shift
+        mine.load_state_dict(state)
 
     # -- prediction -----------------------------------------------------------------------------------
 
