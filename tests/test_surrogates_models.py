@@ -285,3 +285,20 @@ def test_distilled_accepts_as_teacher_only_an_identical_fitted_ensemble(distille
     other = make_model("distilled", teacher=clone(distilled.teacher).set_params(seed=99))
     assert not other.accepts_teacher(distilled.teacher_)                      # another ensemble
     assert not make_model("distilled").accepts_teacher(distilled.student_)   # not an ensemble
+
+
+def test_distilled_warm_start_begins_at_the_teachers_first_member(data, distilled):
+    """With ``warm_start`` the student starts as the teacher's member 0 (its output layer mapped to
+    the student's target scaling): after one epoch at a negligible learning rate it still answers
+    what that member answers, a randomly started one does not."""
+    X = data.input_frame()
+    teacher = distilled.teacher_
+    member = teacher.members_[0]
+    still = dict(max_epochs=1, patience=1, learning_rate=1e-5)
+    out = {}
+    for warm in (True, False):
+        student = clone(member).set_params(**still)
+        m = make_model("distilled", teacher=teacher, student=student, spread_student=tiny_mlp(max_epochs=1),
+                       n_synthetic=40, warm_start=warm).fit(data)
+        out[warm] = np.abs(m.predict_log(X) - member.predict_log(X)).max()
+    assert out[True] < 0.01 < 0.5 < out[False]

@@ -41,13 +41,14 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         ``fit`` then uses as it is instead of training a second one. A fitted teacher must have seen
         the same inputs, targets and number of cases as the distilled model (checked). ``clone``
         gives, as always, an unfitted copy: a clone trains its teacher.
-    student : the MLP template (default: ``MLPSurrogate(batch_size=128, patience=400)``: the student
-        sees five times more rows than the teacher's members, so larger batches keep an epoch short);
-        its ``targets`` and ``spectra`` are set by the fit (the scalar targets and their spreads; no
-        spectra).
+    student : the MLP template (default: ``MLPSurrogate(batch_size=512, learning_rate=1e-3,
+        schedule="cosine", max_epochs=100, patience=100)``: warm-started from a teacher member, it only
+        fine-tunes; 18 000 rows make large batches cheap per row); its ``targets`` and ``spectra`` are
+        set by the fit (the scalar targets and their spreads; no spectra).
     spread_student : the MLP template of the spread (default: ``MLPSurrogate(hidden=(64, 64),
-        batch_size=128, patience=200)``); trained apart from the mean (see ``_fit``), only
-        ``predict_log_std`` / ``predict_interval`` run it.
+        batch_size=512, learning_rate=6e-3, schedule="cosine", max_epochs=400, patience=400)``); trained
+        apart from the mean (see ``_fit``), from random weights; only ``predict_log_std`` /
+        ``predict_interval`` run it.
     n_synthetic : teacher queries added to the training cases (>= 0). Chosen by the student's
         distance from its teacher at 4000 other queries (not by any physics run): against a
         5-member ensemble on 2000 cases, 8000 queries (patience 200) leave |Δ ln y| 0.49 % median,
@@ -56,8 +57,12 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
     jitter : how far the other ones move from a training case, as a share of each input's range,
         in [0, 0.5].
     warm_start : start the student from the teacher's first member's scalar head (mapped to the
-        student's target scaling) instead of random weights, when their widths match; the student then
-        only has to move from one member's answer to the ensemble's mean.
+        student's target scaling) instead of random weights, when their widths and activation match;
+        the student then only has to move from one member's answer to the ensemble's mean. Measured
+        on the ``large`` data (2000 cases, 1024 fresh): from random weights, 200 cosine epochs at batch
+        512 leave RMS θ̈x at 1.52 / 8.78 % (median / p95 relative error; still improving); warm, 100
+        epochs at a fifth of the rate give 1.12 / 6.82 % in a quarter less time, and the old recipe
+        (random start, batch 128, patience 400) 1.15 / 7.25 % in about ten times the time.
     seed : seeds the synthetic points and the student.
     progress : progress bars of everything this model trains (the teacher's members and both
         students): None leaves each template's own ``progress``, True / False sets it on all of them.
@@ -67,7 +72,7 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
     resumable = True      # the teacher's finished members
 
     def __init__(self, teacher=None, student=None, spread_student=None, n_synthetic=16000, box_share=0.5,
-                 jitter=0.05, warm_start=False, seed=0, progress=None):
+                 jitter=0.05, warm_start=True, seed=0, progress=None):
         self.teacher = teacher
         self.student = student
         self.spread_student = spread_student
@@ -82,11 +87,15 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         return EnsembleSurrogate() if self.teacher is None else self.teacher
 
     def _student(self) -> MLPSurrogate:
-        return MLPSurrogate(batch_size=128, patience=400) if self.student is None else self.student
+        if self.student is None:
+            return MLPSurrogate(batch_size=512, learning_rate=1e-3, schedule="cosine", max_epochs=100, patience=100)
+        return self.student
 
     def _spread_student(self) -> MLPSurrogate:
-        return (MLPSurrogate(hidden=(64, 64), batch_size=128, patience=200) if self.spread_student is None
-                else self.spread_student)
+        if self.spread_student is None:
+            return MLPSurrogate(hidden=(64, 64), batch_size=512, learning_rate=6e-3, schedule="cosine", max_epochs=400,
+                                patience=400)
+        return self.spread_student
 
     def _derived_features(self):
         return self._teacher()._derived_features()

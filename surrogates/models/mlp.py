@@ -56,7 +56,13 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         loads vary), None, or a list of names.
     max_epochs, batch_size, learning_rate, weight_decay, schedule, lr_patience, patience, lbfgs_iterations,
     lbfgs_patience, val_fraction, seed, device, num_threads, progress : see
-    :class:`~surrogates.training.TrainConfig`.
+    :class:`~surrogates.training.TrainConfig`. ``patience`` is 100 epochs (it was 400): in the five
+    members of the ``large`` run's ensemble no head went 100 epochs without improving before its
+    best epoch (264-441 scalar, 90-188 spectral), so 100 gives the same weights bit for bit, and 400
+    trained 700-840 epochs where 360-540 were needed. ``lbfgs_iterations`` stays 0: full-batch
+    L-BFGS members were as accurate alone (RMS θ̈x 1.45 / 10.6 % median / p95) but five of them
+    averaged to 1.40 / 10.5 %, against 1.31 / 7.8 % for AdamW members: they overfit the irregular
+    contact-loss cases alike (error there 10.5 / 50 % against 7.3 / 42 %).
     """
 
     weights_format = "pt"
@@ -64,7 +70,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
     def __init__(self, hidden=(256, 256, 256, 256), spectral_hidden=None, activation="silu", spectra="auto",
                  spectral_channels=None, spectra_relative=True, max_harmonics=64, spectral_weight=1.0, targets=None,
                  derived_features="auto", max_epochs=4000, batch_size=32, learning_rate=3e-3, weight_decay=1e-3,
-                 schedule="plateau", lr_patience=40, patience=400, lbfgs_iterations=0, lbfgs_patience=200,
+                 schedule="plateau", lr_patience=40, patience=100, lbfgs_iterations=0, lbfgs_patience=200,
                  val_fraction=0.15, seed=0, device="auto", num_threads=1, progress=True):
         self.hidden = hidden
         self.spectral_hidden = spectral_hidden
