@@ -41,8 +41,8 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         ``fit`` then uses as it is instead of training a second one. A fitted teacher must have seen
         the same inputs, targets and number of cases as the distilled model (checked). ``clone``
         gives, as always, an unfitted copy: a clone trains its teacher.
-    student : the MLP template (default: ``MLPSurrogate(batch_size=512, learning_rate=1e-3,
-        schedule="cosine", max_epochs=100, patience=100)``: warm-started from a teacher member, it only
+    student : the MLP template (default: ``MLPSurrogate(batch_size=512, learning_rate=2e-3,
+        schedule="cosine", max_epochs=200, patience=200)``: warm-started from a teacher member, it only
         fine-tunes; 18 000 rows make large batches cheap per row); its ``targets`` and ``spectra`` are
         set by the fit (the scalar targets and their spreads; no spectra).
     spread_student : the MLP template of the spread (default: ``MLPSurrogate(hidden=(64, 64),
@@ -61,8 +61,9 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         the student then only has to move from one member's answer to the ensemble's mean. Measured
         on the ``large`` data (2000 cases, 1024 fresh): from random weights, 200 cosine epochs at batch
         512 leave RMS θ̈x at 1.52 / 8.78 % (median / p95 relative error; still improving); warm, 100
-        epochs at a fifth of the rate give 1.12 / 6.82 % in a quarter less time, and the old recipe
-        (random start, batch 128, patience 400) 1.15 / 7.25 % in about ten times the time.
+        epochs at a fifth of the rate give 1.12 / 6.82 % in a quarter less time, 200 epochs at a
+        third 1.15 / 6.69 %, and the old recipe (random start, batch 128, patience 400) 1.15 / 7.25 %
+        in about ten times the time (the same teacher for all four).
     seed : seeds the synthetic points and the student.
     progress : progress bars of everything this model trains (the teacher's members and both
         students): None leaves each template's own ``progress``, True / False sets it on all of them.
@@ -88,7 +89,7 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
 
     def _student(self) -> MLPSurrogate:
         if self.student is None:
-            return MLPSurrogate(batch_size=512, learning_rate=1e-3, schedule="cosine", max_epochs=100, patience=100)
+            return MLPSurrogate(batch_size=512, learning_rate=2e-3, schedule="cosine", max_epochs=200, patience=200)
         return self.student
 
     def _spread_student(self) -> MLPSurrogate:
