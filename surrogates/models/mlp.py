@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from contextlib import contextmanager
-from typing import Any
 
 import numpy as np
 import torch
@@ -55,16 +54,24 @@ class MLPSurrogate(SpectralMixin, Surrogate):
     derived_features : physics features appended to the inputs (:mod:`surrogates.derived`): "auto"
         (every one the dataset can feed, e.g. the bearings' radial-to-axial load ratios when the
         loads vary), None, or a list of names.
-    max_epochs, batch_size, learning_rate, weight_decay, schedule, lr_patience, patience, val_fraction,
-    seed, device, num_threads, progress : see :class:`~surrogates.training.TrainConfig`.
+    max_epochs, batch_size, learning_rate, weight_decay, schedule, lr_patience, patience, lbfgs_iterations,
+    lbfgs_patience, val_fraction, seed, device, num_threads, progress : see
+    :class:`~surrogates.training.TrainConfig`. ``patience`` is 100 epochs (it was 400): in the five
+    members of the ``large`` run's ensemble no head went 100 epochs without improving before its
+    best epoch (264-441 scalar, 90-188 spectral), so 100 gives the same weights bit for bit, and 400
+    trained 700-840 epochs where 360-540 were needed. ``lbfgs_iterations`` stays 0: full-batch
+    L-BFGS members were as accurate alone (RMS θ̈x 1.45 / 10.6 % median / p95) but five of them
+    averaged to 1.40 / 10.5 %, against 1.31 / 7.8 % for AdamW members: they overfit the irregular
+    contact-loss cases alike (error there 10.5 / 50 % against 7.3 / 42 %).
     """
 
     weights_format = "pt"
 
     def __init__(self, hidden=(256, 256, 256, 256), spectral_hidden=None, activation="silu", spectra="auto",
                  spectral_channels=None, spectra_relative=True, max_harmonics=64, spectral_weight=1.0, targets=None,
-                 derived_features="auto", max_epochs=4000, batch_size=32, learning_rate=3e-3, weight_decay=1e-3, schedule="plateau", lr_patience=40,
-                 patience=400, val_fraction=0.15, seed=0, device="auto", num_threads=1, progress=True):
+                 derived_features="auto", max_epochs=4000, batch_size=32, learning_rate=3e-3, weight_decay=1e-3,
+                 schedule="plateau", lr_patience=40, patience=100, lbfgs_iterations=0, lbfgs_patience=200,
+                 val_fraction=0.15, seed=0, device="auto", num_threads=1, progress=True):
         self.hidden = hidden
         self.spectral_hidden = spectral_hidden
         self.activation = activation
@@ -82,6 +89,8 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         self.schedule = schedule
         self.lr_patience = lr_patience
         self.patience = patience
+        self.lbfgs_iterations = lbfgs_iterations
+        self.lbfgs_patience = lbfgs_patience
         self.val_fraction = val_fraction
         self.seed = seed
         self.device = device
@@ -113,9 +122,10 @@ class MLPSurrogate(SpectralMixin, Surrogate):
     def _train_config(self, description: str = "mlp") -> TrainConfig:
         return TrainConfig(max_epochs=self.max_epochs, batch_size=self.batch_size, learning_rate=self.learning_rate,
                            weight_decay=self.weight_decay, schedule=self.schedule, lr_patience=self.lr_patience,
-                           patience=self.patience,
-                           val_fraction=self.val_fraction, seed=self.seed, device=self.device,
-                           num_threads=self.num_threads, progress=self.progress, description=description)
+                           patience=self.patience, lbfgs_iterations=self.lbfgs_iterations,
+                           lbfgs_patience=self.lbfgs_patience, val_fraction=self.val_fraction, seed=self.seed,
+                           device=self.device, num_threads=self.num_threads, progress=self.progress,
+                           description=description)
 
     def _wants_spectra(self, data: SurrogateData) -> bool:
         if self.spectra is False:
@@ -124,7 +134,11 @@ class MLPSurrogate(SpectralMixin, Surrogate):
             raise ValueError("spectra=True but the dataset has no spectra")
         return bool(data.spectra)
 
-    def _fit(self, features: np.ndarray, ylog: np.ndarray, data: SurrogateData, description: str = "mlp") -> None:
+    def _fit(self, features: np.ndarray, ylog: np.ndarray, data: SurrogateData, description: str = "mlp",
+             init: "MLPSurrogate | None" = None) -> None:
+        """``init``: a fitted MLP with the same inputs, scalar targets and scalar-head shape whose scalar
+        head is the starting point (a warm start, e.g. a distilled model's student from a teacher's
+        member) instead of a random initialisation."""
         self.scalar_scaler_ = Standardizer.fit(ylog)
         heads = {"scalar": Head(self.scalar_scaler_.transform(ylog))}
         sizes = {"scalar": (tuple(self.hidden), ylog.shape[1])}
@@ -140,10 +154,31 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         cfg = self._train_config(description)
         with seeded(cfg.seed):
             net = HeadsNet(features.shape[1], sizes, self.activation)
+            if init is not None:
+                self._warm_start(net, init)
             result = train_network(net, features, heads, cfg)
         self.net_ = net
         self.train_result_ = result.to_dict()
         self.history_ = result.history
+
+    def _warm_start(self, net: HeadsNet, init: "MLPSurrogate") -> None:
+        """Copy ``init``'s scalar head into ``net``, its output layer mapped from ``init``'s target
+        standardisation to this model's (an exact affine change: same ln y before and after)."""
+        if not isinstance(init, MLPSurrogate) or not init.is_fitted:
+            raise ValueError(f"warm start from {type(init).__name__}: needs a fitted MLPSurrogate")
+        mine, theirs = net.heads["scalar"], init.net_.heads["scalar"]
+        shapes = [tuple(p.shape) for p in mine.parameters()], [tuple(p.shape) for p in theirs.parameters()]
+        if (init.feature_spec_ != self.feature_spec_ or init.target_names_ != self.target_names_
+                or shapes[0] != shapes[1] or init.activation != self.activation):
+            raise ValueError("warm start: the initial MLP has other inputs, targets, widths or activation")
+        state = {k: v.clone() for k, v in theirs.state_dict().items()}
+        last = max(int(k.split(".")[0]) for k in state)
+        scale = torch.as_tensor(init.scalar_scaler_.std / self.scalar_scaler_.std, dtype=torch.float32)
+        shift = torch.as_tensor((init.scalar_scaler_.mean - self.scalar_scaler_.mean) / self.scalar_scaler_.std,
+                                dtype=torch.float32)
+        state[f"{last}.weight"] = state[f"{last}.weight"] * scale[:, None]
+        state[f"{last}.bias"] = state[f"{last}.bias"] * scale + shift
+        mine.load_state_dict(state)
 
     # -- prediction -----------------------------------------------------------------------------------
 
