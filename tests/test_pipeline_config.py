@@ -254,3 +254,30 @@ def test_joined_sweeps_must_share_the_physics(two_sweeps):
     data["data"] = {"sweeps": [str(a), str(b)]}
     msg = fails(data, "data.sweeps[1]", "in its settings: {'t_end': 0.2} against {'t_end': 0.15}")
     assert "\n" not in msg
+
+
+def test_train_stage_hands_a_fitted_ensemble_to_the_distilled_model(tmp_path, sweep_path, monkeypatch):
+    """Issue 12.2: the distilled model takes the run's ensemble as its teacher instead of training an
+    identical second one; the handed-over teacher is fitted exactly once."""
+    from pipelines.stages.train import train_model
+    from surrogates.models.ensemble import EnsembleSurrogate
+    from surrogates.synthetic import synthetic_dataset
+
+    teacher = {"architecture": "ensemble", "n_members": 2, "seed": 0,
+               "estimator": {"architecture": "mlp", "hidden": [4], "max_epochs": 5, "progress": False}}
+    data = base(sweep_path)
+    data["models"] = [{"name": "ens", **{k: v for k, v in teacher.items() if k == "architecture"},
+                       "params": {k: v for k, v in teacher.items() if k != "architecture"}},
+                      {"name": "dist", "architecture": "distilled",
+                       "params": {"n_synthetic": 10, "teacher": teacher,
+                                  "student": {"architecture": "mlp", "hidden": [4], "max_epochs": 5}}}]
+    data["design_loop"] = {"enabled": False}
+    cfg = PipelineConfig.from_dict(data, source="cfg.toml")
+    fits = []
+    original = EnsembleSurrogate.fit
+    monkeypatch.setattr(EnsembleSurrogate, "fit", lambda self, *a, **k: fits.append(self) or original(self, *a, **k))
+    train = synthetic_dataset(40, seed=1)
+    ens, _, _ = train_model(cfg.models[0], train, "fp-ens", tmp_path, progress=False)
+    dist, _, _ = train_model(cfg.models[1], train, "fp-dist", tmp_path, progress=False, earlier={"ens": ens})
+    assert fits == [ens]                      # one ensemble training in all
+    assert dist.get_params()["teacher"] is ens

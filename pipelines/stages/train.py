@@ -30,9 +30,14 @@ def model_fingerprint(model_cfg, train: DatasetInfo) -> str:
                    json.dumps(library_versions(("torch", "scikit-learn", "numpy")), sort_keys=True)])
 
 
-def train_model(model_cfg, train_data, fingerprint: str, out: Path, retrain: bool = False, progress: bool = True):
+def train_model(model_cfg, train_data, fingerprint: str, out: Path, retrain: bool = False, progress: bool = True,
+                earlier: "Mapping[str, Any] | None" = None):
     """Fit (or reuse) one model; returns (model, reused, fit_seconds). The model is saved in
-    ``out/models/<name>`` and its fingerprint written beside it after the save completed."""
+    ``out/models/<name>`` and its fingerprint written beside it after the save completed.
+
+    ``earlier``: models already fitted on the same data in this run; a model that can take one of them
+    as its teacher (``accepts_teacher``: the distilled model and an ensemble of its teacher's settings)
+    gets it instead of training an identical copy."""
     from surrogates import load_model, save_model
 
     model_dir = inside(out / "models", model_cfg.name)
@@ -44,6 +49,10 @@ def train_model(model_cfg, train_data, fingerprint: str, out: Path, retrain: boo
     model = model_cfg.build()
     if not progress:
         _quiet(model)
+    teacher = next((m for m in (earlier or {}).values()
+                    if hasattr(model, "accepts_teacher") and model.accepts_teacher(m)), None)
+    if teacher is not None:
+        model.set_params(teacher=teacher)
     fit_kw = {}
     if model.resumable:                          # finished members survive an interruption
         fit_kw["checkpoint_dir"] = str(inside(out / "checkpoints", model_cfg.name))
@@ -60,11 +69,9 @@ def train_model(model_cfg, train_data, fingerprint: str, out: Path, retrain: boo
 
 
 def _quiet(model) -> None:
+    """No progress bars: composite models (ensemble, distilled) pass ``progress`` on to what they train."""
     if "progress" in model.get_params(deep=False):
         model.set_params(progress=False)
-    est = model.get_params(deep=False).get("estimator")
-    if est is not None and "progress" in est.get_params(deep=False):
-        est.set_params(progress=False)
 
 
 def training_histories(model) -> dict[str, list]:
@@ -111,12 +118,14 @@ class TrainStage(Stage):
     requires = ("datasets", "train_data")
     provides = ("models", "outcomes", "histories")
 
-    def fit_one(self, ctx: StageContext, i: int, mcfg, inputs: Mapping[str, Any]):
-        """(model, outcome, histories, curve figure or None) of the ``i``-th configured model."""
+    def fit_one(self, ctx: StageContext, i: int, mcfg, inputs: Mapping[str, Any], earlier=None):
+        """(model, outcome, histories, curve figure or None) of the ``i``-th configured model; ``earlier``:
+        the models fitted before it (a distilled model takes a matching ensemble as its teacher)."""
         cfg, out = ctx.config, ctx.out
         fp = model_fingerprint(mcfg, inputs["datasets"]["train"])
         ctx.say(self.name, f"train {mcfg.name} ({mcfg.architecture}) [{i}/{len(cfg.models)}]")
-        model, reused, fit_s = train_model(mcfg, inputs["train_data"], fp, out, ctx.retrain, cfg.execution.progress)
+        model, reused, fit_s = train_model(mcfg, inputs["train_data"], fp, out, ctx.retrain, cfg.execution.progress,
+                                           earlier)
         histories = training_histories(model)
         fig = (plot_training_curves(histories, out / "figures" / f"training_{mcfg.name}.png", mcfg.name)
                if histories else None)
@@ -126,7 +135,8 @@ class TrainStage(Stage):
     def run(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
         models, outcomes, histories = {}, {}, {}
         for i, mcfg in enumerate(ctx.config.models, 1):
-            models[mcfg.name], outcomes[mcfg.name], histories[mcfg.name], _ = self.fit_one(ctx, i, mcfg, inputs)
+            models[mcfg.name], outcomes[mcfg.name], histories[mcfg.name], _ = self.fit_one(ctx, i, mcfg, inputs,
+                                                                                            dict(models))
         return {"models": models, "outcomes": outcomes, "histories": histories}
 
     def run_tracked(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
@@ -144,7 +154,7 @@ class TrainStage(Stage):
                 mlflow.log_params(tracking.json_params({"architecture": mcfg.architecture,
                                                         **{f"params.{k}": v for k, v in mcfg.params_dict().items()}}))
                 tracking.log_dataset(model_frame(data), train.path, train.sweep, "training", train.digest)
-                model, o, hist, fig = self.fit_one(ctx, i, mcfg, inputs)
+                model, o, hist, fig = self.fit_one(ctx, i, mcfg, inputs, dict(models))
                 mlflow.set_tag("rbs.reused", str(o.reused).lower())
                 mlflow.log_metric("fit_seconds", o.fit_seconds)
                 for prefix, h in hist.items():
