@@ -29,13 +29,15 @@ HEADLINE_TARGETS = ("rms_theta_x_ddot", "rms_theta_y_ddot", "ptp_theta_x_ddot", 
 FRESH_DESIGNS = ("lhs", "sobol")
 
 TOP_KEYS = ("name", "description", "experiment", "output_dir", "seed", "data", "evaluation", "models",
-            "selection", "design_loop", "execution")
+            "selection", "design_loop", "adaptive", "execution")
 DATA_KEYS = ("sweep", "sweeps", "n_samples", "seed")
 EVAL_KEYS = ("n_cases", "seed", "design", "level", "targets")
 MODEL_KEYS = ("name", "architecture", "params")
 SELECTION_KEYS = ("metric", "registered_model", "alias")
 DESIGN_KEYS = ("enabled", "model", "target", "limit", "load", "speed_points", "load_points", "level", "fixed",
                "n_check")
+ADAPTIVE_KEYS = ("enabled", "model", "initial", "batch", "max_cases", "max_wall_s", "patience", "min_improvement",
+                 "acquisition", "seed", "holdout", "candidates", "compare")
 EXEC_KEYS = ("workers", "scheduler", "dask_workers", "progress")
 
 
@@ -152,6 +154,43 @@ class DesignLoopConfig:
 
 
 @dataclass(frozen=True)
+class AdaptiveConfig:
+    """Adaptive sampling (stage ``adaptive``, :mod:`pipelines.adaptive_loop`): the training data found
+    by the surrogate itself inside the training sweep's box.
+
+    ``initial`` cases [count] of a Sobol design start it (rounded up to whole points x friction
+    models); each round trains ``model`` (a model of this config with uncertainty: ensemble or gp)
+    and adds ``batch`` cases where ``acquisition`` (a name in :data:`surrogates.acquisition.ACQUISITIONS`)
+    is largest, chosen among ``candidates`` Sobol points kept apart (greedy max-min distance). It
+    stops at ``max_cases`` cases, after ``max_wall_s`` [s] of the stage, or when the mean p95
+    relative error on ``holdout`` fresh cases [count] has not improved by ``min_improvement``
+    (relative, e.g. 0.02 = 2 %) for ``patience`` rounds. ``seed`` seeds every design of the stage.
+    ``compare``: also train on the same numbers of space-filling (nested Sobol) cases, for the
+    report's error-against-cases plot (costs ``max_cases`` more solver runs).
+    """
+
+    enabled: bool = False
+    model: str | None = None
+    initial: int = 64
+    batch: int = 32
+    max_cases: int = 256
+    max_wall_s: float = 600.0
+    patience: int = 2
+    min_improvement: float = 0.02
+    acquisition: str = "spread"
+    seed: int = 0
+    holdout: int = 32
+    candidates: int = 1024
+    compare: bool = False
+
+    def to_dict(self) -> dict:
+        out = {k: getattr(self, k) for k in ADAPTIVE_KEYS if k != "model"}
+        if self.model is not None:
+            out["model"] = self.model
+        return out
+
+
+@dataclass(frozen=True)
 class ExecutionConfig:
     """Where generation runs (does not change any result): ``workers`` local processes (None: all
     cores; 0: in this process), or a Dask ``scheduler`` address, or a LocalCluster of
@@ -178,6 +217,7 @@ class PipelineConfig:
     selection: SelectionConfig = SelectionConfig()
     design_loop: DesignLoopConfig = DesignLoopConfig()
     execution: ExecutionConfig = ExecutionConfig()
+    adaptive: AdaptiveConfig = AdaptiveConfig()
     source: str = field(default="config", compare=False)
 
     # ---- derived
@@ -242,6 +282,8 @@ class PipelineConfig:
         if dl.model is not None:
             loop["model"] = dl.model
         out["design_loop"] = loop
+        if self.adaptive != AdaptiveConfig():        # absent: the fingerprint of a config without it is unchanged
+            out["adaptive"] = self.adaptive.to_dict()
         ex = self.execution
         out["execution"] = {k: v for k, v in (("workers", ex.workers), ("scheduler", ex.scheduler),
                                               ("dask_workers", ex.dask_workers), ("progress", ex.progress))

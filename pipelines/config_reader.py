@@ -20,6 +20,7 @@ from rbs_data.sweep_ops import parameter_range
 from rbs_data.toml_reader import TableReader
 
 from .config import (
+    ADAPTIVE_KEYS,
     DATA_KEYS,
     DESIGN_KEYS,
     EVAL_KEYS,
@@ -31,6 +32,7 @@ from .config import (
     SELECTION_KEYS,
     SELECTION_METRICS,
     TOP_KEYS,
+    AdaptiveConfig,
     ConfigError,
     DataConfig,
     DesignLoopConfig,
@@ -319,10 +321,56 @@ class ConfigReader(TableReader):
         selection = self.selection_section(data.get("selection", {}))
         design = self.design_section(data.get("design_loop", {}), rbs_data.union_sweep(sweeps), models)
         execution = self.exec_section(data.get("execution", {}))
+        adaptive = self.adaptive_section(data.get("adaptive", {}), rbs_data.union_sweep(sweeps), models)
         self.check_targets(models, evaluation, design)
         return PipelineConfig(name=name, models=models, description=description, experiment=experiment,
                               output_dir=output_dir, seed=seed, data=data_cfg, evaluation=evaluation,
-                              selection=selection, design_loop=design, execution=execution, source=self.source)
+                              selection=selection, design_loop=design, execution=execution, adaptive=adaptive,
+                              source=self.source)
+
+    def adaptive_section(self, tbl: Mapping[str, Any], sweep, models: tuple[ModelConfig, ...]) -> AdaptiveConfig:
+        from surrogates.acquisition import available_acquisitions
+
+        tbl = self.table(tbl, "adaptive", ADAPTIVE_KEYS)
+        d = AdaptiveConfig()
+        enabled = self.boolean(tbl.get("enabled", d.enabled), "adaptive.enabled")
+        uncertain = [m.name for m in models if m.architecture in ("ensemble", "gp")]
+        model = tbl.get("model", d.model)
+        if model is not None:
+            model = self.string(model, "adaptive.model")
+            if model not in [m.name for m in models]:
+                raise self.fail("adaptive.model", f"= {model!r} is not a model of this config; models: "
+                                                  f"{', '.join(m.name for m in models)}")
+            if model not in uncertain:
+                raise self.fail("adaptive.model", f"= {model!r} gives no uncertainty; the acquisition needs one "
+                                                  f"of: {', '.join(uncertain) or '(none: add an ensemble or gp)'}")
+        elif enabled and not uncertain:
+            raise self.fail("adaptive.enabled", "= true needs a model with uncertainty (architecture ensemble or gp);"
+                                                " add one or set adaptive.enabled = false")
+        if enabled:
+            grid = [p.path for p in sweep.parameters if p.values is not None]
+            if grid:
+                raise self.fail("adaptive.enabled", f"= true needs a continuous box; the training sweep "
+                                                    f"{sweep.name!r} varies {', '.join(grid)} on a grid")
+        n_models = len(sweep.friction_models)
+        initial = self.integer(tbl.get("initial", d.initial), "adaptive.initial", max(2, n_models), 100_000)
+        batch = self.integer(tbl.get("batch", d.batch), "adaptive.batch", 1, 100_000)
+        max_cases = self.integer(tbl.get("max_cases", d.max_cases), "adaptive.max_cases", initial, 1_000_000)
+        max_wall = self.number(tbl.get("max_wall_s", d.max_wall_s), "adaptive.max_wall_s", 0, math.inf,
+                               open_lo=True, open_hi=True)
+        patience = self.integer(tbl.get("patience", d.patience), "adaptive.patience", 1, 1000)
+        min_imp = self.number(tbl.get("min_improvement", d.min_improvement), "adaptive.min_improvement", 0, 1,
+                              open_hi=True)
+        acq = self.string(tbl.get("acquisition", d.acquisition), "adaptive.acquisition")
+        if acq not in available_acquisitions():
+            raise self.fail("adaptive.acquisition", f"= {acq!r} is not a known acquisition; known: "
+                                                    f"{', '.join(available_acquisitions())}")
+        seed = self.integer(tbl.get("seed", d.seed), "adaptive.seed", 0, 2**31 - 1)
+        holdout = self.integer(tbl.get("holdout", d.holdout), "adaptive.holdout", max(2, n_models), 100_000)
+        candidates = self.integer(tbl.get("candidates", d.candidates), "adaptive.candidates", 2, 1_000_000)
+        compare = self.boolean(tbl.get("compare", d.compare), "adaptive.compare")
+        return AdaptiveConfig(enabled, model, initial, batch, max_cases, max_wall, patience, min_imp, acq, seed,
+                              holdout, candidates, compare)
 
 
 

@@ -15,6 +15,7 @@ from .cases import Case, CaseContext, case_id, hash_case, iter_cases, point_case
 from .designs import DESIGNS, Design, design_points, friction_model_seed, get_design, point_blocks, register
 from .errors import DatasetMismatchError, SchemaVersionError, SweepError
 from .generate import GenerateSummary, Plan, generate, plan, run_sweep
+from .point_sweep import generate_points, point_sweep, read_points, unit_points, write_points
 from .reader import Dataset, dataset_info, read_dataset, read_signals
 from .schema import PARTITION, SCHEMA_VERSION, STATUSES, spectrum_column
 from .sweep import DesignSpec, ParameterSpec, SweepDefinition, load_sweep, parse_sweep_text, shipped_sweeps
@@ -25,6 +26,7 @@ __all__ = [
     "DESIGNS", "Design", "design_points", "friction_model_seed", "get_design", "point_blocks", "register",
     "DatasetMismatchError", "SchemaVersionError", "SweepError",
     "GenerateSummary", "Plan", "generate", "plan", "run_sweep",
+    "generate_points", "point_sweep", "read_points", "unit_points", "write_points",
     "Dataset", "dataset_info", "read_dataset", "read_signals",
     "PARTITION", "SCHEMA_VERSION", "STATUSES", "spectrum_column",
     "DesignSpec", "ParameterSpec", "SweepDefinition", "load_sweep", "parse_sweep_text", "shipped_sweeps",

@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from .backends import Backend, check_backend_args, make_backend
-from .cases import CaseContext, iter_cases
+from .cases import Case, CaseContext, iter_cases
 from .progress import GenerationProgress
 from .schema import case_schema, dataset_metadata, frequency_axis
 from .storage import DatasetWriter, existing_ids
@@ -92,11 +92,11 @@ def auto_chunk_size(n_todo: int, n_workers: int) -> int:
     return max(1, min(MAX_CHUNK, math.ceil(n_todo / (max(1, n_workers) * CHUNKS_PER_WORKER))))
 
 
-def _chunks(sweep: SweepDefinition, context: CaseContext, done: set[str], limit: int | None,
+def _chunks(sweep: SweepDefinition, cases: Iterable[Case], done: set[str], limit: int | None,
             size: int, make_task) -> Iterator[ChunkTask]:
     buffers: dict[str, list] = {m: [] for m in sweep.friction_models}
     emitted = 0
-    for case in iter_cases(sweep, context):
+    for case in cases:
         if case.case_id in done:
             continue
         if limit is not None and emitted >= limit:
@@ -116,7 +116,7 @@ def _chunks(sweep: SweepDefinition, context: CaseContext, done: set[str], limit:
 def generate(sweep: "SweepDefinition | str | Path", out_dir: "str | Path", *, workers: int | None = None,
              scheduler: str | None = None, dask_workers: int | None = None, progress: bool = True,
              limit: int | None = None, chunk_size: int | None = None,
-             backend: Backend | None = None) -> GenerateSummary:
+             backend: Backend | None = None, cases: "Sequence[Case] | None" = None) -> GenerateSummary:
     """Compute every case of ``sweep`` missing from the dataset at ``out_dir`` and commit it.
 
     ``sweep``: a :class:`SweepDefinition`, a sweep file path or a shipped sweep's name.
@@ -124,6 +124,9 @@ def generate(sweep: "SweepDefinition | str | Path", out_dir: "str | Path", *, wo
     ``scheduler`` address or a LocalCluster of ``dask_workers`` processes; or a ready ``backend``.
     ``limit``: compute at most this many missing cases (the rest stay missing for a later run).
     ``chunk_size``: cases per chunk / part file (default :func:`auto_chunk_size`).
+    ``cases``: explicit cases on top of the sweep's base (:func:`rbs_data.point_cases`, e.g. the
+    points an adaptive round chose) instead of the sweep's design; their friction models must be
+    the sweep's. See :func:`rbs_data.point_sweep.generate_points`.
     Returns a :class:`GenerateSummary`; raises DatasetMismatchError (a ValueError) if ``out_dir``
     holds a dataset of another sweep or solver version.
     """
@@ -137,13 +140,23 @@ def generate(sweep: "SweepDefinition | str | Path", out_dir: "str | Path", *, wo
     check_backend_args(workers, scheduler, dask_workers)
     out = Path(out_dir)
     context = CaseContext(sweep)
+    if cases is not None:
+        cases = tuple(cases)
+        unknown = sorted({c.friction_model for c in cases} - set(sweep.friction_models))
+        if unknown:
+            raise ValueError(f"cases use friction models {unknown} that sweep {sweep.name!r} does not have "
+                             f"({', '.join(sweep.friction_models)})")
+
+    def source() -> Iterable[Case]:
+        return iter(cases) if cases is not None else iter_cases(sweep, context)
+
     freqs = frequency_axis(context.settings)
     schema = case_schema(context, sweep.spectra_channels, len(freqs))
     metadata = dataset_metadata(sweep, schema, freqs)
 
     with DatasetWriter(out, sweep) as writer:
         done = existing_ids(out)
-        sweep_ids = {c.case_id for c in iter_cases(sweep, context)}
+        sweep_ids = {c.case_id for c in source()}
         n_existing = len(sweep_ids & done)
         n_missing = len(sweep_ids) - n_existing
         n_todo = n_missing if limit is None else min(limit, n_missing)
@@ -162,7 +175,7 @@ def generate(sweep: "SweepDefinition | str | Path", out_dir: "str | Path", *, wo
                 return ChunkTask(model, cases, context, schema, freqs, sweep.spectra_channels)
 
             if n_todo:
-                tasks = _chunks(sweep, context, done, limit, size, make_task)
+                tasks = _chunks(sweep, source(), done, limit, size, make_task)
                 with GenerationProgress(n_todo, f"{sweep.name} [{be.name} x{be.n_workers}]", progress) as bar:
                     for res in be.map_unordered(run_chunk, tasks, max_in_flight=2 * be.n_workers):
                         written += writer.write_chunk(res.friction_model, res.cases, res.signals, metadata)

@@ -50,6 +50,14 @@ load = "operating.force_z"
 speed_points = 3
 load_points = 3
 n_check = 1
+[adaptive]
+enabled = true
+initial = 4
+batch = 2
+max_cases = 8
+holdout = 4
+candidates = 16
+compare = true
 [execution]
 workers = 0
 progress = false
@@ -79,8 +87,18 @@ def core_runs(tmp_path_factory):
             stage = get_stage(name)
             first[name] = stage.run(ctx, {k: state[k] for k in stage.requires})
             state.update(first[name])
+        captured = {}                       # each stage's own outputs (a later stage may update an entry)
+
+        def capturing(core, name):
+            def run(self, ctx, inputs, *args, **kwargs):
+                captured[name] = core(self, ctx, inputs, *args, **kwargs)
+                return captured[name]
+            return run
+
+        for name in NAMES:
+            mp.setattr(STAGES[name], "run", capturing(STAGES[name].run, name))
         again = run_stages(ctx, tracked=False)             # the same inputs again, through the runner's loop
-    second = {n: {k: again[k] for k in get_stage(n).provides} for n in NAMES}
+    second = {n: {k: captured[n][k] for k in get_stage(n).provides} for n in NAMES}
     states = (first, second)
     return ctx, states, again
 
@@ -122,6 +140,10 @@ def test_the_first_run_did_the_work_and_wrote_its_files(core_runs):
     ctx, (first, second), again = core_runs
     assert get_stage("data").work(first["data"]) == 14          # 10 training + 4 fresh cases
     assert get_stage("train").work(first["train"]) == 1 and second["train"]["outcomes"]["gp"].reused
+    adaptive = first["adaptive"]["adaptive"]                 # 4 initial + 2 + 2 cases, 4 held out, 8 space-filling
+    assert len(first["adaptive"]["train_data"]) == 8 and adaptive["n_computed"] == 20
+    assert adaptive["stop"].startswith("max_cases") and (ctx.out / "figures" / "adaptive.png").is_file()
+    assert [p["n_cases"] for p in adaptive["curve"]["spacefill"]] == [4, 6, 8]
     assert first["register"]["champion"]["version"] == "" and first["register"]["best"] == "gp"
     assert (ctx.out / "report.md").is_file() and (ctx.out / "run.json").is_file()
     assert (ctx.out / "design_loop" / "region.png").is_file()
@@ -130,8 +152,8 @@ def test_the_first_run_did_the_work_and_wrote_its_files(core_runs):
 
 
 def test_unknown_stage_lists_the_known_ones():
-    with pytest.raises(KeyError, match="unknown pipeline stage 'adaptive'; known: data, train, evaluate"):
-        get_stage("adaptive")
+    with pytest.raises(KeyError, match="unknown pipeline stage .no-such-stage.; known: data, adaptive, train, eval"):
+        get_stage("no-such-stage")
 
 
 def test_a_new_stage_is_one_registration(monkeypatch, tmp_path):

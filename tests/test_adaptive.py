@@ -1,0 +1,207 @@
+"""Adaptive sampling (issue 12.1): acquisition registry, batch selection, the loop's resume and budgets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from surrogates.acquisition import InputScaler, get_acquisition, nearest_distance, select_batch
+
+SWEEP = """
+name = "tinyadaptive"
+friction_models = ["none", "skf"]
+[settings]
+preset = "fast"
+dt = 5e-5
+t_end = 0.12
+t_settle = 0.04
+[design]
+kind = "lhs"
+seed = 3
+n_samples = 4
+[parameters."operating.speed_rpm"]
+low = 1500.0
+high = 3500.0
+[parameters."operating.force_z"]
+low = 0.0
+high = 60.0
+"""
+
+CONFIG = """
+name = "tinyadaptive"
+[data]
+sweep = "sweep.toml"
+[evaluation]
+n_cases = 4
+seed = 4
+[[models]]
+name = "gp"
+architecture = "gp"
+[design_loop]
+enabled = false
+[adaptive]
+enabled = true
+initial = 4
+batch = 2
+max_cases = 8
+holdout = 4
+candidates = 32
+[execution]
+workers = 0
+progress = false
+"""
+
+
+class Kill(BaseException):
+    """Stands for kill -9: not an Exception, so nothing on the way records it as a failed case."""
+
+
+@pytest.fixture()
+def tiny(tmp_path):
+    from pipelines.config import load_config
+    (tmp_path / "sweep.toml").write_text(SWEEP)
+    (tmp_path / "c.toml").write_text(CONFIG)
+    return load_config(tmp_path / "c.toml"), tmp_path
+
+
+def make_loop(cfg, root, **overrides):
+    from dataclasses import replace
+
+    from pipelines.adaptive_loop import AdaptiveLoop
+    from pipelines.stages.adaptive import uncertain_model
+    a = replace(cfg.adaptive, **overrides)
+    return AdaptiveLoop(a, cfg.train_sweep(), uncertain_model(cfg), cfg.evaluation.targets, root,
+                        gen_kwargs={"workers": 0, "progress": False})
+
+
+@pytest.fixture()
+def solver_calls(monkeypatch):
+    """Counts the cases the solver simulates (the worker's batched call, in this process)."""
+    import rbs_data.worker as worker
+    calls = {"n": 0, "kill_after": None}
+    real = worker.solver.simulate_batch
+
+    def counting(items, settings):
+        if calls["kill_after"] is not None and calls["n"] >= calls["kill_after"]:
+            raise Kill()
+        calls["n"] += len(items)
+        return real(items, settings)
+
+    monkeypatch.setattr(worker.solver, "simulate_batch", counting)
+    return calls
+
+
+def test_unknown_acquisition_lists_the_known_ones():
+    with pytest.raises(KeyError, match=r"unknown acquisition .ucb.; known: random, spread, spread_all, spread_d"):
+        get_acquisition("ucb")
+
+
+def test_config_refuses_an_unknown_acquisition_and_a_model_without_uncertainty(tiny):
+    from pipelines.config import ConfigError, PipelineConfig
+    cfg, _ = tiny
+    d = cfg.to_dict()
+    d["adaptive"]["acquisition"] = "ucb"
+    with pytest.raises(ConfigError, match=r"adaptive.acquisition = 'ucb' is not a known acquisition; known: random"):
+        PipelineConfig.from_dict(d)
+    d["adaptive"].update(acquisition="spread", max_cases=2)
+    with pytest.raises(ConfigError, match=r"adaptive.max_cases = 2 must be an integer in \[4, 1000000\]"):
+        PipelineConfig.from_dict(d)
+    d["adaptive"]["max_cases"] = 8
+    d["models"].append({"name": "hgb", "architecture": "hgb", "params": {}})
+    d["adaptive"]["model"] = "hgb"
+    with pytest.raises(ConfigError, match=r"adaptive.model = 'hgb' gives no uncertainty; .* one of: gp"):
+        PipelineConfig.from_dict(d)
+
+
+def test_batch_points_are_kept_apart_more_than_the_best_scores_alone():
+    """A smooth score peaked in one corner: the top-k by score crowd there; max-min selection spreads
+    the batch (every pairwise distance > 0, the closest pair farther apart than top-k or random picks)."""
+    rng = np.random.default_rng(0)
+    pts = rng.random((2000, 2))
+    scores = np.exp(-((pts - 0.2) ** 2).sum(1) / 0.1)
+    k = 16
+
+    def min_pair(idx):
+        p = pts[idx]
+        d = np.sqrt(((p[:, None] - p[None]) ** 2).sum(-1))
+        return d[np.triu_indices(len(idx), 1)].min()
+
+    chosen = select_batch(scores, pts, k, pool_factor=8)
+    assert len(set(chosen.tolist())) == k and chosen[0] == int(np.argmax(scores))
+    pool = np.argsort(-scores)[:8 * k]
+    assert set(chosen.tolist()) <= set(pool.tolist())              # only high-acquisition candidates
+    topk = np.argsort(-scores)[:k]
+    randoms = [min_pair(rng.choice(len(pts), k, replace=False)) for _ in range(50)]
+    assert min_pair(chosen) > 0
+    assert min_pair(chosen) > min_pair(topk) and min_pair(chosen) > np.median(randoms)
+    # existing training points push the batch away from them
+    near = select_batch(scores, pts, k, existing=pts[chosen], pool_factor=8)
+    assert nearest_distance(pts[near[1:]], pts[chosen]).min() > 0
+
+
+def test_input_scaler_maps_the_box_to_the_unit_cube_and_models_one_hot():
+    import pandas as pd
+    sc = InputScaler({"a": (0.0, 10.0), "b": (1.0, 100.0)}, ["none", "skf"], log=["b"])
+    x = sc.transform(pd.DataFrame({"a": [0.0, 10.0], "b": [1.0, 100.0], "friction_model": ["none", "skf"]}))
+    np.testing.assert_allclose(x, [[0, 0, 1, 0], [1, 1, 0, 1]])
+
+
+def _all_ids(root):
+    import rbs_data
+    ids = []
+    for d in sorted(root.glob("round-*")) + [root / "holdout"]:
+        if (d / "manifest.json").exists() or any(d.glob("**/*.parquet")):
+            ids += rbs_data.read_dataset(d, status="all", spectra=False).frame["case_id"].tolist()
+    return ids
+
+
+def test_a_round_resumes_after_an_interruption_without_computing_a_case_twice(tiny, solver_calls, monkeypatch):
+    """Killed between rounds (after round 1's record) and then inside round 2's generation: the reruns
+    finish with the cases of an uninterrupted run, each simulated once."""
+    from pipelines import adaptive_loop
+    cfg, tmp = tiny
+    root = tmp / "adaptive"
+    loop = make_loop(cfg, root)
+
+    def kill_after_round_1(rec):
+        if rec.round == 1:
+            raise Kill()
+    loop.on_round = kill_after_round_1
+    with pytest.raises(Kill):
+        loop.run()
+    first = solver_calls["n"]
+    assert first == 4 + 4 + 2                                     # holdout, initial, round 1
+    assert (root / "round-002" / "points.json").is_file()          # round 2 was planned before the kill
+    solver_calls["kill_after"] = first        # round 2's first solver call dies (its dataset opened, batch read)
+    with pytest.raises(Kill):
+        make_loop(cfg, root).run()
+    fits = []
+    real_fit = adaptive_loop.fit_model
+    monkeypatch.setattr(adaptive_loop, "fit_model", lambda *a, **k: fits.append(1) or real_fit(*a, **k))
+    solver_calls["kill_after"] = None
+    out = make_loop(cfg, root).run()
+    ids = _all_ids(root)
+    assert solver_calls["n"] == len(ids) == len(set(ids)) == 4 + 8   # every case once
+    assert [r.n_cases for r in out.records] == [4, 6, 8] and out.records[-1].stop.startswith("max_cases")
+    assert len(fits) == 1                                          # rounds 0 and 1 were not retrained
+    again = make_loop(cfg, root).run()                             # a finished loop: no solver run, no fit
+    assert solver_calls["n"] == 12 and len(fits) == 1 and again.trained == 0
+    assert [r.to_dict() for r in again.records] == [r.to_dict() for r in out.records]
+
+
+def test_the_loop_stops_on_its_case_and_wall_time_budgets(tiny, solver_calls):
+    cfg, tmp = tiny
+    out = make_loop(cfg, tmp / "a", max_cases=6).run()
+    assert [r.n_cases for r in out.records] == [4, 6] and "max_cases (6 >= 6)" in out.records[-1].stop
+    out = make_loop(cfg, tmp / "b", max_wall_s=1e-9).run()
+    assert len(out.records) == 1 and out.records[0].stop.startswith("max_wall_s")
+    assert out.records[0].n_planned_next == 0 and not (tmp / "b" / "round-001").exists()
+
+
+def test_the_loop_stops_when_the_held_out_error_stops_improving(tiny):
+    from pipelines.adaptive_loop import RoundRecord
+    cfg, tmp = tiny
+    loop = make_loop(cfg, tmp / "c", patience=1, min_improvement=0.1, max_cases=100)
+    hist = [RoundRecord(0, 4, {"p95_rel_error": 0.5})]
+    assert loop._stop(hist, {"p95_rel_error": 0.4}, 6, 0.0) == ""          # 20 % better
+    assert "no improvement" in loop._stop(hist, {"p95_rel_error": 0.46}, 6, 0.0)   # 8 % < 10 %
