@@ -77,6 +77,9 @@ def plot_error_vs_inputs(result: EvaluationResult, path: Path, inputs: list[str]
             x = cases[c].to_numpy(dtype=float)
             ax.scatter(x[~loss], err[~loss], s=5, color="tab:blue", label="contact kept")
             ax.scatter(x[loss], err[loss], s=7, color="tab:red", label="contact loss")
+            edges, p95 = binned_p95(x, err)
+            if len(p95):
+                ax.step(edges, np.append(p95, p95[-1]), where="post", color="k", lw=0.9, label="p95 per bin")
             ax.set_yscale("log")
             ax.axhline(0.02 if t.startswith("rms") else 0.03, color="k", lw=0.6, ls="--")
             if i == len(targets) - 1:
@@ -84,6 +87,50 @@ def plot_error_vs_inputs(result: EvaluationResult, path: Path, inputs: list[str]
             if j == 0:
                 ax.set_ylabel(f"rel. error\n{t}", fontsize=8)
     axes[0][0].legend(fontsize=7, markerscale=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def binned_p95(x: np.ndarray, err: np.ndarray, n_bins: int = 6) -> tuple[np.ndarray, np.ndarray]:
+    """(bin edges (b + 1,), p95 of ``err`` per bin (b,)) over equal-width bins of ``x`` with at least
+    3 cases each (fewer bins for few cases): where along an input the error grows, e.g. at its edges."""
+    x, err = np.asarray(x, dtype=float), np.asarray(err, dtype=float)
+    n_bins = int(min(n_bins, len(x) // 3))
+    if n_bins < 1 or not np.isfinite(x).all() or x.min() == x.max():
+        return np.empty(0), np.empty(0)
+    edges = np.linspace(x.min(), x.max(), n_bins + 1)
+    idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, n_bins - 1)
+    p95 = np.array([np.percentile(err[idx == b], 95) if (idx == b).any() else np.nan for b in range(n_bins)])
+    return edges, p95
+
+
+def plot_calibration(result: EvaluationResult, path: Path) -> "Path | None":
+    """Nominal against observed coverage of the central intervals, one panel per headline target:
+    all fresh cases, and inside each irregular-physics regime that has cases. None for a model without
+    intervals."""
+    s = result.summary
+    targets = [t for t in PLOT_TARGETS if t in s.scalars and "calibration" in s.scalars[t]]
+    if not targets:
+        return None
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(targets), figsize=(3.3 * len(targets), 3.4), squeeze=False)
+    for ax, t in zip(axes[0], targets):
+        c = s.scalars[t]["calibration"]
+        ax.plot([0, 1], [0, 1], color="0.6", lw=0.8, ls=":")
+        ax.plot(c["levels"], c["observed"], "o-", color="k", label=f"all ({s.fresh.n_cases})")
+        for i, (name, r) in enumerate(s.regimes.items()):
+            cal = r.get("calibration", {}).get(t)
+            if cal and r["n"]:
+                ax.plot(cal["levels"], cal["inside"], "s--", ms=4, color=f"C{i}", label=f"{name} ({r['n']})")
+        ax.set_xlim(0.4, 1.0)
+        ax.set_ylim(0.0, 1.02)
+        ax.set_xlabel("nominal coverage")
+        ax.set_title(t, fontsize=9)
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("observed coverage")
+    axes[0][0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -225,6 +272,17 @@ def render_markdown(result: EvaluationResult, figures: dict[str, str]) -> str:
                              _pct(r["outside"].get("peak_same_bin_rate"))])
     lines += _table(["regime", "cases", "output", "median inside", "p95 inside", "median outside", "p95 outside",
                      "coverage inside", "peak bin inside", "peak bin outside"], rows) + [""]
+    calib_rows = []
+    t = "rms_theta_x_ddot"
+    if t in s.scalars and "calibration" in s.scalars[t]:
+        c = s.scalars[t]["calibration"]
+        calib_rows.append(["all", str(s.fresh.n_cases)] + [_pct(v) for v in c["observed"]])
+        for name, r in s.regimes.items():
+            cal = r.get("calibration", {}).get(t)
+            if cal and r["n"]:
+                calib_rows.append([name, str(r["n"])] + [_pct(v) for v in cal["inside"]])
+        lines += [f"Calibration of {t} (observed coverage of the central interval at each nominal level):", ""]
+        lines += _table(["cases", "n"] + [f"{q:.0%}" for q in c["levels"]], calib_rows) + [""]
 
     if s.baselines:
         lines += ["## Against the baselines", ""]
@@ -291,6 +349,9 @@ def write_report(result: EvaluationResult, out_dir: str | Path) -> Path:
     figures = {"Predicted against true": plot_scatter(result, out / "scatter.png").name,
                "Relative error against the inputs": plot_error_vs_inputs(result, out / "error_vs_inputs.png",
                                                                           inputs).name}
+    calibration = plot_calibration(result, out / "calibration.png")
+    if calibration is not None:
+        figures["Calibration: nominal against observed coverage, per regime"] = calibration.name
     for ch in result.summary.spectra:
         figures[f"Spectra of {ch}"] = plot_spectra(result, out / f"spectra_{ch}.png", ch, inputs).name
     (out / "metrics.json").write_text(json.dumps(json_safe(result.summary.to_dict()), indent=1))

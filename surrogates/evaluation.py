@@ -36,6 +36,24 @@ HEADLINE = ("rms_theta_x_ddot", "rms_theta_y_ddot", "ptp_theta_x_ddot", "ptp_the
 REGIME_CHANNEL = "theta_x_ddot"
 NON_PERIODIC_SHARE = 1e-3
 COMPETITION_DB = 3.0
+# Nominal levels of the calibration curve (central intervals of the model's Gaussian in ln y)
+CALIBRATION_LEVELS = (0.5, 0.6, 0.7, 0.8, 0.9, 0.95)
+
+
+def standardised_errors(y: np.ndarray, mean_log: np.ndarray, std_log: np.ndarray) -> np.ndarray:
+    """|ln y - mean| / std per case: the central level-q interval covers y iff this is <= z((1 + q) / 2)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.abs(np.log(np.asarray(y, dtype=np.float64)) - mean_log) / std_log
+
+
+def calibration_curve(z: np.ndarray, levels=CALIBRATION_LEVELS) -> list[float]:
+    """Observed coverage at each nominal ``level``: the share of cases whose standardised error
+    ``z`` (:func:`standardised_errors`) lies inside the central interval (NaN for no cases)."""
+    from .models.base import normal_quantile
+    z = np.asarray(z, dtype=np.float64)
+    if z.size == 0:
+        return [float("nan")] * len(levels)
+    return [float(np.mean(z <= normal_quantile(0.5 + q / 2))) for q in levels]
 
 
 @dataclass(frozen=True)
@@ -74,6 +92,7 @@ def evaluate(model, fresh: SurrogateData, *, name: str | None = None, level: flo
     pred = model.predict(inputs)
     t_pred = time.perf_counter() - t0
     interval = model.predict_interval(inputs, level) if model.supports_std else None
+    log_std = model.predict_log_std(inputs) if model.supports_std else None
 
     cases = {c: inputs[c].to_numpy() for c in inputs.columns}     # per-case columns, framed at the end
     summary: dict[str, Any] = {
@@ -95,6 +114,10 @@ def evaluate(model, fresh: SurrogateData, *, name: str | None = None, level: flo
             lo, hi = interval[0][:, j], interval[1][:, j]
             cases[f"low_{tname}"], cases[f"high_{tname}"] = lo, hi
         summary["scalars"][tname] = _scalar_block(y, pred[:, j], lo, hi, models)
+        if log_std is not None:
+            z = cases[f"zerr_{tname}"] = standardised_errors(y, log_std[0][:, j], log_std[1][:, j])
+            summary["scalars"][tname]["calibration"] = {"levels": list(CALIBRATION_LEVELS),
+                                                        "observed": calibration_curve(z)}
 
     spectra_out: dict[str, Any] = {"frequencies": fresh.frequencies}
     if model.supports_spectra:
@@ -235,6 +258,12 @@ def _regime_summary(cases: pd.DataFrame, regimes: dict[str, np.ndarray], model) 
             col = f"peak_same_bin_{REGIME_CHANNEL}"
             if col in cases and sel.any():
                 entry[side]["peak_same_bin_rate"] = float(cases.loc[sel, col].mean())
+        calib = {t: {"levels": list(CALIBRATION_LEVELS),
+                     "inside": calibration_curve(cases.loc[flag, f"zerr_{t}"].to_numpy()),
+                     "outside": calibration_curve(cases.loc[~flag, f"zerr_{t}"].to_numpy())}
+                 for t in HEADLINE if f"zerr_{t}" in cases}
+        if calib:                      # nominal vs observed coverage of the central intervals, per side
+            entry["calibration"] = calib
         out[name] = entry
     return out
 
