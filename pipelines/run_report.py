@@ -12,8 +12,28 @@ if TYPE_CHECKING:
     from .results import PipelineResult
 
 
-def write_pipeline_report(result: PipelineResult, cfg: PipelineConfig, path: Path) -> Path:
-    """The pipeline's markdown report: data, models and their figures, champion, design loop, provenance."""
+def adaptive_lines(adaptive, rel) -> list[str]:
+    """The report's adaptive-sampling section: rounds, stop reason, error against cases (both curves)."""
+    if not adaptive:
+        return []
+    c = adaptive["curve"]
+    lines = ["## Adaptive sampling", "",
+             f"Model `{adaptive['model']}`, acquisition `{adaptive['acquisition']}`: {len(c['adaptive'])} rounds, "
+             f"{adaptive['n_cases']} training cases; stopped on {adaptive['stop'] or 'nothing'}. Held-out error on "
+             f"the fresh cases of `{rel(adaptive['holdout'])}` (not the evaluation set), mean over the targets.", "",
+             "| cases | adaptive median | adaptive p95 | space-filling median | space-filling p95 |",
+             "|---|---|---|---|---|"]
+    sf = {p["n_cases"]: p["metrics"] for p in c["spacefill"]}
+    for p in c["adaptive"]:
+        m, s = p["metrics"], sf.get(p["n_cases"], {})
+        lines.append(f"| {p['n_cases']} | {_pct(m['median_rel_error'])} | {_pct(m['p95_rel_error'])} | "
+                     f"{_pct(s.get('median_rel_error'))} | {_pct(s.get('p95_rel_error'))} |")
+    return lines + ["", f"![held-out error against cases]({rel(adaptive['figure'])})", ""]
+
+
+def write_pipeline_report(result: PipelineResult, cfg: PipelineConfig, path: Path, adaptive=None) -> Path:
+    """The pipeline's markdown report: data, models and their figures, champion, design loop, provenance
+    (and ``adaptive``, the adaptive stage's info, when it ran)."""
     out = path.parent
     rel = lambda p: Path(p).resolve().relative_to(out.resolve()).as_posix()  # noqa: E731
     r = result.reproducibility
@@ -34,6 +54,7 @@ def write_pipeline_report(result: PipelineResult, cfg: PipelineConfig, path: Pat
     figs_dir = out / "figures" / "data"          # one subfolder per training sweep when there are several
     for f in sorted(figs_dir.rglob("*.png")):
         lines += [f"![{f.relative_to(figs_dir).with_suffix('').as_posix()}]({rel(f)})", ""]
+    lines += adaptive_lines(adaptive, rel)
     metric = cfg.selection.metric
     lines += ["## Models", "",
               f"Figures are the mean over {', '.join(cfg.evaluation.targets)} on the fresh cases; relative error "

@@ -144,6 +144,7 @@ def test_the_first_run_did_the_work_and_wrote_its_files(core_runs):
     assert len(first["adaptive"]["train_data"]) == 8 and adaptive["n_computed"] == 20
     assert adaptive["stop"].startswith("max_cases") and (ctx.out / "figures" / "adaptive.png").is_file()
     assert [p["n_cases"] for p in adaptive["curve"]["spacefill"]] == [4, 6, 8]
+    assert "figures/adaptive.png" in (ctx.out / "report.md").read_text()
     assert first["register"]["champion"]["version"] == "" and first["register"]["best"] == "gp"
     assert (ctx.out / "report.md").is_file() and (ctx.out / "run.json").is_file()
     assert (ctx.out / "design_loop" / "region.png").is_file()

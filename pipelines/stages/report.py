@@ -19,7 +19,7 @@ class ReportStage(Stage):
 
     name = "report"
     order = 90
-    requires = ("datasets", "outcomes", "best", "champion", "design_loop", "stage_seconds")
+    requires = ("datasets", "outcomes", "best", "champion", "design_loop", "stage_seconds", "adaptive")
     provides = ("result",)
 
     def run(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
@@ -32,7 +32,7 @@ class ReportStage(Stage):
                                 ctx.run.run_id, dict(inputs["datasets"]), dict(inputs["outcomes"]), inputs["best"],
                                 dict(inputs["champion"]), inputs["design_loop"], str(out / "report.md"),
                                 dict(ctx.repro))
-        write_pipeline_report(result, cfg, out / "report.md")
+        write_pipeline_report(result, cfg, out / "report.md", inputs.get("adaptive"))
         result.stage_seconds = {**inputs["stage_seconds"], "report": time.perf_counter() - t0}
         result.wall_time_s = time.perf_counter() - ctx.t_start
         write_json_atomic(result.to_dict(), out / "run.json", indent=1, allow_nan=True)
