@@ -256,12 +256,14 @@ class AdaptiveLoop:
         return ""
 
     def _spacefill(self, out: AdaptiveOutcome, holdout) -> None:
-        """The same case counts from nested prefixes of one Sobol design, trained the same way."""
+        """The same case counts from nested prefixes of the initial design's Sobol sequence, trained the same way."""
         import rbs_data
         from surrogates import load_dataset
         counts = [rec.n_cases for rec in out.records]
         n_pts = math.ceil(max(counts) / self.n_models)
-        pts = crossed(self.box, sobol_unit(self.d, n_pts, _seed(self.a.seed, 4)))
+        # the initial design's own Sobol sequence: at the initial case count both curves are the same
+        # data (a fair start), after it the next Sobol points compete with the points the rounds chose
+        pts = crossed(self.box, sobol_unit(self.d, n_pts, _seed(self.a.seed, 0)))
         sdir = self.root / "spacefill"
         out.n_computed += self._dataset("spacefill", pts, sdir)
         full = load_dataset(sdir)
