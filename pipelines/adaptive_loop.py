@@ -121,13 +121,13 @@ def candidate_frame(box, data, unit: np.ndarray):
 
     import rbs_data
     ctx = rbs_data.CaseContext(box)
-    rows = []
-    for m, p in crossed(box, unit):
+    rows, points = [], crossed(box, unit)
+    for m, p in points:
         row = {c: ctx.base_inputs.get(c) for c in data.inputs}
         row.update({k: v for k, v in p.items() if k in row})
         row["friction_model"] = m
         rows.append(row)
-    return pd.DataFrame(rows, columns=list(data.inputs) + ["friction_model"]), crossed(box, unit)
+    return pd.DataFrame(rows, columns=list(data.inputs) + ["friction_model"]), points
 
 
 class AdaptiveLoop:
