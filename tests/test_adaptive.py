@@ -191,8 +191,13 @@ def test_a_round_resumes_after_an_interruption_without_computing_a_case_twice(ti
 
 def test_the_loop_stops_on_its_case_and_wall_time_budgets(tiny, solver_calls):
     cfg, tmp = tiny
-    out = make_loop(cfg, tmp / "a", max_cases=6).run()
+    out = make_loop(cfg, tmp / "a", max_cases=6, compare=True).run()
     assert [r.n_cases for r in out.records] == [4, 6] and "max_cases (6 >= 6)" in out.records[-1].stop
+    # the space-filling curve continues the initial design's Sobol sequence: its first 4 cases are round 0's
+    import rbs_data
+    ids = lambda d: set(rbs_data.read_dataset(tmp / "a" / d, spectra=False).frame["case_id"])  # noqa: E731
+    assert ids("round-000") < ids("spacefill") and len(ids("spacefill")) == 6
+    assert [s["n_cases"] for s in out.spacefill] == [4, 6]
     out = make_loop(cfg, tmp / "b", max_wall_s=1e-9).run()
     assert len(out.records) == 1 and out.records[0].stop.startswith("max_wall_s")
     assert out.records[0].n_planned_next == 0 and not (tmp / "b" / "round-001").exists()
