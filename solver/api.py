@@ -10,7 +10,7 @@ from .friction import FrictionSpec
 from .integrate import ST_QMAX, ST_TORQUE_M2, ST_TORQUE_MAX, ST_TORQUE_MEAN, ST_TORQUE_MIN, ST_UNLOADED_SUM
 from .layout import CHANNEL_UNITS, CHANNELS, DOF_NAMES, N_DOF
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
-from .signals import amplitude_spectrum, peak_to_peak, rms
+from .signals import amplitude_spectrum, line_at, peak_to_peak, rms
 
 # Bump when a change alters any simulated number (tests/golden.json holds the numbers of this version).
 # 1.1.0: friction-torque mean and std by Welford's update (the std was E[M^2] - mean^2, which cancelled).
@@ -46,6 +46,8 @@ def scalar_names() -> tuple[str, ...]:
     names = []
     for ch in CHANNELS:
         names += [f"rms_{ch}", f"ptp_{ch}", f"peak_freq_{ch}", f"peak_amp_{ch}"]
+    for ch in CHANNELS:
+        names += [f"line1x_amp_{ch}", f"line1x_phase_{ch}"]
     names += ["f_shaft", "f_cage", "f_bpfo", "f_bpfi", "f_ball_spin"]
     for side in ("left", "right"):
         names += [f"friction_torque_mean_{side}", f"friction_torque_std_{side}",
@@ -57,8 +59,10 @@ def scalar_names() -> tuple[str, ...]:
 def scalar_unit(name: str) -> str:
     """Unit of a scalar output."""
     for ch, unit in zip(CHANNELS, CHANNEL_UNITS):
-        if name.endswith(ch) and (name.startswith("rms_") or name.startswith("ptp_") or name.startswith("peak_amp_")):
+        if name.endswith(ch) and name.startswith(("rms_", "ptp_", "peak_amp_", "line1x_amp_")):
             return unit
+    if name.startswith("line1x_phase_"):
+        return "rad"
     if name.startswith("peak_freq_") or name.startswith("f_"):
         return "Hz"
     if "torque" in name:
@@ -113,6 +117,8 @@ def summarise_batch(channels: np.ndarray, stats: np.ndarray, states: np.ndarray 
     rms_all, ptp_all = rms(channels), peak_to_peak(channels)                       # (B, C)
     i_pk = np.argmax(spec_all[:, :, 1:], axis=2) + 1                               # largest bin above DC
     a_pk = np.take_along_axis(spec_all, i_pk[:, :, None], axis=2)[:, :, 0]
+    f_shaft = np.array([op.speed_rpm / 60.0 for op in operatings])[:, None]        # (B, 1)
+    a_1x, phi_1x = line_at(channels, settings.dt, settings.n_settle * settings.dt, f_shaft)   # (B, C)
     mean = stats[:, :, ST_TORQUE_MEAN]                                             # (B, 2)
     std = np.sqrt(stats[:, :, ST_TORQUE_M2] / n_w)
     ripple = stats[:, :, ST_TORQUE_MAX] - stats[:, :, ST_TORQUE_MIN]
@@ -127,6 +133,9 @@ def summarise_batch(channels: np.ndarray, stats: np.ndarray, states: np.ndarray 
             scalars[f"peak_freq_{ch}"] = float(freqs[i_pk[b, c]])
             scalars[f"peak_amp_{ch}"] = float(a_pk[b, c])
             spectra[ch] = spec_all[b, c].copy()
+        for c, ch in enumerate(CHANNELS):
+            scalars[f"line1x_amp_{ch}"] = float(a_1x[b, c])
+            scalars[f"line1x_phase_{ch}"] = float(phi_1x[b, c])
         scalars.update(bc.characteristic_frequencies(operating.speed_rpm))
         z = system.bearing.n_balls
         drive = 0.0

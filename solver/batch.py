@@ -17,8 +17,8 @@ kernel calls of at most :data:`MAX_CHANNEL_BYTES` of stored channels.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -27,8 +27,19 @@ from .errors import EquilibriumError, SimulationDiverged
 from .friction import as_spec
 from .geometry import bearing_constants
 from .integrate import N_STATS, STATUS_NONFINITE, STATUS_OK, rk4_batch, rk4_batch_parallel
-from .layout import CHANNEL_STATE_INDEX, CHANNELS, N_DOF, N_HEADER, N_STATE, P_BALL_OFF, P_FRIC_CODE, \
-    P_FRIC_OFF, P_Z, pack
+from .layout import (
+    CHANNEL_STATE_INDEX,
+    CHANNELS,
+    N_DOF,
+    N_HEADER,
+    N_STATE,
+    P_BALL_OFF,
+    P_FRIC_CODE,
+    P_FRIC_OFF,
+    P_Z,
+    pack,
+    without_rotating_loads,
+)
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
 
 MAX_CHANNEL_BYTES = 256 * 2 ** 20   # stored channels of one kernel call at most [bytes]; larger groups are split
@@ -61,8 +72,10 @@ def prepare(system: RotorBearingSystem, operating: OperatingPoint, friction, set
     """Pack one case (raises ParameterError / UnknownNameError for an invalid one)."""
     spec = as_spec(friction)
     bc = bearing_constants(system.bearing, system.material)
-    p = pack(system, operating, bc, spec.registered.code, spec.sharing,
-             spec.block(system, bc, operating.speed_rpm), settings.cage_angle0)
+    sharing = spec.sharing if system.realism.friction_sharing == "spec" else system.realism.friction_sharing
+    block = spec.block(system, bc, operating.speed_rpm)
+    p = pack(system, operating, bc, spec.registered.code, sharing, block, settings.cage_angle0,
+             spec.load_independent_torque(block), spec.split_powers(block))
     return Prepared(system, operating, p, bc)
 
 
@@ -116,13 +129,13 @@ def start_states(batch: PackedBatch, cases: Sequence[Prepared], settings: Simula
     errors: list = [None] * batch.n
     if settings.initial == "paper":
         return np.repeat(paper_state(settings)[:, None], bp, axis=1), errors
-    x, res = solve_start_states(batch.P, batch.FP, batch.nf, batch.codes, batch.cphi, batch.sphi, batch.n,
-                                [c.bc for c in cases])
+    x, res = solve_start_states(without_rotating_loads(batch.P), batch.FP, batch.nf, batch.codes, batch.cphi,
+                                batch.sphi, batch.n, [c.bc for c in cases])
     for i in np.nonzero(~(res < ACCEPT_TOL))[0]:
         # the batched Newton did not get there: the quasi-static solver of solver.static (Levenberg-Marquardt)
         from .static import solve_system
         try:
-            x[i] = solve_system(cases[i].p, cases[i].bc).q
+            x[i] = solve_system(without_rotating_loads(cases[i].p), cases[i].bc).q
         except EquilibriumError as exc:
             errors[i] = exc
     y0 = np.zeros((N_STATE, bp))

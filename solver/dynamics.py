@@ -38,9 +38,49 @@ from .friction.dispatch import friction_torque_sums
 from .friction.none import CODE as NO_FRICTION
 from .geometry import ball_load
 from .jit import inline_kernel
-from .layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_AUX, N_DOF, N_HEADER, N_STATE, P_A0, P_AF,
-                     P_AL, P_AR, P_CB, P_CH, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_IT, P_IZ, P_KB, P_KB13, P_KH,
-                     P_MH, P_MR, P_OMEGA, P_RC, P_RI, P_SHARING, P_SR0)
+from .layout import (
+    AUX_QMAX_L,
+    AUX_TORQUE_L,
+    AUX_UNLOADED_L,
+    N_AUX,
+    N_DOF,
+    N_HEADER,
+    N_STATE,
+    P_A0,
+    P_AF,
+    P_AL,
+    P_AR,
+    P_CB,
+    P_CH,
+    P_FX,
+    P_FY,
+    P_FZ,
+    P_GX,
+    P_GY,
+    P_GZ,
+    P_IT,
+    P_IZ,
+    P_KB,
+    P_KB13,
+    P_KH,
+    P_M_IND,
+    P_MH,
+    P_MR,
+    P_OMEGA,
+    P_RC,
+    P_RI,
+    P_SHARING,
+    P_SPLIT_A4,
+    P_SPLIT_A5,
+    P_SR0,
+    P_UNB_A,
+    P_UNB_C,
+    P_UNB_F,
+    P_UNB_S,
+    P_UNBC_C,
+    P_UNBC_M,
+    P_UNBC_S,
+)
 
 BLOCK = 8   # cases per block: one AVX-512 register of float64 (measured in pipelines/benchmarks/batch_bench.py)
 
@@ -56,7 +96,9 @@ A_SQC, A_SQS = 11, 12                  # sum Q cos t, sum Q sin t [N]
 A_SC, A_SS = 13, 14                    # sum cos t, sum sin t over all balls
 A_S4, A_S5 = 15, 16                    # sum Q^(4/3), sum Q^(5/3) (analytical friction)
 A_RFX, A_RFY, A_RFZ, A_RMX, A_RMY = 17, 18, 19, 20, 21   # rotor force sums over both bearings
-N_ACC = 22
+A_S4C, A_S4S, A_S5C, A_S5S = 22, 23, 24, 25   # sum Q^(4/3) cos t, sin t, Q^(5/3) cos t, sin t ("split" sharing
+                                              # of a model with per-ball torque terms; evaluated only then)
+N_ACC = 26
 WS_Y = WS_ACC + N_ACC             # state (N_STATE rows)
 WS_TMP = WS_Y + N_STATE           # RK stage state
 WS_K1 = WS_TMP + N_STATE          # RK stage derivatives k1 .. k4
@@ -67,7 +109,14 @@ WS_AUX = WS_K4 + N_STATE          # aux outputs of the first stage (N_AUX rows)
 WS_AUX2 = WS_AUX + N_AUX          # aux outputs of the other stages (discarded)
 WS_PH = WS_AUX2 + N_AUX           # cos, sin of the cage phase: at t, t + dt/2, t + dt, and of omega_c dt/2
 WS_BAD = WS_PH + 8                # divergence flags: non-finite, runaway
-N_WS = WS_BAD + 2
+WS_SH = WS_BAD + 2                # cos, sin of the shaft angle Omega t, laid out as the cage phase rows
+SHAFT_ROWS = WS_SH - WS_PH        # shaft rows = cage-phase rows + SHAFT_ROWS
+WS_FLAGS = WS_SH + 8              # block-wide switches (same value in every lane), below
+F_UNBALANCE = 0                   # some lane of the block has an unbalance: evaluate the rotating forces
+F_SPLIT_POWER = 1                 # some lane shares per-ball Q^(4/3), Q^(5/3) torque terms ("split", analytical)
+F_SPLIT = 2                       # some lane uses "split" sharing
+N_FLAGS = 3
+N_WS = WS_FLAGS + N_FLAGS
 
 
 @inline_kernel
@@ -76,6 +125,19 @@ def load_block(ws, P, c0):
     for i in range(N_HEADER):
         for c in range(BLOCK):
             ws[WS_P + i, c] = P[i, c0 + c]
+    unb = 0.0
+    for c in range(BLOCK):
+        unb = max(unb, 1.0 if (ws[WS_P + P_UNB_F, c] != 0.0 or ws[WS_P + P_UNBC_M, c] != 0.0) else 0.0)
+    pw = 0.0
+    for c in range(BLOCK):
+        pw = max(pw, 1.0 if (ws[WS_P + P_SPLIT_A4, c] != 0.0 or ws[WS_P + P_SPLIT_A5, c] != 0.0) else 0.0)
+    split = 0.0
+    for c in range(BLOCK):
+        split = max(split, 1.0 if ws[WS_P + P_SHARING, c] > 1.5 else 0.0)
+    for c in range(BLOCK):
+        ws[WS_FLAGS + F_UNBALANCE, c] = unb
+        ws[WS_FLAGS + F_SPLIT_POWER, c] = pw
+        ws[WS_FLAGS + F_SPLIT, c] = split
 
 
 @inline_kernel
@@ -93,6 +155,10 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
         ws[acc + A_UY, c] = ws[y + 1, c] - a * ws[y + 3, c] - ws[y + h + 1, c]
         ws[acc + A_UZ, c] = ws[y + 2, c] - ws[y + h + 2, c]
     for r in range(A_FX, A_S5 + 1):
+        for c in range(BLOCK):
+            ws[acc + r, c] = 0.0
+    power_split = ws[WS_FLAGS + F_SPLIT_POWER, 0] > 0.0
+    for r in range(A_S4C, A_S5S + 1):
         for c in range(BLOCK):
             ws[acc + r, c] = 0.0
     for j in range(cphi.shape[0]):
@@ -123,6 +189,26 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             w = load * q13
             ws[acc + A_S4, c] += w
             ws[acc + A_S5, c] += w * q13
+    if power_split:
+        # per-ball power sums of "split" sharing for a model with per-ball torque terms: a second pass over
+        # the balls (the same contact law), kept out of the loop above so that its code, and therefore
+        # every number of the other cases, is exactly that of a kernel without this option
+        for j in range(cphi.shape[0]):
+            cpj = cphi[j]
+            spj = sphi[j]
+            for c in range(BLOCK):
+                ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+                st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+                load, q13, ca, sa, delta = ball_load(ct, st, ws[acc + A_UX, c], ws[acc + A_UY, c], ws[acc + A_UZ, c],
+                                                     ws[y + 3, c], ws[y + 4, c], ws[WS_P + P_SR0, c],
+                                                     ws[WS_P + P_A0, c], ws[WS_P + P_RI, c], ws[WS_P + P_KB, c],
+                                                     ws[WS_P + P_KB13, c])
+                w4 = load * q13
+                w5 = w4 * q13
+                ws[acc + A_S4C, c] += w4 * ct
+                ws[acc + A_S4S, c] += w4 * st
+                ws[acc + A_S5C, c] += w5 * ct
+                ws[acc + A_S5S, c] += w5 * st
 
     # friction torque: one scalar call per case (the empirical laws need pow/sin); chunks are sorted
     # by model, so the branch on the code is predictable
@@ -137,12 +223,37 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
         ws[aux + AUX_TORQUE_L + k, c] = torque
     # tractions T_j on the rotor oppose the surface velocity Omega z x r_j: force T_j (sin t_j, -cos t_j, 0)
     # at r_j; T_j = scale Q_j (load sharing) or scale (uniform sharing)
+    # "split" sharing (physics-spec-realism section 5), only in a block that holds a "split" lane: the
+    # load-independent part m_u shared equally by the Z balls (a pure torque), a model's own per-ball terms
+    # a4 Q_j^(4/3) + a5 Q_j^(5/3), and the rest by load, added to the contact sums; the lanes of the other
+    # modes add an exact 0 there and take their tractions below, where a "split" lane's spin factor is 0.
+    if ws[WS_FLAGS + F_SPLIT, 0] > 0.0:
+        for c in range(BLOCK):
+            a = ws[arow, c]
+            torque = ws[aux + AUX_TORQUE_L + k, c]
+            loaded = torque != 0.0
+            spin_s = 1.0 if (ws[WS_P + P_OMEGA, c] > 0.0 and ws[WS_P + P_SHARING, c] > 1.5 and loaded) else 0.0
+            rc = ws[WS_P + P_RC, c]
+            m_u = ws[WS_P + P_M_IND, c]
+            a4 = ws[WS_P + P_SPLIT_A4, c]
+            a5 = ws[WS_P + P_SPLIT_A5, c]
+            rest = torque - m_u - a4 * ws[acc + A_S4, c] - a5 * ws[acc + A_S5, c]
+            s_l = spin_s * rest / rc / max(ws[acc + A_TOTAL, c], 1e-300)
+            s_u = spin_s * m_u / rc / z
+            s4 = spin_s * a4 / rc
+            s5 = spin_s * a5 / rc
+            tx = s_l * ws[acc + A_SQS, c] + s_u * ws[acc + A_SS, c] + s4 * ws[acc + A_S4S, c] + s5 * ws[acc + A_S5S, c]
+            ty = s_l * ws[acc + A_SQC, c] + s_u * ws[acc + A_SC, c] + s4 * ws[acc + A_S4C, c] + s5 * ws[acc + A_S5C, c]
+            ws[acc + A_FX, c] += tx
+            ws[acc + A_FY, c] -= ty
+            ws[acc + A_MX, c] += a * ty
+            ws[acc + A_MY, c] += a * tx
     for c in range(BLOCK):
         a = ws[arow, c]
         uniform = ws[WS_P + P_SHARING, c] > 0.5
         torque = ws[aux + AUX_TORQUE_L + k, c]
         share = z if uniform else ws[acc + A_TOTAL, c]
-        spin = 1.0 if ws[WS_P + P_OMEGA, c] > 0.0 else 0.0
+        spin = 1.0 if (ws[WS_P + P_OMEGA, c] > 0.0 and ws[WS_P + P_SHARING, c] < 1.5) else 0.0
         scale = spin * torque / ws[WS_P + P_RC, c] / max(share, 1e-300)
         wc = ws[acc + A_SC, c] if uniform else ws[acc + A_SQC, c]
         wsn = ws[acc + A_SS, c] if uniform else ws[acc + A_SQS, c]
@@ -160,6 +271,33 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
         ws[acc + A_MY, c] = my + a * fdx
         ws[aux + AUX_QMAX_L + k, c] = ws[acc + A_QMAX, c]
         ws[aux + AUX_UNLOADED_L + k, c] = ws[acc + A_UNLOADED, c]
+
+
+@inline_kernel
+def unbalance_block(ws, sh):
+    """Add the rotating unbalance force and moments (physics-spec-realism section 1.2) to the rotor sums
+    ``A_RFX, A_RFY, A_RMX, A_RMY``; shaft angle cos/sin rows ``ws[sh]``, ``ws[sh + 1]``.
+
+    Static: F_u = U Omega^2 (cos(Omega t + phi_u), sin(Omega t + phi_u)) at z = a_u, moments
+    M_x = -a_u F_u,y, M_y = +a_u F_u,x; couple: M_x = -U_c b Omega^2 sin(Omega t + phi_c),
+    M_y = +U_c b Omega^2 cos(Omega t + phi_c)."""
+    acc = WS_ACC
+    for c in range(BLOCK):
+        cs = ws[sh, c]
+        sn = ws[sh + 1, c]
+        cu = ws[WS_P + P_UNB_C, c]
+        su = ws[WS_P + P_UNB_S, c]
+        f = ws[WS_P + P_UNB_F, c]
+        fux = f * (cs * cu - sn * su)
+        fuy = f * (sn * cu + cs * su)
+        au = ws[WS_P + P_UNB_A, c]
+        mc = ws[WS_P + P_UNBC_M, c]
+        cc = ws[WS_P + P_UNBC_C, c]
+        sc = ws[WS_P + P_UNBC_S, c]
+        ws[acc + A_RFX, c] += fux
+        ws[acc + A_RFY, c] += fuy
+        ws[acc + A_RMX, c] += -au * fuy - mc * (sn * cc + cs * sc)
+        ws[acc + A_RMY, c] += au * fux + mc * (cs * cc - sn * sc)
 
 
 @inline_kernel
@@ -193,6 +331,8 @@ def rhs_block(ws, y, dy, aux, ph, c0, FP, nf, codes, cphi, sphi):
             ws[dy + v + h, c] = (-fx - kh * ws[y + h, c] - ch * ws[y + v + h, c]) / mh
             ws[dy + v + h + 1, c] = (-fy - kh * ws[y + h + 1, c] - ch * ws[y + v + h + 1, c]) / mh
             ws[dy + v + h + 2, c] = (-fz - kh * ws[y + h + 2, c] - ch * ws[y + v + h + 2, c]) / mh
+    if ws[WS_FLAGS + F_UNBALANCE, 0] > 0.0:
+        unbalance_block(ws, ph + SHAFT_ROWS)
     for c in range(BLOCK):
         mr = ws[WS_P + P_MR, c]
         it = ws[WS_P + P_IT, c]

@@ -24,11 +24,44 @@ import math
 import numpy as np
 from numba import prange
 
-from .dynamics import BLOCK, N_WS, WS_AUX, WS_AUX2, WS_BAD, WS_K1, WS_K2, WS_K3, WS_K4, WS_P, WS_PH, WS_TMP, WS_Y, \
-    load_block, rhs_block
+from .dynamics import (
+    BLOCK,
+    F_UNBALANCE,
+    N_WS,
+    SHAFT_ROWS,
+    WS_AUX,
+    WS_AUX2,
+    WS_BAD,
+    WS_FLAGS,
+    WS_K1,
+    WS_K2,
+    WS_K3,
+    WS_K4,
+    WS_P,
+    WS_PH,
+    WS_SH,
+    WS_TMP,
+    WS_Y,
+    load_block,
+    rhs_block,
+)
 from .jit import inline_kernel, jit, kernel
-from .layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_AUX, N_DOF, N_HEADER, N_STATE, P_BALL_OFF,
-                     P_FRIC_CODE, P_FRIC_OFF, P_OMEGA_C, P_THETA0, P_Z)
+from .layout import (
+    AUX_QMAX_L,
+    AUX_TORQUE_L,
+    AUX_UNLOADED_L,
+    N_AUX,
+    N_DOF,
+    N_HEADER,
+    N_STATE,
+    P_BALL_OFF,
+    P_FRIC_CODE,
+    P_FRIC_OFF,
+    P_OMEGA,
+    P_OMEGA_C,
+    P_THETA0,
+    P_Z,
+)
 
 # parallel=True variant: a function of its own, and its own cache directory (solver.jit keys it on the options)
 parallel_kernel = jit(parallel=True)
@@ -77,9 +110,18 @@ def _phase(ws, t, row):
 
 
 @inline_kernel
-def _rotate(ws, src, dst):
-    """Rows ``dst, dst + 1`` = the phase in rows ``src, src + 1`` advanced by omega_c dt / 2."""
-    rc = WS_PH + 6
+def _shaft_phase(ws, t, row):
+    """cos and sin of every lane's shaft angle Omega t into rows ``row``, ``row + 1`` (unbalance)."""
+    for c in range(BLOCK):
+        ph = ws[WS_P + P_OMEGA, c] * t
+        ws[row, c] = math.cos(ph)
+        ws[row + 1, c] = math.sin(ph)
+
+
+@inline_kernel
+def _rotate(ws, src, dst, rc):
+    """Rows ``dst, dst + 1`` = the phase in rows ``src, src + 1`` advanced by the angle whose cos and sin
+    are in rows ``rc, rc + 1`` (omega_c dt / 2 for the cage, Omega dt / 2 for the shaft)."""
     for c in range(BLOCK):
         a = ws[src, c]
         b = ws[src + 1, c]
@@ -108,6 +150,9 @@ def run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_
         w = ws[WS_P + P_OMEGA_C, c] * half
         ws[WS_PH + 6, c] = math.cos(w)
         ws[WS_PH + 7, c] = math.sin(w)
+        w = ws[WS_P + P_OMEGA, c] * half
+        ws[WS_SH + 6, c] = math.cos(w)
+        ws[WS_SH + 7, c] = math.sin(w)
         status[c0 + c] = STATUS_OK
         stop[c0 + c] = n_steps
         for b in range(2):
@@ -117,6 +162,7 @@ def run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_
             stats[c0 + c, b, ST_TORQUE_MAX] = -np.inf
             stats[c0 + c, b, ST_QMAX] = 0.0
             stats[c0 + c, b, ST_UNLOADED_SUM] = 0.0
+    shaft = ws[WS_FLAGS + F_UNBALANCE, 0] > 0.0     # rotating unbalance: advance the shaft angle too
     for i in range(N_STATE):
         for c in range(BLOCK):
             ws[WS_Y + i, c] = y0[i, c0 + c]
@@ -125,6 +171,8 @@ def run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_
     for n in range(n_steps):
         if n % ANCHOR_STEPS == 0:
             _phase(ws, n * dt, p0)
+            if shaft:
+                _shaft_phase(ws, n * dt, p0 + SHAFT_ROWS)
         for c in range(BLOCK):
             ws[WS_BAD, c] = 0.0
             ws[WS_BAD + 1, c] = 0.0
@@ -162,13 +210,17 @@ def run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_
                     stats[e, b, ST_TORQUE_MAX] = max(stats[e, b, ST_TORQUE_MAX], m)
                     stats[e, b, ST_QMAX] = max(stats[e, b, ST_QMAX], ws[WS_AUX + AUX_QMAX_L + b, c])
                     stats[e, b, ST_UNLOADED_SUM] += ws[WS_AUX + AUX_UNLOADED_L + b, c]
-        _rotate(ws, p0, p_half)
+        _rotate(ws, p0, p_half, WS_PH + 6)
+        if shaft:
+            _rotate(ws, p0 + SHAFT_ROWS, p_half + SHAFT_ROWS, WS_SH + 6)
         _stage(ws, WS_TMP, WS_Y, half, WS_K1)
         rhs_block(ws, WS_TMP, WS_K2, WS_AUX2, p_half, c0, FP, nf, codes, cphi, sphi)
         _stage(ws, WS_TMP, WS_Y, half, WS_K2)
         rhs_block(ws, WS_TMP, WS_K3, WS_AUX2, p_half, c0, FP, nf, codes, cphi, sphi)
         _stage(ws, WS_TMP, WS_Y, dt, WS_K3)
-        _rotate(ws, p_half, p1)
+        _rotate(ws, p_half, p1, WS_PH + 6)
+        if shaft:
+            _rotate(ws, p_half + SHAFT_ROWS, p1 + SHAFT_ROWS, WS_SH + 6)
         rhs_block(ws, WS_TMP, WS_K4, WS_AUX2, p1, c0, FP, nf, codes, cphi, sphi)
         for i in range(N_STATE):
             for c in range(BLOCK):
@@ -177,6 +229,10 @@ def run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_
         for c in range(BLOCK):
             ws[p0, c] = ws[p1, c]
             ws[p0 + 1, c] = ws[p1 + 1, c]
+        if shaft:
+            for c in range(BLOCK):
+                ws[p0 + SHAFT_ROWS, c] = ws[p1 + SHAFT_ROWS, c]
+                ws[p0 + SHAFT_ROWS + 1, c] = ws[p1 + SHAFT_ROWS + 1, c]
     for i in range(N_STATE):
         for c in range(BLOCK):
             y_end[i, c0 + c] = ws[WS_Y + i, c]
@@ -216,6 +272,7 @@ def rhs_batch(t, Y, P, FP, nf, codes, cphi, sphi, dy, aux):
         c0 = blk * BLOCK
         load_block(ws, P, c0)
         _phase(ws, t, WS_PH)
+        _shaft_phase(ws, t, WS_SH)
         for i in range(N_STATE):
             for c in range(BLOCK):
                 ws[WS_Y + i, c] = Y[i, c0 + c]

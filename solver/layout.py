@@ -51,11 +51,23 @@ P_OMEGA = 22       # shaft speed [rad/s]
 P_OMEGA_C = 23     # cage speed [rad/s]
 P_THETA0 = 24      # angle of ball 1 at t = 0 [rad]
 P_FRIC_CODE = 25   # friction model code (see solver.friction)
-P_SHARING = 26     # 0: load-proportional traction sharing, 1: uniform over all balls
+P_SHARING = 26     # 0: load-proportional traction sharing, 1: uniform over all balls, 2: split (load-independent
+                   #    part uniform, the rest by load; physics-spec-realism section 5)
 P_FRIC_OFF = 27    # offset of the friction-model block in p
 P_BALL_OFF = 28    # offset of the ball cos/sin offsets in p
 P_KB13 = 29        # K_b^(1/3) [N^(1/3) / m^0.5]
-N_HEADER = 30
+# realism options (issue 10, physics-spec-realism.md); all zero when off
+P_UNB_F = 30       # static-unbalance force amplitude U Omega^2 [N] (section 1)
+P_UNB_A = 31       # its plane a_u, axial position from the COG [m]
+P_UNB_C = 32       # cos, sin of its phase phi_u
+P_UNB_S = 33
+P_UNBC_M = 34      # couple-unbalance moment amplitude U_c b Omega^2 [N m]
+P_UNBC_C = 35      # cos, sin of its phase phi_c
+P_UNBC_S = 36
+P_M_IND = 37       # load-independent friction torque per bearing, shared uniformly under "split" [N m] (section 5)
+P_SPLIT_A4 = 38    # "split": the model's own per-ball torque a4 Q_j^(4/3) + a5 Q_j^(5/3) [N m / N^(4/3), / N^(5/3)]
+P_SPLIT_A5 = 39    #    (analytical model; 0 for the models whose load-dependent part is shared by load)
+N_HEADER = 40
 
 # slot names in index order (every P_* constant above; checked contiguous at import)
 HEADER_SLOTS = tuple(name for name, _ in sorted(((n, v) for n, v in globals().items() if n.startswith("P_")),
@@ -63,7 +75,7 @@ HEADER_SLOTS = tuple(name for name, _ in sorted(((n, v) for n, v in globals().it
 if [globals()[n] for n in HEADER_SLOTS] != list(range(N_HEADER)):
     raise AssertionError(f"solver.layout: header slots must be 0..{N_HEADER - 1}, each once")
 
-SHARING_CODES = {"load": 0, "uniform": 1}
+SHARING_CODES = {"load": 0, "uniform": 1, "split": 2}
 
 # channel indices into dy (accelerations), in output order
 CHANNELS = ("theta_x_ddot", "theta_y_ddot", "rotor_x_ddot", "rotor_y_ddot",
@@ -83,8 +95,13 @@ N_AUX = 6
 
 
 def pack(system, operating, bc: BearingConstants, friction_code: int, sharing: str,
-         friction_block: np.ndarray, theta0: float) -> np.ndarray:
+         friction_block: np.ndarray, theta0: float, load_independent_torque: float = 0.0,
+         split_powers: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
     """Build the kernel parameter vector ``p`` (float64) from the parameter objects.
+
+    ``load_independent_torque`` [N m] and ``split_powers`` (a4, a5): the friction model's load-independent
+    part and its per-ball torque terms, used by the "split" sharing only. The realism options (unbalance)
+    come from ``system.realism``.
 
     ``friction_code`` must have a branch in the friction dispatch (else an error naming the known
     models; the kernel itself would return NaN torques for it)."""
@@ -125,6 +142,19 @@ def pack(system, operating, bc: BearingConstants, friction_code: int, sharing: s
     p[P_THETA0] = theta0
     p[P_FRIC_CODE] = friction_code
     p[P_SHARING] = SHARING_CODES[sharing]
+    unb = system.realism.unbalance
+    u_static = unb.static_unbalance(rotor.mass, omega)
+    p[P_UNB_F] = u_static * omega * omega
+    p[P_UNB_A] = unb.plane
+    p[P_UNB_C] = np.cos(unb.phase)
+    p[P_UNB_S] = np.sin(unb.phase)
+    p[P_UNBC_M] = unb.couple * omega * omega
+    p[P_UNBC_C] = np.cos(unb.couple_phase)
+    p[P_UNBC_S] = np.sin(unb.couple_phase)
+    split = sharing == "split"
+    p[P_M_IND] = load_independent_torque if split else 0.0
+    p[P_SPLIT_A4] = split_powers[0] if split else 0.0
+    p[P_SPLIT_A5] = split_powers[1] if split else 0.0
     p[P_BALL_OFF] = N_HEADER
     phi = ball_angles(z)
     p[N_HEADER:N_HEADER + z] = np.cos(phi)
@@ -133,6 +163,15 @@ def pack(system, operating, bc: BearingConstants, friction_code: int, sharing: s
     p[P_FRIC_OFF] = off
     p[off:] = friction_block
     return p
+
+
+def without_rotating_loads(p: np.ndarray) -> np.ndarray:
+    """A copy of ``p`` (or of a header block ``P`` (N_HEADER, B)) with the unbalance amplitudes zeroed: the
+    quasi-static start state is computed without the rotating unbalance force (physics-spec-realism 1.3)."""
+    out = np.array(p, dtype=np.float64, copy=True)
+    out[P_UNB_F] = 0.0
+    out[P_UNBC_M] = 0.0
+    return out
 
 
 def masses(p: np.ndarray) -> np.ndarray:

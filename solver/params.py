@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 from .errors import ParameterError
 
@@ -161,6 +162,63 @@ class Housing(_Validated):
     damping: float = param(5000.0, "N s/m", 0, 1e7, doc="support damping c_h")
 
 
+# --------------------------------------------------------------------------- realism options (issue 10)
+
+FRICTION_SHARING_OVERRIDES = ("spec", "load", "uniform", "split")
+
+
+@dataclass(frozen=True)
+class Unbalance(_Validated):
+    """Rotor unbalance (physics-spec-realism section 1; ISO 21940-11:2016). Off by default (all zero).
+
+    Static unbalance: ``static`` U [kg m] fixed, or ``grade`` G [mm/s] (U = m_r G / Omega at each run's
+    speed, so the force m_r G Omega grows linearly with speed); giving both is an error. The force
+    U Omega^2 turns with the shaft, heavy spot at ``phase`` from +x at t = 0, in the plane ``plane`` (axial
+    position from the centre of gravity). Couple unbalance U_c b [kg m^2] with its own phase.
+    """
+
+    _prefix = "realism.unbalance."
+    static: float = param(0.0, "kg m", 0, 1e-2, doc="static unbalance U = m_u e_u (spec 1.4: 0 .. 1e-4 typical)")
+    grade: float = param(0.0, "mm/s", 0, 4000, doc="balance grade G (ISO 21940-11: 0.4 spindles .. 6.3 fans; "
+                                                   "2.5 machine-tool drives); 0 = not given")
+    plane: float = param(0.0, "m", -10, 10, doc="axial position a_u of the static unbalance from the COG "
+                                                "(spec 1.4: -l1 .. l2)")
+    phase: float = param(0.0, "rad", -2 * math.pi, 2 * math.pi, doc="heavy-spot angle phi_u in the rotor frame")
+    couple: float = param(0.0, "kg m^2", 0, 1e-3, doc="couple unbalance U_c b (spec 1.4: 0 .. 1e-6 typical)")
+    couple_phase: float = param(0.0, "rad", -2 * math.pi, 2 * math.pi, doc="couple phase phi_c")
+
+    def _check(self) -> None:
+        if self.static > 0 and self.grade > 0:
+            raise ParameterError(f"realism.unbalance.static = {self.static!r} kg m and realism.unbalance.grade = "
+                                 f"{self.grade!r} mm/s are both given; give one of them (the other 0)")
+
+    @property
+    def active(self) -> bool:
+        return self.static > 0 or self.grade > 0 or self.couple > 0
+
+    def static_unbalance(self, rotor_mass: float, omega: float) -> float:
+        """U [kg m] at shaft speed ``omega`` [rad/s]: ``static``, or m_r G / Omega from the grade (0 at rest)."""
+        if self.grade > 0:
+            return rotor_mass * self.grade * 1e-3 / omega if omega > 0 else 0.0
+        return self.static
+
+
+@dataclass(frozen=True)
+class Realism(_Validated):
+    """Switchable physics of a real machine (issue 10, physics-spec-realism.md). Every default is "off":
+    with it the model is exactly the ideal one of physics-spec.md (bit for bit).
+
+    ``friction_sharing``: "spec" keeps the :class:`~solver.friction.FrictionSpec`'s sharing; "load",
+    "uniform" or "split" (spec section 5) override it, so that a sweep can vary it by dotted name.
+    """
+
+    _prefix = "realism."
+    unbalance: Unbalance = field(default_factory=Unbalance)
+    friction_sharing: str = param("spec", "", choices=FRICTION_SHARING_OVERRIDES,
+                                  doc="'spec': the friction spec's own sharing; else overrides it "
+                                      "(physics-spec-realism section 5)")
+
+
 @dataclass(frozen=True)
 class RotorBearingSystem(_Validated):
     """The whole mechanical system: two identical bearings, rotor, housings, lubricant."""
@@ -175,6 +233,7 @@ class RotorBearingSystem(_Validated):
     gravity_x: float = param(9.81, "m/s^2", -100, 100, doc="gravity on the rotor along x")
     gravity_y: float = param(0.0, "m/s^2", -100, 100, doc="gravity on the rotor along y")
     gravity_z: float = param(0.0, "m/s^2", -100, 100, doc="gravity on the rotor along z")
+    realism: Realism = field(default_factory=Realism)
 
 
 @dataclass(frozen=True)

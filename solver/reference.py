@@ -41,6 +41,7 @@ from .layout import (
     P_IZ,
     P_KB,
     P_KH,
+    P_M_IND,
     P_MH,
     P_MR,
     P_OMEGA,
@@ -48,8 +49,17 @@ from .layout import (
     P_RC,
     P_RI,
     P_SHARING,
+    P_SPLIT_A4,
+    P_SPLIT_A5,
     P_SR0,
     P_THETA0,
+    P_UNB_A,
+    P_UNB_C,
+    P_UNB_F,
+    P_UNB_S,
+    P_UNBC_C,
+    P_UNBC_M,
+    P_UNBC_S,
     P_Z,
 )
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
@@ -60,6 +70,36 @@ REFERENCE_RTOL = 1e-6          # solve_ivp relative tolerance (issue: RK45, rtol
 # order 1e-14 m against a static deflection of 1e-6 m, far below what rtol = 1e-6 on y resolves.
 REFERENCE_ATOL_POSITION = 1e-22   # [m, rad]
 REFERENCE_ATOL_VELOCITY = 1e-19   # [m/s, rad/s]
+
+
+def traction_forces(torque: float, q: np.ndarray, mode: float, m_ind: float = 0.0, a4: float = 0.0,
+                    a5: float = 0.0) -> np.ndarray:
+    """Per-ball traction torques T_j r_c [N m] (Z,) of a bearing with friction torque ``torque`` [N m] and
+    ball loads ``q`` [N]: mode 0 "load" (T_j r_c = M Q_j / sum Q), 1 "uniform" (M / Z), 2 "split"
+    (physics-spec-realism section 5.2: M_ind / Z + a4 Q_j^(4/3) + a5 Q_j^(5/3) + the rest of M by load,
+    with (a4, a5) a model's own per-ball terms, zero for models shared by load). Sums to ``torque``."""
+    z = q.size
+    if mode > 1.5:
+        own = a4 * q ** (4.0 / 3.0) + a5 * q ** (5.0 / 3.0)
+        return m_ind / z + own + (torque - m_ind - own.sum()) * q / q.sum()
+    if mode > 0.5:
+        return np.full(z, torque / z)
+    return torque * q / q.sum()
+
+
+def unbalance_force(t: float, p: np.ndarray) -> np.ndarray:
+    """(F_x, F_y) [N] of the static unbalance at time ``t`` (physics-spec-realism 1.2), from the amplitude
+    U Omega^2 and phase angle of ``p``: U Omega^2 (cos(Omega t + phi_u), sin(Omega t + phi_u))."""
+    phi = p[P_OMEGA] * t + np.arctan2(p[P_UNB_S], p[P_UNB_C])
+    return p[P_UNB_F] * np.array([np.cos(phi), np.sin(phi)])
+
+
+def unbalance_moment(t: float, p: np.ndarray) -> np.ndarray:
+    """(M_x, M_y) [N m] of the static unbalance in its plane a_u plus the couple unbalance at time ``t``."""
+    f = unbalance_force(t, p)
+    phi_c = p[P_OMEGA] * t + np.arctan2(p[P_UNBC_S], p[P_UNBC_C])
+    m = p[P_UNBC_M]
+    return np.array([-p[P_UNB_A] * f[1] - m * np.sin(phi_c), p[P_UNB_A] * f[0] + m * np.cos(phi_c)])
 
 
 def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
@@ -94,8 +134,8 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
             torque = friction_torque(int(p[P_FRIC_CODE]), p, int(p[P_FRIC_OFF]), f_r, abs(float(force[2])),
                                      q, np.cbrt(q))
             if p[P_OMEGA] > 0.0 and torque != 0.0:
-                share = np.full(z, 1.0 / z) if p[P_SHARING] > 0.5 else q / q.sum()
-                traction = torque * share / p[P_RC]
+                traction = traction_forces(torque, q, p[P_SHARING], p[P_M_IND], p[P_SPLIT_A4],
+                                           p[P_SPLIT_A5]) / p[P_RC]
                 f = f + np.stack([traction * s, -traction * c, np.zeros(z)])
         moment = np.cross(arm.T, f.T).sum(axis=0)[:2]
         force = f.sum(axis=1) - p[P_CB] * du
@@ -104,6 +144,8 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
         total_m += moment
         dy[N_DOF + h:N_DOF + h + 3] = (-force - p[P_KH] * pos[h:h + 3] - p[P_CH] * vel[h:h + 3]) / p[P_MH]
         info.append((torque, float(q.max()), int((q <= 0.0).sum())))
+    total_f[:2] += unbalance_force(t, p)
+    total_m += unbalance_moment(t, p)
     ext = np.array([p[P_FX], p[P_FY], p[P_FZ]])
     gravity = p[P_MR] * np.array([p[P_GX], p[P_GY], p[P_GZ]])
     dy[N_DOF:N_DOF + 3] = (total_f + gravity + ext) / p[P_MR]

@@ -32,6 +32,25 @@ def amplitude_spectrum(x: np.ndarray, dt: float, f_max: float) -> tuple[np.ndarr
     return freqs[keep], spec[..., keep]
 
 
+def line_at(x: np.ndarray, dt: float, t0: float, freq: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """Amplitude and phase of the line at exactly ``freq`` [Hz] of ``x`` (..., N) sampled every ``dt`` [s]
+    from time ``t0`` [s]: the Hann-weighted DFT at that frequency (physics-spec-realism, outputs),
+
+        A = 2 |sum (x - mean) w e^{-i 2 pi f t}| / sum w,  phase = arg(sum (x - mean) w e^{-i 2 pi f t}),
+
+    so that x = A cos(2 pi f t + phase) gives (A, phase) within the window's leakage. It equals the
+    amplitude spectrum of :func:`amplitude_spectrum` at a bin frequency and has no scalloping loss off the
+    bins. ``freq`` scalar or broadcastable to ``x.shape[:-1]``.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    n = x.shape[-1]
+    window = np.hanning(n + 1)[:-1]
+    t = t0 + dt * np.arange(n)
+    f = np.asarray(freq, dtype=np.float64)[..., None]
+    z = np.sum((x - x.mean(axis=-1, keepdims=True)) * window * np.exp(-2j * np.pi * f * t), axis=-1)
+    return 2.0 * np.abs(z) / window.sum(), np.angle(z)
+
+
 def dominant_peak(freqs: np.ndarray, amplitudes: np.ndarray) -> tuple[float, float]:
     """(frequency [Hz], amplitude) of the largest bin above DC."""
     i = int(np.argmax(amplitudes[1:])) + 1

@@ -22,7 +22,7 @@ from .dispatch import friction_components, friction_torque
 from .palmgren import PalmgrenCoefficients
 from .skf import SKFCoefficients
 
-SHARING_MODES = ("load", "uniform")
+SHARING_MODES = ("load", "uniform", "split")
 
 
 @dataclass(frozen=True)
@@ -31,7 +31,9 @@ class FrictionSpec:
 
     ``sharing``: ``"load"`` shares the torque between the loaded inner-ring contacts in
     proportion to their ball loads (physics spec section 5); ``"uniform"`` shares it equally
-    between all Z balls, so that a full complement adds a pure drag torque and no net lateral force.
+    between all Z balls, so that a full complement adds a pure drag torque and no net lateral force;
+    ``"split"`` (physics-spec-realism section 5) shares the model's load-independent part uniformly (a
+    pure torque) and its load-dependent part by load.
     ``coefficients`` default to the model's own defaults.
     """
 
@@ -56,6 +58,16 @@ class FrictionSpec:
 
     def block(self, system, bc, speed_rpm: float) -> np.ndarray:
         return np.asarray(self.registered.block(self.coefficients, system, bc, speed_rpm), dtype=np.float64)
+
+    def load_independent_torque(self, block: np.ndarray) -> float:
+        """The model's load-independent torque [N m] for its packed ``block`` (0 when it declares none)."""
+        fn = self.registered.load_independent
+        return 0.0 if fn is None else float(fn(block))
+
+    def split_powers(self, block: np.ndarray) -> tuple[float, float]:
+        """(a4, a5) of the model's per-ball torque terms a4 Q^(4/3) + a5 Q^(5/3) ((0, 0): shared by load)."""
+        fn = self.registered.split_powers
+        return (0.0, 0.0) if fn is None else tuple(float(v) for v in fn(block))
 
 
 def as_spec(friction: "str | FrictionSpec") -> FrictionSpec:

@@ -86,7 +86,20 @@ def block(coefficients: AnalyticalCoefficients, system, bc, speed_rpm: float) ->
                      cage, f_drag, b.n_balls * f_drag * dm / 2.0, float(b.n_balls)])
 
 
+def load_independent(blk: np.ndarray) -> float:
+    """M_d + (omega_b D_b / (2 Omega)) mu_c Z F_D [N m]: the ball drag and the drag part of the cage term
+    (physics-spec-realism section 5.2)."""
+    return blk[6] + blk[4] * (blk[7] * blk[5])
+
+
+def split_powers(blk: np.ndarray) -> tuple[float, float]:
+    """(a4, a5): each ball's hysteresis, slip and their cage terms are a4 Q_j^(4/3) + a5 Q_j^(5/3) [N m]
+    (physics-spec-realism section 5.2: under "split" every ball keeps its own terms)."""
+    return blk[0] + blk[4] * blk[1], blk[2] + blk[4] * blk[3]
+
+
 MODEL = register(FrictionModel("analytical", CODE, AnalyticalCoefficients, block,
                                ("hysteresis", "slip", "cage", "drag"), components,
                                doc="analytical component model (hysteresis, slip, cage, drag)",
-                               needs_ball_loads=True))
+                               needs_ball_loads=True, load_independent=load_independent,
+                               split_powers=split_powers))

@@ -53,6 +53,13 @@ class FrictionModel:
     doc: str = ""
     needs_ball_loads: bool = False
     label: str = ""   # display name in reports and figures (default: ``name``)
+    # load-independent part of the torque [N m] from the packed block (physics-spec-realism section 5:
+    # shared uniformly by the balls under "split" sharing); None: the whole torque is load-dependent
+    load_independent: Callable[[np.ndarray], float] | None = None
+    # (a4, a5) [N m / N^(4/3), N m / N^(5/3)] from the block when the load-dependent torque is a sum of
+    # per-ball terms a4 Q_j^(4/3) + a5 Q_j^(5/3) ("split" then gives each ball its own terms); None: the
+    # load-dependent part is shared by load
+    split_powers: Callable[[np.ndarray], tuple[float, float]] | None = None
 
     @property
     def display_name(self) -> str:

@@ -79,6 +79,11 @@ def block(coefficients: PalmgrenCoefficients, system, bc, speed_rpm: float) -> n
                      system.bearing.static_load_rating, 1.0 / math.tan(bc.alpha0)])
 
 
+def load_independent(blk: np.ndarray) -> float:
+    """M0 [N m] (physics-spec-realism section 5.2: Palmgren's M_ind = M0)."""
+    return blk[0] * NMM_TO_NM
+
+
 MODEL = register(FrictionModel("palmgren", CODE, PalmgrenCoefficients, block,
                                ("load_independent", "load_dependent", "unused2", "unused3"), components,
-                               doc="Palmgren M0 + M1 (Harris)", label="Palmgren"))
+                               doc="Palmgren M0 + M1 (Harris)", label="Palmgren", load_independent=load_independent))

@@ -125,6 +125,11 @@ def block(coefficients: SKFCoefficients, system, bc, speed_rpm: float) -> np.nda
                      m_seal, m_drag])
 
 
+def load_independent(blk: np.ndarray) -> float:
+    """M_drag + M_seal [N m] (physics-spec-realism section 5.2)."""
+    return blk[8] * NMM_TO_NM + blk[9] * NMM_TO_NM
+
+
 MODEL = register(FrictionModel("skf", CODE, SKFCoefficients, block,
                                ("rolling", "sliding", "seal", "drag"), components,
-                               doc="SKF four-component model", label="SKF"))
+                               doc="SKF four-component model", label="SKF", load_independent=load_independent))
