@@ -36,7 +36,7 @@ import math
 
 from .friction.dispatch import friction_torque_sums
 from .friction.none import CODE as NO_FRICTION
-from .geometry import ball_load
+from .geometry import ball_load, ball_load_offset
 from .jit import inline_kernel
 from .layout import (
     AUX_QMAX_L,
@@ -80,6 +80,7 @@ from .layout import (
     P_UNBC_C,
     P_UNBC_M,
     P_UNBC_S,
+    P_WAV_OFF,
 )
 
 BLOCK = 8   # cases per block: one AVX-512 register of float64 (measured in pipelines/benchmarks/batch_bench.py)
@@ -96,9 +97,10 @@ A_SQC, A_SQS = 11, 12                  # sum Q cos t, sum Q sin t [N]
 A_SC, A_SS = 13, 14                    # sum cos t, sum sin t over all balls
 A_S4, A_S5 = 15, 16                    # sum Q^(4/3), sum Q^(5/3) (analytical friction)
 A_RFX, A_RFY, A_RFZ, A_RMX, A_RMY = 17, 18, 19, 20, 21   # rotor force sums over both bearings
+A_W = 26                                # waviness and ball-diameter terms of the current ball [m]
 A_S4C, A_S4S, A_S5C, A_S5S = 22, 23, 24, 25   # sum Q^(4/3) cos t, sin t, Q^(5/3) cos t, sin t ("split" sharing
                                               # of a model with per-ball torque terms; evaluated only then)
-N_ACC = 26
+N_ACC = 27
 WS_Y = WS_ACC + N_ACC             # state (N_STATE rows)
 WS_TMP = WS_Y + N_STATE           # RK stage state
 WS_K1 = WS_TMP + N_STATE          # RK stage derivatives k1 .. k4
@@ -115,7 +117,9 @@ WS_FLAGS = WS_SH + 8              # block-wide switches (same value in every lan
 F_UNBALANCE = 0                   # some lane of the block has an unbalance: evaluate the rotating forces
 F_SPLIT_POWER = 1                 # some lane shares per-ball Q^(4/3), Q^(5/3) torque terms ("split", analytical)
 F_SPLIT = 2                       # some lane uses "split" sharing
-N_FLAGS = 3
+F_WAVINESS = 3                    # some lane has waviness / ball-diameter terms
+F_SHAFT = 4                       # the shaft angle is needed (unbalance or inner-race waviness)
+N_FLAGS = 5
 N_WS = WS_FLAGS + N_FLAGS
 
 
@@ -134,10 +138,56 @@ def load_block(ws, P, c0):
     split = 0.0
     for c in range(BLOCK):
         split = max(split, 1.0 if ws[WS_P + P_SHARING, c] > 1.5 else 0.0)
+    wav = 0.0
     for c in range(BLOCK):
+        wav = max(wav, 1.0 if ws[WS_P + P_WAV_OFF, c] >= 0.0 else 0.0)
+    for c in range(BLOCK):
+        ws[WS_FLAGS + F_WAVINESS, c] = wav
+        ws[WS_FLAGS + F_SHAFT, c] = max(unb, wav)
         ws[WS_FLAGS + F_UNBALANCE, c] = unb
         ws[WS_FLAGS + F_SPLIT_POWER, c] = pw
         ws[WS_FLAGS + F_SPLIT, c] = split
+
+
+@inline_kernel
+def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj):
+    """w_i,j + w_o,j + dD_j [m] of ball ``j`` of bearing ``k`` for every lane into row ``A_W``
+    (physics-spec-realism section 2.2; block layout in :mod:`solver.waviness`): sums of
+    a_p Re(e^{ipx}) - b_p Im(e^{ipx}) by powers of e^{ix}, x = theta_j (outer race) and theta_j - Omega t
+    (inner race, shaft rows ``ph + SHAFT_ROWS``). A lane without waviness gets 0."""
+    for c in range(BLOCK):
+        w_off = ws[WS_P + P_WAV_OFF, c]
+        total = 0.0
+        if w_off >= 0.0:
+            base = (c0 + c) * nf + int(w_off)
+            p_li = int(FP[base])
+            p_lo = int(FP[base + 1])
+            p_ri = int(FP[base + 2])
+            p_ro = int(FP[base + 3])
+            if k == 0:
+                o_in, n_in = base + 4, p_li
+                o_out, n_out = base + 4 + 2 * p_li, p_lo
+            else:
+                o_in, n_in = base + 4 + 2 * (p_li + p_lo), p_ri
+                o_out, n_out = base + 4 + 2 * (p_li + p_lo + p_ri), p_ro
+            ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+            st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+            zr = ct
+            zi = st
+            for q in range(n_out):
+                total += FP[o_out + 2 * q] * zr - FP[o_out + 2 * q + 1] * zi
+                zr, zi = zr * ct - zi * st, zi * ct + zr * st
+            cs = ws[ph + SHAFT_ROWS, c]
+            sn = ws[ph + SHAFT_ROWS + 1, c]
+            xr = ct * cs + st * sn         # e^{i (theta_j - Omega t)}
+            xi = st * cs - ct * sn
+            zr = xr
+            zi = xi
+            for q in range(n_in):
+                total += FP[o_in + 2 * q] * zr - FP[o_in + 2 * q + 1] * zi
+                zr, zi = zr * xr - zi * xi, zi * xr + zr * xi
+            total += FP[base + 4 + 2 * (p_li + p_lo + p_ri + p_ro) + k * z + j]
+        ws[WS_ACC + A_W, c] = total
 
 
 @inline_kernel
@@ -161,34 +211,70 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
     for r in range(A_S4C, A_S5S + 1):
         for c in range(BLOCK):
             ws[acc + r, c] = 0.0
-    for j in range(cphi.shape[0]):
-        cpj = cphi[j]
-        spj = sphi[j]
-        for c in range(BLOCK):
-            a = ws[arow, c]
-            r_i = ws[WS_P + P_RI, c]
-            ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
-            st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
-            load, q13, ca, sa, delta = ball_load(ct, st, ws[acc + A_UX, c], ws[acc + A_UY, c], ws[acc + A_UZ, c],
-                                                 ws[y + 3, c], ws[y + 4, c], ws[WS_P + P_SR0, c],
-                                                 ws[WS_P + P_A0, c], r_i, ws[WS_P + P_KB, c], ws[WS_P + P_KB13, c])
-            fr = load * ca
-            fzj = -load * sa
-            ws[acc + A_FX, c] -= fr * ct
-            ws[acc + A_FY, c] -= fr * st
-            ws[acc + A_FZ, c] += fzj
-            ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
-            ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
-            ws[acc + A_TOTAL, c] += load
-            ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], load)
-            ws[acc + A_UNLOADED, c] += 1.0 if delta <= 0.0 else 0.0
-            ws[acc + A_SQC, c] += load * ct
-            ws[acc + A_SQS, c] += load * st
-            ws[acc + A_SC, c] += ct
-            ws[acc + A_SS, c] += st
-            w = load * q13
-            ws[acc + A_S4, c] += w
-            ws[acc + A_S5, c] += w * q13
+    wavy = ws[WS_FLAGS + F_WAVINESS, 0] > 0.0
+    if wavy:
+        # the contact loop with the waviness / ball-diameter terms (physics-spec-realism section 2); a copy
+        # of the loop below, which stays exactly the loop of a kernel without this option
+        for j in range(cphi.shape[0]):
+            cpj = cphi[j]
+            spj = sphi[j]
+            waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], cpj, spj)
+            for c in range(BLOCK):
+                a = ws[arow, c]
+                r_i = ws[WS_P + P_RI, c]
+                ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+                st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+                load, q13, ca, sa, delta = ball_load_offset(
+                    ct, st, ws[acc + A_UX, c], ws[acc + A_UY, c], ws[acc + A_UZ, c], ws[y + 3, c], ws[y + 4, c],
+                    ws[WS_P + P_SR0, c], ws[WS_P + P_A0, c], r_i, ws[WS_P + P_KB, c], ws[WS_P + P_KB13, c],
+                    ws[acc + A_W, c])
+                fr = load * ca
+                fzj = -load * sa
+                ws[acc + A_FX, c] -= fr * ct
+                ws[acc + A_FY, c] -= fr * st
+                ws[acc + A_FZ, c] += fzj
+                ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
+                ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
+                ws[acc + A_TOTAL, c] += load
+                ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], load)
+                ws[acc + A_UNLOADED, c] += 1.0 if delta <= 0.0 else 0.0
+                ws[acc + A_SQC, c] += load * ct
+                ws[acc + A_SQS, c] += load * st
+                ws[acc + A_SC, c] += ct
+                ws[acc + A_SS, c] += st
+                w = load * q13
+                ws[acc + A_S4, c] += w
+                ws[acc + A_S5, c] += w * q13
+    else:
+        for j in range(cphi.shape[0]):
+            cpj = cphi[j]
+            spj = sphi[j]
+            for c in range(BLOCK):
+                a = ws[arow, c]
+                r_i = ws[WS_P + P_RI, c]
+                ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+                st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+                load, q13, ca, sa, delta = ball_load(ct, st, ws[acc + A_UX, c], ws[acc + A_UY, c], ws[acc + A_UZ, c],
+                                                     ws[y + 3, c], ws[y + 4, c], ws[WS_P + P_SR0, c],
+                                                     ws[WS_P + P_A0, c], r_i, ws[WS_P + P_KB, c], ws[WS_P + P_KB13, c])
+                fr = load * ca
+                fzj = -load * sa
+                ws[acc + A_FX, c] -= fr * ct
+                ws[acc + A_FY, c] -= fr * st
+                ws[acc + A_FZ, c] += fzj
+                ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
+                ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
+                ws[acc + A_TOTAL, c] += load
+                ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], load)
+                ws[acc + A_UNLOADED, c] += 1.0 if delta <= 0.0 else 0.0
+                ws[acc + A_SQC, c] += load * ct
+                ws[acc + A_SQS, c] += load * st
+                ws[acc + A_SC, c] += ct
+                ws[acc + A_SS, c] += st
+                w = load * q13
+                ws[acc + A_S4, c] += w
+                ws[acc + A_S5, c] += w * q13
+
     if power_split:
         # per-ball power sums of "split" sharing for a model with per-ball torque terms: a second pass over
         # the balls (the same contact law), kept out of the loop above so that its code, and therefore
@@ -199,10 +285,15 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             for c in range(BLOCK):
                 ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
                 st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
-                load, q13, ca, sa, delta = ball_load(ct, st, ws[acc + A_UX, c], ws[acc + A_UY, c], ws[acc + A_UZ, c],
-                                                     ws[y + 3, c], ws[y + 4, c], ws[WS_P + P_SR0, c],
-                                                     ws[WS_P + P_A0, c], ws[WS_P + P_RI, c], ws[WS_P + P_KB, c],
-                                                     ws[WS_P + P_KB13, c])
+                extra = 0.0
+                if wavy:
+                    waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], cpj, spj)
+                    extra = ws[acc + A_W, c]
+                load, q13, ca, sa, delta = ball_load_offset(ct, st, ws[acc + A_UX, c], ws[acc + A_UY, c],
+                                                            ws[acc + A_UZ, c], ws[y + 3, c], ws[y + 4, c],
+                                                            ws[WS_P + P_SR0, c], ws[WS_P + P_A0, c],
+                                                            ws[WS_P + P_RI, c], ws[WS_P + P_KB, c],
+                                                            ws[WS_P + P_KB13, c], extra)
                 w4 = load * q13
                 w5 = w4 * q13
                 ws[acc + A_S4C, c] += w4 * ct

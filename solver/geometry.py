@@ -13,9 +13,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from .jit import inline_kernel
 
 from .hertz import ContactConstants, combined_stiffness, contact_constants, reduced_modulus
+from .jit import inline_kernel
 from .params import BearingGeometry, Material
 
 
@@ -105,6 +105,19 @@ def ball_load(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13):
     dist = math.sqrt(s_r * s_r + s_a * s_a)
     inv = 1.0 / dist
     delta = max(dist - a0, 0.0)
+    root = math.sqrt(delta)
+    return stiffness * delta * root, k13 * root, s_r * inv, s_a * inv, delta
+
+
+@inline_kernel
+def ball_load_offset(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13, extra):
+    """:func:`ball_load` with ``extra`` [m] added to the approach (waviness and ball-diameter terms,
+    physics-spec-realism section 2.2): delta = A - A0 + extra, contact angle unchanged."""
+    s_r = s_r0 + ux * c + uy * s
+    s_a = uz + r_i * (thx * s - thy * c)
+    dist = math.sqrt(s_r * s_r + s_a * s_a)
+    inv = 1.0 / dist
+    delta = max(dist - a0 + extra, 0.0)
     root = math.sqrt(delta)
     return stiffness * delta * root, k13 * root, s_r * inv, s_a * inv, delta
 

@@ -26,7 +26,7 @@ from numba import prange
 
 from .dynamics import (
     BLOCK,
-    F_UNBALANCE,
+    F_SHAFT,
     N_WS,
     SHAFT_ROWS,
     WS_AUX,
@@ -162,7 +162,7 @@ def run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_
             stats[c0 + c, b, ST_TORQUE_MAX] = -np.inf
             stats[c0 + c, b, ST_QMAX] = 0.0
             stats[c0 + c, b, ST_UNLOADED_SUM] = 0.0
-    shaft = ws[WS_FLAGS + F_UNBALANCE, 0] > 0.0     # rotating unbalance: advance the shaft angle too
+    shaft = ws[WS_FLAGS + F_SHAFT, 0] > 0.0     # unbalance or waviness: advance the shaft angle too
     for i in range(N_STATE):
         for c in range(BLOCK):
             ws[WS_Y + i, c] = y0[i, c0 + c]

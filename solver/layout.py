@@ -6,7 +6,8 @@ names index ``p`` in the scipy reference path (:mod:`solver.reference`), the qua
 the tests: nothing reads ``p`` by a bare number. :func:`pack` builds ``p`` from the frozen parameter
 objects; :data:`HEADER_SLOTS` lists the slots in index order and :func:`header` reads them by name.
 
-``p`` = header (N_HEADER,) | ball cos offsets (Z,) | ball sin offsets (Z,) | friction block;
+``p`` = header (N_HEADER,) | ball cos offsets (Z,) | ball sin offsets (Z,) | friction block (with the
+waviness block of :mod:`solver.waviness` at its end when that option is on);
 ``p[P_BALL_OFF]`` and ``p[P_FRIC_OFF]`` hold the offsets of the last two parts. A batched
 (structure-of-arrays) kernel indexes the same slot names per case.
 
@@ -67,7 +68,8 @@ P_UNBC_S = 36
 P_M_IND = 37       # load-independent friction torque per bearing, shared uniformly under "split" [N m] (section 5)
 P_SPLIT_A4 = 38    # "split": the model's own per-ball torque a4 Q_j^(4/3) + a5 Q_j^(5/3) [N m / N^(4/3), / N^(5/3)]
 P_SPLIT_A5 = 39    #    (analytical model; 0 for the models whose load-dependent part is shared by load)
-N_HEADER = 40
+P_WAV_OFF = 40     # offset of the waviness block (solver.waviness) inside the case's friction block, -1: none
+N_HEADER = 41
 
 # slot names in index order (every P_* constant above; checked contiguous at import)
 HEADER_SLOTS = tuple(name for name, _ in sorted(((n, v) for n, v in globals().items() if n.startswith("P_")),
@@ -113,7 +115,10 @@ def pack(system, operating, bc: BearingConstants, friction_code: int, sharing: s
     z = system.bearing.n_balls
     rotor, housing = system.rotor, system.housing
     omega = operating.omega
-    p = np.zeros(N_HEADER + 2 * z + friction_block.size)
+    from .waviness import block as waviness_block
+
+    wav = waviness_block(system.realism.waviness, z)
+    p = np.zeros(N_HEADER + 2 * z + friction_block.size + wav.size)
     p[P_Z] = z
     p[P_KB] = bc.stiffness
     p[P_KB13] = np.cbrt(bc.stiffness)
@@ -161,7 +166,9 @@ def pack(system, operating, bc: BearingConstants, friction_code: int, sharing: s
     p[N_HEADER + z:N_HEADER + 2 * z] = np.sin(phi)
     off = N_HEADER + 2 * z
     p[P_FRIC_OFF] = off
-    p[off:] = friction_block
+    p[off:off + friction_block.size] = friction_block
+    p[P_WAV_OFF] = friction_block.size if wav.size else -1.0
+    p[off + friction_block.size:] = wav
     return p
 
 

@@ -203,6 +203,57 @@ class Unbalance(_Validated):
         return self.static
 
 
+WAVINESS_BEARINGS = ("both", "left", "right")
+
+
+@dataclass(frozen=True)
+class Waviness(_Validated):
+    """Race waviness and ball-diameter variation (physics-spec-realism section 2). Off by default.
+
+    Generated set (sweepable scalars): on the inner and outer race of ``bearings``, orders
+    ``order_min`` .. ``order_max`` with radius amplitude A_p = ``race_amplitude`` x 2 / p (falling with
+    order as measured spectra do), phases and ball-diameter deviations (uniform in +-``ball_diameter_max``)
+    drawn with the spec's seeded recipe (section 2.2, :mod:`solver.waviness`).
+    Explicit components (strings, also sweepable): per bearing and race ``"p:A:phi; ..."`` (order, radius
+    amplitude [m], phase [rad]); per bearing ball-diameter deviations ``"j:dD; ..."`` (ball 1 .. Z, [m]).
+    Every amplitude is multiplied by ``amplitude_scale``. Ball waviness (spin-frequency orders) is not
+    implemented yet.
+    """
+
+    _prefix = "realism.waviness."
+    race_amplitude: float = param(0.0, "m", 0, 1e-4, doc="generated set: amplitude at order 2 (spec 2.4: "
+                                                         "0.05 .. 1 um for orders 2-10); 0 = none")
+    order_min: int = param(2, "-", 1, 64, doc="generated set: lowest order")
+    order_max: int = param(10, "-", 1, 64, doc="generated set: highest order")
+    bearings: str = param("both", "", choices=WAVINESS_BEARINGS, doc="generated set: which bearings")
+    ball_diameter_max: float = param(0.0, "m", 0, 1e-4, doc="generated ball-diameter deviations uniform in "
+                                                            "+-this (ISO 3290-1 G10 lot: 0.25 um)")
+    seed: int = param(2024, "-", 0, 2 ** 32 - 1, doc="seed of the phase / diameter recipe (spec 2.2)")
+    amplitude_scale: float = param(1.0, "-", 0, 1e3, doc="multiplies every waviness amplitude and deviation")
+    left_inner: str = field(default="", metadata=dict(doc="explicit 'p:A:phi; ...' [-, m, rad], left inner race"))
+    left_outer: str = field(default="", metadata=dict(doc="explicit 'p:A:phi; ...', left outer race"))
+    right_inner: str = field(default="", metadata=dict(doc="explicit 'p:A:phi; ...', right inner race"))
+    right_outer: str = field(default="", metadata=dict(doc="explicit 'p:A:phi; ...', right outer race"))
+    left_ball_diameters: str = field(default="", metadata=dict(doc="explicit 'j:dD; ...' [-, m], left bearing"))
+    right_ball_diameters: str = field(default="", metadata=dict(doc="explicit 'j:dD; ...' [-, m], right bearing"))
+
+    def _check(self) -> None:
+        if self.order_max < self.order_min:
+            raise ParameterError(f"realism.waviness.order_max = {self.order_max} must be >= order_min = "
+                                 f"{self.order_min}")
+        from .waviness import parse_balls, parse_race
+        for name in ("left_inner", "left_outer", "right_inner", "right_outer"):
+            parse_race(getattr(self, name), f"realism.waviness.{name}")
+        for name in ("left_ball_diameters", "right_ball_diameters"):
+            parse_balls(getattr(self, name), f"realism.waviness.{name}")
+
+    @property
+    def active(self) -> bool:
+        explicit = any(getattr(self, n) for n in ("left_inner", "left_outer", "right_inner", "right_outer",
+                                                   "left_ball_diameters", "right_ball_diameters"))
+        return self.amplitude_scale > 0 and (self.race_amplitude > 0 or self.ball_diameter_max > 0 or explicit)
+
+
 @dataclass(frozen=True)
 class Realism(_Validated):
     """Switchable physics of a real machine (issue 10, physics-spec-realism.md). Every default is "off":
@@ -214,6 +265,7 @@ class Realism(_Validated):
 
     _prefix = "realism."
     unbalance: Unbalance = field(default_factory=Unbalance)
+    waviness: Waviness = field(default_factory=Waviness)
     friction_sharing: str = param("spec", "", choices=FRICTION_SHARING_OVERRIDES,
                                   doc="'spec': the friction spec's own sharing; else overrides it "
                                       "(physics-spec-realism section 5)")

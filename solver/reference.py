@@ -60,6 +60,7 @@ from .layout import (
     P_UNBC_C,
     P_UNBC_M,
     P_UNBC_S,
+    P_WAV_OFF,
     P_Z,
 )
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
@@ -102,6 +103,24 @@ def unbalance_moment(t: float, p: np.ndarray) -> np.ndarray:
     return np.array([-p[P_UNB_A] * f[1] - m * np.sin(phi_c), p[P_UNB_A] * f[0] + m * np.cos(phi_c)])
 
 
+def waviness_numpy(p: np.ndarray, bearing: int, theta: np.ndarray, t: float) -> np.ndarray:
+    """w_i,j + w_o,j + dD_j [m] of the balls at angles ``theta`` (Z,) of ``bearing`` at time ``t``
+    (physics-spec-realism 2.2), read from the waviness block of ``p`` and summed with cosines."""
+    if p[P_WAV_OFF] < 0:
+        return np.zeros_like(theta)
+    base = int(p[P_FRIC_OFF] + p[P_WAV_OFF])
+    orders = p[base:base + 4].astype(int)
+    starts = base + 4 + 2 * np.r_[0, np.cumsum(orders)]
+    shaft = p[P_OMEGA] * t
+    w = p[starts[4] + bearing * theta.size:starts[4] + (bearing + 1) * theta.size].copy()
+    for race, x in ((0, theta - shaft), (1, theta)):
+        i = 2 * bearing + race
+        ab = p[starts[i]:starts[i] + 2 * orders[i]].reshape(-1, 2)
+        for q, (a, b) in enumerate(ab, start=1):
+            w += np.hypot(a, b) * np.cos(q * x + np.arctan2(b, a))
+    return w
+
+
 def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
     """dy/dt (22,) and per-bearing (torque [N m], max ball load [N], unloaded balls) at (t, y)."""
     z = int(p[P_Z])
@@ -123,7 +142,7 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
         s_r = p[P_SR0] + u[0] * c + u[1] * s
         s_a = u[2] + p[P_RI] * (thx * s - thy * c)
         dist = np.hypot(s_r, s_a)
-        q = p[P_KB] * np.clip(dist - p[P_A0], 0.0, None) ** 1.5
+        q = p[P_KB] * np.clip(dist - p[P_A0] + waviness_numpy(p, k, theta, t), 0.0, None) ** 1.5
         cos_a, sin_a = s_r / dist, s_a / dist
         f = np.stack([-q * cos_a * c, -q * cos_a * s, -q * sin_a])         # (3, Z) on the inner ring
         arm = np.stack([p[P_RI] * c, p[P_RI] * s, np.full(z, a)])         # (3, Z) from the COG
