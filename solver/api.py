@@ -14,7 +14,13 @@ from .signals import amplitude_spectrum, line_at, peak_to_peak, rms
 
 # Bump when a change alters any simulated number (tests/golden.json holds the numbers of this version).
 # 1.1.0: friction-torque mean and std by Welford's update (the std was E[M^2] - mean^2, which cancelled).
-SOLVER_VERSION = "1.1.0"
+# 1.2.0: one batched kernel (issue 11): start state by the batched Newton of solver.start_state instead
+#        of Levenberg-Marquardt + polish, cage phase by rotation, ball sums in ball order per case,
+#        Palmgren/SKF powers and sine by solver.vmath; changes at the rounding level (golden cases:
+#        RMS <= 2e-11, PTP <= 3e-10, torques <= 1e-15 relative).
+SOLVER_VERSION = "1.2.0"
+
+SUMMARY_CASES = 8   # cases whose spectra and statistics are computed together (memory, not numbers)
 
 
 @dataclass(frozen=True)
@@ -113,12 +119,22 @@ def summarise_batch(channels: np.ndarray, stats: np.ndarray, states: np.ndarray 
     (B, 22, N) or None; ``systems``, ``operatings``, ``bcs`` one per case; ``wall`` [s] per case.
     """
     n_w = channels.shape[2]
-    freqs, spec_all = amplitude_spectrum(channels, settings.dt, settings.f_max)     # (B, C, M)
-    rms_all, ptp_all = rms(channels), peak_to_peak(channels)                       # (B, C)
+    # spectra and statistics over the batch, SUMMARY_CASES cases at a time (row by row the same numbers;
+    # the temporaries stay small instead of several times the batch's channel memory)
+    parts = [(amplitude_spectrum(channels[k:k + SUMMARY_CASES], settings.dt, settings.f_max),
+              rms(channels[k:k + SUMMARY_CASES]), peak_to_peak(channels[k:k + SUMMARY_CASES]))
+             for k in range(0, channels.shape[0], SUMMARY_CASES)]
+    freqs = parts[0][0][0]
+    spec_all = np.concatenate([sp for (_, sp), _, _ in parts])                   # (B, C, M)
+    rms_all = np.concatenate([r for _, r, _ in parts])                            # (B, C)
+    ptp_all = np.concatenate([q for _, _, q in parts])
     i_pk = np.argmax(spec_all[:, :, 1:], axis=2) + 1                               # largest bin above DC
     a_pk = np.take_along_axis(spec_all, i_pk[:, :, None], axis=2)[:, :, 0]
     f_shaft = np.array([op.speed_rpm / 60.0 for op in operatings])[:, None]        # (B, 1)
-    a_1x, phi_1x = line_at(channels, settings.dt, settings.n_settle * settings.dt, f_shaft)   # (B, C)
+    lines = [line_at(channels[k:k + SUMMARY_CASES], settings.dt, settings.n_settle * settings.dt,
+                     f_shaft[k:k + SUMMARY_CASES]) for k in range(0, channels.shape[0], SUMMARY_CASES)]
+    a_1x = np.concatenate([a for a, _ in lines])                                   # (B, C) 1x line
+    phi_1x = np.concatenate([ph for _, ph in lines])
     mean = stats[:, :, ST_TORQUE_MEAN]                                             # (B, 2)
     std = np.sqrt(stats[:, :, ST_TORQUE_M2] / n_w)
     ripple = stats[:, :, ST_TORQUE_MAX] - stats[:, :, ST_TORQUE_MIN]
