@@ -2,11 +2,21 @@
 
 from __future__ import annotations
 
-from .errors import UnknownNameError
 import dataclasses
 
-from .params import (BearingGeometry, Housing, Lubricant, Material, Realism, Rotor, RotorBearingSystem,
-                     SimulationSettings, Unbalance, Waviness)
+from .errors import UnknownNameError
+from .params import (
+    BearingGeometry,
+    Housing,
+    Lubricant,
+    Material,
+    Realism,
+    Rotor,
+    RotorBearingSystem,
+    SimulationSettings,
+    Unbalance,
+    Waviness,
+)
 
 
 def liu2021() -> RotorBearingSystem:

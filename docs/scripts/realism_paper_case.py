@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import sys
 
-import numpy as np
-
 from solver import OperatingPoint, fast_settings, parameter_set, simulate_batch
 
 CASES = {"F = (50, 50, 50) N": OperatingPoint(speed_rpm=3000, force_x=50, force_y=50, force_z=50),
@@ -37,9 +35,8 @@ def main(friction: str = "none") -> None:
     for (label, s), r in zip(runs, res):
         sc = r.scalars
         cells = [f"{sc[f'rms_{c}']:.3g} / {sc[f'ptp_{c}']:.3g}" for c in CHANNELS]
-        print(f"| {label} | {s} | " + " | ".join(cells) + f" | {sc['line1x_amp_theta_x_ddot']:.3g} | "
-              f"{lines(r.frequencies, r.spectra['theta_x_ddot'])} | {lines(r.frequencies, r.spectra['theta_y_ddot'])} |")
-    _ = np
+        lx, ly = lines(r.frequencies, r.spectra["theta_x_ddot"]), lines(r.frequencies, r.spectra["theta_y_ddot"])
+        print(f"| {label} | {s} | " + " | ".join(cells) + f" | {sc['line1x_amp_theta_x_ddot']:.3g} | {lx} | {ly} |")
 
 
 if __name__ == "__main__":

@@ -21,7 +21,8 @@ def variants() -> dict:
     base = liu2021()
     return {
         "all off (liu2021)": base,
-        "unbalance G2.5": dataclasses.replace(base, realism=dataclasses.replace(base.realism, unbalance=real.unbalance)),
+        "unbalance G2.5": dataclasses.replace(base, realism=dataclasses.replace(base.realism,
+                                                                              unbalance=real.unbalance)),
         "waviness + ball diameters": dataclasses.replace(base, realism=dataclasses.replace(base.realism,
                                                                                         waviness=real.waviness)),
         "split sharing": replace_path(base, {"realism.friction_sharing": "split"}),
