@@ -63,30 +63,37 @@ class Claim:
 
 # --------------------------------------------------------------------------- running the studies
 
-def study_sweep(name: str, preset: str):
-    """The shipped sweep ``name`` (paper_speed or paper_load) with the settings ``preset``."""
+def study_sweep(name: str, preset: str, parameter_set: str = "liu2021"):
+    """The shipped sweep ``name`` (paper_speed or paper_load) with the settings ``preset``, on the named
+    ``parameter_set`` (``liu2021``, or e.g. ``liu2021_realistic`` of physics-spec-realism section 7)."""
     import rbs_data
+    import solver
     if preset not in PRESETS:
         raise ValueError(f"preset = {preset!r} is not allowed; expected one of {', '.join(PRESETS)}")
+    solver.parameter_set(parameter_set)        # an unknown name fails here, listing the known sets
     d = rbs_data.load_sweep(name).to_dict()
     d["settings"] = {"preset": preset}
-    d["name"] = f"{name}-{preset}"
+    d["name"] = f"{name}-{preset}" if parameter_set == "liu2021" else f"{name}-{preset}-{parameter_set}"
+    d["parameter_set"] = parameter_set
     return rbs_data.SweepDefinition.from_dict(d, source=f"{name} with preset {preset}")
 
 
-def run_case(preset: str) -> dict:
+def run_case(preset: str, parameter_set: str = "liu2021") -> dict:
     """The paper's case (3000 r/min, 50 N) with time signals, {friction model: SimulationResult}."""
     import solver
     settings = solver.settings_preset(preset, store_signals=True)
-    system, op = solver.liu2021(), solver.OperatingPoint(**CASE)
+    system, op = solver.parameter_set(parameter_set), solver.OperatingPoint(**CASE)
     return {m: solver.simulate(system, op, friction=m, settings=settings) for m in MODELS}
 
 
 def reproduce_paper(out_dir: "str | Path" = "rbs_outputs/paper", preset: str = "fast", *, workers: int | None = None,
                     scheduler: str | None = None, dask_workers: int | None = None, progress: bool = True,
-                    tracking_uri: str | None = None, track: bool = False, workdir: "str | Path | None" = None) -> dict:
+                    tracking_uri: str | None = None, track: bool = False, workdir: "str | Path | None" = None,
+                    parameter_set: str = "liu2021") -> dict:
     """Run the three studies, write figure2..5 PNGs, ``summary.md`` and ``claims.json`` into ``out_dir``.
-    With ``track`` the run is logged to MLflow (experiment ``rbs-paper``). Returns a JSON-able summary."""
+    With ``track`` the run is logged to MLflow (experiment ``rbs-paper``). Returns a JSON-able summary.
+    ``parameter_set``: the named set the studies run on (``liu2021_realistic``: the realism options of
+    physics-spec-realism section 7; its summary says which claims that version supports)."""
     import rbs_data
 
     from .dataset_plots import plot_response
@@ -96,7 +103,8 @@ def reproduce_paper(out_dir: "str | Path" = "rbs_outputs/paper", preset: str = "
         raise ValueError(f"preset = {preset!r} is not allowed; expected one of {', '.join(PRESETS)}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    sweeps = {"speed": study_sweep("paper_speed", preset), "load": study_sweep("paper_load", preset)}
+    sweeps = {"speed": study_sweep("paper_speed", preset, parameter_set),
+              "load": study_sweep("paper_load", preset, parameter_set)}
     data = {}
     for key, sweep in sweeps.items():
         path = out / "data" / sweep.name
@@ -106,19 +114,19 @@ def reproduce_paper(out_dir: "str | Path" = "rbs_outputs/paper", preset: str = "
         if len(data[key]) < sweep.n_cases():
             raise ValueError(f"{len(data[key])} of the {sweep.n_cases()} cases of {sweep.name} succeeded; see "
                              f"`rbs dataset info {path}`")
-    case = run_case(preset)
+    case = run_case(preset, parameter_set)
     figures = {"figure2_time_signals.png": plot_time_signals(case, out / "figure2_time_signals.png"),
                "figure3_spectra.png": plot_spectra(case, out / "figure3_spectra.png"),
                "figure4_speed.png": plot_response(data["speed"], "operating.speed_rpm", out / "figure4_speed.png"),
                "figure5_load.png": plot_response(data["load"], "operating.force_x", out / "figure5_load.png")}
     claims = evaluate_claims(case, data["speed"].frame, data["load"].frame)
-    summary = {"preset": preset, "claims": [c.to_dict() for c in claims],
+    summary = {"preset": preset, "parameter_set": parameter_set, "claims": [c.to_dict() for c in claims],
                "n_agree": sum(c.held == c.total for c in claims), "n_claims": len(claims),
                "case": {m: {s: r.scalars[s] for s in STATS + ("peak_freq_theta_x_ddot", "f_bpfo")}
                         for m, r in case.items()},
                "figures": {k: str(v) for k, v in figures.items()}}
     (out / "claims.json").write_text(json.dumps(summary, indent=1))
-    (out / "summary.md").write_text(render_summary(claims, case, preset, sweeps))
+    (out / "summary.md").write_text(render_summary(claims, case, preset, sweeps, parameter_set))
     if track:
         _track(out, summary, preset, tracking_uri, workdir)
     return summary
@@ -352,11 +360,26 @@ def _growing(cid, fig, text, tables, labels) -> Claim:
 
 # --------------------------------------------------------------------------- the summary
 
-def render_summary(claims: Sequence[Claim], case: dict, preset: str, sweeps: dict) -> str:
+REALISTIC_NOTE = (
+    "Parameter set `{name}`: the ideal model plus the physics of a real machine (physics-spec-realism.md section "
+    "7: G2.5 unbalance, race waviness of orders 2-10 and ball-diameter variation, 'split' friction sharing). Its "
+    "theta RMS at the paper's case is {rms:.2g} rad/s^2, the order of the paper's few rad/s^2, set by the waviness "
+    "lines (153.8 Hz on the tilting mode, 196.2, 246.2, 296.2 Hz) rather than by the varying compliance. Under "
+    "'split' sharing the load-independent friction torque is a pure torque, so Palmgren's and the analytical "
+    "model's large drag terms no longer push the rotor sideways: the friction models then differ mainly through "
+    "SKF's load-dependent part, and the paper's claims that friction changes the amplitudes are claims about "
+    "'load' sharing (the default of `liu2021`).")
+
+
+def render_summary(claims: Sequence[Claim], case: dict, preset: str, sweeps: dict,
+                   parameter_set: str = "liu2021") -> str:
     """``summary.md``: the claims table with verdicts, the figures and what this model is and is not."""
     n_agree = sum(c.held == c.total for c in claims)
     sc = {m: r.scalars for m, r in case.items()}
-    lines = ["# LIU (2021), section 3, reproduced with this model", "",
+    title = "# LIU (2021), section 3, reproduced with this model"
+    if parameter_set != "liu2021":
+        title += f" (parameter set `{parameter_set}`)"
+    lines = [title, "",
              f"Settings preset `{preset}`; case study at 3000 r/min, F_x = F_y = F_z = 50 N (20 N preload); speed "
              f"study `{sweeps['speed'].name}` ({sweeps['speed'].n_cases()} cases), load study "
              f"`{sweeps['load'].name}` ({sweeps['load'].n_cases()} cases). Orderings \"as follows: A, B, C, D\" are read "
@@ -369,6 +392,10 @@ def render_summary(claims: Sequence[Claim], case: dict, preset: str, sweeps: dic
              "1e-2–1e-1 rad/s²). The differences between the friction models are then differences of a very small "
              "response, and rankings hang on fractions of a percent: they are reported as measured, not tuned.", "",
              "| # | figure | the paper says | this model shows | verdict |", "|---|---|---|---|---|"]
+    if parameter_set != "liu2021":
+        # the ideal model's explanation of the size of the response does not apply to the realistic set
+        lines[4] = (f"**{n_agree} of {len(claims)} claims agree fully.** "
+                    + REALISTIC_NOTE.format(name=parameter_set, rms=sc["none"][STATS[0]]))
     for i, c in enumerate(claims, 1):
         v = c.verdict if c.verdict != "agrees" else "**agrees**"
         lines.append(f"| {i} | {c.figure} | {c.paper} | {c.measured} | {v} |")
