@@ -40,10 +40,44 @@ from solver.friction.none import CODE as NO_FRICTION
 from solver.geometry import ball_contacts
 from solver.integrate import ST_QMAX, ST_TORQUE_MAX, ST_TORQUE_MIN, ST_UNLOADED_SUM, accumulate_torque
 from solver.jit import inline_kernel, kernel
-from solver.layout import (AUX_QMAX_L, AUX_TORQUE_L, AUX_UNLOADED_L, N_AUX, N_DOF, N_STATE, P_A0, P_AF, P_AL, P_AR,
-                           P_BALL_OFF, P_CB, P_CH, P_FRIC_CODE, P_FRIC_OFF, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_IT,
-                           P_IZ, P_KB, P_KB13, P_KH, P_MH, P_MR, P_OMEGA, P_OMEGA_C, P_RC, P_RI, P_SHARING, P_SR0,
-                           P_THETA0, P_Z)
+from solver.layout import (
+    AUX_QMAX_L,
+    AUX_TORQUE_L,
+    AUX_UNLOADED_L,
+    N_AUX,
+    N_DOF,
+    N_STATE,
+    P_A0,
+    P_AF,
+    P_AL,
+    P_AR,
+    P_BALL_OFF,
+    P_CB,
+    P_CH,
+    P_FRIC_CODE,
+    P_FRIC_OFF,
+    P_FX,
+    P_FY,
+    P_FZ,
+    P_GX,
+    P_GY,
+    P_GZ,
+    P_IT,
+    P_IZ,
+    P_KB,
+    P_KB13,
+    P_KH,
+    P_MH,
+    P_MR,
+    P_OMEGA,
+    P_OMEGA_C,
+    P_RC,
+    P_RI,
+    P_SHARING,
+    P_SR0,
+    P_THETA0,
+    P_Z,
+)
 
 BATCH_SIZES = (1, 8, 32, 128, 512)
 
@@ -242,6 +276,7 @@ def kernel_part(steps: int, repeats: int, models=None) -> dict:
     """Per model and B: best-of-``repeats`` of the scalar baseline (8 cases), the batched kernel on 1
     and on 2 threads, timed in turn within each repeat (so that a change of machine load hits all three)."""
     import numba
+
     import solver
     from solver.batch import integrate_batch
     dt = solver.parameter_sets.FAST_DT
@@ -284,11 +319,10 @@ def overhead_part(n_cases: int, repeats: int) -> dict:
     cases = [c for m in models for c in _cases(m, n_cases // len(models))]
     solver.simulate_batch(cases[:8], solver.SimulationSettings(dt=5e-5, t_end=0.01, t_settle=0.0))
     total = _best(lambda: solver.simulate_batch(cases, settings), repeats)
-    kern = 0.0
-    for m in models:
-        sub = [c for c in cases if c[2] == m]
-        batch, y0, _ = _packed(sub, settings)
-        kern += _best(lambda bt=batch, y=y0: integrate_batch(bt, y, settings), repeats)
+    # the same cases as one packed batch (simulate_batch packs them so: one ball count, sorted by model),
+    # with the channel buffer warm as in simulate_batch's steady state
+    batch, y0, _ = _packed(sorted(cases, key=lambda c: solver.get_model(c[2]).code), settings)
+    kern = _best(lambda: integrate_batch(batch, y0, settings, reuse=True), repeats)
     res = {"cases": len(cases), "total_s": total, "kernel_s": kern, "overhead_fraction": total / kern - 1.0,
            "per_case_total_ms": 1e3 * total / len(cases), "per_case_kernel_ms": 1e3 * kern / len(cases)}
     print(f"overhead: {len(cases)} fast cases, simulate_batch {total:.2f} s, kernel {kern:.2f} s -> "
@@ -299,6 +333,7 @@ def overhead_part(n_cases: int, repeats: int) -> dict:
 
 def paper_part(repeats: int, models=None) -> dict:
     import numba
+
     import solver
     from solver.batch import integrate_batch
     from solver.dynamics import BLOCK
