@@ -73,7 +73,8 @@ def prepare(system: RotorBearingSystem, operating: OperatingPoint, friction, set
     """Pack one case (raises ParameterError / UnknownNameError for an invalid one)."""
     spec = as_spec(friction)
     bc = bearing_constants(system.bearing, system.material)
-    sharing = spec.sharing if system.realism.friction_sharing == "spec" else system.realism.friction_sharing
+    override = system.realism.friction_sharing_name
+    sharing = spec.sharing if override == "spec" else override
     block = spec.block(system, bc, operating.speed_rpm)
     p = pack(system, operating, bc, spec.registered.code, sharing, block, settings.cage_angle0,
              spec.load_independent_torque(block), spec.split_powers(block))

@@ -307,13 +307,12 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
         for j in range(cphi.shape[0]):
             cpj = cphi[j]
             spj = sphi[j]
+            if wavy:
+                waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], cpj, spj)
             for c in range(BLOCK):
                 ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
                 st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
-                extra = 0.0
-                if wavy:
-                    waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], cpj, spj)
-                    extra = ws[acc + A_W, c]
+                extra = ws[acc + A_W, c] if wavy else 0.0
                 load, q13, ca, sa, delta = ball_load_offset(ct, st, ws[acc + A_UX, c], ws[acc + A_UY, c],
                                                             ws[acc + A_UZ, c], ws[y + 3, c], ws[y + 4, c],
                                                             ws[WS_P + P_SR0, c], ws[WS_P + P_A0, c],

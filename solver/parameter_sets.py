@@ -61,7 +61,7 @@ def liu2021_realistic() -> RotorBearingSystem:
     * ball diameters: deviations uniform in +-0.25 um, seeded - ISO 3290-1 grade G10 lot diameter
       variation 0.5 um; no ball waviness (balls are much rounder than rings);
     * seed 2024, drawn with the recipe of the addendum's section 2.2;
-    * friction sharing "split" (addendum section 5).
+    * friction sharing "split" (addendum section 5; ``realism.friction_sharing = 3``).
 
     NOT yet included (not implemented on this branch; the set's numbers will change when they land):
     the ball centrifugal force with per-ball equilibrium (section 3, rho_b = 7850 kg/m^3; Jones 1960) and
@@ -70,9 +70,9 @@ def liu2021_realistic() -> RotorBearingSystem:
     """
     return dataclasses.replace(liu2021(), realism=Realism(
         unbalance=Unbalance(grade=2.5, plane=0.0, phase=0.0),
-        waviness=Waviness(race_amplitude=0.2e-6, order_min=2, order_max=10, bearings="both",
+        waviness=Waviness(race_amplitude=0.2e-6, order_min=2, order_max=10, bearings=0,
                           ball_diameter_max=0.25e-6, seed=2024),
-        friction_sharing="split"))
+        friction_sharing=3))
 
 
 PARAMETER_SETS = {"liu2021": liu2021, "liu2021_realistic": liu2021_realistic}

@@ -31,6 +31,12 @@ def param(default: Any, unit: str, lo: float = -INF, hi: float = INF, *,
                                                 hi_open=hi_open, doc=doc, choices=choices))
 
 
+def text_param(default: str, doc: str = ""):
+    """A free-text dataclass field (parsed and checked by its class's ``_check``), unit ``""``."""
+    return field(default=default, metadata=dict(unit="", lo=-INF, hi=INF, lo_open=False, hi_open=False, doc=doc,
+                                                choices=None, text=True))
+
+
 def _range_text(md: Mapping[str, Any]) -> str:
     if md.get("choices"):
         return "one of " + ", ".join(repr(c) for c in md["choices"])
@@ -49,6 +55,10 @@ def validate(obj: Any, prefix: str = "") -> None:
             continue
         value = getattr(obj, f.name)
         name = f"{prefix}{f.name}"
+        if md.get("text"):
+            if not isinstance(value, str):
+                raise ParameterError(f"{name} = {value!r} must be a string")
+            continue
         if md.get("choices"):
             if value not in md["choices"]:
                 raise ParameterError(f"{name} = {value!r} is not allowed; expected {_range_text(md)}")
@@ -203,7 +213,7 @@ class Unbalance(_Validated):
         return self.static
 
 
-WAVINESS_BEARINGS = ("both", "left", "right")
+WAVINESS_BEARINGS = ("both", "left", "right")   # names of realism.waviness.bearings = 0, 1, 2
 
 
 @dataclass(frozen=True)
@@ -216,7 +226,8 @@ class Waviness(_Validated):
     drawn with the spec's seeded recipe (section 2.2, :mod:`solver.waviness`).
     Explicit components (strings, also sweepable): per bearing and race ``"p:A:phi; ..."`` (order, radius
     amplitude [m], phase [rad]); per bearing ball-diameter deviations ``"j:dD; ..."`` (ball 1 .. Z, [m]).
-    Every amplitude is multiplied by ``amplitude_scale``. Ball waviness (spin-frequency orders) is not
+    Every amplitude is multiplied by ``amplitude_scale``. The explicit lists are free text: they are
+    not dataset inputs (:func:`flatten` leaves them out; :func:`replace_path` sets them). Ball waviness (spin-frequency orders) is not
     implemented yet.
     """
 
@@ -225,17 +236,18 @@ class Waviness(_Validated):
                                                          "0.05 .. 1 um for orders 2-10); 0 = none")
     order_min: int = param(2, "-", 1, 64, doc="generated set: lowest order")
     order_max: int = param(10, "-", 1, 64, doc="generated set: highest order")
-    bearings: str = param("both", "", choices=WAVINESS_BEARINGS, doc="generated set: which bearings")
+    bearings: int = param(0, "-", 0, 2, doc="generated set: which bearings, 0 both, 1 left, 2 right "
+                                            "(a number so that datasets can hold it)")
     ball_diameter_max: float = param(0.0, "m", 0, 1e-4, doc="generated ball-diameter deviations uniform in "
                                                             "+-this (ISO 3290-1 G10 lot: 0.25 um)")
     seed: int = param(2024, "-", 0, 2 ** 32 - 1, doc="seed of the phase / diameter recipe (spec 2.2)")
     amplitude_scale: float = param(1.0, "-", 0, 1e3, doc="multiplies every waviness amplitude and deviation")
-    left_inner: str = field(default="", metadata=dict(doc="explicit 'p:A:phi; ...' [-, m, rad], left inner race"))
-    left_outer: str = field(default="", metadata=dict(doc="explicit 'p:A:phi; ...', left outer race"))
-    right_inner: str = field(default="", metadata=dict(doc="explicit 'p:A:phi; ...', right inner race"))
-    right_outer: str = field(default="", metadata=dict(doc="explicit 'p:A:phi; ...', right outer race"))
-    left_ball_diameters: str = field(default="", metadata=dict(doc="explicit 'j:dD; ...' [-, m], left bearing"))
-    right_ball_diameters: str = field(default="", metadata=dict(doc="explicit 'j:dD; ...' [-, m], right bearing"))
+    left_inner: str = text_param("", doc="explicit 'p:A:phi; ...' [-, m, rad], left inner race")
+    left_outer: str = text_param("", doc="explicit 'p:A:phi; ...', left outer race")
+    right_inner: str = text_param("", doc="explicit 'p:A:phi; ...', right inner race")
+    right_outer: str = text_param("", doc="explicit 'p:A:phi; ...', right outer race")
+    left_ball_diameters: str = text_param("", doc="explicit 'j:dD; ...' [-, m], left bearing")
+    right_ball_diameters: str = text_param("", doc="explicit 'j:dD; ...' [-, m], right bearing")
 
     def _check(self) -> None:
         if self.order_max < self.order_min:
@@ -259,16 +271,21 @@ class Realism(_Validated):
     """Switchable physics of a real machine (issue 10, physics-spec-realism.md). Every default is "off":
     with it the model is exactly the ideal one of physics-spec.md (bit for bit).
 
-    ``friction_sharing``: "spec" keeps the :class:`~solver.friction.FrictionSpec`'s sharing; "load",
-    "uniform" or "split" (spec section 5) override it, so that a sweep can vary it by dotted name.
+    ``friction_sharing``: 0 keeps the :class:`~solver.friction.FrictionSpec`'s sharing; 1 "load",
+    2 "uniform" or 3 "split" (spec section 5) override it, so that a sweep can vary it by dotted name.
     """
 
     _prefix = "realism."
     unbalance: Unbalance = field(default_factory=Unbalance)
     waviness: Waviness = field(default_factory=Waviness)
-    friction_sharing: str = param("spec", "", choices=FRICTION_SHARING_OVERRIDES,
-                                  doc="'spec': the friction spec's own sharing; else overrides it "
-                                      "(physics-spec-realism section 5)")
+    friction_sharing: int = param(0, "-", 0, 3, doc="0: the friction spec's own sharing; 1 'load', 2 'uniform', "
+                                                    "3 'split' override it (physics-spec-realism section 5; a "
+                                                    "number so that datasets can hold it)")
+
+    @property
+    def friction_sharing_name(self) -> str:
+        """``friction_sharing`` as its name: 'spec', 'load', 'uniform' or 'split'."""
+        return FRICTION_SHARING_OVERRIDES[int(self.friction_sharing)]
 
 
 @dataclass(frozen=True)
@@ -355,15 +372,16 @@ def _is_param_dataclass(value: Any) -> bool:
     return dataclasses.is_dataclass(value) and not isinstance(value, type)
 
 
-def flatten(obj: Any, prefix: str = "") -> dict[str, Any]:
-    """All scalar fields of a (nested) parameter object by dotted path."""
+def flatten(obj: Any, prefix: str = "", include_text: bool = False) -> dict[str, Any]:
+    """All scalar fields of a (nested) parameter object by dotted path (numbers, and strings with choices).
+    Free-text fields (the explicit waviness lists) only with ``include_text``."""
     out: dict[str, Any] = {}
     for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)
         path = f"{prefix}{f.name}"
         if _is_param_dataclass(value):
-            out.update(flatten(value, path + "."))
-        else:
+            out.update(flatten(value, path + ".", include_text))
+        elif include_text or not f.metadata.get("text"):
             out[path] = value
     return out
 
@@ -389,7 +407,7 @@ def replace_path(obj: Any, updates: Mapping[str, Any]) -> Any:
 
     An unknown path raises KeyError listing every known path of ``obj``.
     """
-    known_paths = flatten(obj)
+    known_paths = flatten(obj, include_text=True)
     for path in updates:
         if path not in known_paths:
             if any(k.startswith(path + ".") for k in known_paths):

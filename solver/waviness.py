@@ -92,7 +92,7 @@ def components(waviness, n_balls: int) -> tuple[dict[tuple[int, int], dict[int, 
     if w.race_amplitude > 0 or w.ball_diameter_max > 0:
         orders = list(range(w.order_min, w.order_max + 1))
         phases, dd_drawn = recipe_draws(w.seed, orders, n_balls, w.ball_diameter_max)
-        used = {"both": (0, 1), "left": (0,), "right": (1,)}[w.bearings]
+        used = ((0, 1), (0,), (1,))[int(w.bearings)]
         for k in used:
             dd[k] += dd_drawn[k] * scale
             if w.race_amplitude > 0:

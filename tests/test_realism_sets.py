@@ -23,34 +23,38 @@ SWEEP = Path(__file__).resolve().parents[1] / "rbs_data" / "sweeps" / "realistic
 NEW_SCALARS = {"realism.unbalance.static": 1e-5, "realism.unbalance.grade": 2.5, "realism.unbalance.plane": 0.05,
                "realism.unbalance.phase": 1.0, "realism.unbalance.couple": 1e-7, "realism.unbalance.couple_phase": 0.5,
                "realism.waviness.race_amplitude": 1e-7, "realism.waviness.order_min": 3,
-               "realism.waviness.order_max": 9, "realism.waviness.bearings": "left",
+               "realism.waviness.order_max": 9, "realism.waviness.bearings": 1,
                "realism.waviness.ball_diameter_max": 1e-7, "realism.waviness.seed": 7,
                "realism.waviness.amplitude_scale": 0.5, "realism.waviness.left_inner": "7:1e-7:0",
-               "realism.waviness.right_ball_diameters": "2:1e-7", "realism.friction_sharing": "split"}
+               "realism.waviness.right_ball_diameters": "2:1e-7", "realism.friction_sharing": 3}
 
 
 def test_every_realism_default_is_off():
     r = Realism()
-    assert not r.unbalance.active and not r.waviness.active and r.friction_sharing == "spec"
+    assert not r.unbalance.active and not r.waviness.active and r.friction_sharing_name == "spec"
     assert liu2021().realism == r
 
 
 def test_every_new_parameter_is_addressable_by_its_dotted_name():
-    flat = flatten(liu2021())
+    flat = flatten(liu2021(), include_text=True)
     assert {p for p in flat if p.startswith("realism.")} >= set(NEW_SCALARS) - {"realism.unbalance.static"}
+    numeric = flatten(liu2021())      # dataset inputs: numbers only (the free-text lists are left out)
+    assert all(isinstance(v, (int, float)) for k, v in numeric.items() if k.startswith("realism."))
     assert "realism.unbalance.static" in flat
     for path, value in NEW_SCALARS.items():
         if path == "realism.unbalance.static":
             continue                                  # exclusive with the grade, tested alone below
-        assert flatten(replace_path(liu2021(), {path: value}))[path] == value
+        assert flatten(replace_path(liu2021(), {path: value}), include_text=True)[path] == value
     assert flatten(replace_path(liu2021(), {"realism.unbalance.static": 1e-5}))["realism.unbalance.static"] == 1e-5
     assert field_info(liu2021(), "realism.waviness.race_amplitude")["unit"] == "m"
 
 
 def test_choices_are_validated_naming_the_field():
     from solver import ParameterError
-    with pytest.raises(ParameterError, match="realism.friction_sharing = 'weird' is not allowed"):
-        replace_path(liu2021(), {"realism.friction_sharing": "weird"})
+    with pytest.raises(ParameterError, match=r"realism.friction_sharing = 4 is out of range; allowed \[0, 3\]"):
+        replace_path(liu2021(), {"realism.friction_sharing": 4})
+    with pytest.raises(ParameterError, match="realism.waviness.left_inner"):
+        replace_path(liu2021(), {"realism.waviness.left_inner": "7:1e-7"})
 
 
 def test_zero_amplitudes_pack_exactly_the_ideal_problem():
@@ -73,10 +77,10 @@ def test_liu2021_realistic_values():
     u, w = s.realism.unbalance, s.realism.waviness
     assert (u.grade, u.plane, u.phase, u.static, u.couple) == (2.5, 0.0, 0.0, 0.0, 0.0)
     assert (w.race_amplitude, w.order_min, w.order_max, w.bearings, w.ball_diameter_max, w.seed) == (
-        0.2e-6, 2, 10, "both", 0.25e-6, 2024)
-    assert s.realism.friction_sharing == "split"
+        0.2e-6, 2, 10, 0, 0.25e-6, 2024)
+    assert s.realism.friction_sharing_name == "split"
     assert replace_path(s, {"realism.unbalance.grade": 0.0, "realism.waviness.race_amplitude": 0.0,
-                            "realism.waviness.ball_diameter_max": 0.0, "realism.friction_sharing": "spec"}) == liu2021()
+                            "realism.waviness.ball_diameter_max": 0.0, "realism.friction_sharing": 0}) == liu2021()
 
 
 def test_realistic_sweep_accepts_the_new_dotted_names():

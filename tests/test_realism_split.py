@@ -129,8 +129,8 @@ def test_kernel_split_agrees_with_the_numpy_reference(model):
 
 
 def test_system_level_override_equals_the_friction_spec_sharing():
-    """realism.friction_sharing = 'split' (sweepable by dotted name) is the FrictionSpec's 'split'."""
-    system = replace_path(liu2021(), {"realism.friction_sharing": "split"})
+    """realism.friction_sharing = 3 ('split', sweepable by dotted name) is the FrictionSpec's 'split'."""
+    system = replace_path(liu2021(), {"realism.friction_sharing": 3})
     p1, _, _ = build_problem(system, PAPER_CASE, "palmgren", fast_settings())
     p2, _, _ = build_problem(liu2021(), PAPER_CASE, FrictionSpec("palmgren", sharing="split"), fast_settings())
     np.testing.assert_array_equal(p1, p2)

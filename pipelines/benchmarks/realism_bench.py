@@ -25,7 +25,7 @@ def variants() -> dict:
                                                                               unbalance=real.unbalance)),
         "waviness + ball diameters": dataclasses.replace(base, realism=dataclasses.replace(base.realism,
                                                                                         waviness=real.waviness)),
-        "split sharing": replace_path(base, {"realism.friction_sharing": "split"}),
+        "split sharing": replace_path(base, {"realism.friction_sharing": 3}),
         "all of liu2021_realistic": parameter_set("liu2021_realistic"),
     }
 
