@@ -227,8 +227,8 @@ class Waviness(_Validated):
     Explicit components (strings, also sweepable): per bearing and race ``"p:A:phi; ..."`` (order, radius
     amplitude [m], phase [rad]); per bearing ball-diameter deviations ``"j:dD; ..."`` (ball 1 .. Z, [m]).
     Every amplitude is multiplied by ``amplitude_scale``. The explicit lists are free text: they are
-    not dataset inputs (:func:`flatten` leaves them out; :func:`replace_path` sets them). Ball waviness (spin-frequency orders) is not
-    implemented yet.
+    not dataset inputs (:func:`flatten` leaves them out; :func:`replace_path` sets them). Ball waviness
+    (spin-frequency orders) is not implemented yet.
     """
 
     _prefix = "realism.waviness."
