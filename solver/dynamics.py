@@ -270,6 +270,11 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 w = load * q13
                 ws[acc + A_S4, c] += w
                 ws[acc + A_S5, c] += w * q13
+                if power_split:      # the "split" per-ball sums, here in the waviness copy of the loop
+                    ws[acc + A_S4C, c] += w * ct
+                    ws[acc + A_S4S, c] += w * st
+                    ws[acc + A_S5C, c] += w * q13 * ct
+                    ws[acc + A_S5S, c] += w * q13 * st
     else:
         for j in range(cphi.shape[0]):
             cpj = cphi[j]
@@ -300,7 +305,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 ws[acc + A_S4, c] += w
                 ws[acc + A_S5, c] += w * q13
 
-    if power_split:
+    if power_split and not wavy:
         # per-ball power sums of "split" sharing for a model with per-ball torque terms: a second pass over
         # the balls (the same contact law), kept out of the loop above so that its code, and therefore
         # every number of the other cases, is exactly that of a kernel without this option

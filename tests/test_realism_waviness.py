@@ -11,7 +11,16 @@ import math
 import numpy as np
 import pytest
 
-from solver import OperatingPoint, ParameterError, bearing_constants, fast_settings, liu2021, replace_path, simulate
+from solver import (
+    FrictionSpec,
+    OperatingPoint,
+    ParameterError,
+    bearing_constants,
+    fast_settings,
+    liu2021,
+    replace_path,
+    simulate,
+)
 from solver.api import build_problem
 from solver.integrate import evaluate_rhs
 from solver.layout import P_A0, P_AL, P_AR, P_KB, P_OMEGA, P_OMEGA_C, P_RI, P_SR0, P_WAV_OFF
@@ -145,9 +154,11 @@ def test_doubling_the_amplitude_doubles_the_line():
 WAVY = dict(race_amplitude=2e-7, ball_diameter_max=2.5e-7, left_inner="7:1e-7:0.3", right_outer="9:5e-8:1.0")
 
 
-def test_kernel_profile_and_reference_agree():
-    """The kernel's rhs with waviness (powers of e^{ix}) equals the numpy reference (cosines)."""
-    p, _, y0 = build_problem(system(**WAVY), OP, "none", fast_settings())
+@pytest.mark.parametrize("friction", ["none", FrictionSpec("analytical", sharing="split")])
+def test_kernel_profile_and_reference_agree(friction):
+    """The kernel's rhs with waviness (powers of e^{ix}) equals the numpy reference (cosines), also with
+    the analytical model's 'split' per-ball sums (accumulated in the waviness loop)."""
+    p, _, y0 = build_problem(system(**WAVY), OP, friction, fast_settings())
     assert p[P_WAV_OFF] >= 0
     y = y0 + np.random.default_rng(5).normal(0, 1e-9, y0.size)
     for t in (0.0, 4.7e-3):
