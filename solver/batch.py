@@ -39,6 +39,7 @@ from .layout import (
     P_FRIC_OFF,
     P_Z,
     pack,
+    without_rotating_loads,
 )
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
 
@@ -72,8 +73,11 @@ def prepare(system: RotorBearingSystem, operating: OperatingPoint, friction, set
     """Pack one case (raises ParameterError / UnknownNameError for an invalid one)."""
     spec = as_spec(friction)
     bc = bearing_constants(system.bearing, system.material)
-    p = pack(system, operating, bc, spec.registered.code, spec.sharing,
-             spec.block(system, bc, operating.speed_rpm), settings.cage_angle0)
+    override = system.realism.friction_sharing_name
+    sharing = spec.sharing if override == "spec" else override
+    block = spec.block(system, bc, operating.speed_rpm)
+    p = pack(system, operating, bc, spec.registered.code, sharing, block, settings.cage_angle0,
+             spec.load_independent_torque(block), spec.split_powers(block))
     return Prepared(system, operating, p, bc)
 
 
@@ -127,13 +131,13 @@ def start_states(batch: PackedBatch, cases: Sequence[Prepared], settings: Simula
     errors: list = [None] * batch.n
     if settings.initial == "paper":
         return np.repeat(paper_state(settings)[:, None], bp, axis=1), errors
-    x, res = solve_start_states(batch.P, batch.FP, batch.nf, batch.codes, batch.cphi, batch.sphi, batch.n,
-                                [c.bc for c in cases])
+    x, res = solve_start_states(without_rotating_loads(batch.P), batch.FP, batch.nf, batch.codes, batch.cphi,
+                                batch.sphi, batch.n, [c.bc for c in cases])
     for i in np.nonzero(~(res < ACCEPT_TOL))[0]:
         # the batched Newton did not get there: the quasi-static solver of solver.static (Levenberg-Marquardt)
         from .static import solve_system
         try:
-            x[i] = solve_system(cases[i].p, cases[i].bc).q
+            x[i] = solve_system(without_rotating_loads(cases[i].p), cases[i].bc).q
         except EquilibriumError as exc:
             errors[i] = exc
     y0 = np.zeros((N_STATE, bp))

@@ -111,6 +111,19 @@ def ball_load(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13):
 
 
 @inline_kernel
+def ball_load_offset(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13, extra):
+    """:func:`ball_load` with ``extra`` [m] added to the approach (waviness and ball-diameter terms,
+    physics-spec-realism section 2.2): delta = A - A0 + extra, contact angle unchanged."""
+    s_r = s_r0 + ux * c + uy * s
+    s_a = uz + r_i * (thx * s - thy * c)
+    dist = math.sqrt(s_r * s_r + s_a * s_a)
+    inv = 1.0 / dist
+    delta = max(dist - a0 + extra, 0.0)
+    root = math.sqrt(delta)
+    return stiffness * delta * root, k13 * root, s_r * inv, s_a * inv, delta
+
+
+@inline_kernel
 def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13, s_r0, a0, r_i, q, q13, cos_a,
                   sin_a):
     """Ball loads of one bearing and their resultant on the inner ring, in one pass over the balls.

@@ -2,8 +2,21 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from .errors import UnknownNameError
-from .params import BearingGeometry, Housing, Lubricant, Material, Rotor, RotorBearingSystem, SimulationSettings
+from .params import (
+    BearingGeometry,
+    Housing,
+    Lubricant,
+    Material,
+    Realism,
+    Rotor,
+    RotorBearingSystem,
+    SimulationSettings,
+    Unbalance,
+    Waviness,
+)
 
 
 def liu2021() -> RotorBearingSystem:
@@ -35,7 +48,34 @@ def liu2021() -> RotorBearingSystem:
     )
 
 
-PARAMETER_SETS = {"liu2021": liu2021}
+def liu2021_realistic() -> RotorBearingSystem:
+    """:func:`liu2021` plus the physics of a real machine (physics-spec-realism.md section 7), as far as
+    implemented:
+
+    * unbalance: grade G2.5, static, a_u = 0, phi_u = 0 (U = m_r G / Omega at each speed) - ISO
+      21940-11:2016, the grade for machine-tool drives, small electric armatures, turbo-compressors;
+    * race waviness: inner and outer race of both bearings, orders p = 2 .. 10, A_p = 0.2 um x 2 / p
+      (0.2 um at p = 2 down to 0.04 um at p = 10), phases seeded - amplitudes within the range of the
+      published waviness models, falling with order as measured spectra do (Wardle 1988; Yhland 1992;
+      Harsha, Sandeep & Prakash 2004);
+    * ball diameters: deviations uniform in +-0.25 um, seeded - ISO 3290-1 grade G10 lot diameter
+      variation 0.5 um; no ball waviness (balls are much rounder than rings);
+    * seed 2024, drawn with the recipe of the addendum's section 2.2;
+    * friction sharing "split" (addendum section 5; ``realism.friction_sharing = 3``).
+
+    NOT yet included (not implemented on this branch; the set's numbers will change when they land):
+    the ball centrifugal force with per-ball equilibrium (section 3, rho_b = 7850 kg/m^3; Jones 1960) and
+    the analytical model's EHL rolling resistance (section 4.7). Their effect on the vibration level is
+    small beside the waviness (section 3.6: centrifugal force alone raises theta_x RMS to ~1e-4 rad/s^2).
+    """
+    return dataclasses.replace(liu2021(), realism=Realism(
+        unbalance=Unbalance(grade=2.5, plane=0.0, phase=0.0),
+        waviness=Waviness(race_amplitude=0.2e-6, order_min=2, order_max=10, bearings=0,
+                          ball_diameter_max=0.25e-6, seed=2024),
+        friction_sharing=3))
+
+
+PARAMETER_SETS = {"liu2021": liu2021, "liu2021_realistic": liu2021_realistic}
 
 
 def parameter_set(name: str) -> RotorBearingSystem:

@@ -31,6 +31,12 @@ def param(default: Any, unit: str, lo: float = -INF, hi: float = INF, *,
                                                 hi_open=hi_open, doc=doc, choices=choices))
 
 
+def text_param(default: str, doc: str = ""):
+    """A free-text dataclass field (parsed and checked by its class's ``_check``), unit ``""``."""
+    return field(default=default, metadata=dict(unit="", lo=-INF, hi=INF, lo_open=False, hi_open=False, doc=doc,
+                                                choices=None, text=True))
+
+
 def _range_text(md: Mapping[str, Any]) -> str:
     if md.get("choices"):
         return "one of " + ", ".join(repr(c) for c in md["choices"])
@@ -49,6 +55,10 @@ def validate(obj: Any, prefix: str = "") -> None:
             continue
         value = getattr(obj, f.name)
         name = f"{prefix}{f.name}"
+        if md.get("text"):
+            if not isinstance(value, str):
+                raise ParameterError(f"{name} = {value!r} must be a string")
+            continue
         if md.get("choices"):
             if value not in md["choices"]:
                 raise ParameterError(f"{name} = {value!r} is not allowed; expected {_range_text(md)}")
@@ -162,6 +172,122 @@ class Housing(_Validated):
     damping: float = param(5000.0, "N s/m", 0, 1e7, doc="support damping c_h")
 
 
+# --------------------------------------------------------------------------- realism options (issue 10)
+
+FRICTION_SHARING_OVERRIDES = ("spec", "load", "uniform", "split")
+
+
+@dataclass(frozen=True)
+class Unbalance(_Validated):
+    """Rotor unbalance (physics-spec-realism section 1; ISO 21940-11:2016). Off by default (all zero).
+
+    Static unbalance: ``static`` U [kg m] fixed, or ``grade`` G [mm/s] (U = m_r G / Omega at each run's
+    speed, so the force m_r G Omega grows linearly with speed); giving both is an error. The force
+    U Omega^2 turns with the shaft, heavy spot at ``phase`` from +x at t = 0, in the plane ``plane`` (axial
+    position from the centre of gravity). Couple unbalance U_c b [kg m^2] with its own phase.
+    """
+
+    _prefix = "realism.unbalance."
+    static: float = param(0.0, "kg m", 0, 1e-2, doc="static unbalance U = m_u e_u (spec 1.4: 0 .. 1e-4 typical)")
+    grade: float = param(0.0, "mm/s", 0, 4000, doc="balance grade G (ISO 21940-11: 0.4 spindles .. 6.3 fans; "
+                                                   "2.5 machine-tool drives); 0 = not given")
+    plane: float = param(0.0, "m", -10, 10, doc="axial position a_u of the static unbalance from the COG "
+                                                "(spec 1.4: -l1 .. l2)")
+    phase: float = param(0.0, "rad", -2 * math.pi, 2 * math.pi, doc="heavy-spot angle phi_u in the rotor frame")
+    couple: float = param(0.0, "kg m^2", 0, 1e-3, doc="couple unbalance U_c b (spec 1.4: 0 .. 1e-6 typical)")
+    couple_phase: float = param(0.0, "rad", -2 * math.pi, 2 * math.pi, doc="couple phase phi_c")
+
+    def _check(self) -> None:
+        if self.static > 0 and self.grade > 0:
+            raise ParameterError(f"realism.unbalance.static = {self.static!r} kg m and realism.unbalance.grade = "
+                                 f"{self.grade!r} mm/s are both given; give one of them (the other 0)")
+
+    @property
+    def active(self) -> bool:
+        return self.static > 0 or self.grade > 0 or self.couple > 0
+
+    def static_unbalance(self, rotor_mass: float, omega: float) -> float:
+        """U [kg m] at shaft speed ``omega`` [rad/s]: ``static``, or m_r G / Omega from the grade (0 at rest)."""
+        if self.grade > 0:
+            return rotor_mass * self.grade * 1e-3 / omega if omega > 0 else 0.0
+        return self.static
+
+
+WAVINESS_BEARINGS = ("both", "left", "right")   # names of realism.waviness.bearings = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class Waviness(_Validated):
+    """Race waviness and ball-diameter variation (physics-spec-realism section 2). Off by default.
+
+    Generated set (sweepable scalars): on the inner and outer race of ``bearings``, orders
+    ``order_min`` .. ``order_max`` with radius amplitude A_p = ``race_amplitude`` x 2 / p (falling with
+    order as measured spectra do), phases and ball-diameter deviations (uniform in +-``ball_diameter_max``)
+    drawn with the spec's seeded recipe (section 2.2, :mod:`solver.waviness`).
+    Explicit components (strings, also sweepable): per bearing and race ``"p:A:phi; ..."`` (order, radius
+    amplitude [m], phase [rad]); per bearing ball-diameter deviations ``"j:dD; ..."`` (ball 1 .. Z, [m]).
+    Every amplitude is multiplied by ``amplitude_scale``. The explicit lists are free text: they are
+    not dataset inputs (:func:`flatten` leaves them out; :func:`replace_path` sets them). Ball waviness
+    (spin-frequency orders) is not implemented yet.
+    """
+
+    _prefix = "realism.waviness."
+    race_amplitude: float = param(0.0, "m", 0, 1e-4, doc="generated set: amplitude at order 2 (spec 2.4: "
+                                                         "0.05 .. 1 um for orders 2-10); 0 = none")
+    order_min: int = param(2, "-", 1, 64, doc="generated set: lowest order")
+    order_max: int = param(10, "-", 1, 64, doc="generated set: highest order")
+    bearings: int = param(0, "-", 0, 2, doc="generated set: which bearings, 0 both, 1 left, 2 right "
+                                            "(a number so that datasets can hold it)")
+    ball_diameter_max: float = param(0.0, "m", 0, 1e-4, doc="generated ball-diameter deviations uniform in "
+                                                            "+-this (ISO 3290-1 G10 lot: 0.25 um)")
+    seed: int = param(2024, "-", 0, 2 ** 32 - 1, doc="seed of the phase / diameter recipe (spec 2.2)")
+    amplitude_scale: float = param(1.0, "-", 0, 1e3, doc="multiplies every waviness amplitude and deviation")
+    left_inner: str = text_param("", doc="explicit 'p:A:phi; ...' [-, m, rad], left inner race")
+    left_outer: str = text_param("", doc="explicit 'p:A:phi; ...', left outer race")
+    right_inner: str = text_param("", doc="explicit 'p:A:phi; ...', right inner race")
+    right_outer: str = text_param("", doc="explicit 'p:A:phi; ...', right outer race")
+    left_ball_diameters: str = text_param("", doc="explicit 'j:dD; ...' [-, m], left bearing")
+    right_ball_diameters: str = text_param("", doc="explicit 'j:dD; ...' [-, m], right bearing")
+
+    def _check(self) -> None:
+        if self.order_max < self.order_min:
+            raise ParameterError(f"realism.waviness.order_max = {self.order_max} must be >= order_min = "
+                                 f"{self.order_min}")
+        from .waviness import parse_balls, parse_race
+        for name in ("left_inner", "left_outer", "right_inner", "right_outer"):
+            parse_race(getattr(self, name), f"realism.waviness.{name}")
+        for name in ("left_ball_diameters", "right_ball_diameters"):
+            parse_balls(getattr(self, name), f"realism.waviness.{name}")
+
+    @property
+    def active(self) -> bool:
+        explicit = any(getattr(self, n) for n in ("left_inner", "left_outer", "right_inner", "right_outer",
+                                                   "left_ball_diameters", "right_ball_diameters"))
+        return self.amplitude_scale > 0 and (self.race_amplitude > 0 or self.ball_diameter_max > 0 or explicit)
+
+
+@dataclass(frozen=True)
+class Realism(_Validated):
+    """Switchable physics of a real machine (issue 10, physics-spec-realism.md). Every default is "off":
+    with it the model is exactly the ideal one of physics-spec.md (bit for bit).
+
+    ``friction_sharing``: 0 keeps the :class:`~solver.friction.FrictionSpec`'s sharing; 1 "load",
+    2 "uniform" or 3 "split" (spec section 5) override it, so that a sweep can vary it by dotted name.
+    """
+
+    _prefix = "realism."
+    unbalance: Unbalance = field(default_factory=Unbalance)
+    waviness: Waviness = field(default_factory=Waviness)
+    friction_sharing: int = param(0, "-", 0, 3, doc="0: the friction spec's own sharing; 1 'load', 2 'uniform', "
+                                                    "3 'split' override it (physics-spec-realism section 5; a "
+                                                    "number so that datasets can hold it)")
+
+    @property
+    def friction_sharing_name(self) -> str:
+        """``friction_sharing`` as its name: 'spec', 'load', 'uniform' or 'split'."""
+        return FRICTION_SHARING_OVERRIDES[int(self.friction_sharing)]
+
+
 @dataclass(frozen=True)
 class RotorBearingSystem(_Validated):
     """The whole mechanical system: two identical bearings, rotor, housings, lubricant."""
@@ -176,6 +302,7 @@ class RotorBearingSystem(_Validated):
     gravity_x: float = param(9.81, "m/s^2", -100, 100, doc="gravity on the rotor along x")
     gravity_y: float = param(0.0, "m/s^2", -100, 100, doc="gravity on the rotor along y")
     gravity_z: float = param(0.0, "m/s^2", -100, 100, doc="gravity on the rotor along z")
+    realism: Realism = field(default_factory=Realism)
 
 
 @dataclass(frozen=True)
@@ -253,15 +380,16 @@ def _is_param_dataclass(value: Any) -> bool:
     return dataclasses.is_dataclass(value) and not isinstance(value, type)
 
 
-def flatten(obj: Any, prefix: str = "") -> dict[str, Any]:
-    """All scalar fields of a (nested) parameter object by dotted path."""
+def flatten(obj: Any, prefix: str = "", include_text: bool = False) -> dict[str, Any]:
+    """All scalar fields of a (nested) parameter object by dotted path (numbers, and strings with choices).
+    Free-text fields (the explicit waviness lists) only with ``include_text``."""
     out: dict[str, Any] = {}
     for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)
         path = f"{prefix}{f.name}"
         if _is_param_dataclass(value):
-            out.update(flatten(value, path + "."))
-        else:
+            out.update(flatten(value, path + ".", include_text))
+        elif include_text or not f.metadata.get("text"):
             out[path] = value
     return out
 
@@ -287,7 +415,7 @@ def replace_path(obj: Any, updates: Mapping[str, Any]) -> Any:
 
     An unknown path raises KeyError listing every known path of ``obj``.
     """
-    known_paths = flatten(obj)
+    known_paths = flatten(obj, include_text=True)
     for path in updates:
         if path not in known_paths:
             if any(k.startswith(path + ".") for k in known_paths):

@@ -1,0 +1,61 @@
+"""Per-option cost of the realism options (issue 10): the fast-preset paper case (3000 r/min,
+F = 50, 50, 50 N) with each option of liu2021_realistic on alone, all on, and all off, as the kernel's
+wall time relative to the all-off baseline timed in turn in the same process (min of ``--repeat`` runs).
+Also the batch of 64 cases (one model) per case. Not a test: prints a table.
+
+    PYTHONPATH=. python pipelines/benchmarks/realism_bench.py [--repeat 5] [--friction analytical]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+
+from solver import OperatingPoint, fast_settings, liu2021, parameter_set, replace_path, simulate_batch
+
+PAPER_CASE = OperatingPoint(speed_rpm=3000, force_x=50, force_y=50, force_z=50)
+
+
+def variants() -> dict:
+    real = parameter_set("liu2021_realistic").realism
+    base = liu2021()
+    return {
+        "all off (liu2021)": base,
+        "unbalance G2.5": dataclasses.replace(base, realism=dataclasses.replace(base.realism,
+                                                                              unbalance=real.unbalance)),
+        "waviness + ball diameters": dataclasses.replace(base, realism=dataclasses.replace(base.realism,
+                                                                                        waviness=real.waviness)),
+        "split sharing": replace_path(base, {"realism.friction_sharing": 3}),
+        "all of liu2021_realistic": parameter_set("liu2021_realistic"),
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--friction", default="analytical")
+    ap.add_argument("--batch", type=int, default=64)
+    args = ap.parse_args(argv)
+    settings = fast_settings()
+    systems = variants()
+    for sys_ in systems.values():      # compile and warm every path
+        simulate_batch([(sys_, PAPER_CASE, args.friction)], dataclasses.replace(settings, t_end=0.12))
+    one = {k: [] for k in systems}
+    many = {k: [] for k in systems}
+    for _ in range(args.repeat):
+        for k, sys_ in systems.items():     # in turn, so drifts of the machine hit every variant alike
+            one[k].append(simulate_batch([(sys_, PAPER_CASE, args.friction)], settings)[0].wall_time)
+            rs = simulate_batch([(sys_, dataclasses.replace(PAPER_CASE, speed_rpm=1000 + 40 * i), args.friction)
+                                 for i in range(args.batch)], settings)
+            many[k].append(rs[0].wall_time)
+    b1, bm = min(one["all off (liu2021)"]), min(many["all off (liu2021)"])
+    print(f"friction {args.friction!r}, fast preset (1.1 s simulated), min of {args.repeat}")
+    print(f"| options | one case [ms] | ratio | per case in a batch of {args.batch} [ms] | ratio |")
+    print("|---|---|---|---|---|")
+    for k in systems:
+        t1, tm = min(one[k]), min(many[k])
+        print(f"| {k} | {t1 * 1e3:.1f} | {t1 / b1:.2f} | {tm * 1e3:.2f} | {tm / bm:.2f} |")
+
+
+if __name__ == "__main__":
+    main()
