@@ -309,6 +309,8 @@ EVALUATE = [
 ]
 
 RUN = [
+    Case("paper-unknown-set", ("reproduce-paper", "--parameter-set", "nope", "--no-track"),
+         "unknown parameter set 'nope'; known: liu2021"),
     Case("run-missing", ("run", "nope.toml", "--dry-run"), "nope.toml"),
     Case("run-unknown-name", ("run", "defualt", "--dry-run"), "shipped: "),
     Case("run-bad-toml", ("run", "c.toml", "--dry-run"), "c.toml: not valid TOML", files=(("c.toml", "name = [\n"),)),

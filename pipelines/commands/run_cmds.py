@@ -161,12 +161,17 @@ def reproduce_paper_cmd(
     track: bool = typer.Option(True, "--track/--no-track", help="log the run to MLflow (experiment rbs-paper)"),
     tracking_uri: str | None = typer.Option(None, "--tracking-uri", help=TRACKING_HELP),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bars"),
+    parameter_set: str = typer.Option("liu2021", "--parameter-set",
+                                      help="named parameter set, e.g. liu2021 (the paper's) or liu2021_realistic"),
 ) -> None:
     """The paper's section 3 with the four friction models: Figures 2–5 analogues and summary.md."""
+    import solver
+
     from ..paper import reproduce_paper
+    solver.parameter_set(parameter_set)          # an unknown name fails here, listing the known sets
     _backend_overrides(workers, scheduler, dask_local)
     s = reproduce_paper(out, preset, workers=workers, scheduler=scheduler, dask_workers=dask_local,
-                        progress=not quiet, tracking_uri=tracking_uri, track=track)
+                        progress=not quiet, tracking_uri=tracking_uri, track=track, parameter_set=parameter_set)
     for c in s["claims"]:
         typer.echo(f"{c['verdict']:<16} {c['figure']:<10} {c['paper']}")
     typer.echo(f"{s['n_agree']} of {s['n_claims']} claims agree fully -> {out / 'summary.md'}")
