@@ -71,14 +71,16 @@ def sobol_unit(d: int, n: int, seed: int) -> np.ndarray:
     import warnings
 
     from rbs_data.designs import Sobol
+
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")        # balance warning for n not a power of two (prefixes still nested)
+        warnings.simplefilter("ignore")  # balance warning for n not a power of two (prefixes still nested)
         return Sobol.unit_sample(d, n, seed)
 
 
 def crossed(box, unit: np.ndarray) -> list[tuple[str, dict]]:
     """Every point of ``unit`` with every friction model of the box (points outer, models inner)."""
     import rbs_data
+
     pts = rbs_data.unit_points(box, unit)
     return [(m, p) for p in pts for m in box.friction_models]
 
@@ -104,6 +106,7 @@ def fit_model(model_cfg, data, previous=None):
     """A fitted model of ``model_cfg`` on ``data``: warm (``previous`` refitted with ``warm_start``) where
     the architecture has that parameter, else a fresh one. Returns (model, fit seconds)."""
     from .stages.train import _quiet
+
     warm = previous is not None and "warm_start" in previous.get_params(deep=False)
     model = previous if warm else model_cfg.build()
     if warm:
@@ -120,6 +123,7 @@ def candidate_frame(box, data, unit: np.ndarray):
     import pandas as pd
 
     import rbs_data
+
     ctx = rbs_data.CaseContext(box)
     rows, points = [], crossed(box, unit)
     for m, p in points:
@@ -135,9 +139,19 @@ class AdaptiveLoop:
     cases (default :func:`rbs_data.generate_points` with ``gen_kwargs``); ``on_round(record)`` is told
     each finished round (MLflow logging); ``t0`` [perf_counter] starts the wall-time budget."""
 
-    def __init__(self, acfg, box, model_cfg, targets, root: Path, *, gen_kwargs: Mapping[str, Any] | None = None,
-                 simulate: Callable | None = None, on_round: Callable[[RoundRecord], None] | None = None,
-                 say: Callable[[str], None] | None = None):
+    def __init__(
+        self,
+        acfg,
+        box,
+        model_cfg,
+        targets,
+        root: Path,
+        *,
+        gen_kwargs: Mapping[str, Any] | None = None,
+        simulate: Callable | None = None,
+        on_round: Callable[[RoundRecord], None] | None = None,
+        say: Callable[[str], None] | None = None,
+    ):
         self.a, self.box, self.model_cfg, self.targets = acfg, box, model_cfg, tuple(targets)
         self.root = Path(root)
         self.gen_kwargs = dict(gen_kwargs or {})
@@ -150,15 +164,18 @@ class AdaptiveLoop:
     # -- solver
     def _generate(self, sweep, points, out_dir):
         import rbs_data
+
         return rbs_data.generate_points(sweep, points, out_dir, **self.gen_kwargs)
 
     def _dataset(self, label: str, points, out_dir: Path) -> int:
         """Write the point list (first run only) and compute its missing cases; returns cases computed."""
         import rbs_data
+
         if rbs_data.read_points(out_dir) is None:
             if points is None:
-                raise FileNotFoundError(f"{out_dir} has no {rbs_data.point_sweep.__module__}.POINTS_FILE; "
-                                        "its round was never planned")
+                raise FileNotFoundError(
+                    f"{out_dir} has no {rbs_data.point_sweep.__module__}.POINTS_FILE; its round was never planned"
+                )
             rbs_data.write_points(out_dir, points)
         points = rbs_data.read_points(out_dir)
         sweep = rbs_data.point_sweep(self.box, f"{self.box.name}-adaptive-{label}")
@@ -167,8 +184,12 @@ class AdaptiveLoop:
     def scaler(self):
         from rbs_data.sweep_ops import parameter_range
         from surrogates.acquisition import InputScaler
-        return InputScaler({p.path: parameter_range(p) for p in self.box.parameters}, self.box.friction_models,
-                           log=[p.path for p in self.box.parameters if p.scale == "log"])
+
+        return InputScaler(
+            {p.path: parameter_range(p) for p in self.box.parameters},
+            self.box.friction_models,
+            log=[p.path for p in self.box.parameters if p.scale == "log"],
+        )
 
     # -- the loop
     def run(self, t0: float | None = None) -> AdaptiveOutcome:
@@ -182,8 +203,9 @@ class AdaptiveLoop:
         acquire = get_acquisition(a.acquisition)
         computed = 0
         hold_dir = self.root / "holdout"
-        hold_pts = crossed(self.box, LatinHypercube.unit_sample(self.d, math.ceil(a.holdout / self.n_models),
-                                                                _seed(a.seed, 1)))
+        hold_pts = crossed(
+            self.box, LatinHypercube.unit_sample(self.d, math.ceil(a.holdout / self.n_models), _seed(a.seed, 1))
+        )
         computed += self._dataset("holdout", hold_pts, hold_dir)
         holdout = load_dataset(hold_dir)
 
@@ -204,7 +226,7 @@ class AdaptiveLoop:
                 records.append(rec)
                 elapsed_before = rec.elapsed_s
                 t0 = time.perf_counter()
-                model = None                       # a later round trains cold (nothing warm to reuse)
+                model = None  # a later round trains cold (nothing warm to reuse)
                 if rec.stop:
                     break
                 r += 1
@@ -222,12 +244,13 @@ class AdaptiveLoop:
                 unit = sobol_unit(self.d, a.candidates, _seed(a.seed, 2, r))
                 frame, points = candidate_frame(self.box, data, unit)
                 sc = self.scaler()
-                scores = acquire(model, frame, train=data.input_frame(), scaler=sc,
-                                 rng=np.random.default_rng(_seed(a.seed, 3, r)))
+                scores = acquire(
+                    model, frame, train=data.input_frame(), scaler=sc, rng=np.random.default_rng(_seed(a.seed, 3, r))
+                )
                 chosen = select_batch(scores, sc.transform(frame), k, existing=sc.transform(data.input_frame()))
                 acq = acquisition_figures(scores, chosen)
                 nxt = self.root / f"round-{r + 1:03d}"
-                if rbs_data.read_points(nxt) is None:          # a planned batch is never re-planned
+                if rbs_data.read_points(nxt) is None:  # a planned batch is never re-planned
                     rbs_data.write_points(nxt, [points[i] for i in chosen])
                 n_next = len(chosen)
             rec = RoundRecord(r, len(data), metrics, acq, n_next, stop, elapsed, fit_s)
@@ -250,8 +273,8 @@ class AdaptiveLoop:
             return f"max_wall_s ({elapsed:.0f} s >= {a.max_wall_s:g} s)"
         history = [rec.metrics["p95_rel_error"] for rec in records] + [metrics["p95_rel_error"]]
         if len(history) > a.patience:
-            best_before = min(history[:-a.patience])
-            if min(history[-a.patience:]) > best_before * (1 - a.min_improvement):
+            best_before = min(history[: -a.patience])
+            if min(history[-a.patience :]) > best_before * (1 - a.min_improvement):
                 return f"no improvement of the held-out p95 error by {a.min_improvement:g} in {a.patience} rounds"
         return ""
 
@@ -259,6 +282,7 @@ class AdaptiveLoop:
         """The same case counts from nested prefixes of the initial design's Sobol sequence, trained the same way."""
         import rbs_data
         from surrogates import load_dataset
+
         counts = [rec.n_cases for rec in out.records]
         n_pts = math.ceil(max(counts) / self.n_models)
         # the initial design's own Sobol sequence: at the initial case count both curves are the same

@@ -36,8 +36,16 @@ def plot_campbell(campbell, path: Path, title: str = "", f_max: float | None = N
             continue
         whirl = "forward" if "(forward)" in name else "backward" if "(backward)" in name else ""
         over = " (overdamped)" if np.nanmin(campbell.damping[name]) >= 1.0 else ""
-        ax.plot(speeds, f, WHIRL_STYLE[whirl], marker=".", ms=4, lw=1.5, color=colours[shown % len(colours)],
-                label=name + over)
+        ax.plot(
+            speeds,
+            f,
+            WHIRL_STYLE[whirl],
+            marker=".",
+            ms=4,
+            lw=1.5,
+            color=colours[shown % len(colours)],
+            label=name + over,
+        )
         shown += 1
     for key, f in exc.items():
         colour, style = EXCITATION_STYLE.get(key, ("grey", ":"))

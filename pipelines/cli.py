@@ -14,12 +14,24 @@ import sys
 
 import typer
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
-                  help="Rotor–ball-bearing vibration physics, datasets and surrogates.")
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    rich_markup_mode=None,
+    help="Rotor–ball-bearing vibration physics, datasets and surrogates.",
+)
 
 # Errors that are the user's: reported in one line, exit code 2.
-USER_ERRORS: tuple[type[BaseException], ...] = (ValueError, KeyError, FileNotFoundError, NotADirectoryError,
-                                                IsADirectoryError, PermissionError, FileExistsError, ConnectionError)
+USER_ERRORS: tuple[type[BaseException], ...] = (
+    ValueError,
+    KeyError,
+    FileNotFoundError,
+    NotADirectoryError,
+    IsADirectoryError,
+    PermissionError,
+    FileExistsError,
+    ConnectionError,
+)
 
 
 class Terminated(KeyboardInterrupt):
@@ -27,7 +39,7 @@ class Terminated(KeyboardInterrupt):
     are shut down and nothing half-written is committed."""
 
 
-_TERMINATED = []     # set by the SIGTERM handler: typer may turn the interrupt into exit code 130
+_TERMINATED = []  # set by the SIGTERM handler: typer may turn the interrupt into exit code 130
 
 
 def _on_sigterm(signum, frame) -> None:
@@ -45,11 +57,13 @@ def _click_exceptions() -> tuple[type[BaseException], ...]:
     found: list[type[BaseException]] = []
     try:
         from typer._click.exceptions import ClickException as vendored
+
         found.append(vendored)
     except ImportError:  # pragma: no cover - an older typer that uses click itself
         pass
     try:
         import click
+
         found.append(click.exceptions.ClickException)
     except ImportError:  # pragma: no cover
         pass
@@ -82,10 +96,11 @@ def main(argv: list[str] | None = None) -> int:
     # the commands register on ``pipelines.cli.app``; under ``python -m pipelines.cli`` this module
     # is ``__main__``, a different object, so take the app from the imported module
     from pipelines.cli import app as registered_app
+
     previous = signal.getsignal(signal.SIGTERM)
     try:
         signal.signal(signal.SIGTERM, _on_sigterm)
-    except ValueError:      # not the main thread (e.g. called from a test's worker thread)
+    except ValueError:  # not the main thread (e.g. called from a test's worker thread)
         previous = None
     _TERMINATED.clear()
     try:
@@ -101,6 +116,7 @@ def main(argv: list[str] | None = None) -> int:
         if isinstance(exc, _click_exceptions()):
             return _usage_error(exc)
         from solver.errors import EquilibriumError, SimulationDiverged
+
         if isinstance(exc, USER_ERRORS + (SimulationDiverged, EquilibriumError, MemoryError)):
             msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
             if isinstance(exc, MemoryError):

@@ -23,21 +23,55 @@ CONFIGS_DIR = Path(__file__).resolve().parent / "configs"
 
 # Evaluation figures the champion can be chosen by, and whether larger is better. Each is the mean,
 # over ``evaluation.targets``, of the figure in surrogates.evaluation's summary on the fresh cases.
-SELECTION_METRICS = {"p95_rel_error": False, "median_rel_error": False, "max_rel_error": False,
-                     "r2_log10": True}
+SELECTION_METRICS = {"p95_rel_error": False, "median_rel_error": False, "max_rel_error": False, "r2_log10": True}
 HEADLINE_TARGETS = ("rms_theta_x_ddot", "rms_theta_y_ddot", "ptp_theta_x_ddot", "ptp_theta_y_ddot")
 FRESH_DESIGNS = ("lhs", "sobol")
 
-TOP_KEYS = ("name", "description", "experiment", "output_dir", "seed", "data", "evaluation", "models",
-            "selection", "design_loop", "adaptive", "execution")
+TOP_KEYS = (
+    "name",
+    "description",
+    "experiment",
+    "output_dir",
+    "seed",
+    "data",
+    "evaluation",
+    "models",
+    "selection",
+    "design_loop",
+    "adaptive",
+    "execution",
+)
 DATA_KEYS = ("sweep", "sweeps", "n_samples", "seed")
 EVAL_KEYS = ("n_cases", "seed", "design", "level", "targets")
 MODEL_KEYS = ("name", "architecture", "params")
 SELECTION_KEYS = ("metric", "registered_model", "alias")
-DESIGN_KEYS = ("enabled", "model", "target", "limit", "load", "speed_points", "load_points", "level", "fixed",
-               "n_check")
-ADAPTIVE_KEYS = ("enabled", "model", "initial", "batch", "max_cases", "max_wall_s", "patience", "min_improvement",
-                 "acquisition", "seed", "holdout", "candidates", "compare")
+DESIGN_KEYS = (
+    "enabled",
+    "model",
+    "target",
+    "limit",
+    "load",
+    "speed_points",
+    "load_points",
+    "level",
+    "fixed",
+    "n_check",
+)
+ADAPTIVE_KEYS = (
+    "enabled",
+    "model",
+    "initial",
+    "batch",
+    "max_cases",
+    "max_wall_s",
+    "patience",
+    "min_improvement",
+    "acquisition",
+    "seed",
+    "holdout",
+    "candidates",
+    "compare",
+)
 EXEC_KEYS = ("workers", "scheduler", "dask_workers", "progress")
 
 
@@ -47,17 +81,18 @@ class ConfigError(ValueError):
 
 # --------------------------------------------------------------------------- value objects
 
+
 @dataclass(frozen=True)
 class DataConfig:
     """The training data: one ``rbs_data`` sweep (``sweep = "name-or-file"``), optionally with another
     design sample count / seed than the file's, or several (``sweeps = [...]``, no overrides), each
     generated into its own dataset and trained on together (``surrogates.load_dataset`` of all)."""
 
-    sweeps: tuple[str, ...] = ("default",)     # shipped names or files, as given
+    sweeps: tuple[str, ...] = ("default",)  # shipped names or files, as given
     n_samples: int | None = None
     seed: int | None = None
-    sweep_paths: tuple[str, ...] = field(default=(), compare=False)   # resolved files ("": a shipped name)
-    definitions: tuple = ()    # the validated rbs_data.SweepDefinition of each, overrides applied (() : read again)
+    sweep_paths: tuple[str, ...] = field(default=(), compare=False)  # resolved files ("": a shipped name)
+    definitions: tuple = ()  # the validated rbs_data.SweepDefinition of each, overrides applied (() : read again)
 
     @property
     def sources(self) -> tuple[str, ...]:
@@ -100,12 +135,13 @@ class ModelConfig:
         return _build_model(self.architecture, self.params)
 
 
-NESTED_MODEL_KEYS = ("estimator", "teacher", "student", "spread_student")   # hyperparameters that are models themselves
+NESTED_MODEL_KEYS = ("estimator", "teacher", "student", "spread_student")  # hyperparameters that are models themselves
 
 
 def _build_model(architecture: str, params: tuple):
     """``surrogates.make_model`` of frozen params; a nested model table becomes a model, recursively."""
     from surrogates import make_model
+
     kwargs = {}
     for k, v in params:
         if k in NESTED_MODEL_KEYS and isinstance(v, tuple) and v and isinstance(v[0], tuple):
@@ -210,7 +246,7 @@ class PipelineConfig:
     models: tuple[ModelConfig, ...]
     description: str = ""
     experiment: str = "rbs"
-    output_dir: str = ""            # "" means rbs_outputs/<name> under the working directory
+    output_dir: str = ""  # "" means rbs_outputs/<name> under the working directory
     seed: int = 0
     data: DataConfig = DataConfig()
     evaluation: EvaluationConfig = EvaluationConfig()
@@ -234,6 +270,7 @@ class PipelineConfig:
         if self.data.definitions:
             return tuple(self.data.definitions)
         import rbs_data
+
         sweeps = tuple(rbs_data.load_sweep(src) for src in self.data.sources)
         if self.data.n_samples is not None or self.data.seed is not None:
             sweeps = (sweeps[0].with_design(seed=self.data.seed, n_samples=self.data.n_samples),)
@@ -244,6 +281,7 @@ class PipelineConfig:
         training data records it): the first sweep widened to every range and friction model. Its
         design is the first sweep's: count cases with :meth:`train_sweeps`."""
         import rbs_data
+
         return rbs_data.union_sweep(self.train_sweeps())
 
     def eval_sweep(self):
@@ -259,8 +297,13 @@ class PipelineConfig:
     # ---- (de)serialisation
     def to_dict(self) -> dict:
         """Plain TOML/JSON-able form; ``from_dict(to_dict())`` gives an equal config."""
-        out: dict[str, Any] = {"name": self.name, "description": self.description, "experiment": self.experiment,
-                               "output_dir": self.output_dir, "seed": self.seed}
+        out: dict[str, Any] = {
+            "name": self.name,
+            "description": self.description,
+            "experiment": self.experiment,
+            "output_dir": self.output_dir,
+            "seed": self.seed,
+        }
         sources = self.data.sources
         data: dict[str, Any] = {"sweep": sources[0]} if len(sources) == 1 else {"sweeps": list(sources)}
         if self.data.n_samples is not None:
@@ -269,25 +312,48 @@ class PipelineConfig:
             data["seed"] = self.data.seed
         out["data"] = data
         e = self.evaluation
-        out["evaluation"] = {"n_cases": e.n_cases, "level": e.level, "targets": list(e.targets),
-                             **{k: v for k, v in (("seed", e.seed), ("design", e.design)) if v is not None}}
-        out["models"] = [{"name": m.name, "architecture": m.architecture, "params": m.params_dict()}
-                         for m in self.models]
-        out["selection"] = {"metric": self.selection.metric, "registered_model": self.selection.registered_model,
-                            "alias": self.selection.alias}
+        out["evaluation"] = {
+            "n_cases": e.n_cases,
+            "level": e.level,
+            "targets": list(e.targets),
+            **{k: v for k, v in (("seed", e.seed), ("design", e.design)) if v is not None},
+        }
+        out["models"] = [
+            {"name": m.name, "architecture": m.architecture, "params": m.params_dict()} for m in self.models
+        ]
+        out["selection"] = {
+            "metric": self.selection.metric,
+            "registered_model": self.selection.registered_model,
+            "alias": self.selection.alias,
+        }
         dl = self.design_loop
-        loop = {"enabled": dl.enabled, "target": dl.target, "limit": dl.limit, "load": dl.load,
-                "speed_points": dl.speed_points, "load_points": dl.load_points, "level": dl.level,
-                "fixed": dict(dl.fixed), "n_check": dl.n_check}
+        loop = {
+            "enabled": dl.enabled,
+            "target": dl.target,
+            "limit": dl.limit,
+            "load": dl.load,
+            "speed_points": dl.speed_points,
+            "load_points": dl.load_points,
+            "level": dl.level,
+            "fixed": dict(dl.fixed),
+            "n_check": dl.n_check,
+        }
         if dl.model is not None:
             loop["model"] = dl.model
         out["design_loop"] = loop
-        if self.adaptive != AdaptiveConfig():        # absent: the fingerprint of a config without it is unchanged
+        if self.adaptive != AdaptiveConfig():  # absent: the fingerprint of a config without it is unchanged
             out["adaptive"] = self.adaptive.to_dict()
         ex = self.execution
-        out["execution"] = {k: v for k, v in (("workers", ex.workers), ("scheduler", ex.scheduler),
-                                              ("dask_workers", ex.dask_workers), ("progress", ex.progress))
-                            if v is not None}
+        out["execution"] = {
+            k: v
+            for k, v in (
+                ("workers", ex.workers),
+                ("scheduler", ex.scheduler),
+                ("dask_workers", ex.dask_workers),
+                ("progress", ex.progress),
+            )
+            if v is not None
+        }
         return out
 
     def flat_params(self) -> dict[str, str]:
@@ -331,11 +397,13 @@ class PipelineConfig:
         return PipelineConfig.from_dict(d, source=self.source, base_dir=None)
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any], source: str = "config",
-                  base_dir: "str | Path | None" = None) -> "PipelineConfig":
+    def from_dict(
+        cls, data: Mapping[str, Any], source: str = "config", base_dir: "str | Path | None" = None
+    ) -> "PipelineConfig":
         """Validate a parsed config; raises :class:`ConfigError` naming field, value and rule.
         ``base_dir``: directory a relative ``data.sweep(s)`` file path is resolved against first."""
         from .config_reader import ConfigReader
+
         return ConfigReader(source, base_dir).config(data)
 
 
@@ -344,9 +412,11 @@ def evaluation_sweep(sweeps, n_cases: int, seed: int | None = None, design: str 
     union (:func:`rbs_data.union_sweep`), refusing each one's design and seed. It equals
     ``surrogates.api.fresh_sweep`` of the joined training data's metadata."""
     import rbs_data
+
     sweeps = tuple(sweeps)
-    return rbs_data.fresh_sweep(rbs_data.union_sweep(sweeps), n_cases, seed, design,
-                                used_designs=[s.design.to_dict() for s in sweeps])
+    return rbs_data.fresh_sweep(
+        rbs_data.union_sweep(sweeps), n_cases, seed, design, used_designs=[s.design.to_dict() for s in sweeps]
+    )
 
 
 def freeze(v: Any) -> Any:
@@ -369,6 +439,7 @@ def _thaw(v: Any) -> Any:
 
 # --------------------------------------------------------------------------- loading
 
+
 def shipped_configs() -> dict[str, Path]:
     """Configs shipped with the package, by name (file stem)."""
     return {p.stem: p for p in sorted(CONFIGS_DIR.glob("*.toml"))}
@@ -386,8 +457,9 @@ def load_config(config: "str | Path | PipelineConfig | None" = None) -> Pipeline
         if str(config) == path.name and stem in shipped:
             path = shipped[stem]
         else:
-            raise FileNotFoundError(f"no config file {str(config)!r} and no shipped config of that name; "
-                                    f"shipped: {', '.join(shipped)}")
+            raise FileNotFoundError(
+                f"no config file {str(config)!r} and no shipped config of that name; shipped: {', '.join(shipped)}"
+            )
     try:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as exc:

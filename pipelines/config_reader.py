@@ -75,12 +75,16 @@ class ConfigReader(TableReader):
         tbl = self.table(tbl, "data", DATA_KEYS)
         if "sweeps" in tbl:
             if "sweep" in tbl:
-                raise self.fail("data.sweeps", "cannot be combined with data.sweep; give one sweep as "
-                                               "sweep = \"name\" or several as sweeps = [\"a\", \"b\"]")
+                raise self.fail(
+                    "data.sweeps",
+                    "cannot be combined with data.sweep; give one sweep as "
+                    'sweep = "name" or several as sweeps = ["a", "b"]',
+                )
             names = tbl["sweeps"]
             if not isinstance(names, list) or not names:
-                raise self.fail("data.sweeps", f"= {names!r} must be a non-empty list of shipped sweep names "
-                                               "or sweep files")
+                raise self.fail(
+                    "data.sweeps", f"= {names!r} must be a non-empty list of shipped sweep names or sweep files"
+                )
             wheres = [f"data.sweeps[{i}]" for i in range(len(names))]
         else:
             names, wheres = [tbl.get("sweep", "default")], ["data.sweep"]
@@ -91,11 +95,17 @@ class ConfigReader(TableReader):
         if n_samples is not None or seed is not None:
             bad = "data.n_samples" if n_samples is not None else "data.seed"
             if len(sweeps) > 1:
-                raise self.fail(bad, f"cannot be set with several sweeps (data.sweeps lists {len(sweeps)}); "
-                                     "set n_samples and seed in each sweep file")
+                raise self.fail(
+                    bad,
+                    f"cannot be set with several sweeps (data.sweeps lists {len(sweeps)}); "
+                    "set n_samples and seed in each sweep file",
+                )
             if sweeps[0].design.kind == "grid":
-                raise self.fail(bad, f"cannot be set: sweep {sweeps[0].name!r} uses the grid design "
-                                     f"(n_samples and seed apply to lhs/sobol)")
+                raise self.fail(
+                    bad,
+                    f"cannot be set: sweep {sweeps[0].name!r} uses the grid design "
+                    f"(n_samples and seed apply to lhs/sobol)",
+                )
             try:
                 sweeps = (sweeps[0].with_design(seed=seed, n_samples=n_samples),)
             except rbs_data.SweepError as exc:
@@ -104,8 +114,11 @@ class ConfigReader(TableReader):
         try:
             rbs_data.union_sweep(sweeps)
         except ValueError as exc:
-            raise self.fail("data.sweeps", f"cannot be joined into one training set: their union (the first "
-                                           f"sweep widened to every range) is not a valid sweep: {exc}") from None
+            raise self.fail(
+                "data.sweeps",
+                f"cannot be joined into one training set: their union (the first "
+                f"sweep widened to every range) is not a valid sweep: {exc}",
+            ) from None
         return DataConfig(tuple(names), n_samples, seed, tuple(resolved), tuple(sweeps)), sweeps
 
     def check_sweeps(self, sweeps: tuple, names: list[str], wheres: list[str]) -> None:
@@ -115,23 +128,33 @@ class ConfigReader(TableReader):
         import solver
 
         first = sweeps[0]
-        same = (("varied parameters", lambda s: sorted(s.paths)), ("settings", lambda s: solver.flatten(s.settings)),
-                ("spectra_channels", lambda s: sorted(s.spectra_channels)),
-                ("parameter_set", lambda s: s.parameter_set), ("fixed", lambda s: dict(s.fixed)))
+        same = (
+            ("varied parameters", lambda s: sorted(s.paths)),
+            ("settings", lambda s: solver.flatten(s.settings)),
+            ("spectra_channels", lambda s: sorted(s.spectra_channels)),
+            ("parameter_set", lambda s: s.parameter_set),
+            ("fixed", lambda s: dict(s.fixed)),
+        )
         for i, s in enumerate(sweeps[1:], 1):
             where = f"{wheres[i]} = {names[i]!r}"
             if any(s.name == t.name for t in sweeps[:i]):
-                raise self.fail(where, f"gives a second sweep named {s.name!r}; the training sweeps need "
-                                       "distinct names (each is generated into data/train-<name>)")
+                raise self.fail(
+                    where,
+                    f"gives a second sweep named {s.name!r}; the training sweeps need "
+                    "distinct names (each is generated into data/train-<name>)",
+                )
             for what, key in same:
                 mine, theirs = key(s), key(first)
                 if mine != theirs:
-                    if isinstance(mine, dict):     # name the differing entries only
+                    if isinstance(mine, dict):  # name the differing entries only
                         keys = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
                         mine, theirs = ({k: d.get(k) for k in keys} for d in (mine, theirs))
-                    raise self.fail(where, f"(sweep {s.name!r}) differs from {wheres[0]} (sweep {first.name!r}) "
-                                           f"in its {what}: {mine!r} against {theirs!r}; joined training "
-                                           "sweeps may differ only in ranges, designs and friction models")
+                    raise self.fail(
+                        where,
+                        f"(sweep {s.name!r}) differs from {wheres[0]} (sweep {first.name!r}) "
+                        f"in its {what}: {mine!r} against {theirs!r}; joined training "
+                        "sweeps may differ only in ranges, designs and friction models",
+                    )
 
     def eval_section(self, tbl: Mapping[str, Any], sweeps: tuple) -> EvaluationConfig:
         tbl = self.table(tbl, "evaluation", EVAL_KEYS)
@@ -139,8 +162,9 @@ class ConfigReader(TableReader):
         seed = self.integer(tbl.get("seed"), "evaluation.seed", 0, 2**32 - 1, optional=True)
         design = tbl.get("design")
         if design is not None and design not in FRESH_DESIGNS:
-            raise self.fail("evaluation.design", f"= {design!r} is not allowed; expected one of "
-                                                 f"{', '.join(FRESH_DESIGNS)}")
+            raise self.fail(
+                "evaluation.design", f"= {design!r} is not allowed; expected one of {', '.join(FRESH_DESIGNS)}"
+            )
         level = self.number(tbl.get("level", 0.9), "evaluation.level", 0, 1, open_lo=True, open_hi=True)
         targets = tbl.get("targets", list(HEADLINE_TARGETS))
         known = [f"{p}{ch}" for p in ("rms_", "ptp_") for ch in _channels()]
@@ -159,6 +183,7 @@ class ConfigReader(TableReader):
 
     def models_section(self, value: Any, seed: int) -> tuple[ModelConfig, ...]:
         from surrogates import available_architectures, get_architecture
+
         if not isinstance(value, list) or not value:
             raise self.fail("models", f"= {value!r} must be a non-empty array of tables ([[models]])")
         known = available_architectures()
@@ -170,8 +195,9 @@ class ConfigReader(TableReader):
                 raise self.fail(f"{where}.architecture", f"is missing; known: {', '.join(known)}")
             arch = tbl["architecture"]
             if arch not in known:
-                raise self.fail(f"{where}.architecture", f"= {arch!r} is not a known architecture; "
-                                                         f"known: {', '.join(known)}")
+                raise self.fail(
+                    f"{where}.architecture", f"= {arch!r} is not a known architecture; known: {', '.join(known)}"
+                )
             name = self.name(tbl.get("name", arch), f"{where}.name")
             if name in names:
                 raise self.fail(f"{where}.name", f"= {name!r} is used by another model; names must be unique")
@@ -194,8 +220,9 @@ class ConfigReader(TableReader):
         if est is None:
             return
         if not isinstance(est, Mapping) or est.get("architecture") not in known:
-            raise self.fail(where, f"= {est!r} must be a table with an architecture "
-                                   f"(known: {', '.join(known)}) and its parameters")
+            raise self.fail(
+                where, f"= {est!r} must be a table with an architecture (known: {', '.join(known)}) and its parameters"
+            )
         for key in NESTED_MODEL_KEYS:
             self.check_nested(est.get(key), f"{where}.{key}", known)
 
@@ -208,11 +235,13 @@ class ConfigReader(TableReader):
                 check()
         except (ValueError, TypeError, KeyError) as exc:
             msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
-            raise self.fail(f"{where}.params", f"(model {model.name!r}, architecture {model.architecture!r}): "
-                                               f"{msg}") from None
+            raise self.fail(
+                f"{where}.params", f"(model {model.name!r}, architecture {model.architecture!r}): {msg}"
+            ) from None
 
-    def check_targets(self, models: tuple[ModelConfig, ...], evaluation: EvaluationConfig,
-                      design: DesignLoopConfig) -> None:
+    def check_targets(
+        self, models: tuple[ModelConfig, ...], evaluation: EvaluationConfig, design: DesignLoopConfig
+    ) -> None:
         """Models that restrict their targets must predict the evaluated ones (and the design target)."""
         for i, m in enumerate(models):
             own = dict(m.params).get("targets")
@@ -221,20 +250,26 @@ class ConfigReader(TableReader):
             wanted = list(evaluation.targets) + ([design.target] if design.enabled else [])
             missing = [t for t in wanted if t not in own]
             if missing:
-                raise self.fail(f"models[{i}].params.targets", f"= {list(own)!r} lacks {missing}, which "
-                                                               "evaluation.targets / design_loop.target need")
+                raise self.fail(
+                    f"models[{i}].params.targets",
+                    f"= {list(own)!r} lacks {missing}, which evaluation.targets / design_loop.target need",
+                )
 
     def selection_section(self, tbl: Mapping[str, Any]) -> SelectionConfig:
         tbl = self.table(tbl, "selection", SELECTION_KEYS)
         metric = tbl.get("metric", SelectionConfig.metric)
         if metric not in SELECTION_METRICS:
-            raise self.fail("selection.metric", f"= {metric!r} is not a known metric; known: "
-                                                f"{', '.join(SELECTION_METRICS)}")
+            raise self.fail(
+                "selection.metric", f"= {metric!r} is not a known metric; known: {', '.join(SELECTION_METRICS)}"
+            )
         name = self.name(tbl.get("registered_model", SelectionConfig.registered_model), "selection.registered_model")
         alias = self.string(tbl.get("alias", "champion"), "selection.alias")
         if not re.match(r"^[A-Za-z_][A-Za-z0-9_\-]*$", alias) or re.match(r"^[vV]\d+$", alias) or alias == "latest":
-            raise self.fail("selection.alias", f"= {alias!r} must be letters, digits, '_' and '-', start with a "
-                                               "letter, and not be 'latest' or look like a version (v1)")
+            raise self.fail(
+                "selection.alias",
+                f"= {alias!r} must be letters, digits, '_' and '-', start with a "
+                "letter, and not be 'latest' or look like a version (v1)",
+            )
         return SelectionConfig(metric, name, alias)
 
     def design_section(self, tbl: Mapping[str, Any], sweep, models: tuple[ModelConfig, ...]) -> DesignLoopConfig:
@@ -245,14 +280,22 @@ class ConfigReader(TableReader):
         with_std = [m.name for m in models if m.build().supports_std]
         if model is not None:
             if model not in {m.name for m in models}:
-                raise self.fail("design_loop.model", f"= {model!r} is not a model of this config; models: "
-                                                     f"{', '.join(m.name for m in models)}")
+                raise self.fail(
+                    "design_loop.model",
+                    f"= {model!r} is not a model of this config; models: {', '.join(m.name for m in models)}",
+                )
             if enabled and model not in with_std:
-                raise self.fail("design_loop.model", f"= {model!r} gives no uncertainty; the map needs one of: "
-                                                     f"{', '.join(with_std) or 'none (add an ensemble or gp model)'}")
+                raise self.fail(
+                    "design_loop.model",
+                    f"= {model!r} gives no uncertainty; the map needs one of: "
+                    f"{', '.join(with_std) or 'none (add an ensemble or gp model)'}",
+                )
         elif enabled and not with_std:
-            raise self.fail("design_loop.enabled", "= true needs a model with uncertainty (architecture ensemble "
-                                                   "or gp); add one or set design_loop.enabled = false")
+            raise self.fail(
+                "design_loop.enabled",
+                "= true needs a model with uncertainty (architecture ensemble "
+                "or gp); add one or set design_loop.enabled = false",
+            )
         target = self.string(tbl.get("target", d.target), "design_loop.target")
         known_targets = [f"{p}{ch}" for p in ("rms_", "ptp_") for ch in _channels()]
         if target not in known_targets:
@@ -263,12 +306,18 @@ class ConfigReader(TableReader):
         load = self.string(tbl.get("load", d.load), "design_loop.load")
         if enabled:
             if speed not in ranges:
-                raise self.fail("design_loop.enabled", f"= true needs the training sweep {sweep.name!r} to vary "
-                                                       f"{speed}; it varies: {', '.join(ranges) or 'nothing'}")
+                raise self.fail(
+                    "design_loop.enabled",
+                    f"= true needs the training sweep {sweep.name!r} to vary "
+                    f"{speed}; it varies: {', '.join(ranges) or 'nothing'}",
+                )
             if load == speed or load not in ranges:
                 others = [p for p in ranges if p != speed]
-                raise self.fail("design_loop.load", f"= {load!r} must be a parameter the training sweep varies "
-                                                    f"besides speed; allowed: {', '.join(others) or 'none'}")
+                raise self.fail(
+                    "design_loop.load",
+                    f"= {load!r} must be a parameter the training sweep varies "
+                    f"besides speed; allowed: {', '.join(others) or 'none'}",
+                )
         sp = self.integer(tbl.get("speed_points", d.speed_points), "design_loop.speed_points", 2, 400)
         lp = self.integer(tbl.get("load_points", d.load_points), "design_loop.load_points", 2, 400)
         level = self.number(tbl.get("level", d.level), "design_loop.level", 0, 1, open_lo=True, open_hi=True)
@@ -280,8 +329,9 @@ class ConfigReader(TableReader):
             where = f"design_loop.fixed.{json.dumps(path)}"
             if path in (speed, load) or path not in ranges:
                 allowed = [p for p in ranges if p not in (speed, load)]
-                raise self.fail(where, f"is not a varied input held fixed by the map; allowed: "
-                                       f"{', '.join(allowed) or 'none'}")
+                raise self.fail(
+                    where, f"is not a varied input held fixed by the map; allowed: {', '.join(allowed) or 'none'}"
+                )
             lo, hi = ranges[path]
             fixed.append((path, self.number(value, where, lo, hi)))
         n_check = self.integer(tbl.get("n_check", d.n_check), "design_loop.n_check", 0, 100)
@@ -294,11 +344,16 @@ class ConfigReader(TableReader):
         if scheduler is not None:
             scheduler = self.string(scheduler, "execution.scheduler")
         dask_workers = self.integer(tbl.get("dask_workers"), "execution.dask_workers", 1, optional=True)
-        given = [k for k, v in (("workers", workers), ("scheduler", scheduler), ("dask_workers", dask_workers))
-                 if v is not None]
+        given = [
+            k
+            for k, v in (("workers", workers), ("scheduler", scheduler), ("dask_workers", dask_workers))
+            if v is not None
+        ]
         if len(given) > 1:
-            raise self.fail(f"execution.{given[1]}", f"cannot be combined with execution.{given[0]}; give one "
-                                                     "of workers, scheduler, dask_workers")
+            raise self.fail(
+                f"execution.{given[1]}",
+                f"cannot be combined with execution.{given[0]}; give one of workers, scheduler, dask_workers",
+            )
         progress = self.boolean(tbl.get("progress", True), "execution.progress")
         return ExecutionConfig(workers, scheduler, dask_workers, progress)
 
@@ -323,10 +378,21 @@ class ConfigReader(TableReader):
         execution = self.exec_section(data.get("execution", {}))
         adaptive = self.adaptive_section(data.get("adaptive", {}), rbs_data.union_sweep(sweeps), models)
         self.check_targets(models, evaluation, design)
-        return PipelineConfig(name=name, models=models, description=description, experiment=experiment,
-                              output_dir=output_dir, seed=seed, data=data_cfg, evaluation=evaluation,
-                              selection=selection, design_loop=design, execution=execution, adaptive=adaptive,
-                              source=self.source)
+        return PipelineConfig(
+            name=name,
+            models=models,
+            description=description,
+            experiment=experiment,
+            output_dir=output_dir,
+            seed=seed,
+            data=data_cfg,
+            evaluation=evaluation,
+            selection=selection,
+            design_loop=design,
+            execution=execution,
+            adaptive=adaptive,
+            source=self.source,
+        )
 
     def adaptive_section(self, tbl: Mapping[str, Any], sweep, models: tuple[ModelConfig, ...]) -> AdaptiveConfig:
         from surrogates.acquisition import available_acquisitions
@@ -339,43 +405,71 @@ class ConfigReader(TableReader):
         if model is not None:
             model = self.string(model, "adaptive.model")
             if model not in [m.name for m in models]:
-                raise self.fail("adaptive.model", f"= {model!r} is not a model of this config; models: "
-                                                  f"{', '.join(m.name for m in models)}")
+                raise self.fail(
+                    "adaptive.model",
+                    f"= {model!r} is not a model of this config; models: {', '.join(m.name for m in models)}",
+                )
             if model not in uncertain:
-                raise self.fail("adaptive.model", f"= {model!r} gives no uncertainty; the acquisition needs one "
-                                                  f"of: {', '.join(uncertain) or '(none: add an ensemble or gp)'}")
+                raise self.fail(
+                    "adaptive.model",
+                    f"= {model!r} gives no uncertainty; the acquisition needs one "
+                    f"of: {', '.join(uncertain) or '(none: add an ensemble or gp)'}",
+                )
         elif enabled and not uncertain:
-            raise self.fail("adaptive.enabled", "= true needs a model with uncertainty (architecture ensemble or gp);"
-                                                " add one or set adaptive.enabled = false")
+            raise self.fail(
+                "adaptive.enabled",
+                "= true needs a model with uncertainty (architecture ensemble or gp);"
+                " add one or set adaptive.enabled = false",
+            )
         if enabled:
             grid = [p.path for p in sweep.parameters if p.values is not None]
             if grid:
-                raise self.fail("adaptive.enabled", f"= true needs a continuous box; the training sweep "
-                                                    f"{sweep.name!r} varies {', '.join(grid)} on a grid")
+                raise self.fail(
+                    "adaptive.enabled",
+                    f"= true needs a continuous box; the training sweep "
+                    f"{sweep.name!r} varies {', '.join(grid)} on a grid",
+                )
         n_models = len(sweep.friction_models)
         initial = self.integer(tbl.get("initial", d.initial), "adaptive.initial", max(2, n_models), 100_000)
         batch = self.integer(tbl.get("batch", d.batch), "adaptive.batch", 1, 100_000)
         max_cases = self.integer(tbl.get("max_cases", d.max_cases), "adaptive.max_cases", initial, 1_000_000)
-        max_wall = self.number(tbl.get("max_wall_s", d.max_wall_s), "adaptive.max_wall_s", 0, math.inf,
-                               open_lo=True, open_hi=True)
+        max_wall = self.number(
+            tbl.get("max_wall_s", d.max_wall_s), "adaptive.max_wall_s", 0, math.inf, open_lo=True, open_hi=True
+        )
         patience = self.integer(tbl.get("patience", d.patience), "adaptive.patience", 1, 1000)
-        min_imp = self.number(tbl.get("min_improvement", d.min_improvement), "adaptive.min_improvement", 0, 1,
-                              open_hi=True)
+        min_imp = self.number(
+            tbl.get("min_improvement", d.min_improvement), "adaptive.min_improvement", 0, 1, open_hi=True
+        )
         acq = self.string(tbl.get("acquisition", d.acquisition), "adaptive.acquisition")
         if acq not in available_acquisitions():
-            raise self.fail("adaptive.acquisition", f"= {acq!r} is not a known acquisition; known: "
-                                                    f"{', '.join(available_acquisitions())}")
+            raise self.fail(
+                "adaptive.acquisition",
+                f"= {acq!r} is not a known acquisition; known: {', '.join(available_acquisitions())}",
+            )
         seed = self.integer(tbl.get("seed", d.seed), "adaptive.seed", 0, 2**31 - 1)
         holdout = self.integer(tbl.get("holdout", d.holdout), "adaptive.holdout", max(2, n_models), 100_000)
         candidates = self.integer(tbl.get("candidates", d.candidates), "adaptive.candidates", 2, 1_000_000)
         compare = self.boolean(tbl.get("compare", d.compare), "adaptive.compare")
-        return AdaptiveConfig(enabled, model, initial, batch, max_cases, max_wall, patience, min_imp, acq, seed,
-                              holdout, candidates, compare)
-
+        return AdaptiveConfig(
+            enabled,
+            model,
+            initial,
+            batch,
+            max_cases,
+            max_wall,
+            patience,
+            min_imp,
+            acq,
+            seed,
+            holdout,
+            candidates,
+            compare,
+        )
 
 
 def _channels() -> tuple[str, ...]:
     import solver
+
     return tuple(solver.CHANNELS)
 
 

@@ -3,13 +3,21 @@ theta_x'' and theta_y'' [rad/s^2] against speed or load, one line per friction m
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Iterable
 
-PANELS = (("rms_theta_x_ddot", "RMS of θ̈x"), ("rms_theta_y_ddot", "RMS of θ̈y"),
-          ("ptp_theta_x_ddot", "PTP of θ̈x"), ("ptp_theta_y_ddot", "PTP of θ̈y"))
-AXIS_LABELS = {"operating.speed_rpm": "speed n [r/min]", "operating.force_x": "load F_x [N]",
-               "operating.force_y": "load F_y [N]", "operating.force_z": "axial load F_z [N]"}
+PANELS = (
+    ("rms_theta_x_ddot", "RMS of θ̈x"),
+    ("rms_theta_y_ddot", "RMS of θ̈y"),
+    ("ptp_theta_x_ddot", "PTP of θ̈x"),
+    ("ptp_theta_y_ddot", "PTP of θ̈y"),
+)
+AXIS_LABELS = {
+    "operating.speed_rpm": "speed n [r/min]",
+    "operating.force_x": "load F_x [N]",
+    "operating.force_y": "load F_y [N]",
+    "operating.force_z": "axial load F_z [N]",
+}
 YSCALES = ("auto", "linear", "log")
 
 
@@ -26,6 +34,7 @@ def plot_response(dataset, x: str, out_path: "str | Path", yscale: str = "auto")
     ``yscale``: "linear", "log", or "auto" (log when a panel's positive values span > 2 decades).
     """
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -67,8 +76,7 @@ def plot_response(dataset, x: str, out_path: "str | Path", yscale: str = "auto")
     return out
 
 
-def plot_dataset(dataset, out_dir: "str | Path", x: Iterable[str] | None = None,
-                 yscale: str = "auto") -> list[Path]:
+def plot_dataset(dataset, out_dir: "str | Path", x: Iterable[str] | None = None, yscale: str = "auto") -> list[Path]:
     """One figure per x axis (default: every varied input) as ``<out_dir>/response_vs_<x>.png``."""
     axes = list(x) if x else plot_axes(dataset)
     if not axes:

@@ -23,8 +23,10 @@ FRICTION_COLUMN = "friction_model"
 
 def _plt():
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     return plt
 
 
@@ -67,8 +69,7 @@ def plot_error_vs_inputs(result: EvaluationResult, path: Path, inputs: list[str]
     plt = _plt()
     cases = result.cases
     targets = [t for t in PLOT_TARGETS if f"relerr_{t}" in cases]
-    fig, axes = plt.subplots(len(targets), len(inputs), figsize=(3.6 * len(inputs), 2.6 * len(targets)),
-                             squeeze=False)
+    fig, axes = plt.subplots(len(targets), len(inputs), figsize=(3.6 * len(inputs), 2.6 * len(targets)), squeeze=False)
     loss = cases["regime_contact_loss"].to_numpy() if "regime_contact_loss" in cases else np.zeros(len(cases), bool)
     for i, t in enumerate(targets):
         err = np.maximum(cases[f"relerr_{t}"].to_numpy(), 1e-6)
@@ -156,7 +157,7 @@ def choose_spectrum_cases(result: EvaluationResult, channel: str, k: int = 4) ->
         if r not in seen:
             seen.add(r)
             out.append((r, why))
-    return out[:max(k, 2)]
+    return out[: max(k, 2)]
 
 
 def plot_spectra(result: EvaluationResult, path: Path, channel: str, inputs: list[str]) -> Path:
@@ -185,6 +186,7 @@ def plot_spectra(result: EvaluationResult, path: Path, channel: str, inputs: lis
 
 # -- markdown --------------------------------------------------------------------------------------
 
+
 def _pct(v: Any) -> str:
     return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{100 * v:.2f} %"
 
@@ -203,16 +205,22 @@ def render_markdown(result: EvaluationResult, figures: dict[str, str]) -> str:
     s = result.summary
     lines = [f"# Surrogate evaluation: {s.model.name} ({s.model.architecture})", ""]
     fr = s.fresh
-    lines += [f"Trained on {s.model.n_train_cases} cases; evaluated on {fr.n_cases} fresh physics runs "
-              f"(design {None if fr.design is None else dict(fr.design)}, per friction model "
-              f"{dict(fr.per_friction_model)}). "
-              f"Relative errors are |predicted - true| / true. R² (log10) is computed on log10 values.", ""]
+    lines += [
+        f"Trained on {s.model.n_train_cases} cases; evaluated on {fr.n_cases} fresh physics runs "
+        f"(design {None if fr.design is None else dict(fr.design)}, per friction model "
+        f"{dict(fr.per_friction_model)}). "
+        f"Relative errors are |predicted - true| / true. R² (log10) is computed on log10 values.",
+        "",
+    ]
     lines += ["## Targets", ""]
     rows = []
     for t in s.targets:
         thr = t.threshold
-        thr_s = f"[{_pct(thr[0])}, {_pct(thr[1])}]" if isinstance(thr, tuple) else (
-            _pct(thr) if "error" in t.target or "coverage" in t.target or "bin" in t.target else _num(thr))
+        thr_s = (
+            f"[{_pct(thr[0])}, {_pct(thr[1])}]"
+            if isinstance(thr, tuple)
+            else (_pct(thr) if "error" in t.target or "coverage" in t.target or "bin" in t.target else _num(thr))
+        )
         rows.append([t.target, _pct(t.value), f"{t.rule} {thr_s}", "pass" if t.passed else "**FAIL**"])
     lines += _table(["target", "measured", "required", ""], rows) + [""]
 
@@ -220,10 +228,21 @@ def render_markdown(result: EvaluationResult, figures: dict[str, str]) -> str:
     rows = []
     for t, b in s.scalars.items():
         a = b["all"]
-        rows.append([t, _num(a.get("r2_log10")), _num(a.get("r2")), _pct(a["median_rel_error"]),
-                     _pct(a["p95_rel_error"]), _pct(a["max_rel_error"]), _pct(a.get("coverage"))])
-    lines += _table(["output", "R² (log10)", "R²", "median rel. err", "p95 rel. err", "max rel. err",
-                     f"{s.level:.0%} coverage"], rows) + [""]
+        rows.append(
+            [
+                t,
+                _num(a.get("r2_log10")),
+                _num(a.get("r2")),
+                _pct(a["median_rel_error"]),
+                _pct(a["p95_rel_error"]),
+                _pct(a["max_rel_error"]),
+                _pct(a.get("coverage")),
+            ]
+        )
+    lines += _table(
+        ["output", "R² (log10)", "R²", "median rel. err", "p95 rel. err", "max rel. err", f"{s.level:.0%} coverage"],
+        rows,
+    ) + [""]
 
     lines += ["## Per friction model (θ̈ RMS and PTP)", ""]
     rows = []
@@ -231,33 +250,87 @@ def render_markdown(result: EvaluationResult, figures: dict[str, str]) -> str:
         if t not in s.scalars:
             continue
         for m, b in s.scalars[t]["by_friction_model"].items():
-            rows.append([t, m, str(b["n"]), _num(b.get("r2_log10")), _pct(b["median_rel_error"]),
-                         _pct(b["p95_rel_error"]), _pct(b.get("coverage"))])
+            rows.append(
+                [
+                    t,
+                    m,
+                    str(b["n"]),
+                    _num(b.get("r2_log10")),
+                    _pct(b["median_rel_error"]),
+                    _pct(b["p95_rel_error"]),
+                    _pct(b.get("coverage")),
+                ]
+            )
     lines += _table(["output", "friction", "n", "R² (log10)", "median", "p95", "coverage"], rows) + [""]
 
     if s.spectra:
-        lines += ["## Spectra", "",
-                  f"Dominant peak = largest bin above DC. Log-spectral distance (LSD) = RMS over bins of the dB "
-                  f"difference, floored at {s.floor_db:g} dB below the true peak. 'Representation' is the "
-                  "ball-pass-line encoding of the true spectrum decoded again: the best any model of this form "
-                  "can do.", ""]
+        lines += [
+            "## Spectra",
+            "",
+            f"Dominant peak = largest bin above DC. Log-spectral distance (LSD) = RMS over bins of the dB "
+            f"difference, floored at {s.floor_db:g} dB below the true peak. 'Representation' is the "
+            "ball-pass-line encoding of the true spectrum decoded again: the best any model of this form "
+            "can do.",
+            "",
+        ]
         rows = []
         for ch, b in s.spectra.items():
             a = b["all"]
-            rows.append([ch, "all", _pct(a["peak_same_bin_rate"]), _num(a["peak_freq_error_hz"]["median"], ".2f"),
-                         _num(a["peak_freq_error_hz"]["p95"], ".2f"), _pct(a["peak_amp_rel_error"]["median"]),
-                         _pct(a["peak_amp_rel_error"]["p95"]), _num(a["lsd_db"]["median"], ".2f"),
-                         _num(a["lsd_db"]["p95"], ".2f")])
+            rows.append(
+                [
+                    ch,
+                    "all",
+                    _pct(a["peak_same_bin_rate"]),
+                    _num(a["peak_freq_error_hz"]["median"], ".2f"),
+                    _num(a["peak_freq_error_hz"]["p95"], ".2f"),
+                    _pct(a["peak_amp_rel_error"]["median"]),
+                    _pct(a["peak_amp_rel_error"]["p95"]),
+                    _num(a["lsd_db"]["median"], ".2f"),
+                    _num(a["lsd_db"]["p95"], ".2f"),
+                ]
+            )
             for m, bm in b["by_friction_model"].items():
-                rows.append([ch, m, _pct(bm["peak_same_bin_rate"]), _num(bm["peak_freq_error_hz"]["median"], ".2f"),
-                             _num(bm["peak_freq_error_hz"]["p95"], ".2f"), _pct(bm["peak_amp_rel_error"]["median"]),
-                             _pct(bm["peak_amp_rel_error"]["p95"]), _num(bm["lsd_db"]["median"], ".2f"),
-                             _num(bm["lsd_db"]["p95"], ".2f")])
+                rows.append(
+                    [
+                        ch,
+                        m,
+                        _pct(bm["peak_same_bin_rate"]),
+                        _num(bm["peak_freq_error_hz"]["median"], ".2f"),
+                        _num(bm["peak_freq_error_hz"]["p95"], ".2f"),
+                        _pct(bm["peak_amp_rel_error"]["median"]),
+                        _pct(bm["peak_amp_rel_error"]["p95"]),
+                        _num(bm["lsd_db"]["median"], ".2f"),
+                        _num(bm["lsd_db"]["p95"], ".2f"),
+                    ]
+                )
             r = b["representation"]
-            rows.append([ch, "representation", _pct(r["peak_same_bin_rate"]), "", "", "", "",
-                         _num(r["lsd_db"]["median"], ".2f"), _num(r["lsd_db"]["p95"], ".2f")])
-        lines += _table(["channel", "friction", "peak in right bin", "peak Δf median [Hz]", "peak Δf p95 [Hz]",
-                         "peak amp. err median", "p95", "LSD median [dB]", "LSD p95 [dB]"], rows) + [""]
+            rows.append(
+                [
+                    ch,
+                    "representation",
+                    _pct(r["peak_same_bin_rate"]),
+                    "",
+                    "",
+                    "",
+                    "",
+                    _num(r["lsd_db"]["median"], ".2f"),
+                    _num(r["lsd_db"]["p95"], ".2f"),
+                ]
+            )
+        lines += _table(
+            [
+                "channel",
+                "friction",
+                "peak in right bin",
+                "peak Δf median [Hz]",
+                "peak Δf p95 [Hz]",
+                "peak amp. err median",
+                "p95",
+                "LSD median [dB]",
+                "LSD p95 [dB]",
+            ],
+            rows,
+        ) + [""]
 
     lines += ["## Irregular physics", "", _regime_text(s), ""]
     rows = []
@@ -265,13 +338,35 @@ def render_markdown(result: EvaluationResult, figures: dict[str, str]) -> str:
         for t in ("rms_theta_x_ddot", "ptp_theta_x_ddot"):
             if t in r["inside"]:
                 ins, out = r["inside"][t], r["outside"][t]
-                rows.append([name, f"{r['n']} ({_pct(r['share'])})", t,
-                             _pct(ins.get("median_rel_error")), _pct(ins.get("p95_rel_error")),
-                             _pct(out.get("median_rel_error")), _pct(out.get("p95_rel_error")),
-                             _pct(ins.get("coverage")), _pct(r["inside"].get("peak_same_bin_rate")),
-                             _pct(r["outside"].get("peak_same_bin_rate"))])
-    lines += _table(["regime", "cases", "output", "median inside", "p95 inside", "median outside", "p95 outside",
-                     "coverage inside", "peak bin inside", "peak bin outside"], rows) + [""]
+                rows.append(
+                    [
+                        name,
+                        f"{r['n']} ({_pct(r['share'])})",
+                        t,
+                        _pct(ins.get("median_rel_error")),
+                        _pct(ins.get("p95_rel_error")),
+                        _pct(out.get("median_rel_error")),
+                        _pct(out.get("p95_rel_error")),
+                        _pct(ins.get("coverage")),
+                        _pct(r["inside"].get("peak_same_bin_rate")),
+                        _pct(r["outside"].get("peak_same_bin_rate")),
+                    ]
+                )
+    lines += _table(
+        [
+            "regime",
+            "cases",
+            "output",
+            "median inside",
+            "p95 inside",
+            "median outside",
+            "p95 outside",
+            "coverage inside",
+            "peak bin inside",
+            "peak bin outside",
+        ],
+        rows,
+    ) + [""]
     calib_rows = []
     t = "rms_theta_x_ddot"
     if t in s.scalars and "calibration" in s.scalars[t]:
@@ -291,13 +386,15 @@ def render_markdown(result: EvaluationResult, figures: dict[str, str]) -> str:
             if t not in s.scalars:
                 continue
             a = s.scalars[t]["all"]
-            rows.append([t, s.model.name, _num(a.get("r2_log10")), _pct(a["median_rel_error"]),
-                         _pct(a["p95_rel_error"])])
+            rows.append(
+                [t, s.model.name, _num(a.get("r2_log10")), _pct(a["median_rel_error"]), _pct(a["p95_rel_error"])]
+            )
             for bname, b in s.baselines.items():
                 if t in b["scalars"]:
                     bb = b["scalars"][t]
-                    rows.append([t, bname, _num(bb.get("r2_log10")), _pct(bb["median_rel_error"]),
-                                 _pct(bb["p95_rel_error"])])
+                    rows.append(
+                        [t, bname, _num(bb.get("r2_log10")), _pct(bb["median_rel_error"]), _pct(bb["p95_rel_error"])]
+                    )
         lines += _table(["output", "model", "R² (log10)", "median", "p95"], rows) + [""]
 
     lines += ["## Figures", ""]
@@ -320,24 +417,31 @@ def _regime_text(s: EvaluationSummary) -> str:
             f"nonlinear and varies non-monotonically with the loads. "
             f"The surrogate's median RMS error is {_pct(r['inside'][t]['median_rel_error'])} there against "
             f"{_pct(r['outside'][t]['median_rel_error'])} elsewhere (p95 {_pct(r['inside'][t]['p95_rel_error'])} "
-            f"against {_pct(r['outside'][t]['p95_rel_error'])}).")
+            f"against {_pct(r['outside'][t]['p95_rel_error'])})."
+        )
         if "coverage" in r["inside"][t]:
             parts.append(f"Its {s.level:.0%} interval covers {_pct(r['inside'][t]['coverage'])} of those cases.")
     if "harmonic_peak" in reg and reg["harmonic_peak"]["n"]:
         r = reg["harmonic_peak"]
-        parts.append(f"In {r['n']} cases ({_pct(r['share'])}) the dominant peak is a ball-pass harmonic k >= 2 "
-                     f"(a harmonic meets the tilting mode); the dominant peak is placed right in "
-                     f"{_pct(r['inside'].get('peak_same_bin_rate'))} of them.")
+        parts.append(
+            f"In {r['n']} cases ({_pct(r['share'])}) the dominant peak is a ball-pass harmonic k >= 2 "
+            f"(a harmonic meets the tilting mode); the dominant peak is placed right in "
+            f"{_pct(r['inside'].get('peak_same_bin_rate'))} of them."
+        )
     if "peak_competition" in reg and reg["peak_competition"]["n"]:
         r = reg["peak_competition"]
-        parts.append(f"In {r['n']} cases ({_pct(r['share'])}) the two strongest lines are within 3 dB, so the "
-                     f"dominant bin flips with a few dB of error; the model picks the right one in "
-                     f"{_pct(r['inside'].get('peak_same_bin_rate'))} of them and in "
-                     f"{_pct(r['outside'].get('peak_same_bin_rate'))} of the others.")
+        parts.append(
+            f"In {r['n']} cases ({_pct(r['share'])}) the two strongest lines are within 3 dB, so the "
+            f"dominant bin flips with a few dB of error; the model picks the right one in "
+            f"{_pct(r['inside'].get('peak_same_bin_rate'))} of them and in "
+            f"{_pct(r['outside'].get('peak_same_bin_rate'))} of the others."
+        )
     if "non_periodic" in reg:
         r = reg["non_periodic"]
-        parts.append(f"{r['n']} cases ({_pct(r['share'])}) carry more than 0.1 % of their θ̈_x spectral energy "
-                     "off the ball-pass harmonics (sub-harmonic or chaotic response).")
+        parts.append(
+            f"{r['n']} cases ({_pct(r['share'])}) carry more than 0.1 % of their θ̈_x spectral energy "
+            "off the ball-pass harmonics (sub-harmonic or chaotic response)."
+        )
     return " ".join(parts) if parts else "No irregular regime was detected in the fresh cases."
 
 
@@ -346,9 +450,10 @@ def write_report(result: EvaluationResult, out_dir: str | Path) -> Path:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     inputs = list(result.summary.fresh.input_ranges)
-    figures = {"Predicted against true": plot_scatter(result, out / "scatter.png").name,
-               "Relative error against the inputs": plot_error_vs_inputs(result, out / "error_vs_inputs.png",
-                                                                          inputs).name}
+    figures = {
+        "Predicted against true": plot_scatter(result, out / "scatter.png").name,
+        "Relative error against the inputs": plot_error_vs_inputs(result, out / "error_vs_inputs.png", inputs).name,
+    }
     calibration = plot_calibration(result, out / "calibration.png")
     if calibration is not None:
         figures["Calibration: nominal against observed coverage, per regime"] = calibration.name

@@ -20,10 +20,10 @@ class DatasetInfo:
     role: str
     path: str
     sweep: str
-    n_cases: int          # successful cases read back
+    n_cases: int  # successful cases read back
     n_planned: int
-    n_computed: int       # computed by this run (0 when reused)
-    n_failed: int         # failed cases in the dataset (not trained or evaluated on)
+    n_computed: int  # computed by this run (0 when reused)
+    n_failed: int  # failed cases in the dataset (not trained or evaluated on)
     digest: str
     ids_digest: str
     wall_time_s: float
@@ -40,7 +40,7 @@ class ModelOutcome:
     fingerprint: str
     reused: bool
     fit_seconds: float
-    metrics: dict = field(default_factory=dict)           # eval.<figure> -> value
+    metrics: dict = field(default_factory=dict)  # eval.<figure> -> value
     selection_value: float = float("nan")
     report: str = ""
     model_uri: str = ""
@@ -72,6 +72,7 @@ class PipelineResult:
 
     def to_dict(self) -> dict:
         from surrogates.io import json_safe
+
         d = asdict(self)
         d["datasets"] = {k: asdict(v) for k, v in self.datasets.items()}
         d["models"] = {k: asdict(v) for k, v in self.models.items()}

@@ -37,9 +37,25 @@ from .stages.train import model_fingerprint, plot_training_curves, train_model, 
 
 STAGES = available_stages()
 
-__all__ = ["STAGES", "DatasetInfo", "ModelOutcome", "PipelineResult", "dataset_digest", "flat_metrics",
-           "generate_dataset", "headline_metrics", "joined_dataset", "model_fingerprint", "planned_datasets",
-           "plot_training_curves", "run_pipeline", "run_stages", "train_model", "training_histories", "_best"]
+__all__ = [
+    "STAGES",
+    "DatasetInfo",
+    "ModelOutcome",
+    "PipelineResult",
+    "dataset_digest",
+    "flat_metrics",
+    "generate_dataset",
+    "headline_metrics",
+    "joined_dataset",
+    "model_fingerprint",
+    "planned_datasets",
+    "plot_training_curves",
+    "run_pipeline",
+    "run_stages",
+    "train_model",
+    "training_histories",
+    "_best",
+]
 
 
 def run_stages(ctx: StageContext, tracked: bool = True) -> dict[str, Any]:
@@ -60,8 +76,13 @@ def run_stages(ctx: StageContext, tracked: bool = True) -> dict[str, Any]:
     return state
 
 
-def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, tracking_uri: str | None = None,
-                 workdir: "str | Path | None" = None, retrain: bool = False) -> PipelineResult:
+def run_pipeline(
+    config: "PipelineConfig | str | Path | None" = None,
+    *,
+    tracking_uri: str | None = None,
+    workdir: "str | Path | None" = None,
+    retrain: bool = False,
+) -> PipelineResult:
     """Run the whole pipeline for ``config`` (a :class:`PipelineConfig`, a TOML path or a shipped
     name; None: ``default``). The config is validated before anything else happens.
 
@@ -91,8 +112,9 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
         if Path(cfg.source).is_file():
             mlflow.log_artifact(cfg.source, "config")
         mlflow.log_dict(repro, "config/reproducibility.json")
-        ctx = StageContext(cfg, out, retrain, repro, reporter, RunInfo(ctx.run.tracking_uri, exp_id,
-                                                                       parent.info.run_id), t_start)
+        ctx = StageContext(
+            cfg, out, retrain, repro, reporter, RunInfo(ctx.run.tracking_uri, exp_id, parent.info.run_id), t_start
+        )
         result = run_stages(ctx)["result"]
     reporter.done(result)
     return result
@@ -101,7 +123,13 @@ def run_pipeline(config: "PipelineConfig | str | Path | None" = None, *, trackin
 def _seeds(cfg: PipelineConfig) -> dict[str, Any]:
     """The seeds of the run as parent-run params: data design(s), evaluation design, models."""
     train_sweeps = cfg.train_sweeps()
-    data = ({"seeds.data": train_sweeps[0].design.seed} if len(train_sweeps) == 1 else
-            {f"seeds.data.{s.name}": s.design.seed for s in train_sweeps})
-    return {**data, "seeds.eval": cfg.eval_sweep().design.seed,
-            **{f"seeds.models.{m.name}": dict(m.params).get("seed", "none") for m in cfg.models}}
+    data = (
+        {"seeds.data": train_sweeps[0].design.seed}
+        if len(train_sweeps) == 1
+        else {f"seeds.data.{s.name}": s.design.seed for s in train_sweeps}
+    )
+    return {
+        **data,
+        "seeds.eval": cfg.eval_sweep().design.seed,
+        **{f"seeds.models.{m.name}": dict(m.params).get("seed", "none") for m in cfg.models},
+    }

@@ -17,17 +17,23 @@ def adaptive_lines(adaptive, rel) -> list[str]:
     if not adaptive:
         return []
     c = adaptive["curve"]
-    lines = ["## Adaptive sampling", "",
-             f"Model `{adaptive['model']}`, acquisition `{adaptive['acquisition']}`: {len(c['adaptive'])} rounds, "
-             f"{adaptive['n_cases']} training cases; stopped on {adaptive['stop'] or 'nothing'}. Held-out error on "
-             f"the fresh cases of `{rel(adaptive['holdout'])}` (not the evaluation set), mean over the targets.", "",
-             "| cases | adaptive median | adaptive p95 | space-filling median | space-filling p95 |",
-             "|---|---|---|---|---|"]
+    lines = [
+        "## Adaptive sampling",
+        "",
+        f"Model `{adaptive['model']}`, acquisition `{adaptive['acquisition']}`: {len(c['adaptive'])} rounds, "
+        f"{adaptive['n_cases']} training cases; stopped on {adaptive['stop'] or 'nothing'}. Held-out error on "
+        f"the fresh cases of `{rel(adaptive['holdout'])}` (not the evaluation set), mean over the targets.",
+        "",
+        "| cases | adaptive median | adaptive p95 | space-filling median | space-filling p95 |",
+        "|---|---|---|---|---|",
+    ]
     sf = {p["n_cases"]: p["metrics"] for p in c["spacefill"]}
     for p in c["adaptive"]:
         m, s = p["metrics"], sf.get(p["n_cases"], {})
-        lines.append(f"| {p['n_cases']} | {_pct(m['median_rel_error'])} | {_pct(m['p95_rel_error'])} | "
-                     f"{_pct(s.get('median_rel_error'))} | {_pct(s.get('p95_rel_error'))} |")
+        lines.append(
+            f"| {p['n_cases']} | {_pct(m['median_rel_error'])} | {_pct(m['p95_rel_error'])} | "
+            f"{_pct(s.get('median_rel_error'))} | {_pct(s.get('p95_rel_error'))} |"
+        )
     return lines + ["", f"![held-out error against cases]({rel(adaptive['figure'])})", ""]
 
 
@@ -38,44 +44,71 @@ def write_pipeline_report(result: PipelineResult, cfg: PipelineConfig, path: Pat
     rel = lambda p: Path(p).resolve().relative_to(out.resolve()).as_posix()  # noqa: E731
     r = result.reproducibility
     sweeps = cfg.train_sweeps()
-    lines = [f"# rbs pipeline `{cfg.name}`", "", cfg.description, "",
-             f"MLflow run `{result.run_id}` in {result.tracking_uri} (experiment {cfg.experiment!r}); "
-             f"config fingerprint `{result.config_fingerprint}`; rbs {r['rbs_version']}, solver {r['solver_version']}, "
-             f"git {r['git_commit'][:12]}{' (dirty)' if r['git_dirty'] == 'true' else ''}.", "",
-             "## Data", "",
-             "| dataset | sweep | cases ok | planned | computed now | failed | digest |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [
+        f"# rbs pipeline `{cfg.name}`",
+        "",
+        cfg.description,
+        "",
+        f"MLflow run `{result.run_id}` in {result.tracking_uri} (experiment {cfg.experiment!r}); "
+        f"config fingerprint `{result.config_fingerprint}`; rbs {r['rbs_version']}, solver {r['solver_version']}, "
+        f"git {r['git_commit'][:12]}{' (dirty)' if r['git_dirty'] == 'true' else ''}.",
+        "",
+        "## Data",
+        "",
+        "| dataset | sweep | cases ok | planned | computed now | failed | digest |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for d in result.datasets.values():
         where = f"joins {', '.join(d.parts)}" if d.parts else f"`{rel(d.path)}`"
-        lines.append(f"| {d.role} ({where}) | {d.sweep} | {d.n_cases} | {d.n_planned} | {d.n_computed} | "
-                     f"{d.n_failed} | `{d.digest}` |")
-    lines += ["", "Evaluation cases are fresh solver runs drawn inside the training ranges with another design "
-              "and seed; none of them is a training case.", ""]
-    figs_dir = out / "figures" / "data"          # one subfolder per training sweep when there are several
+        lines.append(
+            f"| {d.role} ({where}) | {d.sweep} | {d.n_cases} | {d.n_planned} | {d.n_computed} | "
+            f"{d.n_failed} | `{d.digest}` |"
+        )
+    lines += [
+        "",
+        "Evaluation cases are fresh solver runs drawn inside the training ranges with another design "
+        "and seed; none of them is a training case.",
+        "",
+    ]
+    figs_dir = out / "figures" / "data"  # one subfolder per training sweep when there are several
     for f in sorted(figs_dir.rglob("*.png")):
         lines += [f"![{f.relative_to(figs_dir).with_suffix('').as_posix()}]({rel(f)})", ""]
     lines += adaptive_lines(adaptive, rel)
     metric = cfg.selection.metric
-    lines += ["## Models", "",
-              f"Figures are the mean over {', '.join(cfg.evaluation.targets)} on the fresh cases; relative error "
-              f"= |predicted − true| / true; R² on log10 values; coverage of the {cfg.evaluation.level:.0%} interval "
-              f"(models with uncertainty). Selection by `{metric}` "
-              f"({'higher' if cfg.selection.higher_is_better else 'lower'} is better).", "",
-              "| model | architecture | fit [s] | reused | median rel. err | p95 rel. err | max rel. err | R² log10 | "
-              "coverage | version | report |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines += [
+        "## Models",
+        "",
+        f"Figures are the mean over {', '.join(cfg.evaluation.targets)} on the fresh cases; relative error "
+        f"= |predicted − true| / true; R² on log10 values; coverage of the {cfg.evaluation.level:.0%} interval "
+        f"(models with uncertainty). Selection by `{metric}` "
+        f"({'higher' if cfg.selection.higher_is_better else 'lower'} is better).",
+        "",
+        "| model | architecture | fit [s] | reused | median rel. err | p95 rel. err | max rel. err | R² log10 | "
+        "coverage | version | report |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for o in result.models.values():
         m = o.metrics
         star = " **best**" if o.name == result.best else ""
-        lines.append(f"| {o.name}{star} | {o.architecture} | {o.fit_seconds:.1f} | {'yes' if o.reused else 'no'} | "
-                     f"{_pct(m.get('eval.median_rel_error'))} | {_pct(m.get('eval.p95_rel_error'))} | "
-                     f"{_pct(m.get('eval.max_rel_error'))} | {_num(m.get('eval.r2_log10'))} | "
-                     f"{_pct(m.get('eval.coverage'))} | {o.version} | [report]({rel(o.report)}) |")
+        lines.append(
+            f"| {o.name}{star} | {o.architecture} | {o.fit_seconds:.1f} | {'yes' if o.reused else 'no'} | "
+            f"{_pct(m.get('eval.median_rel_error'))} | {_pct(m.get('eval.p95_rel_error'))} | "
+            f"{_pct(m.get('eval.max_rel_error'))} | {_num(m.get('eval.r2_log10'))} | "
+            f"{_pct(m.get('eval.coverage'))} | {o.version} | [report]({rel(o.report)}) |"
+        )
     c = result.champion
-    lines += ["", "## Champion", "",
-              f"`{c['uri']}` is version {c['version']} ({c['reason']}; {'moved' if c['changed'] else 'unchanged'} "
-              f"by this run). Query it with", "", "```bash",
-              f"rbs predict --model {c['uri']} --speed 3000 --fx 50 --fy 50 --fz 50 --friction skf", "```", ""]
+    lines += [
+        "",
+        "## Champion",
+        "",
+        f"`{c['uri']}` is version {c['version']} ({c['reason']}; {'moved' if c['changed'] else 'unchanged'} "
+        f"by this run). Query it with",
+        "",
+        "```bash",
+        f"rbs predict --model {c['uri']} --speed 3000 --fx 50 --fy 50 --fz 50 --friction skf",
+        "```",
+        "",
+    ]
     best = result.models[result.best]
     scatter = Path(best.report).parent / "scatter.png"
     if scatter.is_file():
@@ -84,15 +117,29 @@ def write_pipeline_report(result: PipelineResult, cfg: PipelineConfig, path: Pat
         lines += [f"![{f.stem}]({rel(f)})", ""]
     if result.design_loop:
         from .design_loop import report_lines
+
         lines += report_lines(result.design_loop, rel)
-    lines += ["## Reproduce", "", "```bash", f"rbs run {cfg.source if Path(cfg.source).is_file() else cfg.name}",
-              "```", "", "Re-running reuses the datasets and the trained models (same fingerprints) and gives the same "
-              "figures; `--retrain` refits with the same seeds.", "",
-              "Seeds: training design " + ", ".join(f"{s.design.seed}" + (f" ({s.name})" if len(sweeps) > 1 else "")
-                                                    for s in sweeps) + ", evaluation design "
-              + str(cfg.eval_sweep().design.seed) + ", models "
-              + ", ".join(f"{m.name} {dict(m.params).get('seed', '-')}" for m in cfg.models) + ".", "",
-              "Libraries: " + ", ".join(f"{k[4:]} {v}" for k, v in r.items() if k.startswith("lib.")) + ".", ""]
+    lines += [
+        "## Reproduce",
+        "",
+        "```bash",
+        f"rbs run {cfg.source if Path(cfg.source).is_file() else cfg.name}",
+        "```",
+        "",
+        "Re-running reuses the datasets and the trained models (same fingerprints) and gives the same "
+        "figures; `--retrain` refits with the same seeds.",
+        "",
+        "Seeds: training design "
+        + ", ".join(f"{s.design.seed}" + (f" ({s.name})" if len(sweeps) > 1 else "") for s in sweeps)
+        + ", evaluation design "
+        + str(cfg.eval_sweep().design.seed)
+        + ", models "
+        + ", ".join(f"{m.name} {dict(m.params).get('seed', '-')}" for m in cfg.models)
+        + ".",
+        "",
+        "Libraries: " + ", ".join(f"{k[4:]} {v}" for k, v in r.items() if k.startswith("lib.")) + ".",
+        "",
+    ]
     path.write_text("\n".join(lines))
     return path
 

@@ -35,14 +35,13 @@ import numpy as np
 
 DB_FILE = "mlflow.db"
 ARTIFACT_DIR = "mlruns"
-PYFUNC_ARTIFACT = "surrogate"       # key of the saved surrogate directory inside the pyfunc model
+PYFUNC_ARTIFACT = "surrogate"  # key of the saved surrogate directory inside the pyfunc model
 FINGERPRINT_TAG = "rbs.model_fingerprint"
-LIBRARIES = ("numpy", "scipy", "numba", "pandas", "pyarrow", "torch", "scikit-learn", "mlflow", "dask",
-             "matplotlib")
+LIBRARIES = ("numpy", "scipy", "numba", "pandas", "pyarrow", "torch", "scikit-learn", "mlflow", "dask", "matplotlib")
 _MODEL_URI_SCHEMES = ("models:/", "runs:/", "mlflow-artifacts:/")
-TRACKING_TIMEOUT_S = 10.0                 # default wait for a tracking server to answer [s]
+TRACKING_TIMEOUT_S = 10.0  # default wait for a tracking server to answer [s]
 TRACKING_TIMEOUT_ENV = "RBS_TRACKING_TIMEOUT"
-HTTP_RETRIES = 1                          # MLflow's HTTP retries once the server has answered
+HTTP_RETRIES = 1  # MLflow's HTTP retries once the server has answered
 MODEL_CODE = Path(__file__).with_name("pyfunc_model.py")
 
 
@@ -82,14 +81,17 @@ def check_server(uri: str, timeout: float | None = None) -> None:
             pass
     except OSError as exc:
         why = "timed out" if isinstance(exc, TimeoutError) else (exc.strerror or type(exc).__name__).lower()
-        raise ConnectionError(f"MLflow tracking server {uri} did not answer within {wait:g} s ({why}); "
-                              f"check the address, or wait longer with --tracking-timeout / "
-                              f"${TRACKING_TIMEOUT_ENV}") from None
+        raise ConnectionError(
+            f"MLflow tracking server {uri} did not answer within {wait:g} s ({why}); "
+            f"check the address, or wait longer with --tracking-timeout / "
+            f"${TRACKING_TIMEOUT_ENV}"
+        ) from None
     os.environ.setdefault("MLFLOW_HTTP_REQUEST_TIMEOUT", str(max(1, math.ceil(wait))))
     os.environ.setdefault("MLFLOW_HTTP_REQUEST_MAX_RETRIES", str(HTTP_RETRIES))
 
 
 # --------------------------------------------------------------------------- store
+
 
 def default_tracking_uri(workdir: "str | Path | None" = None) -> str:
     """``MLFLOW_TRACKING_URI`` if set, else a SQLite store ``mlflow.db`` in ``workdir`` (default: cwd)."""
@@ -100,8 +102,7 @@ def default_tracking_uri(workdir: "str | Path | None" = None) -> str:
     return f"sqlite:///{root / DB_FILE}"
 
 
-def configure(tracking_uri: str | None = None, experiment: str = "rbs",
-              workdir: "str | Path | None" = None) -> str:
+def configure(tracking_uri: str | None = None, experiment: str = "rbs", workdir: "str | Path | None" = None) -> str:
     """Point MLflow at ``tracking_uri`` (default :func:`default_tracking_uri`) and select (create if
     needed) ``experiment``; returns its id. With a local SQLite store, artifacts go to
     ``<workdir>/mlruns`` (the sqlite file sits beside it); a server keeps its own artifact root."""
@@ -116,19 +117,22 @@ def configure(tracking_uri: str | None = None, experiment: str = "rbs",
     if exp is None:
         location = None
         if uri.startswith("sqlite:"):
-            db = Path(uri[len("sqlite:///"):]) if uri.startswith("sqlite:///") else Path(workdir or os.getcwd())
+            db = Path(uri[len("sqlite:///") :]) if uri.startswith("sqlite:///") else Path(workdir or os.getcwd())
             location = (db.parent / ARTIFACT_DIR).resolve().as_uri()
         exp_id = mlflow.create_experiment(experiment, artifact_location=location)
     else:
         if exp.lifecycle_stage == "deleted":
-            raise ValueError(f"MLflow experiment {experiment!r} is deleted in {uri}; restore it "
-                             "(mlflow experiments restore) or choose another experiment name")
+            raise ValueError(
+                f"MLflow experiment {experiment!r} is deleted in {uri}; restore it "
+                "(mlflow experiments restore) or choose another experiment name"
+            )
         exp_id = exp.experiment_id
     mlflow.set_experiment(experiment_id=exp_id)
     return exp_id
 
 
 # --------------------------------------------------------------------------- reproducibility
+
 
 def git_commit(path: "str | Path | None" = None) -> tuple[str | None, bool | None]:
     """(HEAD commit, working tree dirty?) of the git checkout holding ``path`` (default: this
@@ -138,8 +142,13 @@ def git_commit(path: "str | Path | None" = None) -> tuple[str | None, bool | Non
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True, timeout=10)
         if head.returncode != 0:
             return None, None
-        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=cwd,
-                                capture_output=True, text=True, timeout=10)
+        status = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=cwd,
+            capture_output=True,
+            text=True,
+            timeout=10,
+        )
         return head.stdout.strip(), bool(status.stdout.strip()) if status.returncode == 0 else None
     except (OSError, subprocess.SubprocessError):
         return None, None
@@ -160,27 +169,38 @@ def reproducibility_info() -> dict[str, Any]:
     """Everything needed to trace and repeat a run: package and solver version, git commit,
     Python, platform and library versions."""
     import solver
+
     try:
         rbs_version = metadata.version("rbs")
     except metadata.PackageNotFoundError:
         rbs_version = "not installed"
     commit, dirty = git_commit()
-    return {"rbs_version": rbs_version, "solver_version": solver.SOLVER_VERSION,
-            "git_commit": commit or "none", "git_dirty": "unknown" if dirty is None else str(dirty).lower(),
-            "python": platform.python_version(), "platform": platform.platform(),
-            **{f"lib.{k}": v for k, v in library_versions().items()}}
+    return {
+        "rbs_version": rbs_version,
+        "solver_version": solver.SOLVER_VERSION,
+        "git_commit": commit or "none",
+        "git_dirty": "unknown" if dirty is None else str(dirty).lower(),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        **{f"lib.{k}": v for k, v in library_versions().items()},
+    }
 
 
 def pip_requirements() -> list[str]:
     """Pinned requirements of a logged surrogate model (the ``rbs`` package itself is not on PyPI)."""
-    return [f"{k}=={v}" for k, v in library_versions(("numpy", "pandas", "scipy", "torch", "scikit-learn",
-                                                        "mlflow", "pyarrow")).items() if v != "not installed"]
+    return [
+        f"{k}=={v}"
+        for k, v in library_versions(("numpy", "pandas", "scipy", "torch", "scikit-learn", "mlflow", "pyarrow")).items()
+        if v != "not installed"
+    ]
 
 
 # --------------------------------------------------------------------------- metrics and inputs
 
-def log_step_metrics(history: Iterable[Mapping[str, Any]], prefix: str = "", step_key: str = "epoch",
-                     run_id: str | None = None) -> int:
+
+def log_step_metrics(
+    history: Iterable[Mapping[str, Any]], prefix: str = "", step_key: str = "epoch", run_id: str | None = None
+) -> int:
     """Log a training history (one mapping per step, e.g. {"epoch", "train_loss", "val_loss_scalar"})
     as step metrics of the active (or given) run, in batches; returns the number of values logged."""
     import time
@@ -239,6 +259,7 @@ def frame_digest(frame, columns: Iterable[str]) -> str:
 
 try:
     import mlflow.pyfunc as _pyfunc
+
     _PythonModel = _pyfunc.PythonModel
 except Exception:  # pragma: no cover - mlflow is a dependency; keep import errors out of the CLI path
     _PythonModel = object
@@ -258,6 +279,7 @@ class SurrogatePyfunc(_PythonModel):
 
     def load_context(self, context) -> None:
         from surrogates import load_model
+
         self.model = load_model(context.artifacts[PYFUNC_ARTIFACT])
 
     def predict(self, context, model_input, params: dict | None = None):
@@ -265,8 +287,9 @@ class SurrogatePyfunc(_PythonModel):
         return self.model.predict_frame(model_input, extrapolation=extrapolation)
 
 
-def log_surrogate(model, model_dir: "str | Path", input_example, name: str = "model",
-                  tags: Mapping[str, str] | None = None):
+def log_surrogate(
+    model, model_dir: "str | Path", input_example, name: str = "model", tags: Mapping[str, str] | None = None
+):
     """Log the surrogate saved in ``model_dir`` as a pyfunc model of the active run, with a
     signature inferred from ``input_example`` (a DataFrame of inputs) and its prediction.
     Returns MLflow's ``ModelInfo`` (``model_uri``, ``model_id``)."""
@@ -277,17 +300,24 @@ def log_surrogate(model, model_dir: "str | Path", input_example, name: str = "mo
     output = model.predict_frame(example, extrapolation="ignore")
     signature = infer_signature(example, output, params={"extrapolation": "warn"})
     # Models from code: MLflow stores pipelines/pyfunc_model.py instead of a cloudpickle of the wrapper.
-    return mlflow.pyfunc.log_model(name=name, python_model=str(MODEL_CODE),
-                                   artifacts={PYFUNC_ARTIFACT: str(model_dir)}, signature=signature,
-                                   input_example=example, pip_requirements=pip_requirements(),
-                                   tags=dict(tags or {}))
+    return mlflow.pyfunc.log_model(
+        name=name,
+        python_model=str(MODEL_CODE),
+        artifacts={PYFUNC_ARTIFACT: str(model_dir)},
+        signature=signature,
+        input_example=example,
+        pip_requirements=pip_requirements(),
+        tags=dict(tags or {}),
+    )
 
 
 # --------------------------------------------------------------------------- registry
 
+
 def find_version(name: str, fingerprint: str):
     """The registered version of ``name`` tagged with ``fingerprint`` (the newest), or None."""
     import mlflow
+
     client = mlflow.MlflowClient()
     try:
         versions = client.search_model_versions(f"name = '{name}'")
@@ -302,6 +332,7 @@ def register(model_uri: str, name: str, fingerprint: str, tags: Mapping[str, str
     ``fingerprint`` exists (the same data, architecture, parameters and seeds give the same model):
     (version, created?)."""
     import mlflow
+
     existing = find_version(name, fingerprint)
     if existing is not None:
         return existing, False
@@ -314,44 +345,69 @@ def register(model_uri: str, name: str, fingerprint: str, tags: Mapping[str, str
 def champion(name: str, alias: str = "champion"):
     """The version holding ``alias``, or None."""
     import mlflow
+
     try:
         return mlflow.MlflowClient().get_model_version_by_alias(name, alias)
     except Exception:  # noqa: BLE001 - MlflowException when the alias or model does not exist
         return None
 
 
-def promote_if_better(name: str, version: str, metric: str, value: float, higher_is_better: bool,
-                      alias: str = "champion") -> dict[str, Any]:
+def promote_if_better(
+    name: str, version: str, metric: str, value: float, higher_is_better: bool, alias: str = "champion"
+) -> dict[str, Any]:
     """Give ``version`` the ``alias`` if it beats the current holder on ``metric`` (read from the
     holder's ``rbs.metric.<metric>`` tag) or nobody holds it. Ties keep the current holder.
     Returns {"alias", "version" (the holder afterwards), "previous", "changed", "reason"}."""
     import mlflow
+
     client = mlflow.MlflowClient()
     current = champion(name, alias)
     if current is not None and str(current.version) == str(version):
-        return {"alias": alias, "version": str(version), "previous": str(version), "changed": False,
-                "reason": "already the champion"}
+        return {
+            "alias": alias,
+            "version": str(version),
+            "previous": str(version),
+            "changed": False,
+            "reason": "already the champion",
+        }
     old = None
     if current is not None:
         raw = (current.tags or {}).get(f"rbs.metric.{metric}")
         old = float(raw) if raw is not None else None
-    better = (current is None or old is None or not np.isfinite(old)
-              or (value > old if higher_is_better else value < old))
+    better = (
+        current is None or old is None or not np.isfinite(old) or (value > old if higher_is_better else value < old)
+    )
     if better:
         client.set_registered_model_alias(name, alias, str(version))
-        why = ("no champion yet" if current is None else
-               f"{metric} {value:.6g} beats version {current.version}'s {old:.6g}" if old is not None else
-               f"version {current.version} has no {metric}")
-        return {"alias": alias, "version": str(version), "previous": None if current is None else str(current.version),
-                "changed": True, "reason": why}
-    return {"alias": alias, "version": str(current.version), "previous": str(current.version), "changed": False,
-            "reason": f"{metric} {value:.6g} does not beat version {current.version}'s {old:.6g}"}
+        why = (
+            "no champion yet"
+            if current is None
+            else f"{metric} {value:.6g} beats version {current.version}'s {old:.6g}"
+            if old is not None
+            else f"version {current.version} has no {metric}"
+        )
+        return {
+            "alias": alias,
+            "version": str(version),
+            "previous": None if current is None else str(current.version),
+            "changed": True,
+            "reason": why,
+        }
+    return {
+        "alias": alias,
+        "version": str(current.version),
+        "previous": str(current.version),
+        "changed": False,
+        "reason": f"{metric} {value:.6g} does not beat version {current.version}'s {old:.6g}",
+    }
 
 
 # --------------------------------------------------------------------------- resolving model URIs
 
-def resolve_model(uri: "str | Path", dst: "str | Path | None" = None, tracking_uri: str | None = None,
-                  timeout: float | None = None) -> Path:
+
+def resolve_model(
+    uri: "str | Path", dst: "str | Path | None" = None, tracking_uri: str | None = None, timeout: float | None = None
+) -> Path:
     """A local directory holding a saved surrogate (``surrogates.load_model`` reads it).
 
     ``uri``: ``models:/NAME@ALIAS``, ``models:/NAME/VERSION``, ``runs:/RUN_ID/PATH`` or another
@@ -381,16 +437,19 @@ def resolve_model(uri: "str | Path", dst: "str | Path | None" = None, tracking_u
         except MlflowException as exc:
             if made:
                 shutil.rmtree(target, ignore_errors=True)
-            raise ValueError(f"cannot resolve model {text!r} in {mlflow.get_tracking_uri()}: "
-                             f"{one_line(exc.message)}") from None
+            raise ValueError(
+                f"cannot resolve model {text!r} in {mlflow.get_tracking_uri()}: {one_line(exc.message)}"
+            ) from None
         except BaseException:
             if made:
                 shutil.rmtree(target, ignore_errors=True)
             raise
     path = Path(text).expanduser()
     if not path.exists():
-        raise FileNotFoundError(f"no model at {text!r}: give a saved surrogate directory, an MLflow model "
-                                "directory or a models:/NAME@ALIAS, models:/NAME/VERSION or runs:/ URI")
+        raise FileNotFoundError(
+            f"no model at {text!r}: give a saved surrogate directory, an MLflow model "
+            "directory or a models:/NAME@ALIAS, models:/NAME/VERSION or runs:/ URI"
+        )
     return _surrogate_dir(path, text)
 
 
@@ -420,19 +479,22 @@ def _surrogate_dir(path: Path, uri: str) -> Path:
     mlmodel = path / "MLmodel"
     if mlmodel.is_file():
         import yaml
+
         try:
             spec = yaml.safe_load(mlmodel.read_text())
         except (yaml.YAMLError, UnicodeDecodeError) as exc:
             raise ValueError(f"{mlmodel}: not a readable MLmodel file ({one_line(exc)})") from None
         if not isinstance(spec, dict):
             raise ValueError(f"{mlmodel}: not an MLmodel file (holds no mapping)")
-        rel = (spec.get("flavors", {}).get("python_function", {}).get("artifacts", {})
-               .get(PYFUNC_ARTIFACT, {}).get("path"))
+        rel = (
+            spec.get("flavors", {}).get("python_function", {}).get("artifacts", {}).get(PYFUNC_ARTIFACT, {}).get("path")
+        )
         if rel and (path / rel / "config.json").is_file():
             return path / rel
         raise ValueError(f"{uri!r} is an MLflow model but not an rbs surrogate (no {PYFUNC_ARTIFACT!r} artifact)")
-    raise FileNotFoundError(f"{uri!r} ({path}) holds neither a saved surrogate (config.json) nor an MLflow model "
-                            "(MLmodel)")
+    raise FileNotFoundError(
+        f"{uri!r} ({path}) holds neither a saved surrogate (config.json) nor an MLflow model (MLmodel)"
+    )
 
 
 def json_params(d: Mapping[str, Any]) -> dict[str, str]:
@@ -440,7 +502,23 @@ def json_params(d: Mapping[str, Any]) -> dict[str, str]:
     return {k: v if isinstance(v, str) else json.dumps(v, default=repr) for k, v in d.items()}
 
 
-__all__ = ["configure", "default_tracking_uri", "reproducibility_info", "git_commit", "library_versions",
-           "log_step_metrics", "log_dataset", "frame_digest", "SurrogatePyfunc", "log_surrogate", "register",
-           "find_version", "champion", "promote_if_better", "resolve_model", "resolved_model", "check_server",
-           "tracking_timeout"]
+__all__ = [
+    "configure",
+    "default_tracking_uri",
+    "reproducibility_info",
+    "git_commit",
+    "library_versions",
+    "log_step_metrics",
+    "log_dataset",
+    "frame_digest",
+    "SurrogatePyfunc",
+    "log_surrogate",
+    "register",
+    "find_version",
+    "champion",
+    "promote_if_better",
+    "resolve_model",
+    "resolved_model",
+    "check_server",
+    "tracking_timeout",
+]

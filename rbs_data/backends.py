@@ -102,6 +102,7 @@ class InlineBackend(Backend):
 
     def __init__(self):
         from .worker import ensure_warm
+
         ensure_warm()
 
     def submit(self, fn, task):
@@ -122,13 +123,14 @@ class InlineBackend(Backend):
 def _hold(seconds: float) -> None:
     """Keep a fresh worker busy briefly, so that each start-up task lands on its own process."""
     import time
+
     time.sleep(seconds)
 
 
-WATCHDOG_INTERVAL_S = 1.0        # how often a pool worker checks that its parent is alive [s]
-DASK_CONNECT_TIMEOUT_S = 10.0    # default wait for a Dask scheduler to answer [s]
+WATCHDOG_INTERVAL_S = 1.0  # how often a pool worker checks that its parent is alive [s]
+DASK_CONNECT_TIMEOUT_S = 10.0  # default wait for a Dask scheduler to answer [s]
 DASK_TIMEOUT_ENV = "RBS_DASK_TIMEOUT"
-PR_SET_PDEATHSIG = 1             # <linux/prctl.h>
+PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
 
 
 def dask_timeout(timeout: float | None = None) -> float:
@@ -153,11 +155,12 @@ def die_with_parent(parent_pid: int, interval: float = WATCHDOG_INTERVAL_S) -> N
     if sys.platform.startswith("linux"):
         try:
             import ctypes
+
             libc = ctypes.CDLL(None, use_errno=True)
             libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
         except (OSError, AttributeError):  # pragma: no cover - no prctl: the watchdog remains
             pass
-    if os.getppid() != parent_pid:      # the parent died before the signal was armed
+    if os.getppid() != parent_pid:  # the parent died before the signal was armed
         os._exit(1)
 
     def watch() -> None:
@@ -172,11 +175,12 @@ def die_with_parent(parent_pid: int, interval: float = WATCHDOG_INTERVAL_S) -> N
 def _init_process_worker(parent_pid: int | None = None) -> None:
     if parent_pid is not None:
         die_with_parent(parent_pid)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the parent's to handle
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
     # One numba/BLAS thread per process: the pool is the parallelism.
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
         os.environ.setdefault(var, "1")
     from .worker import ensure_warm
+
     ensure_warm()
 
 
@@ -189,11 +193,15 @@ class ProcessBackend(Backend):
         if n_workers < 1:
             raise ValueError(f"workers = {n_workers} must be >= 1 (0 runs in-process)")
         self.n_workers = n_workers
-        self.pool = cf.ProcessPoolExecutor(max_workers=n_workers, mp_context=mp.get_context("spawn"),
-                                           initializer=_init_process_worker, initargs=(os.getpid(),))
+        self.pool = cf.ProcessPoolExecutor(
+            max_workers=n_workers,
+            mp_context=mp.get_context("spawn"),
+            initializer=_init_process_worker,
+            initargs=(os.getpid(),),
+        )
         # Start (and warm) every worker now rather than on demand, so start-up is paid here once.
         for fut in [self.pool.submit(_hold, 0.2) for _ in range(n_workers)]:
-            fut.result()   # re-raises a worker that failed to start
+            fut.result()  # re-raises a worker that failed to start
 
     def submit(self, fn, task):
         return self.pool.submit(fn, task)
@@ -223,23 +231,28 @@ class DaskBackend(Backend):
 
     def __init__(self, address: str | None = None, n_workers: int | None = None, timeout: float | None = None):
         from distributed import Client, LocalCluster
+
         self.cluster = None
         if address:
             wait = dask_timeout(timeout)
             try:
                 self.client = Client(address, timeout=f"{wait}s")
             except (OSError, TimeoutError) as exc:
-                raise ConnectionError(f"Dask scheduler {address} did not answer within {wait:g} s "
-                                      f"(set ${DASK_TIMEOUT_ENV} or --dask-timeout to wait longer): "
-                                      f"{' '.join(str(exc).split())[:200] or type(exc).__name__}") from None
+                raise ConnectionError(
+                    f"Dask scheduler {address} did not answer within {wait:g} s "
+                    f"(set ${DASK_TIMEOUT_ENV} or --dask-timeout to wait longer): "
+                    f"{' '.join(str(exc).split())[:200] or type(exc).__name__}"
+                ) from None
         else:
             n = n_workers or os.cpu_count() or 1
-            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                        dashboard_address=None, silence_logs=logging.ERROR)
+            self.cluster = LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
+            )
             self.client = Client(self.cluster)
         self.n_workers = max(1, sum(w["nthreads"] for w in self.client.scheduler_info()["workers"].values()))
         from .worker import ensure_warm
-        self.client.run(ensure_warm)   # load the numba kernels on every worker before timing starts
+
+        self.client.run(ensure_warm)  # load the numba kernels on every worker before timing starts
         self.address = self.client.scheduler.address
 
     def submit(self, fn, task):
@@ -247,6 +260,7 @@ class DaskBackend(Backend):
 
     def wait_any(self, futures):
         from distributed import wait
+
         res = wait(list(futures), return_when="FIRST_COMPLETED")
         return set(res.done), set(res.not_done)
 
@@ -264,22 +278,24 @@ class DaskBackend(Backend):
             self.cluster.close()
 
 
-def check_backend_args(workers: int | None = None, scheduler: str | None = None,
-                       dask_workers: int | None = None) -> None:
+def check_backend_args(
+    workers: int | None = None, scheduler: str | None = None, dask_workers: int | None = None
+) -> None:
     """Raise ValueError for a contradictory or out-of-range backend choice (before any work starts)."""
     if scheduler and dask_workers:
         raise ValueError("give either a Dask scheduler address or a number of local Dask workers, not both")
     if (scheduler or dask_workers is not None) and workers is not None:
-        raise ValueError("workers applies to local processes; with Dask the cluster decides "
-                         "(use dask_workers / --dask-local N for a LocalCluster)")
+        raise ValueError(
+            "workers applies to local processes; with Dask the cluster decides "
+            "(use dask_workers / --dask-local N for a LocalCluster)"
+        )
     if dask_workers is not None and (isinstance(dask_workers, bool) or dask_workers < 1):
         raise ValueError(f"dask workers = {dask_workers!r} must be >= 1")
     if workers is not None and (isinstance(workers, bool) or workers < 0):
         raise ValueError(f"workers = {workers!r} must be >= 0 (0 runs in-process)")
 
 
-def make_backend(workers: int | None = None, scheduler: str | None = None,
-                 dask_workers: int | None = None) -> Backend:
+def make_backend(workers: int | None = None, scheduler: str | None = None, dask_workers: int | None = None) -> Backend:
     """Pick a backend: ``scheduler`` address -> Dask; ``dask_workers`` -> Dask LocalCluster;
     else ``workers`` local processes (None: all cores; 0: in this process)."""
     check_backend_args(workers, scheduler, dask_workers)

@@ -29,7 +29,7 @@ import solver
 from .designs import point_blocks
 from .sweep import OPERATING_PREFIX, SweepDefinition
 
-ID_LENGTH = 16   # hex characters (64 bits)
+ID_LENGTH = 16  # hex characters (64 bits)
 
 
 def canonical_json(obj: Any) -> str:
@@ -57,17 +57,29 @@ def input_values(system: solver.RotorBearingSystem, operating: solver.OperatingP
     return out
 
 
-def hash_case(inputs: Mapping[str, Any], friction_model: str, settings: Mapping[str, Any],
-              solver_version: str = solver.SOLVER_VERSION) -> str:
+def hash_case(
+    inputs: Mapping[str, Any],
+    friction_model: str,
+    settings: Mapping[str, Any],
+    solver_version: str = solver.SOLVER_VERSION,
+) -> str:
     """The case id of already-normalised inputs (see the module docstring)."""
-    payload = '{"friction":%s,"inputs":%s,"settings":%s,"solver_version":%s}' % (
-        friction_identity(friction_model), canonical_json(dict(inputs)), canonical_json(dict(settings)),
-        json.dumps(solver_version))
+    payload = '{"friction":%s,"inputs":%s,"settings":%s,"solver_version":%s}' % (  # noqa: UP031  (the id payload; its bytes must not change)
+        friction_identity(friction_model),
+        canonical_json(dict(inputs)),
+        canonical_json(dict(settings)),
+        json.dumps(solver_version),
+    )
     return hashlib.sha256(payload.encode()).hexdigest()[:ID_LENGTH]
 
 
-def case_id(system: solver.RotorBearingSystem, operating: solver.OperatingPoint, friction_model: str,
-            settings: solver.SimulationSettings, solver_version: str = solver.SOLVER_VERSION) -> str:
+def case_id(
+    system: solver.RotorBearingSystem,
+    operating: solver.OperatingPoint,
+    friction_model: str,
+    settings: solver.SimulationSettings,
+    solver_version: str = solver.SOLVER_VERSION,
+) -> str:
     """The stable id of one simulation, from the solver's own parameter objects."""
     return hash_case(input_values(system, operating), friction_model, settings_identity(settings), solver_version)
 
@@ -118,7 +130,7 @@ class CaseContext:
 
     def build(self, updates: Mapping[str, Any]) -> tuple[solver.RotorBearingSystem, solver.OperatingPoint]:
         """The solver objects of a case; raises ``solver.ParameterError`` for an invalid combination."""
-        op_up = {k[len(OPERATING_PREFIX):]: v for k, v in updates.items() if k.startswith(OPERATING_PREFIX)}
+        op_up = {k[len(OPERATING_PREFIX) :]: v for k, v in updates.items() if k.startswith(OPERATING_PREFIX)}
         sys_up = {k: v for k, v in updates.items() if not k.startswith(OPERATING_PREFIX)}
         system = solver.replace_path(self.system, sys_up) if sys_up else self.system
         operating = solver.replace_path(self.operating, op_up) if op_up else self.operating
@@ -130,8 +142,9 @@ class CaseContext:
         return solver.simulate(system, operating, friction=case.friction_model, settings=self.settings)
 
 
-def point_cases(sweep: SweepDefinition, points: "Iterable[tuple[str, Mapping[str, Any]]]",
-                context: CaseContext | None = None) -> "list[Case]":
+def point_cases(
+    sweep: SweepDefinition, points: "Iterable[tuple[str, Mapping[str, Any]]]", context: CaseContext | None = None
+) -> "list[Case]":
     """Cases at chosen points of the sweep's input space (e.g. the cells a design loop checks):
     ``points`` are (friction model, {input path: value}) pairs, each on top of the sweep's base
     parameter set, operating point and settings, with the id a generated case would have."""
@@ -139,8 +152,7 @@ def point_cases(sweep: SweepDefinition, points: "Iterable[tuple[str, Mapping[str
     return [context.make_case(dict(values), model) for model, values in points]
 
 
-def iter_cases(sweep: SweepDefinition, context: CaseContext | None = None,
-               block_size: int = 4096) -> Iterator[Case]:
+def iter_cases(sweep: SweepDefinition, context: CaseContext | None = None, block_size: int = 4096) -> Iterator[Case]:
     """Every case of the sweep, streamed: design point by design point, friction models innermost
     (a ``per_friction_model`` design: block by block, each model's own points in turn; see
     :func:`rbs_data.designs.point_blocks`)."""
@@ -158,5 +170,16 @@ def case_table(sweep: SweepDefinition) -> "list[Case]":
     return list(iter_cases(sweep))
 
 
-__all__ = ["Case", "CaseContext", "canonical_json", "case_id", "case_table", "hash_case", "input_values",
-           "iter_cases", "point_cases", "settings_identity", "ID_LENGTH"]
+__all__ = [
+    "Case",
+    "CaseContext",
+    "canonical_json",
+    "case_id",
+    "case_table",
+    "hash_case",
+    "input_values",
+    "iter_cases",
+    "point_cases",
+    "settings_identity",
+    "ID_LENGTH",
+]

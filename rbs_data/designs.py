@@ -53,7 +53,7 @@ class Design(ABC):
     """Interface of a design: a point count and the points, block by block."""
 
     name: ClassVar[str]
-    continuous: ClassVar[bool]    # True: parameters need low/high and the design needs n_samples
+    continuous: ClassVar[bool]  # True: parameters need low/high and the design needs n_samples
 
     @classmethod
     @abstractmethod
@@ -62,8 +62,7 @@ class Design(ABC):
 
     @classmethod
     @abstractmethod
-    def blocks(cls, sweep: "SweepDefinition", block_size: int = 4096,
-               seed: int | None = None) -> Iterator[np.ndarray]:
+    def blocks(cls, sweep: "SweepDefinition", block_size: int = 4096, seed: int | None = None) -> Iterator[np.ndarray]:
         """Design points as arrays (b, len(sweep.paths)), b <= block_size, in a fixed order.
         ``seed``: the random designs' seed (default ``sweep.design.seed``); the grid ignores it."""
 
@@ -108,7 +107,7 @@ class _QMC(Design):
         u = cls.unit_sample(len(sweep.parameters), sweep.design.n_samples, seed)
         pts = np.column_stack([p.scale_unit(u[:, j]) for j, p in enumerate(sweep.parameters)])
         for start in range(0, len(pts), block_size):
-            yield pts[start:start + block_size]
+            yield pts[start : start + block_size]
 
 
 @register
@@ -120,6 +119,7 @@ class LatinHypercube(_QMC):
     @classmethod
     def unit_sample(cls, d, n, seed):
         from scipy.stats import qmc
+
         return qmc.LatinHypercube(d, rng=np.random.default_rng(seed)).random(n)
 
 
@@ -132,6 +132,7 @@ class Sobol(_QMC):
     @classmethod
     def unit_sample(cls, d, n, seed):
         from scipy.stats import qmc
+
         return qmc.Sobol(d, scramble=True, rng=np.random.default_rng(seed)).random(n)
 
 
@@ -160,9 +161,10 @@ def point_blocks(sweep: "SweepDefinition", block_size: int = 4096) -> Iterator[t
         for block in design.blocks(sweep, block_size):
             yield models, block
         return
-    streams = [design.blocks(sweep, block_size, seed=friction_model_seed(sweep.design.seed, i))
-               for i in range(len(models))]
-    for blocks in zip(*streams):          # every model has n_samples points: the blocks line up
+    streams = [
+        design.blocks(sweep, block_size, seed=friction_model_seed(sweep.design.seed, i)) for i in range(len(models))
+    ]
+    for blocks in zip(*streams):  # every model has n_samples points: the blocks line up
         for model, block in zip(models, blocks):
             yield (model,), block
 
@@ -178,15 +180,19 @@ def design_points(sweep: "SweepDefinition", seed: int | None = None, n: int | No
     Holds every point in memory: for huge grids iterate :meth:`Design.blocks`.
     """
     if not hasattr(sweep, "design"):
-        raise TypeError(f"design_points needs a SweepDefinition, got {type(sweep).__name__}; "
-                        "load a sweep file with rbs_data.load_sweep first")
+        raise TypeError(
+            f"design_points needs a SweepDefinition, got {type(sweep).__name__}; "
+            "load a sweep file with rbs_data.load_sweep first"
+        )
     if seed is not None or n is not None:
         sweep = sweep.with_design(seed=seed, n_samples=n)
     if sweep.n_points() > MAX_POINTS:
-        raise ValueError(f"sweep {sweep.name!r} has {sweep.n_points()} design points, more than the limit "
-                         f"{MAX_POINTS} that design_points holds in memory (rbs_data.designs.MAX_POINTS); "
-                         "iterate Design.blocks instead, or lower design.n_samples / the grid's n")
-    per_model: dict[str, list[np.ndarray]] = {}        # model -> its blocks ("": a crossed design)
+        raise ValueError(
+            f"sweep {sweep.name!r} has {sweep.n_points()} design points, more than the limit "
+            f"{MAX_POINTS} that design_points holds in memory (rbs_data.designs.MAX_POINTS); "
+            "iterate Design.blocks instead, or lower design.n_samples / the grid's n"
+        )
+    per_model: dict[str, list[np.ndarray]] = {}  # model -> its blocks ("": a crossed design)
     for models, block in point_blocks(sweep):
         per_model.setdefault(models[0] if sweep.design.per_friction_model else "", []).append(block)
     frames = []

@@ -24,8 +24,8 @@ from .storage import DatasetWriter, existing_ids
 from .sweep import SweepDefinition, load_sweep
 from .worker import ChunkTask, run_chunk
 
-MAX_CHUNK = 64          # cases per chunk at most (a chunk is one part file)
-CHUNKS_PER_WORKER = 8   # aim for this many chunks per worker, for load balance
+MAX_CHUNK = 64  # cases per chunk at most (a chunk is one part file)
+CHUNKS_PER_WORKER = 8  # aim for this many chunks per worker, for load balance
 # Cases one sweep may hold. Planning keeps every case id in memory (about 100 bytes each) and at
 # ~0.1 s per case a million cases is a day of 2-core compute; larger sweeps are refused up front.
 MAX_CASES = 1_000_000
@@ -35,9 +35,11 @@ def check_size(sweep: SweepDefinition) -> int:
     """The sweep's case count, or ValueError if it exceeds :data:`MAX_CASES` (checked before any allocation)."""
     n = sweep.n_cases()
     if n > MAX_CASES:
-        raise ValueError(f"sweep {sweep.name!r} has {n} cases ({sweep.n_points()} points x "
-                         f"{len(sweep.friction_models)} friction models), more than the limit {MAX_CASES} "
-                         "(rbs_data.generate.MAX_CASES); split it or lower design.n_samples / the grid's n")
+        raise ValueError(
+            f"sweep {sweep.name!r} has {n} cases ({sweep.n_points()} points x "
+            f"{len(sweep.friction_models)} friction models), more than the limit {MAX_CASES} "
+            "(rbs_data.generate.MAX_CASES); split it or lower design.n_samples / the grid's n"
+        )
     return n
 
 
@@ -47,11 +49,11 @@ class GenerateSummary:
 
     path: str
     sweep: str
-    n_cases: int          # distinct cases in the sweep
-    n_existing: int       # of those, already in the dataset when the run started
-    n_computed: int       # computed and committed by this run
-    n_failed: int         # of those, recorded with a failure status
-    n_remaining: int      # still missing after this run (because of ``limit``)
+    n_cases: int  # distinct cases in the sweep
+    n_existing: int  # of those, already in the dataset when the run started
+    n_computed: int  # computed and committed by this run
+    n_failed: int  # of those, recorded with a failure status
+    n_remaining: int  # still missing after this run (because of ``limit``)
     wall_time_s: float
     backend: str
     n_workers: int
@@ -92,8 +94,9 @@ def auto_chunk_size(n_todo: int, n_workers: int) -> int:
     return max(1, min(MAX_CHUNK, math.ceil(n_todo / (max(1, n_workers) * CHUNKS_PER_WORKER))))
 
 
-def _chunks(sweep: SweepDefinition, cases: Iterable[Case], done: set[str], limit: int | None,
-            size: int, make_task) -> Iterator[ChunkTask]:
+def _chunks(
+    sweep: SweepDefinition, cases: Iterable[Case], done: set[str], limit: int | None, size: int, make_task
+) -> Iterator[ChunkTask]:
     buffers: dict[str, list] = {m: [] for m in sweep.friction_models}
     emitted = 0
     for case in cases:
@@ -101,7 +104,7 @@ def _chunks(sweep: SweepDefinition, cases: Iterable[Case], done: set[str], limit
             continue
         if limit is not None and emitted >= limit:
             break
-        done.add(case.case_id)     # a point the design repeats is still computed once
+        done.add(case.case_id)  # a point the design repeats is still computed once
         emitted += 1
         buf = buffers[case.friction_model]
         buf.append(case)
@@ -113,10 +116,19 @@ def _chunks(sweep: SweepDefinition, cases: Iterable[Case], done: set[str], limit
             yield make_task(model, tuple(buf))
 
 
-def generate(sweep: "SweepDefinition | str | Path", out_dir: "str | Path", *, workers: int | None = None,
-             scheduler: str | None = None, dask_workers: int | None = None, progress: bool = True,
-             limit: int | None = None, chunk_size: int | None = None,
-             backend: Backend | None = None, cases: "Sequence[Case] | None" = None) -> GenerateSummary:
+def generate(
+    sweep: "SweepDefinition | str | Path",
+    out_dir: "str | Path",
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    dask_workers: int | None = None,
+    progress: bool = True,
+    limit: int | None = None,
+    chunk_size: int | None = None,
+    backend: Backend | None = None,
+    cases: "Sequence[Case] | None" = None,
+) -> GenerateSummary:
     """Compute every case of ``sweep`` missing from the dataset at ``out_dir`` and commit it.
 
     ``sweep``: a :class:`SweepDefinition`, a sweep file path or a shipped sweep's name.
@@ -144,8 +156,10 @@ def generate(sweep: "SweepDefinition | str | Path", out_dir: "str | Path", *, wo
         cases = tuple(cases)
         unknown = sorted({c.friction_model for c in cases} - set(sweep.friction_models))
         if unknown:
-            raise ValueError(f"cases use friction models {unknown} that sweep {sweep.name!r} does not have "
-                             f"({', '.join(sweep.friction_models)})")
+            raise ValueError(
+                f"cases use friction models {unknown} that sweep {sweep.name!r} does not have "
+                f"({', '.join(sweep.friction_models)})"
+            )
 
     def source() -> Iterable[Case]:
         return iter(cases) if cases is not None else iter_cases(sweep, context)
@@ -186,14 +200,25 @@ def generate(sweep: "SweepDefinition | str | Path", out_dir: "str | Path", *, wo
             if own and be is not None:
                 _abort(be)
             if n_done == 0:
-                writer.abandon_if_empty()   # a run that committed nothing leaves no new directory behind
+                writer.abandon_if_empty()  # a run that committed nothing leaves no new directory behind
             raise
         else:
             if own:
                 be.close()
-    return GenerateSummary(str(out), sweep.name, n_existing + n_missing, n_existing, n_done, n_failed,
-                           n_missing - n_done, time.perf_counter() - t0, be.name if be else "none",
-                           be.n_workers if be else 0, written, size)
+    return GenerateSummary(
+        str(out),
+        sweep.name,
+        n_existing + n_missing,
+        n_existing,
+        n_done,
+        n_failed,
+        n_missing - n_done,
+        time.perf_counter() - t0,
+        be.name if be else "none",
+        be.n_workers if be else 0,
+        written,
+        size,
+    )
 
 
 def _abort(backend: Backend) -> None:
@@ -208,8 +233,14 @@ def _abort(backend: Backend) -> None:
         pass
 
 
-def run_sweep(sweep: "SweepDefinition | str | Path", out_dir: "str | Path", *, seed: int | None = None,
-              n: int | None = None, **kwargs) -> GenerateSummary:
+def run_sweep(
+    sweep: "SweepDefinition | str | Path",
+    out_dir: "str | Path",
+    *,
+    seed: int | None = None,
+    n: int | None = None,
+    **kwargs,
+) -> GenerateSummary:
     """:func:`generate` with the design's seed / sample count replaced (e.g. a fresh evaluation set)."""
     sweep = load_sweep(sweep)
     if seed is not None or n is not None:

@@ -77,8 +77,9 @@ def read_json_object(path: "str | os.PathLike", what: str = "JSON file") -> dict
     except UnicodeDecodeError:
         raise CorruptFileError(f"{path}: the {what} is not UTF-8 text") from None
     except json.JSONDecodeError as exc:
-        raise CorruptFileError(f"{path}: the {what} is not valid JSON ({exc.msg} at line {exc.lineno}, "
-                               f"column {exc.colno})") from None
+        raise CorruptFileError(
+            f"{path}: the {what} is not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"
+        ) from None
     if not isinstance(value, dict):
         raise CorruptFileError(f"{path}: the {what} holds a JSON {type(value).__name__}, expected an object")
     return value

@@ -59,12 +59,19 @@ class DatasetMetadata:
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able form (lists and dicts); :meth:`from_dict` of it gives an equal object."""
         out: dict[str, Any] = {
-            "schema_version": self.schema_version, "solver_version": self.solver_version,
-            "frequencies_hz": list(self.frequencies_hz), "units": dict(self.units),
-            "input_columns": list(self.input_columns), "varied_columns": list(self.varied_columns),
-            "output_columns": list(self.output_columns), "spectra": dict(self.spectra),
-            "partitioning": list(self.partitioning), "settings": dict(self.settings),
-            "sweep": self.sweep.to_dict(), "sweep_fingerprint": self.sweep_fingerprint}
+            "schema_version": self.schema_version,
+            "solver_version": self.solver_version,
+            "frequencies_hz": list(self.frequencies_hz),
+            "units": dict(self.units),
+            "input_columns": list(self.input_columns),
+            "varied_columns": list(self.varied_columns),
+            "output_columns": list(self.output_columns),
+            "spectra": dict(self.spectra),
+            "partitioning": list(self.partitioning),
+            "settings": dict(self.settings),
+            "sweep": self.sweep.to_dict(),
+            "sweep_fingerprint": self.sweep_fingerprint,
+        }
         return out
 
     def to_schema_metadata(self) -> dict[str, str]:
@@ -103,8 +110,11 @@ class DatasetMetadata:
             if not isinstance(data[key], Mapping):
                 raise fail(key, "must be a table")
         freqs = data["frequencies_hz"]
-        if (not isinstance(freqs, (list, tuple)) or not all(isinstance(f, (int, float)) for f in freqs)
-                or any(b <= a for a, b in zip(freqs, freqs[1:]))):
+        if (
+            not isinstance(freqs, (list, tuple))
+            or not all(isinstance(f, (int, float)) for f in freqs)
+            or any(b <= a for a, b in zip(freqs, freqs[1:]))
+        ):
             raise fail("frequencies_hz", "must be an increasing list of frequencies [Hz]")
         inputs = set(data["input_columns"])
         stray = [c for c in data["varied_columns"] if c not in inputs]
@@ -117,17 +127,26 @@ class DatasetMetadata:
         except ValueError as exc:
             raise MetadataError(f"{where}: metadata sweep is not a valid sweep: {exc}") from None
         if sweep.fingerprint != data["sweep_fingerprint"]:
-            raise fail("sweep_fingerprint", f"does not match its sweep {sweep.name!r} "
-                                            f"(fingerprint {sweep.fingerprint})")
+            raise fail(
+                "sweep_fingerprint", f"does not match its sweep {sweep.name!r} (fingerprint {sweep.fingerprint})"
+            )
         missing_units = [c for c in [*data["input_columns"], *data["output_columns"]] if c not in data["units"]]
         if missing_units:
             raise fail("units", f"has no unit for {missing_units[:5]}")
-        return cls(schema_version=data["schema_version"], solver_version=data["solver_version"],
-                   frequencies_hz=tuple(float(f) for f in freqs), units=dict(data["units"]),
-                   input_columns=tuple(data["input_columns"]), varied_columns=tuple(data["varied_columns"]),
-                   output_columns=tuple(data["output_columns"]), spectra=dict(data["spectra"]),
-                   partitioning=tuple(data["partitioning"]), settings=dict(data["settings"]), sweep=sweep,
-                   sweep_fingerprint=data["sweep_fingerprint"])
+        return cls(
+            schema_version=data["schema_version"],
+            solver_version=data["solver_version"],
+            frequencies_hz=tuple(float(f) for f in freqs),
+            units=dict(data["units"]),
+            input_columns=tuple(data["input_columns"]),
+            varied_columns=tuple(data["varied_columns"]),
+            output_columns=tuple(data["output_columns"]),
+            spectra=dict(data["spectra"]),
+            partitioning=tuple(data["partitioning"]),
+            settings=dict(data["settings"]),
+            sweep=sweep,
+            sweep_fingerprint=data["sweep_fingerprint"],
+        )
 
 
 __all__ = ["DatasetMetadata", "MetadataError"]

@@ -17,8 +17,10 @@ from pathlib import Path
 
 MAX_NAME_LENGTH = 100
 _SAFE_NAME_RE = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$")
-NAME_RULE = (f"may only hold letters, digits, '_', '-' and '.' (1-{MAX_NAME_LENGTH} of them, one path "
-             "component, not starting with '.' or '-')")
+NAME_RULE = (
+    f"may only hold letters, digits, '_', '-' and '.' (1-{MAX_NAME_LENGTH} of them, one path "
+    "component, not starting with '.' or '-')"
+)
 
 
 class UnsafePathError(ValueError):
@@ -60,6 +62,7 @@ def remove_tree(path: "str | os.PathLike", parent: "str | os.PathLike") -> None:
     if not p.exists() and not p.is_symlink():
         return
     if p.is_symlink() or Path(parent).resolve() != p.resolve().parent or p.name in ("", ".", ".."):
-        raise UnsafePathError(f"refusing to remove {os.fspath(p)!r}: not a directory created under "
-                              f"{os.fspath(parent)!r}")
+        raise UnsafePathError(
+            f"refusing to remove {os.fspath(p)!r}: not a directory created under {os.fspath(parent)!r}"
+        )
     shutil.rmtree(p)

@@ -37,8 +37,10 @@ def unit_points(box: SweepDefinition, unit: np.ndarray) -> list[dict[str, Any]]:
     if unit.ndim != 2 or unit.shape[1] != len(box.parameters):
         raise ValueError(f"unit points have shape {unit.shape}; need (n, {len(box.parameters)})")
     cols = [p.scale_unit(unit[:, j]) for j, p in enumerate(box.parameters)]
-    return [{p.path: (int(round(float(c[i]))) if p.integer else float(c[i]))
-             for p, c in zip(box.parameters, cols)} for i in range(len(unit))]
+    return [
+        {p.path: (int(round(float(c[i]))) if p.integer else float(c[i])) for p, c in zip(box.parameters, cols)}
+        for i in range(len(unit))
+    ]
 
 
 def write_points(path: "str | Path", points: Sequence[tuple[str, Mapping[str, Any]]]) -> Path:
@@ -58,12 +60,14 @@ def read_points(path: "str | Path") -> "list[tuple[str, dict[str, Any]]] | None"
     return [(str(p["friction_model"]), dict(p["values"])) for p in data["points"]]
 
 
-def generate_points(box: SweepDefinition, points: Iterable[tuple[str, Mapping[str, Any]]], out_dir: "str | Path",
-                    **kwargs):
+def generate_points(
+    box: SweepDefinition, points: Iterable[tuple[str, Mapping[str, Any]]], out_dir: "str | Path", **kwargs
+):
     """Compute the cases at ``points`` missing from the dataset at ``out_dir`` (resume) with the
     settings and base of ``box`` (name it with :func:`point_sweep`); ``kwargs`` as for
     :func:`rbs_data.generate`. Returns its :class:`~rbs_data.generate.GenerateSummary`."""
     from .generate import generate
+
     context = CaseContext(box)
     cases = point_cases(box, list(points), context)
     return generate(box, out_dir, cases=cases, **kwargs)

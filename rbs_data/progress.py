@@ -36,11 +36,19 @@ class GenerationProgress:
         self.failed = 0
         self._progress = None
         if self.enabled:
-            self._progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                                      TextColumn("cases, [red]{task.fields[failed]} failed"), _RateColumn(),
-                                      TimeElapsedColumn(), TextColumn("elapsed,"), TimeRemainingColumn(),
-                                      TextColumn("left"),
-                                      console=_console(), transient=False)
+            self._progress = Progress(
+                TextColumn("[bold]{task.description}"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TextColumn("cases, [red]{task.fields[failed]} failed"),
+                _RateColumn(),
+                TimeElapsedColumn(),
+                TextColumn("elapsed,"),
+                TimeRemainingColumn(),
+                TextColumn("left"),
+                console=_console(),
+                transient=False,
+            )
             # the description is text ("default [processes x2]"), not rich markup
             self._task = self._progress.add_task(escape(description), total=total, failed=0)
 

@@ -82,8 +82,10 @@ def _checked_parts(root: Path) -> tuple[list[Path], dict[str, Any], pa.Schema]:
         if any(raw.get(k) != first.get(k) for k in _CONSISTENT_KEYS):
             check_schema_version(decode_metadata(raw), str(f))
             bad = [k.decode() for k in _CONSISTENT_KEYS if raw.get(k) != first.get(k)]
-            raise ValueError(f"{f} differs from {files[0]} in {', '.join(bad)}: the dataset mixes runs of "
-                             f"different sweeps or solver versions")
+            raise ValueError(
+                f"{f} differs from {files[0]} in {', '.join(bad)}: the dataset mixes runs of "
+                f"different sweeps or solver versions"
+            )
     return files, decode_metadata(first), first_schema
 
 
@@ -120,12 +122,18 @@ def _spectra_array(col: pa.ChunkedArray, n_bins: int) -> np.ndarray:
     out = np.full((n, n_bins), np.nan, dtype=np.float32)
     valid = arr.is_valid()
     out[valid.to_numpy(zero_copy_only=False)] = (
-        arr.filter(valid).flatten().to_numpy(zero_copy_only=False).reshape(-1, n_bins))
+        arr.filter(valid).flatten().to_numpy(zero_copy_only=False).reshape(-1, n_bins)
+    )
     return out
 
 
-def read_dataset(path: "str | Path", filters: Any = None, columns: Iterable[str] | None = None,
-                 status: "str | Sequence[str] | None" = "ok", spectra: "bool | Iterable[str]" = True) -> Dataset:
+def read_dataset(
+    path: "str | Path",
+    filters: Any = None,
+    columns: Iterable[str] | None = None,
+    status: "str | Sequence[str] | None" = "ok",
+    spectra: "bool | Iterable[str]" = True,
+) -> Dataset:
     """Read a dataset (or part of it) written by :func:`rbs_data.generate`.
 
     ``filters``: a pyarrow expression or DNF tuples, e.g. ``[("friction_model", "==", "skf"),
@@ -154,8 +162,10 @@ def read_dataset(path: "str | Path", filters: Any = None, columns: Iterable[str]
         frame_cols = []
         for c in columns:
             if c not in names or c in spectrum_cols:
-                raise KeyError(f"column {c!r} is not a frame column of the dataset; columns: "
-                               f"{', '.join(sorted(names - spectrum_cols))}")
+                raise KeyError(
+                    f"column {c!r} is not a frame column of the dataset; columns: "
+                    f"{', '.join(sorted(names - spectrum_cols))}"
+                )
             if c not in ALWAYS and c not in frame_cols:
                 frame_cols.append(c)
 
@@ -200,37 +210,53 @@ def dataset_info(path: "str | Path") -> dict[str, Any]:
     manifest = read_manifest(root)
     sweep = SweepDefinition.from_dict(manifest["sweep"], source=f"{root} manifest")
     info: dict[str, Any] = {
-        "path": str(root), "schema_version": manifest["schema_version"],
-        "solver_version": manifest["solver_version"], "sweep": sweep.name,
-        "sweep_fingerprint": manifest["sweep_fingerprint"], "design": sweep.design.to_dict(),
-        "planned_cases": sweep.n_cases(), "bytes_on_disk": disk_usage(root),
-        "case_files": len(part_files(root, CASES)), "signal_files": len(part_files(root, SIGNALS)),
+        "path": str(root),
+        "schema_version": manifest["schema_version"],
+        "solver_version": manifest["solver_version"],
+        "sweep": sweep.name,
+        "sweep_fingerprint": manifest["sweep_fingerprint"],
+        "design": sweep.design.to_dict(),
+        "planned_cases": sweep.n_cases(),
+        "bytes_on_disk": disk_usage(root),
+        "case_files": len(part_files(root, CASES)),
+        "signal_files": len(part_files(root, SIGNALS)),
     }
     if not info["case_files"]:
-        info.update(rows=0, ok=0, failed=0, complete=False, counts={}, failures=[], input_ranges={},
-                    output_ranges={})
+        info.update(rows=0, ok=0, failed=0, complete=False, counts={}, failures=[], input_ranges={}, output_ranges={})
         return info
     data = read_dataset(root, status="all", spectra=False)
     f, meta = data.frame, data.metadata
-    counts = {m: {s: int(n) for s, n in g["status"].value_counts().sort_index().items()}
-              for m, g in f.groupby(PARTITION, sort=True)}
+    counts = {
+        m: {s: int(n) for s, n in g["status"].value_counts().sort_index().items()}
+        for m, g in f.groupby(PARTITION, sort=True)
+    }
     failed = f[f["status"] != "ok"]
     ranges = {c: [_num(f[c].min()), _num(f[c].max())] for c in meta.varied_columns if c != PARTITION}
     ok = f[f["status"] == "ok"]
     outs = {c: [_num(ok[c].min()), _num(ok[c].max())] for c in HEADLINE_OUTPUTS if c in ok and len(ok)}
     freqs = data.frequencies
     info.update(
-        rows=len(f), ok=int(len(ok)), failed=int(len(failed)), complete=len(f) >= info["planned_cases"],
+        rows=len(f),
+        ok=int(len(ok)),
+        failed=int(len(failed)),
+        complete=len(f) >= info["planned_cases"],
         counts=counts,
-        failures=[{"case_id": r.case_id, PARTITION: r.friction_model, "status": r.status, "error": r.error}
-                  for r in failed.head(10).itertuples()],
-        input_ranges=ranges, output_ranges=outs,
+        failures=[
+            {"case_id": r.case_id, PARTITION: r.friction_model, "status": r.status, "error": r.error}
+            for r in failed.head(10).itertuples()
+        ],
+        input_ranges=ranges,
+        output_ranges=outs,
         units={c: meta.units[c] for c in list(ranges) + list(outs)},
-        spectra={"channels": list(meta.spectra), "bins": len(freqs),
-                 "f_min_hz": float(freqs[0]) if len(freqs) else None,
-                 "f_max_hz": float(freqs[-1]) if len(freqs) else None,
-                 "df_hz": float(freqs[1] - freqs[0]) if len(freqs) > 1 else None},
-        settings=dict(meta.settings), wall_time_s_total=float(f["wall_time_s"].sum()),
+        spectra={
+            "channels": list(meta.spectra),
+            "bins": len(freqs),
+            "f_min_hz": float(freqs[0]) if len(freqs) else None,
+            "f_max_hz": float(freqs[-1]) if len(freqs) else None,
+            "df_hz": float(freqs[1] - freqs[0]) if len(freqs) > 1 else None,
+        },
+        settings=dict(meta.settings),
+        wall_time_s_total=float(f["wall_time_s"].sum()),
     )
     return info
 

@@ -27,7 +27,8 @@ definition; see :func:`dataset_metadata` and :class:`rbs_data.metadata.DatasetMe
 from __future__ import annotations
 
 import json
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -61,7 +62,7 @@ def frequency_axis(settings: solver.SimulationSettings) -> np.ndarray:
 
 def input_unit(path: str, context: CaseContext) -> str:
     if path.startswith(OPERATING_PREFIX):
-        return solver.field_info(context.operating, path[len(OPERATING_PREFIX):])["unit"]
+        return solver.field_info(context.operating, path[len(OPERATING_PREFIX) :])["unit"]
     return solver.field_info(context.system, path)["unit"]
 
 
@@ -71,10 +72,12 @@ def _field(name: str, type_: pa.DataType, unit: str, role: str, nullable: bool =
 
 def case_schema(context: CaseContext, channels: tuple[str, ...], n_bins: int) -> pa.Schema:
     """Arrow schema of the case table (field metadata only; see :func:`with_metadata`)."""
-    fields = [_field("case_id", pa.string(), "-", "id", nullable=False),
-              _field("status", pa.string(), "-", "status", nullable=False),
-              _field("error", pa.string(), "-", "status")]
-    for path, value in context.base_inputs.items():
+    fields = [
+        _field("case_id", pa.string(), "-", "id", nullable=False),
+        _field("status", pa.string(), "-", "status", nullable=False),
+        _field("error", pa.string(), "-", "status"),
+    ]
+    for path in context.base_inputs:
         type_ = pa.int64() if path in context.integer else pa.float64()
         fields.append(_field(path, type_, input_unit(path, context), "input", nullable=False))
     for name in solver.scalar_names():
@@ -106,7 +109,8 @@ def dataset_metadata(sweep: SweepDefinition, schema: pa.Schema, frequencies: np.
         "sweep": sweep.to_dict(),
         "sweep_fingerprint": sweep.fingerprint,
     }
-    from .metadata import DatasetMetadata      # the typed contract, validated here and again on read
+    from .metadata import DatasetMetadata  # the typed contract, validated here and again on read
+
     return DatasetMetadata.from_dict(meta, where=f"sweep {sweep.name!r}").to_schema_metadata()
 
 
@@ -120,7 +124,7 @@ def decode_metadata(raw: Mapping[bytes, bytes] | None) -> dict[str, Any]:
     for k, v in (raw or {}).items():
         key = k.decode() if isinstance(k, bytes) else k
         if key.startswith(META_PREFIX):
-            out[key[len(META_PREFIX):]] = json.loads(v)
+            out[key[len(META_PREFIX) :]] = json.loads(v)
     return out
 
 
@@ -130,16 +134,24 @@ def check_schema_version(meta: Mapping[str, Any], where: str) -> None:
     if found != SCHEMA_VERSION:
         raise SchemaVersionError(
             f"{where} has dataset schema version {found!r}; this rbs_data reads version {SCHEMA_VERSION!r}. "
-            f"Regenerate the dataset with this version (rbs generate) or read it with the rbs that wrote it")
+            f"Regenerate the dataset with this version (rbs generate) or read it with the rbs that wrote it"
+        )
 
 
 def signals_schema(names: tuple[str, ...], dt: float) -> pa.Schema:
     """Arrow schema of the optional signals table: ``case_id`` and one list<float64> per signal."""
     fields = [pa.field("case_id", pa.string(), nullable=False)]
     fields += [pa.field(n, pa.list_(pa.float64()), nullable=False) for n in names]
-    meta = {META_PREFIX + "schema_version": json.dumps(SCHEMA_VERSION),
-            META_PREFIX + "solver_version": json.dumps(solver.SOLVER_VERSION),
-            META_PREFIX + "dt_s": json.dumps(dt),
-            META_PREFIX + "units": json.dumps({"time": "s", **dict(zip(solver.CHANNELS, solver.CHANNEL_UNITS)),
-                                               "dof": "m or rad (positions of the 11 degrees of freedom)"})}
+    meta = {
+        META_PREFIX + "schema_version": json.dumps(SCHEMA_VERSION),
+        META_PREFIX + "solver_version": json.dumps(solver.SOLVER_VERSION),
+        META_PREFIX + "dt_s": json.dumps(dt),
+        META_PREFIX + "units": json.dumps(
+            {
+                "time": "s",
+                **dict(zip(solver.CHANNELS, solver.CHANNEL_UNITS)),
+                "dof": "m or rad (positions of the 11 degrees of freedom)",
+            }
+        ),
+    }
     return pa.schema(fields, metadata=meta)

@@ -44,7 +44,7 @@ MANIFEST = "_dataset.json"
 LOCK = ".lock"
 CASES = "cases"
 SIGNALS = "_signals"
-LEGACY_SIGNALS = "signals"      # where datasets written before the _signals layout keep their signals
+LEGACY_SIGNALS = "signals"  # where datasets written before the _signals layout keep their signals
 PART_SUFFIX = ".parquet"
 TMP_SUFFIX = ".tmp"
 MANIFEST_KEYS = ("schema_version", "solver_version", "sweep_fingerprint", "sweep")
@@ -88,8 +88,10 @@ def part_problem(path: Path) -> "str | None":
 
 def corrupt_part(path: Path, root: "str | Path") -> CorruptFileError:
     """The error for a part file that cannot be read."""
-    return CorruptFileError(f"{path}: the dataset part file {part_problem(path) or 'cannot be read'}; move it out "
-                            f"of {root} and run rbs generate again to recompute its cases")
+    return CorruptFileError(
+        f"{path}: the dataset part file {part_problem(path) or 'cannot be read'}; move it out "
+        f"of {root} and run rbs generate again to recompute its cases"
+    )
 
 
 def read_part_schema(path: Path, root: "str | Path") -> pa.Schema:
@@ -115,8 +117,12 @@ def read_parts(root: "str | Path", files: list[Path], table: str = CASES, **to_t
 def arrow_dataset(root: Path, table: str = CASES, files: list[Path] | None = None) -> ds.Dataset:
     """A pyarrow dataset over the committed parts of ``table`` (the partition column restored)."""
     files = part_files(root, table) if files is None else files
-    return ds.dataset([str(f) for f in files], format="parquet", partitioning=partitioning(),
-                      partition_base_dir=str(table_dir(root, table)))
+    return ds.dataset(
+        [str(f) for f in files],
+        format="parquet",
+        partitioning=partitioning(),
+        partition_base_dir=str(table_dir(root, table)),
+    )
 
 
 def existing_ids(root: Path) -> set[str]:
@@ -163,7 +169,7 @@ class DatasetWriter:
     def __enter__(self) -> "DatasetWriter":
         if self.root.exists() and not self.root.is_dir():
             raise NotADirectoryError(f"dataset path {self.root} exists and is not a directory")
-        created = []        # directories this call made, removed again if opening fails
+        created = []  # directories this call made, removed again if opening fails
         for d in reversed([self.root, *self.root.parents]):
             if not d.exists():
                 created.append(d)
@@ -188,11 +194,11 @@ class DatasetWriter:
         """Undo the directories (and lock and manifest) an open that failed had created."""
         if not self._created:
             return
-        for name in ((LOCK, MANIFEST) if lock else ()):
+        for name in (LOCK, MANIFEST) if lock else ():
             (self.root / name).unlink(missing_ok=True)
         for d in reversed(self._created):
             try:
-                d.rmdir()       # only empty ones: nothing else is ever removed
+                d.rmdir()  # only empty ones: nothing else is ever removed
             except OSError:
                 break
 
@@ -219,23 +225,29 @@ class DatasetWriter:
         except OSError:
             self._lock_fh.close()
             self._lock_fh = None
-            raise DatasetMismatchError(f"another process is writing to dataset {self.root} "
-                                       f"(its {LOCK} is locked); wait for it or stop it") from None
+            raise DatasetMismatchError(
+                f"another process is writing to dataset {self.root} (its {LOCK} is locked); wait for it or stop it"
+            ) from None
 
     def _unlock(self) -> None:
         if self._lock_fh is not None:
-            self._lock_fh.close()   # closing releases the flock
+            self._lock_fh.close()  # closing releases the flock
             self._lock_fh = None
 
     # -- manifest
     def _manifest(self) -> None:
         path = self.root / MANIFEST
-        mine = {"schema_version": SCHEMA_VERSION, "solver_version": solver.SOLVER_VERSION,
-                "sweep_fingerprint": self.sweep.fingerprint, "sweep": self.sweep.to_dict()}
+        mine = {
+            "schema_version": SCHEMA_VERSION,
+            "solver_version": solver.SOLVER_VERSION,
+            "sweep_fingerprint": self.sweep.fingerprint,
+            "sweep": self.sweep.to_dict(),
+        }
         if not path.exists():
             if part_files(self.root):
-                raise DatasetMismatchError(f"{self.root} holds case files but no {MANIFEST}; "
-                                           f"it was not written by rbs generate")
+                raise DatasetMismatchError(
+                    f"{self.root} holds case files but no {MANIFEST}; it was not written by rbs generate"
+                )
             # not sort_keys: the sweep's parameter order is the design's column order
             write_json_atomic(mine, path, indent=2)
             return
@@ -244,14 +256,16 @@ class DatasetWriter:
             if theirs.get(key) != mine[key]:
                 raise DatasetMismatchError(
                     f"dataset {self.root} was written with {what} {theirs.get(key)!r}, this run uses "
-                    f"{mine[key]!r}; generate into a new directory")
+                    f"{mine[key]!r}; generate into a new directory"
+                )
         if theirs.get("sweep_fingerprint") != mine["sweep_fingerprint"]:
             other = theirs.get("sweep", {})
             diff = sorted(k for k in set(other) | set(mine["sweep"]) if other.get(k) != mine["sweep"].get(k))
             raise DatasetMismatchError(
                 f"dataset {self.root} belongs to sweep {other.get('name')!r} (fingerprint "
                 f"{theirs.get('sweep_fingerprint')}); this sweep {self.sweep.name!r} differs in "
-                f"{', '.join(diff) or 'its definition'}; generate into a new directory")
+                f"{', '.join(diff) or 'its definition'}; generate into a new directory"
+            )
 
     def _migrate(self) -> None:
         """Move the signals of a dataset written before the ``_signals`` layout to ``_signals``."""
@@ -272,8 +286,9 @@ class DatasetWriter:
                 sig.unlink(missing_ok=True)
 
     # -- writing
-    def write_chunk(self, friction_model: str, cases: pa.Table, signals: pa.Table | None,
-                    metadata: dict[str, str]) -> int:
+    def write_chunk(
+        self, friction_model: str, cases: pa.Table, signals: pa.Table | None, metadata: dict[str, str]
+    ) -> int:
         """Commit one chunk (signals first, then cases); returns bytes written."""
         name = f"part-{uuid.uuid4().hex}{PART_SUFFIX}"
         size = 0
@@ -304,6 +319,7 @@ def read_manifest(root: "str | Path") -> dict:
 def manifest_sweep(root: "str | Path") -> SweepDefinition:
     """The sweep definition recorded in the dataset's manifest."""
     import json
+
     return sweep_from_json(json.dumps(read_manifest(root)["sweep"]), source=f"{root}/{MANIFEST}")
 
 

@@ -36,6 +36,7 @@ SWEEPS_DIR = Path(__file__).resolve().parent / "sweeps"
 
 # --------------------------------------------------------------------------- value objects
 
+
 @dataclass(frozen=True)
 class ParameterSpec:
     """One varied parameter.
@@ -57,6 +58,7 @@ class ParameterSpec:
     def grid_values(self) -> tuple:
         """The grid's values of this parameter, in order."""
         import numpy as np
+
         if self.values is not None:
             return self.values
         if self.n == 1:
@@ -65,12 +67,13 @@ class ParameterSpec:
             pts = np.geomspace(self.low, self.high, self.n)
         else:
             pts = np.linspace(self.low, self.high, self.n)
-        pts[0], pts[-1] = self.low, self.high   # exact end points
+        pts[0], pts[-1] = self.low, self.high  # exact end points
         return tuple(float(v) for v in pts)
 
     def scale_unit(self, u):
         """Map unit-cube coordinates ``u`` (array in [0, 1)) onto [low, high] [parameter unit]."""
         import numpy as np
+
         u = np.asarray(u, dtype=np.float64)
         if self.scale == "log":
             lo, hi = math.log(self.low), math.log(self.high)
@@ -108,7 +111,7 @@ class DesignSpec:
         out: dict[str, Any] = {"kind": self.kind, "seed": self.seed}
         if self.n_samples is not None:
             out["n_samples"] = self.n_samples
-        if self.per_friction_model:          # only when set: a crossed sweep keeps its fingerprint
+        if self.per_friction_model:  # only when set: a crossed sweep keeps its fingerprint
             out["per_friction_model"] = True
         return out
 
@@ -126,7 +129,7 @@ class SweepDefinition:
     name: str
     parameters: tuple[ParameterSpec, ...]
     design: DesignSpec = DesignSpec()
-    friction_models: tuple[str, ...] = field(default_factory=solver.available_models)   # every registered model
+    friction_models: tuple[str, ...] = field(default_factory=solver.available_models)  # every registered model
     parameter_set: str = "liu2021"
     settings_preset: str = "paper"
     settings_overrides: tuple[tuple[str, Any], ...] = ()
@@ -145,8 +148,9 @@ class SweepDefinition:
     @property
     def settings(self) -> solver.SimulationSettings:
         """The solver settings of every case (``store_signals`` included)."""
-        return solver.settings_preset(self.settings_preset, **dict(self.settings_overrides),
-                                      store_signals=self.store_signals)
+        return solver.settings_preset(
+            self.settings_preset, **dict(self.settings_overrides), store_signals=self.store_signals
+        )
 
     @property
     def base_system(self) -> solver.RotorBearingSystem:
@@ -157,7 +161,7 @@ class SweepDefinition:
     @property
     def base_operating(self) -> solver.OperatingPoint:
         """The default operating point with the ``fixed`` operating overrides applied."""
-        op_fixed = {k[len(OPERATING_PREFIX):]: v for k, v in self.fixed if k.startswith(OPERATING_PREFIX)}
+        op_fixed = {k[len(OPERATING_PREFIX) :]: v for k, v in self.fixed if k.startswith(OPERATING_PREFIX)}
         return solver.replace_path(solver.OperatingPoint(), op_fixed)
 
     def n_points(self) -> int:
@@ -169,8 +173,9 @@ class SweepDefinition:
         """Number of cases: :meth:`n_points` x friction models."""
         return self.n_points() * len(self.friction_models)
 
-    def with_design(self, *, seed: int | None = None, n_samples: int | None = None,
-                    name: str | None = None) -> "SweepDefinition":
+    def with_design(
+        self, *, seed: int | None = None, n_samples: int | None = None, name: str | None = None
+    ) -> "SweepDefinition":
         """The same sweep with another seed / sample count (e.g. a fresh evaluation set); re-validated."""
         d = self.to_dict()
         if seed is not None:
@@ -210,10 +215,12 @@ class SweepDefinition:
     def from_dict(cls, data: Mapping[str, Any], source: str = "sweep") -> "SweepDefinition":
         """Validate a parsed sweep file; raises :class:`SweepError` naming field, value and rule."""
         from .sweep_reader import SweepReader
+
         return SweepReader(source).sweep(data)
 
 
 # --------------------------------------------------------------------------- loading
+
 
 def shipped_sweeps() -> dict[str, Path]:
     """Sweeps shipped with the package, by name (file stem)."""
@@ -227,6 +234,7 @@ def parse_sweep_text(text: str, fmt: str, source: str = "sweep") -> SweepDefinit
             data = tomllib.loads(text)
         elif fmt == "yaml":
             import yaml
+
             data = yaml.safe_load(text)
         else:
             raise SweepError(f"{source}: unknown sweep format {fmt!r}; expected toml or yaml")
@@ -252,8 +260,9 @@ def load_sweep(sweep: "str | Path | SweepDefinition") -> SweepDefinition:
         if str(path) == path.name and stem in shipped:
             path = shipped[stem]
         else:
-            raise FileNotFoundError(f"no sweep file {str(sweep)!r} and no shipped sweep of that name; "
-                                    f"shipped: {', '.join(shipped)}")
+            raise FileNotFoundError(
+                f"no sweep file {str(sweep)!r} and no shipped sweep of that name; shipped: {', '.join(shipped)}"
+            )
     suffix = path.suffix.lower()
     fmt = "yaml" if suffix in (".yaml", ".yml") else "toml"
     if suffix not in (".toml", ".yaml", ".yml"):
@@ -271,5 +280,12 @@ def sweep_from_json(text: str, source: str = "dataset") -> SweepDefinition:
     return SweepDefinition.from_dict(json.loads(text), source=source)
 
 
-__all__ = ["ParameterSpec", "DesignSpec", "SweepDefinition", "load_sweep", "parse_sweep_text",
-           "shipped_sweeps", "sweep_from_json"]
+__all__ = [
+    "ParameterSpec",
+    "DesignSpec",
+    "SweepDefinition",
+    "load_sweep",
+    "parse_sweep_text",
+    "shipped_sweeps",
+    "sweep_from_json",
+]

@@ -20,7 +20,7 @@ from typing import Any
 from .designs import friction_model_seed
 from .sweep import ParameterSpec, SweepDefinition
 
-FRESH_DESIGNS = ("lhs", "sobol")      # a fresh set needs a continuous design
+FRESH_DESIGNS = ("lhs", "sobol")  # a fresh set needs a continuous design
 
 
 def parameter_range(spec: ParameterSpec) -> tuple[float, float]:
@@ -30,8 +30,9 @@ def parameter_range(spec: ParameterSpec) -> tuple[float, float]:
     return float(spec.low), float(spec.high)
 
 
-def widened(sweep: Mapping[str, Any], ranges: Mapping[str, Sequence[float]], friction_models: Sequence[str],
-            n_more: int) -> dict:
+def widened(
+    sweep: Mapping[str, Any], ranges: Mapping[str, Sequence[float]], friction_models: Sequence[str], n_more: int
+) -> dict:
     """A sweep dictionary (:meth:`SweepDefinition.to_dict`) widened to ``ranges`` {path: (low, high)}:
     each parameter in ``ranges`` becomes ``low``/``high`` (its grid values and point count dropped,
     its scale kept), the friction models become ``friction_models``, and the name records the
@@ -43,8 +44,9 @@ def widened(sweep: Mapping[str, Any], ranges: Mapping[str, Sequence[float]], fri
             spec = {k: v for k, v in spec.items() if k not in ("values", "n")}
             spec.update(low=ranges[path][0], high=ranges[path][1])
         params[path] = spec
-    out.update(parameters=params, friction_models=list(friction_models),
-               name=f"{out.get('name', 'sweep')}-and-{n_more}-more")
+    out.update(
+        parameters=params, friction_models=list(friction_models), name=f"{out.get('name', 'sweep')}-and-{n_more}-more"
+    )
     return out
 
 
@@ -63,12 +65,20 @@ def union_sweep(sweeps: Iterable[SweepDefinition]) -> SweepDefinition:
         spans = [parameter_range(q) for s in sweeps for q in s.parameters if q.path == p.path]
         ranges[p.path] = [min(lo for lo, _ in spans), max(hi for _, hi in spans)]
     models = list(dict.fromkeys(m for s in sweeps for m in s.friction_models))
-    return SweepDefinition.from_dict(widened(first.to_dict(), ranges, models, len(sweeps) - 1),
-                                     source="union of " + " + ".join(s.name for s in sweeps))
+    return SweepDefinition.from_dict(
+        widened(first.to_dict(), ranges, models, len(sweeps) - 1),
+        source="union of " + " + ".join(s.name for s in sweeps),
+    )
 
 
-def fresh_sweep(train: SweepDefinition, n_cases: int, seed: int | None = None, design: str | None = None, *,
-                used_designs: "Sequence[Mapping[str, Any]] | None" = None) -> SweepDefinition:
+def fresh_sweep(
+    train: SweepDefinition,
+    n_cases: int,
+    seed: int | None = None,
+    design: str | None = None,
+    *,
+    used_designs: "Sequence[Mapping[str, Any]] | None" = None,
+) -> SweepDefinition:
     """The training sweep ``train`` with another design and seed: about ``n_cases`` cases inside its ranges.
 
     ``n_cases`` is rounded up to a multiple of the number of friction models (the design is crossed
@@ -93,23 +103,29 @@ def fresh_sweep(train: SweepDefinition, n_cases: int, seed: int | None = None, d
         if d.get("per_friction_model") and isinstance(d.get("seed"), int):
             own |= {friction_model_seed(d["seed"], i) for i in range(len(train.friction_models))}
         if seed in own:
-            raise ValueError(f"design {kind!r} with seed {seed} is the training set's own; choose another "
-                             "seed or design")
+            raise ValueError(
+                f"design {kind!r} with seed {seed} is the training set's own; choose another seed or design"
+            )
     d = train.to_dict()
     params = {}
     for path, spec in d["parameters"].items():
         if "values" in spec:
             vals = spec["values"]
             if any(isinstance(v, int) and not isinstance(v, bool) for v in vals):
-                raise ValueError(f"training sweep varies the integer parameter {path!r} on a grid; a fresh "
-                                 "continuous design cannot draw it")
+                raise ValueError(
+                    f"training sweep varies the integer parameter {path!r} on a grid; a fresh "
+                    "continuous design cannot draw it"
+                )
             spec = {"low": float(min(vals)), "high": float(max(vals))}
         params[path] = {k: v for k, v in spec.items() if k != "n"}
     n_points = math.ceil(n_cases / len(train.friction_models))
     if kind == "sobol":
         n_points = 1 << (n_points - 1).bit_length()
-    d.update(parameters=params, design={"kind": kind, "seed": int(seed), "n_samples": int(n_points)},
-             name=f"{train.name}-fresh-{kind}-{seed}")
+    d.update(
+        parameters=params,
+        design={"kind": kind, "seed": int(seed), "n_samples": int(n_points)},
+        name=f"{train.name}-fresh-{kind}-{seed}",
+    )
     return SweepDefinition.from_dict(d, source="fresh sweep")
 
 

@@ -18,10 +18,21 @@ from .errors import SweepError
 from .sweep import DEFAULT_CHANNELS, OPERATING_PREFIX, SCALES, DesignSpec, ParameterSpec, SweepDefinition
 from .toml_reader import TableReader
 
-TOP_KEYS = ("name", "description", "parameter_set", "settings", "design", "parameters", "fixed",
-            "friction_models", "store_signals", "spectra_channels")
+TOP_KEYS = (
+    "name",
+    "description",
+    "parameter_set",
+    "settings",
+    "design",
+    "parameters",
+    "fixed",
+    "friction_models",
+    "store_signals",
+    "spectra_channels",
+)
 DESIGN_KEYS = ("kind", "seed", "n_samples", "per_friction_model")
 PARAM_KEYS = ("low", "high", "n", "values", "scale")
+
 
 def _flatten_tables(table: Mapping[str, Any], is_leaf, prefix: str = "") -> dict[str, Any]:
     """Undo TOML's dotted-key nesting: ``[parameters.operating.speed_rpm]`` means the path
@@ -44,8 +55,9 @@ class SweepReader(TableReader):
 
     def names(self, value: Any, where: str, known: tuple[str, ...], allow_empty: bool) -> tuple[str, ...]:
         if not isinstance(value, (list, tuple)) or (not value and not allow_empty):
-            raise self.fail(where, f"= {value!r} must be a {'' if allow_empty else 'non-empty '}list; "
-                                   f"known: {', '.join(known)}")
+            raise self.fail(
+                where, f"= {value!r} must be a {'' if allow_empty else 'non-empty '}list; known: {', '.join(known)}"
+            )
         for v in value:
             if v not in known:
                 raise self.fail(where, f"contains {v!r}, not a known name; known: {', '.join(known)}")
@@ -58,7 +70,7 @@ class SweepReader(TableReader):
         """(field metadata, default value) of a parameter path; KeyError -> SweepError."""
         try:
             if path.startswith(OPERATING_PREFIX):
-                sub = path[len(OPERATING_PREFIX):]
+                sub = path[len(OPERATING_PREFIX) :]
                 op = solver.OperatingPoint()
                 return solver.field_info(op, sub), solver.flatten(op)[sub]
             return solver.field_info(base, path), solver.flatten(base)[path]
@@ -71,14 +83,13 @@ class SweepReader(TableReader):
         """Check one value against the parameter's own range (by constructing the object)."""
         try:
             if path.startswith(OPERATING_PREFIX):
-                solver.replace_path(solver.OperatingPoint(), {path[len(OPERATING_PREFIX):]: value})
+                solver.replace_path(solver.OperatingPoint(), {path[len(OPERATING_PREFIX) :]: value})
             else:
                 solver.replace_path(base, {path: value})
         except solver.ParameterError as exc:
             raise self.fail(where, f"= {value!r} is not allowed: {exc}") from None
 
-    def param_value(self, path: str, value: Any, where: str, default: Any,
-                    base: solver.RotorBearingSystem) -> Any:
+    def param_value(self, path: str, value: Any, where: str, default: Any, base: solver.RotorBearingSystem) -> Any:
         if isinstance(default, int) and not isinstance(default, bool):
             if isinstance(value, float) and value.is_integer():
                 value = int(value)
@@ -89,8 +100,9 @@ class SweepReader(TableReader):
         self.check_value(path, value, where, base)
         return value
 
-    def parameter(self, path: str, table: Any, kind: str, continuous: bool,
-                  base: solver.RotorBearingSystem) -> ParameterSpec:
+    def parameter(
+        self, path: str, table: Any, kind: str, continuous: bool, base: solver.RotorBearingSystem
+    ) -> ParameterSpec:
         where = f"parameters.{json.dumps(path)}"
         table = self.table(table, where, PARAM_KEYS)
         md, default = self.info(path, where, base)
@@ -101,16 +113,16 @@ class SweepReader(TableReader):
             raise self.fail(f"{where}.scale", f"= {scale!r} is not allowed; expected one of {', '.join(SCALES)}")
         if "values" in table:
             if continuous:
-                raise self.fail(f"{where}.values", f"is only used by the grid design; design.kind = {kind!r} "
-                                                   f"needs low and high")
+                raise self.fail(
+                    f"{where}.values", f"is only used by the grid design; design.kind = {kind!r} needs low and high"
+                )
             extra = [k for k in ("low", "high", "n", "scale") if k in table]
             if extra:
                 raise self.fail(f"{where}.{extra[0]}", "cannot be combined with values")
             vals = table["values"]
             if not isinstance(vals, (list, tuple)) or not vals:
                 raise self.fail(f"{where}.values", f"= {vals!r} must be a non-empty list")
-            out = tuple(self.param_value(path, v, f"{where}.values[{i}]", default, base)
-                        for i, v in enumerate(vals))
+            out = tuple(self.param_value(path, v, f"{where}.values[{i}]", default, base) for i, v in enumerate(vals))
             if len(set(out)) != len(out):
                 raise self.fail(f"{where}.values", f"= {list(vals)!r} repeats a value")
             return ParameterSpec(path, values=out, unit=unit, integer=integer)
@@ -124,12 +136,14 @@ class SweepReader(TableReader):
         n = None
         if continuous:
             if "n" in table:
-                raise self.fail(f"{where}.n", f"is only used by the grid design; design.kind = {kind!r} "
-                                              f"takes design.n_samples")
+                raise self.fail(
+                    f"{where}.n", f"is only used by the grid design; design.kind = {kind!r} takes design.n_samples"
+                )
         else:
             if "n" not in table:
-                raise self.fail(f"{where}.n", "is missing: the grid needs n points from low to high "
-                                              "(or values = [...])")
+                raise self.fail(
+                    f"{where}.n", "is missing: the grid needs n points from low to high (or values = [...])"
+                )
             n = self.integer(table["n"], f"{where}.n", 1)
         if n == 1:
             if high != low:
@@ -152,16 +166,21 @@ class SweepReader(TableReader):
 
         pset = data.get("parameter_set", "liu2021")
         if pset not in solver.PARAMETER_SETS:
-            raise self.fail("parameter_set", f"= {pset!r} is not a known parameter set; "
-                                             f"known: {', '.join(solver.PARAMETER_SETS)}")
+            raise self.fail(
+                "parameter_set", f"= {pset!r} is not a known parameter set; known: {', '.join(solver.PARAMETER_SETS)}"
+            )
         system = solver.parameter_set(pset)
 
-        settings_tbl = dict(self.table(data.get("settings", {}), "settings",
-                                       ("preset",) + tuple(solver.flatten(solver.SimulationSettings()))))
+        settings_tbl = dict(
+            self.table(
+                data.get("settings", {}), "settings", ("preset",) + tuple(solver.flatten(solver.SimulationSettings()))
+            )
+        )
         preset = settings_tbl.pop("preset", "paper")
         if preset not in solver.SETTINGS_PRESETS:
-            raise self.fail("settings.preset", f"= {preset!r} is not a known preset; "
-                                               f"known: {', '.join(solver.SETTINGS_PRESETS)}")
+            raise self.fail(
+                "settings.preset", f"= {preset!r} is not a known preset; known: {', '.join(solver.SETTINGS_PRESETS)}"
+            )
         if "store_signals" in settings_tbl:
             raise self.fail("settings.store_signals", "is set by the top-level key store_signals")
 
@@ -184,14 +203,18 @@ class SweepReader(TableReader):
                 raise self.fail("design.n_samples", f"is missing: design.kind = {kind!r} needs a sample count")
             n_samples = self.integer(n_samples, "design.n_samples", 1)
         elif n_samples is not None:
-            raise self.fail("design.n_samples", f"= {n_samples!r} is only used by lhs/sobol; the grid "
-                                                f"takes n or values per parameter")
+            raise self.fail(
+                "design.n_samples",
+                f"= {n_samples!r} is only used by lhs/sobol; the grid takes n or values per parameter",
+            )
         per_model = self.boolean(design_tbl.get("per_friction_model", False), "design.per_friction_model")
         if per_model and not design_cls.continuous:
             continuous = ", ".join(k for k, c in DESIGNS.items() if c.continuous)
-            raise self.fail("design.per_friction_model",
-                            f"= true is only allowed for the continuous designs ({continuous}); "
-                            f"design.kind = {kind!r} gives every friction model the same points")
+            raise self.fail(
+                "design.per_friction_model",
+                f"= true is only allowed for the continuous designs ({continuous}); "
+                f"design.kind = {kind!r} gives every friction model the same points",
+            )
         design = DesignSpec(kind, seed, n_samples, per_model)
 
         fixed_tbl = data.get("fixed", {})
@@ -220,11 +243,29 @@ class SweepReader(TableReader):
                 raise self.fail(f"parameters.{json.dumps(path)}", "is also in fixed; give it in one place")
             params.append(self.parameter(path, tbl, kind, design_cls.continuous, base))
 
-        models = self.names(data.get("friction_models", list(solver.available_models())), "friction_models",
-                            tuple(solver.available_models()), allow_empty=False)
-        channels = self.names(data.get("spectra_channels", list(DEFAULT_CHANNELS)), "spectra_channels",
-                              tuple(solver.CHANNELS), allow_empty=True)
-        return SweepDefinition(name=name, parameters=tuple(params), design=design, friction_models=models,
-                               parameter_set=pset, settings_preset=preset, settings_overrides=overrides,
-                               fixed=fixed, store_signals=store_signals, spectra_channels=channels,
-                               description=description, _source=self.source)
+        models = self.names(
+            data.get("friction_models", list(solver.available_models())),
+            "friction_models",
+            tuple(solver.available_models()),
+            allow_empty=False,
+        )
+        channels = self.names(
+            data.get("spectra_channels", list(DEFAULT_CHANNELS)),
+            "spectra_channels",
+            tuple(solver.CHANNELS),
+            allow_empty=True,
+        )
+        return SweepDefinition(
+            name=name,
+            parameters=tuple(params),
+            design=design,
+            friction_models=models,
+            parameter_set=pset,
+            settings_preset=preset,
+            settings_overrides=overrides,
+            fixed=fixed,
+            store_signals=store_signals,
+            spectra_channels=channels,
+            description=description,
+            _source=self.source,
+        )

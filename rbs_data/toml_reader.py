@@ -57,8 +57,15 @@ class TableReader:
             raise self.fail(where, f"= {value!r} must be an integer {rng}")
         return value
 
-    def number(self, value: Any, where: str, lo: float = -math.inf, hi: float = math.inf, open_lo: bool = False,
-               open_hi: bool = False) -> float:
+    def number(
+        self,
+        value: Any,
+        where: str,
+        lo: float = -math.inf,
+        hi: float = math.inf,
+        open_lo: bool = False,
+        open_hi: bool = False,
+    ) -> float:
         """A finite number (int or float, not a bool) in the interval from ``lo`` to ``hi`` (each end
         open or closed); returned as float. Without bounds the rule reads "a finite number"."""
         ok = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)

@@ -42,9 +42,9 @@ class ChunkTask:
     friction_model: str
     cases: tuple[Case, ...]
     context: CaseContext
-    schema: pa.Schema              # case table schema (field metadata only)
-    frequencies: np.ndarray        # (M,) [Hz] expected frequency axis
-    channels: tuple[str, ...]      # spectra to store
+    schema: pa.Schema  # case table schema (field metadata only)
+    frequencies: np.ndarray  # (M,) [Hz] expected frequency axis
+    channels: tuple[str, ...]  # spectra to store
 
 
 @dataclass(frozen=True)
@@ -94,8 +94,9 @@ def run_chunk(task: ChunkTask) -> ChunkResult:
     outcomes = list(built)
     if todo:
         try:
-            sims = solver.simulate_batch([(*built[i], task.cases[i].friction_model) for i in todo],
-                                         task.context.settings)
+            sims = solver.simulate_batch(
+                [(*built[i], task.cases[i].friction_model) for i in todo], task.context.settings
+            )
         except MemoryError:
             raise
         except Exception as exc:  # noqa: BLE001 - a batch-level failure is recorded on each of its cases
@@ -107,8 +108,10 @@ def run_chunk(task: ChunkTask) -> ChunkResult:
     for case, out in zip(task.cases, outcomes):
         res = None if isinstance(out, BaseException) else out
         if res is not None and not np.array_equal(res.frequencies, task.frequencies):
-            raise RuntimeError(f"case {case.case_id}: the solver's frequency axis ({len(res.frequencies)} bins) "
-                               f"differs from the dataset's ({len(task.frequencies)} bins)")
+            raise RuntimeError(
+                f"case {case.case_id}: the solver's frequency axis ({len(res.frequencies)} bins) "
+                f"differs from the dataset's ({len(task.frequencies)} bins)"
+            )
         rows.append(_row(case, out, wall))
         results.append(res)
     cases = _case_table(task, rows, results)
@@ -129,16 +132,14 @@ def _case_table(task: ChunkTask, rows: list[dict], results: list) -> pa.Table:
         elif role == "input":
             arrays.append(pa.array([inp[name] for inp in inputs], type=f.type))
         elif role == "output":
-            arrays.append(pa.array([res.scalars[name] if res is not None else None for res in results],
-                                   type=f.type))
+            arrays.append(pa.array([res.scalars[name] if res is not None else None for res in results], type=f.type))
         elif role == "spectrum":
-            ch = name[len(spectrum_column("")):]
+            ch = name[len(spectrum_column("")) :]
             values = np.zeros((n, m), dtype=np.float32)
             for i, res in enumerate(results):
                 if res is not None:
                     values[i] = res.spectra[ch]
-            arrays.append(pa.FixedSizeListArray.from_arrays(pa.array(values.reshape(-1)), m,
-                                                            mask=pa.array(~ok)))
+            arrays.append(pa.FixedSizeListArray.from_arrays(pa.array(values.reshape(-1)), m, mask=pa.array(~ok)))
         else:  # pragma: no cover - schema and worker are written together
             raise RuntimeError(f"column {name!r} has unknown role {role!r}")
     return pa.Table.from_arrays(arrays, schema=task.schema)

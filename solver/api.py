@@ -25,7 +25,7 @@ from .signals import amplitude_spectrum, hann_rms, line_at, peak_to_peak
 #        record, so case ids change; with every option off the old outputs are bit-for-bit 1.3.0's.
 SOLVER_VERSION = "1.4.0"
 
-SUMMARY_CASES = 8   # cases whose spectra and statistics are computed together (memory, not numbers)
+SUMMARY_CASES = 8  # cases whose spectra and statistics are computed together (memory, not numbers)
 
 
 @dataclass(frozen=True)
@@ -61,8 +61,13 @@ def scalar_names() -> tuple[str, ...]:
         names += [f"line1x_amp_{ch}", f"line1x_phase_{ch}"]
     names += ["f_shaft", "f_cage", "f_bpfo", "f_bpfi", "f_ball_spin"]
     for side in ("left", "right"):
-        names += [f"friction_torque_mean_{side}", f"friction_torque_std_{side}",
-                  f"friction_torque_ripple_{side}", f"max_ball_load_{side}", f"unloaded_fraction_{side}"]
+        names += [
+            f"friction_torque_mean_{side}",
+            f"friction_torque_std_{side}",
+            f"friction_torque_ripple_{side}",
+            f"max_ball_load_{side}",
+            f"unloaded_fraction_{side}",
+        ]
     names += ["drive_torque_mean", "friction_power_mean"]
     return tuple(names)
 
@@ -85,9 +90,12 @@ def scalar_unit(name: str) -> str:
     return "-"
 
 
-def simulate(system: RotorBearingSystem, operating: OperatingPoint | None = None,
-             friction: "str | FrictionSpec" = "none", settings: SimulationSettings | None = None
-             ) -> SimulationResult:
+def simulate(
+    system: RotorBearingSystem,
+    operating: OperatingPoint | None = None,
+    friction: "str | FrictionSpec" = "none",
+    settings: SimulationSettings | None = None,
+) -> SimulationResult:
     """Simulate the rotor–bearing system at one operating point (physics spec section 7).
 
     Starts from the quasi-static equilibrium (or the paper's 1e-6 m displacements), integrates with
@@ -97,26 +105,50 @@ def simulate(system: RotorBearingSystem, operating: OperatingPoint | None = None
     displacement, :class:`~solver.errors.EquilibriumError` when no start state is found.
     """
     from .batch import simulate_batch
+
     out = simulate_batch([(system, operating or OperatingPoint(), friction)], settings or SimulationSettings())[0]
     if isinstance(out, BaseException):
         raise out
     return out
 
 
-def summarise(channels: np.ndarray, stats: np.ndarray, states: np.ndarray | None, system: RotorBearingSystem,
-              operating: OperatingPoint, bc, settings: SimulationSettings, wall: float) -> SimulationResult:
+def summarise(
+    channels: np.ndarray,
+    stats: np.ndarray,
+    states: np.ndarray | None,
+    system: RotorBearingSystem,
+    operating: OperatingPoint,
+    bc,
+    settings: SimulationSettings,
+    wall: float,
+) -> SimulationResult:
     """Build the :class:`SimulationResult` of one case from its analysed window.
 
     ``channels`` (N, len(CHANNELS)) accelerations sampled every ``settings.dt`` from ``settings.t_settle``;
     ``stats`` (2, N_STATS) per-bearing accumulators (see :mod:`solver.integrate`); ``states`` (N, 22) or None.
     """
-    return summarise_batch(np.ascontiguousarray(channels.T)[None], stats[None],
-                           None if states is None else np.ascontiguousarray(states.T)[None], [system],
-                           [operating], [bc], settings, wall)[0]
+    return summarise_batch(
+        np.ascontiguousarray(channels.T)[None],
+        stats[None],
+        None if states is None else np.ascontiguousarray(states.T)[None],
+        [system],
+        [operating],
+        [bc],
+        settings,
+        wall,
+    )[0]
 
 
-def summarise_batch(channels: np.ndarray, stats: np.ndarray, states: np.ndarray | None, systems, operatings, bcs,
-                    settings: SimulationSettings, wall: float) -> list[SimulationResult]:
+def summarise_batch(
+    channels: np.ndarray,
+    stats: np.ndarray,
+    states: np.ndarray | None,
+    systems,
+    operatings,
+    bcs,
+    settings: SimulationSettings,
+    wall: float,
+) -> list[SimulationResult]:
     """:class:`SimulationResult` of every case of a batch, the spectra and statistics over the batch at once.
 
     ``channels`` (B, len(CHANNELS), N) accelerations sampled every ``settings.dt`` from ``settings.t_settle``;
@@ -126,21 +158,33 @@ def summarise_batch(channels: np.ndarray, stats: np.ndarray, states: np.ndarray 
     n_w = channels.shape[2]
     # spectra and statistics over the batch, SUMMARY_CASES cases at a time (row by row the same numbers;
     # the temporaries stay small instead of several times the batch's channel memory)
-    parts = [(amplitude_spectrum(channels[k:k + SUMMARY_CASES], settings.dt, settings.f_max),
-              hann_rms(channels[k:k + SUMMARY_CASES]), peak_to_peak(channels[k:k + SUMMARY_CASES]))
-             for k in range(0, channels.shape[0], SUMMARY_CASES)]
+    parts = [
+        (
+            amplitude_spectrum(channels[k : k + SUMMARY_CASES], settings.dt, settings.f_max),
+            hann_rms(channels[k : k + SUMMARY_CASES]),
+            peak_to_peak(channels[k : k + SUMMARY_CASES]),
+        )
+        for k in range(0, channels.shape[0], SUMMARY_CASES)
+    ]
     freqs = parts[0][0][0]
-    spec_all = np.concatenate([sp for (_, sp), _, _ in parts])                   # (B, C, M)
-    rms_all = np.concatenate([r for _, r, _ in parts])                            # (B, C), window-start free
+    spec_all = np.concatenate([sp for (_, sp), _, _ in parts])  # (B, C, M)
+    rms_all = np.concatenate([r for _, r, _ in parts])  # (B, C), window-start free
     ptp_all = np.concatenate([q for _, _, q in parts])
-    i_pk = np.argmax(spec_all[:, :, 1:], axis=2) + 1                               # largest bin above DC
+    i_pk = np.argmax(spec_all[:, :, 1:], axis=2) + 1  # largest bin above DC
     a_pk = np.take_along_axis(spec_all, i_pk[:, :, None], axis=2)[:, :, 0]
-    f_shaft = np.array([op.speed_rpm / 60.0 for op in operatings])[:, None]        # (B, 1)
-    lines = [line_at(channels[k:k + SUMMARY_CASES], settings.dt, settings.n_settle * settings.dt,
-                     f_shaft[k:k + SUMMARY_CASES]) for k in range(0, channels.shape[0], SUMMARY_CASES)]
-    a_1x = np.concatenate([a for a, _ in lines])                                   # (B, C) 1x line
+    f_shaft = np.array([op.speed_rpm / 60.0 for op in operatings])[:, None]  # (B, 1)
+    lines = [
+        line_at(
+            channels[k : k + SUMMARY_CASES],
+            settings.dt,
+            settings.n_settle * settings.dt,
+            f_shaft[k : k + SUMMARY_CASES],
+        )
+        for k in range(0, channels.shape[0], SUMMARY_CASES)
+    ]
+    a_1x = np.concatenate([a for a, _ in lines])  # (B, C) 1x line
     phi_1x = np.concatenate([ph for _, ph in lines])
-    mean = stats[:, :, ST_TORQUE_MEAN]                                             # (B, 2)
+    mean = stats[:, :, ST_TORQUE_MEAN]  # (B, 2)
     std = np.sqrt(stats[:, :, ST_TORQUE_M2] / n_w)
     ripple = stats[:, :, ST_TORQUE_MAX] - stats[:, :, ST_TORQUE_MIN]
     out = []
@@ -168,7 +212,7 @@ def summarise_batch(channels: np.ndarray, stats: np.ndarray, states: np.ndarray 
             scalars[f"unloaded_fraction_{side}"] = float(stats[b, k, ST_UNLOADED_SUM] / (n_w * z))
             drive += float(mean[b, k])
         if operating.omega == 0.0:
-            drive = 0.0   # no rotation: no traction is applied, the drive supplies nothing
+            drive = 0.0  # no rotation: no traction is applied, the drive supplies nothing
         scalars["drive_torque_mean"] = float(drive)
         scalars["friction_power_mean"] = float(drive * operating.omega)
 
@@ -184,11 +228,13 @@ def summarise_batch(channels: np.ndarray, stats: np.ndarray, states: np.ndarray 
     return out
 
 
-def build_problem(system: RotorBearingSystem, operating: OperatingPoint, friction: "str | FrictionSpec",
-                  settings: SimulationSettings):
+def build_problem(
+    system: RotorBearingSystem, operating: OperatingPoint, friction: "str | FrictionSpec", settings: SimulationSettings
+):
     """(kernel parameter vector p, bearing constants, initial state y0 (22,)) of one simulation, as
     :func:`simulate` builds them (the scipy reference starts from the same state)."""
     from .batch import pack_batch, prepare, start_states
+
     case = prepare(system, operating, friction, settings)
     y0, errors = start_states(pack_batch([case]), [case], settings)
     if errors[0] is not None:

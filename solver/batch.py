@@ -43,7 +43,7 @@ from .layout import (
 )
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
 
-MAX_CHANNEL_BYTES = 256 * 2 ** 20   # stored channels of one kernel call at most [bytes]; larger groups are split
+MAX_CHANNEL_BYTES = 256 * 2**20  # stored channels of one kernel call at most [bytes]; larger groups are split
 
 
 @dataclass(frozen=True)
@@ -65,19 +65,27 @@ class Prepared:
 
     @property
     def friction_block(self) -> np.ndarray:
-        return self.p[int(self.p[P_FRIC_OFF]):]
+        return self.p[int(self.p[P_FRIC_OFF]) :]
 
 
-def prepare(system: RotorBearingSystem, operating: OperatingPoint, friction, settings: SimulationSettings
-            ) -> Prepared:
+def prepare(system: RotorBearingSystem, operating: OperatingPoint, friction, settings: SimulationSettings) -> Prepared:
     """Pack one case (raises ParameterError / UnknownNameError for an invalid one)."""
     spec = as_spec(friction)
     bc = bearing_constants(system.bearing, system.material)
     override = system.realism.friction_sharing_name
     sharing = spec.sharing if override == "spec" else override
     block = spec.block(system, bc, operating.speed_rpm)
-    p = pack(system, operating, bc, spec.registered.code, sharing, block, settings.cage_angle0,
-             spec.load_independent_torque(block), spec.split_powers(block))
+    p = pack(
+        system,
+        operating,
+        bc,
+        spec.registered.code,
+        sharing,
+        block,
+        settings.cage_angle0,
+        spec.load_independent_torque(block),
+        spec.split_powers(block),
+    )
     return Prepared(system, operating, p, bc)
 
 
@@ -85,13 +93,13 @@ def prepare(system: RotorBearingSystem, operating: OperatingPoint, friction, set
 class PackedBatch:
     """Cases of one ball count in kernel layout (see :mod:`solver.dynamics`), padded to BLOCK lanes."""
 
-    P: np.ndarray        # (N_HEADER, Bp)
-    FP: np.ndarray       # (Bp * nf,)
+    P: np.ndarray  # (N_HEADER, Bp)
+    FP: np.ndarray  # (Bp * nf,)
     nf: int
-    codes: np.ndarray    # (Bp,) int64
-    cphi: np.ndarray     # (Z,)
-    sphi: np.ndarray     # (Z,)
-    n: int               # real cases (the rest of the Bp lanes repeat the last one)
+    codes: np.ndarray  # (Bp,) int64
+    cphi: np.ndarray  # (Z,)
+    sphi: np.ndarray  # (Z,)
+    n: int  # real cases (the rest of the Bp lanes repeat the last one)
 
 
 def pack_batch(cases: Sequence[Prepared]) -> PackedBatch:
@@ -109,11 +117,11 @@ def pack_batch(cases: Sequence[Prepared]) -> PackedBatch:
         c = cases[min(i, n - 1)]
         P[:, i] = c.p[:N_HEADER]
         blk = c.friction_block
-        FP[i, :blk.size] = blk
+        FP[i, : blk.size] = blk
         codes[i] = c.code
     off = int(cases[0].p[P_BALL_OFF])
     p0 = cases[0].p
-    return PackedBatch(P, FP.reshape(-1), nf, codes, p0[off:off + z].copy(), p0[off + z:off + 2 * z].copy(), n)
+    return PackedBatch(P, FP.reshape(-1), nf, codes, p0[off : off + z].copy(), p0[off + z : off + 2 * z].copy(), n)
 
 
 def paper_state(settings: SimulationSettings) -> np.ndarray:
@@ -123,26 +131,37 @@ def paper_state(settings: SimulationSettings) -> np.ndarray:
     return y0
 
 
-def start_states(batch: PackedBatch, cases: Sequence[Prepared], settings: SimulationSettings
-                 ) -> tuple[np.ndarray, list]:
+def start_states(
+    batch: PackedBatch, cases: Sequence[Prepared], settings: SimulationSettings
+) -> tuple[np.ndarray, list]:
     """(y0 (N_STATE, Bp), per case None or its EquilibriumError)."""
     from .start_state import ACCEPT_TOL, solve_start_states
+
     bp = batch.P.shape[1]
     errors: list = [None] * batch.n
     if settings.initial == "paper":
         return np.repeat(paper_state(settings)[:, None], bp, axis=1), errors
-    x, res = solve_start_states(without_rotating_loads(batch.P), batch.FP, batch.nf, batch.codes, batch.cphi,
-                                batch.sphi, batch.n, [c.bc for c in cases])
+    x, res = solve_start_states(
+        without_rotating_loads(batch.P),
+        batch.FP,
+        batch.nf,
+        batch.codes,
+        batch.cphi,
+        batch.sphi,
+        batch.n,
+        [c.bc for c in cases],
+    )
     for i in np.nonzero(~(res < ACCEPT_TOL))[0]:
         # the batched Newton did not get there: the quasi-static solver of solver.static (Levenberg-Marquardt)
         from .static import solve_system
+
         try:
             x[i] = solve_system(without_rotating_loads(cases[i].p), cases[i].bc).q
         except EquilibriumError as exc:
             errors[i] = exc
     y0 = np.zeros((N_STATE, bp))
-    y0[:N_DOF, :batch.n] = x.T
-    y0[:, batch.n:] = y0[:, batch.n - 1:batch.n]
+    y0[:N_DOF, : batch.n] = x.T
+    y0[:, batch.n :] = y0[:, batch.n - 1 : batch.n]
     return y0, errors
 
 
@@ -150,16 +169,16 @@ def start_states(batch: PackedBatch, cases: Sequence[Prepared], settings: Simula
 class BatchRun:
     """Raw kernel outputs of a packed batch (first ``n`` lanes are the real cases)."""
 
-    channels: np.ndarray     # (Bp, n_channels, n_window)
-    states: np.ndarray       # (Bp, N_STATE, n_window) or (Bp, N_STATE, 0)
-    stats: np.ndarray        # (Bp, 2, N_STATS)
-    status: np.ndarray       # (Bp,)
-    stop: np.ndarray         # (Bp,)
-    y_end: np.ndarray        # (N_STATE, Bp)
-    wall: float              # [s]
+    channels: np.ndarray  # (Bp, n_channels, n_window)
+    states: np.ndarray  # (Bp, N_STATE, n_window) or (Bp, N_STATE, 0)
+    stats: np.ndarray  # (Bp, 2, N_STATS)
+    status: np.ndarray  # (Bp,)
+    stop: np.ndarray  # (Bp,)
+    y_end: np.ndarray  # (N_STATE, Bp)
+    wall: float  # [s]
 
 
-_BUFFERS = threading.local()   # per thread: the last kernel call's channel array, reused for the same shape
+_BUFFERS = threading.local()  # per thread: the last kernel call's channel array, reused for the same shape
 
 
 def _channel_buffer(shape: tuple) -> np.ndarray:
@@ -173,8 +192,9 @@ def _channel_buffer(shape: tuple) -> np.ndarray:
     return buf
 
 
-def integrate_batch(batch: PackedBatch, y0: np.ndarray, settings: SimulationSettings, threads: int = 1,
-                    reuse: bool = False) -> BatchRun:
+def integrate_batch(
+    batch: PackedBatch, y0: np.ndarray, settings: SimulationSettings, threads: int = 1, reuse: bool = False
+) -> BatchRun:
     """Run the kernel on a packed batch (``threads`` > 1: the parallel variant over blocks). ``reuse``:
     write the channels into the module's reusable buffer (the caller must not keep them)."""
     bp = batch.P.shape[1]
@@ -188,9 +208,26 @@ def integrate_batch(batch: PackedBatch, y0: np.ndarray, settings: SimulationSett
     y_end = np.empty((N_STATE, bp))
     fn = rk4_batch_parallel if threads > 1 else rk4_batch
     t0 = time.perf_counter()
-    fn(y0, batch.P, batch.FP, batch.nf, batch.codes, batch.cphi, batch.sphi, settings.dt, settings.n_steps,
-       settings.n_settle, settings.max_displacement, CHANNEL_STATE_INDEX, channels, states, stats, status, stop,
-       y_end)
+    fn(
+        y0,
+        batch.P,
+        batch.FP,
+        batch.nf,
+        batch.codes,
+        batch.cphi,
+        batch.sphi,
+        settings.dt,
+        settings.n_steps,
+        settings.n_settle,
+        settings.max_displacement,
+        CHANNEL_STATE_INDEX,
+        channels,
+        states,
+        stats,
+        status,
+        stop,
+        y_end,
+    )
     return BatchRun(channels, states, stats, status, stop, y_end, time.perf_counter() - t0)
 
 
@@ -204,8 +241,8 @@ def _groups(prepared: list, settings: SimulationSettings) -> list[list[int]]:
     limit = max(BLOCK, int(MAX_CHANNEL_BYTES // per_case) // BLOCK * BLOCK)
     out = []
     for z in sorted(by_z):
-        idx = sorted(by_z[z], key=lambda i: prepared[i].code)     # stable: case order kept within a model
-        out += [idx[k:k + limit] for k in range(0, len(idx), limit)]
+        idx = sorted(by_z[z], key=lambda i: prepared[i].code)  # stable: case order kept within a model
+        out += [idx[k : k + limit] for k in range(0, len(idx), limit)]
     return out
 
 
@@ -219,6 +256,7 @@ def simulate_batch(cases: Sequence[tuple], settings: SimulationSettings | None =
     batch's kernel time.
     """
     from .api import summarise_batch
+
     settings = settings or SimulationSettings()
     out: list = [None] * len(cases)
     prepared: list = [None] * len(cases)
@@ -244,10 +282,16 @@ def simulate_batch(cases: Sequence[tuple], settings: SimulationSettings | None =
         if ok:
             # a view of the first lanes when every case succeeded (no copy of the channel memory)
             sel = slice(0, len(ok)) if ok == list(range(len(ok))) else np.array(ok)
-            results = summarise_batch(run.channels[sel], run.stats[sel],
-                                      run.states[sel] if settings.store_signals else None,
-                                      [group[k].system for k in ok], [group[k].operating for k in ok],
-                                      [group[k].bc for k in ok], settings, run.wall / len(idx))
+            results = summarise_batch(
+                run.channels[sel],
+                run.stats[sel],
+                run.states[sel] if settings.store_signals else None,
+                [group[k].system for k in ok],
+                [group[k].operating for k in ok],
+                [group[k].bc for k in ok],
+                settings,
+                run.wall / len(idx),
+            )
             for k, res in zip(ok, results, strict=True):
                 out[idx[k]] = res
     return out

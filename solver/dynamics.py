@@ -83,43 +83,43 @@ from .layout import (
     P_WAV_OFF,
 )
 
-BLOCK = 8   # cases per block: one AVX-512 register of float64 (measured in pipelines/benchmarks/batch_bench.py)
+BLOCK = 8  # cases per block: one AVX-512 register of float64 (measured in pipelines/benchmarks/batch_bench.py)
 
 # Rows of the block's workspace ``ws`` (N_WS, BLOCK). Everything a block touches in its time loop
 # lives in this one array, so that LLVM sees one base pointer with constant row offsets, proves the
 # rows independent and vectorises the case loops (separate arrays may alias as far as it knows).
-WS_P = 0                          # N_HEADER rows: the block's columns of P, copied once
-WS_ACC = N_HEADER                 # N_ACC rows of scratch, below
-A_UX, A_UY, A_UZ = 0, 1, 2            # inner-ring displacement relative to the housing [m]
-A_FX, A_FY, A_FZ, A_MX, A_MY = 3, 4, 5, 6, 7   # bearing force and moment on the rotor [N, N m]
+WS_P = 0  # N_HEADER rows: the block's columns of P, copied once
+WS_ACC = N_HEADER  # N_ACC rows of scratch, below
+A_UX, A_UY, A_UZ = 0, 1, 2  # inner-ring displacement relative to the housing [m]
+A_FX, A_FY, A_FZ, A_MX, A_MY = 3, 4, 5, 6, 7  # bearing force and moment on the rotor [N, N m]
 A_TOTAL, A_QMAX, A_UNLOADED = 8, 9, 10  # sum and max of the ball loads [N], unloaded balls
-A_SQC, A_SQS = 11, 12                  # sum Q cos t, sum Q sin t [N]
-A_SC, A_SS = 13, 14                    # sum cos t, sum sin t over all balls
-A_S4, A_S5 = 15, 16                    # sum Q^(4/3), sum Q^(5/3) (analytical friction)
-A_RFX, A_RFY, A_RFZ, A_RMX, A_RMY = 17, 18, 19, 20, 21   # rotor force sums over both bearings
-A_TORQUE = 22                          # friction torque of the bearing [N m]
-A_S4C, A_S4S, A_S5C, A_S5S = 23, 24, 25, 26   # sum Q^(4/3) cos t, sin t, Q^(5/3) cos t, sin t ("split" sharing
-                                              # of a model with per-ball torque terms; evaluated only then)
-A_W = 27                                # waviness and ball-diameter terms of the current ball [m]
+A_SQC, A_SQS = 11, 12  # sum Q cos t, sum Q sin t [N]
+A_SC, A_SS = 13, 14  # sum cos t, sum sin t over all balls
+A_S4, A_S5 = 15, 16  # sum Q^(4/3), sum Q^(5/3) (analytical friction)
+A_RFX, A_RFY, A_RFZ, A_RMX, A_RMY = 17, 18, 19, 20, 21  # rotor force sums over both bearings
+A_TORQUE = 22  # friction torque of the bearing [N m]
+A_S4C, A_S4S, A_S5C, A_S5S = 23, 24, 25, 26  # sum Q^(4/3) cos t, sin t, Q^(5/3) cos t, sin t ("split" sharing
+# of a model with per-ball torque terms; evaluated only then)
+A_W = 27  # waviness and ball-diameter terms of the current ball [m]
 N_ACC = 28
-WS_Y = WS_ACC + N_ACC             # state (N_STATE rows)
-WS_TMP = WS_Y + N_STATE           # RK stage state
-WS_K1 = WS_TMP + N_STATE          # RK stage derivatives k1 .. k4
+WS_Y = WS_ACC + N_ACC  # state (N_STATE rows)
+WS_TMP = WS_Y + N_STATE  # RK stage state
+WS_K1 = WS_TMP + N_STATE  # RK stage derivatives k1 .. k4
 WS_K2 = WS_K1 + N_STATE
 WS_K3 = WS_K2 + N_STATE
 WS_K4 = WS_K3 + N_STATE
-WS_AUX = WS_K4 + N_STATE          # aux outputs of the first stage (N_AUX rows)
-WS_AUX2 = WS_AUX + N_AUX          # aux outputs of the other stages (discarded)
-WS_PH = WS_AUX2 + N_AUX           # cos, sin of the cage phase: at t, t + dt/2, t + dt, and of omega_c dt/2
-WS_BAD = WS_PH + 8                # divergence flags: non-finite, runaway
-WS_SH = WS_BAD + 2                # cos, sin of the shaft angle Omega t, laid out as the cage phase rows
-SHAFT_ROWS = WS_SH - WS_PH        # shaft rows = cage-phase rows + SHAFT_ROWS
-WS_FLAGS = WS_SH + 8              # block-wide switches (same value in every lane), below
-F_UNBALANCE = 0                   # some lane of the block has an unbalance: evaluate the rotating forces
-F_SPLIT_POWER = 1                 # some lane shares per-ball Q^(4/3), Q^(5/3) torque terms ("split", analytical)
-F_SPLIT = 2                       # some lane uses "split" sharing
-F_WAVINESS = 3                    # some lane has waviness / ball-diameter terms
-F_SHAFT = 4                       # the shaft angle is needed (unbalance or inner-race waviness)
+WS_AUX = WS_K4 + N_STATE  # aux outputs of the first stage (N_AUX rows)
+WS_AUX2 = WS_AUX + N_AUX  # aux outputs of the other stages (discarded)
+WS_PH = WS_AUX2 + N_AUX  # cos, sin of the cage phase: at t, t + dt/2, t + dt, and of omega_c dt/2
+WS_BAD = WS_PH + 8  # divergence flags: non-finite, runaway
+WS_SH = WS_BAD + 2  # cos, sin of the shaft angle Omega t, laid out as the cage phase rows
+SHAFT_ROWS = WS_SH - WS_PH  # shaft rows = cage-phase rows + SHAFT_ROWS
+WS_FLAGS = WS_SH + 8  # block-wide switches (same value in every lane), below
+F_UNBALANCE = 0  # some lane of the block has an unbalance: evaluate the rotating forces
+F_SPLIT_POWER = 1  # some lane shares per-ball Q^(4/3), Q^(5/3) torque terms ("split", analytical)
+F_SPLIT = 2  # some lane uses "split" sharing
+F_WAVINESS = 3  # some lane has waviness / ball-diameter terms
+F_SHAFT = 4  # the shaft angle is needed (unbalance or inner-race waviness)
 N_FLAGS = 5
 N_WS = WS_FLAGS + N_FLAGS
 
@@ -180,7 +180,7 @@ def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj):
                 zr, zi = zr * ct - zi * st, zi * ct + zr * st
             cs = ws[ph + SHAFT_ROWS, c]
             sn = ws[ph + SHAFT_ROWS + 1, c]
-            xr = ct * cs + st * sn         # e^{i (theta_j - Omega t)}
+            xr = ct * cs + st * sn  # e^{i (theta_j - Omega t)}
             xi = st * cs - ct * sn
             zr = xr
             zi = xi
@@ -209,8 +209,9 @@ def friction_block(ws, c0, FP, nf, codes):
     for c in range(BLOCK):
         code = codes[c0 + c]
         f_r = math.sqrt(ws[acc + A_FX, c] * ws[acc + A_FX, c] + ws[acc + A_FY, c] * ws[acc + A_FY, c])
-        torque = friction_torque_sums(code, FP, (c0 + c) * nf, f_r, abs(ws[acc + A_FZ, c]), ws[acc + A_S4, c],
-                                      ws[acc + A_S5, c])
+        torque = friction_torque_sums(
+            code, FP, (c0 + c) * nf, f_r, abs(ws[acc + A_FZ, c]), ws[acc + A_S4, c], ws[acc + A_S5, c]
+        )
         on = code != NO_FRICTION and ws[acc + A_TOTAL, c] > 0.0
         ws[acc + A_TORQUE, c] = torque if on else 0.0
 
@@ -250,9 +251,20 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
                 st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
                 load, q13, ca, sa, delta = ball_load_offset(
-                    ct, st, ws[acc + A_UX, c], ws[acc + A_UY, c], ws[acc + A_UZ, c], ws[y + 3, c], ws[y + 4, c],
-                    ws[WS_P + P_SR0, c], ws[WS_P + P_A0, c], r_i, ws[WS_P + P_KB, c], ws[WS_P + P_KB13, c],
-                    ws[acc + A_W, c])
+                    ct,
+                    st,
+                    ws[acc + A_UX, c],
+                    ws[acc + A_UY, c],
+                    ws[acc + A_UZ, c],
+                    ws[y + 3, c],
+                    ws[y + 4, c],
+                    ws[WS_P + P_SR0, c],
+                    ws[WS_P + P_A0, c],
+                    r_i,
+                    ws[WS_P + P_KB, c],
+                    ws[WS_P + P_KB13, c],
+                    ws[acc + A_W, c],
+                )
                 fr = load * ca
                 fzj = -load * sa
                 ws[acc + A_FX, c] -= fr * ct
@@ -270,7 +282,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 w = load * q13
                 ws[acc + A_S4, c] += w
                 ws[acc + A_S5, c] += w * q13
-                if power_split:      # the "split" per-ball sums, here in the waviness copy of the loop
+                if power_split:  # the "split" per-ball sums, here in the waviness copy of the loop
                     ws[acc + A_S4C, c] += w * ct
                     ws[acc + A_S4S, c] += w * st
                     ws[acc + A_S5C, c] += w * q13 * ct
@@ -284,9 +296,20 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 r_i = ws[WS_P + P_RI, c]
                 ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
                 st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
-                load, q13, ca, sa, delta = ball_load(ct, st, ws[acc + A_UX, c], ws[acc + A_UY, c], ws[acc + A_UZ, c],
-                                                     ws[y + 3, c], ws[y + 4, c], ws[WS_P + P_SR0, c],
-                                                     ws[WS_P + P_A0, c], r_i, ws[WS_P + P_KB, c], ws[WS_P + P_KB13, c])
+                load, q13, ca, sa, delta = ball_load(
+                    ct,
+                    st,
+                    ws[acc + A_UX, c],
+                    ws[acc + A_UY, c],
+                    ws[acc + A_UZ, c],
+                    ws[y + 3, c],
+                    ws[y + 4, c],
+                    ws[WS_P + P_SR0, c],
+                    ws[WS_P + P_A0, c],
+                    r_i,
+                    ws[WS_P + P_KB, c],
+                    ws[WS_P + P_KB13, c],
+                )
                 fr = load * ca
                 fzj = -load * sa
                 ws[acc + A_FX, c] -= fr * ct
@@ -318,11 +341,21 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
                 st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
                 extra = ws[acc + A_W, c] if wavy else 0.0
-                load, q13, ca, sa, delta = ball_load_offset(ct, st, ws[acc + A_UX, c], ws[acc + A_UY, c],
-                                                            ws[acc + A_UZ, c], ws[y + 3, c], ws[y + 4, c],
-                                                            ws[WS_P + P_SR0, c], ws[WS_P + P_A0, c],
-                                                            ws[WS_P + P_RI, c], ws[WS_P + P_KB, c],
-                                                            ws[WS_P + P_KB13, c], extra)
+                load, q13, ca, sa, delta = ball_load_offset(
+                    ct,
+                    st,
+                    ws[acc + A_UX, c],
+                    ws[acc + A_UY, c],
+                    ws[acc + A_UZ, c],
+                    ws[y + 3, c],
+                    ws[y + 4, c],
+                    ws[WS_P + P_SR0, c],
+                    ws[WS_P + P_A0, c],
+                    ws[WS_P + P_RI, c],
+                    ws[WS_P + P_KB, c],
+                    ws[WS_P + P_KB13, c],
+                    extra,
+                )
                 w4 = load * q13
                 w5 = w4 * q13
                 ws[acc + A_S4C, c] += w4 * ct

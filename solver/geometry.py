@@ -63,8 +63,9 @@ class BearingConstants:
             "f_cage": f_c,
             "f_bpfo": self.n_balls * f_c,
             "f_bpfi": self.n_balls * (f_s - f_c),
-            "f_ball_spin": f_s * (1.0 - self.gamma ** 2) / (2.0 * self.gamma) * math.cos(self.alpha0)
-            if self.gamma > 0 else 0.0,
+            "f_ball_spin": f_s * (1.0 - self.gamma**2) / (2.0 * self.gamma) * math.cos(self.alpha0)
+            if self.gamma > 0
+            else 0.0,
         }
 
 
@@ -77,10 +78,12 @@ def bearing_constants(bearing: BearingGeometry, material: Material) -> BearingCo
     r_i = d_m / 2.0 + (bearing.inner_groove_radius - d_b / 2.0) * math.cos(alpha0)
     r_c = (d_m - d_b * math.cos(alpha0)) / 2.0
     e_red = reduced_modulus(material.youngs_modulus, material.poisson_ratio)
-    inner = contact_constants(d_b * (1.0 - gamma) / 2.0,
-                              bearing.inner_groove_radius * d_b / (2.0 * bearing.inner_groove_radius - d_b), e_red)
-    outer = contact_constants(d_b * (1.0 + gamma) / 2.0,
-                              bearing.outer_groove_radius * d_b / (2.0 * bearing.outer_groove_radius - d_b), e_red)
+    inner = contact_constants(
+        d_b * (1.0 - gamma) / 2.0, bearing.inner_groove_radius * d_b / (2.0 * bearing.inner_groove_radius - d_b), e_red
+    )
+    outer = contact_constants(
+        d_b * (1.0 + gamma) / 2.0, bearing.outer_groove_radius * d_b / (2.0 * bearing.outer_groove_radius - d_b), e_red
+    )
     k_b = combined_stiffness(inner.stiffness, outer.stiffness)
     return BearingConstants(bearing.n_balls, a0, alpha0, gamma, r_i, r_c, inner, outer, k_b)
 
@@ -124,8 +127,7 @@ def ball_load_offset(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13, 
 
 
 @inline_kernel
-def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13, s_r0, a0, r_i, q, q13, cos_a,
-                  sin_a):
+def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13, s_r0, a0, r_i, q, q13, cos_a, sin_a):
     """Ball loads of one bearing and their resultant on the inner ring, in one pass over the balls.
 
     Inputs: inner-ring displacement ``ux, uy, uz`` [m] and tilts ``thx, thy`` [rad] relative to the

@@ -50,7 +50,7 @@ class ContactConstants:
 
 def reduced_modulus(youngs_modulus: float, poisson_ratio: float) -> float:
     """E' = E / (1 - nu^2) [Pa] for two bodies of the same material."""
-    return youngs_modulus / (1.0 - poisson_ratio ** 2)
+    return youngs_modulus / (1.0 - poisson_ratio**2)
 
 
 def ellipticity(radius_ratio: float) -> float:
@@ -61,9 +61,9 @@ def ellipticity(radius_ratio: float) -> float:
         return 1.0
 
     def gap(kappa: float) -> float:
-        m = 1.0 - 1.0 / kappa ** 2
+        m = 1.0 - 1.0 / kappa**2
         f, e = ellipk(m), ellipe(m)
-        return (kappa ** 2 * e - f) / (f - e) - radius_ratio
+        return (kappa**2 * e - f) / (f - e) - radius_ratio
 
     hi = 2.0
     while gap(hi) < 0.0:
@@ -74,11 +74,11 @@ def ellipticity(radius_ratio: float) -> float:
 def contact_constants(r_x: float, r_y: float, e_reduced: float) -> ContactConstants:
     """Exact Hertz constants for effective radii ``r_x`` (rolling) and ``r_y`` (across) [m]."""
     kappa = ellipticity(r_y / r_x)
-    m = 1.0 - 1.0 / kappa ** 2
+    m = 1.0 - 1.0 / kappa**2
     f, e = float(ellipk(m)), float(ellipe(m))
     r_eff = 1.0 / (1.0 / r_x + 1.0 / r_y)
-    stiffness = math.pi * kappa * e_reduced * math.sqrt(r_eff * e / (4.5 * f ** 3))
-    a_coef = (6.0 * kappa ** 2 * e * r_eff / (math.pi * e_reduced)) ** (1.0 / 3.0)
+    stiffness = math.pi * kappa * e_reduced * math.sqrt(r_eff * e / (4.5 * f**3))
+    a_coef = (6.0 * kappa**2 * e * r_eff / (math.pi * e_reduced)) ** (1.0 / 3.0)
     b_coef = (6.0 * e * r_eff / (math.pi * kappa * e_reduced)) ** (1.0 / 3.0)
     return ContactConstants(r_x, r_y, r_eff, kappa, f, e, stiffness, a_coef, b_coef)
 
@@ -87,11 +87,11 @@ def brewe_hamrock_stiffness(r_x: float, r_y: float, e_reduced: float) -> float:
     """K from the Brewe–Hamrock curve fits (Hamrock & Brewe, J. Lubr. Technol. 105, 1983):
     kappa = 1.0339 (R_y/R_x)^0.6360, E = 1.0003 + 0.5968 R_x/R_y, F = 1.5277 + 0.6023 ln(R_y/R_x)."""
     ratio = r_y / r_x
-    kappa = 1.0339 * ratio ** 0.6360
+    kappa = 1.0339 * ratio**0.6360
     e = 1.0003 + 0.5968 / ratio
     f = 1.5277 + 0.6023 * math.log(ratio)
     r_eff = 1.0 / (1.0 / r_x + 1.0 / r_y)
-    return math.pi * kappa * e_reduced * math.sqrt(r_eff * e / (4.5 * f ** 3))
+    return math.pi * kappa * e_reduced * math.sqrt(r_eff * e / (4.5 * f**3))
 
 
 def combined_stiffness(k_inner: float, k_outer: float) -> float:

@@ -70,12 +70,12 @@ STATUS_OK = 0
 STATUS_NONFINITE = 1
 STATUS_RUNAWAY = 2
 
-ANCHOR_STEPS = 64   # steps between exact evaluations of the cage phase (rotation error ~ 64 ulp at most)
-FINITE_MAX = 1.7976931348623157e308   # largest float64: |x| <= it is false for inf and NaN
+ANCHOR_STEPS = 64  # steps between exact evaluations of the cage phase (rotation error ~ 64 ulp at most)
+FINITE_MAX = 1.7976931348623157e308  # largest float64: |x| <= it is false for inf and NaN
 
 # per-bearing statistics of ``stats`` (B, 2, N_STATS)
-ST_TORQUE_MEAN = 0    # running mean of the friction torque [N m]
-ST_TORQUE_M2 = 1      # running sum of squared deviations from the mean [N^2 m^2] (Welford)
+ST_TORQUE_MEAN = 0  # running mean of the friction torque [N m]
+ST_TORQUE_M2 = 1  # running sum of squared deviations from the mean [N^2 m^2] (Welford)
 ST_TORQUE_MIN = 2
 ST_TORQUE_MAX = 3
 ST_QMAX = 4
@@ -96,8 +96,9 @@ def welford(mean, m2, count, m):
 @inline_kernel
 def accumulate_torque(stats, b, count, m):
     """:func:`welford` on bearing ``b``'s torque statistics ``stats`` (2, N_STATS) of one case."""
-    stats[b, ST_TORQUE_MEAN], stats[b, ST_TORQUE_M2] = welford(stats[b, ST_TORQUE_MEAN], stats[b, ST_TORQUE_M2],
-                                                               count, m)
+    stats[b, ST_TORQUE_MEAN], stats[b, ST_TORQUE_M2] = welford(
+        stats[b, ST_TORQUE_MEAN], stats[b, ST_TORQUE_M2], count, m
+    )
 
 
 @inline_kernel
@@ -138,14 +139,33 @@ def _stage(ws, dst, src, h, k):
 
 
 @inline_kernel
-def run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_disp, channel_index, channels,
-              states, stats, status, stop, y_end):
+def run_block(
+    blk,
+    y0,
+    P,
+    FP,
+    nf,
+    codes,
+    cphi,
+    sphi,
+    dt,
+    n_steps,
+    n_settle,
+    max_disp,
+    channel_index,
+    channels,
+    states,
+    stats,
+    status,
+    stop,
+    y_end,
+):
     """Integrate the block ``blk`` (cases ``blk * BLOCK ..``) of the batch; see :func:`rk4_batch`."""
     c0 = blk * BLOCK
     ws = np.zeros((N_WS, BLOCK))
     load_block(ws, P, c0)
     half = 0.5 * dt
-    p0, p_half, p1 = WS_PH, WS_PH + 2, WS_PH + 4     # phase rows at t, t + dt/2, t + dt
+    p0, p_half, p1 = WS_PH, WS_PH + 2, WS_PH + 4  # phase rows at t, t + dt/2, t + dt
     for c in range(BLOCK):
         w = ws[WS_P + P_OMEGA_C, c] * half
         ws[WS_PH + 6, c] = math.cos(w)
@@ -162,7 +182,7 @@ def run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_
             stats[c0 + c, b, ST_TORQUE_MAX] = -np.inf
             stats[c0 + c, b, ST_QMAX] = 0.0
             stats[c0 + c, b, ST_UNLOADED_SUM] = 0.0
-    shaft = ws[WS_FLAGS + F_SHAFT, 0] > 0.0     # unbalance or waviness: advance the shaft angle too
+    shaft = ws[WS_FLAGS + F_SHAFT, 0] > 0.0  # unbalance or waviness: advance the shaft angle too
     for i in range(N_STATE):
         for c in range(BLOCK):
             ws[WS_Y + i, c] = y0[i, c0 + c]
@@ -205,7 +225,8 @@ def run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_
                     m = ws[WS_AUX + AUX_TORQUE_L + b, c]
                     e = c0 + c
                     stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2] = welford(
-                        stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2], row + 1, m)
+                        stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2], row + 1, m
+                    )
                     stats[e, b, ST_TORQUE_MIN] = min(stats[e, b, ST_TORQUE_MIN], m)
                     stats[e, b, ST_TORQUE_MAX] = max(stats[e, b, ST_TORQUE_MAX], m)
                     stats[e, b, ST_QMAX] = max(stats[e, b, ST_QMAX], ws[WS_AUX + AUX_QMAX_L + b, c])
@@ -224,8 +245,9 @@ def run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_
         rhs_block(ws, WS_TMP, WS_K4, WS_AUX2, p1, c0, FP, nf, codes, cphi, sphi)
         for i in range(N_STATE):
             for c in range(BLOCK):
-                ws[WS_Y + i, c] += dt / 6.0 * (ws[WS_K1 + i, c] + 2.0 * ws[WS_K2 + i, c] + 2.0 * ws[WS_K3 + i, c]
-                                               + ws[WS_K4 + i, c])
+                ws[WS_Y + i, c] += (
+                    dt / 6.0 * (ws[WS_K1 + i, c] + 2.0 * ws[WS_K2 + i, c] + 2.0 * ws[WS_K3 + i, c] + ws[WS_K4 + i, c])
+                )
         for c in range(BLOCK):
             ws[p0, c] = ws[p1, c]
             ws[p0 + 1, c] = ws[p1 + 1, c]
@@ -239,8 +261,26 @@ def run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_
 
 
 @kernel
-def rk4_batch(y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_disp, channel_index, channels, states,
-              stats, status, stop, y_end):
+def rk4_batch(
+    y0,
+    P,
+    FP,
+    nf,
+    codes,
+    cphi,
+    sphi,
+    dt,
+    n_steps,
+    n_settle,
+    max_disp,
+    channel_index,
+    channels,
+    states,
+    stats,
+    status,
+    stop,
+    y_end,
+):
     """Integrate B cases from ``y0`` (N_STATE, B) for ``n_steps`` steps of ``dt`` [s], one thread.
 
     ``P`` (N_HEADER, B), ``FP`` (B * nf,), ``codes`` (B,), ``cphi, sphi`` (Z,): see
@@ -251,17 +291,73 @@ def rk4_batch(y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_disp,
     final state ``y_end`` (N_STATE, B). B must be a multiple of BLOCK.
     """
     for blk in range(P.shape[1] // BLOCK):
-        run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_disp, channel_index,
-                  channels, states, stats, status, stop, y_end)
+        run_block(
+            blk,
+            y0,
+            P,
+            FP,
+            nf,
+            codes,
+            cphi,
+            sphi,
+            dt,
+            n_steps,
+            n_settle,
+            max_disp,
+            channel_index,
+            channels,
+            states,
+            stats,
+            status,
+            stop,
+            y_end,
+        )
 
 
 @parallel_kernel
-def rk4_batch_parallel(y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_disp, channel_index, channels,
-                       states, stats, status, stop, y_end):
+def rk4_batch_parallel(
+    y0,
+    P,
+    FP,
+    nf,
+    codes,
+    cphi,
+    sphi,
+    dt,
+    n_steps,
+    n_settle,
+    max_disp,
+    channel_index,
+    channels,
+    states,
+    stats,
+    status,
+    stop,
+    y_end,
+):
     """:func:`rk4_batch` with the blocks spread over numba's threads (same numbers, case by case)."""
     for blk in prange(P.shape[1] // BLOCK):
-        run_block(blk, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_disp, channel_index,
-                  channels, states, stats, status, stop, y_end)
+        run_block(
+            blk,
+            y0,
+            P,
+            FP,
+            nf,
+            codes,
+            cphi,
+            sphi,
+            dt,
+            n_steps,
+            n_settle,
+            max_disp,
+            channel_index,
+            channels,
+            states,
+            stats,
+            status,
+            stop,
+            y_end,
+        )
 
 
 @kernel
@@ -307,5 +403,5 @@ def evaluate_rhs(t, y, p):
         codes[c] = int(p[P_FRIC_CODE])
     dy = np.empty((N_STATE, BLOCK))
     aux = np.zeros((N_AUX, BLOCK))
-    rhs_batch(t, Y, P, FP, nf, codes, p[off:off + z].copy(), p[off + z:off + 2 * z].copy(), dy, aux)
+    rhs_batch(t, Y, P, FP, nf, codes, p[off : off + z].copy(), p[off + z : off + 2 * z].copy(), dy, aux)
     return dy[:, 0].copy(), aux[:, 0].copy()

@@ -109,7 +109,7 @@ class SolverCacheLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLo
         self._lineno = py_func.__code__.co_firstlineno
         tag = getattr(py_func, OPTIONS_ATTR, "opt-untagged")
         rel = _solver_subpath(py_file)
-        if rel is None:   # a function outside solver/ decorated with :func:`jit`
+        if rel is None:  # a function outside solver/ decorated with :func:`jit`
             rel = Path("external") / self.get_suitable_cache_subpath(py_file)
         self._cache_path = str(CACHE_DIR / tag / rel)
 
@@ -119,7 +119,7 @@ class SolverCacheLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLo
     @classmethod
     def from_function(cls, py_func, py_file):
         if _solver_subpath(py_file) is None and not hasattr(py_func, OPTIONS_ATTR):
-            return None   # neither a solver function nor decorated by jit(): numba's own locators
+            return None  # neither a solver function nor decorated by jit(): numba's own locators
         return super().from_function(py_func, py_file)
 
 

@@ -26,79 +26,97 @@ N_STATE = 2 * N_DOF
 DOF_NAMES = ("x_r", "y_r", "z_r", "theta_x", "theta_y", "x_hL", "y_hL", "z_hL", "x_hR", "y_hR", "z_hR")
 
 # --- scalar slots of p ------------------------------------------------------------------
-P_Z = 0            # number of balls
-P_KB = 1           # ball stiffness K_b [N/m^1.5]
-P_A0 = 2           # A0 [m]
-P_SR0 = 3          # A0 cos(alpha0) [m]
-P_RI = 4           # inner groove curvature-centre radius R_i [m]
-P_RC = 5           # inner-race contact radius r_c [m] (friction traction arm)
-P_AL = 6           # axial position of the left bearing, -l1 [m]
-P_AR = 7           # axial position of the right bearing, +l2 [m]
-P_AF = 8           # axial position of the external load, l - l1 [m]
-P_MR = 9           # rotor mass [kg]
-P_IT = 10          # transverse inertia I_x = I_y [kg m^2]
-P_IZ = 11          # polar inertia I_z [kg m^2]
-P_MH = 12          # housing mass [kg]
-P_KH = 13          # housing stiffness [N/m]
-P_CH = 14          # housing damping [N s/m]
-P_CB = 15          # bearing damping [N s/m]
-P_GX = 16          # gravity [m/s^2]
+P_Z = 0  # number of balls
+P_KB = 1  # ball stiffness K_b [N/m^1.5]
+P_A0 = 2  # A0 [m]
+P_SR0 = 3  # A0 cos(alpha0) [m]
+P_RI = 4  # inner groove curvature-centre radius R_i [m]
+P_RC = 5  # inner-race contact radius r_c [m] (friction traction arm)
+P_AL = 6  # axial position of the left bearing, -l1 [m]
+P_AR = 7  # axial position of the right bearing, +l2 [m]
+P_AF = 8  # axial position of the external load, l - l1 [m]
+P_MR = 9  # rotor mass [kg]
+P_IT = 10  # transverse inertia I_x = I_y [kg m^2]
+P_IZ = 11  # polar inertia I_z [kg m^2]
+P_MH = 12  # housing mass [kg]
+P_KH = 13  # housing stiffness [N/m]
+P_CH = 14  # housing damping [N s/m]
+P_CB = 15  # bearing damping [N s/m]
+P_GX = 16  # gravity [m/s^2]
 P_GY = 17
 P_GZ = 18
-P_FX = 19          # external load [N]
+P_FX = 19  # external load [N]
 P_FY = 20
-P_FZ = 21          # external axial load plus preload [N]
-P_OMEGA = 22       # shaft speed [rad/s]
-P_OMEGA_C = 23     # cage speed [rad/s]
-P_THETA0 = 24      # angle of ball 1 at t = 0 [rad]
-P_FRIC_CODE = 25   # friction model code (see solver.friction)
-P_SHARING = 26     # 0: load-proportional traction sharing, 1: uniform over all balls, 2: split (load-independent
-                   #    part uniform, the rest by load; physics-spec-realism section 5)
-P_FRIC_OFF = 27    # offset of the friction-model block in p
-P_BALL_OFF = 28    # offset of the ball cos/sin offsets in p
-P_KB13 = 29        # K_b^(1/3) [N^(1/3) / m^0.5]
+P_FZ = 21  # external axial load plus preload [N]
+P_OMEGA = 22  # shaft speed [rad/s]
+P_OMEGA_C = 23  # cage speed [rad/s]
+P_THETA0 = 24  # angle of ball 1 at t = 0 [rad]
+P_FRIC_CODE = 25  # friction model code (see solver.friction)
+P_SHARING = 26  # 0: load-proportional traction sharing, 1: uniform over all balls, 2: split (load-independent
+#    part uniform, the rest by load; physics-spec-realism section 5)
+P_FRIC_OFF = 27  # offset of the friction-model block in p
+P_BALL_OFF = 28  # offset of the ball cos/sin offsets in p
+P_KB13 = 29  # K_b^(1/3) [N^(1/3) / m^0.5]
 # realism options (issue 10, physics-spec-realism.md); all zero when off
-P_UNB_F = 30       # static-unbalance force amplitude U Omega^2 [N] (section 1)
-P_UNB_A = 31       # its plane a_u, axial position from the COG [m]
-P_UNB_C = 32       # cos, sin of its phase phi_u
+P_UNB_F = 30  # static-unbalance force amplitude U Omega^2 [N] (section 1)
+P_UNB_A = 31  # its plane a_u, axial position from the COG [m]
+P_UNB_C = 32  # cos, sin of its phase phi_u
 P_UNB_S = 33
-P_UNBC_M = 34      # couple-unbalance moment amplitude U_c b Omega^2 [N m]
-P_UNBC_C = 35      # cos, sin of its phase phi_c
+P_UNBC_M = 34  # couple-unbalance moment amplitude U_c b Omega^2 [N m]
+P_UNBC_C = 35  # cos, sin of its phase phi_c
 P_UNBC_S = 36
-P_M_IND = 37       # load-independent friction torque per bearing, shared uniformly under "split" [N m] (section 5)
-P_SPLIT_A4 = 38    # "split": the model's own per-ball torque a4 Q_j^(4/3) + a5 Q_j^(5/3) [N m / N^(4/3), / N^(5/3)]
-P_SPLIT_A5 = 39    #    (analytical model; 0 for the models whose load-dependent part is shared by load)
-P_WAV_OFF = 40     # offset of the waviness block (solver.waviness) inside the case's friction block, -1: none
+P_M_IND = 37  # load-independent friction torque per bearing, shared uniformly under "split" [N m] (section 5)
+P_SPLIT_A4 = 38  # "split": the model's own per-ball torque a4 Q_j^(4/3) + a5 Q_j^(5/3) [N m / N^(4/3), / N^(5/3)]
+P_SPLIT_A5 = 39  #    (analytical model; 0 for the models whose load-dependent part is shared by load)
+P_WAV_OFF = 40  # offset of the waviness block (solver.waviness) inside the case's friction block, -1: none
 N_HEADER = 41
 
 # slot names in index order (every P_* constant above; checked contiguous at import)
-HEADER_SLOTS = tuple(name for name, _ in sorted(((n, v) for n, v in globals().items() if n.startswith("P_")),
-                                               key=lambda item: item[1]))
+HEADER_SLOTS = tuple(
+    name for name, _ in sorted(((n, v) for n, v in globals().items() if n.startswith("P_")), key=lambda item: item[1])
+)
 if [globals()[n] for n in HEADER_SLOTS] != list(range(N_HEADER)):
     raise AssertionError(f"solver.layout: header slots must be 0..{N_HEADER - 1}, each once")
 
 SHARING_CODES = {"load": 0, "uniform": 1, "split": 2}
 
 # channel indices into dy (accelerations), in output order
-CHANNELS = ("theta_x_ddot", "theta_y_ddot", "rotor_x_ddot", "rotor_y_ddot",
-            "housing_left_x_ddot", "housing_left_y_ddot", "housing_right_x_ddot", "housing_right_y_ddot")
+CHANNELS = (
+    "theta_x_ddot",
+    "theta_y_ddot",
+    "rotor_x_ddot",
+    "rotor_y_ddot",
+    "housing_left_x_ddot",
+    "housing_left_y_ddot",
+    "housing_right_x_ddot",
+    "housing_right_y_ddot",
+)
 CHANNEL_UNITS = ("rad/s^2", "rad/s^2", "m/s^2", "m/s^2", "m/s^2", "m/s^2", "m/s^2", "m/s^2")
-CHANNEL_STATE_INDEX = np.array([N_DOF + 3, N_DOF + 4, N_DOF + 0, N_DOF + 1,
-                                N_DOF + 5, N_DOF + 6, N_DOF + 8, N_DOF + 9], dtype=np.int64)
+CHANNEL_STATE_INDEX = np.array(
+    [N_DOF + 3, N_DOF + 4, N_DOF + 0, N_DOF + 1, N_DOF + 5, N_DOF + 6, N_DOF + 8, N_DOF + 9], dtype=np.int64
+)
 
 # aux outputs of the right-hand side
-AUX_TORQUE_L = 0   # friction torque, left bearing [N m]
+AUX_TORQUE_L = 0  # friction torque, left bearing [N m]
 AUX_TORQUE_R = 1
-AUX_QMAX_L = 2     # max ball load [N]
+AUX_QMAX_L = 2  # max ball load [N]
 AUX_QMAX_R = 3
 AUX_UNLOADED_L = 4  # number of unloaded balls
 AUX_UNLOADED_R = 5
 N_AUX = 6
 
 
-def pack(system, operating, bc: BearingConstants, friction_code: int, sharing: str,
-         friction_block: np.ndarray, theta0: float, load_independent_torque: float = 0.0,
-         split_powers: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+def pack(
+    system,
+    operating,
+    bc: BearingConstants,
+    friction_code: int,
+    sharing: str,
+    friction_block: np.ndarray,
+    theta0: float,
+    load_independent_torque: float = 0.0,
+    split_powers: tuple[float, float] = (0.0, 0.0),
+) -> np.ndarray:
     """Build the kernel parameter vector ``p`` (float64) from the parameter objects.
 
     ``load_independent_torque`` [N m] and ``split_powers`` (a4, a5): the friction model's load-independent
@@ -162,13 +180,13 @@ def pack(system, operating, bc: BearingConstants, friction_code: int, sharing: s
     p[P_SPLIT_A5] = split_powers[1] if split else 0.0
     p[P_BALL_OFF] = N_HEADER
     phi = ball_angles(z)
-    p[N_HEADER:N_HEADER + z] = np.cos(phi)
-    p[N_HEADER + z:N_HEADER + 2 * z] = np.sin(phi)
+    p[N_HEADER : N_HEADER + z] = np.cos(phi)
+    p[N_HEADER + z : N_HEADER + 2 * z] = np.sin(phi)
     off = N_HEADER + 2 * z
     p[P_FRIC_OFF] = off
-    p[off:off + friction_block.size] = friction_block
+    p[off : off + friction_block.size] = friction_block
     p[P_WAV_OFF] = friction_block.size if wav.size else -1.0
-    p[off + friction_block.size:] = wav
+    p[off + friction_block.size :] = wav
     return p
 
 

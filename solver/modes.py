@@ -37,16 +37,25 @@ import numpy as np
 from .layout import DOF_NAMES, N_DOF, N_STATE, P_OMEGA_C, P_THETA0, masses
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
 
-REL_STEP = 1e-5        # finite-difference step relative to each state's magnitude [-]
-VELOCITY_RATE = 2e3    # velocity floor of the step: the length floor times this rate [1/s] (A is linear in them)
-N_PHASES = 4           # cage phases per ball-pass period over which the Jacobian is averaged
-REAL_TOL = 1e-9        # |Im lambda| / |lambda| below this: a real (overdamped) eigenvalue
-WHIRL_TOL = 0.05       # circular components differing by less than this share: a planar (non-whirling) mode
+REL_STEP = 1e-5  # finite-difference step relative to each state's magnitude [-]
+VELOCITY_RATE = 2e3  # velocity floor of the step: the length floor times this rate [1/s] (A is linear in them)
+N_PHASES = 4  # cage phases per ball-pass period over which the Jacobian is averaged
+REAL_TOL = 1e-9  # |Im lambda| / |lambda| below this: a real (overdamped) eigenvalue
+WHIRL_TOL = 0.05  # circular components differing by less than this share: a planar (non-whirling) mode
 
-GROUPS = {"x_r": "rotor lateral", "y_r": "rotor lateral", "z_r": "rotor axial",
-          "theta_x": "rotor tilt", "theta_y": "rotor tilt",
-          "x_hL": "housing left lateral", "y_hL": "housing left lateral", "z_hL": "housing left axial",
-          "x_hR": "housing right lateral", "y_hR": "housing right lateral", "z_hR": "housing right axial"}
+GROUPS = {
+    "x_r": "rotor lateral",
+    "y_r": "rotor lateral",
+    "z_r": "rotor axial",
+    "theta_x": "rotor tilt",
+    "theta_y": "rotor tilt",
+    "x_hL": "housing left lateral",
+    "y_hL": "housing left lateral",
+    "z_hL": "housing left axial",
+    "x_hR": "housing right lateral",
+    "y_hR": "housing right lateral",
+    "z_hR": "housing right axial",
+}
 EXCITATIONS = {"1x": "f_shaft", "BPFO": "f_bpfo", "BPFI": "f_bpfi"}
 
 
@@ -88,13 +97,19 @@ class Modes:
         return {
             "speed_rpm": self.speed_rpm,
             "excitations_hz": dict(self.excitations),
-            "modes": [{"frequency_hz": float(self.frequencies[i]),
-                       "damped_frequency_hz": float(self.damped_frequencies[i]),
-                       "damping_ratio": float(self.damping_ratios[i]),
-                       "dominant_dof": self.labels[i], "group": self.groups[i], "whirl": self.whirl[i],
-                       "energy_share": {n: float(e) for n, e in zip(DOF_NAMES, self.energy[i]) if e >= 1e-3},
-                       "phase_spread": float(self.phase_spread[i])}
-                      for i in range(len(self))],
+            "modes": [
+                {
+                    "frequency_hz": float(self.frequencies[i]),
+                    "damped_frequency_hz": float(self.damped_frequencies[i]),
+                    "damping_ratio": float(self.damping_ratios[i]),
+                    "dominant_dof": self.labels[i],
+                    "group": self.groups[i],
+                    "whirl": self.whirl[i],
+                    "energy_share": {n: float(e) for n, e in zip(DOF_NAMES, self.energy[i]) if e >= 1e-3},
+                    "phase_spread": float(self.phase_spread[i]),
+                }
+                for i in range(len(self))
+            ],
         }
 
 
@@ -103,6 +118,7 @@ def jacobian(p: np.ndarray, y: np.ndarray, t: float = 0.0) -> np.ndarray:
     with the step of each state scaled to its magnitude (see the module docstring)."""
     from .integrate import evaluate_rhs
     from .layout import P_RI
+
     length = max(float(np.abs(y[:3]).max()), float(np.abs(y[5:N_DOF]).max()), 1e-9)
     floor = np.full(N_STATE, length)
     floor[3:5] = length / p[P_RI]
@@ -121,6 +137,7 @@ def averaged_jacobian(p: np.ndarray, bc, n_phases: int = N_PHASES) -> tuple[np.n
     """(mean Jacobian, the Jacobian at each phase) over ``n_phases`` cage phases of one ball-pass period,
     each about its own quasi-static state."""
     from .static import solve_system
+
     z = int(bc.n_balls)
     jacs = []
     for k in range(n_phases):
@@ -149,7 +166,7 @@ def _whirl(shape: np.ndarray) -> str:
 def eigen_modes(jac: np.ndarray, p: np.ndarray) -> dict:
     """Natural frequencies, damping ratios, shapes, labels of the state matrix ``jac`` (unsorted dict of arrays)."""
     lam, vec = np.linalg.eig(jac)
-    shapes_all = vec[:N_DOF].T           # (22, 11) displacement part of each eigenvector
+    shapes_all = vec[:N_DOF].T  # (22, 11) displacement part of each eigenvector
     energy_all = _energy(p, shapes_all)
     dominant = np.argmax(energy_all, axis=1)
     mag = np.abs(lam)
@@ -184,13 +201,19 @@ def eigen_modes(jac: np.ndarray, p: np.ndarray) -> dict:
     return {k: np.array(v) for k, v in out.items()}
 
 
-def modes(system: RotorBearingSystem, operating: OperatingPoint | None = None, friction="none",
-          n_phases: int = N_PHASES, cage_angle0: float = 0.0) -> Modes:
+def modes(
+    system: RotorBearingSystem,
+    operating: OperatingPoint | None = None,
+    friction="none",
+    n_phases: int = N_PHASES,
+    cage_angle0: float = 0.0,
+) -> Modes:
     """Modes of ``system`` linearised about its quasi-static state at ``operating`` (speed, loads) with the
     ``friction`` option (a model name or a :class:`~solver.friction.FrictionSpec`); see the module docstring.
     Raises :class:`~solver.errors.EquilibriumError` when no quasi-static state is found."""
     from .batch import prepare
     from .errors import ParameterError
+
     if not (isinstance(n_phases, int) and 1 <= n_phases <= 64):
         raise ParameterError(f"n_phases = {n_phases!r} must be an integer in [1, 64]")
     operating = operating or OperatingPoint()
@@ -212,9 +235,20 @@ def modes(system: RotorBearingSystem, operating: OperatingPoint | None = None, f
     labels = tuple(DOF_NAMES[d] for d in em["dof"][order])
     groups = tuple(GROUPS[lab] for lab in labels)
     whirl = tuple(_whirl(s) if g == "rotor tilt" and p[P_OMEGA_C] != 0.0 else "" for s, g in zip(shapes, groups))
-    return Modes(wn / (2 * math.pi), em["wd"][order] / (2 * math.pi), em["zeta"][order], labels, groups, whirl,
-                 em["energy"][order], shapes, spread, float(operating.speed_rpm),
-                 bc.characteristic_frequencies(operating.speed_rpm), jac)
+    return Modes(
+        wn / (2 * math.pi),
+        em["wd"][order] / (2 * math.pi),
+        em["zeta"][order],
+        labels,
+        groups,
+        whirl,
+        em["energy"][order],
+        shapes,
+        spread,
+        float(operating.speed_rpm),
+        bc.characteristic_frequencies(operating.speed_rpm),
+        jac,
+    )
 
 
 @dataclass(frozen=True)
@@ -238,11 +272,14 @@ class Campbell:
     def to_dict(self) -> dict:
         def clean(a):
             return [None if not np.isfinite(v) else float(v) for v in a]
-        return {"speeds_rpm": self.speeds.tolist(),
-                "natural_frequencies_hz": {k: clean(v) for k, v in self.lines.items()},
-                "damping_ratios": {k: clean(v) for k, v in self.damping.items()},
-                "excitations_hz": {k: v.tolist() for k, v in self.excitations.items()},
-                "crossings": list(self.crossings)}
+
+        return {
+            "speeds_rpm": self.speeds.tolist(),
+            "natural_frequencies_hz": {k: clean(v) for k, v in self.lines.items()},
+            "damping_ratios": {k: clean(v) for k, v in self.damping.items()},
+            "excitations_hz": {k: v.tolist() for k, v in self.excitations.items()},
+            "crossings": list(self.crossings),
+        }
 
 
 def _line_names(m: Modes) -> list[str]:
@@ -270,22 +307,30 @@ def crossings(speeds: np.ndarray, line: np.ndarray, excitation: np.ndarray) -> l
             out.append((float(speeds[i]), float(line[i])))
         elif d[i] * d[i + 1] < 0:
             s = d[i] / (d[i] - d[i + 1])
-            out.append((float(speeds[i] + s * (speeds[i + 1] - speeds[i])),
-                        float(line[i] + s * (line[i + 1] - line[i]))))
+            out.append(
+                (float(speeds[i] + s * (speeds[i + 1] - speeds[i])), float(line[i] + s * (line[i + 1] - line[i])))
+            )
     if len(d) and d[-1] == 0.0:
         out.append((float(speeds[-1]), float(line[-1])))
     return out
 
 
-def campbell(system: RotorBearingSystem, speeds, operating: OperatingPoint | None = None, friction="none",
-             n_phases: int = N_PHASES) -> Campbell:
+def campbell(
+    system: RotorBearingSystem,
+    speeds,
+    operating: OperatingPoint | None = None,
+    friction="none",
+    n_phases: int = N_PHASES,
+) -> Campbell:
     """:func:`modes` at each of ``speeds`` [r/min] (the loads of ``operating``), the 1x, BPFO and BPFI lines
     and their crossings with each mode."""
     import dataclasses
+
     speeds = np.asarray(speeds, dtype=float)
     operating = operating or OperatingPoint()
-    per_speed = tuple(modes(system, dataclasses.replace(operating, speed_rpm=float(n)), friction, n_phases)
-                      for n in speeds)
+    per_speed = tuple(
+        modes(system, dataclasses.replace(operating, speed_rpm=float(n)), friction, n_phases) for n in speeds
+    )
     names: list[str] = []
     for m in per_speed:
         for nm in _line_names(m):
@@ -300,6 +345,10 @@ def campbell(system: RotorBearingSystem, speeds, operating: OperatingPoint | Non
     exc = {k: np.array([m.excitations[v] for m in per_speed]) for k, v in EXCITATIONS.items()}
     # an overdamped mode (zeta >= 1) does not resonate: no crossing is reported for it
     under = {nm: np.where(damping[nm] < 1.0, lines[nm], np.nan) for nm in names}
-    cross = [{"mode": nm, "excitation": k, "speed_rpm": sp, "frequency_hz": fq}
-             for nm in names for k in exc for sp, fq in crossings(speeds, under[nm], exc[k])]
+    cross = [
+        {"mode": nm, "excitation": k, "speed_rpm": sp, "frequency_hz": fq}
+        for nm in names
+        for k in exc
+        for sp, fq in crossings(speeds, under[nm], exc[k])
+    ]
     return Campbell(speeds, lines, damping, exc, cross, per_speed)

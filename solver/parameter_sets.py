@@ -35,16 +35,34 @@ def liu2021() -> RotorBearingSystem:
     * c_b = c_h = 5000 N s/m; preload 20 N along +z; gravity 9.81 m/s^2 along +x.
     """
     return RotorBearingSystem(
-        bearing=BearingGeometry(n_balls=8, ball_diameter=15.081e-3, pitch_diameter=65e-3,
-                                inner_groove_radius=7.665e-3, outer_groove_radius=8.01e-3,
-                                diametral_clearance=5e-6, bore=40e-3, outside_diameter=90e-3,
-                                width=23e-3, static_load_rating=24e3),
+        bearing=BearingGeometry(
+            n_balls=8,
+            ball_diameter=15.081e-3,
+            pitch_diameter=65e-3,
+            inner_groove_radius=7.665e-3,
+            outer_groove_radius=8.01e-3,
+            diametral_clearance=5e-6,
+            bore=40e-3,
+            outside_diameter=90e-3,
+            width=23e-3,
+            static_load_rating=24e3,
+        ),
         material=Material(youngs_modulus=206e9, poisson_ratio=0.33),
         lubricant=Lubricant(dynamic_viscosity=0.37, pressure_viscosity=1.5e-8, density=960.0),
-        rotor=Rotor(mass=3.5, inertia_transverse=0.5177, inertia_polar=0.0044, left_bearing_distance=0.0875,
-                    right_bearing_distance=0.1275, load_position=0.174),
+        rotor=Rotor(
+            mass=3.5,
+            inertia_transverse=0.5177,
+            inertia_polar=0.0044,
+            left_bearing_distance=0.0875,
+            right_bearing_distance=0.1275,
+            load_position=0.174,
+        ),
         housing=Housing(mass=4.2, stiffness=2.9911e7, damping=5000.0),
-        bearing_damping=5000.0, axial_preload=20.0, gravity_x=9.81, gravity_y=0.0, gravity_z=0.0,
+        bearing_damping=5000.0,
+        axial_preload=20.0,
+        gravity_x=9.81,
+        gravity_y=0.0,
+        gravity_z=0.0,
     )
 
 
@@ -68,11 +86,16 @@ def liu2021_realistic() -> RotorBearingSystem:
     the analytical model's EHL rolling resistance (section 4.7). Their effect on the vibration level is
     small beside the waviness (section 3.6: centrifugal force alone raises theta_x RMS to ~1e-4 rad/s^2).
     """
-    return dataclasses.replace(liu2021(), realism=Realism(
-        unbalance=Unbalance(grade=2.5, plane=0.0, phase=0.0),
-        waviness=Waviness(race_amplitude=0.2e-6, order_min=2, order_max=10, bearings=0,
-                          ball_diameter_max=0.25e-6, seed=2024),
-        friction_sharing=3))
+    return dataclasses.replace(
+        liu2021(),
+        realism=Realism(
+            unbalance=Unbalance(grade=2.5, plane=0.0, phase=0.0),
+            waviness=Waviness(
+                race_amplitude=0.2e-6, order_min=2, order_max=10, bearings=0, ball_diameter_max=0.25e-6, seed=2024
+            ),
+            friction_sharing=3,
+        ),
+    )
 
 
 PARAMETER_SETS = {"liu2021": liu2021, "liu2021_realistic": liu2021_realistic}
@@ -103,8 +126,7 @@ FAST_SETTLE = 0.1
 
 def fast_settings(**overrides) -> SimulationSettings:
     """Faster preset: dt = 2.5e-5 s, 0.1 s settling from the static equilibrium, 1 s analysis window."""
-    return SimulationSettings(**{"dt": FAST_DT, "t_end": FAST_SETTLE + 1.0, "t_settle": FAST_SETTLE,
-                                 **overrides})
+    return SimulationSettings(**{"dt": FAST_DT, "t_end": FAST_SETTLE + 1.0, "t_settle": FAST_SETTLE, **overrides})
 
 
 SETTINGS_PRESETS = {"paper": paper_settings, "fast": fast_settings}

@@ -23,18 +23,30 @@ from .errors import ParameterError
 INF = math.inf
 
 
-def param(default: Any, unit: str, lo: float = -INF, hi: float = INF, *,
-          lo_open: bool = False, hi_open: bool = False, doc: str = "",
-          choices: tuple | None = None):
+def param(
+    default: Any,
+    unit: str,
+    lo: float = -INF,
+    hi: float = INF,
+    *,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    doc: str = "",
+    choices: tuple | None = None,
+):
     """A dataclass field with unit, range and description in its metadata."""
-    return field(default=default, metadata=dict(unit=unit, lo=lo, hi=hi, lo_open=lo_open,
-                                                hi_open=hi_open, doc=doc, choices=choices))
+    return field(
+        default=default,
+        metadata=dict(unit=unit, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, doc=doc, choices=choices),
+    )
 
 
 def text_param(default: str, doc: str = ""):
     """A free-text dataclass field (parsed and checked by its class's ``_check``), unit ``""``."""
-    return field(default=default, metadata=dict(unit="", lo=-INF, hi=INF, lo_open=False, hi_open=False, doc=doc,
-                                                choices=None, text=True))
+    return field(
+        default=default,
+        metadata=dict(unit="", lo=-INF, hi=INF, lo_open=False, hi_open=False, doc=doc, choices=None, text=True),
+    )
 
 
 def _range_text(md: Mapping[str, Any]) -> str:
@@ -69,9 +81,7 @@ def validate(obj: Any, prefix: str = "") -> None:
             raise ParameterError(f"{name} = {value!r} must be an integer in {_range_text(md)}")
         v = float(value)
         lo, hi = md["lo"], md["hi"]
-        bad = (not math.isfinite(v)
-               or v < lo or (md["lo_open"] and v == lo)
-               or v > hi or (md["hi_open"] and v == hi))
+        bad = not math.isfinite(v) or v < lo or (md["lo_open"] and v == lo) or v > hi or (md["hi_open"] and v == hi)
         if bad:
             raise ParameterError(f"{name} = {value!r} is out of range; allowed {_range_text(md)}")
 
@@ -105,24 +115,33 @@ class BearingGeometry(_Validated):
 
     def _check(self) -> None:
         d_b = self.ball_diameter
-        for name, r in (("inner_groove_radius", self.inner_groove_radius),
-                        ("outer_groove_radius", self.outer_groove_radius)):
+        for name, r in (
+            ("inner_groove_radius", self.inner_groove_radius),
+            ("outer_groove_radius", self.outer_groove_radius),
+        ):
             if not r > d_b / 2:
                 raise ParameterError(f"bearing.{name} = {r!r} m must exceed ball_diameter/2 = {d_b / 2:g} m")
         a0 = self.inner_groove_radius + self.outer_groove_radius - d_b
         if self.diametral_clearance >= 2 * a0:
             raise ParameterError(
                 f"bearing.diametral_clearance = {self.diametral_clearance!r} m must be below "
-                f"2 (r_i + r_o - D_b) = {2 * a0:g} m")
+                f"2 (r_i + r_o - D_b) = {2 * a0:g} m"
+            )
         if not self.bore < self.pitch_diameter - d_b:
-            raise ParameterError(f"bearing.bore = {self.bore!r} m must be below pitch_diameter - ball_diameter "
-                                 f"= {self.pitch_diameter - d_b:g} m")
+            raise ParameterError(
+                f"bearing.bore = {self.bore!r} m must be below pitch_diameter - ball_diameter "
+                f"= {self.pitch_diameter - d_b:g} m"
+            )
         if not self.outside_diameter > self.pitch_diameter + d_b:
-            raise ParameterError(f"bearing.outside_diameter = {self.outside_diameter!r} m must exceed "
-                                 f"pitch_diameter + ball_diameter = {self.pitch_diameter + d_b:g} m")
+            raise ParameterError(
+                f"bearing.outside_diameter = {self.outside_diameter!r} m must exceed "
+                f"pitch_diameter + ball_diameter = {self.pitch_diameter + d_b:g} m"
+            )
         if self.n_balls * d_b >= math.pi * self.pitch_diameter:
-            raise ParameterError(f"bearing.n_balls = {self.n_balls} balls of {d_b:g} m do not fit on "
-                                 f"pitch circle {self.pitch_diameter:g} m (need Z D_b < pi d_m)")
+            raise ParameterError(
+                f"bearing.n_balls = {self.n_balls} balls of {d_b:g} m do not fit on "
+                f"pitch circle {self.pitch_diameter:g} m (need Z D_b < pi d_m)"
+            )
 
 
 @dataclass(frozen=True)
@@ -189,18 +208,26 @@ class Unbalance(_Validated):
 
     _prefix = "realism.unbalance."
     static: float = param(0.0, "kg m", 0, 1e-2, doc="static unbalance U = m_u e_u (spec 1.4: 0 .. 1e-4 typical)")
-    grade: float = param(0.0, "mm/s", 0, 4000, doc="balance grade G (ISO 21940-11: 0.4 spindles .. 6.3 fans; "
-                                                   "2.5 machine-tool drives); 0 = not given")
-    plane: float = param(0.0, "m", -10, 10, doc="axial position a_u of the static unbalance from the COG "
-                                                "(spec 1.4: -l1 .. l2)")
+    grade: float = param(
+        0.0,
+        "mm/s",
+        0,
+        4000,
+        doc="balance grade G (ISO 21940-11: 0.4 spindles .. 6.3 fans; 2.5 machine-tool drives); 0 = not given",
+    )
+    plane: float = param(
+        0.0, "m", -10, 10, doc="axial position a_u of the static unbalance from the COG (spec 1.4: -l1 .. l2)"
+    )
     phase: float = param(0.0, "rad", -2 * math.pi, 2 * math.pi, doc="heavy-spot angle phi_u in the rotor frame")
     couple: float = param(0.0, "kg m^2", 0, 1e-3, doc="couple unbalance U_c b (spec 1.4: 0 .. 1e-6 typical)")
     couple_phase: float = param(0.0, "rad", -2 * math.pi, 2 * math.pi, doc="couple phase phi_c")
 
     def _check(self) -> None:
         if self.static > 0 and self.grade > 0:
-            raise ParameterError(f"realism.unbalance.static = {self.static!r} kg m and realism.unbalance.grade = "
-                                 f"{self.grade!r} mm/s are both given; give one of them (the other 0)")
+            raise ParameterError(
+                f"realism.unbalance.static = {self.static!r} kg m and realism.unbalance.grade = "
+                f"{self.grade!r} mm/s are both given; give one of them (the other 0)"
+            )
 
     @property
     def active(self) -> bool:
@@ -213,7 +240,7 @@ class Unbalance(_Validated):
         return self.static
 
 
-WAVINESS_BEARINGS = ("both", "left", "right")   # names of realism.waviness.bearings = 0, 1, 2
+WAVINESS_BEARINGS = ("both", "left", "right")  # names of realism.waviness.bearings = 0, 1, 2
 
 
 @dataclass(frozen=True)
@@ -232,15 +259,22 @@ class Waviness(_Validated):
     """
 
     _prefix = "realism.waviness."
-    race_amplitude: float = param(0.0, "m", 0, 1e-4, doc="generated set: amplitude at order 2 (spec 2.4: "
-                                                         "0.05 .. 1 um for orders 2-10); 0 = none")
+    race_amplitude: float = param(
+        0.0, "m", 0, 1e-4, doc="generated set: amplitude at order 2 (spec 2.4: 0.05 .. 1 um for orders 2-10); 0 = none"
+    )
     order_min: int = param(2, "-", 1, 64, doc="generated set: lowest order")
     order_max: int = param(10, "-", 1, 64, doc="generated set: highest order")
-    bearings: int = param(0, "-", 0, 2, doc="generated set: which bearings, 0 both, 1 left, 2 right "
-                                            "(a number so that datasets can hold it)")
-    ball_diameter_max: float = param(0.0, "m", 0, 1e-4, doc="generated ball-diameter deviations uniform in "
-                                                            "+-this (ISO 3290-1 G10 lot: 0.25 um)")
-    seed: int = param(2024, "-", 0, 2 ** 32 - 1, doc="seed of the phase / diameter recipe (spec 2.2)")
+    bearings: int = param(
+        0,
+        "-",
+        0,
+        2,
+        doc="generated set: which bearings, 0 both, 1 left, 2 right (a number so that datasets can hold it)",
+    )
+    ball_diameter_max: float = param(
+        0.0, "m", 0, 1e-4, doc="generated ball-diameter deviations uniform in +-this (ISO 3290-1 G10 lot: 0.25 um)"
+    )
+    seed: int = param(2024, "-", 0, 2**32 - 1, doc="seed of the phase / diameter recipe (spec 2.2)")
     amplitude_scale: float = param(1.0, "-", 0, 1e3, doc="multiplies every waviness amplitude and deviation")
     left_inner: str = text_param("", doc="explicit 'p:A:phi; ...' [-, m, rad], left inner race")
     left_outer: str = text_param("", doc="explicit 'p:A:phi; ...', left outer race")
@@ -251,9 +285,11 @@ class Waviness(_Validated):
 
     def _check(self) -> None:
         if self.order_max < self.order_min:
-            raise ParameterError(f"realism.waviness.order_max = {self.order_max} must be >= order_min = "
-                                 f"{self.order_min}")
+            raise ParameterError(
+                f"realism.waviness.order_max = {self.order_max} must be >= order_min = {self.order_min}"
+            )
         from .waviness import parse_balls, parse_race
+
         for name in ("left_inner", "left_outer", "right_inner", "right_outer"):
             parse_race(getattr(self, name), f"realism.waviness.{name}")
         for name in ("left_ball_diameters", "right_ball_diameters"):
@@ -261,8 +297,17 @@ class Waviness(_Validated):
 
     @property
     def active(self) -> bool:
-        explicit = any(getattr(self, n) for n in ("left_inner", "left_outer", "right_inner", "right_outer",
-                                                   "left_ball_diameters", "right_ball_diameters"))
+        explicit = any(
+            getattr(self, n)
+            for n in (
+                "left_inner",
+                "left_outer",
+                "right_inner",
+                "right_outer",
+                "left_ball_diameters",
+                "right_ball_diameters",
+            )
+        )
         return self.amplitude_scale > 0 and (self.race_amplitude > 0 or self.ball_diameter_max > 0 or explicit)
 
 
@@ -278,9 +323,15 @@ class Realism(_Validated):
     _prefix = "realism."
     unbalance: Unbalance = field(default_factory=Unbalance)
     waviness: Waviness = field(default_factory=Waviness)
-    friction_sharing: int = param(0, "-", 0, 3, doc="0: the friction spec's own sharing; 1 'load', 2 'uniform', "
-                                                    "3 'split' override it (physics-spec-realism section 5; a "
-                                                    "number so that datasets can hold it)")
+    friction_sharing: int = param(
+        0,
+        "-",
+        0,
+        3,
+        doc="0: the friction spec's own sharing; 1 'load', 2 'uniform', "
+        "3 'split' override it (physics-spec-realism section 5; a "
+        "number so that datasets can hold it)",
+    )
 
     @property
     def friction_sharing_name(self) -> str:
@@ -337,29 +388,39 @@ class SimulationSettings(_Validated):
     t_end: float = param(2.0, "s", 0, 1e3, lo_open=True, doc="simulated time")
     t_settle: float = param(1.0, "s", 0, 1e3, doc="initial time discarded before analysis")
     f_max: float = param(1000.0, "Hz", 0, 1e6, lo_open=True, doc="upper end of the reported spectrum")
-    initial: str = param("equilibrium", "", choices=INITIAL_CONDITIONS,
-                         doc="'equilibrium' (quasi-static) or 'paper' (1e-6 m displacements, zero velocity)")
+    initial: str = param(
+        "equilibrium",
+        "",
+        choices=INITIAL_CONDITIONS,
+        doc="'equilibrium' (quasi-static) or 'paper' (1e-6 m displacements, zero velocity)",
+    )
     initial_displacement: float = param(1e-6, "m", -1e-3, 1e-3, doc="displacement of the 'paper' start")
     cage_angle0: float = param(0.0, "rad", -10, 10, doc="theta_0, angle of the first ball at t = 0")
-    max_displacement: float = param(1e-3, "m", 0, 1, lo_open=True,
-                                    doc="any displacement (m) or tilt (rad) beyond this is a divergence")
+    max_displacement: float = param(
+        1e-3, "m", 0, 1, lo_open=True, doc="any displacement (m) or tilt (rad) beyond this is a divergence"
+    )
     store_signals: bool = field(default=False, metadata=dict(doc="return the analysed time signals"))
 
     def _check(self) -> None:
         if self.n_steps > MAX_STEPS:
-            raise ParameterError(f"settings.t_end / dt = {self.t_end:g} s / {self.dt:g} s = {self.n_steps:.3g} "
-                                 f"steps, more than the limit {MAX_STEPS:.3g} (solver.params.MAX_STEPS); "
-                                 "shorten t_end or increase dt")
+            raise ParameterError(
+                f"settings.t_end / dt = {self.t_end:g} s / {self.dt:g} s = {self.n_steps:.3g} "
+                f"steps, more than the limit {MAX_STEPS:.3g} (solver.params.MAX_STEPS); "
+                "shorten t_end or increase dt"
+            )
         if not self.t_settle < self.t_end:
             raise ParameterError(f"settings.t_settle = {self.t_settle!r} s must be below t_end = {self.t_end!r} s")
         n_window = round((self.t_end - self.t_settle) / self.dt)
         if n_window < 16:
-            raise ParameterError(f"settings.t_end - t_settle = {self.t_end - self.t_settle:g} s holds "
-                                 f"{n_window} steps of dt = {self.dt:g} s; need at least 16")
+            raise ParameterError(
+                f"settings.t_end - t_settle = {self.t_end - self.t_settle:g} s holds "
+                f"{n_window} steps of dt = {self.dt:g} s; need at least 16"
+            )
         nyquist = 0.5 / self.dt
         if self.f_max > nyquist:
-            raise ParameterError(f"settings.f_max = {self.f_max!r} Hz exceeds the Nyquist frequency "
-                                 f"{nyquist:g} Hz of dt = {self.dt:g} s")
+            raise ParameterError(
+                f"settings.f_max = {self.f_max!r} Hz exceeds the Nyquist frequency {nyquist:g} Hz of dt = {self.dt:g} s"
+            )
 
     @property
     def n_steps(self) -> int:
@@ -375,6 +436,7 @@ class SimulationSettings(_Validated):
 
 
 # --------------------------------------------------------------------------- dotted paths
+
 
 def _is_param_dataclass(value: Any) -> bool:
     return dataclasses.is_dataclass(value) and not isinstance(value, type)

@@ -65,16 +65,17 @@ from .layout import (
 )
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
 
-REFERENCE_RTOL = 1e-6          # solve_ivp relative tolerance (issue: RK45, rtol 1e-6)
+REFERENCE_RTOL = 1e-6  # solve_ivp relative tolerance (issue: RK45, rtol 1e-6)
 # The state integrated is the deviation eta = y - y0 from the initial (static) state, so that the
 # tolerances apply to the vibration itself: at 50 N axial load the vibration displacements are of
 # order 1e-14 m against a static deflection of 1e-6 m, far below what rtol = 1e-6 on y resolves.
-REFERENCE_ATOL_POSITION = 1e-22   # [m, rad]
-REFERENCE_ATOL_VELOCITY = 1e-19   # [m/s, rad/s]
+REFERENCE_ATOL_POSITION = 1e-22  # [m, rad]
+REFERENCE_ATOL_VELOCITY = 1e-19  # [m/s, rad/s]
 
 
-def traction_forces(torque: float, q: np.ndarray, mode: float, m_ind: float = 0.0, a4: float = 0.0,
-                    a5: float = 0.0) -> np.ndarray:
+def traction_forces(
+    torque: float, q: np.ndarray, mode: float, m_ind: float = 0.0, a4: float = 0.0, a5: float = 0.0
+) -> np.ndarray:
     """Per-ball traction torques T_j r_c [N m] (Z,) of a bearing with friction torque ``torque`` [N m] and
     ball loads ``q`` [N]: mode 0 "load" (T_j r_c = M Q_j / sum Q), 1 "uniform" (M / Z), 2 "split"
     (physics-spec-realism section 5.2: M_ind / Z + a4 Q_j^(4/3) + a5 Q_j^(5/3) + the rest of M by load,
@@ -109,13 +110,13 @@ def waviness_numpy(p: np.ndarray, bearing: int, theta: np.ndarray, t: float) -> 
     if p[P_WAV_OFF] < 0:
         return np.zeros_like(theta)
     base = int(p[P_FRIC_OFF] + p[P_WAV_OFF])
-    orders = p[base:base + 4].astype(int)
+    orders = p[base : base + 4].astype(int)
     starts = base + 4 + 2 * np.r_[0, np.cumsum(orders)]
     shaft = p[P_OMEGA] * t
-    w = p[starts[4] + bearing * theta.size:starts[4] + (bearing + 1) * theta.size].copy()
+    w = p[starts[4] + bearing * theta.size : starts[4] + (bearing + 1) * theta.size].copy()
     for race, x in ((0, theta - shaft), (1, theta)):
         i = 2 * bearing + race
-        ab = p[starts[i]:starts[i] + 2 * orders[i]].reshape(-1, 2)
+        ab = p[starts[i] : starts[i] + 2 * orders[i]].reshape(-1, 2)
         for q, (a, b) in enumerate(ab, start=1):
             w += np.hypot(a, b) * np.cos(q * x + np.arctan2(b, a))
     return w
@@ -125,7 +126,7 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
     """dy/dt (22,) and per-bearing (torque [N m], max ball load [N], unloaded balls) at (t, y)."""
     z = int(p[P_Z])
     off = int(p[P_BALL_OFF])
-    phi = np.arctan2(p[off + z:off + 2 * z], p[off:off + z])
+    phi = np.arctan2(p[off + z : off + 2 * z], p[off : off + z])
     theta = p[P_THETA0] + p[P_OMEGA_C] * t + phi
     c, s = np.cos(theta), np.sin(theta)
     pos, vel = y[:N_DOF], y[N_DOF:]
@@ -144,39 +145,44 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
         dist = np.hypot(s_r, s_a)
         q = p[P_KB] * np.clip(dist - p[P_A0] + waviness_numpy(p, k, theta, t), 0.0, None) ** 1.5
         cos_a, sin_a = s_r / dist, s_a / dist
-        f = np.stack([-q * cos_a * c, -q * cos_a * s, -q * sin_a])         # (3, Z) on the inner ring
-        arm = np.stack([p[P_RI] * c, p[P_RI] * s, np.full(z, a)])         # (3, Z) from the COG
+        f = np.stack([-q * cos_a * c, -q * cos_a * s, -q * sin_a])  # (3, Z) on the inner ring
+        arm = np.stack([p[P_RI] * c, p[P_RI] * s, np.full(z, a)])  # (3, Z) from the COG
         force = f.sum(axis=1)
         torque = 0.0
         if int(p[P_FRIC_CODE]) != NO_FRICTION and q.sum() > 0.0:
             f_r = float(np.hypot(force[0], force[1]))
-            torque = friction_torque(int(p[P_FRIC_CODE]), p, int(p[P_FRIC_OFF]), f_r, abs(float(force[2])),
-                                     q, np.cbrt(q))
+            torque = friction_torque(
+                int(p[P_FRIC_CODE]), p, int(p[P_FRIC_OFF]), f_r, abs(float(force[2])), q, np.cbrt(q)
+            )
             if p[P_OMEGA] > 0.0 and torque != 0.0:
-                traction = traction_forces(torque, q, p[P_SHARING], p[P_M_IND], p[P_SPLIT_A4],
-                                           p[P_SPLIT_A5]) / p[P_RC]
+                traction = traction_forces(torque, q, p[P_SHARING], p[P_M_IND], p[P_SPLIT_A4], p[P_SPLIT_A5]) / p[P_RC]
                 f = f + np.stack([traction * s, -traction * c, np.zeros(z)])
         moment = np.cross(arm.T, f.T).sum(axis=0)[:2]
         force = f.sum(axis=1) - p[P_CB] * du
         moment = moment + np.array([a * p[P_CB] * du[1], -a * p[P_CB] * du[0]])
         total_f += force
         total_m += moment
-        dy[N_DOF + h:N_DOF + h + 3] = (-force - p[P_KH] * pos[h:h + 3] - p[P_CH] * vel[h:h + 3]) / p[P_MH]
+        dy[N_DOF + h : N_DOF + h + 3] = (-force - p[P_KH] * pos[h : h + 3] - p[P_CH] * vel[h : h + 3]) / p[P_MH]
         info.append((torque, float(q.max()), int((q <= 0.0).sum())))
     total_f[:2] += unbalance_force(t, p)
     total_m += unbalance_moment(t, p)
     ext = np.array([p[P_FX], p[P_FY], p[P_FZ]])
     gravity = p[P_MR] * np.array([p[P_GX], p[P_GY], p[P_GZ]])
-    dy[N_DOF:N_DOF + 3] = (total_f + gravity + ext) / p[P_MR]
+    dy[N_DOF : N_DOF + 3] = (total_f + gravity + ext) / p[P_MR]
     gyro = p[P_IZ] * p[P_OMEGA]
     dy[N_DOF + 3] = (total_m[0] - gyro * vel[4] - p[P_AF] * p[P_FY]) / p[P_IT]
     dy[N_DOF + 4] = (total_m[1] + gyro * vel[3] + p[P_AF] * p[P_FX]) / p[P_IT]
     return dy, info
 
 
-def simulate_reference(system: RotorBearingSystem, operating: OperatingPoint | None = None,
-                       friction: "str | FrictionSpec" = "none", settings: SimulationSettings | None = None,
-                       rtol: float = REFERENCE_RTOL, method: str = "RK45") -> SimulationResult:
+def simulate_reference(
+    system: RotorBearingSystem,
+    operating: OperatingPoint | None = None,
+    friction: "str | FrictionSpec" = "none",
+    settings: SimulationSettings | None = None,
+    rtol: float = REFERENCE_RTOL,
+    method: str = "RK45",
+) -> SimulationResult:
     """:func:`solver.simulate` through ``solve_ivp`` (adaptive ``method``, tolerance ``rtol``), sampled
     at the same instants as the fast kernel. Much slower; for cross-checks and benchmarks."""
     operating = operating or OperatingPoint()
@@ -185,12 +191,20 @@ def simulate_reference(system: RotorBearingSystem, operating: OperatingPoint | N
     atol = np.r_[np.full(N_DOF, REFERENCE_ATOL_POSITION), np.full(N_DOF, REFERENCE_ATOL_VELOCITY)]
     t_eval = (settings.n_settle + np.arange(settings.n_window)) * settings.dt
     t0 = time.perf_counter()
-    sol = solve_ivp(lambda t, eta: rhs_numpy(t, y0 + eta, p)[0], (0.0, t_eval[-1]), np.zeros_like(y0),
-                    method=method, t_eval=t_eval, rtol=rtol, atol=atol)
+    sol = solve_ivp(
+        lambda t, eta: rhs_numpy(t, y0 + eta, p)[0],
+        (0.0, t_eval[-1]),
+        np.zeros_like(y0),
+        method=method,
+        t_eval=t_eval,
+        rtol=rtol,
+        atol=atol,
+    )
     wall = time.perf_counter() - t0
     if sol.status != 0 or not np.all(np.isfinite(sol.y)) or np.abs(sol.y[:N_DOF]).max() > settings.max_displacement:
-        raise SimulationDiverged(float(sol.t[-1]) if sol.t.size else 0.0, f"solve_ivp failed: {sol.message}",
-                                 settings.max_displacement)
+        raise SimulationDiverged(
+            float(sol.t[-1]) if sol.t.size else 0.0, f"solve_ivp failed: {sol.message}", settings.max_displacement
+        )
     n_w = t_eval.size
     channels = np.empty((n_w, CHANNEL_STATE_INDEX.size))
     stats = np.zeros((2, N_STATS))

@@ -50,9 +50,9 @@ def amplitude_spectrum(x: np.ndarray, dt: float, f_max: float) -> tuple[np.ndarr
     """
     x = np.asarray(x, dtype=np.float64)
     n = x.shape[-1]
-    window = hann_window(n)             # periodic Hann: exact amplitude at bin frequencies
+    window = hann_window(n)  # periodic Hann: exact amplitude at bin frequencies
     xw = x - x.mean(axis=-1, keepdims=True)
-    xw *= window                        # in place: one temporary of the size of x, not two
+    xw *= window  # in place: one temporary of the size of x, not two
     spec = np.abs(np.fft.rfft(xw, axis=-1))
     spec *= 2.0 / window.sum()
     freqs = np.fft.rfftfreq(n, dt)

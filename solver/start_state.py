@@ -37,12 +37,12 @@ from .layout import (
     P_RI,
 )
 
-STRIBECK_FACTOR = 4.37   # Q_max ~ 4.37 F_r / Z for zero clearance (Stribeck); initial guess only
-NEWTON_TOL = 1e-13       # relative residual at which a case stops iterating [-]
-ACCEPT_TOL = 1e-9        # relative residual a start state must reach (as solver.static) [-]
-MAX_NEWTON = 60          # Newton iterations at most
-FD_STEP = 1e-7           # central-difference step, relative to the variable's scale [-]
-MIN_STEP = 1e-4          # smallest backtracking factor [-]
+STRIBECK_FACTOR = 4.37  # Q_max ~ 4.37 F_r / Z for zero clearance (Stribeck); initial guess only
+NEWTON_TOL = 1e-13  # relative residual at which a case stops iterating [-]
+ACCEPT_TOL = 1e-9  # relative residual a start state must reach (as solver.static) [-]
+MAX_NEWTON = 60  # Newton iterations at most
+FD_STEP = 1e-7  # central-difference step, relative to the variable's scale [-]
+MIN_STEP = 1e-4  # smallest backtracking factor [-]
 
 
 class BatchResidual:
@@ -55,9 +55,8 @@ class BatchResidual:
         bp = P.shape[1]
         self.bp = bp
         P = P[:, :n_cases]
-        self.m = np.stack([P[P_MR]] * 3 + [P[P_IT]] * 2 + [P[P_MH]] * 6, axis=1)     # (B, 11)
-        ext = np.stack([P[P_FX] + P[P_MR] * P[P_GX], P[P_FY] + P[P_MR] * P[P_GY], P[P_FZ] + P[P_MR] * P[P_GZ]],
-                       axis=1)
+        self.m = np.stack([P[P_MR]] * 3 + [P[P_IT]] * 2 + [P[P_MH]] * 6, axis=1)  # (B, 11)
+        ext = np.stack([P[P_FX] + P[P_MR] * P[P_GX], P[P_FY] + P[P_MR] * P[P_GY], P[P_FZ] + P[P_MR] * P[P_GZ]], axis=1)
         self.f_scale = np.maximum(np.abs(ext).max(axis=1), 1e-3)
         self.r_i = P[P_RI]
         self._y = np.zeros((N_STATE, bp))
@@ -67,24 +66,25 @@ class BatchResidual:
     def __call__(self, x: np.ndarray) -> np.ndarray:
         n = self.n
         self._y[:N_DOF, :n] = x.T
-        self._y[:N_DOF, n:] = x[-1:].T          # padding lanes repeat the last case
+        self._y[:N_DOF, n:] = x[-1:].T  # padding lanes repeat the last case
         rhs_batch(0.0, self._y, self.P, self.FP, self.nf, self.codes, self.cphi, self.sphi, self._dy, self._aux)
         r = self._dy[N_DOF:, :n].T * self.m
         r[:, 3:5] /= self.r_i[:, None]
         return r / self.f_scale[:, None]
 
 
-def initial_guess(P: np.ndarray, radial_gap: np.ndarray, a0: np.ndarray, alpha0: np.ndarray, stiffness: np.ndarray,
-                  n_balls: int) -> tuple[np.ndarray, np.ndarray]:
+def initial_guess(
+    P: np.ndarray, radial_gap: np.ndarray, a0: np.ndarray, alpha0: np.ndarray, stiffness: np.ndarray, n_balls: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Start of the Newton iteration for each case (B, 11), and the length scale (B,) [m]: simple-support
     reactions shared by the bearings, Stribeck's load share inside the clearance, housings on their springs."""
     b = P.shape[1]
     mr = P[P_MR]
-    ext = np.stack([P[P_FX] + mr * P[P_GX], P[P_FY] + mr * P[P_GY], P[P_FZ] + mr * P[P_GZ]])     # (3, B)
+    ext = np.stack([P[P_FX] + mr * P[P_GX], P[P_FY] + mr * P[P_GY], P[P_FZ] + mr * P[P_GZ]])  # (3, B)
     a_l, a_r, a_f, kh = P[P_AL], P[P_AR], P[P_AF], P[P_KH]
     x0 = np.zeros((b, N_DOF))
     s_r0 = a0 * np.cos(alpha0)
-    r_right = (a_l * ext[:2] - a_f * np.stack([P[P_FX], P[P_FY]])) / (a_r - a_l)    # (2, B)
+    r_right = (a_l * ext[:2] - a_f * np.stack([P[P_FX], P[P_FY]])) / (a_r - a_l)  # (2, B)
     u = []
     for k in range(2):
         reaction = r_right if k == 1 else -ext[:2] - r_right
@@ -94,7 +94,7 @@ def initial_guess(P: np.ndarray, radial_gap: np.ndarray, a0: np.ndarray, alpha0:
         ux = np.where(f_r > 0, radial_gap + (q_r / stiffness) ** (2.0 / 3.0), 0.0)
         sin_a = np.maximum(np.sin(alpha0), 0.05)
         delta_a = (np.abs(fa) / (n_balls * sin_a) / stiffness) ** (2.0 / 3.0)
-        uz = np.where(fa != 0, np.copysign(np.sqrt(np.maximum((a0 + delta_a) ** 2 - s_r0 ** 2, 0.0)), fa), 0.0)
+        uz = np.where(fa != 0, np.copysign(np.sqrt(np.maximum((a0 + delta_a) ** 2 - s_r0**2, 0.0)), fa), 0.0)
         safe = np.where(f_r > 0, f_r, 1.0)
         dx = np.where(f_r > 0, -reaction[0] / safe, 0.0)
         dy = np.where(f_r > 0, -reaction[1] / safe, 0.0)
@@ -165,17 +165,30 @@ def newton_batch(fun: BatchResidual, x0: np.ndarray, scale: np.ndarray) -> tuple
     return x, res
 
 
-def solve_start_states(P: np.ndarray, FP: np.ndarray, nf: int, codes: np.ndarray, cphi: np.ndarray,
-                       sphi: np.ndarray, n_cases: int, bcs: list) -> tuple[np.ndarray, np.ndarray]:
+def solve_start_states(
+    P: np.ndarray,
+    FP: np.ndarray,
+    nf: int,
+    codes: np.ndarray,
+    cphi: np.ndarray,
+    sphi: np.ndarray,
+    n_cases: int,
+    bcs: list,
+) -> tuple[np.ndarray, np.ndarray]:
     """Static equilibria (B, 11) of the first ``n_cases`` cases of a packed batch (padded to BLOCK) and
     their relative residuals (B,); ``bcs`` the cases' :class:`~solver.geometry.BearingConstants`."""
     if P.shape[1] % BLOCK:
         raise ValueError(f"a packed batch holds a multiple of {BLOCK} lanes, got {P.shape[1]}")
     fun = BatchResidual(P, FP, nf, codes, cphi, sphi, n_cases)
     gap = np.array([bc.radial_gap for bc in bcs])
-    x0, length = initial_guess(P[:, :n_cases], gap, np.array([bc.a0 for bc in bcs]),
-                               np.array([bc.alpha0 for bc in bcs]), np.array([bc.stiffness for bc in bcs]),
-                               bcs[0].n_balls)
+    x0, length = initial_guess(
+        P[:, :n_cases],
+        gap,
+        np.array([bc.a0 for bc in bcs]),
+        np.array([bc.alpha0 for bc in bcs]),
+        np.array([bc.stiffness for bc in bcs]),
+        bcs[0].n_balls,
+    )
     scale = np.repeat(length[:, None], N_DOF, axis=1)
     scale[:, 3:5] = (length / np.array([bc.r_inner_centre for bc in bcs]))[:, None]
     x, res = newton_batch(fun, x0, scale)

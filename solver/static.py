@@ -28,8 +28,8 @@ MOMENT_BOUND = LOAD_BOUND * 1.0
 # same default, as the dynamics' divergence check (solver.params.SimulationSettings.max_displacement).
 MAX_DISPLACEMENT = SimulationSettings.__dataclass_fields__["max_displacement"].default
 
-STRIBECK_FACTOR = 4.37   # Q_max ~ 4.37 F_r / Z for zero clearance (Stribeck); used for the initial guess only
-RESIDUAL_TOL = 1e-11     # relative residual at which Newton polishing stops
+STRIBECK_FACTOR = 4.37  # Q_max ~ 4.37 F_r / Z for zero clearance (Stribeck); used for the initial guess only
+RESIDUAL_TOL = 1e-11  # relative residual at which Newton polishing stops
 
 
 @dataclass(frozen=True)
@@ -73,8 +73,25 @@ def _contacts(x, bc: BearingConstants, cos_t, sin_t):
     for the relative displacement ``x`` = (u_x, u_y, u_z, theta_x, theta_y) of a bearing at axial position 0."""
     z = cos_t.size
     q, q13, ca, sa = np.zeros(z), np.zeros(z), np.zeros(z), np.zeros(z)
-    out = ball_contacts(x[0], x[1], x[2], x[3], x[4], 0.0, cos_t, sin_t, bc.stiffness, np.cbrt(bc.stiffness),
-                        bc.a0 * math.cos(bc.alpha0), bc.a0, bc.r_inner_centre, q, q13, ca, sa)
+    out = ball_contacts(
+        x[0],
+        x[1],
+        x[2],
+        x[3],
+        x[4],
+        0.0,
+        cos_t,
+        sin_t,
+        bc.stiffness,
+        np.cbrt(bc.stiffness),
+        bc.a0 * math.cos(bc.alpha0),
+        bc.a0,
+        bc.r_inner_centre,
+        q,
+        q13,
+        ca,
+        sa,
+    )
     return q, ca, sa, np.array(out[:5])
 
 
@@ -106,9 +123,14 @@ def _newton_polish(fun, x, scale, tol=RESIDUAL_TOL, max_iter=30):
     return x, float(np.linalg.norm(r))
 
 
-def solve_bearing(system: RotorBearingSystem, radial_load: float = 0.0, axial_load: float = 0.0,
-                  moment: float = 0.0, theta0: float = 0.0,
-                  max_displacement: float = MAX_DISPLACEMENT) -> BearingEquilibrium:
+def solve_bearing(
+    system: RotorBearingSystem,
+    radial_load: float = 0.0,
+    axial_load: float = 0.0,
+    moment: float = 0.0,
+    theta0: float = 0.0,
+    max_displacement: float = MAX_DISPLACEMENT,
+) -> BearingEquilibrium:
     """Equilibrium of one bearing of ``system`` under loads applied to its inner ring.
 
     ``radial_load`` [N] acts along +x, ``axial_load`` [N] along +z (each within +-:data:`LOAD_BOUND`),
@@ -117,17 +139,21 @@ def solve_bearing(system: RotorBearingSystem, radial_load: float = 0.0, axial_lo
     tilt times the pitch radius, beyond ``max_displacement`` [m] (default: the dynamics' divergence limit) raises
     :class:`EquilibriumError`: the bearing does not carry that load within its elastic contacts.
     """
-    for name, value, bound, unit in (("radial_load", radial_load, LOAD_BOUND, "N"),
-                                     ("axial_load", axial_load, LOAD_BOUND, "N"),
-                                     ("moment", moment, MOMENT_BOUND, "N m")):
+    for name, value, bound, unit in (
+        ("radial_load", radial_load, LOAD_BOUND, "N"),
+        ("axial_load", axial_load, LOAD_BOUND, "N"),
+        ("moment", moment, MOMENT_BOUND, "N m"),
+    ):
         if not math.isfinite(value):
             raise ParameterError(f"{name} = {value!r} must be finite")
         if abs(value) > bound:
             raise ParameterError(f"{name} = {value:g} {unit} is out of range; allowed [{-bound:g}, {bound:g}] {unit}")
     bc = bearing_constants(system.bearing, system.material)
     if radial_load == 0 and axial_load == 0 and moment == 0:
-        raise ParameterError("radial_load, axial_load and moment are all 0: the unloaded bearing has "
-                             "no unique equilibrium inside its clearance")
+        raise ParameterError(
+            "radial_load, axial_load and moment are all 0: the unloaded bearing has "
+            "no unique equilibrium inside its clearance"
+        )
     th = ball_angles(system.bearing.n_balls, theta0)
     cos_t, sin_t = np.cos(th), np.sin(th)
     z = th.size
@@ -141,8 +167,9 @@ def solve_bearing(system: RotorBearingSystem, radial_load: float = 0.0, axial_lo
             return r / f_scale
 
         scale = np.array([length, length, length, length / bc.r_inner_centre, length / bc.r_inner_centre])
-        sol = least_squares(lambda s: residual(s * scale), x0 / scale, method="lm", xtol=1e-15, ftol=1e-15,
-                            gtol=1e-15, max_nfev=4000)
+        sol = least_squares(
+            lambda s: residual(s * scale), x0 / scale, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=4000
+        )
         return _newton_polish(residual, sol.x * scale, scale)
 
     x0, length = _bearing_guess(bc, radial_load, axial_load, moment, z)
@@ -181,7 +208,8 @@ def solve_bearing(system: RotorBearingSystem, radial_load: float = 0.0, axial_lo
         raise EquilibriumError(
             f"bearing equilibrium under F_r = {radial_load:g} N, F_a = {axial_load:g} N, M = {moment:g} N m "
             f"needs a ring displacement of {worst:.3g} m, beyond the limit {max_displacement:g} m "
-            "(settings.max_displacement, the dynamics' divergence guard): more load than the bearing carries")
+            "(settings.max_displacement, the dynamics' divergence guard): more load than the bearing carries"
+        )
     q, ca, sa, _ = _contacts(x, bc, cos_t, sin_t)
     return BearingEquilibrium((x[0], x[1], x[2]), (x[3], x[4]), th, q, np.arctan2(sa, ca), res)
 
@@ -196,7 +224,7 @@ def _bearing_guess(bc: BearingConstants, f_r, f_a, moment, z):
     if f_a:
         sin_a = max(math.sin(bc.alpha0), 0.05)
         delta_a = (abs(f_a) / (z * sin_a) / bc.stiffness) ** (2.0 / 3.0)
-        uz = math.copysign(math.sqrt(max((bc.a0 + delta_a) ** 2 - s_r0 ** 2, 0.0)), f_a)
+        uz = math.copysign(math.sqrt(max((bc.a0 + delta_a) ** 2 - s_r0**2, 0.0)), f_a)
     length = max(abs(ux), abs(uz), bc.radial_gap, 1e-7)
     tilt = 0.0
     if moment:
@@ -211,6 +239,7 @@ def _tilt_guess(bc: BearingConstants, x0, moment, cos_t, sin_t, max_doublings=60
     play alone (the former guess, A0 (1 - cos alpha0) / R_i) leaves the solver with a zero Jacobian: the
     free tilt is A0 sin(alpha0) / R_i, and more under a moment. Falls back to that free tilt if the moment
     is not reached."""
+
     def excess(tilt):
         """|moment| less the restoring moment of the balls at tilt ``tilt`` (> 0: not reached yet)."""
         x = x0.copy()
@@ -288,7 +317,7 @@ def solve_system(p: np.ndarray, bc: BearingConstants, t: float = 0.0) -> SystemE
         guess = _bearing_guess(bc, f_r, fa, 0.0, bc.n_balls)[0]
         direction = -reaction / f_r if f_r > 0 else np.zeros(2)
         u.append((guess[0] * direction[0], guess[0] * direction[1], guess[2]))
-        x0[5 + 3 * k: 8 + 3 * k] = -np.array([reaction[0], reaction[1], -fa]) / kh
+        x0[5 + 3 * k : 8 + 3 * k] = -np.array([reaction[0], reaction[1], -fa]) / kh
     # rotor from ring displacements: x_r + a theta_y = u_x + x_h ; y_r - a theta_x = u_y + y_h
     mat = np.array([[1.0, a_l], [1.0, a_r]])
     bx = np.array([u[0][0] + x0[5], u[1][0] + x0[8]])
@@ -301,8 +330,9 @@ def solve_system(p: np.ndarray, bc: BearingConstants, t: float = 0.0) -> SystemE
     length = max(np.abs(x0[:3]).max(), bc.radial_gap, 1e-7)
     scale = np.full(N_DOF, length)
     scale[3:5] = length / bc.r_inner_centre
-    sol = least_squares(lambda s: residual(s * scale), x0 / scale, method="lm", xtol=1e-15, ftol=1e-15,
-                        gtol=1e-15, max_nfev=20000)
+    sol = least_squares(
+        lambda s: residual(s * scale), x0 / scale, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=20000
+    )
     x, res = _newton_polish(residual, sol.x * scale, scale)
     if not res < 1e-9:
         raise EquilibriumError(f"system equilibrium did not converge (relative residual {res:.3g})")

@@ -30,17 +30,17 @@ from numba.extending import intrinsic
 
 from .jit import inline_kernel
 
-LN2_HI = 6.93147180369123816490e-01   # ln 2, upper bits (exact product with small integers; fdlibm)
-LN2_LO = 1.90821492927058770002e-10   # ln 2 - LN2_HI (fdlibm)
-INV_LN2 = 1.44269504088896338700e+00  # 1 / ln 2
+LN2_HI = 6.93147180369123816490e-01  # ln 2, upper bits (exact product with small integers; fdlibm)
+LN2_LO = 1.90821492927058770002e-10  # ln 2 - LN2_HI (fdlibm)
+INV_LN2 = 1.44269504088896338700e00  # 1 / ln 2
 SQRT2 = 1.4142135623730951
-EXP_MAX = 708.0                       # e^t overflows beyond ~709.78; clamped here (result inf-free)
-MANT_BITS = 52                        # IEEE 754 binary64: mantissa bits
-EXP_MASK = 0x7FF                      # exponent field
+EXP_MAX = 708.0  # e^t overflows beyond ~709.78; clamped here (result inf-free)
+MANT_BITS = 52  # IEEE 754 binary64: mantissa bits
+EXP_MASK = 0x7FF  # exponent field
 EXP_BIAS = 1023
 MANT_MASK = (1 << 52) - 1
-ONE_BITS = 1023 << 52                 # the bits of 1.0
-TINY = 2.2250738585072014e-308        # smallest normal float64
+ONE_BITS = 1023 << 52  # the bits of 1.0
+TINY = 2.2250738585072014e-308  # smallest normal float64
 
 
 @intrinsic
@@ -50,6 +50,7 @@ def _as_int(typingctx, x):
 
     def codegen(context, builder, signature, args):
         return builder.bitcast(args[0], ir.IntType(64))
+
     return sig, codegen
 
 
@@ -60,6 +61,7 @@ def _as_float(typingctx, i):
 
     def codegen(context, builder, signature, args):
         return builder.bitcast(args[0], ir.DoubleType())
+
     return sig, codegen
 
 
@@ -69,7 +71,7 @@ def _reduce(x):
     read from the bits (IEEE 754 binary64), then folded (branch-free)."""
     bits = _as_int(x)
     e = float(((bits >> MANT_BITS) & EXP_MASK) - EXP_BIAS)
-    m = _as_float((bits & MANT_MASK) | ONE_BITS)          # in [1, 2)
+    m = _as_float((bits & MANT_MASK) | ONE_BITS)  # in [1, 2)
     hi = m >= SQRT2
     m = m * 0.5 if hi else m
     e = e + 1.0 if hi else e
@@ -105,19 +107,19 @@ def vexp(t):
     k = np.floor(t * INV_LN2 + 0.5)
     r = (t - k * LN2_HI) - k * LN2_LO
     # e^r, |r| <= 0.3466, Taylor to r^16 (Horner)
-    p = 1.0 / 20922789888000.0          # 1/16!
-    p = p * r + 1.0 / 1307674368000.0   # 1/15!
-    p = p * r + 1.0 / 87178291200.0     # 1/14!
-    p = p * r + 1.0 / 6227020800.0      # 1/13!
-    p = p * r + 1.0 / 479001600.0       # 1/12!
-    p = p * r + 1.0 / 39916800.0        # 1/11!
-    p = p * r + 1.0 / 3628800.0         # 1/10!
-    p = p * r + 1.0 / 362880.0          # 1/9!
-    p = p * r + 1.0 / 40320.0           # 1/8!
-    p = p * r + 1.0 / 5040.0            # 1/7!
-    p = p * r + 1.0 / 720.0             # 1/6!
-    p = p * r + 1.0 / 120.0             # 1/5!
-    p = p * r + 1.0 / 24.0              # 1/4!
+    p = 1.0 / 20922789888000.0  # 1/16!
+    p = p * r + 1.0 / 1307674368000.0  # 1/15!
+    p = p * r + 1.0 / 87178291200.0  # 1/14!
+    p = p * r + 1.0 / 6227020800.0  # 1/13!
+    p = p * r + 1.0 / 479001600.0  # 1/12!
+    p = p * r + 1.0 / 39916800.0  # 1/11!
+    p = p * r + 1.0 / 3628800.0  # 1/10!
+    p = p * r + 1.0 / 362880.0  # 1/9!
+    p = p * r + 1.0 / 40320.0  # 1/8!
+    p = p * r + 1.0 / 5040.0  # 1/7!
+    p = p * r + 1.0 / 720.0  # 1/6!
+    p = p * r + 1.0 / 120.0  # 1/5!
+    p = p * r + 1.0 / 24.0  # 1/4!
     p = p * r + 1.0 / 6.0
     p = p * r + 0.5
     p = p * r + 1.0
@@ -142,15 +144,15 @@ def vpow(x, y):
 def vsin(x):
     """sin x for |x| <= pi/2 (Taylor series to x^23)."""
     x2 = x * x
-    s = -1.0 / 25852016738884976640000.0   # -1/23!
-    s = s * x2 + 1.0 / 51090942171709440000.0   # 1/21!
-    s = s * x2 - 1.0 / 121645100408832000.0     # -1/19!
-    s = s * x2 + 1.0 / 355687428096000.0        # 1/17!
-    s = s * x2 - 1.0 / 1307674368000.0          # -1/15!
-    s = s * x2 + 1.0 / 6227020800.0             # 1/13!
-    s = s * x2 - 1.0 / 39916800.0               # -1/11!
-    s = s * x2 + 1.0 / 362880.0                 # 1/9!
-    s = s * x2 - 1.0 / 5040.0                   # -1/7!
-    s = s * x2 + 1.0 / 120.0                    # 1/5!
+    s = -1.0 / 25852016738884976640000.0  # -1/23!
+    s = s * x2 + 1.0 / 51090942171709440000.0  # 1/21!
+    s = s * x2 - 1.0 / 121645100408832000.0  # -1/19!
+    s = s * x2 + 1.0 / 355687428096000.0  # 1/17!
+    s = s * x2 - 1.0 / 1307674368000.0  # -1/15!
+    s = s * x2 + 1.0 / 6227020800.0  # 1/13!
+    s = s * x2 - 1.0 / 39916800.0  # -1/11!
+    s = s * x2 + 1.0 / 362880.0  # 1/9!
+    s = s * x2 - 1.0 / 5040.0  # -1/7!
+    s = s * x2 + 1.0 / 120.0  # 1/5!
     s = s * x2 - 1.0 / 6.0
     return x + x * x2 * s

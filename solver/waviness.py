@@ -40,11 +40,15 @@ def parse_race(text: str, name: str) -> list[tuple[int, float, float]]:
                 raise ValueError
             p, amp, phi = int(parts[0]), float(parts[1]), float(parts[2])
         except ValueError:
-            raise ParameterError(f"{name} = {text!r}: item {item!r} must be 'order:amplitude:phase' "
-                                 f"(integer order >= 1, amplitude [m], phase [rad])") from None
+            raise ParameterError(
+                f"{name} = {text!r}: item {item!r} must be 'order:amplitude:phase' "
+                f"(integer order >= 1, amplitude [m], phase [rad])"
+            ) from None
         if not (1 <= p <= 256 and math.isfinite(amp) and 0 <= amp <= 1e-4 and math.isfinite(phi)):
-            raise ParameterError(f"{name} = {text!r}: item {item!r} is out of range; allowed order [1, 256], "
-                                 f"amplitude [0, 1e-4] m, finite phase")
+            raise ParameterError(
+                f"{name} = {text!r}: item {item!r} is out of range; allowed order [1, 256], "
+                f"amplitude [0, 1e-4] m, finite phase"
+            )
         out.append((p, amp, phi))
     return out
 
@@ -59,17 +63,20 @@ def parse_balls(text: str, name: str) -> list[tuple[int, float]]:
                 raise ValueError
             j, dd = int(parts[0]), float(parts[1])
         except ValueError:
-            raise ParameterError(f"{name} = {text!r}: item {item!r} must be 'ball:deviation' (ball 1 .. Z, "
-                                 f"deviation [m])") from None
+            raise ParameterError(
+                f"{name} = {text!r}: item {item!r} must be 'ball:deviation' (ball 1 .. Z, deviation [m])"
+            ) from None
         if not (1 <= j <= 64 and math.isfinite(dd) and abs(dd) <= 1e-4):
-            raise ParameterError(f"{name} = {text!r}: item {item!r} is out of range; allowed ball [1, 64], "
-                                 f"deviation [-1e-4, 1e-4] m")
+            raise ParameterError(
+                f"{name} = {text!r}: item {item!r} is out of range; allowed ball [1, 64], deviation [-1e-4, 1e-4] m"
+            )
         out.append((j, dd))
     return out
 
 
-def recipe_draws(seed: int, orders: list[int], n_balls: int, dd_max: float
-                 ) -> tuple[dict[tuple[int, int], list[float]], np.ndarray]:
+def recipe_draws(
+    seed: int, orders: list[int], n_balls: int, dd_max: float
+) -> tuple[dict[tuple[int, int], list[float]], np.ndarray]:
     """The spec's seeded recipe (section 2.2): ``rng = numpy.random.default_rng(seed)``; for bearing L then
     R, inner then outer race, p ascending: phi_p = rng.uniform(0, 2 pi); then for bearing L then R, j = 1..Z:
     dD_j = rng.uniform(-dD_max, dD_max). Returns ({(bearing, race): phases}, dD (2, Z))."""

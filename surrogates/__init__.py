@@ -16,10 +16,35 @@ See docs/surrogates.md.
 from .data import SurrogateData, as_surrogate_data, concat, from_arrays, load_dataset
 from .features import ExtrapolationWarning, FeatureSpec
 from .io import load_model, save_model
-from .models import (EnsembleSurrogate, GPSurrogate, HGBSurrogate, MLPSurrogate, NotFittedError, Surrogate,
-                     available_architectures, get_architecture, make_model)
+from .models import (
+    EnsembleSurrogate,
+    GPSurrogate,
+    HGBSurrogate,
+    MLPSurrogate,
+    NotFittedError,
+    Surrogate,
+    available_architectures,
+    get_architecture,
+    make_model,
+)
 
-__all__ = ["SurrogateData", "as_surrogate_data", "concat", "from_arrays", "load_dataset", "ExtrapolationWarning",
-           "FeatureSpec", "load_model", "save_model", "EnsembleSurrogate", "GPSurrogate", "HGBSurrogate",
-           "MLPSurrogate", "NotFittedError", "Surrogate", "available_architectures", "get_architecture",
-           "make_model"]
+__all__ = [
+    "SurrogateData",
+    "as_surrogate_data",
+    "concat",
+    "from_arrays",
+    "load_dataset",
+    "ExtrapolationWarning",
+    "FeatureSpec",
+    "load_model",
+    "save_model",
+    "EnsembleSurrogate",
+    "GPSurrogate",
+    "HGBSurrogate",
+    "MLPSurrogate",
+    "NotFittedError",
+    "Surrogate",
+    "available_architectures",
+    "get_architecture",
+    "make_model",
+]

@@ -36,9 +36,11 @@ ACQUISITIONS: dict[str, AcquisitionFn] = {}
 
 def register_acquisition(name: str):
     """Decorator adding ``fn(model, candidates, *, train=None, scaler=None, rng=None) -> (n,) scores``."""
+
     def deco(fn: AcquisitionFn) -> AcquisitionFn:
         ACQUISITIONS[name] = fn
         return fn
+
     return deco
 
 
@@ -59,8 +61,7 @@ class InputScaler:
     {column: (low, high)} (log inputs on a log scale when ``log`` names them), friction models one-hot
     (a different model is at distance 1 per coordinate pair, i.e. sqrt(2))."""
 
-    def __init__(self, ranges: Mapping[str, Sequence[float]], friction_models: Sequence[str],
-                 log: Sequence[str] = ()):
+    def __init__(self, ranges: Mapping[str, Sequence[float]], friction_models: Sequence[str], log: Sequence[str] = ()):
         self.columns = tuple(ranges)
         self.ranges = {k: (float(v[0]), float(v[1])) for k, v in ranges.items()}
         self.models = tuple(friction_models)
@@ -82,8 +83,10 @@ class InputScaler:
 
 def _log_std(model, candidates: pd.DataFrame, prefix: tuple[str, ...]) -> np.ndarray:
     if not getattr(model, "supports_std", False):
-        raise ValueError(f"the {getattr(model, 'architecture', type(model).__name__)!r} model gives no "
-                         "uncertainty; adaptive sampling needs an ensemble or a gp")
+        raise ValueError(
+            f"the {getattr(model, 'architecture', type(model).__name__)!r} model gives no "
+            "uncertainty; adaptive sampling needs an ensemble or a gp"
+        )
     _, std = model.predict_log_std(candidates, extrapolation="ignore")
     names = list(model.target_names_)
     cols = [i for i, n in enumerate(names) if n.startswith(prefix)] or list(range(len(names)))
@@ -109,14 +112,15 @@ def nearest_distance(points: np.ndarray, others: np.ndarray, chunk: int = 2048) 
         return np.full(len(points), np.inf)
     out = np.empty(len(points))
     for s in range(0, len(points), chunk):
-        d2 = ((points[s:s + chunk, None, :] - others[None, :, :]) ** 2).sum(-1)
-        out[s:s + chunk] = np.sqrt(d2.min(axis=1))
+        d2 = ((points[s : s + chunk, None, :] - others[None, :, :]) ** 2).sum(-1)
+        out[s : s + chunk] = np.sqrt(d2.min(axis=1))
     return out
 
 
 @register_acquisition("spread_distance")
-def spread_distance(model, candidates, *, train: "pd.DataFrame | None" = None,
-                    scaler: "InputScaler | None" = None, **_) -> np.ndarray:
+def spread_distance(
+    model, candidates, *, train: "pd.DataFrame | None" = None, scaler: "InputScaler | None" = None, **_
+) -> np.ndarray:
     """``spread`` × sqrt(distance to the nearest training case) in the scaled space (module docstring)."""
     s = spread(model, candidates)
     if train is None or scaler is None:
@@ -130,8 +134,9 @@ def random_scores(model, candidates, *, rng: "np.random.Generator | None" = None
     return (rng or np.random.default_rng(0)).random(len(candidates))
 
 
-def select_batch(scores: np.ndarray, points: np.ndarray, k: int, *, existing: "np.ndarray | None" = None,
-                 pool_factor: float = 4.0) -> np.ndarray:
+def select_batch(
+    scores: np.ndarray, points: np.ndarray, k: int, *, existing: "np.ndarray | None" = None, pool_factor: float = 4.0
+) -> np.ndarray:
     """Indices of ``k`` candidates: the highest score first, then greedily the one farthest (max-min
     Euclidean distance in ``points``, the scaled space) from those chosen and from ``existing``
     (the training cases), among the ``pool_factor * k`` highest-scoring candidates. Ties and
@@ -146,14 +151,14 @@ def select_batch(scores: np.ndarray, points: np.ndarray, k: int, *, existing: "n
     if k == 0:
         return np.empty(0, dtype=np.int64)
     order = np.argsort(-np.nan_to_num(scores, nan=-np.inf), kind="stable")
-    pool = order[:max(k, min(len(order), int(np.ceil(pool_factor * k))))]
+    pool = order[: max(k, min(len(order), int(np.ceil(pool_factor * k))))]
     P = points[pool]
     dmin = nearest_distance(P, existing) if existing is not None and len(existing) else np.full(len(pool), np.inf)
-    chosen = [0]                                        # the best-scoring candidate
+    chosen = [0]  # the best-scoring candidate
     dmin = np.minimum(dmin, np.sqrt(((P - P[0]) ** 2).sum(1)))
     dmin[0] = -1.0
     while len(chosen) < k:
-        j = int(np.argmax(dmin))                        # first maximum: the higher score among equals
+        j = int(np.argmax(dmin))  # first maximum: the higher score among equals
         chosen.append(j)
         dmin = np.minimum(dmin, np.sqrt(((P - P[j]) ** 2).sum(1)))
         dmin[chosen] = -1.0
@@ -165,9 +170,21 @@ def acquisition_figures(scores: np.ndarray, chosen: np.ndarray) -> dict[str, Any
     mean over the chosen batch (step metrics in MLflow)."""
     scores = np.asarray(scores, dtype=float)
     sel = scores[np.asarray(chosen, dtype=np.int64)] if len(chosen) else np.array([np.nan])
-    return {"acq_max": float(np.max(scores)), "acq_mean": float(np.mean(scores)),
-            "acq_median": float(np.median(scores)), "acq_batch_mean": float(np.mean(sel))}
+    return {
+        "acq_max": float(np.max(scores)),
+        "acq_mean": float(np.mean(scores)),
+        "acq_median": float(np.median(scores)),
+        "acq_batch_mean": float(np.mean(sel)),
+    }
 
 
-__all__ = ["ACQUISITIONS", "InputScaler", "acquisition_figures", "available_acquisitions", "get_acquisition",
-           "nearest_distance", "register_acquisition", "select_batch"]
+__all__ = [
+    "ACQUISITIONS",
+    "InputScaler",
+    "acquisition_figures",
+    "available_acquisitions",
+    "get_acquisition",
+    "nearest_distance",
+    "register_acquisition",
+    "select_batch",
+]

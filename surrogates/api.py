@@ -45,9 +45,11 @@ class TrainJob:
 
     def __post_init__(self):
         from .models import available_architectures
+
         if self.architecture not in available_architectures():
-            raise KeyError(f"unknown surrogate architecture {self.architecture!r}; "
-                           f"known: {list(available_architectures())}")
+            raise KeyError(
+                f"unknown surrogate architecture {self.architecture!r}; known: {list(available_architectures())}"
+            )
         if self.seed is not None and (not isinstance(self.seed, int) or not 0 <= self.seed < 2**32):
             raise ValueError(f"TrainJob.seed = {self.seed!r}; must be an integer in [0, 4294967295]")
         if self.max_cases is not None and (not isinstance(self.max_cases, int) or self.max_cases < 2):
@@ -78,9 +80,15 @@ def train_model(job: TrainJob, data: SurrogateData | None = None) -> tuple[Surro
     model.fit(data, **fit_kw)
     t_fit = time.perf_counter() - t1
     save_model(model, job.out)
-    info = {"architecture": job.architecture, "out": str(job.out), "n_cases": len(data),
-            "read_seconds": t_read, "fit_seconds": t_fit, "targets": list(model.target_names_),
-            "spectra": model.supports_spectra}
+    info = {
+        "architecture": job.architecture,
+        "out": str(job.out),
+        "n_cases": len(data),
+        "read_seconds": t_read,
+        "fit_seconds": t_fit,
+        "targets": list(model.target_names_),
+        "spectra": model.supports_spectra,
+    }
     if hasattr(model, "train_result_"):
         info["training"] = model.train_result_
     return model, info
@@ -88,8 +96,8 @@ def train_model(job: TrainJob, data: SurrogateData | None = None) -> tuple[Surro
 
 # -- fresh physics ---------------------------------------------------------------------------------
 
-def fresh_sweep(training_metadata: Mapping[str, Any], n_cases: int, seed: int | None = None,
-                design: str | None = None):
+
+def fresh_sweep(training_metadata: Mapping[str, Any], n_cases: int, seed: int | None = None, design: str | None = None):
     """A fresh evaluation sweep for a model trained on ``training_metadata`` (a model's
     ``training_metadata_`` or a ``SurrogateData.metadata``): :func:`rbs_data.fresh_sweep` of its
     ``sweep``, refusing the design of each of its ``sources`` (the sweeps joined into it) and seed."""
@@ -97,16 +105,24 @@ def fresh_sweep(training_metadata: Mapping[str, Any], n_cases: int, seed: int | 
 
     sweep_dict = training_metadata.get("sweep")
     if not isinstance(sweep_dict, Mapping):
-        raise ValueError("the model's training metadata has no sweep definition; evaluate it on a fresh "
-                         "dataset you generated (--dataset PATH)")
+        raise ValueError(
+            "the model's training metadata has no sweep definition; evaluate it on a fresh "
+            "dataset you generated (--dataset PATH)"
+        )
     train = rbs_data.SweepDefinition.from_dict(sweep_dict, source="training sweep")
     used = [(s.get("design") or {}) for s in training_metadata.get("sources", [])]
     return rbs_data.fresh_sweep(train, n_cases, seed, design, used_designs=used or None)
 
 
-def generate_fresh(training_metadata: Mapping[str, Any], n_cases: int, out_dir: str | os.PathLike,
-                   seed: int | None = None, design: str | None = None, workers: int | None = None,
-                   progress: bool = True) -> SurrogateData:
+def generate_fresh(
+    training_metadata: Mapping[str, Any],
+    n_cases: int,
+    out_dir: str | os.PathLike,
+    seed: int | None = None,
+    design: str | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+) -> SurrogateData:
     """Run the solver on a fresh sweep (resumable in ``out_dir``) and read it back."""
     import rbs_data
 
@@ -115,11 +131,19 @@ def generate_fresh(training_metadata: Mapping[str, Any], n_cases: int, out_dir: 
     return load_dataset(out_dir)
 
 
-def evaluate_model(model: Surrogate | str | os.PathLike, *, fresh: int | None = None,
-                   dataset: str | os.PathLike | None = None, out_dir: str | os.PathLike | None = None,
-                   seed: int | None = None, design: str | None = None, workers: int | None = None,
-                   baselines: Sequence[str | os.PathLike] | Mapping[str, Surrogate] = (), level: float = 0.9,
-                   progress: bool = True) -> EvaluationResult:
+def evaluate_model(
+    model: Surrogate | str | os.PathLike,
+    *,
+    fresh: int | None = None,
+    dataset: str | os.PathLike | None = None,
+    out_dir: str | os.PathLike | None = None,
+    seed: int | None = None,
+    design: str | None = None,
+    workers: int | None = None,
+    baselines: Sequence[str | os.PathLike] | Mapping[str, Surrogate] = (),
+    level: float = 0.9,
+    progress: bool = True,
+) -> EvaluationResult:
     """Evaluate a model (object or saved directory) against fresh physics.
 
     Either ``fresh`` (number of new cases, generated into ``out_dir/fresh_data``) or ``dataset`` (an
@@ -133,8 +157,9 @@ def evaluate_model(model: Surrogate | str | os.PathLike, *, fresh: int | None = 
     else:
         if out_dir is None:
             raise ValueError("out_dir is needed to hold the fresh dataset")
-        data = generate_fresh(mdl.training_metadata_, fresh, Path(out_dir) / "fresh_data", seed, design, workers,
-                              progress)
+        data = generate_fresh(
+            mdl.training_metadata_, fresh, Path(out_dir) / "fresh_data", seed, design, workers, progress
+        )
     base = {}
     if isinstance(baselines, Mapping):
         base = dict(baselines)
@@ -149,8 +174,15 @@ def evaluate_model(model: Surrogate | str | os.PathLike, *, fresh: int | None = 
 
 # -- queries ---------------------------------------------------------------------------------------
 
-def predict(model: Surrogate | str | os.PathLike, conditions: Mapping[str, Any] | pd.DataFrame, *,
-            spectra: bool = False, interval: float | None = None, extrapolation: str = "warn") -> list[dict]:
+
+def predict(
+    model: Surrogate | str | os.PathLike,
+    conditions: Mapping[str, Any] | pd.DataFrame,
+    *,
+    spectra: bool = False,
+    interval: float | None = None,
+    extrapolation: str = "warn",
+) -> list[dict]:
     """Answers for the given conditions, one dict per row: inputs, targets (with units where known),
     optionally the ``interval`` (e.g. 0.9) bounds and the spectra (frequencies in Hz)."""
     mdl = load_model(model) if isinstance(model, (str, os.PathLike)) else model
@@ -161,16 +193,22 @@ def predict(model: Surrogate | str | os.PathLike, conditions: Mapping[str, Any] 
     spec = mdl.predict_spectra(frame, extrapolation="ignore") if spectra else None
     out = []
     for i in range(len(frame)):
-        row = {"inputs": {c: (frame[c].iloc[i] if c == FRICTION_COLUMN else float(frame[c].iloc[i]))
-                          for c in frame.columns},
-               "outputs": {t: float(values[i, j]) for j, t in enumerate(mdl.target_names_)},
-               "units": {t: units.get(t, "") for t in mdl.target_names_}}
+        row = {
+            "inputs": {
+                c: (frame[c].iloc[i] if c == FRICTION_COLUMN else float(frame[c].iloc[i])) for c in frame.columns
+            },
+            "outputs": {t: float(values[i, j]) for j, t in enumerate(mdl.target_names_)},
+            "units": {t: units.get(t, "") for t in mdl.target_names_},
+        }
         if bounds is not None:
-            row["interval"] = {"level": interval,
-                               **{t: [float(bounds[0][i, j]), float(bounds[1][i, j])]
-                                  for j, t in enumerate(mdl.target_names_)}}
+            row["interval"] = {
+                "level": interval,
+                **{t: [float(bounds[0][i, j]), float(bounds[1][i, j])] for j, t in enumerate(mdl.target_names_)},
+            }
         if spec is not None:
-            row["spectra"] = {"frequencies_hz": mdl.frequencies_.tolist(),
-                              **{ch: spec[i, c].tolist() for c, ch in enumerate(mdl.spectral_channels_)}}
+            row["spectra"] = {
+                "frequencies_hz": mdl.frequencies_.tolist(),
+                **{ch: spec[i, c].tolist() for c, ch in enumerate(mdl.spectral_channels_)},
+            }
         out.append(row)
     return out

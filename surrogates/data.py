@@ -13,8 +13,9 @@ and ``friction_models`` (list); :func:`normalise_metadata` derives them from an 
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -64,8 +65,12 @@ class SurrogateData:
     def subset(self, rows: np.ndarray) -> "SurrogateData":
         """The cases at integer positions ``rows`` (same metadata and frequency axis)."""
         rows = np.asarray(rows, dtype=np.int64)
-        return SurrogateData(self.frame.iloc[rows].reset_index(drop=True),
-                             {k: v[rows] for k, v in self.spectra.items()}, self.frequencies, self.metadata)
+        return SurrogateData(
+            self.frame.iloc[rows].reset_index(drop=True),
+            {k: v[rows] for k, v in self.spectra.items()},
+            self.frequencies,
+            self.metadata,
+        )
 
     def input_frame(self) -> pd.DataFrame:
         """The model inputs only: the continuous inputs and ``friction_model``."""
@@ -93,8 +98,12 @@ def _validate(data: SurrogateData) -> None:
             raise ValueError(f"spectra[{ch!r}] has shape {np.shape(arr)}, expected ({len(frame)}, {len(freqs)})")
 
 
-def from_arrays(frame: pd.DataFrame, spectra: Mapping[str, np.ndarray] | None, frequencies: np.ndarray | None,
-                metadata: Mapping[str, Any]) -> SurrogateData:
+def from_arrays(
+    frame: pd.DataFrame,
+    spectra: Mapping[str, np.ndarray] | None,
+    frequencies: np.ndarray | None,
+    metadata: Mapping[str, Any],
+) -> SurrogateData:
     """Build a :class:`SurrogateData` from in-memory pieces (the stand-in for a Parquet dataset)."""
     frequencies = np.zeros(0) if frequencies is None else np.asarray(frequencies, dtype=np.float64)
     spectra = {k: np.asarray(v) for k, v in (spectra or {}).items()}
@@ -109,8 +118,9 @@ def as_surrogate_data(obj: Any) -> SurrogateData:
         return load_dataset(obj)
     if all(hasattr(obj, a) for a in ("frame", "spectra", "frequencies", "metadata")):
         return _from_dataset(obj)
-    raise TypeError(f"cannot use a {type(obj).__name__} as a dataset: pass a path, an rbs_data Dataset "
-                    "or a SurrogateData")
+    raise TypeError(
+        f"cannot use a {type(obj).__name__} as a dataset: pass a path, an rbs_data Dataset or a SurrogateData"
+    )
 
 
 def load_dataset(path: "str | os.PathLike | Sequence[str | os.PathLike]", filters: Any = None) -> SurrogateData:
@@ -164,12 +174,23 @@ def concat(parts: Sequence[SurrogateData]) -> SurrogateData:
         ranges[c] = [min(lows), max(highs)]
     models = list(dict.fromkeys(m for p in parts for m in p.friction_models))
     meta = dict(first.metadata)
-    meta.update(parameter_ranges=ranges, friction_models=models, inputs=list(first.inputs),
-                sources=[{"sweep": (p.metadata.get("sweep") or {}).get("name"),
-                          "design": (p.metadata.get("sweep") or {}).get("design"), "n_cases": len(p)} for p in parts])
+    meta.update(
+        parameter_ranges=ranges,
+        friction_models=models,
+        inputs=list(first.inputs),
+        sources=[
+            {
+                "sweep": (p.metadata.get("sweep") or {}).get("name"),
+                "design": (p.metadata.get("sweep") or {}).get("design"),
+                "n_cases": len(p),
+            }
+            for p in parts
+        ],
+    )
     sweep = meta.get("sweep")
-    if isinstance(sweep, Mapping):           # the one union rule of rbs_data (its sweeps' union_sweep)
+    if isinstance(sweep, Mapping):  # the one union rule of rbs_data (its sweeps' union_sweep)
         from rbs_data.sweep_ops import widened
+
         meta["sweep"] = widened(sweep, ranges, models, len(parts) - 1)
     return from_arrays(frame, spectra, first.frequencies, meta)
 
@@ -192,7 +213,7 @@ def normalise_metadata(metadata: Mapping[str, Any]) -> dict:
     inputs are the varied parameters, their ranges the sweep's low/high (or the extremes of a grid's
     values), the friction models the sweep's list.
     """
-    meta = metadata.to_dict() if hasattr(metadata, "to_dict") else dict(metadata)   # rbs_data.DatasetMetadata
+    meta = metadata.to_dict() if hasattr(metadata, "to_dict") else dict(metadata)  # rbs_data.DatasetMetadata
     sweep = meta.get("sweep") or {}
     if "inputs" not in meta:
         varied = meta.get("varied_columns")

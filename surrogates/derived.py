@@ -66,9 +66,19 @@ class BearingLoadRatio(DerivedFeature):
     """R_left / A and R_right / A [-] (see the module docstring)."""
 
     name = "bearing_load_ratio"
-    requires = ("operating.force_x", "operating.force_y", "operating.force_z", "rotor.mass",
-                "rotor.left_bearing_distance", "rotor.right_bearing_distance", "rotor.load_position",
-                "axial_preload", "gravity_x", "gravity_y", "gravity_z")
+    requires = (
+        "operating.force_x",
+        "operating.force_y",
+        "operating.force_z",
+        "rotor.mass",
+        "rotor.left_bearing_distance",
+        "rotor.right_bearing_distance",
+        "rotor.load_position",
+        "axial_preload",
+        "gravity_x",
+        "gravity_y",
+        "gravity_z",
+    )
     names = ("load_ratio_left", "load_ratio_right")
 
     @classmethod
@@ -81,11 +91,19 @@ class BearingLoadRatio(DerivedFeature):
         axial = fz + params["axial_preload"] + m * params["gravity_z"]
         if np.any(axial <= 0):
             bad = float(np.asarray(axial)[np.asarray(axial) <= 0].flat[0])
-            raise ValueError(f"derived feature {cls.name!r} needs a positive net axial load "
-                             f"F_z + preload + m g_z; got {bad:g} N")
+            raise ValueError(
+                f"derived feature {cls.name!r} needs a positive net axial load F_z + preload + m g_z; got {bad:g} N"
+            )
         # bearings at -l1 and +l2 from the COG, the load at l - l1, the weight m g at the COG
-        left, right = radial_bearing_loads(fx, fy, m * params["gravity_x"], m * params["gravity_y"],
-                                           -np.asarray(l1), l2, params["rotor.load_position"] - l1)
+        left, right = radial_bearing_loads(
+            fx,
+            fy,
+            m * params["gravity_x"],
+            m * params["gravity_y"],
+            -np.asarray(l1),
+            l2,
+            params["rotor.load_position"] - l1,
+        )
         return np.column_stack([left / axial, right / axial])
 
 
@@ -95,15 +113,18 @@ def resolve(names, inputs: set[str], fixed: set[str], auto: bool) -> tuple[str, 
     each checked."""
     available = inputs | fixed
     if auto:
-        return tuple(n for n, cls in DERIVED_FEATURES.items()
-                     if set(cls.requires) <= available and set(cls.requires) & inputs)
+        return tuple(
+            n for n, cls in DERIVED_FEATURES.items() if set(cls.requires) <= available and set(cls.requires) & inputs
+        )
     out = []
     for n in names:
         cls = get_derived(n)
         missing = [p for p in cls.requires if p not in available]
         if missing:
-            raise ValueError(f"derived feature {n!r} needs the parameter(s) {missing}, which the training "
-                             "data neither varies nor records as fixed")
+            raise ValueError(
+                f"derived feature {n!r} needs the parameter(s) {missing}, which the training "
+                "data neither varies nor records as fixed"
+            )
         out.append(n)
     return tuple(out)
 
@@ -120,4 +141,3 @@ def compute_all(names: tuple[str, ...], params: Mapping[str, "np.ndarray | float
 
 def feature_names(names: tuple[str, ...]) -> tuple[str, ...]:
     return tuple(c for k in names for c in get_derived(k).names)
-

@@ -50,6 +50,7 @@ def calibration_curve(z: np.ndarray, levels=CALIBRATION_LEVELS) -> list[float]:
     """Observed coverage at each nominal ``level``: the share of cases whose standardised error
     ``z`` (:func:`standardised_errors`) lies inside the central interval (NaN for no cases)."""
     from .models.base import normal_quantile
+
     z = np.asarray(z, dtype=np.float64)
     if z.size == 0:
         return [float("nan")] * len(levels)
@@ -79,9 +80,16 @@ class EvaluationResult:
     spectra: dict = field(repr=False)
 
 
-def evaluate(model, fresh: SurrogateData, *, name: str | None = None, level: float = 0.9,
-             floor_db: float = -60.0, baselines: Mapping[str, Any] | None = None,
-             targets: Targets = Targets()) -> EvaluationResult:
+def evaluate(
+    model,
+    fresh: SurrogateData,
+    *,
+    name: str | None = None,
+    level: float = 0.9,
+    floor_db: float = -60.0,
+    baselines: Mapping[str, Any] | None = None,
+    targets: Targets = Targets(),
+) -> EvaluationResult:
     """Evaluate ``model`` (and optional ``baselines`` {name: model}) on the fresh dataset."""
     if len(fresh) == 0:
         raise ValueError("the fresh dataset has no successful cases to evaluate on")
@@ -94,12 +102,15 @@ def evaluate(model, fresh: SurrogateData, *, name: str | None = None, level: flo
     interval = model.predict_interval(inputs, level) if model.supports_std else None
     log_std = model.predict_log_std(inputs) if model.supports_std else None
 
-    cases = {c: inputs[c].to_numpy() for c in inputs.columns}     # per-case columns, framed at the end
+    cases = {c: inputs[c].to_numpy() for c in inputs.columns}  # per-case columns, framed at the end
     summary: dict[str, Any] = {
         "model": {"name": name, "architecture": model.architecture, "n_train_cases": int(model.n_train_cases_)},
         "fresh": _fresh_info(fresh),
-        "level": level, "floor_db": floor_db,
-        "predict_seconds": t_pred, "scalars": {}, "spectra": {},
+        "level": level,
+        "floor_db": floor_db,
+        "predict_seconds": t_pred,
+        "scalars": {},
+        "spectra": {},
     }
     models = frame[FRICTION_COLUMN].astype(str).to_numpy()
     for j, tname in enumerate(model.target_names_):
@@ -116,8 +127,10 @@ def evaluate(model, fresh: SurrogateData, *, name: str | None = None, level: flo
         summary["scalars"][tname] = _scalar_block(y, pred[:, j], lo, hi, models)
         if log_std is not None:
             z = cases[f"zerr_{tname}"] = standardised_errors(y, log_std[0][:, j], log_std[1][:, j])
-            summary["scalars"][tname]["calibration"] = {"levels": list(CALIBRATION_LEVELS),
-                                                        "observed": calibration_curve(z)}
+            summary["scalars"][tname]["calibration"] = {
+                "levels": list(CALIBRATION_LEVELS),
+                "observed": calibration_curve(z),
+            }
 
     spectra_out: dict[str, Any] = {"frequencies": fresh.frequencies}
     if model.supports_spectra:
@@ -146,10 +159,11 @@ def evaluate(model, fresh: SurrogateData, *, name: str | None = None, level: flo
 
 def _fresh_info(fresh: SurrogateData) -> dict:
     frame = fresh.frame
-    info = {"n_cases": int(len(fresh)),
-            "per_friction_model": {str(k): int(v)
-                                   for k, v in frame[FRICTION_COLUMN].value_counts().sort_index().items()},
-            "input_ranges": {c: [float(frame[c].min()), float(frame[c].max())] for c in fresh.inputs}}
+    info = {
+        "n_cases": int(len(fresh)),
+        "per_friction_model": {str(k): int(v) for k, v in frame[FRICTION_COLUMN].value_counts().sort_index().items()},
+        "input_ranges": {c: [float(frame[c].min()), float(frame[c].max())] for c in fresh.inputs},
+    }
     sweep = fresh.metadata.get("sweep")
     if isinstance(sweep, Mapping):
         info["design"] = sweep.get("design")
@@ -172,12 +186,14 @@ def _scalar_block(y, p, lo, hi, models) -> dict:
 
 def _spectral(model, fresh, inputs, models, cases, summary, floor_db) -> dict:
     out = {}
-    pred_all = model.predict_spectra(inputs)                       # (n, C, M)
+    pred_all = model.predict_spectra(inputs)  # (n, C, M)
     freqs = np.asarray(model.frequencies_)
     if len(freqs) != len(fresh.frequencies) or not np.allclose(freqs, fresh.frequencies):
-        raise ValueError(f"the fresh dataset's frequency axis ({len(fresh.frequencies)} bins to "
-                         f"{fresh.frequencies[-1]:g} Hz) differs from the model's ({len(freqs)} bins to "
-                         f"{freqs[-1]:g} Hz): generate it with the training settings")
+        raise ValueError(
+            f"the fresh dataset's frequency axis ({len(fresh.frequencies)} bins to "
+            f"{fresh.frequencies[-1]:g} Hz) differs from the model's ({len(freqs)} bins to "
+            f"{freqs[-1]:g} Hz): generate it with the training settings"
+        )
     spec = model.spectral_
     for c, ch in enumerate(model.spectral_channels_):
         if ch not in fresh.spectra:
@@ -194,9 +210,14 @@ def _spectral(model, fresh, inputs, models, cases, summary, floor_db) -> dict:
         cases[f"peak_same_bin_{ch}"] = pk["same_bin"]
         cases[f"peak_amp_relerr_{ch}"] = pk["amp_rel_error"]
         cases[f"lsd_db_{ch}"] = lsd
-        block = {"all": _spectral_block(pk, lsd), "by_friction_model": {},
-                 "representation": {"peak_same_bin_rate": float(np.mean(rep_pk["same_bin"])),
-                                    "lsd_db": metrics.distribution(metrics.log_spectral_distance(true, rep, floor_db))}}
+        block = {
+            "all": _spectral_block(pk, lsd),
+            "by_friction_model": {},
+            "representation": {
+                "peak_same_bin_rate": float(np.mean(rep_pk["same_bin"])),
+                "lsd_db": metrics.distribution(metrics.log_spectral_distance(true, rep, floor_db)),
+            },
+        }
         for m in sorted(set(models)):
             sel = models == m
             block["by_friction_model"][m] = _spectral_block({k: v[sel] for k, v in pk.items()}, lsd[sel])
@@ -206,10 +227,13 @@ def _spectral(model, fresh, inputs, models, cases, summary, floor_db) -> dict:
 
 
 def _spectral_block(pk: dict, lsd: np.ndarray) -> dict:
-    return {"n": int(len(lsd)), "peak_same_bin_rate": float(np.mean(pk["same_bin"])) if len(lsd) else float("nan"),
-            "peak_freq_error_hz": metrics.distribution(pk["freq_error_hz"]),
-            "peak_amp_rel_error": metrics.distribution(pk["amp_rel_error"]),
-            "lsd_db": metrics.distribution(lsd)}
+    return {
+        "n": int(len(lsd)),
+        "peak_same_bin_rate": float(np.mean(pk["same_bin"])) if len(lsd) else float("nan"),
+        "peak_freq_error_hz": metrics.distribution(pk["freq_error_hz"]),
+        "peak_amp_rel_error": metrics.distribution(pk["amp_rel_error"]),
+        "lsd_db": metrics.distribution(lsd),
+    }
 
 
 def _regimes(fresh: SurrogateData, model) -> dict[str, np.ndarray]:
@@ -240,29 +264,44 @@ def _regime_summary(cases: pd.DataFrame, regimes: dict[str, np.ndarray], model) 
     inputs = list(model.feature_spec_.inputs)
     out = {}
     for name, flag in regimes.items():
-        entry: dict[str, Any] = {"n": int(flag.sum()), "share": float(flag.mean()), "inside": {}, "outside": {},
-                                 "input_ranges": {}}
+        entry: dict[str, Any] = {
+            "n": int(flag.sum()),
+            "share": float(flag.mean()),
+            "inside": {},
+            "outside": {},
+            "input_ranges": {},
+        }
         for c in inputs:
             if flag.any():
                 entry["input_ranges"][c] = [float(cases.loc[flag, c].min()), float(cases.loc[flag, c].max())]
         for side, sel in (("inside", flag), ("outside", ~flag)):
             for t in HEADLINE:
                 if f"true_{t}" in cases:
-                    entry[side][t] = metrics.error_summary(cases.loc[sel, f"true_{t}"].to_numpy(),
-                                                           cases.loc[sel, f"pred_{t}"].to_numpy())
+                    entry[side][t] = metrics.error_summary(
+                        cases.loc[sel, f"true_{t}"].to_numpy(), cases.loc[sel, f"pred_{t}"].to_numpy()
+                    )
                     if f"low_{t}" in cases:
                         y = cases.loc[sel, f"true_{t}"].to_numpy()
-                        entry[side][t]["coverage"] = (metrics.interval_coverage(
-                            y, cases.loc[sel, f"low_{t}"].to_numpy(), cases.loc[sel, f"high_{t}"].to_numpy())
-                            if sel.any() else float("nan"))
+                        entry[side][t]["coverage"] = (
+                            metrics.interval_coverage(
+                                y, cases.loc[sel, f"low_{t}"].to_numpy(), cases.loc[sel, f"high_{t}"].to_numpy()
+                            )
+                            if sel.any()
+                            else float("nan")
+                        )
             col = f"peak_same_bin_{REGIME_CHANNEL}"
             if col in cases and sel.any():
                 entry[side]["peak_same_bin_rate"] = float(cases.loc[sel, col].mean())
-        calib = {t: {"levels": list(CALIBRATION_LEVELS),
-                     "inside": calibration_curve(cases.loc[flag, f"zerr_{t}"].to_numpy()),
-                     "outside": calibration_curve(cases.loc[~flag, f"zerr_{t}"].to_numpy())}
-                 for t in HEADLINE if f"zerr_{t}" in cases}
-        if calib:                      # nominal vs observed coverage of the central intervals, per side
+        calib = {
+            t: {
+                "levels": list(CALIBRATION_LEVELS),
+                "inside": calibration_curve(cases.loc[flag, f"zerr_{t}"].to_numpy()),
+                "outside": calibration_curve(cases.loc[~flag, f"zerr_{t}"].to_numpy()),
+            }
+            for t in HEADLINE
+            if f"zerr_{t}" in cases
+        }
+        if calib:  # nominal vs observed coverage of the central intervals, per side
             entry["calibration"] = calib
         out[name] = entry
     return out
@@ -289,8 +328,13 @@ def check_targets(summary: "Mapping[str, Any] | EvaluationSummary", targets: Tar
         add(f"{t} 95th percentile relative error", a["p95_rel_error"], "<=", p95, a["p95_rel_error"] <= p95)
         if "coverage" in a:
             lo, hi = targets.coverage_low, targets.coverage_high
-            add(f"{t} {summary['level']:.0%} interval coverage", a["coverage"], "in", [lo, hi],
-                lo <= a["coverage"] <= hi)
+            add(
+                f"{t} {summary['level']:.0%} interval coverage",
+                a["coverage"],
+                "in",
+                [lo, hi],
+                lo <= a["coverage"] <= hi,
+            )
     for ch, block in summary["spectra"].items():
         r = block["all"]["peak_same_bin_rate"]
         add(f"{ch} dominant peak in the right bin", r, ">=", targets.peak_same_bin, r >= targets.peak_same_bin)
@@ -299,10 +343,26 @@ def check_targets(summary: "Mapping[str, Any] | EvaluationSummary", targets: Tar
             if t in b["scalars"] and t in summary["scalars"]:
                 mine, theirs = summary["scalars"][t]["all"], b["scalars"][t]
                 for stat in ("median_rel_error", "p95_rel_error"):
-                    add(f"{t} {stat.replace('_', ' ')} vs {bname}", mine[stat], "<=", theirs[stat],
-                        mine[stat] <= theirs[stat])
+                    add(
+                        f"{t} {stat.replace('_', ' ')} vs {bname}",
+                        mine[stat],
+                        "<=",
+                        theirs[stat],
+                        mine[stat] <= theirs[stat],
+                    )
     return rows
 
 
-__all__ = ["COMPETITION_DB", "HEADLINE", "EvaluationResult", "EvaluationSummary", "FreshInfo", "ModelInfo",
-           "NON_PERIODIC_SHARE", "TargetCheck", "Targets", "check_targets", "evaluate"]
+__all__ = [
+    "COMPETITION_DB",
+    "HEADLINE",
+    "EvaluationResult",
+    "EvaluationSummary",
+    "FreshInfo",
+    "ModelInfo",
+    "NON_PERIODIC_SHARE",
+    "TargetCheck",
+    "Targets",
+    "check_targets",
+    "evaluate",
+]

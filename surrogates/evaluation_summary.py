@@ -34,8 +34,13 @@ class TargetCheck:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "TargetCheck":
         thr = d["threshold"]
-        return cls(str(d["target"]), float(d["value"]), str(d["rule"]),
-                   tuple(float(x) for x in thr) if isinstance(thr, (list, tuple)) else float(thr), bool(d["pass"]))
+        return cls(
+            str(d["target"]),
+            float(d["value"]),
+            str(d["rule"]),
+            tuple(float(x) for x in thr) if isinstance(thr, (list, tuple)) else float(thr),
+            bool(d["pass"]),
+        )
 
 
 @dataclass(frozen=True)
@@ -59,8 +64,11 @@ class FreshInfo:
     sweep: str | None = None
 
     def to_dict(self) -> dict:
-        out = {"n_cases": self.n_cases, "per_friction_model": dict(self.per_friction_model),
-               "input_ranges": {k: list(v) for k, v in self.input_ranges.items()}}
+        out = {
+            "n_cases": self.n_cases,
+            "per_friction_model": dict(self.per_friction_model),
+            "input_ranges": {k: list(v) for k, v in self.input_ranges.items()},
+        }
         if self.design is not None or self.sweep is not None:
             out.update(design=dict(self.design) if self.design is not None else None, sweep=self.sweep)
         return out
@@ -111,12 +119,21 @@ class EvaluationSummary:
 
     def to_dict(self) -> dict:
         """The JSON-able form (``metrics.json``); :meth:`from_dict` of it gives an equal summary."""
-        out = {"model": {"name": self.model.name, "architecture": self.model.architecture,
-                         "n_train_cases": self.model.n_train_cases},
-               "fresh": self.fresh.to_dict(), "level": self.level, "floor_db": self.floor_db,
-               "predict_seconds": self.predict_seconds, "scalars": _plain(self.scalars),
-               "spectra": _plain(self.spectra), "regimes": _plain(self.regimes),
-               "targets": [t.to_dict() for t in self.targets]}
+        out = {
+            "model": {
+                "name": self.model.name,
+                "architecture": self.model.architecture,
+                "n_train_cases": self.model.n_train_cases,
+            },
+            "fresh": self.fresh.to_dict(),
+            "level": self.level,
+            "floor_db": self.floor_db,
+            "predict_seconds": self.predict_seconds,
+            "scalars": _plain(self.scalars),
+            "spectra": _plain(self.spectra),
+            "regimes": _plain(self.regimes),
+            "targets": [t.to_dict() for t in self.targets],
+        }
         if self.baselines:
             out["baselines"] = _plain(self.baselines)
         return out
@@ -144,13 +161,25 @@ class EvaluationSummary:
         if not 0 < float(d["level"]) < 1:
             raise ValueError(f"evaluation summary level = {d['level']!r} must lie in (0, 1)")
         m, f = d["model"], d["fresh"]
-        fresh = FreshInfo(int(f["n_cases"]), {str(k): int(v) for k, v in f["per_friction_model"].items()},
-                          {k: (float(v[0]), float(v[1])) for k, v in f["input_ranges"].items()},
-                          f.get("design"), f.get("sweep"))
-        return cls(ModelInfo(str(m["name"]), str(m["architecture"]), int(m["n_train_cases"])), fresh,
-                   float(d["level"]), float(d["floor_db"]), float(d["predict_seconds"]), _plain(d["scalars"]),
-                   _plain(d["spectra"]), _plain(d["regimes"]), tuple(TargetCheck.from_dict(t) for t in d["targets"]),
-                   _plain(d.get("baselines", {})))
+        fresh = FreshInfo(
+            int(f["n_cases"]),
+            {str(k): int(v) for k, v in f["per_friction_model"].items()},
+            {k: (float(v[0]), float(v[1])) for k, v in f["input_ranges"].items()},
+            f.get("design"),
+            f.get("sweep"),
+        )
+        return cls(
+            ModelInfo(str(m["name"]), str(m["architecture"]), int(m["n_train_cases"])),
+            fresh,
+            float(d["level"]),
+            float(d["floor_db"]),
+            float(d["predict_seconds"]),
+            _plain(d["scalars"]),
+            _plain(d["spectra"]),
+            _plain(d["regimes"]),
+            tuple(TargetCheck.from_dict(t) for t in d["targets"]),
+            _plain(d.get("baselines", {})),
+        )
 
 
 def _plain(obj: Any) -> Any:

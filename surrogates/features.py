@@ -10,8 +10,9 @@ the training range is extrapolation, announced with an :class:`ExtrapolationWarn
 from __future__ import annotations
 
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -20,8 +21,8 @@ from . import derived as derived_features
 from .data import FRICTION_COLUMN, SurrogateData
 
 EXTRAPOLATION_POLICIES = ("warn", "error", "ignore")
-_RANGE_TOL = 1e-9   # relative to the range width: round-off at the bounds is not extrapolation
-_BOX_SAMPLES = 4096   # Sobol points over the declared input box that set a derived feature's scale
+_RANGE_TOL = 1e-9  # relative to the range width: round-off at the bounds is not extrapolation
+_BOX_SAMPLES = 4096  # Sobol points over the declared input box that set a derived feature's scale
 
 
 class ExtrapolationWarning(UserWarning):
@@ -59,8 +60,10 @@ class FeatureSpec:
             raise ValueError("friction_models must name at least one model")
         k = len(derived_features.feature_names(self.derived))
         if not (len(self.derived_lows) == len(self.derived_highs) == k):
-            raise ValueError(f"derived features {list(self.derived)} have {k} columns; derived_lows/highs "
-                             f"have {len(self.derived_lows)}/{len(self.derived_highs)}")
+            raise ValueError(
+                f"derived features {list(self.derived)} have {k} columns; derived_lows/highs "
+                f"have {len(self.derived_lows)}/{len(self.derived_highs)}"
+            )
 
     @classmethod
     def from_data(cls, data: SurrogateData, derived: "str | tuple[str, ...] | None" = None) -> "FeatureSpec":
@@ -73,15 +76,23 @@ class FeatureSpec:
         present = set(data.frame[FRICTION_COLUMN].unique())
         declared = tuple(m for m in data.friction_models if m in present)
         models = declared + tuple(sorted(present - set(declared)))
-        spec = cls(tuple(data.inputs), tuple(ranges[c][0] for c in data.inputs),
-                   tuple(ranges[c][1] for c in data.inputs), models, _fixed_parameters(data))
+        spec = cls(
+            tuple(data.inputs),
+            tuple(ranges[c][0] for c in data.inputs),
+            tuple(ranges[c][1] for c in data.inputs),
+            models,
+            _fixed_parameters(data),
+        )
         if not derived:
             return spec
         if isinstance(derived, str) and derived != "auto":
-            raise ValueError(f"derived = {derived!r}; allowed: 'auto', None or a tuple of names "
-                             f"from {list(derived_features.DERIVED_FEATURES)}")
-        names = derived_features.resolve(() if derived == "auto" else tuple(derived), set(spec.inputs),
-                                         {k for k, _ in spec.fixed}, derived == "auto")
+            raise ValueError(
+                f"derived = {derived!r}; allowed: 'auto', None or a tuple of names "
+                f"from {list(derived_features.DERIVED_FEATURES)}"
+            )
+        names = derived_features.resolve(
+            () if derived == "auto" else tuple(derived), set(spec.inputs), {k for k, _ in spec.fixed}, derived == "auto"
+        )
         return spec.with_derived(names)
 
     def with_derived(self, names: tuple[str, ...]) -> "FeatureSpec":
@@ -89,15 +100,28 @@ class FeatureSpec:
         if not names:
             return FeatureSpec(self.inputs, self.lows, self.highs, self.friction_models, self.fixed)
         from scipy.stats import qmc
+
         lo, hi = np.array(self.lows), np.array(self.highs)
-        unit = qmc.Sobol(len(self.inputs), scramble=True, seed=0).random(_BOX_SAMPLES) if self.inputs \
-            else np.zeros((1, 0))
-        corners = np.array(np.meshgrid(*[[0.0, 1.0]] * len(self.inputs))).reshape(len(self.inputs), -1).T \
-            if 0 < len(self.inputs) <= 10 else np.zeros((0, len(self.inputs)))
+        unit = (
+            qmc.Sobol(len(self.inputs), scramble=True, seed=0).random(_BOX_SAMPLES) if self.inputs else np.zeros((1, 0))
+        )
+        corners = (
+            np.array(np.meshgrid(*[[0.0, 1.0]] * len(self.inputs))).reshape(len(self.inputs), -1).T
+            if 0 < len(self.inputs) <= 10
+            else np.zeros((0, len(self.inputs)))
+        )
         box = lo + np.vstack([unit, corners]) * (hi - lo)
         values = derived_features.compute_all(names, self._parameters(box), len(box))
-        return FeatureSpec(self.inputs, self.lows, self.highs, self.friction_models, self.fixed, tuple(names),
-                           tuple(float(v) for v in values.min(axis=0)), tuple(float(v) for v in values.max(axis=0)))
+        return FeatureSpec(
+            self.inputs,
+            self.lows,
+            self.highs,
+            self.friction_models,
+            self.fixed,
+            tuple(names),
+            tuple(float(v) for v in values.min(axis=0)),
+            tuple(float(v) for v in values.max(axis=0)),
+        )
 
     def _parameters(self, values: np.ndarray) -> dict[str, "np.ndarray | float"]:
         """{path: (n,) column of ``values``} of the inputs and {path: value} of the fixed parameters
@@ -121,19 +145,31 @@ class FeatureSpec:
         return derived_features.feature_names(self.derived)
 
     def to_dict(self) -> dict:
-        out = {"inputs": list(self.inputs), "lows": list(self.lows), "highs": list(self.highs),
-               "friction_models": list(self.friction_models), "fixed": {k: v for k, v in self.fixed}}
+        out = {
+            "inputs": list(self.inputs),
+            "lows": list(self.lows),
+            "highs": list(self.highs),
+            "friction_models": list(self.friction_models),
+            "fixed": {k: v for k, v in self.fixed},
+        }
         if self.derived:
-            out.update(derived=list(self.derived), derived_lows=list(self.derived_lows),
-                       derived_highs=list(self.derived_highs))
+            out.update(
+                derived=list(self.derived), derived_lows=list(self.derived_lows), derived_highs=list(self.derived_highs)
+            )
         return out
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "FeatureSpec":
-        return cls(tuple(d["inputs"]), tuple(float(v) for v in d["lows"]), tuple(float(v) for v in d["highs"]),
-                   tuple(d["friction_models"]), tuple((k, float(v)) for k, v in d.get("fixed", {}).items()),
-                   tuple(d.get("derived", ())), tuple(float(v) for v in d.get("derived_lows", ())),
-                   tuple(float(v) for v in d.get("derived_highs", ())))
+        return cls(
+            tuple(d["inputs"]),
+            tuple(float(v) for v in d["lows"]),
+            tuple(float(v) for v in d["highs"]),
+            tuple(d["friction_models"]),
+            tuple((k, float(v)) for k, v in d.get("fixed", {}).items()),
+            tuple(d.get("derived", ())),
+            tuple(float(v) for v in d.get("derived_lows", ())),
+            tuple(float(v) for v in d.get("derived_highs", ())),
+        )
 
     # -- validation ---------------------------------------------------------------------------------
 
@@ -165,13 +201,17 @@ class FeatureSpec:
             if arr.shape[1] == len(self.inputs) and len(self.friction_models) == 1:
                 names = list(self.inputs)
             if arr.shape[1] != len(names):
-                raise ValueError(f"X has {arr.shape[1]} columns; the model expects {len(self.feature_names_in)}: "
-                                 f"{list(self.feature_names_in)}")
+                raise ValueError(
+                    f"X has {arr.shape[1]} columns; the model expects {len(self.feature_names_in)}: "
+                    f"{list(self.feature_names_in)}"
+                )
             cols = {c: arr[:, i] for i, c in enumerate(names)}
         missing = [c for c in self.inputs if c not in names]
         if missing:
-            raise ValueError(f"missing input column(s) {missing}; the model was trained on {list(self.inputs)} "
-                             f"and {FRICTION_COLUMN!r}")
+            raise ValueError(
+                f"missing input column(s) {missing}; the model was trained on {list(self.inputs)} "
+                f"and {FRICTION_COLUMN!r}"
+            )
         # A parameter column the model does not vary would be silently ignored: accept it only at the
         # value the training data held it at.
         fixed = dict(self.fixed)
@@ -182,11 +222,15 @@ class FeatureSpec:
                 v = pd.to_numeric(pd.Series(np.asarray(cols[c])), errors="coerce").to_numpy(dtype=np.float64)
                 off = ~np.isclose(v, fixed[c], rtol=1e-9, atol=0.0)
                 if off.any():
-                    raise ValueError(f"column {c!r} = {v[off][0]:g} differs from the value the model was trained "
-                                     f"at ({fixed[c]:g}); the model does not vary {c!r} (inputs: {list(self.inputs)})")
+                    raise ValueError(
+                        f"column {c!r} = {v[off][0]:g} differs from the value the model was trained "
+                        f"at ({fixed[c]:g}); the model does not vary {c!r} (inputs: {list(self.inputs)})"
+                    )
             elif "." in c:
-                raise ValueError(f"column {c!r} was not an input of the model (trained on {list(self.inputs)}); "
-                                 "drop it or train a model on a dataset that varies it")
+                raise ValueError(
+                    f"column {c!r} was not an input of the model (trained on {list(self.inputs)}); "
+                    "drop it or train a model on a dataset that varies it"
+                )
         out = {c: np.asarray(cols[c]) for c in self.inputs}
         n = len(out[self.inputs[0]]) if self.inputs else len(np.atleast_1d(cols.get(FRICTION_COLUMN, [])))
         if FRICTION_COLUMN in names:
@@ -214,8 +258,9 @@ class FeatureSpec:
         known = {m: i for i, m in enumerate(self.friction_models)}
         unknown = sorted(str(m) for m in uniq if m not in known)
         if unknown:
-            raise ValueError(f"friction model(s) {unknown} not in the training data; "
-                             f"the model knows {list(self.friction_models)}")
+            raise ValueError(
+                f"friction model(s) {unknown} not in the training data; the model knows {list(self.friction_models)}"
+            )
         if extrapolation != "ignore":
             self._check_ranges(values, extrapolation)
         return values, np.array([known[m] for m in uniq], dtype=np.int64)[inverse.reshape(-1)]
@@ -229,8 +274,10 @@ class FeatureSpec:
         parts = []
         for c in np.flatnonzero(outside.any(axis=0)):
             v = values[outside[:, c], c]
-            parts.append(f"{self.inputs[c]} = {_fmt(v)} outside the training range [{lo[c]:g}, {hi[c]:g}] "
-                         f"({int(outside[:, c].sum())} row(s))")
+            parts.append(
+                f"{self.inputs[c]} = {_fmt(v)} outside the training range [{lo[c]:g}, {hi[c]:g}] "
+                f"({int(outside[:, c].sum())} row(s))"
+            )
         msg = "extrapolating: " + "; ".join(parts)
         if policy == "error":
             raise ValueError(msg)

@@ -52,6 +52,7 @@ def json_safe(obj: Any) -> Any:
 def encode_params(value: Any) -> Any:
     """Hyperparameters as JSON: tuples and nested estimators are tagged so they decode exactly."""
     from .models.base import Surrogate
+
     if isinstance(value, Surrogate):
         return {"__surrogate__": value.architecture, "params": encode_params(value.get_params(deep=False))}
     if isinstance(value, tuple):
@@ -67,6 +68,7 @@ def encode_params(value: Any) -> Any:
 
 def decode_params(value: Any) -> Any:
     from .models.registry import get_architecture
+
     if isinstance(value, dict):
         if "__tuple__" in value:
             return tuple(decode_params(v) for v in value["__tuple__"])
@@ -98,10 +100,15 @@ def save_model(model, path: str | os.PathLike) -> Path:
         fh.flush()
         os.fsync(fh.fileno())
     os.replace(tmp, out / weights)
-    config = {"format": FORMAT, "format_version": FORMAT_VERSION, "architecture": model.architecture,
-              "weights": weights, "params": encode_params(model.get_params(deep=False)), "state": state,
-              "versions": {"torch": torch.__version__, "scikit-learn": sklearn.__version__,
-                           "numpy": np.__version__}}
+    config = {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "architecture": model.architecture,
+        "weights": weights,
+        "params": encode_params(model.get_params(deep=False)),
+        "state": state,
+        "versions": {"torch": torch.__version__, "scikit-learn": sklearn.__version__, "numpy": np.__version__},
+    }
     # fsynced temporary + rename + directory fsync: a config.json on disk always names complete weights
     _write_text_atomic(json.dumps(config, indent=1, allow_nan=False), out / CONFIG_FILE)
     return out
@@ -137,8 +144,9 @@ def _read_json_object(path: Path, what: str) -> dict:
     except UnicodeDecodeError:
         raise CorruptFileError(f"{path}: the {what} is not UTF-8 text") from None
     except json.JSONDecodeError as exc:
-        raise CorruptFileError(f"{path}: the {what} is not valid JSON ({exc.msg} at line {exc.lineno}, "
-                               f"column {exc.colno})") from None
+        raise CorruptFileError(
+            f"{path}: the {what} is not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"
+        ) from None
     if not isinstance(value, dict):
         raise CorruptFileError(f"{path}: the {what} holds a JSON {type(value).__name__}, expected an object")
     return value
@@ -153,8 +161,9 @@ def read_config(path: str | os.PathLike) -> dict:
     if config.get("format") != FORMAT:
         raise ValueError(f"{cfg_path} is not an rbs surrogate config (format={config.get('format')!r})")
     if config.get("format_version") != FORMAT_VERSION:
-        raise ValueError(f"{cfg_path} has format_version {config.get('format_version')!r}; "
-                         f"this version reads {FORMAT_VERSION}")
+        raise ValueError(
+            f"{cfg_path} has format_version {config.get('format_version')!r}; this version reads {FORMAT_VERSION}"
+        )
     return config
 
 
@@ -165,8 +174,11 @@ def load_model(path: str | os.PathLike):
 
     config = read_config(path)
     cfg_path = Path(path) / CONFIG_FILE
-    for key, kind, what in (("architecture", str, "a string"), ("params", dict, "an object"),
-                            ("state", dict, "an object")):
+    for key, kind, what in (
+        ("architecture", str, "a string"),
+        ("params", dict, "an object"),
+        ("state", dict, "an object"),
+    ):
         if key not in config:
             raise CorruptFileError(f"{cfg_path}: the model config lacks {key!r}")
         if not isinstance(config[key], kind):
@@ -175,12 +187,15 @@ def load_model(path: str | os.PathLike):
     try:
         model = cls(**decode_params(config["params"]))
     except (TypeError, KeyError, AttributeError) as exc:
-        raise CorruptFileError(f"{cfg_path}: params do not fit architecture {config['architecture']!r} "
-                               f"({' '.join(str(exc).split())})") from None
+        raise CorruptFileError(
+            f"{cfg_path}: params do not fit architecture {config['architecture']!r} ({' '.join(str(exc).split())})"
+        ) from None
     weights = config.get("weights")
     if weights not in WEIGHT_FILES:
-        raise ValueError(f"{Path(path) / CONFIG_FILE}: weights = {weights!r} is not allowed; "
-                         f"expected one of {', '.join(WEIGHT_FILES)} inside the model directory")
+        raise ValueError(
+            f"{Path(path) / CONFIG_FILE}: weights = {weights!r} is not allowed; "
+            f"expected one of {', '.join(WEIGHT_FILES)} inside the model directory"
+        )
     wpath = Path(path) / weights
     if wpath.is_symlink() or not wpath.resolve().parent == Path(path).resolve():
         raise ValueError(f"{wpath}: the weights file must lie in the model directory, not point elsewhere")
@@ -190,8 +205,10 @@ def load_model(path: str | os.PathLike):
     try:
         model._set_state(config["state"], arrays)
     except (KeyError, ValueError, TypeError, IndexError, RuntimeError) as exc:
-        raise CorruptFileError(f"{cfg_path} and {wpath.name} do not make a model: their state does not match "
-                               f"({type(exc).__name__}: {' '.join(str(exc).split())[:200]})") from None
+        raise CorruptFileError(
+            f"{cfg_path} and {wpath.name} do not make a model: their state does not match "
+            f"({type(exc).__name__}: {' '.join(str(exc).split())[:200]})"
+        ) from None
     return model
 
 
@@ -204,16 +221,18 @@ def _read_weights(wpath: Path) -> dict:
         raise CorruptFileError(f"{wpath}: the weights file is empty (0 bytes)")
     try:
         if wpath.suffix == ".pt":
-            with warnings.catch_warnings():     # torch warns about foreign pickle protocols: the error says it
+            with warnings.catch_warnings():  # torch warns about foreign pickle protocols: the error says it
                 warnings.simplefilter("ignore")
                 arrays = torch.load(wpath, map_location="cpu", weights_only=True)
         else:
             with np.load(wpath, allow_pickle=False) as z:
                 arrays = {k: z[k] for k in z.files}
     except Exception as exc:  # noqa: BLE001 - torch's message suggests weights_only=False: never repeat it
-        raise CorruptFileError(f"{wpath}: not a readable {'torch' if wpath.suffix == '.pt' else 'numpy'} weights "
-                               f"file ({size} bytes, {type(exc).__name__}); it may be truncated, corrupted or "
-                               "hold pickled code, which is never loaded; retrain or restore the model") from None
+        raise CorruptFileError(
+            f"{wpath}: not a readable {'torch' if wpath.suffix == '.pt' else 'numpy'} weights "
+            f"file ({size} bytes, {type(exc).__name__}); it may be truncated, corrupted or "
+            "hold pickled code, which is never loaded; retrain or restore the model"
+        ) from None
     if not isinstance(arrays, dict):
         raise CorruptFileError(f"{wpath}: the weights file holds a {type(arrays).__name__}, not named arrays")
     return arrays

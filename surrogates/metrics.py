@@ -34,9 +34,13 @@ def error_summary(y_true: np.ndarray, y_pred: np.ndarray) -> dict:
     if len(y) == 0:
         return {"n": 0}
     rel = relative_error(y, p)
-    out = {"n": int(len(y)), "median_rel_error": float(np.median(rel)),
-           "p95_rel_error": float(np.percentile(rel, 95)), "max_rel_error": float(np.max(rel)),
-           "r2": r2_score(y, p)}
+    out = {
+        "n": int(len(y)),
+        "median_rel_error": float(np.median(rel)),
+        "p95_rel_error": float(np.percentile(rel, 95)),
+        "max_rel_error": float(np.max(rel)),
+        "r2": r2_score(y, p),
+    }
     if np.all(y > 0) and np.all(p > 0):
         out["r2_log10"] = r2_score(np.log10(y), np.log10(p))
     return out
@@ -66,8 +70,13 @@ def peak_errors(frequencies: np.ndarray, true_spectra: np.ndarray, pred_spectra:
     it, ip = dominant_peak_index(t), dominant_peak_index(p)
     rows = np.arange(len(t))
     at, ap = t[rows, it], p[rows, ip]
-    return {"same_bin": it == ip, "freq_error_hz": np.abs(f[ip] - f[it]), "amp_rel_error": np.abs(ap - at) / at,
-            "true_peak_hz": f[it], "pred_peak_hz": f[ip]}
+    return {
+        "same_bin": it == ip,
+        "freq_error_hz": np.abs(f[ip] - f[it]),
+        "amp_rel_error": np.abs(ap - at) / at,
+        "true_peak_hz": f[it],
+        "pred_peak_hz": f[ip],
+    }
 
 
 def log_spectral_distance(true_spectra: np.ndarray, pred_spectra: np.ndarray, floor_db: float = -60.0) -> np.ndarray:
@@ -89,5 +98,9 @@ def distribution(x: np.ndarray) -> dict:
     x = np.asarray(x, dtype=np.float64)
     if len(x) == 0:
         return {"n": 0}
-    return {"n": int(len(x)), "median": float(np.median(x)), "p95": float(np.percentile(x, 95)),
-            "max": float(np.max(x))}
+    return {
+        "n": int(len(x)),
+        "median": float(np.median(x)),
+        "p95": float(np.percentile(x, 95)),
+        "max": float(np.max(x)),
+    }

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import torch
 from torch import nn
@@ -11,7 +11,7 @@ ACTIVATIONS = {"silu": nn.SiLU, "gelu": nn.GELU, "tanh": nn.Tanh, "relu": nn.ReL
 
 
 def resolve_device(name: str = "auto") -> torch.device:
-    """"auto" picks CUDA, then Apple MPS, then the CPU; any torch device string is accepted."""
+    """ "auto" picks CUDA, then Apple MPS, then the CPU; any torch device string is accepted."""
     if name == "auto":
         if torch.cuda.is_available():
             return torch.device("cuda")
@@ -49,8 +49,9 @@ class HeadsNet(nn.Module):
 
     def __init__(self, n_in: int, heads: Mapping[str, tuple[Sequence[int], int]], activation: str = "silu"):
         super().__init__()
-        self.heads = nn.ModuleDict({name: MLP(n_in, hidden, n_out, activation)
-                                    for name, (hidden, n_out) in heads.items()})
+        self.heads = nn.ModuleDict(
+            {name: MLP(n_in, hidden, n_out, activation) for name, (hidden, n_out) in heads.items()}
+        )
 
     def forward(self, x: torch.Tensor, only: tuple[str, ...] | None = None) -> dict[str, torch.Tensor]:
         """{head: (n, k_head)} for every head, or for the heads named in ``only``."""

@@ -14,14 +14,15 @@ What the lines do not explain (broadband content, sub-harmonics of a chaotic res
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
 from .data import BASE_FREQUENCY_COLUMN, SPEED_COLUMN, SurrogateData
 
-_RATIO_TOL = 1e-9   # relative spread of f_b / f_shaft accepted as "f_b is proportional to speed"
+_RATIO_TOL = 1e-9  # relative spread of f_b / f_shaft accepted as "f_b is proportional to speed"
 
 
 def hann_kernel(x: np.ndarray) -> np.ndarray:
@@ -53,8 +54,9 @@ class HarmonicBasis:
             raise ValueError(f"need n_bins >= 2 and n_harmonics >= 1, got {self.n_bins}, {self.n_harmonics}")
 
     @classmethod
-    def for_axis(cls, frequencies: np.ndarray, min_base_frequency: float, max_harmonics: int = 64,
-                 **kw) -> "HarmonicBasis":
+    def for_axis(
+        cls, frequencies: np.ndarray, min_base_frequency: float, max_harmonics: int = 64, **kw
+    ) -> "HarmonicBasis":
         """The basis covering the axis ``frequencies`` (M,) [Hz], uniform from 0, down to ``min_base_frequency``."""
         f = np.asarray(frequencies, dtype=np.float64)
         if f.ndim != 1 or len(f) < 2:
@@ -72,13 +74,23 @@ class HarmonicBasis:
         return np.arange(self.n_bins) * self.df
 
     def to_dict(self) -> dict:
-        return {"df": self.df, "n_bins": self.n_bins, "n_harmonics": self.n_harmonics,
-                "fit_half_width": self.fit_half_width, "kernel_half_width": self.kernel_half_width}
+        return {
+            "df": self.df,
+            "n_bins": self.n_bins,
+            "n_harmonics": self.n_harmonics,
+            "fit_half_width": self.fit_half_width,
+            "kernel_half_width": self.kernel_half_width,
+        }
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "HarmonicBasis":
-        return cls(float(d["df"]), int(d["n_bins"]), int(d["n_harmonics"]), int(d["fit_half_width"]),
-                   int(d["kernel_half_width"]))
+        return cls(
+            float(d["df"]),
+            int(d["n_bins"]),
+            int(d["n_harmonics"]),
+            int(d["fit_half_width"]),
+            int(d["kernel_half_width"]),
+        )
 
     def harmonic_frequencies(self, f_base: np.ndarray) -> np.ndarray:
         """(n, K) [Hz] line frequencies k f_b."""
@@ -91,11 +103,11 @@ class HarmonicBasis:
 
     def _window(self, f_base: np.ndarray, half: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Bins (n, K, W) around each line, the kernel there, and which of them lie on the axis."""
-        pos = self.harmonic_frequencies(f_base) / self.df                     # (n, K) line position [bins]
+        pos = self.harmonic_frequencies(f_base) / self.df  # (n, K) line position [bins]
         centre = np.rint(pos)
-        delta = pos - centre                                                   # in [-1/2, 1/2]
+        delta = pos - centre  # in [-1/2, 1/2]
         offsets = np.arange(-half, half + 1, dtype=np.float64)
-        j = centre[..., None] + offsets                                        # (n, K, W)
+        j = centre[..., None] + offsets  # (n, K, W)
         inside = (j >= 0) & (j <= self.n_bins - 1)
         # h(x) = |sin(pi x)| / |pi x (1 - x^2)| with x = m - delta and |sin(pi (m - delta))| = |sin(pi delta)|:
         # one sine per line instead of one per bin; the removable points use the exact kernel.
@@ -157,9 +169,11 @@ class BaseFrequency:
                 raise ValueError("spectral targets need a shaft speed > 0 r/min in every case")
             r = fb / shaft
             if np.ptp(r) > _RATIO_TOL * np.mean(r):
-                raise ValueError("f_bpfo is not proportional to speed in this dataset (a bearing geometry "
-                                 "parameter is swept?); the order-domain spectra need a fixed BPFO order. "
-                                 "Train with spectra=False")
+                raise ValueError(
+                    "f_bpfo is not proportional to speed in this dataset (a bearing geometry "
+                    "parameter is swept?); the order-domain spectra need a fixed BPFO order. "
+                    "Train with spectra=False"
+                )
             return cls(ratio=float(np.mean(r)))
         if np.ptp(fb) > _RATIO_TOL * np.mean(fb):
             raise ValueError("f_bpfo varies although speed is not an input; cannot place the spectral lines")

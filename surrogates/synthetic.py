@@ -30,8 +30,11 @@ def truth(speed_rpm: np.ndarray, force_z: np.ndarray, friction: np.ndarray) -> d
     s = 2 * (np.asarray(speed_rpm) - 1000.0) / 3000.0 - 1
     z = 2 * np.asarray(force_z) / 100.0 - 1
     rms = np.exp(-3 + 1.5 * s + 0.8 * s * s - 2 * z) * np.where(np.asarray(friction) == "skf", 1.1, 1.0)
-    return {"rms_theta_x_ddot": rms, "ptp_theta_x_ddot": 2.9 * rms * (1 + 0.1 * z),
-            "f_bpfo": BPFO_ORDER * np.asarray(speed_rpm) / 60.0}
+    return {
+        "rms_theta_x_ddot": rms,
+        "ptp_theta_x_ddot": 2.9 * rms * (1 + 0.1 * z),
+        "f_bpfo": BPFO_ORDER * np.asarray(speed_rpm) / 60.0,
+    }
 
 
 def line_amplitudes(speed_rpm: np.ndarray, rms: np.ndarray, n_lines: int) -> np.ndarray:
@@ -52,12 +55,23 @@ def synthetic_dataset(n: int = 200, seed: int = 0, df: float = 10.0, f_max: floa
     basis = HarmonicBasis.for_axis(freqs, BPFO_ORDER * RANGES["operating.speed_rpm"][0] / 60.0)
     amps = line_amplitudes(speed, cols["rms_theta_x_ddot"], basis.n_harmonics)
     spectra = basis.decode(amps, cols["f_bpfo"]).astype(np.float32)
-    frame = pd.DataFrame({"case_id": [f"syn{i:05d}" for i in range(n)], "friction_model": friction,
-                          "status": "ok", "operating.speed_rpm": speed, "operating.force_z": fz, **cols})
+    frame = pd.DataFrame(
+        {
+            "case_id": [f"syn{i:05d}" for i in range(n)],
+            "friction_model": friction,
+            "status": "ok",
+            "operating.speed_rpm": speed,
+            "operating.force_z": fz,
+            **cols,
+        }
+    )
     frame["peak_freq_theta_x_ddot"] = freqs[np.argmax(spectra[:, 1:], axis=1) + 1]
     frame["unloaded_fraction_left"] = 0.0
     frame["unloaded_fraction_right"] = 0.0
-    meta = {"inputs": list(RANGES), "parameter_ranges": {k: list(v) for k, v in RANGES.items()},
-            "friction_models": list(MODELS),
-            "units": {"rms_theta_x_ddot": "rad/s^2", "ptp_theta_x_ddot": "rad/s^2", "f_bpfo": "Hz"}}
+    meta = {
+        "inputs": list(RANGES),
+        "parameter_ranges": {k: list(v) for k, v in RANGES.items()},
+        "friction_models": list(MODELS),
+        "units": {"rms_theta_x_ddot": "rad/s^2", "ptp_theta_x_ddot": "rad/s^2", "f_bpfo": "Hz"},
+    }
     return from_arrays(frame, {"theta_x_ddot": spectra}, freqs, meta)

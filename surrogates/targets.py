@@ -7,8 +7,9 @@ with the training mean and standard deviation. Targets that are not strictly pos
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -37,8 +38,10 @@ def log_targets(frame: pd.DataFrame, names: Sequence[str]) -> np.ndarray:
     bad = ~(np.isfinite(y) & (y > 0))
     if bad.any():
         c = int(np.flatnonzero(bad.any(axis=0))[0])
-        raise ValueError(f"target {names[c]!r} has {int(bad[:, c].sum())} value(s) that are not finite and > 0; "
-                         "targets are learned in log space")
+        raise ValueError(
+            f"target {names[c]!r} has {int(bad[:, c].sum())} value(s) that are not finite and > 0; "
+            "targets are learned in log space"
+        )
     return np.log(y)
 
 
@@ -96,15 +99,18 @@ class SpectralTargets:
             raise ValueError("one reference (or None) per spectral channel")
 
     @classmethod
-    def build(cls, data: SurrogateData, channels: Sequence[str] | None, max_harmonics: int,
-              scalar_targets: Sequence[str] = ()) -> "SpectralTargets":
+    def build(
+        cls, data: SurrogateData, channels: Sequence[str] | None, max_harmonics: int, scalar_targets: Sequence[str] = ()
+    ) -> "SpectralTargets":
         """Channels (default θ̈_x, θ̈_y where present); each is referred to its ``rms_<channel>``
         when that is among ``scalar_targets``."""
         if channels is None:
             channels = [c for c in DEFAULT_SPECTRAL_CHANNELS if c in data.spectra]
             if not channels:
-                raise ValueError(f"the dataset has none of the spectra {list(DEFAULT_SPECTRAL_CHANNELS)} "
-                                 f"(has {sorted(data.spectra)}); pass spectra=False")
+                raise ValueError(
+                    f"the dataset has none of the spectra {list(DEFAULT_SPECTRAL_CHANNELS)} "
+                    f"(has {sorted(data.spectra)}); pass spectra=False"
+                )
         missing = [c for c in channels if c not in data.spectra]
         if missing:
             raise ValueError(f"spectral channel(s) {missing} not in the dataset (has {sorted(data.spectra)})")
@@ -136,20 +142,30 @@ class SpectralTargets:
         names = list(scalar_names)
         for c, ref in enumerate(self.reference):
             if ref:
-                out[:, c * k:(c + 1) * k] += scalar_log[:, [names.index(ref)]]
+                out[:, c * k : (c + 1) * k] += scalar_log[:, [names.index(ref)]]
         return out
 
     def decode(self, log_amps: np.ndarray, f_base: np.ndarray) -> np.ndarray:
         """Spectra (n, C, M) on the dataset axis from log amplitudes (n, C·K)."""
         k = self.basis.n_harmonics
-        return np.stack([self.basis.decode(np.exp(log_amps[:, c * k:(c + 1) * k]), f_base)
-                         for c in range(len(self.channels))], axis=1)
+        return np.stack(
+            [self.basis.decode(np.exp(log_amps[:, c * k : (c + 1) * k]), f_base) for c in range(len(self.channels))],
+            axis=1,
+        )
 
     def to_dict(self) -> dict:
-        return {"channels": list(self.channels), "basis": self.basis.to_dict(), "base": self.base.to_dict(),
-                "reference": list(self.reference)}
+        return {
+            "channels": list(self.channels),
+            "basis": self.basis.to_dict(),
+            "base": self.base.to_dict(),
+            "reference": list(self.reference),
+        }
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "SpectralTargets":
-        return cls(tuple(d["channels"]), HarmonicBasis.from_dict(d["basis"]), BaseFrequency.from_dict(d["base"]),
-                   tuple(d.get("reference", ())))
+        return cls(
+            tuple(d["channels"]),
+            HarmonicBasis.from_dict(d["basis"]),
+            BaseFrequency.from_dict(d["base"]),
+            tuple(d.get("reference", ())),
+        )

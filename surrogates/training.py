@@ -27,12 +27,13 @@ import torch
 from .nn import HeadsNet, resolve_device
 
 SCHEDULES = ("plateau", "cosine")
-LBFGS_CHUNK = 20        # L-BFGS iterations between validation checks
-LBFGS_HISTORY = 50      # curvature pairs L-BFGS keeps
+LBFGS_CHUNK = 20  # L-BFGS iterations between validation checks
+LBFGS_HISTORY = 50  # curvature pairs L-BFGS keeps
 
 
 def _check(name, value, lo, hi, integer=False, lo_open=False):
     from .models.base import check_range
+
     check_range("TrainConfig", name, value, lo, hi, integer=integer, lo_open=lo_open)
 
 
@@ -45,16 +46,16 @@ class TrainConfig:
     learning_rate: float = 3e-3
     weight_decay: float = 1e-6
     schedule: str = "plateau"
-    lr_patience: int = 40          # plateau: epochs without improvement before the rate is halved
+    lr_patience: int = 40  # plateau: epochs without improvement before the rate is halved
     lr_factor: float = 0.5
     min_learning_rate: float = 1e-5
-    patience: int = 200            # early stopping: epochs without improvement of any head
-    lbfgs_iterations: int = 0      # full-batch L-BFGS iterations per head after the AdamW phase (0: none)
-    lbfgs_patience: int = 200      # L-BFGS iterations without a better validation loss before it stops
+    patience: int = 200  # early stopping: epochs without improvement of any head
+    lbfgs_iterations: int = 0  # full-batch L-BFGS iterations per head after the AdamW phase (0: none)
+    lbfgs_patience: int = 200  # L-BFGS iterations without a better validation loss before it stops
     val_fraction: float = 0.15
     seed: int = 0
     device: str = "auto"
-    num_threads: int = 1           # CPU threads of torch while training (0: leave torch's setting)
+    num_threads: int = 1  # CPU threads of torch while training (0: leave torch's setting)
     progress: bool = True
     description: str = "train"
 
@@ -94,13 +95,19 @@ class TrainResult:
     best_epoch: dict
     best_val_loss: dict
     epochs_run: int
-    stopped_early: bool      # every head stopped by its patience before max_epochs
+    stopped_early: bool  # every head stopped by its patience before max_epochs
     device: str
-    lbfgs_iterations: dict = field(default_factory=dict)   # per head: L-BFGS iterations run, and the best one
+    lbfgs_iterations: dict = field(default_factory=dict)  # per head: L-BFGS iterations run, and the best one
 
     def to_dict(self) -> dict:
-        return {"best_epoch": self.best_epoch, "best_val_loss": self.best_val_loss, "epochs_run": self.epochs_run,
-                "stopped_early": self.stopped_early, "device": self.device, "lbfgs_iterations": self.lbfgs_iterations}
+        return {
+            "best_epoch": self.best_epoch,
+            "best_val_loss": self.best_val_loss,
+            "epochs_run": self.epochs_run,
+            "stopped_early": self.stopped_early,
+            "device": self.device,
+            "lbfgs_iterations": self.lbfgs_iterations,
+        }
 
 
 def split_indices(n: int, val_fraction: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -149,8 +156,7 @@ def _masked_mse(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor | N
 
 
 def _loss(out, tgt, msk, heads, idx) -> torch.Tensor:
-    return sum(heads[h].weight * _masked_mse(out[h], tgt[h][idx], None if msk[h] is None else msk[h][idx])
-               for h in out)
+    return sum(heads[h].weight * _masked_mse(out[h], tgt[h][idx], None if msk[h] is None else msk[h][idx]) for h in out)
 
 
 def _train_epoch(net, opts, x, tgt, msk, heads, perm, batch, active) -> float:
@@ -158,7 +164,7 @@ def _train_epoch(net, opts, x, tgt, msk, heads, perm, batch, active) -> float:
     net.train()
     total = 0.0
     for start in range(0, len(perm), batch):
-        idx = perm[start:start + batch]
+        idx = perm[start : start + batch]
         loss = _loss(net(x[idx], active), tgt, msk, heads, idx)
         for h in active:
             opts[h].zero_grad(set_to_none=True)
@@ -179,8 +185,9 @@ def _validate(net, x, tgt, msk, heads, va) -> dict[str, float]:
 
 def _scheduler(opt, config: TrainConfig):
     if config.schedule == "plateau":
-        return torch.optim.lr_scheduler.ReduceLROnPlateau(opt, factor=config.lr_factor, patience=config.lr_patience,
-                                                          min_lr=config.min_learning_rate)
+        return torch.optim.lr_scheduler.ReduceLROnPlateau(
+            opt, factor=config.lr_factor, patience=config.lr_patience, min_lr=config.min_learning_rate
+        )
     return torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=config.max_epochs, eta_min=config.min_learning_rate)
 
 
@@ -190,8 +197,15 @@ def _refine(net, x, tgt, msk, heads, tr, va, config: TrainConfig, best: dict, ep
     rows, done = [], {}
     for h in heads:
         m = msk[h]
-        sub = _refine_head(net.heads[h], h, (x[tr], tgt[h][tr], None if m is None else m[tr]),
-                           (x[va], tgt[h][va], None if m is None else m[va]), config, best[h], epoch)
+        sub = _refine_head(
+            net.heads[h],
+            h,
+            (x[tr], tgt[h][tr], None if m is None else m[tr]),
+            (x[va], tgt[h][va], None if m is None else m[va]),
+            config,
+            best[h],
+            epoch,
+        )
         rows += sub["rows"]
         best[h] = sub["best"]
         done[h] = [sub["iterations"], sub["best_iteration"]]
@@ -203,8 +217,9 @@ def _refine_head(head, name: str, train: tuple, val: tuple, config: TrainConfig,
     from tqdm.auto import tqdm
 
     xtr, ytr, mtr = train
-    opt = torch.optim.LBFGS(head.parameters(), lr=1.0, max_iter=LBFGS_CHUNK, history_size=LBFGS_HISTORY,
-                            line_search_fn="strong_wolfe")
+    opt = torch.optim.LBFGS(
+        head.parameters(), lr=1.0, max_iter=LBFGS_CHUNK, history_size=LBFGS_HISTORY, line_search_fn="strong_wolfe"
+    )
 
     def closure():
         opt.zero_grad(set_to_none=True)
@@ -214,23 +229,29 @@ def _refine_head(head, name: str, train: tuple, val: tuple, config: TrainConfig,
 
     best_state = copy.deepcopy(head.state_dict())
     rows, best_it, it = [], 0, 0
-    bar = tqdm(total=config.lbfgs_iterations, desc=f"{config.description} L-BFGS {name}",
-               disable=not config.progress, leave=False, dynamic_ncols=True)
+    bar = tqdm(
+        total=config.lbfgs_iterations,
+        desc=f"{config.description} L-BFGS {name}",
+        disable=not config.progress,
+        leave=False,
+        dynamic_ncols=True,
+    )
     try:
         while it < config.lbfgs_iterations and it - best_it < config.lbfgs_patience:
             head.train()
             opt.param_groups[0]["max_iter"] = min(LBFGS_CHUNK, config.lbfgs_iterations - it)
             loss = float(opt.step(closure).detach())
             n_iter = int(opt.state[opt._params[0]].get("n_iter", 0))
-            if n_iter <= it:                  # converged: L-BFGS made no further iteration
+            if n_iter <= it:  # converged: L-BFGS made no further iteration
                 break
             bar.update(n_iter - it)
             it = n_iter
             head.eval()
             with torch.no_grad():
                 v = float(_masked_mse(head(val[0]), val[1], val[2]))
-            rows.append({"epoch": epoch + it, "lbfgs_iteration": it, f"lbfgs_train_loss_{name}": loss,
-                         f"val_loss_{name}": v})
+            rows.append(
+                {"epoch": epoch + it, "lbfgs_iteration": it, f"lbfgs_train_loss_{name}": loss, f"val_loss_{name}": v}
+            )
             if v < best:
                 best, best_it = v, it
                 best_state = copy.deepcopy(head.state_dict())
@@ -241,8 +262,7 @@ def _refine_head(head, name: str, train: tuple, val: tuple, config: TrainConfig,
     return {"rows": rows, "best": best, "iterations": it, "best_iteration": best_it}
 
 
-def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head], config: TrainConfig
-                  ) -> TrainResult:
+def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head], config: TrainConfig) -> TrainResult:
     """Fit the ``heads`` of ``net`` (built under :func:`seeded`); returns with each head's best weights.
 
     ``features`` (n, d); every head's target (n, k_head). The heads share no weights, so each has its
@@ -258,12 +278,16 @@ def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head]
     tr, va = split_indices(n, config.val_fraction, config.seed)
     x = torch.as_tensor(features, dtype=torch.float32, device=device)
     tgt = {h: torch.as_tensor(v.target, dtype=torch.float32, device=device) for h, v in heads.items()}
-    msk = {h: None if v.mask is None else torch.as_tensor(v.mask, dtype=torch.float32, device=device)
-           for h, v in heads.items()}
+    msk = {
+        h: None if v.mask is None else torch.as_tensor(v.mask, dtype=torch.float32, device=device)
+        for h, v in heads.items()
+    }
     tr_t, va_t = torch.as_tensor(tr, device=device), torch.as_tensor(va, device=device)
     net.to(device)
-    opts = {h: torch.optim.AdamW(net.heads[h].parameters(), lr=config.learning_rate, weight_decay=config.weight_decay)
-            for h in heads}
+    opts = {
+        h: torch.optim.AdamW(net.heads[h].parameters(), lr=config.learning_rate, weight_decay=config.weight_decay)
+        for h in heads
+    }
     scheds = {h: _scheduler(opts[h], config) for h in heads}
     gen = torch.Generator().manual_seed(config.seed)
     best = {h: math.inf for h in heads}
@@ -272,14 +296,38 @@ def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head]
     active = tuple(heads)
     history = []
     batch = min(config.batch_size, len(tr))
-    bar = tqdm(range(1, config.max_epochs + 1), desc=config.description, disable=not config.progress,
-               leave=False, dynamic_ncols=True)
+    bar = tqdm(
+        range(1, config.max_epochs + 1),
+        desc=config.description,
+        disable=not config.progress,
+        leave=False,
+        dynamic_ncols=True,
+    )
     epoch = 0
     lbfgs: dict = {}
     with cpu_threads(config.num_threads if device.type == "cpu" else 0):
         try:
-            _first_order(bar, net, opts, scheds, x, tgt, msk, heads, tr, tr_t, va_t, gen, config, batch, best,
-                         best_epoch, best_state, history, device)
+            _first_order(
+                bar,
+                net,
+                opts,
+                scheds,
+                x,
+                tgt,
+                msk,
+                heads,
+                tr,
+                tr_t,
+                va_t,
+                gen,
+                config,
+                batch,
+                best,
+                best_epoch,
+                best_state,
+                history,
+                device,
+            )
             epoch = len(history)
             active = tuple(h for h in heads if epoch - best_epoch[h] < config.patience)
             if config.lbfgs_iterations:
@@ -288,12 +336,30 @@ def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head]
         finally:
             net.to("cpu").eval()
     stopped = not active
-    return TrainResult(history, best_epoch, {h: float(v) for h, v in best.items()}, epoch, stopped, str(device),
-                       lbfgs)
+    return TrainResult(history, best_epoch, {h: float(v) for h, v in best.items()}, epoch, stopped, str(device), lbfgs)
 
 
-def _first_order(bar, net, opts, scheds, x, tgt, msk, heads, tr, tr_t, va_t, gen, config, batch, best, best_epoch,
-                 best_state, history, device) -> None:
+def _first_order(
+    bar,
+    net,
+    opts,
+    scheds,
+    x,
+    tgt,
+    msk,
+    heads,
+    tr,
+    tr_t,
+    va_t,
+    gen,
+    config,
+    batch,
+    best,
+    best_epoch,
+    best_state,
+    history,
+    device,
+) -> None:
     """The AdamW phase: epochs until every head ran out of patience (or max_epochs); each head ends on
     the weights of its best epoch, also when interrupted."""
     active = tuple(heads)
@@ -311,12 +377,19 @@ def _first_order(bar, net, opts, scheds, x, tgt, msk, heads, tr, tr_t, va_t, gen
                 else:
                     scheds[h].step()
             lrs = {h: opts[h].param_groups[0]["lr"] for h in heads}
-            history.append({"epoch": epoch, "train_loss": train_loss, "lr": lrs[next(iter(heads))],
-                            **{f"lr_{h}": v for h, v in lrs.items()},
-                            **{f"val_loss_{h}": v for h, v in val.items()}})
+            history.append(
+                {
+                    "epoch": epoch,
+                    "train_loss": train_loss,
+                    "lr": lrs[next(iter(heads))],
+                    **{f"lr_{h}": v for h, v in lrs.items()},
+                    **{f"val_loss_{h}": v for h, v in val.items()},
+                }
+            )
             val_total = sum(heads[h].weight * val[h] for h in heads)
-            bar.set_postfix(train=f"{train_loss:.2e}", val=f"{val_total:.2e}",
-                            lr=f"{min(lrs.values()):.1e}", refresh=False)
+            bar.set_postfix(
+                train=f"{train_loss:.2e}", val=f"{val_total:.2e}", lr=f"{min(lrs.values()):.1e}", refresh=False
+            )
             active = tuple(h for h in active if epoch - best_epoch[h] < config.patience)
             if not active:
                 break

@@ -20,7 +20,7 @@ from pathlib import Path
 
 GOLDEN_PATH = Path(__file__).with_name("golden.json")
 REGENERATE = "python -m tests.golden --write"
-RTOL = 1e-6          # relative change that counts as a changed number (rounding-level changes pass)
+RTOL = 1e-6  # relative change that counts as a changed number (rounding-level changes pass)
 # The torque's std and ripple of a model whose torque barely varies are rounding noise of its mean:
 # compared to within this fraction of the same bearing's mean torque instead.
 NOISE_FLOOR = 1e-9
@@ -31,11 +31,15 @@ SETTINGS = {"dt": 5e-5, "t_end": 0.05, "t_settle": 0.01}
 # With 50 N axial the vibration from the equilibrium start is ~1e-7 rad/s^2, set by the equilibrium
 # solver's residual, and a 1e-13 change of the load moves it by 1e-5: not a reproducible number.
 OPERATING = {"speed_rpm": 3000.0, "force_x": 50.0, "force_y": 50.0, "force_z": 0.0}
-EXTRA_CASES = (   # (name, operating overrides, model, sharing, settings overrides)
-    ("palmgren-load-1000rpm-axial-against-preload", {"speed_rpm": 1000.0, "force_z": -10.0}, "palmgren", "load",
-     {}),
-    ("skf-load-4000rpm-paper-start", {"speed_rpm": 4000.0, "force_x": 80.0, "force_z": 50.0}, "skf", "load",
-     {"initial": "paper"}),
+EXTRA_CASES = (  # (name, operating overrides, model, sharing, settings overrides)
+    ("palmgren-load-1000rpm-axial-against-preload", {"speed_rpm": 1000.0, "force_z": -10.0}, "palmgren", "load", {}),
+    (
+        "skf-load-4000rpm-paper-start",
+        {"speed_rpm": 4000.0, "force_x": 80.0, "force_z": 50.0},
+        "skf",
+        "load",
+        {"initial": "paper"},
+    ),
 )
 
 
@@ -55,9 +59,14 @@ def compute() -> dict[str, dict[str, float]]:
     from solver import FrictionSpec, OperatingPoint, SimulationSettings, liu2021, simulate
 
     system = liu2021()
-    return {name: dict(simulate(system, OperatingPoint(**op), FrictionSpec(model, sharing=sharing),
-                                SimulationSettings(**st)).scalars)
-            for name, op, model, sharing, st in cases()}
+    return {
+        name: dict(
+            simulate(
+                system, OperatingPoint(**op), FrictionSpec(model, sharing=sharing), SimulationSettings(**st)
+            ).scalars
+        )
+        for name, op, model, sharing, st in cases()
+    }
 
 
 def load(path: Path = GOLDEN_PATH) -> dict:
@@ -93,11 +102,17 @@ def write(path: Path = GOLDEN_PATH, force: bool = False) -> str:
         old = load(path)
         diff = differences(old["cases"], current)
         if diff and old["solver_version"] == SOLVER_VERSION:
-            raise SystemExit(f"{len(diff)} golden numbers changed but SOLVER_VERSION is still {SOLVER_VERSION}: "
-                             f"bump it in solver/api.py first (or --force). First changes:\n  "
-                             + "\n  ".join(diff[:10]))
-    payload = {"solver_version": SOLVER_VERSION, "regenerate": REGENERATE, "settings": SETTINGS,
-               "rtol": RTOL, "cases": current}
+            raise SystemExit(
+                f"{len(diff)} golden numbers changed but SOLVER_VERSION is still {SOLVER_VERSION}: "
+                f"bump it in solver/api.py first (or --force). First changes:\n  " + "\n  ".join(diff[:10])
+            )
+    payload = {
+        "solver_version": SOLVER_VERSION,
+        "regenerate": REGENERATE,
+        "settings": SETTINGS,
+        "rtol": RTOL,
+        "cases": current,
+    }
     path.write_text(json.dumps(payload, indent=1, sort_keys=True) + "\n")
     return f"wrote {len(current)} golden cases for SOLVER_VERSION {SOLVER_VERSION} to {path}"
 
@@ -114,8 +129,9 @@ def main(argv: list[str] | None = None) -> int:
 
     old = load()
     diff = differences(old["cases"], compute())
-    print(f"golden.json: SOLVER_VERSION {old['solver_version']} (current {SOLVER_VERSION}); "
-          f"{len(diff)} changed numbers")
+    print(
+        f"golden.json: SOLVER_VERSION {old['solver_version']} (current {SOLVER_VERSION}); {len(diff)} changed numbers"
+    )
     print("\n".join(diff[:50]))
     return 1 if diff else 0
 

@@ -59,6 +59,7 @@ class Kill(BaseException):
 @pytest.fixture()
 def tiny(tmp_path):
     from pipelines.config import load_config
+
     (tmp_path / "sweep.toml").write_text(SWEEP)
     (tmp_path / "c.toml").write_text(CONFIG)
     return load_config(tmp_path / "c.toml"), tmp_path
@@ -69,15 +70,23 @@ def make_loop(cfg, root, **overrides):
 
     from pipelines.adaptive_loop import AdaptiveLoop
     from pipelines.stages.adaptive import uncertain_model
+
     a = replace(cfg.adaptive, **overrides)
-    return AdaptiveLoop(a, cfg.train_sweep(), uncertain_model(cfg), cfg.evaluation.targets, root,
-                        gen_kwargs={"workers": 0, "progress": False})
+    return AdaptiveLoop(
+        a,
+        cfg.train_sweep(),
+        uncertain_model(cfg),
+        cfg.evaluation.targets,
+        root,
+        gen_kwargs={"workers": 0, "progress": False},
+    )
 
 
 @pytest.fixture()
 def solver_calls(monkeypatch):
     """Counts the cases the solver simulates (the worker's batched call, in this process)."""
     import rbs_data.worker as worker
+
     calls = {"n": 0, "kill_after": None}
     real = worker.solver.simulate_batch
 
@@ -98,6 +107,7 @@ def test_unknown_acquisition_lists_the_known_ones():
 
 def test_config_refuses_an_unknown_acquisition_and_a_model_without_uncertainty(tiny):
     from pipelines.config import ConfigError, PipelineConfig
+
     cfg, _ = tiny
     d = cfg.to_dict()
     d["adaptive"]["acquisition"] = "ucb"
@@ -128,8 +138,8 @@ def test_batch_points_are_kept_apart_more_than_the_best_scores_alone():
 
     chosen = select_batch(scores, pts, k, pool_factor=8)
     assert len(set(chosen.tolist())) == k and chosen[0] == int(np.argmax(scores))
-    pool = np.argsort(-scores)[:8 * k]
-    assert set(chosen.tolist()) <= set(pool.tolist())              # only high-acquisition candidates
+    pool = np.argsort(-scores)[: 8 * k]
+    assert set(chosen.tolist()) <= set(pool.tolist())  # only high-acquisition candidates
     topk = np.argsort(-scores)[:k]
     randoms = [min_pair(rng.choice(len(pts), k, replace=False)) for _ in range(50)]
     assert min_pair(chosen) > 0
@@ -141,6 +151,7 @@ def test_batch_points_are_kept_apart_more_than_the_best_scores_alone():
 
 def test_input_scaler_maps_the_box_to_the_unit_cube_and_models_one_hot():
     import pandas as pd
+
     sc = InputScaler({"a": (0.0, 10.0), "b": (1.0, 100.0)}, ["none", "skf"], log=["b"])
     x = sc.transform(pd.DataFrame({"a": [0.0, 10.0], "b": [1.0, 100.0], "friction_model": ["none", "skf"]}))
     np.testing.assert_allclose(x, [[0, 0, 1, 0], [1, 1, 0, 1]])
@@ -148,6 +159,7 @@ def test_input_scaler_maps_the_box_to_the_unit_cube_and_models_one_hot():
 
 def _all_ids(root):
     import rbs_data
+
     ids = []
     for d in sorted(root.glob("round-*")) + [root / "holdout"]:
         if (d / "manifest.json").exists() or any(d.glob("**/*.parquet")):
@@ -159,6 +171,7 @@ def test_a_round_resumes_after_an_interruption_without_computing_a_case_twice(ti
     """Killed between rounds (after round 1's record) and then inside round 2's generation: the reruns
     finish with the cases of an uninterrupted run, each simulated once."""
     from pipelines import adaptive_loop
+
     cfg, tmp = tiny
     root = tmp / "adaptive"
     loop = make_loop(cfg, root)
@@ -166,13 +179,14 @@ def test_a_round_resumes_after_an_interruption_without_computing_a_case_twice(ti
     def kill_after_round_1(rec):
         if rec.round == 1:
             raise Kill()
+
     loop.on_round = kill_after_round_1
     with pytest.raises(Kill):
         loop.run()
     first = solver_calls["n"]
-    assert first == 4 + 4 + 2                                     # holdout, initial, round 1
-    assert (root / "round-002" / "points.json").is_file()          # round 2 was planned before the kill
-    solver_calls["kill_after"] = first        # round 2's first solver call dies (its dataset opened, batch read)
+    assert first == 4 + 4 + 2  # holdout, initial, round 1
+    assert (root / "round-002" / "points.json").is_file()  # round 2 was planned before the kill
+    solver_calls["kill_after"] = first  # round 2's first solver call dies (its dataset opened, batch read)
     with pytest.raises(Kill):
         make_loop(cfg, root).run()
     fits = []
@@ -181,10 +195,10 @@ def test_a_round_resumes_after_an_interruption_without_computing_a_case_twice(ti
     solver_calls["kill_after"] = None
     out = make_loop(cfg, root).run()
     ids = _all_ids(root)
-    assert solver_calls["n"] == len(ids) == len(set(ids)) == 4 + 8   # every case once
+    assert solver_calls["n"] == len(ids) == len(set(ids)) == 4 + 8  # every case once
     assert [r.n_cases for r in out.records] == [4, 6, 8] and out.records[-1].stop.startswith("max_cases")
-    assert len(fits) == 1                                          # rounds 0 and 1 were not retrained
-    again = make_loop(cfg, root).run()                             # a finished loop: no solver run, no fit
+    assert len(fits) == 1  # rounds 0 and 1 were not retrained
+    again = make_loop(cfg, root).run()  # a finished loop: no solver run, no fit
     assert solver_calls["n"] == 12 and len(fits) == 1 and again.trained == 0
     assert [r.to_dict() for r in again.records] == [r.to_dict() for r in out.records]
 
@@ -195,6 +209,7 @@ def test_the_loop_stops_on_its_case_and_wall_time_budgets(tiny, solver_calls):
     assert [r.n_cases for r in out.records] == [4, 6] and "max_cases (6 >= 6)" in out.records[-1].stop
     # the space-filling curve continues the initial design's Sobol sequence: its first 4 cases are round 0's
     import rbs_data
+
     ids = lambda d: set(rbs_data.read_dataset(tmp / "a" / d, spectra=False).frame["case_id"])  # noqa: E731
     assert ids("round-000") < ids("spacefill") and len(ids("spacefill")) == 6
     assert [s["n_cases"] for s in out.spacefill] == [4, 6]
@@ -205,8 +220,9 @@ def test_the_loop_stops_on_its_case_and_wall_time_budgets(tiny, solver_calls):
 
 def test_the_loop_stops_when_the_held_out_error_stops_improving(tiny):
     from pipelines.adaptive_loop import RoundRecord
+
     cfg, tmp = tiny
     loop = make_loop(cfg, tmp / "c", patience=1, min_improvement=0.1, max_cases=100)
     hist = [RoundRecord(0, 4, {"p95_rel_error": 0.5})]
-    assert loop._stop(hist, {"p95_rel_error": 0.4}, 6, 0.0) == ""          # 20 % better
-    assert "no improvement" in loop._stop(hist, {"p95_rel_error": 0.46}, 6, 0.0)   # 8 % < 10 %
+    assert loop._stop(hist, {"p95_rel_error": 0.4}, 6, 0.0) == ""  # 20 % better
+    assert "no improvement" in loop._stop(hist, {"p95_rel_error": 0.46}, 6, 0.0)  # 8 % < 10 %

@@ -19,8 +19,14 @@ def assert_same(a, b):
 def mixed_cases(system):
     """More cases than one block, friction models interleaved, speeds and loads varied."""
     models = available_models()
-    return [(system, OperatingPoint(speed_rpm=1000.0 + 250.0 * i, force_x=50.0 + 5.0 * i,
-                                    force_z=50.0 - 10.0 * (i % 3)), models[i % len(models)]) for i in range(BLOCK + 3)]
+    return [
+        (
+            system,
+            OperatingPoint(speed_rpm=1000.0 + 250.0 * i, force_x=50.0 + 5.0 * i, force_z=50.0 - 10.0 * (i % 3)),
+            models[i % len(models)],
+        )
+        for i in range(BLOCK + 3)
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -53,8 +59,11 @@ def test_a_diverging_case_fails_alone(system, short_settings):
     """A housing 3e4 times stiffer puts its mode far beyond the RK4 stability limit of dt = 5e-5 s:
     that case diverges, its batch neighbours complete with their own numbers."""
     stiff = replace_path(system, {"housing.stiffness": 1e12})
-    cases = [(system, OperatingPoint(speed_rpm=2000.0), "skf"), (stiff, OperatingPoint(speed_rpm=2000.0), "skf"),
-             (system, OperatingPoint(speed_rpm=3000.0), "palmgren")]
+    cases = [
+        (system, OperatingPoint(speed_rpm=2000.0), "skf"),
+        (stiff, OperatingPoint(speed_rpm=2000.0), "skf"),
+        (system, OperatingPoint(speed_rpm=3000.0), "palmgren"),
+    ]
     out = simulate_batch(cases, short_settings)
     assert isinstance(out[1], SimulationDiverged) and "diverged at t = " in str(out[1])
     assert_same(out[0], simulate(*cases[0], settings=short_settings))
@@ -85,6 +94,7 @@ def test_batched_start_state_is_the_static_equilibrium(system, short_settings):
     from solver.integrate import evaluate_rhs
     from solver.layout import N_DOF, masses
     from solver.static import solve_system
+
     for friction in ("none", "palmgren"):
         p, bc, y0 = build_problem(system, OperatingPoint(force_z=0.0), friction, short_settings)
         dy, _ = evaluate_rhs(0.0, y0, p)

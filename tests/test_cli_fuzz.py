@@ -45,15 +45,22 @@ t_settle = 0.05
 [parameters."operating.force_x"]
 {param}
 """
-GRID = 'low = 25.0\nhigh = 100.0\nn = 2'
+GRID = "low = 25.0\nhigh = 100.0\nn = 2"
 
 
 def sweep_text(extra="", settings="", design="", param=GRID) -> str:
     return SWEEP.format(extra=extra, settings=settings, design=design, param=param)
 
 
-def config_text(name="fuzzcfg", model_name="m", arch="hgb", registered="fuzz-model", metric="p95_rel_error",
-                sweep="fuzz.toml", extra="") -> str:
+def config_text(
+    name="fuzzcfg",
+    model_name="m",
+    arch="hgb",
+    registered="fuzz-model",
+    metric="p95_rel_error",
+    sweep="fuzz.toml",
+    extra="",
+) -> str:
     return f"""name = "{name}"
 {extra}
 [data]
@@ -75,8 +82,8 @@ enabled = false
 class Case:
     id: str
     args: tuple
-    fragment: str                   # must appear in the one stderr line
-    files: tuple = ()               # (relative path, text or bytes) written into the work dir first
+    fragment: str  # must appear in the one stderr line
+    files: tuple = ()  # (relative path, text or bytes) written into the work dir first
 
 
 # ------------------------------------------------------------------ the inputs
@@ -98,8 +105,11 @@ SOLVER = [
     Case("sim-dt-big", ("simulate", "--dt", "1e-2"), "settings.dt = 0.01 is out of range"),
     Case("sim-dt-text", ("simulate", "--dt", "small"), "Invalid value for '--dt'"),
     Case("sim-tend-neg", ("simulate", "--t-end", "-1"), "settings.t_end = -1.0 is out of range"),
-    Case("sim-tsettle", ("simulate", "--t-end", "0.1", "--t-settle", "0.5", "--preset", "fast"),
-         "settings.t_settle = 0.5 s must be below t_end"),
+    Case(
+        "sim-tsettle",
+        ("simulate", "--t-end", "0.1", "--t-settle", "0.5", "--preset", "fast"),
+        "settings.t_settle = 0.5 s must be below t_end",
+    ),
     Case("sim-initial", ("simulate", "--initial", "rest"), "settings.initial = 'rest' is not allowed"),
     Case("sim-nyquist", ("simulate", "--dt", "1e-3", "--t-end", "0.5", "--t-settle", "0.1"), "Nyquist"),
     Case("sim-steps", ("simulate", "--dt", "1e-8", "--t-end", "1000"), "steps, more than the limit 2e+07"),
@@ -112,14 +122,21 @@ SOLVER = [
     Case("sim-set-group", ("simulate", "--set", "bearing=3"), "'bearing' is a group"),
     Case("sim-set-int", ("simulate", "--set", "bearing.n_balls=2.5"), "bearing.n_balls = 2.5 must be an integer"),
     Case("sim-set-range", ("simulate", "--set", "bearing.n_balls=100"), "bearing.n_balls = 100 is out of range"),
-    Case("sim-set-neg", ("simulate", "--set", "bearing.diametral_clearance=-1"),
-         "bearing.diametral_clearance = -1 is out of range"),
+    Case(
+        "sim-set-neg",
+        ("simulate", "--set", "bearing.diametral_clearance=-1"),
+        "bearing.diametral_clearance = -1 is out of range",
+    ),
     Case("sim-set-twice", ("simulate", "--set", "rotor.mass=3", "--set", "rotor.mass=4"), "rotor.mass is given twice"),
     Case("sim-set-cross", ("simulate", "--set", "bearing.ball_diameter=0.1"), "bearing.inner_groove_radius"),
     Case("sim-option", ("simulate", "--bogus"), "No such option: --bogus"),
     Case("sim-extra-arg", ("simulate", "extra"), "unexpected extra argument"),
-    Case("sim-plot-file", ("simulate", "--preset", "fast", "--t-end", "0.1", "--t-settle", "0.05", "--plot",
-                           "afile"), "afile", files=(("afile", "x"),)),
+    Case(
+        "sim-plot-file",
+        ("simulate", "--preset", "fast", "--t-end", "0.1", "--t-settle", "0.05", "--plot", "afile"),
+        "afile",
+        files=(("afile", "x"),),
+    ),
     Case("fric-speed-inf", ("friction", "--speed", "inf"), "Invalid value for '--speed': 'inf' is not a finite"),
     Case("fric-speed-nan", ("friction", "--speed", "nan"), "Invalid value for '--speed'"),
     Case("fric-speed-neg", ("friction", "--speed", "-1"), "operating.speed_rpm = -1.0 is out of range"),
@@ -127,16 +144,22 @@ SOLVER = [
     Case("fric-radial-huge", ("friction", "--radial", "1e9"), "--radial = 1e+09 N is out of range"),
     Case("fric-axial-huge", ("friction", "--axial", "-1e7"), "--axial = -1e+07 N is out of range"),
     Case("fric-model", ("friction", "--model", "bogus"), "unknown friction model 'bogus'"),
-    Case("fric-set", ("friction", "--set", "lubricant.dynamic_viscosity=0"),
-         "lubricant.dynamic_viscosity = 0 is out of range"),
+    Case(
+        "fric-set",
+        ("friction", "--set", "lubricant.dynamic_viscosity=0"),
+        "lubricant.dynamic_viscosity = 0 is out of range",
+    ),
     Case("brg-zero", ("bearing",), "no unique equilibrium"),
     Case("brg-radial-huge", ("bearing", "--radial", "1e9"), "radial_load = 1e+09 N is out of range"),
     Case("brg-axial-huge", ("bearing", "--axial", "-1e7"), "axial_load = -1e+07 N is out of range"),
     Case("brg-moment-huge", ("bearing", "--moment", "1e9"), "moment = 1e+09 N m is out of range"),
     Case("brg-guard", ("bearing", "--radial", "1e6"), "beyond the limit 0.001 m (settings.max_displacement"),
     Case("brg-nan", ("bearing", "--radial", "nan"), "Invalid value for '--radial'"),
-    Case("brg-set", ("bearing", "--radial", "10", "--set", "material.poisson_ratio=0.5"),
-         "material.poisson_ratio = 0.5 is out of range"),
+    Case(
+        "brg-set",
+        ("bearing", "--radial", "10", "--set", "material.poisson_ratio=0.5"),
+        "material.poisson_ratio = 0.5 is out of range",
+    ),
 ]
 
 GENERATE = [
@@ -144,68 +167,193 @@ GENERATE = [
     Case("gen-unknown-name", ("generate", "paper_sped", "--out", "ds"), "shipped: default"),
     Case("gen-bad-toml", ("generate", "s.toml", "--out", "ds"), "s.toml", files=(("s.toml", "name = \n[["),)),
     Case("gen-empty-file", ("generate", "s.toml", "--out", "ds"), "s.toml", files=(("s.toml", ""),)),
-    Case("gen-n-zero", ("generate", "s.toml", "--out", "ds"), 'parameters."operating.force_x".n = 0 must be',
-         files=(("s.toml", sweep_text(param="low = 25.0\nhigh = 100.0\nn = 0")),)),
-    Case("gen-low-high", ("generate", "s.toml", "--out", "ds"), 'parameters."operating.force_x"',
-         files=(("s.toml", sweep_text(param="low = 100.0\nhigh = 25.0\nn = 2")),)),
-    Case("gen-param-range", ("generate", "s.toml", "--out", "ds"), "operating.force_x",
-         files=(("s.toml", sweep_text(param="low = 25.0\nhigh = 1e9\nn = 2")),)),
-    Case("gen-param-path", ("generate", "s.toml", "--out", "ds"), "operating.bogus",
-         files=(("s.toml", sweep_text().replace("operating.force_x", "operating.bogus")),)),
-    Case("gen-friction", ("generate", "s.toml", "--out", "ds"), "coulomb",
-         files=(("s.toml", sweep_text().replace('["none"]', '["coulomb"]')),)),
-    Case("gen-design-kind", ("generate", "s.toml", "--out", "ds"), "design.kind",
-         files=(("s.toml", sweep_text(design='[design]\nkind = "random"')),)),
-    Case("gen-nsamples-missing", ("generate", "s.toml", "--out", "ds"), "design.n_samples is missing",
-         files=(("s.toml", sweep_text(design='[design]\nkind = "lhs"', param="low = 25.0\nhigh = 100.0")),)),
-    Case("gen-nsamples-zero", ("generate", "s.toml", "--out", "ds"), "design.n_samples",
-         files=(("s.toml", sweep_text(design='[design]\nkind = "lhs"\nn_samples = 0',
-                                      param="low = 25.0\nhigh = 100.0")),)),
-    Case("gen-nsamples-huge", ("generate", "s.toml", "--out", "ds"), "1000000000 cases",
-         files=(("s.toml", sweep_text(design='[design]\nkind = "lhs"\nn_samples = 1000000000',
-                                      param="low = 25.0\nhigh = 100.0")),)),
-    Case("gen-grid-huge", ("generate", "s.toml", "--out", "ds"), "more than the limit 1000000",
-         files=(("s.toml", sweep_text(param="low = 25.0\nhigh = 100.0\nn = 100000") +
-                 '[parameters."operating.force_y"]\nlow = 25.0\nhigh = 100.0\nn = 100000\n'),)),
-    Case("gen-grid-huge-dry", ("generate", "s.toml", "--out", "ds", "--dry-run"), "more than the limit 1000000",
-         files=(("s.toml", sweep_text(param="low = 25.0\nhigh = 100.0\nn = 100000") +
-                 '[parameters."operating.force_y"]\nlow = 25.0\nhigh = 100.0\nn = 100000\n'),)),
-    Case("gen-name-dotdot", ("generate", "s.toml", "--out", "ds"), "name = '..'",
-         files=(("s.toml", sweep_text().replace('name = "fuzz"', 'name = ".."')),)),
-    Case("gen-name-slash", ("generate", "s.toml", "--out", "ds"), "name = 'a/b'",
-         files=(("s.toml", sweep_text().replace('name = "fuzz"', 'name = "a/b"')),)),
-    Case("gen-settings-dt", ("generate", "s.toml", "--out", "ds"), "settings.dt",
-         files=(("s.toml", sweep_text().replace("dt = 5e-5", "dt = 1.0")),)),
-    Case("gen-settings-unknown", ("generate", "s.toml", "--out", "ds"), "settings.bogus",
-         files=(("s.toml", sweep_text(settings="bogus = 1")),)),
-    Case("gen-store-signals", ("generate", "s.toml", "--out", "ds"), "store_signals = 'yes' must be true or false",
-         files=(("s.toml", sweep_text(extra='store_signals = "yes"')),)),
-    Case("gen-top-unknown", ("generate", "s.toml", "--out", "ds"), "bogus",
-         files=(("s.toml", sweep_text(extra="bogus = 1")),)),
-    Case("gen-workers-neg", ("generate", "s.toml", "--out", "ds", "--workers", "-1"), "workers = -1 must be >= 0",
-         files=(("s.toml", sweep_text()),)),
-    Case("gen-workers-text", ("generate", "s.toml", "--out", "ds", "--workers", "two"), "'--workers'",
-         files=(("s.toml", sweep_text()),)),
-    Case("gen-workers-dask", ("generate", "s.toml", "--out", "ds", "--workers", "2", "--dask-local", "2"),
-         "workers applies to local processes", files=(("s.toml", sweep_text()),)),
-    Case("gen-dask-zero", ("generate", "s.toml", "--out", "ds", "--dask-local", "0"), "dask workers = 0 must be >= 1",
-         files=(("s.toml", sweep_text()),)),
-    Case("gen-limit-neg", ("generate", "s.toml", "--out", "ds", "--limit", "-1"), "limit = -1 must be",
-         files=(("s.toml", sweep_text()),)),
-    Case("gen-chunk-zero", ("generate", "s.toml", "--out", "ds", "--chunk-size", "0"), "chunk_size = 0 must be >= 1",
-         files=(("s.toml", sweep_text()),)),
-    Case("gen-scheduler", ("generate", "s.toml", "--out", "ds", "--scheduler", f"tcp://127.0.0.1:{PORT}",
-                           "--dask-timeout", "0.5"),
-         f"Dask scheduler tcp://127.0.0.1:{PORT} did not answer within 0.5 s",
-         files=(("s.toml", sweep_text()),)),
-    Case("gen-dask-timeout", ("generate", "s.toml", "--out", "ds", "--dask-timeout", "0"),
-         "--dask-timeout = 0 must be a positive", files=(("s.toml", sweep_text()),)),
-    Case("gen-dask-timeout-inf", ("generate", "s.toml", "--out", "ds", "--dask-timeout", "inf"),
-         "Invalid value for '--dask-timeout'", files=(("s.toml", sweep_text()),)),
-    Case("gen-out-file", ("generate", "s.toml", "--out", "afile"), "afile exists and is not a directory",
-         files=(("s.toml", sweep_text()), ("afile", "x"))),
-    Case("gen-mismatch", ("generate", "s.toml", "--out", "{D}"), "belongs to sweep",
-         files=(("s.toml", sweep_text().replace("n = 2", "n = 3")),)),
+    Case(
+        "gen-n-zero",
+        ("generate", "s.toml", "--out", "ds"),
+        'parameters."operating.force_x".n = 0 must be',
+        files=(("s.toml", sweep_text(param="low = 25.0\nhigh = 100.0\nn = 0")),),
+    ),
+    Case(
+        "gen-low-high",
+        ("generate", "s.toml", "--out", "ds"),
+        'parameters."operating.force_x"',
+        files=(("s.toml", sweep_text(param="low = 100.0\nhigh = 25.0\nn = 2")),),
+    ),
+    Case(
+        "gen-param-range",
+        ("generate", "s.toml", "--out", "ds"),
+        "operating.force_x",
+        files=(("s.toml", sweep_text(param="low = 25.0\nhigh = 1e9\nn = 2")),),
+    ),
+    Case(
+        "gen-param-path",
+        ("generate", "s.toml", "--out", "ds"),
+        "operating.bogus",
+        files=(("s.toml", sweep_text().replace("operating.force_x", "operating.bogus")),),
+    ),
+    Case(
+        "gen-friction",
+        ("generate", "s.toml", "--out", "ds"),
+        "coulomb",
+        files=(("s.toml", sweep_text().replace('["none"]', '["coulomb"]')),),
+    ),
+    Case(
+        "gen-design-kind",
+        ("generate", "s.toml", "--out", "ds"),
+        "design.kind",
+        files=(("s.toml", sweep_text(design='[design]\nkind = "random"')),),
+    ),
+    Case(
+        "gen-nsamples-missing",
+        ("generate", "s.toml", "--out", "ds"),
+        "design.n_samples is missing",
+        files=(("s.toml", sweep_text(design='[design]\nkind = "lhs"', param="low = 25.0\nhigh = 100.0")),),
+    ),
+    Case(
+        "gen-nsamples-zero",
+        ("generate", "s.toml", "--out", "ds"),
+        "design.n_samples",
+        files=(
+            ("s.toml", sweep_text(design='[design]\nkind = "lhs"\nn_samples = 0', param="low = 25.0\nhigh = 100.0")),
+        ),
+    ),
+    Case(
+        "gen-nsamples-huge",
+        ("generate", "s.toml", "--out", "ds"),
+        "1000000000 cases",
+        files=(
+            (
+                "s.toml",
+                sweep_text(design='[design]\nkind = "lhs"\nn_samples = 1000000000', param="low = 25.0\nhigh = 100.0"),
+            ),
+        ),
+    ),
+    Case(
+        "gen-grid-huge",
+        ("generate", "s.toml", "--out", "ds"),
+        "more than the limit 1000000",
+        files=(
+            (
+                "s.toml",
+                sweep_text(param="low = 25.0\nhigh = 100.0\nn = 100000")
+                + '[parameters."operating.force_y"]\nlow = 25.0\nhigh = 100.0\nn = 100000\n',
+            ),
+        ),
+    ),
+    Case(
+        "gen-grid-huge-dry",
+        ("generate", "s.toml", "--out", "ds", "--dry-run"),
+        "more than the limit 1000000",
+        files=(
+            (
+                "s.toml",
+                sweep_text(param="low = 25.0\nhigh = 100.0\nn = 100000")
+                + '[parameters."operating.force_y"]\nlow = 25.0\nhigh = 100.0\nn = 100000\n',
+            ),
+        ),
+    ),
+    Case(
+        "gen-name-dotdot",
+        ("generate", "s.toml", "--out", "ds"),
+        "name = '..'",
+        files=(("s.toml", sweep_text().replace('name = "fuzz"', 'name = ".."')),),
+    ),
+    Case(
+        "gen-name-slash",
+        ("generate", "s.toml", "--out", "ds"),
+        "name = 'a/b'",
+        files=(("s.toml", sweep_text().replace('name = "fuzz"', 'name = "a/b"')),),
+    ),
+    Case(
+        "gen-settings-dt",
+        ("generate", "s.toml", "--out", "ds"),
+        "settings.dt",
+        files=(("s.toml", sweep_text().replace("dt = 5e-5", "dt = 1.0")),),
+    ),
+    Case(
+        "gen-settings-unknown",
+        ("generate", "s.toml", "--out", "ds"),
+        "settings.bogus",
+        files=(("s.toml", sweep_text(settings="bogus = 1")),),
+    ),
+    Case(
+        "gen-store-signals",
+        ("generate", "s.toml", "--out", "ds"),
+        "store_signals = 'yes' must be true or false",
+        files=(("s.toml", sweep_text(extra='store_signals = "yes"')),),
+    ),
+    Case(
+        "gen-top-unknown",
+        ("generate", "s.toml", "--out", "ds"),
+        "bogus",
+        files=(("s.toml", sweep_text(extra="bogus = 1")),),
+    ),
+    Case(
+        "gen-workers-neg",
+        ("generate", "s.toml", "--out", "ds", "--workers", "-1"),
+        "workers = -1 must be >= 0",
+        files=(("s.toml", sweep_text()),),
+    ),
+    Case(
+        "gen-workers-text",
+        ("generate", "s.toml", "--out", "ds", "--workers", "two"),
+        "'--workers'",
+        files=(("s.toml", sweep_text()),),
+    ),
+    Case(
+        "gen-workers-dask",
+        ("generate", "s.toml", "--out", "ds", "--workers", "2", "--dask-local", "2"),
+        "workers applies to local processes",
+        files=(("s.toml", sweep_text()),),
+    ),
+    Case(
+        "gen-dask-zero",
+        ("generate", "s.toml", "--out", "ds", "--dask-local", "0"),
+        "dask workers = 0 must be >= 1",
+        files=(("s.toml", sweep_text()),),
+    ),
+    Case(
+        "gen-limit-neg",
+        ("generate", "s.toml", "--out", "ds", "--limit", "-1"),
+        "limit = -1 must be",
+        files=(("s.toml", sweep_text()),),
+    ),
+    Case(
+        "gen-chunk-zero",
+        ("generate", "s.toml", "--out", "ds", "--chunk-size", "0"),
+        "chunk_size = 0 must be >= 1",
+        files=(("s.toml", sweep_text()),),
+    ),
+    Case(
+        "gen-scheduler",
+        ("generate", "s.toml", "--out", "ds", "--scheduler", f"tcp://127.0.0.1:{PORT}", "--dask-timeout", "0.5"),
+        f"Dask scheduler tcp://127.0.0.1:{PORT} did not answer within 0.5 s",
+        files=(("s.toml", sweep_text()),),
+    ),
+    Case(
+        "gen-dask-timeout",
+        ("generate", "s.toml", "--out", "ds", "--dask-timeout", "0"),
+        "--dask-timeout = 0 must be a positive",
+        files=(("s.toml", sweep_text()),),
+    ),
+    Case(
+        "gen-dask-timeout-inf",
+        ("generate", "s.toml", "--out", "ds", "--dask-timeout", "inf"),
+        "Invalid value for '--dask-timeout'",
+        files=(("s.toml", sweep_text()),),
+    ),
+    Case(
+        "gen-out-file",
+        ("generate", "s.toml", "--out", "afile"),
+        "afile exists and is not a directory",
+        files=(("s.toml", sweep_text()), ("afile", "x")),
+    ),
+    Case(
+        "gen-mismatch",
+        ("generate", "s.toml", "--out", "{D}"),
+        "belongs to sweep",
+        files=(("s.toml", sweep_text().replace("n = 2", "n = 3")),),
+    ),
     Case("gen-no-out", ("generate", "s.toml"), "Missing option '--out'", files=(("s.toml", sweep_text()),)),
 ]
 
@@ -213,21 +361,41 @@ DATASET = [
     Case("info-missing", ("dataset", "info", "nothing"), "is not an rbs dataset"),
     Case("info-empty-dir", ("dataset", "info", "emptydir"), "no _dataset.json", files=(("emptydir/.keep", ""),)),
     Case("info-file", ("dataset", "info", "afile"), "afile", files=(("afile", "x"),)),
-    Case("info-manifest-garbage", ("dataset", "info", "{C:manifest-garbage}"), "_dataset.json: the dataset manifest "
-         "is not valid JSON"),
-    Case("info-manifest-empty", ("dataset", "info", "{C:manifest-empty}"), "_dataset.json: the dataset manifest is "
-         "empty"),
-    Case("info-manifest-list", ("dataset", "info", "{C:manifest-list}"), "_dataset.json: the dataset manifest holds a "
-         "JSON list"),
-    Case("info-manifest-keys", ("dataset", "info", "{C:manifest-keys}"), "_dataset.json: the dataset manifest lacks "
-         "sweep"),
+    Case(
+        "info-manifest-garbage",
+        ("dataset", "info", "{C:manifest-garbage}"),
+        "_dataset.json: the dataset manifest is not valid JSON",
+    ),
+    Case(
+        "info-manifest-empty", ("dataset", "info", "{C:manifest-empty}"), "_dataset.json: the dataset manifest is empty"
+    ),
+    Case(
+        "info-manifest-list",
+        ("dataset", "info", "{C:manifest-list}"),
+        "_dataset.json: the dataset manifest holds a JSON list",
+    ),
+    Case(
+        "info-manifest-keys",
+        ("dataset", "info", "{C:manifest-keys}"),
+        "_dataset.json: the dataset manifest lacks sweep",
+    ),
     Case("info-part-empty", ("dataset", "info", "{C:part-empty}"), ".parquet: the dataset part file is empty"),
-    Case("info-part-trunc", ("dataset", "info", "{C:part-truncated}"), ".parquet: the dataset part file is not a "
-         "readable Parquet file"),
-    Case("info-part-garbage", ("dataset", "info", "{C:part-garbage}"), ".parquet: the dataset part file is not a "
-         "readable Parquet file"),
-    Case("gen-part-garbage", ("generate", "s.toml", "--out", "{C:part-garbage}"), ".parquet: the dataset part file",
-         files=(("s.toml", sweep_text()),)),
+    Case(
+        "info-part-trunc",
+        ("dataset", "info", "{C:part-truncated}"),
+        ".parquet: the dataset part file is not a readable Parquet file",
+    ),
+    Case(
+        "info-part-garbage",
+        ("dataset", "info", "{C:part-garbage}"),
+        ".parquet: the dataset part file is not a readable Parquet file",
+    ),
+    Case(
+        "gen-part-garbage",
+        ("generate", "s.toml", "--out", "{C:part-garbage}"),
+        ".parquet: the dataset part file",
+        files=(("s.toml", sweep_text()),),
+    ),
     Case("plot-yscale", ("dataset", "plot", "{D}", "--out", "figs", "--yscale", "cubic"), "cubic"),
     Case("plot-x", ("dataset", "plot", "{D}", "--out", "figs", "--x", "bogus.column"), "bogus.column"),
     Case("plot-corrupt", ("dataset", "plot", "{C:part-garbage}", "--out", "figs"), ".parquet: the dataset part file"),
@@ -236,47 +404,83 @@ DATASET = [
 TRAIN = [
     Case("train-arch", ("train", "{D}", "--model", "transformer", "--out", "mdl"), "transformer"),
     Case("train-no-dataset", ("train", "nothing", "--out", "mdl"), "nothing"),
-    Case("train-set-noeq", ("train", "{D}", "--model", "hgb", "--out", "mdl", "--set", "max_iter"),
-         "Invalid value for '--set': 'max_iter' must look like KEY=VALUE"),
+    Case(
+        "train-set-noeq",
+        ("train", "{D}", "--model", "hgb", "--out", "mdl", "--set", "max_iter"),
+        "Invalid value for '--set': 'max_iter' must look like KEY=VALUE",
+    ),
     Case("train-set-unknown", ("train", "{D}", "--model", "hgb", "--out", "mdl", "--set", "bogus=1"), "bogus"),
     Case("train-set-bad", ("train", "{D}", "--model", "hgb", "--out", "mdl", "--set", "max_iter=-5"), "max_iter"),
-    Case("train-member", ("train", "{D}", "--model", "hgb", "--out", "mdl", "--member", "hidden=[8]"),
-         "--member applies to --model ensemble only"),
+    Case(
+        "train-member",
+        ("train", "{D}", "--model", "hgb", "--out", "mdl", "--member", "hidden=[8]"),
+        "--member applies to --model ensemble only",
+    ),
     Case("train-max-cases", ("train", "{D}", "--model", "hgb", "--out", "mdl", "--max-cases", "0"), "max_cases"),
-    Case("train-corrupt", ("train", "{C:part-garbage}", "--model", "hgb", "--out", "mdl"),
-         ".parquet: the dataset part file"),
-    Case("train-part-empty", ("train", "{C:part-empty}", "--model", "hgb", "--out", "mdl"),
-         ".parquet: the dataset part file is empty"),
+    Case(
+        "train-corrupt",
+        ("train", "{C:part-garbage}", "--model", "hgb", "--out", "mdl"),
+        ".parquet: the dataset part file",
+    ),
+    Case(
+        "train-part-empty",
+        ("train", "{C:part-empty}", "--model", "hgb", "--out", "mdl"),
+        ".parquet: the dataset part file is empty",
+    ),
 ]
 
 PREDICT = [
     Case("pred-none", ("predict", "--speed", "1"), "give the model either as MODEL_DIR or as --model"),
     Case("pred-both", ("predict", "{M}", "--model", "{M}", "--speed", "1"), "exactly one"),
     Case("pred-missing", ("predict", "nothing", "--speed", "1"), "no model at 'nothing'"),
-    Case("pred-config-empty", ("predict", "{C:config-empty}", "--speed", "1"),
-         "config.json: the model config is empty"),
-    Case("pred-config-garbage", ("predict", "{C:config-garbage}", "--speed", "1"), "config.json: the model config is "
-         "not valid JSON"),
-    Case("pred-config-list", ("predict", "{C:config-list}", "--speed", "1"), "config.json: the model config holds a "
-         "JSON list, expected an object"),
+    Case(
+        "pred-config-empty", ("predict", "{C:config-empty}", "--speed", "1"), "config.json: the model config is empty"
+    ),
+    Case(
+        "pred-config-garbage",
+        ("predict", "{C:config-garbage}", "--speed", "1"),
+        "config.json: the model config is not valid JSON",
+    ),
+    Case(
+        "pred-config-list",
+        ("predict", "{C:config-list}", "--speed", "1"),
+        "config.json: the model config holds a JSON list, expected an object",
+    ),
     Case("pred-config-format", ("predict", "{C:config-format}", "--speed", "1"), "is not an rbs surrogate config"),
     Case("pred-config-version", ("predict", "{C:config-version}", "--speed", "1"), "has format_version 99"),
     Case("pred-config-arch", ("predict", "{C:config-arch}", "--speed", "1"), "transformer"),
-    Case("pred-config-noarch", ("predict", "{C:config-noarch}", "--speed", "1"), "config.json: the model config lacks "
-         "'architecture'"),
-    Case("pred-config-params", ("predict", "{C:config-params}", "--speed", "1"), "config.json: params must be an "
-         "object"),
-    Case("pred-weights-escape", ("predict", "{C:weights-escape}", "--speed", "1"), "weights = '../../../etc/passwd' "
-         "is not allowed"),
+    Case(
+        "pred-config-noarch",
+        ("predict", "{C:config-noarch}", "--speed", "1"),
+        "config.json: the model config lacks 'architecture'",
+    ),
+    Case(
+        "pred-config-params", ("predict", "{C:config-params}", "--speed", "1"), "config.json: params must be an object"
+    ),
+    Case(
+        "pred-weights-escape",
+        ("predict", "{C:weights-escape}", "--speed", "1"),
+        "weights = '../../../etc/passwd' is not allowed",
+    ),
     Case("pred-weights-missing", ("predict", "{C:weights-missing}", "--speed", "1"), "lacks its weights file"),
-    Case("pred-weights-empty", ("predict", "{C:weights-empty}", "--speed", "1"), "weights.npz: the weights file is "
-         "empty"),
-    Case("pred-weights-garbage", ("predict", "{C:weights-garbage}", "--speed", "1"), "weights.npz: not a readable "
-         "numpy weights file"),
-    Case("pred-weights-pt-garbage", ("predict", "{C:weights-pt-garbage}", "--speed", "1"), "weights.pt: not a "
-         "readable torch weights file"),
-    Case("pred-weights-pickle", ("predict", "{C:weights-pickle}", "--speed", "1"), "weights.pt: not a readable torch "
-         "weights file"),
+    Case(
+        "pred-weights-empty", ("predict", "{C:weights-empty}", "--speed", "1"), "weights.npz: the weights file is empty"
+    ),
+    Case(
+        "pred-weights-garbage",
+        ("predict", "{C:weights-garbage}", "--speed", "1"),
+        "weights.npz: not a readable numpy weights file",
+    ),
+    Case(
+        "pred-weights-pt-garbage",
+        ("predict", "{C:weights-pt-garbage}", "--speed", "1"),
+        "weights.pt: not a readable torch weights file",
+    ),
+    Case(
+        "pred-weights-pickle",
+        ("predict", "{C:weights-pickle}", "--speed", "1"),
+        "weights.pt: not a readable torch weights file",
+    ),
     Case("pred-speed-inf", ("predict", "{M}", "--speed", "inf"), "Invalid value for '--speed': 'inf' is not a finite"),
     Case("pred-speed-text", ("predict", "{M}", "--speed", "x"), "Invalid value for '--speed'"),
     Case("pred-param-noeq", ("predict", "{M}", "--param", "operating.force_z"), "Invalid value for '--param'"),
@@ -284,19 +488,46 @@ PREDICT = [
     Case("pred-missing-input", ("predict", "{M}", "--speed", "2000", "--friction", "none"), "the model needs --fz"),
     Case("pred-friction", ("predict", "{M}", "--speed", "2000", "--fz", "10", "--friction", "palmgren"), "palmgren"),
     Case("pred-friction-needed", ("predict", "{M}", "--speed", "2000", "--fz", "10"), "--friction is needed"),
-    Case("pred-spectrum", ("predict", "{M}", "--speed", "2000", "--fz", "10", "--friction", "none", "--spectrum"),
-         "--spectrum prints arrays: use it with --json"),
-    Case("pred-interval-zero", ("predict", "{M}", "--speed", "2000", "--fz", "10", "--friction", "none",
-                                "--interval", "0"), "Invalid value for '--interval': '0' must lie strictly between"),
-    Case("pred-interval-big", ("predict", "{M}", "--speed", "2000", "--fz", "10", "--friction", "none",
-                               "--interval", "1.5"), "Invalid value for '--interval'"),
-    Case("pred-strict", ("predict", "{M}", "--speed", "9000", "--fz", "10", "--friction", "none", "--strict"),
-         "operating.speed_rpm"),
-    Case("pred-server", ("predict", "--model", "models:/m@champion", "--tracking-uri", f"http://127.0.0.1:{PORT}",
-                         "--tracking-timeout", "0.5", "--speed", "1"),
-         f"MLflow tracking server http://127.0.0.1:{PORT} did not answer within 0.5 s"),
-    Case("pred-tracking-timeout", ("predict", "--model", "models:/m@champion", "--tracking-timeout", "nan",
-                                   "--speed", "1"), "Invalid value for '--tracking-timeout'"),
+    Case(
+        "pred-spectrum",
+        ("predict", "{M}", "--speed", "2000", "--fz", "10", "--friction", "none", "--spectrum"),
+        "--spectrum prints arrays: use it with --json",
+    ),
+    Case(
+        "pred-interval-zero",
+        ("predict", "{M}", "--speed", "2000", "--fz", "10", "--friction", "none", "--interval", "0"),
+        "Invalid value for '--interval': '0' must lie strictly between",
+    ),
+    Case(
+        "pred-interval-big",
+        ("predict", "{M}", "--speed", "2000", "--fz", "10", "--friction", "none", "--interval", "1.5"),
+        "Invalid value for '--interval'",
+    ),
+    Case(
+        "pred-strict",
+        ("predict", "{M}", "--speed", "9000", "--fz", "10", "--friction", "none", "--strict"),
+        "operating.speed_rpm",
+    ),
+    Case(
+        "pred-server",
+        (
+            "predict",
+            "--model",
+            "models:/m@champion",
+            "--tracking-uri",
+            f"http://127.0.0.1:{PORT}",
+            "--tracking-timeout",
+            "0.5",
+            "--speed",
+            "1",
+        ),
+        f"MLflow tracking server http://127.0.0.1:{PORT} did not answer within 0.5 s",
+    ),
+    Case(
+        "pred-tracking-timeout",
+        ("predict", "--model", "models:/m@champion", "--tracking-timeout", "nan", "--speed", "1"),
+        "Invalid value for '--tracking-timeout'",
+    ),
     Case("pred-mlmodel-garbage", ("predict", "{C:mlmodel-garbage}", "--speed", "1"), "MLmodel"),
 ]
 
@@ -309,56 +540,121 @@ EVALUATE = [
 ]
 
 RUN = [
-    Case("paper-unknown-set", ("reproduce-paper", "--parameter-set", "nope", "--no-track"),
-         "unknown parameter set 'nope'; known: liu2021"),
+    Case(
+        "paper-unknown-set",
+        ("reproduce-paper", "--parameter-set", "nope", "--no-track"),
+        "unknown parameter set 'nope'; known: liu2021",
+    ),
     Case("run-missing", ("run", "nope.toml", "--dry-run"), "nope.toml"),
     Case("run-unknown-name", ("run", "defualt", "--dry-run"), "shipped: "),
     Case("run-bad-toml", ("run", "c.toml", "--dry-run"), "c.toml: not valid TOML", files=(("c.toml", "name = [\n"),)),
-    Case("run-name-dotdot", ("run", "c.toml", "--dry-run"), "name = '..'",
-         files=(("c.toml", config_text(name="..")), ("fuzz.toml", sweep_text()))),
-    Case("run-model-dotdot", ("run", "c.toml", "--dry-run"), "models[0].name = '..'",
-         files=(("c.toml", config_text(model_name="..")), ("fuzz.toml", sweep_text()))),
-    Case("run-registered-dotdot", ("run", "c.toml", "--dry-run"), "selection.registered_model = '..'",
-         files=(("c.toml", config_text(registered="..")), ("fuzz.toml", sweep_text()))),
-    Case("run-arch", ("run", "c.toml", "--dry-run"), "transformer",
-         files=(("c.toml", config_text(arch="transformer")), ("fuzz.toml", sweep_text()))),
-    Case("run-metric", ("run", "c.toml", "--dry-run"), "selection.metric",
-         files=(("c.toml", config_text(metric="accuracy")), ("fuzz.toml", sweep_text()))),
-    Case("run-sweep-missing", ("run", "c.toml", "--dry-run"), "nosuch.toml",
-         files=(("c.toml", config_text(sweep="nosuch.toml")),)),
-    Case("run-sweep-bad", ("run", "c.toml", "--dry-run"), 'parameters."operating.force_x".n = 0',
-         files=(("c.toml", config_text()), ("fuzz.toml", sweep_text(param="low = 25.0\nhigh = 100.0\nn = 0")))),
-    Case("run-unknown-key", ("run", "c.toml", "--dry-run"), "bogus",
-         files=(("c.toml", config_text(extra="bogus = 1")), ("fuzz.toml", sweep_text()))),
-    Case("run-backends", ("run", "c.toml", "--dry-run", "--workers", "1", "--dask-local", "2"),
-         "give one of --workers, --scheduler, --dask-local",
-         files=(("c.toml", config_text()), ("fuzz.toml", sweep_text()))),
+    Case(
+        "run-name-dotdot",
+        ("run", "c.toml", "--dry-run"),
+        "name = '..'",
+        files=(("c.toml", config_text(name="..")), ("fuzz.toml", sweep_text())),
+    ),
+    Case(
+        "run-model-dotdot",
+        ("run", "c.toml", "--dry-run"),
+        "models[0].name = '..'",
+        files=(("c.toml", config_text(model_name="..")), ("fuzz.toml", sweep_text())),
+    ),
+    Case(
+        "run-registered-dotdot",
+        ("run", "c.toml", "--dry-run"),
+        "selection.registered_model = '..'",
+        files=(("c.toml", config_text(registered="..")), ("fuzz.toml", sweep_text())),
+    ),
+    Case(
+        "run-arch",
+        ("run", "c.toml", "--dry-run"),
+        "transformer",
+        files=(("c.toml", config_text(arch="transformer")), ("fuzz.toml", sweep_text())),
+    ),
+    Case(
+        "run-metric",
+        ("run", "c.toml", "--dry-run"),
+        "selection.metric",
+        files=(("c.toml", config_text(metric="accuracy")), ("fuzz.toml", sweep_text())),
+    ),
+    Case(
+        "run-sweep-missing",
+        ("run", "c.toml", "--dry-run"),
+        "nosuch.toml",
+        files=(("c.toml", config_text(sweep="nosuch.toml")),),
+    ),
+    Case(
+        "run-sweep-bad",
+        ("run", "c.toml", "--dry-run"),
+        'parameters."operating.force_x".n = 0',
+        files=(("c.toml", config_text()), ("fuzz.toml", sweep_text(param="low = 25.0\nhigh = 100.0\nn = 0"))),
+    ),
+    Case(
+        "run-unknown-key",
+        ("run", "c.toml", "--dry-run"),
+        "bogus",
+        files=(("c.toml", config_text(extra="bogus = 1")), ("fuzz.toml", sweep_text())),
+    ),
+    Case(
+        "run-backends",
+        ("run", "c.toml", "--dry-run", "--workers", "1", "--dask-local", "2"),
+        "give one of --workers, --scheduler, --dask-local",
+        files=(("c.toml", config_text()), ("fuzz.toml", sweep_text())),
+    ),
 ]
 
 DESIGN_LOOP = [
-    Case("dl-level", ("design-loop", "{M}", "--limit", "1", "--level", "0", "--out", "dl"), "Invalid value for "
-         "'--level'"),
+    Case(
+        "dl-level", ("design-loop", "{M}", "--limit", "1", "--level", "0", "--out", "dl"), "Invalid value for '--level'"
+    ),
     Case("dl-limit-inf", ("design-loop", "{M}", "--limit", "inf", "--out", "dl"), "Invalid value for '--limit'"),
-    Case("dl-points", ("design-loop", "{M}", "--limit", "1", "--speed-points", "1", "--out", "dl"),
-         "--speed-points = 1 must be >= 2"),
-    Case("dl-grid-huge", ("design-loop", "{M}", "--limit", "1", "--speed-points", "100000", "--load-points", "100000",
-                          "--out", "dl"), "10000000000 grid cells exceeds the limit 1000000"),
-    Case("dl-check-huge", ("design-loop", "{M}", "--limit", "1", "--check", "100000000", "--out", "dl"),
-         "--check = 100000000 solver runs per friction model exceeds the limit"),
-    Case("dl-fixed-noeq", ("design-loop", "{M}", "--limit", "1", "--fixed", "operating.force_x", "--out", "dl"),
-         "Invalid value for '--fixed'"),
-    Case("dl-fixed-text", ("design-loop", "{M}", "--limit", "1", "--fixed", "operating.force_x=big", "--out", "dl"),
-         "Invalid value for '--fixed'"),
+    Case(
+        "dl-points",
+        ("design-loop", "{M}", "--limit", "1", "--speed-points", "1", "--out", "dl"),
+        "--speed-points = 1 must be >= 2",
+    ),
+    Case(
+        "dl-grid-huge",
+        ("design-loop", "{M}", "--limit", "1", "--speed-points", "100000", "--load-points", "100000", "--out", "dl"),
+        "10000000000 grid cells exceeds the limit 1000000",
+    ),
+    Case(
+        "dl-check-huge",
+        ("design-loop", "{M}", "--limit", "1", "--check", "100000000", "--out", "dl"),
+        "--check = 100000000 solver runs per friction model exceeds the limit",
+    ),
+    Case(
+        "dl-fixed-noeq",
+        ("design-loop", "{M}", "--limit", "1", "--fixed", "operating.force_x", "--out", "dl"),
+        "Invalid value for '--fixed'",
+    ),
+    Case(
+        "dl-fixed-text",
+        ("design-loop", "{M}", "--limit", "1", "--fixed", "operating.force_x=big", "--out", "dl"),
+        "Invalid value for '--fixed'",
+    ),
     Case("dl-model-missing", ("design-loop", "nothing", "--limit", "1", "--out", "dl"), "no model at 'nothing'"),
-    Case("dl-no-sweep", ("design-loop", "{M}", "--limit", "1", "--out", "dl"), "the model's training metadata has no "
-         "sweep"),
+    Case(
+        "dl-no-sweep",
+        ("design-loop", "{M}", "--limit", "1", "--out", "dl"),
+        "the model's training metadata has no sweep",
+    ),
 ]
 
 UI = [
-    Case("ui-port-zero", ("ui", "--port", "0", "--tracking-uri", "sqlite:///mlflow.db"), "--port = 0 must be in",
-         files=(("mlflow.db", ""),)),
-    Case("ui-port-big", ("ui", "--port", "70000", "--tracking-uri", "sqlite:///mlflow.db"), "--port = 70000",
-         files=(("mlflow.db", ""),)),
+    Case(
+        "ui-port-zero",
+        ("ui", "--port", "0", "--tracking-uri", "sqlite:///mlflow.db"),
+        "--port = 0 must be in",
+        files=(("mlflow.db", ""),),
+    ),
+    Case(
+        "ui-port-big",
+        ("ui", "--port", "70000", "--tracking-uri", "sqlite:///mlflow.db"),
+        "--port = 70000",
+        files=(("mlflow.db", ""),),
+    ),
     Case("ui-no-store", ("ui",), "no tracking store at"),
     Case("ui-port-text", ("ui", "--port", "http"), "Invalid value for '--port'"),
 ]
@@ -435,7 +731,7 @@ def corrupt_copy(kind: str, inputs: dict[str, Path], work: Path) -> Path:
     if kind == "config-empty":
         cfg.write_bytes(b"")
     elif kind == "config-garbage":
-        cfg.write_text("{\"format\": ")
+        cfg.write_text('{"format": ')
     elif kind == "config-list":
         cfg.write_text("[]")
     elif kind == "config-format":
@@ -552,12 +848,14 @@ def classify(code: int, err: str, fragment: str) -> str:
 
 # ------------------------------------------------------------------ real subprocesses
 
+
 def _rbs(*args: str, cwd: Path) -> subprocess.CompletedProcess:
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     env.pop("MLFLOW_TRACKING_URI", None)
-    return subprocess.run([sys.executable, "-m", "pipelines.cli", *args], cwd=cwd, env=env, capture_output=True,
-                          text=True, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "pipelines.cli", *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300
+    )
 
 
 def test_subprocess_rbs_alone_prints_help(tmp_path):
@@ -565,22 +863,28 @@ def test_subprocess_rbs_alone_prints_help(tmp_path):
     assert p.returncode == 0 and p.stdout.startswith("Usage: rbs") and p.stderr == ""
 
 
-@pytest.mark.parametrize("args, fragment", [
-    (("friction", "--speed", "abc"), "error: Invalid value for '--speed'"),
-    (("bearing", "--radial", "1e9"), "error: radial_load = 1e+09 N is out of range"),
-    (("dataset", "info", "nothing"), "error: nothing is not an rbs dataset"),
-])
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (("friction", "--speed", "abc"), "error: Invalid value for '--speed'"),
+        (("bearing", "--radial", "1e9"), "error: radial_load = 1e+09 N is out of range"),
+        (("dataset", "info", "nothing"), "error: nothing is not an rbs dataset"),
+    ],
+)
 def test_subprocess_bad_input(tmp_path, args, fragment):
     p = _rbs(*args, cwd=tmp_path)
     assert p.returncode == 2 and p.stderr.startswith(fragment) and len(p.stderr.strip().splitlines()) == 1
     assert "Traceback" not in p.stderr and list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("field, text", [
-    ("name", config_text(name="..")),
-    ("models[0].name", config_text(model_name="..")),
-    ("selection.registered_model", config_text(registered="..")),
-])
+@pytest.mark.parametrize(
+    "field, text",
+    [
+        ("name", config_text(name="..")),
+        ("models[0].name", config_text(model_name="..")),
+        ("selection.registered_model", config_text(registered="..")),
+    ],
+)
 def test_dot_dot_names_leave_the_canary(tmp_path, field, text):
     """A config (or model) named '..' is refused before anything is written or removed: the canary
     file beside the working directory and the working directory itself survive a real `rbs run`."""
@@ -601,6 +905,7 @@ def test_dot_dot_names_leave_the_canary(tmp_path, field, text):
 def test_zero_byte_fingerprint_is_named(tmp_path):
     """The pipeline reads ``<model>.fingerprint.json`` with read_json_object: an empty one is named."""
     from rbs_data.jsonfile import CorruptFileError, read_json_object
+
     tag = tmp_path / "m.fingerprint.json"
     tag.write_bytes(b"")
     with pytest.raises(CorruptFileError, match=r"m\.fingerprint\.json: the model fingerprint is empty \(0 bytes\)"):
@@ -616,6 +921,7 @@ def main() -> None:  # pragma: no cover - the counting instrument
 
         def __init__(self):
             import io
+
             self.out, self.err = io.StringIO(), io.StringIO()
             sys.stdout, sys.stderr = self.out, self.err
 
@@ -628,7 +934,7 @@ def main() -> None:  # pragma: no cover - the counting instrument
     with tempfile.TemporaryDirectory() as d:
         inputs = _make_inputs(Path(d) / "inputs")
         counts, bad = collections.Counter(), []
-        skip = set(os.environ.get("RBS_FUZZ_SKIP", "").split(","))   # e.g. inputs an older tree runs out of memory on
+        skip = set(os.environ.get("RBS_FUZZ_SKIP", "").split(","))  # e.g. inputs an older tree runs out of memory on
         for case in CASES:
             if case.id in skip:
                 counts["skipped"] += 1
@@ -644,8 +950,10 @@ def main() -> None:  # pragma: no cover - the counting instrument
             counts[kind] += 1
             if kind != "clean":
                 bad.append((case.id, kind, code, err.strip()[:300]))
-    print(f"{len(CASES)} inputs: " + ", ".join(f"{k} {counts[k]}" for k in ("clean", "vague", "traceback",
-                                                                            "accepted", "skipped")))
+    print(
+        f"{len(CASES)} inputs: "
+        + ", ".join(f"{k} {counts[k]}" for k in ("clean", "vague", "traceback", "accepted", "skipped"))
+    )
     for row in bad:
         print(*row, sep=" | ")
 

@@ -65,8 +65,7 @@ def test_user_errors_are_one_line(sweep_file, tmp_path, capsys):
     assert "\n" not in err
     assert main(["generate", "paper_sped", "--out", str(tmp_path / "x")]) == 2
     assert "shipped: default" in capsys.readouterr().err
-    assert main(["generate", str(sweep_file), "--out", str(tmp_path / "x"), "--workers", "2",
-                 "--dask-local", "2"]) == 2
+    assert main(["generate", str(sweep_file), "--out", str(tmp_path / "x"), "--workers", "2", "--dask-local", "2"]) == 2
     assert "workers applies to local processes" in capsys.readouterr().err
     assert main(["dataset", "info", str(tmp_path / "nothing")]) == 2
     assert "is not an rbs dataset" in capsys.readouterr().err

@@ -10,10 +10,14 @@ from tests.test_data_common import tiny_sweep
 
 
 def lhs_sweep(kind="lhs", n=20, seed=3):
-    return tiny_sweep(design={"kind": kind, "seed": seed, "n_samples": n},
-                      parameters={"operating.speed_rpm": {"low": 1000.0, "high": 4000.0},
-                                  "operating.force_x": {"low": 25.0, "high": 100.0},
-                                  "rotor.mass": {"low": 1.0, "high": 100.0, "scale": "log"}})
+    return tiny_sweep(
+        design={"kind": kind, "seed": seed, "n_samples": n},
+        parameters={
+            "operating.speed_rpm": {"low": 1000.0, "high": 4000.0},
+            "operating.force_x": {"low": 25.0, "high": 100.0},
+            "rotor.mass": {"low": 1.0, "high": 100.0, "scale": "log"},
+        },
+    )
 
 
 @pytest.mark.parametrize("kind", ["lhs", "sobol"])
@@ -43,23 +47,37 @@ def test_lhs_puts_one_point_in_each_stratum():
 def test_sobol_is_balanced_for_a_power_of_two():
     pts = design_points(lhs_sweep("sobol", n=16))
     half = pts["operating.speed_rpm"] < 2500.0
-    assert half.sum() == 8          # a (t, m, s)-net puts half the points in each half of every axis
+    assert half.sum() == 8  # a (t, m, s)-net puts half the points in each half of every axis
 
 
 def test_grid_is_the_full_factorial_in_order():
-    s = tiny_sweep(parameters={"operating.speed_rpm": {"values": [1000.0, 2000.0]},
-                               "housing.damping": {"low": 10.0, "high": 1000.0, "n": 3, "scale": "log"}})
+    s = tiny_sweep(
+        parameters={
+            "operating.speed_rpm": {"values": [1000.0, 2000.0]},
+            "housing.damping": {"low": 10.0, "high": 1000.0, "n": 3, "scale": "log"},
+        }
+    )
     pts = design_points(s)
     assert Grid.n_points(s) == 6 and s.n_cases() == 12
-    assert pts.values.tolist() == [[1000.0, 10.0], [1000.0, 100.0], [1000.0, 1000.0],
-                                   [2000.0, 10.0], [2000.0, 100.0], [2000.0, 1000.0]]
+    assert pts.values.tolist() == [
+        [1000.0, 10.0],
+        [1000.0, 100.0],
+        [1000.0, 1000.0],
+        [2000.0, 10.0],
+        [2000.0, 100.0],
+        [2000.0, 1000.0],
+    ]
     lin = tiny_sweep(parameters={"operating.force_x": {"low": 25.0, "high": 100.0, "n": 4}})
     assert design_points(lin)["operating.force_x"].tolist() == [25.0, 50.0, 75.0, 100.0]
 
 
 def test_grid_streams_in_blocks():
-    s = tiny_sweep(parameters={"operating.speed_rpm": {"low": 1000.0, "high": 2000.0, "n": 11},
-                               "operating.force_x": {"low": 25.0, "high": 100.0, "n": 7}})
+    s = tiny_sweep(
+        parameters={
+            "operating.speed_rpm": {"low": 1000.0, "high": 2000.0, "n": 11},
+            "operating.force_x": {"low": 25.0, "high": 100.0, "n": 7},
+        }
+    )
     blocks = list(Grid.blocks(s, block_size=10))
     assert [len(b) for b in blocks] == [10] * 7 + [7]
     np.testing.assert_array_equal(np.concatenate(blocks).astype(float), design_points(s).to_numpy())
@@ -85,11 +103,11 @@ def test_per_friction_model_gives_each_model_its_own_points(kind):
     from rbs_data.designs import friction_model_seed
 
     s = per_model_sweep(kind, n=16)
-    assert s.n_points() == 16 and s.n_cases() == 48          # n_samples per model
+    assert s.n_points() == 16 and s.n_cases() == 48  # n_samples per model
     pts = design_points(s)
     assert list(pts.columns) == list(s.paths) + ["friction_model"]
     assert list(pts["friction_model"]) == [m for m in s.friction_models for _ in range(16)]
-    np.testing.assert_array_equal(pts.to_numpy(), design_points(s).to_numpy())     # deterministic
+    np.testing.assert_array_equal(pts.to_numpy(), design_points(s).to_numpy())  # deterministic
     by_model = {m: g[list(s.paths)].to_numpy() for m, g in pts.groupby("friction_model")}
     for a in s.friction_models:
         for p in s.parameters:
@@ -129,8 +147,7 @@ def test_lhs_stratification_holds_per_friction_model():
 def test_per_friction_model_seed_and_sample_overrides():
     s = per_model_sweep(n=8)
     other = design_points(s, seed=4)
-    assert len(other) == 24 and not np.isin(other["operating.speed_rpm"],
-                                            design_points(s)["operating.speed_rpm"]).any()
+    assert len(other) == 24 and not np.isin(other["operating.speed_rpm"], design_points(s)["operating.speed_rpm"]).any()
     assert len(design_points(s, n=5)) == 15
 
 

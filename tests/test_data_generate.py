@@ -54,21 +54,23 @@ def test_failed_cases_are_rows_and_do_not_stop_the_sweep(tmp_path, monkeypatch):
     failed = (data.frame["status"] != "ok").to_numpy()
     assert np.isnan(data.spectra["theta_x_ddot"][failed]).all()
     assert np.isfinite(data.spectra["theta_x_ddot"][~failed]).all()
-    assert len(read_dataset(tmp_path / "ds")) == 3          # default: ok rows only
+    assert len(read_dataset(tmp_path / "ds")) == 3  # default: ok rows only
     # failed cases count as done: a rerun computes nothing
     assert generate(tiny_sweep(), tmp_path / "ds", workers=0, progress=False).n_computed == 0
 
 
 def test_real_divergence_and_invalid_combinations_are_recorded(tmp_path):
-    diverging = tiny_sweep(settings={**TINY_SETTINGS, "max_displacement": 1e-9},
-                           parameters={"operating.speed_rpm": {"values": [1000.0]}})
+    diverging = tiny_sweep(
+        settings={**TINY_SETTINGS, "max_displacement": 1e-9}, parameters={"operating.speed_rpm": {"values": [1000.0]}}
+    )
     generate(diverging, tmp_path / "a", workers=0, progress=False)
     f = read_dataset(tmp_path / "a", status="all").frame
     assert (f["status"] == "diverged").all() and f["error"].str.contains("simulation diverged").all()
     # each value is valid alone, but bore 46 mm does not fit a 60 mm pitch circle with 15 mm balls
-    combo = tiny_sweep(friction_models=["none"],
-                       parameters={"bearing.pitch_diameter": {"values": [0.065, 0.06]},
-                                   "bearing.bore": {"values": [0.04, 0.046]}})
+    combo = tiny_sweep(
+        friction_models=["none"],
+        parameters={"bearing.pitch_diameter": {"values": [0.065, 0.06]}, "bearing.bore": {"values": [0.04, 0.046]}},
+    )
     s = generate(combo, tmp_path / "b", workers=0, progress=False)
     f = read_dataset(tmp_path / "b", status="all").frame
     bad = f[f["status"] != "ok"]
@@ -133,9 +135,14 @@ def test_limit_and_plan(tmp_path):
 def test_per_friction_model_sweep_resumes_and_rebuilds_from_its_metadata(tmp_path):
     from rbs_data.designs import design_points
     from rbs_data.sweep import SweepDefinition
-    sweep = tiny_sweep(design={"kind": "lhs", "seed": 5, "n_samples": 3, "per_friction_model": True},
-                       parameters={"operating.speed_rpm": {"low": 1000.0, "high": 4000.0},
-                                   "operating.force_x": {"low": 25.0, "high": 100.0}})
+
+    sweep = tiny_sweep(
+        design={"kind": "lhs", "seed": 5, "n_samples": 3, "per_friction_model": True},
+        parameters={
+            "operating.speed_rpm": {"low": 1000.0, "high": 4000.0},
+            "operating.force_x": {"low": 25.0, "high": 100.0},
+        },
+    )
     path = tmp_path / "ds"
     assert plan(sweep, path).n_missing == 6
     s = generate(sweep, path, workers=0, progress=False, limit=4, chunk_size=2)
@@ -147,20 +154,21 @@ def test_per_friction_model_sweep_resumes_and_rebuilds_from_its_metadata(tmp_pat
     f = data.frame
     assert f["case_id"].is_unique and sorted(f["case_id"]) == sorted(c.case_id for c in iter_cases(sweep))
     pts = design_points(sweep)
-    for model in sweep.friction_models:         # each model ran on its own points
+    for model in sweep.friction_models:  # each model ran on its own points
         mine = pts[pts["friction_model"] == model]
-        assert sorted(f.loc[f["friction_model"] == model, "operating.speed_rpm"]) == \
-            sorted(mine["operating.speed_rpm"])
+        assert sorted(f.loc[f["friction_model"] == model, "operating.speed_rpm"]) == sorted(mine["operating.speed_rpm"])
     assert set(f.loc[f["friction_model"] == "none", "operating.speed_rpm"]).isdisjoint(
-        f.loc[f["friction_model"] == "skf", "operating.speed_rpm"])
-    again = SweepDefinition.from_dict(data.metadata.to_dict()["sweep"])     # parameters not in alphabetical order
+        f.loc[f["friction_model"] == "skf", "operating.speed_rpm"]
+    )
+    again = SweepDefinition.from_dict(data.metadata.to_dict()["sweep"])  # parameters not in alphabetical order
     assert again == sweep and again.design.per_friction_model
     assert manifest_sweep(path) == sweep
 
 
 def test_signals_table_keyed_by_case_id(tmp_path):
-    sweep = tiny_sweep(store_signals=True, friction_models=["none"],
-                       parameters={"operating.speed_rpm": {"values": [1000.0, 3000.0]}})
+    sweep = tiny_sweep(
+        store_signals=True, friction_models=["none"], parameters={"operating.speed_rpm": {"values": [1000.0, 3000.0]}}
+    )
     generate(sweep, tmp_path / "ds", workers=0, progress=False)
     data = read_dataset(tmp_path / "ds")
     sig = read_signals(tmp_path / "ds")
@@ -169,7 +177,8 @@ def test_signals_table_keyed_by_case_id(tmp_path):
     s = sig[cid]
     assert len(s["time"]) == 2000 and s["time"][0] == pytest.approx(0.05)
     x = s["theta_x_ddot"]
-    from solver.signals import hann_rms   # the RMS outputs are Hann-weighted (SOLVER_VERSION 1.2.0)
+    from solver.signals import hann_rms  # the RMS outputs are Hann-weighted (SOLVER_VERSION 1.2.0)
+
     assert hann_rms(x) == pytest.approx(data.frame["rms_theta_x_ddot"].iloc[0], rel=1e-12)
     assert set(read_signals(tmp_path / "ds", [cid])) == {cid}
 
@@ -205,6 +214,7 @@ def test_bad_backend_arguments_fail_before_any_work(tmp_path):
 
 def test_tasks_are_pulled_lazily():
     from rbs_data.backends import InlineBackend
+
     pulled = []
 
     def tasks():
@@ -214,7 +224,7 @@ def test_tasks_are_pulled_lazily():
 
     results = InlineBackend().map_unordered(lambda t: t * 2, tasks(), max_in_flight=4)
     first = next(results)
-    assert len(pulled) <= 5                  # at most max_in_flight (+ the replacement) pulled, not the sweep
+    assert len(pulled) <= 5  # at most max_in_flight (+ the replacement) pulled, not the sweep
     assert sorted([first] + list(results)) == [2 * i for i in range(100)]
 
 

@@ -36,16 +36,24 @@ def test_round_trip_and_typed_fields():
     assert DatasetMetadata.from_schema_metadata(encoded) == meta
 
 
-@pytest.mark.parametrize("damage, fragment", [
-    (lambda d: d.pop("units"), "metadata lacks units"),
-    (lambda d: d.update(frequencies_hz=[0.0, 10.0, 5.0]), "frequencies_hz = [0.0, 10.0, 5.0] must be an increasing"),
-    (lambda d: d.update(varied_columns=["operating.nothing", "friction_model"]),
-     "varied_columns = ['operating.nothing', 'friction_model'] names ['operating.nothing'], which are not input"),
-    (lambda d: d.update(sweep_fingerprint="0" * 16), "does not match its sweep 'tiny'"),
-    (lambda d: d["sweep"].update(friction_models=["coulomb"]), "metadata sweep is not a valid sweep"),
-    (lambda d: d.update(output_columns="rms"), "output_columns = 'rms' must be a list of column names"),
-    (lambda d: d["units"].pop("rms_theta_x_ddot"), "has no unit for ['rms_theta_x_ddot']"),
-])
+@pytest.mark.parametrize(
+    "damage, fragment",
+    [
+        (lambda d: d.pop("units"), "metadata lacks units"),
+        (
+            lambda d: d.update(frequencies_hz=[0.0, 10.0, 5.0]),
+            "frequencies_hz = [0.0, 10.0, 5.0] must be an increasing",
+        ),
+        (
+            lambda d: d.update(varied_columns=["operating.nothing", "friction_model"]),
+            "varied_columns = ['operating.nothing', 'friction_model'] names ['operating.nothing'], which are not input",
+        ),
+        (lambda d: d.update(sweep_fingerprint="0" * 16), "does not match its sweep 'tiny'"),
+        (lambda d: d["sweep"].update(friction_models=["coulomb"]), "metadata sweep is not a valid sweep"),
+        (lambda d: d.update(output_columns="rms"), "output_columns = 'rms' must be a list of column names"),
+        (lambda d: d["units"].pop("rms_theta_x_ddot"), "has no unit for ['rms_theta_x_ddot']"),
+    ],
+)
 def test_damaged_metadata_fails_on_read_naming_the_key(damage, fragment):
     plain = json.loads(json.dumps(written()))
     damage(plain)

@@ -47,7 +47,7 @@ def test_schema_and_metadata_round_trip(tiny_dataset):
     spec = schema.field("spectrum_theta_x_ddot")
     assert spec.type == pa.list_(pa.float32(), 101)
     assert schema.field("case_id").nullable is False and schema.field("bearing.n_balls").type == pa.int64()
-    assert "friction_model" not in schema.names        # lives in the hive path
+    assert "friction_model" not in schema.names  # lives in the hive path
     data = read_dataset(path)
     assert data.metadata.to_dict() == meta
     assert data.sweep == sweep
@@ -68,11 +68,21 @@ def test_reader_frame_spectra_and_filters(tiny_dataset):
         k = np.argmax(spec[:, 1:], axis=1) + 1
         np.testing.assert_array_equal(data.frequencies[k], f[f"peak_freq_{ch}"].to_numpy())
         np.testing.assert_allclose(spec[np.arange(6), k], f[f"peak_amp_{ch}"].to_numpy(), rtol=1e-6)
-    sub = read_dataset(path, filters=[("friction_model", "==", "skf"), ("operating.speed_rpm", ">", 1500.0)],
-                       columns=["operating.speed_rpm", "rms_theta_x_ddot"], spectra=["theta_y_ddot"])
+    sub = read_dataset(
+        path,
+        filters=[("friction_model", "==", "skf"), ("operating.speed_rpm", ">", 1500.0)],
+        columns=["operating.speed_rpm", "rms_theta_x_ddot"],
+        spectra=["theta_y_ddot"],
+    )
     assert sorted(sub.frame["operating.speed_rpm"]) == [2000.0, 3000.0]
-    assert list(sub.frame.columns) == ["case_id", "friction_model", "status", "error", "operating.speed_rpm",
-                                       "rms_theta_x_ddot"]
+    assert list(sub.frame.columns) == [
+        "case_id",
+        "friction_model",
+        "status",
+        "error",
+        "operating.speed_rpm",
+        "rms_theta_x_ddot",
+    ]
     assert list(sub.spectra) == ["theta_y_ddot"]
     mask = (f["friction_model"] == "skf") & (f["operating.speed_rpm"] > 1500.0)
     np.testing.assert_array_equal(sub.spectra["theta_y_ddot"], data.spectra["theta_y_ddot"][mask.to_numpy()])
@@ -89,7 +99,7 @@ def test_reader_ignores_temporaries_and_checks_the_schema_version(tiny_dataset, 
     path = tmp_path / "copy"
     shutil.copytree(src, path)
     part = part_files(path)[0]
-    (part.parent / f".{part.name}.tmp").write_bytes(b"half a parquet file")   # a killed writer's leftover
+    (part.parent / f".{part.name}.tmp").write_bytes(b"half a parquet file")  # a killed writer's leftover
     assert len(read_dataset(path)) == 6
     table = pq.read_table(part)
     meta = dict(table.schema.metadata)
@@ -123,8 +133,10 @@ def test_info_summarises(tiny_dataset):
     assert info["bytes_on_disk"] > 0 and info["case_files"] == len(part_files(path))
     json.dumps(info)
     data = read_dataset(path)
-    assert info["output_ranges"]["rms_theta_x_ddot"] == [data.frame["rms_theta_x_ddot"].min(),
-                                                         data.frame["rms_theta_x_ddot"].max()]
+    assert info["output_ranges"]["rms_theta_x_ddot"] == [
+        data.frame["rms_theta_x_ddot"].min(),
+        data.frame["rms_theta_x_ddot"].max(),
+    ]
     assert isinstance(data.frame, pd.DataFrame)
 
 
@@ -171,11 +183,14 @@ def test_old_signals_layout_is_read_and_migrated(signals_dataset, tmp_path):
     assert set(read_signals(old)) == set(want)
 
 
-@pytest.mark.parametrize("damage, fragment", [
-    (lambda p: p.write_bytes(b""), "the dataset part file is empty (0 bytes)"),
-    (lambda p: p.write_bytes(p.read_bytes()[:100]), "the dataset part file is not a readable Parquet file"),
-    (lambda p: p.write_bytes(b"PAR1" + b"\x00" * 64 + b"PAR1"), "the dataset part file is not a readable Parquet"),
-])
+@pytest.mark.parametrize(
+    "damage, fragment",
+    [
+        (lambda p: p.write_bytes(b""), "the dataset part file is empty (0 bytes)"),
+        (lambda p: p.write_bytes(p.read_bytes()[:100]), "the dataset part file is not a readable Parquet file"),
+        (lambda p: p.write_bytes(b"PAR1" + b"\x00" * 64 + b"PAR1"), "the dataset part file is not a readable Parquet"),
+    ],
+)
 def test_damaged_part_file_is_named(tiny_dataset, tmp_path, damage, fragment):
     from rbs_data.jsonfile import CorruptFileError
     from rbs_data.storage import existing_ids
@@ -191,13 +206,19 @@ def test_damaged_part_file_is_named(tiny_dataset, tmp_path, damage, fragment):
         assert str(err.value).startswith(f"{bad}: {fragment}")
 
 
-@pytest.mark.parametrize("text, fragment", [
-    ("", "the dataset manifest is empty (0 bytes)"),
-    ("{", "the dataset manifest is not valid JSON (Expecting property name enclosed in double quotes at line 1, "
-          "column 2)"),
-    ("[]", "the dataset manifest holds a JSON list, expected an object"),
-    ('{"schema_version": 1}', "the dataset manifest lacks solver_version, sweep_fingerprint, sweep"),
-])
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        ("", "the dataset manifest is empty (0 bytes)"),
+        (
+            "{",
+            "the dataset manifest is not valid JSON (Expecting property name enclosed in double quotes at line 1, "
+            "column 2)",
+        ),
+        ("[]", "the dataset manifest holds a JSON list, expected an object"),
+        ('{"schema_version": 1}', "the dataset manifest lacks solver_version, sweep_fingerprint, sweep"),
+    ],
+)
 def test_damaged_manifest_is_named(tiny_dataset, tmp_path, text, fragment):
     from rbs_data.jsonfile import CorruptFileError
 
@@ -220,17 +241,21 @@ def test_atomic_json_leaves_no_temporary_and_replaces(tmp_path):
     write_json_atomic({"a": 2}, target, indent=1)
     assert read_json_object(target) == {"a": 2} and [p.name for p in tmp_path.iterdir()] == ["run.json"]
     with pytest.raises(ValueError):
-        write_json_atomic({"a": float("nan")}, target)      # strict JSON by default
+        write_json_atomic({"a": float("nan")}, target)  # strict JSON by default
     assert read_json_object(target) == {"a": 2} and [p.name for p in tmp_path.iterdir()] == ["run.json"]
 
 
 def test_oversized_sweep_is_refused_before_allocating(tmp_path):
     from rbs_data.generate import MAX_CASES, plan
 
-    d = {"name": "big", "friction_models": ["none"],
-         "design": {"kind": "lhs", "n_samples": 10 ** 9},
-         "parameters": {"operating.speed_rpm": {"low": 1000.0, "high": 2000.0}}}
+    d = {
+        "name": "big",
+        "friction_models": ["none"],
+        "design": {"kind": "lhs", "n_samples": 10**9},
+        "parameters": {"operating.speed_rpm": {"low": 1000.0, "high": 2000.0}},
+    }
     from rbs_data.sweep import SweepDefinition
+
     big = SweepDefinition.from_dict(d)
     for call in (lambda: plan(big, tmp_path / "ds"), lambda: generate(big, tmp_path / "ds", workers=0)):
         with pytest.raises(ValueError, match=f"1000000000 cases .* more than the limit {MAX_CASES}"):

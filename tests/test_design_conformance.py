@@ -13,8 +13,11 @@ from tests.test_data_common import tiny_dict
 
 N = 16
 SEED = 11
-PARAMETERS = {"operating.speed_rpm": (1000.0, 4000.0, "linear"), "operating.force_x": (25.0, 100.0, "linear"),
-              "housing.damping": (10.0, 1000.0, "log")}
+PARAMETERS = {
+    "operating.speed_rpm": (1000.0, 4000.0, "linear"),
+    "operating.force_x": (25.0, 100.0, "linear"),
+    "housing.damping": (10.0, 1000.0, "log"),
+}
 
 
 def sweep_for(name: str, seed: int = SEED, n: int = N) -> SweepDefinition:
@@ -26,8 +29,10 @@ def sweep_for(name: str, seed: int = SEED, n: int = N) -> SweepDefinition:
         params = {p: {"low": lo, "high": hi, "scale": sc} for p, (lo, hi, sc) in PARAMETERS.items()}
     else:
         design = {"kind": name}
-        params = {p: {"low": lo, "high": hi, "n": k, "scale": sc}
-                  for (p, (lo, hi, sc)), k in zip(PARAMETERS.items(), (4, 2, 2))}
+        params = {
+            p: {"low": lo, "high": hi, "n": k, "scale": sc}
+            for (p, (lo, hi, sc)), k in zip(PARAMETERS.items(), (4, 2, 2))
+        }
     return SweepDefinition.from_dict(tiny_dict(design=design, parameters=params), source=f"{name} conformance")
 
 
@@ -54,7 +59,7 @@ def test_points_lie_inside_the_bounds(name):
     for j, (lo, hi, _) in enumerate(PARAMETERS.values()):
         assert np.all((pts[:, j] >= lo) & (pts[:, j] <= hi)), (name, j)
         if not DESIGNS[name].continuous:
-            assert pts[:, j].min() == lo and pts[:, j].max() == hi     # a grid spans its end points
+            assert pts[:, j].min() == lo and pts[:, j].max() == hi  # a grid spans its end points
 
 
 @pytest.mark.parametrize("name", sorted(DESIGNS))

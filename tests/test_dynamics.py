@@ -60,7 +60,7 @@ def test_spectral_peaks_at_multiples_of_bpfo(system, rpm, force_z):
     for f in peaks:
         assert abs(f - round(f / bpfo) * bpfo) <= 1.0, (f, bpfo)
     if force_z == 0.0:
-        assert len(peaks) >= 3                        # harmonics present
+        assert len(peaks) >= 3  # harmonics present
     if force_z == 0.0 and rpm == 1000:
         assert round(f_pk / bpfo) == 3
 
@@ -79,8 +79,10 @@ def test_axial_load_suppresses_vibration(system):
     """Physics spec section 9: with preload + 50 N axial load the theta RMS is ~1e-6 rad/s^2; with the
     preload alone 1e-2..1e-1; with no net axial load ~0.5."""
     s = SimulationSettings(dt=5e-5, t_end=0.45, t_settle=0.2)
-    rms = {fz: simulate(system, OperatingPoint(force_z=fz), "none", s).scalars["rms_theta_x_ddot"]
-           for fz in (50.0, 0.0, -20.0)}
+    rms = {
+        fz: simulate(system, OperatingPoint(force_z=fz), "none", s).scalars["rms_theta_x_ddot"]
+        for fz in (50.0, 0.0, -20.0)
+    }
     assert 1e-7 < rms[50.0] < 1e-5
     assert 1e-2 <= rms[0.0] <= 1e-1
     assert 0.1 < rms[-20.0] < 2.0
@@ -91,6 +93,7 @@ def test_uniform_sharing_removes_the_lateral_friction_force(system, short_settin
     lateral position matches the frictionless one; 'load' sharing pushes the rotor sideways."""
     from solver import FrictionSpec
     from solver.api import build_problem
+
     op = OperatingPoint()
     y_none = build_problem(system, op, "none", short_settings)[2]
     y_unif = build_problem(system, op, FrictionSpec("palmgren", sharing="uniform"), short_settings)[2]
@@ -107,15 +110,21 @@ def test_divergence_raises_typed_error(system):
 
 def test_runaway_displacement_detected(system):
     with pytest.raises(SimulationDiverged, match="runaway displacement"):
-        simulate(system, OperatingPoint(force_x=1e5), "none",
-                 SimulationSettings(dt=5e-5, t_end=0.2, t_settle=0.1, initial="paper", max_displacement=1e-5))
+        simulate(
+            system,
+            OperatingPoint(force_x=1e5),
+            "none",
+            SimulationSettings(dt=5e-5, t_end=0.2, t_settle=0.1, initial="paper", max_displacement=1e-5),
+        )
 
 
 def test_signals_on_request(system, short_settings):
     from dataclasses import replace
+
     r = simulate(system, OperatingPoint(), "skf", replace(short_settings, store_signals=True))
     assert r.signals["time"][0] == pytest.approx(0.05) and len(r.signals["time"]) == short_settings.n_window
-    from solver.signals import hann_rms   # the RMS outputs are Hann-weighted (SOLVER_VERSION 1.2.0)
+    from solver.signals import hann_rms  # the RMS outputs are Hann-weighted (SOLVER_VERSION 1.2.0)
+
     assert hann_rms(r.signals["theta_x_ddot"]) == pytest.approx(r.scalars["rms_theta_x_ddot"], rel=1e-12)
     assert simulate(system, OperatingPoint(), "skf", short_settings).signals is None
 
@@ -125,8 +134,9 @@ def test_paper_initial_condition_decays_to_the_same_steady_response(system):
     and its transient dies out: after 0.2 s the response is that of the static-equilibrium start
     within 1e-3 in RMS (preload-only case, where the vibration is of order 0.05 rad/s^2)."""
     op = OperatingPoint(force_z=0.0)
-    start = simulate(system, op, "none", SimulationSettings(dt=5e-5, t_end=0.01, t_settle=0.0, initial="paper",
-                                                            store_signals=True)).signals
+    start = simulate(
+        system, op, "none", SimulationSettings(dt=5e-5, t_end=0.01, t_settle=0.0, initial="paper", store_signals=True)
+    ).signals
     assert start["x_r"][0] == start["z_hR"][0] == 1e-6 and start["theta_x"][0] == 0.0 == start["x_r_dot"][0]
     window = dict(dt=5e-5, t_end=0.3, t_settle=0.2)
     paper = simulate(system, op, "none", SimulationSettings(**window, initial="paper")).scalars
@@ -137,11 +147,20 @@ def test_paper_initial_condition_decays_to_the_same_steady_response(system):
 
 def test_another_bearing_can_be_described(system, short_settings):
     """A 6208-like bearing (Z = 9, D_b = 12.7 mm, d_m = 60 mm): BPFO follows its own geometry."""
-    other = replace_path(system, {"bearing.n_balls": 9, "bearing.ball_diameter": 12.7e-3,
-                                  "bearing.pitch_diameter": 60e-3, "bearing.inner_groove_radius": 6.6e-3,
-                                  "bearing.outer_groove_radius": 6.7e-3, "bearing.bore": 40e-3,
-                                  "bearing.outside_diameter": 80e-3, "bearing.static_load_rating": 19e3})
+    other = replace_path(
+        system,
+        {
+            "bearing.n_balls": 9,
+            "bearing.ball_diameter": 12.7e-3,
+            "bearing.pitch_diameter": 60e-3,
+            "bearing.inner_groove_radius": 6.6e-3,
+            "bearing.outer_groove_radius": 6.7e-3,
+            "bearing.bore": 40e-3,
+            "bearing.outside_diameter": 80e-3,
+            "bearing.static_load_rating": 19e3,
+        },
+    )
     r = simulate(other, OperatingPoint(), "analytical", short_settings)
-    alpha0 = np.arccos(1 - 5e-6 / (2 * 0.6e-3))           # A0 = r_i + r_o - D_b = 0.6 mm
+    alpha0 = np.arccos(1 - 5e-6 / (2 * 0.6e-3))  # A0 = r_i + r_o - D_b = 0.6 mm
     gamma = 12.7e-3 * np.cos(alpha0) / 60e-3
     assert r.scalars["f_bpfo"] == pytest.approx(9 * 50 * (1 - gamma) / 2, rel=1e-9)

@@ -12,7 +12,7 @@ def total_energy(states, p, bc):
     """Kinetic + Hertz + housing-spring energy minus the work potential of the constant loads [J]."""
     m = masses(p)
     q, v = states[:, :N_DOF], states[:, N_DOF:]
-    kinetic = 0.5 * np.sum(m * v ** 2, axis=1)
+    kinetic = 0.5 * np.sum(m * v**2, axis=1)
     k_h = p[P_KH]
     springs = 0.5 * k_h * np.sum(q[:, 5:] ** 2, axis=1)
     th = 2 * np.pi * np.arange(bc.n_balls) / bc.n_balls
@@ -53,8 +53,9 @@ def test_damping_dissipates_energy(system):
     res = simulate(system, op, "none", settings)
     p, bc, _ = build_problem(system, op, "none", settings)
     names = [n for n in res.signals if n.endswith("_dot")]
-    states = np.hstack([np.column_stack([res.signals[n[:-4]] for n in names]),
-                        np.column_stack([res.signals[n] for n in names])])[::200]
+    states = np.hstack(
+        [np.column_stack([res.signals[n[:-4]] for n in names]), np.column_stack([res.signals[n] for n in names])]
+    )[::200]
     energy, _ = total_energy(states, p, bc)
     assert energy[-1] < energy[0]
     assert np.all(np.diff(energy) <= 1e-12 * np.abs(energy).max())

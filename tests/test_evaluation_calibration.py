@@ -9,7 +9,7 @@ from surrogates.evaluation import CALIBRATION_LEVELS, calibration_curve, evaluat
 from surrogates.models.base import Surrogate
 from surrogates.synthetic import synthetic_dataset
 
-OFFSETS = np.array([0.1, -0.5, 1.0, -1.5, 2.0])     # ln(pred) - ln(true) per case, cycled; std = 1
+OFFSETS = np.array([0.1, -0.5, 1.0, -1.5, 2.0])  # ln(pred) - ln(true) per case, cycled; std = 1
 
 
 class Offset(Surrogate):
@@ -43,7 +43,7 @@ def test_calibration_curve_by_hand():
 def test_evaluation_reports_the_calibration_per_regime(tmp_path):
     data = synthetic_dataset(40, seed=4)
     frame = data.frame.copy()
-    loss = np.arange(len(frame)) % 5 >= 3               # contact loss exactly where |offset| is 1.5 or 2.0
+    loss = np.arange(len(frame)) % 5 >= 3  # contact loss exactly where |offset| is 1.5 or 2.0
     frame["unloaded_fraction_left"] = np.where(loss, 0.2, 0.0)
     frame["unloaded_fraction_right"] = 0.0
     data = replace(data, frame=frame)
@@ -52,13 +52,14 @@ def test_evaluation_reports_the_calibration_per_regime(tmp_path):
     c = r.summary.scalars[t]["calibration"]
     assert c["levels"] == list(CALIBRATION_LEVELS)
     assert c["observed"] == pytest.approx([0.4, 0.4, 0.6, 0.6, 0.8, 0.8])
-    assert r.summary.scalars[t]["all"]["coverage"] == pytest.approx(0.8)      # the same as the 90 % level
+    assert r.summary.scalars[t]["all"]["coverage"] == pytest.approx(0.8)  # the same as the 90 % level
     cl = r.summary.regimes["contact_loss"]
     assert cl["n"] == 16
-    assert cl["calibration"][t]["inside"] == pytest.approx([0, 0, 0, 0, 0.5, 0.5])         # z 1.5, 2.0
-    assert cl["calibration"][t]["outside"] == pytest.approx([2 / 3, 2 / 3, 1, 1, 1, 1])    # z 0.1, 0.5, 1.0
+    assert cl["calibration"][t]["inside"] == pytest.approx([0, 0, 0, 0, 0.5, 0.5])  # z 1.5, 2.0
+    assert cl["calibration"][t]["outside"] == pytest.approx([2 / 3, 2 / 3, 1, 1, 1, 1])  # z 0.1, 0.5, 1.0
 
     from pipelines.evaluation_report import binned_p95, write_report
+
     report = write_report(r, tmp_path / "ev")
     text = report.read_text()
     assert "calibration.png" in text and (tmp_path / "ev" / "calibration.png").is_file()

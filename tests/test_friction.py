@@ -45,14 +45,14 @@ def test_palmgren_load_independent_term_at_3000_rpm(system):
 def test_palmgren_hand_computation(system, n, f_r, f_a):
     """Harris & Kotzalas' Palmgren formula worked by hand in N mm, r/min, mm^2/s, mm. The second point
     has nu n = 1542 < 2000 (low-speed branch of M0) and no axial load (P1 = F_r)."""
-    nu = 0.37 / 960 * 1e6            # mm^2/s
-    dm = 65.0                        # mm
-    m0 = 1e-7 * 1.5 * (nu * n) ** (2 / 3) * dm ** 3 if nu * n >= 2000 else 160e-7 * 1.5 * dm ** 3
+    nu = 0.37 / 960 * 1e6  # mm^2/s
+    dm = 65.0  # mm
+    m0 = 1e-7 * 1.5 * (nu * n) ** (2 / 3) * dm**3 if nu * n >= 2000 else 160e-7 * 1.5 * dm**3
     p_s = max(0.6 * f_r + 0.5 * f_a, f_r)
     f1 = 0.0005 * (p_s / 24000.0) ** 0.55
     alpha0 = math.acos(1 - 5e-3 / (2 * (7.665 + 8.01 - 15.081)))
     p1 = max(0.9 * f_a / math.tan(alpha0) - 0.1 * f_r, f_r) if f_a > 0 else f_r
-    expected = (m0 + f1 * p1 * dm) * 1e-3        # N m
+    expected = (m0 + f1 * p1 * dm) * 1e-3  # N m
     assert bearing_friction_torque("palmgren", system, n, f_r, f_a).total == pytest.approx(expected, rel=1e-12)
 
 
@@ -68,16 +68,16 @@ def test_skf_hand_computation(system, n, f_r, f_a):
     r1, r2, s1, s2 = 3.7e-7, 1.7, 2.84e-3, 92.8
     if f_a > 0:
         a_f = math.radians(24.6 * (f_a / c0) ** 0.24)
-        g_rr = r1 * dm ** 1.96 * (f_r + r2 * f_a / math.sin(a_f)) ** 0.54
-        g_sl = s1 * dm ** -0.145 * (f_r ** 5 + s2 * dm ** 1.5 * f_a ** 4 / math.sin(a_f)) ** (1 / 3)
+        g_rr = r1 * dm**1.96 * (f_r + r2 * f_a / math.sin(a_f)) ** 0.54
+        g_sl = s1 * dm**-0.145 * (f_r**5 + s2 * dm**1.5 * f_a**4 / math.sin(a_f)) ** (1 / 3)
     else:
-        g_rr = r1 * dm ** 1.96 * f_r ** 0.54
-        g_sl = s1 * dm ** -0.26 * f_r ** (5 / 3)
-    phi_ish = 1 / (1 + 1.84e-9 * (n * dm) ** 1.28 * nu ** 0.64)
+        g_rr = r1 * dm**1.96 * f_r**0.54
+        g_sl = s1 * dm**-0.26 * f_r ** (5 / 3)
+    phi_ish = 1 / (1 + 1.84e-9 * (n * dm) ** 1.28 * nu**0.64)
     phi_rs = 1 / math.exp(3e-8 * nu * n * (d + dd) * math.sqrt(3.1 / (2 * (dd - d))))
     m_rr = g_rr * (nu * n) ** 0.6
     m_sl = g_sl * 0.02
-    m_drag = 0.4 * 5e-5 * (3.1 * (d + dd) / (dd - d) * 1e-12) * dm ** 5 * n ** 2
+    m_drag = 0.4 * 5e-5 * (3.1 * (d + dd) / (dd - d) * 1e-12) * dm**5 * n**2
     t = bearing_friction_torque("skf", system, n, f_r, f_a)
     assert t.components["rolling"] == pytest.approx(phi_ish * phi_rs * m_rr * 1e-3, rel=1e-12)
     assert t.components["sliding"] == pytest.approx(m_sl * 1e-3, rel=1e-12)
@@ -93,7 +93,7 @@ def test_skf_blend_mu(system):
     spec = FrictionSpec("skf", SKFCoefficients(mu_mode="blend"))
     phi_bl = math.exp(-2.6e-8 * (n * nu) ** 1.4 * dm)
     mu = phi_bl * 0.15 + (1 - phi_bl) * 0.05
-    g_sl = 2.84e-3 * dm ** -0.26 * f_r ** (5 / 3)
+    g_sl = 2.84e-3 * dm**-0.26 * f_r ** (5 / 3)
     got = bearing_friction_torque(spec, system, n, f_r, 0.0).components["sliding"]
     assert got == pytest.approx(g_sl * mu * 1e-3, rel=1e-12)
 
@@ -102,6 +102,7 @@ def test_skf_blend_mu(system):
 def test_analytical_hand_computation(system, n):
     """Analytical model (physics spec section 6) with its own Hertz semi-axes, given ball loads."""
     from solver import bearing_constants
+
     bc = bearing_constants(system.bearing, system.material)
     q = np.array([60.0, 30.0, 5.0, 0.0, 0.0, 0.0, 5.0, 30.0])
     d_b, dm, rho = 15.081e-3, 65e-3, 960.0
@@ -117,10 +118,10 @@ def test_analytical_hand_computation(system, n):
         f_c += f_h + fs_i + fs_o
     omega = 2 * math.pi * n / 60
     omega_c = omega / 2 * (1 - bc.gamma)
-    f_d = math.pi / 32 * 3.0 * 0.1 * rho * d_b ** 2 * (dm * omega_c) ** 2
+    f_d = math.pi / 32 * 3.0 * 0.1 * rho * d_b**2 * (dm * omega_c) ** 2
     m_d = 8 * f_d * dm / 2
     f_c += 8 * f_d
-    omega_b = dm / (2 * d_b) * omega * (1 - bc.gamma ** 2)
+    omega_b = dm / (2 * d_b) * omega * (1 - bc.gamma**2)
     m_c = omega_b * d_b * 0.1 * f_c / (2 * omega)
     t = bearing_friction_torque("analytical", system, n, 100.0, 0.0, ball_loads=q)
     assert t.components == pytest.approx({"hysteresis": m_e, "slip": m_s, "cage": m_c, "drag": m_d}, rel=1e-10)
@@ -138,6 +139,7 @@ def test_analytical_without_ball_loads_uses_static_solver(system):
     under the given loads: its hysteresis torque is then 2 a_h (b*_i + b*_o) / (3 pi R) (d_m / 2)
     sum Q_j^(4/3) (paper Eq. 10, b = b* Q^(1/3)) with loads that balance F_r = 100 N."""
     from solver import bearing_constants, solve_bearing
+
     bc = bearing_constants(system.bearing, system.material)
     eq = solve_bearing(system, radial_load=100.0)
     q = eq.ball_loads

@@ -16,21 +16,26 @@ from solver.geometry import bearing_constants
 from solver.static import solve_bearing
 
 MODELS = available_models()
-SPEEDS = (0.0, 500.0, 3000.0, 8000.0)               # r/min
-LOADS = ((0.0, 0.0), (80.0, 0.0), (0.0, 60.0), (150.0, 40.0), (400.0, 300.0))   # (radial, axial) [N]
+SPEEDS = (0.0, 500.0, 3000.0, 8000.0)  # r/min
+LOADS = ((0.0, 0.0), (80.0, 0.0), (0.0, 60.0), (150.0, 40.0), (400.0, 300.0))  # (radial, axial) [N]
 
 
 def components(name, system, speed, f_r, f_a, q=None):
     """(Python path, the model's own kernel, the dispatch) component tuples at one operating point."""
     m = get_model(name)
     if q is None:
-        q = (solve_bearing(system, radial_load=f_r, axial_load=f_a).ball_loads if (f_r or f_a)
-             else np.zeros(system.bearing.n_balls))
+        q = (
+            solve_bearing(system, radial_load=f_r, axial_load=f_a).ball_loads
+            if (f_r or f_a)
+            else np.zeros(system.bearing.n_balls)
+        )
     q = np.ascontiguousarray(q, dtype=float)
-    blk = np.asarray(m.block(m.default_coefficients(), system, bearing_constants(system.bearing, system.material),
-                             speed), dtype=float)
+    blk = np.asarray(
+        m.block(m.default_coefficients(), system, bearing_constants(system.bearing, system.material), speed),
+        dtype=float,
+    )
     python = bearing_friction_torque(name, system, speed, f_r, f_a, ball_loads=q)
-    own = m.kernel(blk, 0, f_r, f_a, *dispatch.load_sums(q, np.cbrt(q)))   # the kernels take ball-load sums
+    own = m.kernel(blk, 0, f_r, f_a, *dispatch.load_sums(q, np.cbrt(q)))  # the kernels take ball-load sums
     routed = dispatch.friction_components(m.code, blk, 0, f_r, f_a, q, np.cbrt(q))
     return python, own, routed, blk
 
@@ -82,7 +87,7 @@ def test_torque_at_zero_load_is_the_limit_of_small_loads(system, name):
     """The load-dependent part vanishes continuously as the load goes to zero (no jump, no NaN from
     a 0^y or a division by the load), and at zero speed and load the torque is the smallest of the
     grid: no model creates torque as load or speed fall. The no-friction model is zero everywhere."""
-    eps = 1e-9   # [N]; ball loads scaled from the 1 N equilibrium (the static solver does not reach 1e-9 N)
+    eps = 1e-9  # [N]; ball loads scaled from the 1 N equilibrium (the static solver does not reach 1e-9 N)
     q_small = eps * solve_bearing(system, radial_load=1.0).ball_loads
     for speed in SPEEDS:
         zero = components(name, system, speed, 0.0, 0.0)[0].total
@@ -125,5 +130,9 @@ def test_coefficients_are_frozen_validated_and_typed(system, name):
                 FrictionSpec(name, coefficients=get_model(other).default_coefficients())
             break
     for sharing in ("load", "uniform"):
-        assert FrictionSpec(name, sharing=sharing).block(system, bearing_constants(system.bearing, system.material),
-                                                         3000.0).dtype == np.float64
+        assert (
+            FrictionSpec(name, sharing=sharing)
+            .block(system, bearing_constants(system.bearing, system.material), 3000.0)
+            .dtype
+            == np.float64
+        )

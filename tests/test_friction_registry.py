@@ -71,6 +71,7 @@ def test_unknown_code_is_refused_at_pack_time_naming_the_known_models(system):
 def test_integrator_stops_on_an_unknown_code(system):
     """Past the pack-time check (codes edited by hand), the NaN torques trip the non-finite check."""
     from solver.batch import integrate_batch, pack_batch, prepare, start_states
+
     settings = SimulationSettings(dt=5e-5, t_end=0.01, t_settle=0.0)
     case = prepare(system, OperatingPoint(), "skf", settings)
     batch = pack_batch([case])
@@ -84,11 +85,10 @@ def test_a_fifth_model_needs_no_dispatch_edit():
     """The generator gives a new model its branch; the known ones keep theirs."""
     fifth = fake_model()
     generated = dispatch.generate_dispatch((*dispatch.MODELS, fifth))
-    s4, s5 = 10.0 ** (4 / 3) * 8, 10.0 ** (5 / 3) * 8    # ball-load sums of eight 10 N balls
+    s4, s5 = 10.0 ** (4 / 3) * 8, 10.0 ** (5 / 3) * 8  # ball-load sums of eight 10 N balls
     assert generated(UNKNOWN_CODE, np.array([4.0]), 0, 1.0, 1.0, s4, s5) == (1.0, 2.0, 3.0, 4.0)
     p = get_model("palmgren")
-    assert generated(p.code, np.array([5.0, 0.0, 0.0, 65.0, 24e3, 1.0]), 0, 0.0, 0.0, s4, s5) == \
-        (5e-3, 0.0, 0.0, 0.0)
+    assert generated(p.code, np.array([5.0, 0.0, 0.0, 65.0, 24e3, 1.0]), 0, 0.0, 0.0, s4, s5) == (5e-3, 0.0, 0.0, 0.0)
     assert all(math.isnan(c) for c in generated(UNKNOWN_CODE + 1, np.zeros(1), 0, 1.0, 1.0, s4, s5))
 
 
@@ -102,14 +102,17 @@ def test_every_registered_model_conforms():
         assert conformance_errors(get_model(name)) == []
 
 
-@pytest.mark.parametrize("model, fragment", [
-    (fake_model(kernel=_three_components), "must return a tuple of 4 torques"),
-    (fake_model(kernel=_wrong_arguments), "kernel arguments ('p', 'off', 'f_r', 'f_a') must be"),
-    (fake_model(kernel=_constant_kernel.py_func), "must be a numba function"),
-    (fake_model(names=("a", "b", "c")), "component_names ('a', 'b', 'c') must be a tuple of 4"),
-    (fake_model(code=-1), "code -1 must be an int >= 0"),
-    (fake_model(block=lambda coefficients, system: None), "block must take"),
-])
+@pytest.mark.parametrize(
+    "model, fragment",
+    [
+        (fake_model(kernel=_three_components), "must return a tuple of 4 torques"),
+        (fake_model(kernel=_wrong_arguments), "kernel arguments ('p', 'off', 'f_r', 'f_a') must be"),
+        (fake_model(kernel=_constant_kernel.py_func), "must be a numba function"),
+        (fake_model(names=("a", "b", "c")), "component_names ('a', 'b', 'c') must be a tuple of 4"),
+        (fake_model(code=-1), "code -1 must be an int >= 0"),
+        (fake_model(block=lambda coefficients, system: None), "block must take"),
+    ],
+)
 def test_nonconforming_models_are_described(model, fragment):
     assert any(fragment in e for e in conformance_errors(model)), conformance_errors(model)
 

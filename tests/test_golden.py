@@ -19,13 +19,14 @@ def stored():
 def test_golden_file_belongs_to_this_solver_version(stored):
     assert stored["solver_version"] == SOLVER_VERSION, (
         f"tests/golden.json holds the numbers of SOLVER_VERSION {stored['solver_version']}, the solver is "
-        f"{SOLVER_VERSION}: regenerate with `{golden.REGENERATE}`")
+        f"{SOLVER_VERSION}: regenerate with `{golden.REGENERATE}`"
+    )
 
 
 def test_golden_cases_cover_every_model_and_sharing_mode(stored):
     assert sorted(stored["cases"]) == sorted(name for name, *_ in golden.cases()), (
-        f"the golden cases changed (a friction model or sharing mode was added?): regenerate with "
-        f"`{golden.REGENERATE}`")
+        f"the golden cases changed (a friction model or sharing mode was added?): regenerate with `{golden.REGENERATE}`"
+    )
 
 
 def test_simulated_numbers_match_the_golden_values(stored):
@@ -33,7 +34,8 @@ def test_simulated_numbers_match_the_golden_values(stored):
     assert not diff, (
         f"{len(diff)} simulated numbers differ from the golden values of SOLVER_VERSION "
         f"{stored['solver_version']}. If the change is intended, bump SOLVER_VERSION in solver/api.py and "
-        f"regenerate with `{golden.REGENERATE}`. First differences:\n  " + "\n  ".join(diff[:15]))
+        f"regenerate with `{golden.REGENERATE}`. First differences:\n  " + "\n  ".join(diff[:15])
+    )
 
 
 def test_differences_detects_a_changed_number(stored):
@@ -43,7 +45,8 @@ def test_differences_detects_a_changed_number(stored):
     changed[case]["rms_theta_x_ddot"] *= 1 + 10 * golden.RTOL
     assert golden.differences(stored["cases"], changed) == [
         f"{case}: rms_theta_x_ddot = {changed[case]['rms_theta_x_ddot']!r}, "
-        f"golden {stored['cases'][case]['rms_theta_x_ddot']!r}"]
+        f"golden {stored['cases'][case]['rms_theta_x_ddot']!r}"
+    ]
     assert golden.differences(stored["cases"], stored["cases"]) == []
 
 

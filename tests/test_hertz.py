@@ -7,8 +7,7 @@ import pytest
 from scipy.special import ellipe, ellipk
 
 from solver import bearing_constants
-from solver.hertz import (brewe_hamrock_stiffness, combined_stiffness, contact_constants, ellipticity,
-                          reduced_modulus)
+from solver.hertz import brewe_hamrock_stiffness, combined_stiffness, contact_constants, ellipticity, reduced_modulus
 
 
 def test_sphere_on_flat_matches_classical_hertz():
@@ -27,16 +26,16 @@ def test_sphere_on_flat_matches_classical_hertz():
 @pytest.mark.parametrize("ratio", [1.5, 7.3, 40.0, 300.0])
 def test_ellipticity_solves_the_exact_relation(ratio):
     kappa = ellipticity(ratio)
-    m = 1 - 1 / kappa ** 2
+    m = 1 - 1 / kappa**2
     f, e = ellipk(m), ellipe(m)
-    assert (kappa ** 2 * e - f) / (f - e) == pytest.approx(ratio, rel=1e-10)
+    assert (kappa**2 * e - f) / (f - e) == pytest.approx(ratio, rel=1e-10)
 
 
 def test_ball_stiffness_of_liu2021_bearing(system):
     """K_b ~ 1.40e10 N/m^1.5 for the 6308 of the paper (physics spec section 3)."""
     bc = bearing_constants(system.bearing, system.material)
     assert bc.stiffness == pytest.approx(1.40e10, rel=0.01)
-    assert math.degrees(bc.alpha0) == pytest.approx(5.26, abs=0.01)   # Table 1
+    assert math.degrees(bc.alpha0) == pytest.approx(5.26, abs=0.01)  # Table 1
 
 
 def test_exact_constants_agree_with_brewe_hamrock(system):
@@ -48,8 +47,10 @@ def test_exact_constants_agree_with_brewe_hamrock(system):
     e_red = reduced_modulus(system.material.youngs_modulus, system.material.poisson_ratio)
     assert brewe_hamrock_stiffness(bc.outer.r_x, bc.outer.r_y, e_red) == pytest.approx(bc.outer.stiffness, rel=0.01)
     assert brewe_hamrock_stiffness(bc.inner.r_x, bc.inner.r_y, e_red) == pytest.approx(bc.inner.stiffness, rel=0.05)
-    k_bh = combined_stiffness(brewe_hamrock_stiffness(bc.inner.r_x, bc.inner.r_y, e_red),
-                              brewe_hamrock_stiffness(bc.outer.r_x, bc.outer.r_y, e_red))
+    k_bh = combined_stiffness(
+        brewe_hamrock_stiffness(bc.inner.r_x, bc.inner.r_y, e_red),
+        brewe_hamrock_stiffness(bc.outer.r_x, bc.outer.r_y, e_red),
+    )
     assert k_bh == pytest.approx(bc.stiffness, rel=0.03)
 
 
@@ -62,7 +63,7 @@ def test_semi_axes_reproduce_hertz_deflection(system):
         a1, b1 = cc.semi_axes(10.0)
         a8, b8 = cc.semi_axes(80.0)
         assert a1 / b1 == pytest.approx(cc.kappa, rel=1e-12)
-        assert a8 / a1 == pytest.approx(2.0, rel=1e-12)      # a ~ Q^(1/3)
+        assert a8 / a1 == pytest.approx(2.0, rel=1e-12)  # a ~ Q^(1/3)
         # Hamrock: delta = F (9 / (2 E R)) (Q / (pi kappa E'))^2)^(1/3) equals (Q / K)^(2/3)
         e_red = reduced_modulus(system.material.youngs_modulus, system.material.poisson_ratio)
         q = 50.0

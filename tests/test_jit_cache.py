@@ -38,8 +38,14 @@ def copy_solver(dst: Path) -> Path:
 
 
 def probe(root: Path) -> dict:
-    out = subprocess.run([sys.executable, "-c", PROBE], check=True, capture_output=True, text=True, cwd=root,
-                         env={"PYTHONPATH": str(root), "PATH": "", "OMP_NUM_THREADS": "1", "HOME": str(root)})
+    out = subprocess.run(
+        [sys.executable, "-c", PROBE],
+        check=True,
+        capture_output=True,
+        text=True,
+        cwd=root,
+        env={"PYTHONPATH": str(root), "PATH": "", "OMP_NUM_THREADS": "1", "HOME": str(root)},
+    )
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -66,6 +72,7 @@ def test_jit_options_select_the_cache_directory():
         @jit.jit(parallel=parallel)
         def twice(x):
             return 2.0 * x
+
         return twice
 
     serial, parallel = factory(False), factory(True)
@@ -75,6 +82,7 @@ def test_jit_options_select_the_cache_directory():
 
 def test_functions_outside_the_solver_keep_numbas_locators():
     import numpy as np  # noqa: F401  (a file outside solver/)
+
     assert jit.SolverCacheLocator.from_function(np.cos, str(Path(np.__file__))) is None
 
 
@@ -88,11 +96,11 @@ def test_edited_friction_formula_is_seen_after_the_cache_was_filled(tmp_path):
     before = probe(tmp_path)
     assert Path(before["file"]).resolve().parent == copy
     again = probe(tmp_path)
-    assert again["hits"] >= 1 and again["mean"] == before["mean"]    # the cache was filled and is used
+    assert again["hits"] >= 1 and again["mean"] == before["mean"]  # the cache was filled and is used
     skf = copy / "friction" / "skf.py"
     skf.write_text(skf.read_text().replace("NMM_TO_NM = 1e-3", "NMM_TO_NM = 2e-3", 1))
     after = probe(tmp_path)
     assert after["cache"] != before["cache"]
     assert after["python"] == pytest.approx(2.0 * before["python"], rel=1e-12)
     assert after["mean"] == pytest.approx(2.0 * before["mean"], rel=1e-3)
-    assert not Path(before["cache"]).exists()    # the stale directory was pruned
+    assert not Path(before["cache"]).exists()  # the stale directory was pruned

@@ -13,21 +13,42 @@ def potential(x, bc, cos_t, sin_t):
     s_r = bc.a0 * np.cos(bc.alpha0) + ux * cos_t + uy * sin_t
     s_a = uz + bc.r_inner_centre * (thx * sin_t - thy * cos_t)
     delta = np.clip(np.hypot(s_r, s_a) - bc.a0, 0, None)
-    return np.sum(0.4 * bc.stiffness * delta ** 2.5)
+    return np.sum(0.4 * bc.stiffness * delta**2.5)
 
 
 def forces(x, bc, cos_t, sin_t, axial_pos):
     z = cos_t.size
     q, q13, ca, sa = (np.zeros(z) for _ in range(4))
-    return np.array(ball_contacts(x[0], x[1], x[2], x[3], x[4], axial_pos, cos_t, sin_t, bc.stiffness,
-                                  np.cbrt(bc.stiffness), bc.a0 * np.cos(bc.alpha0), bc.a0, bc.r_inner_centre,
-                                  q, q13, ca, sa)[:5])
+    return np.array(
+        ball_contacts(
+            x[0],
+            x[1],
+            x[2],
+            x[3],
+            x[4],
+            axial_pos,
+            cos_t,
+            sin_t,
+            bc.stiffness,
+            np.cbrt(bc.stiffness),
+            bc.a0 * np.cos(bc.alpha0),
+            bc.a0,
+            bc.r_inner_centre,
+            q,
+            q13,
+            ca,
+            sa,
+        )[:5]
+    )
 
 
-@pytest.mark.parametrize("x", [
-    np.array([6e-6, 1e-6, 2e-6, 1e-5, -2e-5]),
-    np.array([-3e-6, 4e-6, -5e-6, -3e-5, 1e-5]),
-])
+@pytest.mark.parametrize(
+    "x",
+    [
+        np.array([6e-6, 1e-6, 2e-6, 1e-5, -2e-5]),
+        np.array([-3e-6, 4e-6, -5e-6, -3e-5, 1e-5]),
+    ],
+)
 def test_contact_forces_are_minus_gradient_of_potential(system, x):
     """Central differences of the potential against the kernel's ring force and moments, with the
     moments taken about the bearing centre (axial position 0)."""

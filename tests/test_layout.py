@@ -10,7 +10,7 @@ from solver.geometry import ball_angles
 def test_header_slots_are_contiguous_and_named():
     assert len(layout.HEADER_SLOTS) == layout.N_HEADER == len(set(layout.HEADER_SLOTS))
     assert [getattr(layout, n) for n in layout.HEADER_SLOTS] == list(range(layout.N_HEADER))
-    assert not hasattr(layout, "P_SPEED_RPM")    # was written and never read
+    assert not hasattr(layout, "P_SPEED_RPM")  # was written and never read
 
 
 def test_pack_places_each_quantity_in_its_slot(system):
@@ -24,5 +24,5 @@ def test_pack_places_each_quantity_in_its_slot(system):
     assert h["P_FRIC_CODE"] == get_model("skf").code and h["P_Z"] == system.bearing.n_balls
     z, ball, fric = system.bearing.n_balls, int(h["P_BALL_OFF"]), int(h["P_FRIC_OFF"])
     assert ball == layout.N_HEADER and fric == ball + 2 * z
-    np.testing.assert_array_equal(p[ball:ball + z], np.cos(ball_angles(z)))
+    np.testing.assert_array_equal(p[ball : ball + z], np.cos(ball_angles(z)))
     assert p.size == fric + get_model("skf").block(get_model("skf").default_coefficients(), system, bc, 1200.0).size

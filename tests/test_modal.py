@@ -47,8 +47,8 @@ from solver.layout import (
     masses,
 )
 
-PAPER_TILT_HZ = 154.3       # physics-spec-realism section 1, linearised model of the paper's case
-THETA = slice(3, 5)         # theta_x, theta_y among the DOFs
+PAPER_TILT_HZ = 154.3  # physics-spec-realism section 1, linearised model of the paper's case
+THETA = slice(3, 5)  # theta_x, theta_y among the DOFs
 
 
 def linearise(p, y0, rel_step=1e-4):
@@ -80,7 +80,7 @@ def tilting_modes(p, y0):
 def bearing_stiffness(p, y0, k, direction):
     """Radial stiffness -dF/du [N/m] of bearing ``k`` along x (0) or y (1) at the state y0."""
     z, off = int(p[P_Z]), int(p[P_BALL_OFF])
-    cos_t, sin_t = p[off:off + z].copy(), p[off + z:off + 2 * z].copy()
+    cos_t, sin_t = p[off : off + z].copy(), p[off + z : off + 2 * z].copy()
     a, h = (p[P_AL], p[P_AR])[k], 5 + 3 * k
     u = np.array([y0[0] + a * y0[4] - y0[h], y0[1] - a * y0[3] - y0[h + 1], y0[2] - y0[h + 2], y0[3], y0[4]])
 
@@ -114,7 +114,7 @@ def paper_case():
 
 def test_tilting_modes_lie_near_150_hz(paper_case):
     modes = tilting_modes(*paper_case)
-    assert len(modes) == 2                                       # about x and about y
+    assert len(modes) == 2  # about x and about y
     assert modes == pytest.approx([PAPER_TILT_HZ] * 2, abs=1.5)  # the spec's 154.3 Hz within 1%
 
 
@@ -122,6 +122,6 @@ def test_tilting_mode_matches_the_rigid_rotor_estimate(paper_case):
     p, y0 = paper_case
     modes = tilting_modes(p, y0)
     estimates = sorted(closed_form_tilt_hz(p, y0, d) for d in (0, 1))
-    assert modes == pytest.approx(estimates, rel=0.03)           # coupling and bearing tilt stiffness: ~1.5%
+    assert modes == pytest.approx(estimates, rel=0.03)  # coupling and bearing tilt stiffness: ~1.5%
     static = closed_form_tilt_hz(p, y0, 0, housing_mass=False)
-    assert static > 1.05 * modes[0]                              # the housing's mass matters at this frequency
+    assert static > 1.05 * modes[0]  # the housing's mass matters at this frequency

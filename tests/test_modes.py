@@ -19,7 +19,7 @@ from solver.geometry import ball_angles, bearing_constants
 from solver.modes import Modes, campbell, crossings, modes
 from solver.static import _contacts
 
-AXIAL = 180.0   # N external axial load; with the 20 N preload each bearing carries 100 N, every ball loaded
+AXIAL = 180.0  # N external axial load; with the 20 N preload each bearing carries 100 N, every ball loaded
 
 
 def bearing_stiffness(system, axial_load):
@@ -46,8 +46,17 @@ def in_series(k_b, k_h):
 
 
 def undamped(system, k_h, m_h, **more):
-    return replace_path(system, {"housing.stiffness": k_h, "housing.mass": m_h, "housing.damping": 0.0,
-                                 "bearing_damping": 0.0, "gravity_x": 0.0, **more})
+    return replace_path(
+        system,
+        {
+            "housing.stiffness": k_h,
+            "housing.mass": m_h,
+            "housing.damping": 0.0,
+            "bearing_damping": 0.0,
+            "gravity_x": 0.0,
+            **more,
+        },
+    )
 
 
 def rigid_rotor_frequencies(system, k_b, k_h):
@@ -96,7 +105,7 @@ def test_rigid_rotor_on_bearing_springs(rigid_housing):
     np.testing.assert_allclose(_freqs(m, "rotor axial"), [axial], rtol=1e-6)
     assert np.abs(m.damping_ratios).max() < 1e-9
     assert m.labels[m.find("rotor tilt")[0]] in ("theta_x", "theta_y")
-    assert m.whirl == ("",) * len(m)         # no spin, no whirl
+    assert m.whirl == ("",) * len(m)  # no spin, no whirl
 
 
 def test_housing_spring_in_series(system):
@@ -113,8 +122,11 @@ def test_housing_spring_in_series(system):
     np.testing.assert_allclose(_freqs(m, "rotor lateral"), [lateral, lateral], rtol=1e-3)
     r = light.rotor
     k_eq = 1.0 / (1.0 / k_b[0, 0] + 1.0 / k_h)
-    assert tilt == pytest.approx(math.sqrt(k_eq * (r.left_bearing_distance ** 2 + r.right_bearing_distance ** 2)
-                                           / r.inertia_transverse) / (2 * math.pi), rel=0.03)
+    assert tilt == pytest.approx(
+        math.sqrt(k_eq * (r.left_bearing_distance**2 + r.right_bearing_distance**2) / r.inertia_transverse)
+        / (2 * math.pi),
+        rel=0.03,
+    )
     assert lateral == pytest.approx(math.sqrt(2 * k_eq / r.mass) / (2 * math.pi), rel=0.03)
 
 
@@ -132,7 +144,7 @@ def test_tilt_damping_ratio(system):
     # the damper acts on u_x = x + a psi - x_h: the housing's motion (k_b / k_h ~ 2e-4) is what is left
     assert m.damping_ratios[i] == pytest.approx(-lam.real / abs(lam), rel=1e-3)
     r = sys_c.rotor
-    rate = 5000.0 * (r.left_bearing_distance ** 2 + r.right_bearing_distance ** 2) / (2 * r.inertia_transverse)
+    rate = 5000.0 * (r.left_bearing_distance**2 + r.right_bearing_distance**2) / (2 * r.inertia_transverse)
     assert -lam.real == pytest.approx(rate, rel=0.05)
     assert 1.0 / rate == pytest.approx(8.7e-3, rel=0.02)
 
@@ -150,7 +162,7 @@ def test_gyroscopic_splitting_forward_backward(rigid_housing):
     r = sys_g.rotor
     kr = np.zeros((4, 4))
     for a in (-r.left_bearing_distance, r.right_bearing_distance):
-        t = np.zeros((5, 4))      # (u_x, u_y, u_z, theta_x, theta_y) from (x, y, theta_x, theta_y)
+        t = np.zeros((5, 4))  # (u_x, u_y, u_z, theta_x, theta_y) from (x, y, theta_x, theta_y)
         t[0, 0], t[0, 3], t[1, 1], t[1, 2], t[3, 2], t[4, 3] = 1.0, a, 1.0, -a, 1.0, 1.0
         kr += t.T @ in_series(k_b, 1e12) @ t
     mass = np.diag([r.mass, r.mass, r.inertia_transverse, r.inertia_transverse])
@@ -183,7 +195,7 @@ def test_liu2021_tilting_mode_sits_on_bpfo_at_3000_rpm(system):
         assert 140.0 < m.frequencies[i] < 160.0
         assert m.frequencies[i] == pytest.approx(f_bpfo, rel=0.02)
         assert 0.02 < m.damping_ratios[i] < 0.15
-    assert m.phase_spread.max() < 1e-3     # all balls loaded: the averaged system is nearly time-invariant
+    assert m.phase_spread.max() < 1e-3  # all balls loaded: the averaged system is nearly time-invariant
 
 
 def test_campbell_crossing_near_3000_rpm(system):
@@ -196,8 +208,9 @@ def test_campbell_crossing_near_3000_rpm(system):
     assert len(hits) == 2
     for x in hits:
         assert 2900.0 < x["speed_rpm"] < 3100.0
-        assert x["frequency_hz"] == pytest.approx(x["speed_rpm"] / 60 * 8 * c.modes[0].excitations["f_cage"]
-                                                  / c.modes[0].excitations["f_shaft"], rel=1e-3)
+        assert x["frequency_hz"] == pytest.approx(
+            x["speed_rpm"] / 60 * 8 * c.modes[0].excitations["f_cage"] / c.modes[0].excitations["f_shaft"], rel=1e-3
+        )
     assert not [x for x in c.crossings if x["excitation"] == "1x" and x["mode"].startswith("rotor tilt")]
     d = c.to_dict()
     assert set(d) == {"speeds_rpm", "natural_frequencies_hz", "damping_ratios", "excitations_hz", "crossings"}
@@ -205,8 +218,9 @@ def test_campbell_crossing_near_3000_rpm(system):
 
 def test_crossings_interpolate_linearly():
     speeds = np.array([0.0, 1000.0, 2000.0])
-    assert crossings(speeds, np.array([100.0, 100.0, 100.0]), np.array([0.0, 50.0, 200.0])) == [(1333.3333333333333,
-                                                                                                   100.0)]
+    assert crossings(speeds, np.array([100.0, 100.0, 100.0]), np.array([0.0, 50.0, 200.0])) == [
+        (1333.3333333333333, 100.0)
+    ]
     assert crossings(speeds, np.array([1.0, 2.0, 3.0]), np.array([0.0, 0.0, 0.0])) == []
 
 
@@ -227,8 +241,10 @@ def test_bad_phase_count_names_the_argument(system):
 
 # --------------------------------------------------------------------------- the CLI: rbs modes
 
+
 def _cli(capsys, *args):
     from pipelines.cli import main
+
     code = main(list(args))
     out, err = capsys.readouterr()
     return code, out, err
@@ -242,7 +258,7 @@ def test_cli_modes_json(capsys):
     assert data["overrides"] == {"housing.stiffness": 1e8}
     first = data["modes"][0]
     assert {"frequency_hz", "damping_ratio", "dominant_dof", "group", "whirl"} <= set(first)
-    assert first["group"] == "rotor tilt" and first["frequency_hz"] > 160.0   # a stiffer housing raises it
+    assert first["group"] == "rotor tilt" and first["frequency_hz"] > 160.0  # a stiffer housing raises it
 
 
 def test_cli_campbell_writes_png_and_json(capsys, tmp_path):
@@ -256,14 +272,21 @@ def test_cli_campbell_writes_png_and_json(capsys, tmp_path):
     assert any(x["excitation"] == "BPFO" and x["mode"].startswith("rotor tilt") for x in data["crossings"])
 
 
-@pytest.mark.parametrize("args, option", [
-    (("--speeds", "0:6000"), "--speeds"), (("--speeds", "a:b:3"), "--speeds"),
-    (("--speeds", "4000:1000:5"), "--speeds"), (("--speeds", "0:6000:1"), "--speeds"),
-    (("--speed", "-5"), "--speed"), (("--fz", "1e9"), "--fz"),
-    (("--set", "housing.stiffness=-1"), "housing.stiffness"),
-    (("--set", "rotor.nope=1"), "rotor.nope"), (("--speeds", "0:10:3", "--plot", "x.txt"), "--plot"),
-    (("--friction", "nope"), "nope"),
-])
+@pytest.mark.parametrize(
+    "args, option",
+    [
+        (("--speeds", "0:6000"), "--speeds"),
+        (("--speeds", "a:b:3"), "--speeds"),
+        (("--speeds", "4000:1000:5"), "--speeds"),
+        (("--speeds", "0:6000:1"), "--speeds"),
+        (("--speed", "-5"), "--speed"),
+        (("--fz", "1e9"), "--fz"),
+        (("--set", "housing.stiffness=-1"), "housing.stiffness"),
+        (("--set", "rotor.nope=1"), "rotor.nope"),
+        (("--speeds", "0:10:3", "--plot", "x.txt"), "--plot"),
+        (("--friction", "nope"), "nope"),
+    ],
+)
 def test_cli_modes_bad_values_exit_2_naming_the_option(capsys, args, option):
     """(A non-number such as ``--speed abc`` is typer's usage error, handled by pipelines.cli for every command.)"""
     code, out, err = _cli(capsys, "modes", *args)

@@ -30,8 +30,8 @@ high = 100.0
 n = 400
 """
 
-START_WAIT_S = 120.0     # bound on waiting for the pool to start on a loaded machine (not a speed check)
-EXIT_WAIT_S = 20.0       # bound on waiting for the children to go: parent-death signal, watchdog 1 s
+START_WAIT_S = 120.0  # bound on waiting for the pool to start on a loaded machine (not a speed check)
+EXIT_WAIT_S = 20.0  # bound on waiting for the children to go: parent-death signal, watchdog 1 s
 
 
 def _env() -> dict:
@@ -44,9 +44,24 @@ def _env() -> dict:
 def _start(tmp_path: Path, workers: int = 2) -> tuple[subprocess.Popen, list[psutil.Process]]:
     sweep = tmp_path / "orphans.toml"
     sweep.write_text(SWEEP)
-    proc = subprocess.Popen([sys.executable, "-m", "pipelines.cli", "generate", str(sweep), "--out",
-                             str(tmp_path / "ds"), "--workers", str(workers), "-q"], cwd=tmp_path, env=_env(),
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "pipelines.cli",
+            "generate",
+            str(sweep),
+            "--out",
+            str(tmp_path / "ds"),
+            "--workers",
+            str(workers),
+            "-q",
+        ],
+        cwd=tmp_path,
+        env=_env(),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
     parent = psutil.Process(proc.pid)
     deadline = time.monotonic() + START_WAIT_S
     kids: list[psutil.Process] = []
@@ -75,7 +90,7 @@ def test_generate_children_die_with_the_parent(tmp_path, sig):
     os.kill(proc.pid, sig)
     proc.wait(timeout=EXIT_WAIT_S)
     left = _alive(kids)
-    for p in left:         # clean up before failing
+    for p in left:  # clean up before failing
         p.kill()
     assert not left, f"{len(left)} children outlived rbs generate after {sig.name}: {[p.cmdline()[:3] for p in left]}"
     if sig == signal.SIGTERM:
@@ -97,8 +112,12 @@ def test_failed_start_leaves_no_dataset_directory(tmp_path, capsys):
     sweep = tmp_path / "orphans.toml"
     sweep.write_text(SWEEP)
     out = tmp_path / "new" / "ds"
-    assert main(["generate", str(sweep), "--out", str(out), "--scheduler", f"tcp://127.0.0.1:{port}",
-                 "--dask-timeout", "1"]) == 2
+    assert (
+        main(
+            ["generate", str(sweep), "--out", str(out), "--scheduler", f"tcp://127.0.0.1:{port}", "--dask-timeout", "1"]
+        )
+        == 2
+    )
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"error: Dask scheduler tcp://127.0.0.1:{port} did not answer within 1 s") and "\n" not in err
     assert not (tmp_path / "new").exists()

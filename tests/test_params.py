@@ -4,8 +4,16 @@ import dataclasses
 
 import pytest
 
-from solver import (BearingGeometry, OperatingPoint, ParameterError, SimulationSettings, field_info, flatten,
-                    liu2021, parameter_set, replace_path)
+from solver import (
+    BearingGeometry,
+    OperatingPoint,
+    ParameterError,
+    SimulationSettings,
+    field_info,
+    flatten,
+    parameter_set,
+    replace_path,
+)
 from solver.errors import UnknownNameError
 
 
@@ -15,7 +23,7 @@ def test_liu2021_is_table_1(system):
     assert (b.inner_groove_radius, b.outer_groove_radius, b.diametral_clearance) == (7.665e-3, 8.01e-3, 5e-6)
     assert system.rotor.mass == 3.5 and system.rotor.inertia_transverse == 0.5177
     assert system.housing.stiffness == 2.9911e7 and system.bearing_damping == 5000.0
-    assert system.lubricant.kinematic_viscosity * 1e6 == pytest.approx(385.4, abs=0.1)   # mm^2/s
+    assert system.lubricant.kinematic_viscosity * 1e6 == pytest.approx(385.4, abs=0.1)  # mm^2/s
     assert parameter_set("liu2021") == system
 
 
@@ -24,10 +32,13 @@ def test_frozen(system):
         system.rotor.mass = 1.0
 
 
-@pytest.mark.parametrize("kwargs, field, fragment", [
-    (dict(speed_rpm=-1.0), "operating.speed_rpm", "[0, 100000] r/min"),
-    (dict(force_x=float("nan")), "operating.force_x", "allowed"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field, fragment",
+    [
+        (dict(speed_rpm=-1.0), "operating.speed_rpm", "[0, 100000] r/min"),
+        (dict(force_x=float("nan")), "operating.force_x", "allowed"),
+    ],
+)
 def test_operating_point_errors_name_field_and_range(kwargs, field, fragment):
     with pytest.raises(ParameterError) as err:
         OperatingPoint(**kwargs)

@@ -9,8 +9,20 @@ import pytest
 
 from rbs_data.paths import MAX_NAME_LENGTH, UnsafePathError, check_name, inside, remove_tree
 
-BAD_NAMES = [".", "..", "", "a/b", "../x", ".hidden", "-flag", "a\\b", "a b", "x" * (MAX_NAME_LENGTH + 1),
-             "ü", "a\x00b"]
+BAD_NAMES = [
+    ".",
+    "..",
+    "",
+    "a/b",
+    "../x",
+    ".hidden",
+    "-flag",
+    "a\\b",
+    "a b",
+    "x" * (MAX_NAME_LENGTH + 1),
+    "ü",
+    "a\x00b",
+]
 
 
 @pytest.mark.parametrize("name", BAD_NAMES)
@@ -43,21 +55,30 @@ def test_remove_tree_removes_only_direct_children(tmp_path):
             remove_tree(bad, tmp_path / "checkpoints")
     remove_tree(own, tmp_path / "checkpoints")
     assert not own.exists() and canary.read_text() == "alive"
-    remove_tree(own, tmp_path / "checkpoints")          # already gone: nothing to do
+    remove_tree(own, tmp_path / "checkpoints")  # already gone: nothing to do
 
 
 def test_pipeline_config_refuses_dot_dot_names(tmp_path):
     from pipelines.config import ConfigError, PipelineConfig
 
     sweep = tmp_path / "s.toml"
-    sweep.write_text('name = "s"\nfriction_models = ["none"]\n[design]\nkind = "lhs"\nn_samples = 2\n'
-                     '[parameters."operating.speed_rpm"]\nlow = 1000.0\nhigh = 2000.0\n')
-    good = {"name": "t", "data": {"sweep": str(sweep)}, "evaluation": {"n_cases": 2},
-            "models": [{"name": "m", "architecture": "hgb"}], "design_loop": {"enabled": False}}
+    sweep.write_text(
+        'name = "s"\nfriction_models = ["none"]\n[design]\nkind = "lhs"\nn_samples = 2\n'
+        '[parameters."operating.speed_rpm"]\nlow = 1000.0\nhigh = 2000.0\n'
+    )
+    good = {
+        "name": "t",
+        "data": {"sweep": str(sweep)},
+        "evaluation": {"n_cases": 2},
+        "models": [{"name": "m", "architecture": "hgb"}],
+        "design_loop": {"enabled": False},
+    }
     PipelineConfig.from_dict(good, source="cfg.toml")
-    for patch, field in (({"name": ".."}, "name"),
-                         ({"models": [{"name": "..", "architecture": "hgb"}]}, "models[0].name"),
-                         ({"selection": {"registered_model": ".."}}, "selection.registered_model")):
+    for patch, field in (
+        ({"name": ".."}, "name"),
+        ({"models": [{"name": "..", "architecture": "hgb"}]}, "models[0].name"),
+        ({"selection": {"registered_model": ".."}}, "selection.registered_model"),
+    ):
         with pytest.raises(ConfigError, match=field.replace("[", r"\[").replace("]", r"\]")):
             PipelineConfig.from_dict({**good, **patch}, source="cfg.toml")
 
@@ -67,9 +88,14 @@ def test_sweep_refuses_dot_dot_name():
     from rbs_data.sweep import SweepDefinition
 
     with pytest.raises(SweepError, match="name = '..'"):
-        SweepDefinition.from_dict({"name": "..", "friction_models": ["none"],
-                                   "design": {"kind": "lhs", "n_samples": 2},
-                                   "parameters": {"operating.speed_rpm": {"low": 1000.0, "high": 2000.0}}})
+        SweepDefinition.from_dict(
+            {
+                "name": "..",
+                "friction_models": ["none"],
+                "design": {"kind": "lhs", "n_samples": 2},
+                "parameters": {"operating.speed_rpm": {"low": 1000.0, "high": 2000.0}},
+            }
+        )
 
 
 def test_saved_model_weights_cannot_point_outside(tmp_path):
@@ -100,8 +126,13 @@ def test_design_points_refuses_a_huge_design_before_allocating():
     from rbs_data.designs import MAX_POINTS, design_points
     from rbs_data.sweep import SweepDefinition
 
-    sweep = SweepDefinition.from_dict({"name": "huge", "friction_models": ["none"],
-                                       "design": {"kind": "lhs", "n_samples": 10},
-                                       "parameters": {"operating.speed_rpm": {"low": 1000.0, "high": 2000.0}}})
+    sweep = SweepDefinition.from_dict(
+        {
+            "name": "huge",
+            "friction_models": ["none"],
+            "design": {"kind": "lhs", "n_samples": 10},
+            "parameters": {"operating.speed_rpm": {"low": 1000.0, "high": 2000.0}},
+        }
+    )
     with pytest.raises(ValueError, match=f"1000000000 design points, more than the limit {MAX_POINTS}"):
         design_points(sweep, n=10**9)

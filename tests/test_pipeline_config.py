@@ -28,12 +28,20 @@ high = 60.0
 
 
 def base(sweep_path) -> dict:
-    return {"name": "t", "data": {"sweep": str(sweep_path)},
-            "evaluation": {"n_cases": 4, "seed": 11},
-            "models": [{"name": "ens", "architecture": "ensemble",
-                        "params": {"n_members": 2, "estimator": {"architecture": "mlp", "hidden": [4]}}},
-                       {"name": "hgb", "architecture": "hgb"}],
-            "design_loop": {"load": "operating.force_z", "limit": 1e-3}}
+    return {
+        "name": "t",
+        "data": {"sweep": str(sweep_path)},
+        "evaluation": {"n_cases": 4, "seed": 11},
+        "models": [
+            {
+                "name": "ens",
+                "architecture": "ensemble",
+                "params": {"n_members": 2, "estimator": {"architecture": "mlp", "hidden": [4]}},
+            },
+            {"name": "hgb", "architecture": "hgb"},
+        ],
+        "design_loop": {"load": "operating.force_z", "limit": 1e-3},
+    }
 
 
 @pytest.fixture()
@@ -70,7 +78,7 @@ def test_flat_params_hold_every_value(sweep_path):
     flat = cfg.flat_params()
     assert flat["models.ens.params.n_members"] == "2"
     assert flat["models.ens.params.estimator.hidden"] == "[4]"
-    assert flat["models.hgb.params.seed"] == "0"          # the top-level seed reaches every model
+    assert flat["models.hgb.params.seed"] == "0"  # the top-level seed reaches every model
     assert flat["evaluation.n_cases"] == "4" and flat["design_loop.limit"] == "0.001"
     assert flat["data.sweep"] == str(sweep_path.resolve())
     assert all(isinstance(v, str) for v in flat.values())
@@ -92,7 +100,7 @@ def test_fingerprint_covers_the_sweep_content_not_its_path(tmp_path, sweep_path)
     assert same.to_dict()["data"] != cfg.to_dict()["data"] and same.fingerprint == cfg.fingerprint
     before = cfg.fingerprint
     sweep_path.write_text(SWEEP.replace("high = 60.0", "high = 70.0"))
-    assert cfg.fingerprint == before                      # the config holds the definition it validated
+    assert cfg.fingerprint == before  # the config holds the definition it validated
     assert cfg.train_sweep().parameters[1].high == 60.0
     edited = PipelineConfig.from_dict(base(sweep_path))
     assert edited.to_dict() == cfg.to_dict() and edited != cfg
@@ -104,42 +112,51 @@ def test_fingerprint_covers_the_sweep_content_not_its_path(tmp_path, sweep_path)
 def test_relative_sweep_resolves_against_the_config_file(tmp_path, sweep_path):
     cfg_file = tmp_path / "sub" / "p.toml"
     cfg_file.parent.mkdir()
-    cfg_file.write_text('name = "p"\n[data]\nsweep = "../sweep.toml"\n[[models]]\narchitecture = "gp"\n'
-                        '[design_loop]\nload = "operating.force_z"\n')
+    cfg_file.write_text(
+        'name = "p"\n[data]\nsweep = "../sweep.toml"\n[[models]]\narchitecture = "gp"\n'
+        '[design_loop]\nload = "operating.force_z"\n'
+    )
     cfg = load_config(cfg_file)
     assert cfg.train_sweep().name == "tinycfg"
     assert cfg.models[0].name == "gp"
 
 
-@pytest.mark.parametrize("mutate, fragments", [
-    (lambda d: d.update(bogus=1), ["bogus is not a known key", "known: name, description"]),
-    (lambda d: d["evaluation"].update(level=1.5), ["evaluation.level = 1.5", "(0, 1)"]),
-    (lambda d: d["evaluation"].update(n_cases=0), ["evaluation.n_cases = 0", ">= 1"]),
-    (lambda d: d["evaluation"].update(design="grid"), ["evaluation.design = 'grid'", "lhs, sobol"]),
-    (lambda d: d["evaluation"].update(seed=3, design="lhs"), ["evaluation.seed", "training set's own"]),
-    (lambda d: d["evaluation"].update(targets=["rms_nothing"]), ["evaluation.targets", "rms_nothing"]),
-    (lambda d: d["models"][1].update(architecture="xgb"), ["models[1].architecture = 'xgb'", "known:", "mlp"]),
-    (lambda d: d["models"][1].update(name="ens"), ["models[1].name = 'ens'", "unique"]),
-    (lambda d: d["models"][0]["params"]["estimator"].update(hidden=[0]),
-     ["models[0].params", "hidden", "0"]),
-    (lambda d: d["models"][1].setdefault("params", {}).update(learning_rate=-1.0),
-     ["models[1].params", "learning_rate = -1.0"]),
-    (lambda d: d["models"][1].setdefault("params", {}).update(colour="red"), ["models[1].params", "colour", "valid"]),
-    (lambda d: d.update(models=[]), ["models", "non-empty"]),
-    (lambda d: d["data"].update(sweep="no_such_sweep"), ["data.sweep = 'no_such_sweep'", "shipped:"]),
-    (lambda d: d["data"].update(n_samples=0), ["data.n_samples = 0", ">= 1"]),
-    (lambda d: d["design_loop"].update(load="operating.force_x"), ["design_loop.load", "operating.force_z"]),
-    (lambda d: d["design_loop"].update(limit=0.0), ["design_loop.limit = 0.0"]),
-    (lambda d: d["design_loop"].update(target="rms_foo"), ["design_loop.target = 'rms_foo'"]),
-    (lambda d: d["design_loop"].update(model="hgb"), ["design_loop.model = 'hgb'", "no uncertainty", "ens"]),
-    (lambda d: d["design_loop"].update(fixed={"operating.force_y": 10.0}), ["design_loop.fixed", "not a varied"]),
-    (lambda d: d.update(models=[{"architecture": "hgb"}]), ["design_loop.enabled", "uncertainty"]),
-    (lambda d: d.update(execution={"workers": 2, "scheduler": "tcp://x:1"}), ["execution.scheduler", "workers"]),
-    (lambda d: d.update(execution={"workers": -1}), ["execution.workers = -1"]),
-    (lambda d: d.update(selection={"metric": "accuracy"}), ["selection.metric = 'accuracy'", "p95_rel_error"]),
-    (lambda d: d.update(selection={"alias": "v3"}), ["selection.alias = 'v3'"]),
-    (lambda d: d.update(name="has space"), ["name = 'has space'"]),
-])
+@pytest.mark.parametrize(
+    "mutate, fragments",
+    [
+        (lambda d: d.update(bogus=1), ["bogus is not a known key", "known: name, description"]),
+        (lambda d: d["evaluation"].update(level=1.5), ["evaluation.level = 1.5", "(0, 1)"]),
+        (lambda d: d["evaluation"].update(n_cases=0), ["evaluation.n_cases = 0", ">= 1"]),
+        (lambda d: d["evaluation"].update(design="grid"), ["evaluation.design = 'grid'", "lhs, sobol"]),
+        (lambda d: d["evaluation"].update(seed=3, design="lhs"), ["evaluation.seed", "training set's own"]),
+        (lambda d: d["evaluation"].update(targets=["rms_nothing"]), ["evaluation.targets", "rms_nothing"]),
+        (lambda d: d["models"][1].update(architecture="xgb"), ["models[1].architecture = 'xgb'", "known:", "mlp"]),
+        (lambda d: d["models"][1].update(name="ens"), ["models[1].name = 'ens'", "unique"]),
+        (lambda d: d["models"][0]["params"]["estimator"].update(hidden=[0]), ["models[0].params", "hidden", "0"]),
+        (
+            lambda d: d["models"][1].setdefault("params", {}).update(learning_rate=-1.0),
+            ["models[1].params", "learning_rate = -1.0"],
+        ),
+        (
+            lambda d: d["models"][1].setdefault("params", {}).update(colour="red"),
+            ["models[1].params", "colour", "valid"],
+        ),
+        (lambda d: d.update(models=[]), ["models", "non-empty"]),
+        (lambda d: d["data"].update(sweep="no_such_sweep"), ["data.sweep = 'no_such_sweep'", "shipped:"]),
+        (lambda d: d["data"].update(n_samples=0), ["data.n_samples = 0", ">= 1"]),
+        (lambda d: d["design_loop"].update(load="operating.force_x"), ["design_loop.load", "operating.force_z"]),
+        (lambda d: d["design_loop"].update(limit=0.0), ["design_loop.limit = 0.0"]),
+        (lambda d: d["design_loop"].update(target="rms_foo"), ["design_loop.target = 'rms_foo'"]),
+        (lambda d: d["design_loop"].update(model="hgb"), ["design_loop.model = 'hgb'", "no uncertainty", "ens"]),
+        (lambda d: d["design_loop"].update(fixed={"operating.force_y": 10.0}), ["design_loop.fixed", "not a varied"]),
+        (lambda d: d.update(models=[{"architecture": "hgb"}]), ["design_loop.enabled", "uncertainty"]),
+        (lambda d: d.update(execution={"workers": 2, "scheduler": "tcp://x:1"}), ["execution.scheduler", "workers"]),
+        (lambda d: d.update(execution={"workers": -1}), ["execution.workers = -1"]),
+        (lambda d: d.update(selection={"metric": "accuracy"}), ["selection.metric = 'accuracy'", "p95_rel_error"]),
+        (lambda d: d.update(selection={"alias": "v3"}), ["selection.alias = 'v3'"]),
+        (lambda d: d.update(name="has space"), ["name = 'has space'"]),
+    ],
+)
 def test_invalid_values_name_field_value_and_rule(sweep_path, mutate, fragments):
     data = base(sweep_path)
     mutate(data)
@@ -149,11 +166,21 @@ def test_invalid_values_name_field_value_and_rule(sweep_path, mutate, fragments)
 
 def test_distilled_model_builds_its_nested_teacher_and_student(sweep_path):
     data = base(sweep_path)
-    data["models"].append({"name": "dist", "architecture": "distilled",
-                           "params": {"n_synthetic": 10,
-                                      "teacher": {"architecture": "ensemble", "n_members": 2,
-                                                  "estimator": {"architecture": "mlp", "hidden": [4]}},
-                                      "student": {"architecture": "mlp", "hidden": [8]}}})
+    data["models"].append(
+        {
+            "name": "dist",
+            "architecture": "distilled",
+            "params": {
+                "n_synthetic": 10,
+                "teacher": {
+                    "architecture": "ensemble",
+                    "n_members": 2,
+                    "estimator": {"architecture": "mlp", "hidden": [4]},
+                },
+                "student": {"architecture": "mlp", "hidden": [8]},
+            },
+        }
+    )
     cfg = PipelineConfig.from_dict(data, source="cfg.toml")
     model = [m for m in cfg.models if m.name == "dist"][0].build()
     assert model.teacher.n_members == 2 and model.teacher.estimator.hidden == (4,)
@@ -193,9 +220,12 @@ def test_missing_file_lists_shipped_configs(tmp_path):
 @pytest.fixture()
 def two_sweeps(tmp_path, sweep_path):
     focus = tmp_path / "focus.toml"
-    focus.write_text(SWEEP.replace('name = "tinycfg"', 'name = "tinyfocus"').replace("seed = 3", "seed = 8")
-                     .replace("high = 60.0", "high = 20.0")
-                     .replace("n_samples = 6", "n_samples = 6\nper_friction_model = true"))
+    focus.write_text(
+        SWEEP.replace('name = "tinycfg"', 'name = "tinyfocus"')
+        .replace("seed = 3", "seed = 8")
+        .replace("high = 60.0", "high = 20.0")
+        .replace("n_samples = 6", "n_samples = 6\nper_friction_model = true")
+    )
     return sweep_path, focus
 
 
@@ -209,38 +239,53 @@ def test_several_training_sweeps(two_sweeps):
     assert cfg.to_dict()["data"] == {"sweeps": [str(a.resolve()), str(b.resolve())]}
     assert PipelineConfig.from_dict(cfg.to_dict()) == cfg
     assert cfg.flat_params()["data.sweeps"] == f'["{a.resolve()}", "{b.resolve()}"]'
-    union = cfg.train_sweep()                     # the joined training data's sweep
+    union = cfg.train_sweep()  # the joined training data's sweep
     assert {p.path: (p.low, p.high) for p in union.parameters} == {
-        "operating.speed_rpm": (1500.0, 3500.0), "operating.force_z": (0.0, 60.0)}
+        "operating.speed_rpm": (1500.0, 3500.0),
+        "operating.force_z": (0.0, 60.0),
+    }
     fresh = cfg.eval_sweep()
     assert fresh.design.to_dict() == {"kind": "sobol", "seed": 11, "n_samples": 2}
     assert [(p.low, p.high) for p in fresh.parameters] == [(p.low, p.high) for p in union.parameters]
-    one = PipelineConfig.from_dict({**data, "data": {"sweeps": [str(a)]}})   # a list of one is `sweep`
+    one = PipelineConfig.from_dict({**data, "data": {"sweeps": [str(a)]}})  # a list of one is `sweep`
     assert one.to_dict()["data"] == {"sweep": str(a.resolve())} and one.train_sweeps() == cfg.train_sweeps()[:1]
     assert PipelineConfig.from_dict({**data, "data": {"sweeps": [str(a)], "seed": 5}}).train_sweep().design.seed == 5
     assert cfg.fingerprint != one.fingerprint
     # either part's design and seed is refused for the fresh set
-    fails({**data, "evaluation": {"n_cases": 4, "seed": 8, "design": "lhs"}}, "evaluation.seed",
-          "'tinycfg' + 'tinyfocus'", "training set's own")
+    fails(
+        {**data, "evaluation": {"n_cases": 4, "seed": 8, "design": "lhs"}},
+        "evaluation.seed",
+        "'tinycfg' + 'tinyfocus'",
+        "training set's own",
+    )
 
 
-@pytest.mark.parametrize("sweeps_value, extra, fragments", [
-    ("A", {"sweep": "default"}, ["data.sweeps cannot be combined with data.sweep"]),
-    ([], {}, ["data.sweeps = [] must be a non-empty list"]),
-    ("default", {}, ["data.sweeps = 'default' must be a non-empty list"]),
-    (["A", 3], {}, ["data.sweeps[1] = 3 must be a non-empty string"]),
-    (["A", "no_such_sweep"], {}, ["data.sweeps[1] = 'no_such_sweep'", "shipped:"]),
-    (["A", "A"], {}, ["data.sweeps[1] = ", "second sweep named 'tinycfg'"]),
-    (["A", "B"], {"seed": 4}, ["data.seed cannot be set with several sweeps"]),
-    (["A", "B"], {"n_samples": 4}, ["data.n_samples cannot be set with several sweeps"]),
-    (["A", "default"], {}, ["data.sweeps[1] = 'default' (sweep 'default') differs from data.sweeps[0]",
-                            "varied parameters"]),
-])
+@pytest.mark.parametrize(
+    "sweeps_value, extra, fragments",
+    [
+        ("A", {"sweep": "default"}, ["data.sweeps cannot be combined with data.sweep"]),
+        ([], {}, ["data.sweeps = [] must be a non-empty list"]),
+        ("default", {}, ["data.sweeps = 'default' must be a non-empty list"]),
+        (["A", 3], {}, ["data.sweeps[1] = 3 must be a non-empty string"]),
+        (["A", "no_such_sweep"], {}, ["data.sweeps[1] = 'no_such_sweep'", "shipped:"]),
+        (["A", "A"], {}, ["data.sweeps[1] = ", "second sweep named 'tinycfg'"]),
+        (["A", "B"], {"seed": 4}, ["data.seed cannot be set with several sweeps"]),
+        (["A", "B"], {"n_samples": 4}, ["data.n_samples cannot be set with several sweeps"]),
+        (
+            ["A", "default"],
+            {},
+            ["data.sweeps[1] = 'default' (sweep 'default') differs from data.sweeps[0]", "varied parameters"],
+        ),
+    ],
+)
 def test_invalid_sweeps_lists_name_the_key(two_sweeps, sweeps_value, extra, fragments):
     a, b = two_sweeps
     sub = {"A": str(a), "B": str(b)}
-    value = [sub.get(v, v) if isinstance(v, str) else v for v in sweeps_value] \
-        if isinstance(sweeps_value, list) else sub.get(sweeps_value, sweeps_value)
+    value = (
+        [sub.get(v, v) if isinstance(v, str) else v for v in sweeps_value]
+        if isinstance(sweeps_value, list)
+        else sub.get(sweeps_value, sweeps_value)
+    )
     data = base(a)
     data["data"] = {"sweeps": value, **extra}
     msg = fails(data, *fragments)
@@ -263,14 +308,29 @@ def test_train_stage_hands_a_fitted_ensemble_to_the_distilled_model(tmp_path, sw
     from surrogates.models.ensemble import EnsembleSurrogate
     from surrogates.synthetic import synthetic_dataset
 
-    teacher = {"architecture": "ensemble", "n_members": 2, "seed": 0,
-               "estimator": {"architecture": "mlp", "hidden": [4], "max_epochs": 5, "progress": False}}
+    teacher = {
+        "architecture": "ensemble",
+        "n_members": 2,
+        "seed": 0,
+        "estimator": {"architecture": "mlp", "hidden": [4], "max_epochs": 5, "progress": False},
+    }
     data = base(sweep_path)
-    data["models"] = [{"name": "ens", **{k: v for k, v in teacher.items() if k == "architecture"},
-                       "params": {k: v for k, v in teacher.items() if k != "architecture"}},
-                      {"name": "dist", "architecture": "distilled",
-                       "params": {"n_synthetic": 10, "teacher": teacher,
-                                  "student": {"architecture": "mlp", "hidden": [4], "max_epochs": 5}}}]
+    data["models"] = [
+        {
+            "name": "ens",
+            **{k: v for k, v in teacher.items() if k == "architecture"},
+            "params": {k: v for k, v in teacher.items() if k != "architecture"},
+        },
+        {
+            "name": "dist",
+            "architecture": "distilled",
+            "params": {
+                "n_synthetic": 10,
+                "teacher": teacher,
+                "student": {"architecture": "mlp", "hidden": [4], "max_epochs": 5},
+            },
+        },
+    ]
     data["design_loop"] = {"enabled": False}
     cfg = PipelineConfig.from_dict(data, source="cfg.toml")
     fits = []
@@ -279,5 +339,5 @@ def test_train_stage_hands_a_fitted_ensemble_to_the_distilled_model(tmp_path, sw
     train = synthetic_dataset(40, seed=1)
     ens, _, _ = train_model(cfg.models[0], train, "fp-ens", tmp_path, progress=False)
     dist, _, _ = train_model(cfg.models[1], train, "fp-dist", tmp_path, progress=False, earlier={"ens": ens})
-    assert fits == [ens]                      # one ensemble training in all
+    assert fits == [ens]  # one ensemble training in all
     assert dist.get_params()["teacher"] is ens

@@ -86,6 +86,7 @@ def runs(tmp_path_factory):
 @pytest.fixture(scope="module")
 def client(runs):
     import mlflow
+
     _, uri, *_ = runs
     mlflow.set_tracking_uri(uri)
     mlflow.set_registry_uri(uri)
@@ -93,13 +94,13 @@ def client(runs):
 
 
 def children(client, run_id):
-    found = client.search_runs([client.get_run(run_id).info.experiment_id],
-                               f"tags.mlflow.parentRunId = '{run_id}'")
+    found = client.search_runs([client.get_run(run_id).info.experiment_id], f"tags.mlflow.parentRunId = '{run_id}'")
     return {r.info.run_name: r for r in found}
 
 
 def test_parent_run_records_config_seeds_and_versions(runs, client):
     from pipelines.config import load_config
+
     root, _, first, *_ = runs
     run = client.get_run(first.run_id)
     assert run.info.status == "FINISHED"
@@ -124,11 +125,25 @@ def test_parent_run_records_config_seeds_and_versions(runs, client):
 def test_one_child_run_per_stage(runs, client):
     _, _, first, *_ = runs
     kids = children(client, first.run_id)
-    assert set(kids) == {"data", "train/ens", "train/gp", "evaluate/ens", "evaluate/gp", "register",
-                         "design-loop", "report"}
+    assert set(kids) == {
+        "data",
+        "train/ens",
+        "train/gp",
+        "evaluate/ens",
+        "evaluate/gp",
+        "register",
+        "design-loop",
+        "report",
+    }
     assert all(k.info.status == "FINISHED" for k in kids.values())
-    assert {k.data.tags["rbs.stage"] for k in kids.values()} == {"data", "train", "evaluate", "register",
-                                                                 "design-loop", "report"}
+    assert {k.data.tags["rbs.stage"] for k in kids.values()} == {
+        "data",
+        "train",
+        "evaluate",
+        "register",
+        "design-loop",
+        "report",
+    }
 
 
 def test_dataset_inputs_carry_source_and_digest(runs, client):
@@ -200,8 +215,10 @@ def test_registered_model_signature_alias_and_predictions(runs, client):
     assert info.saved_input_example_info is not None
 
     import pandas as pd
-    query = pd.DataFrame({"operating.speed_rpm": [2000.0, 3000.0], "operating.force_z": [10.0, 40.0],
-                          "friction_model": ["none", "skf"]})
+
+    query = pd.DataFrame(
+        {"operating.speed_rpm": [2000.0, 3000.0], "operating.force_z": [10.0, 40.0], "friction_model": ["none", "skf"]}
+    )
     pyfunc = mlflow.pyfunc.load_model(f"models:/{name}@champion")
     got = pyfunc.predict(query)
     want = load_model(best.model_dir).predict(query)
@@ -224,8 +241,11 @@ def test_rerun_is_idempotent(runs, client):
             assert b.metrics[k] == pytest.approx(v, rel=1e-12, abs=1e-15), k
     assert second.champion["version"] == first.champion["version"] and not second.champion["changed"]
     assert len(client.search_model_versions("name = 'tiny-surrogate'")) == 2
-    holders = [v.version for v in client.search_model_versions("name = 'tiny-surrogate'")
-               if "champion" in (client.get_model_version("tiny-surrogate", v.version).aliases or [])]
+    holders = [
+        v.version
+        for v in client.search_model_versions("name = 'tiny-surrogate'")
+        if "champion" in (client.get_model_version("tiny-surrogate", v.version).aliases or [])
+    ]
     assert [str(v) for v in holders] == [first.champion["version"]]
 
 
@@ -240,30 +260,32 @@ def test_retraining_reproduces_the_figures(runs):
 
 def test_champion_moves_only_for_a_better_metric(runs, client):
     from pipelines.tracking import promote_if_better
+
     _, _, first, *_ = runs
     name = "tiny-surrogate"
     champ = first.champion["version"]
     other = next(o.version for o in first.models.values() if o.version != champ)
     value = first.models[first.best].selection_value
-    kept = promote_if_better(name, other, "p95_rel_error", value, higher_is_better=False)   # a tie
+    kept = promote_if_better(name, other, "p95_rel_error", value, higher_is_better=False)  # a tie
     assert not kept["changed"] and kept["version"] == champ
     moved = promote_if_better(name, other, "p95_rel_error", value / 2, higher_is_better=False)
     assert moved["changed"] and moved["version"] == other and moved["previous"] == champ
     assert str(client.get_model_version_by_alias(name, "champion").version) == other
-    client.set_registered_model_alias(name, "champion", champ)      # restore for the other tests
+    client.set_registered_model_alias(name, "champion", champ)  # restore for the other tests
 
 
 def test_outputs_on_disk(runs):
     import json
+
     _, _, first, _, last = runs
     out = Path(first.output_dir)
-    summary = json.loads((out / "run.json").read_text())           # written by the latest run
+    summary = json.loads((out / "run.json").read_text())  # written by the latest run
     assert summary["run_id"] == last.run_id and summary["best"] == first.best
     assert summary["datasets"]["train"]["digest"] == first.datasets["train"].digest
     report = (out / "report.md").read_text()
     assert "models:/tiny-surrogate@champion" in report and "## Design loop" in report
     assert (out / "design_loop" / "region.png").is_file() and (out / "evaluation" / "gp" / "report.md").is_file()
-    assert not (out / "checkpoints" / "ens").exists()      # removed once the ensemble is saved
+    assert not (out / "checkpoints" / "ens").exists()  # removed once the ensemble is saved
 
 
 def test_bad_config_fails_before_any_work(tmp_path, capsys):
@@ -284,6 +306,7 @@ def test_bad_config_fails_before_any_work(tmp_path, capsys):
 
 def test_dry_run_and_configs_list(tmp_path, capsys, monkeypatch):
     from pipelines.cli import main
+
     monkeypatch.chdir(tmp_path)
     (tmp_path / "sweep.toml").write_text(SWEEP)
     (tmp_path / "tiny.toml").write_text(CONFIG)
@@ -301,13 +324,14 @@ def test_dry_run_and_configs_list(tmp_path, capsys, monkeypatch):
 
 def test_resolve_model_uris_and_paths(runs, tmp_path):
     from pipelines.tracking import resolve_model
+
     root, uri, first, *_ = runs
     saved = Path(first.models["gp"].model_dir)
-    assert resolve_model(saved) == saved                                   # a saved surrogate: as is
+    assert resolve_model(saved) == saved  # a saved surrogate: as is
     v = first.models["gp"].version
     by_version = resolve_model(f"models:/tiny-surrogate/{v}", dst=tmp_path / "v", tracking_uri=uri)
     assert (by_version / "config.json").read_text() == (saved / "config.json").read_text()
-    mlflow_dir = by_version.parent.parent                                  # <download>/artifacts/<dir>
+    mlflow_dir = by_version.parent.parent  # <download>/artifacts/<dir>
     assert (mlflow_dir / "MLmodel").is_file() and resolve_model(mlflow_dir) == by_version
     by_run = resolve_model(f"runs:/{first.models['gp'].train_run_id}/model", dst=tmp_path / "r", tracking_uri=uri)
     assert (by_run / "config.json").read_text() == (saved / "config.json").read_text()
@@ -321,31 +345,69 @@ def test_resolve_model_uris_and_paths(runs, tmp_path):
 
 def test_design_loop_command_on_the_champion(runs, tmp_path, capsys):
     from pipelines.cli import main
+
     _, uri, *_ = runs
-    code = main(["design-loop", "models:/tiny-surrogate@champion", "--limit", "1e-3", "--load", "operating.force_z",
-                 "--speed-points", "4", "--load-points", "3", "--check", "1", "--out", str(tmp_path),
-                 "--tracking-uri", uri])
+    code = main(
+        [
+            "design-loop",
+            "models:/tiny-surrogate@champion",
+            "--limit",
+            "1e-3",
+            "--load",
+            "operating.force_z",
+            "--speed-points",
+            "4",
+            "--load-points",
+            "3",
+            "--check",
+            "1",
+            "--out",
+            str(tmp_path),
+            "--tracking-uri",
+            uri,
+        ]
+    )
     out = capsys.readouterr().out
     assert code == 0, out
     assert "none " in out and "skf " in out and "solver check:" in out
     assert (tmp_path / "region.png").is_file() and len(pd_read(tmp_path / "checks.csv")) == 2
-    assert main(["design-loop", "models:/tiny-surrogate@champion", "--limit", "1e-3", "--load",
-                 "operating.force_x", "--tracking-uri", uri, "--out", str(tmp_path)]) == 2
+    assert (
+        main(
+            [
+                "design-loop",
+                "models:/tiny-surrogate@champion",
+                "--limit",
+                "1e-3",
+                "--load",
+                "operating.force_x",
+                "--tracking-uri",
+                uri,
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 2
+    )
     assert "load = 'operating.force_x' must be an input" in capsys.readouterr().err
 
 
 def pd_read(path):
     import pandas as pd
+
     return pd.read_csv(path)
 
 
 def test_interrupted_run_resumes_without_loss_or_duplicates(runs, client, monkeypatch):
     import pipelines.run as run_mod
     import pipelines.stages.train as train_stage
+
     root, uri, *_ = runs
     cfg = root / "interrupt.toml"
-    cfg.write_text(CONFIG.replace('name = "tinyrun"', 'name = "tinyint"')
-                   .replace('registered_model = "tiny-surrogate"', 'registered_model = "tiny-int"'))
+    cfg.write_text(
+        CONFIG.replace('name = "tinyrun"', 'name = "tinyint"').replace(
+            'registered_model = "tiny-surrogate"', 'registered_model = "tiny-int"'
+        )
+    )
     real = train_stage.train_model
 
     def interrupt_gp(model_cfg, *args, **kwargs):
@@ -356,8 +418,9 @@ def test_interrupted_run_resumes_without_loss_or_duplicates(runs, client, monkey
     monkeypatch.setattr(train_stage, "train_model", interrupt_gp)
     with pytest.raises(KeyboardInterrupt):
         run_mod.run_pipeline(cfg, tracking_uri=uri, workdir=root)
-    killed = client.search_runs([client.get_experiment_by_name("rbs-test").experiment_id],
-                                "tags.`rbs.config` = 'tinyint'")
+    killed = client.search_runs(
+        [client.get_experiment_by_name("rbs-test").experiment_id], "tags.`rbs.config` = 'tinyint'"
+    )
     by_name = {r.info.run_name: r.info.status for r in killed}
     assert by_name["tinyint"] == "KILLED" and by_name["train/gp"] == "KILLED"
     assert by_name["data"] == by_name["train/ens"] == "FINISHED"
@@ -379,23 +442,58 @@ def test_rbs_predict_from_the_champion_uri(runs, capsys):
 
     root, uri, first, *_ = runs
     best = first.models[first.best]
-    code = main(["predict", "--model", "models:/tiny-surrogate@champion", "--tracking-uri", uri,
-                 "--speed", "2500", "--fz", "20", "--friction", "skf", "--json"])
+    code = main(
+        [
+            "predict",
+            "--model",
+            "models:/tiny-surrogate@champion",
+            "--tracking-uri",
+            uri,
+            "--speed",
+            "2500",
+            "--fz",
+            "20",
+            "--friction",
+            "skf",
+            "--json",
+        ]
+    )
     out, err = capsys.readouterr()
     assert code == 0, err
     row = json.loads(out)
     import pandas as pd
-    want = load_model(best.model_dir).predict(pd.DataFrame({"operating.speed_rpm": [2500.0],
-                                                            "operating.force_z": [20.0],
-                                                            "friction_model": ["skf"]}))
+
+    want = load_model(best.model_dir).predict(
+        pd.DataFrame({"operating.speed_rpm": [2500.0], "operating.force_z": [20.0], "friction_model": ["skf"]})
+    )
     name = load_model(best.model_dir).target_names_[0]
     assert row["outputs"][name] == pytest.approx(float(want[0, 0]), rel=1e-12)
-    assert main(["predict", "--model", "models:/tiny-surrogate@nosuch", "--tracking-uri", uri,
-                 "--speed", "2500", "--fz", "20", "--friction", "skf"]) != 0
+    assert (
+        main(
+            [
+                "predict",
+                "--model",
+                "models:/tiny-surrogate@nosuch",
+                "--tracking-uri",
+                uri,
+                "--speed",
+                "2500",
+                "--fz",
+                "20",
+                "--friction",
+                "skf",
+            ]
+        )
+        != 0
+    )
 
 
-SWEEP_B = SWEEP.replace('name = "tinyrun"', 'name = "tinyfocus"').replace("seed = 3", "seed = 6") \
-    .replace("n_samples = 10", "n_samples = 3\nper_friction_model = true").replace("high = 60.0", "high = 20.0")
+SWEEP_B = (
+    SWEEP.replace('name = "tinyrun"', 'name = "tinyfocus"')
+    .replace("seed = 3", "seed = 6")
+    .replace("n_samples = 10", "n_samples = 3\nper_friction_model = true")
+    .replace("high = 60.0", "high = 20.0")
+)
 
 TWO_SWEEPS = """
 name = "tinytwo"
@@ -452,10 +550,13 @@ def test_two_training_sweeps_are_generated_apart_and_trained_on_together(tmp_pat
     joined = load_dataset([d["train/tinyrun"].path, d["train/tinyfocus"].path])
     assert fresh_sweep(joined.metadata, 4, 4) == cfg.eval_sweep()
     assert {p.path: (p.low, p.high) for p in cfg.eval_sweep().parameters} == {
-        "operating.speed_rpm": (1500.0, 3500.0), "operating.force_z": (0.0, 60.0)}
+        "operating.speed_rpm": (1500.0, 3500.0),
+        "operating.force_z": (0.0, 60.0),
+    }
     # the model's fingerprint covers every part
-    other = joined_dataset([d["train/tinyrun"], dataclasses.replace(d["train/tinyfocus"], digest="0" * 16)],
-                           train.n_cases, data_dir)
+    other = joined_dataset(
+        [d["train/tinyrun"], dataclasses.replace(d["train/tinyfocus"], digest="0" * 16)], train.n_cases, data_dir
+    )
     assert model_fingerprint(cfg.models[0], other) != first.models["hgb"].fingerprint
     report = Path(first.report).read_text()
     assert "| train (joins train/tinyrun, train/tinyfocus) | tinyrun + tinyfocus | " in report
@@ -463,10 +564,17 @@ def test_two_training_sweeps_are_generated_apart_and_trained_on_together(tmp_pat
     # MLflow: each part is a training input of the data stage, the join the input of training
     client = mlflow.MlflowClient(uri)
     kids = children(client, first.run_id)
-    inputs = [(i.dataset.digest, [t.value for t in i.tags if t.key == "mlflow.data.context"][0])
-              for i in kids["data"].inputs.dataset_inputs]
-    assert sorted(inputs) == sorted([(d["train/tinyrun"].digest, "training"), (d["train/tinyfocus"].digest, "training"),
-                                     (d["eval"].digest, "evaluation")])
+    inputs = [
+        (i.dataset.digest, [t.value for t in i.tags if t.key == "mlflow.data.context"][0])
+        for i in kids["data"].inputs.dataset_inputs
+    ]
+    assert sorted(inputs) == sorted(
+        [
+            (d["train/tinyrun"].digest, "training"),
+            (d["train/tinyfocus"].digest, "training"),
+            (d["eval"].digest, "evaluation"),
+        ]
+    )
     assert [i.dataset.digest for i in kids["train/hgb"].inputs.dataset_inputs] == [train.digest]
     params = client.get_run(first.run_id).data.params
     assert params["seeds.data.tinyrun"] == "3" and params["seeds.data.tinyfocus"] == "6"

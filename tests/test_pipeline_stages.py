@@ -81,23 +81,24 @@ def core_runs(tmp_path_factory):
     with pytest.MonkeyPatch.context() as mp:
         for mod in [m for m in sys.modules if m == "mlflow" or m.startswith("mlflow.")]:
             mp.delitem(sys.modules, mod)
-        mp.setitem(sys.modules, "mlflow", None)          # any import of mlflow now raises ImportError
+        mp.setitem(sys.modules, "mlflow", None)  # any import of mlflow now raises ImportError
         state, first = {"stage_seconds": {}}, {}
-        for name in NAMES:                                 # stage by stage, keeping each one's outputs
+        for name in NAMES:  # stage by stage, keeping each one's outputs
             stage = get_stage(name)
             first[name] = stage.run(ctx, {k: state[k] for k in stage.requires})
             state.update(first[name])
-        captured = {}                       # each stage's own outputs (a later stage may update an entry)
+        captured = {}  # each stage's own outputs (a later stage may update an entry)
 
         def capturing(core, name):
             def run(self, ctx, inputs, *args, **kwargs):
                 captured[name] = core(self, ctx, inputs, *args, **kwargs)
                 return captured[name]
+
             return run
 
         for name in NAMES:
             mp.setattr(STAGES[name], "run", capturing(STAGES[name].run, name))
-        again = run_stages(ctx, tracked=False)             # the same inputs again, through the runner's loop
+        again = run_stages(ctx, tracked=False)  # the same inputs again, through the runner's loop
     second = {n: {k: captured[n][k] for k in get_stage(n).provides} for n in NAMES}
     states = (first, second)
     return ctx, states, again
@@ -115,11 +116,11 @@ def test_stage_declares_inputs_and_outputs_fed_by_earlier_stages(name):
     assert isinstance(stage, Stage) and stage.name == name and type(stage) is STAGES[name]
     assert stage.provides and all(isinstance(k, str) and k for k in stage.requires + stage.provides)
     earlier = set(INITIAL_STATE)
-    for other in NAMES[:NAMES.index(name)]:
+    for other in NAMES[: NAMES.index(name)]:
         earlier |= set(get_stage(other).provides)
     missing = [k for k in stage.requires if k not in earlier]
     assert not missing, f"stage {name!r} requires {missing}, which no earlier stage provides"
-    assert len({STAGES[n].order for n in NAMES}) == len(NAMES)            # the order is unambiguous
+    assert len({STAGES[n].order for n in NAMES}) == len(NAMES)  # the order is unambiguous
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -138,9 +139,9 @@ def test_rerun_with_the_same_inputs_is_idempotent(core_runs, name):
 
 def test_the_first_run_did_the_work_and_wrote_its_files(core_runs):
     ctx, (first, second), again = core_runs
-    assert get_stage("data").work(first["data"]) == 14          # 10 training + 4 fresh cases
+    assert get_stage("data").work(first["data"]) == 14  # 10 training + 4 fresh cases
     assert get_stage("train").work(first["train"]) == 1 and second["train"]["outcomes"]["gp"].reused
-    adaptive = first["adaptive"]["adaptive"]                 # 4 initial + 2 + 2 cases, 4 held out, 8 space-filling
+    adaptive = first["adaptive"]["adaptive"]  # 4 initial + 2 + 2 cases, 4 held out, 8 space-filling
     assert len(first["adaptive"]["train_data"]) == 8 and adaptive["n_computed"] == 20
     assert adaptive["stop"].startswith("max_cases") and (ctx.out / "figures" / "adaptive.png").is_file()
     assert [p["n_cases"] for p in adaptive["curve"]["spacefill"]] == [4, 6, 8]
@@ -163,6 +164,7 @@ def test_a_new_stage_is_one_registration(monkeypatch, tmp_path):
 
     monkeypatch.setattr("pipelines.stages.base.STAGES", {})
     import pipelines.stages.base as base
+
     seen = []
 
     class First(Stage):

@@ -22,6 +22,7 @@ def test_default_tracking_uri(monkeypatch, tmp_path):
 
 def test_ui_command_binds_localhost():
     from pipelines.commands.run_cmds import ui_command
+
     cmd = ui_command("sqlite:////x/mlflow.db", 5001)
     assert cmd[:4] == [sys.executable, "-m", "mlflow", "ui"]
     assert cmd[cmd.index("--host") + 1] == "127.0.0.1" and cmd[cmd.index("--port") + 1] == "5001"
@@ -32,6 +33,7 @@ def test_ui_command_binds_localhost():
 
 def test_ui_refuses_a_missing_store(tmp_path, monkeypatch, capsys):
     from pipelines.cli import main
+
     monkeypatch.chdir(tmp_path)
     monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
     assert main(["ui"]) == 2
@@ -43,10 +45,11 @@ def test_ui_refuses_a_missing_store(tmp_path, monkeypatch, capsys):
 def test_reproducibility_info(tmp_path):
     info = tracking.reproducibility_info()
     import solver
+
     assert info["solver_version"] == solver.SOLVER_VERSION
     assert info["lib.numpy"] == np.__version__ and info["lib.pandas"] == pd.__version__
     assert info["git_commit"] == "none" or len(info["git_commit"]) == 40
-    assert tracking.git_commit(tmp_path) == (None, None)                 # not a checkout
+    assert tracking.git_commit(tmp_path) == (None, None)  # not a checkout
     assert tracking.library_versions(["no-such-package-rbs"]) == {"no-such-package-rbs": "not installed"}
 
 
@@ -59,18 +62,40 @@ def test_frame_digest_sees_values_and_order():
 
 
 def test_flat_metrics_and_headline():
-    summary = {"scalars": {t: {"all": {"median_rel_error": v, "p95_rel_error": 2 * v, "max_rel_error": 3 * v,
-                                       "r2_log10": 1 - v, "n": 8}, "by_friction_model": {"skf": {"n": 4}}}
-                           for t, v in (("rms_a", 0.1), ("rms_b", 0.3))},
-               "spectra": {}, "targets": [{"pass": True}, {"pass": False}]}
+    summary = {
+        "scalars": {
+            t: {
+                "all": {
+                    "median_rel_error": v,
+                    "p95_rel_error": 2 * v,
+                    "max_rel_error": 3 * v,
+                    "r2_log10": 1 - v,
+                    "n": 8,
+                },
+                "by_friction_model": {"skf": {"n": 4}},
+            }
+            for t, v in (("rms_a", 0.1), ("rms_b", 0.3))
+        },
+        "spectra": {},
+        "targets": [{"pass": True}, {"pass": False}],
+    }
     flat = flat_metrics({"scalars": summary["scalars"], "x": {"flag": True, "nan": float("nan"), "s": "text"}})
     assert flat["scalars.rms_a.all.p95_rel_error"] == pytest.approx(0.2)
     assert flat["scalars.rms_b.by_friction_model.skf.n"] == 4 and flat["x.flag"] == 1.0
     assert "x.nan" not in flat and "x.s" not in flat
     from surrogates.evaluation import EvaluationSummary, FreshInfo, ModelInfo, TargetCheck
-    typed = EvaluationSummary(ModelInfo("m", "x", 8), FreshInfo(8, {"skf": 8}, {}), 0.9, -60.0, 0.0,
-                              summary["scalars"], summary["spectra"], {},
-                              (TargetCheck("a", 0.1, "<=", 0.2, True), TargetCheck("b", 0.3, "<=", 0.2, False)))
+
+    typed = EvaluationSummary(
+        ModelInfo("m", "x", 8),
+        FreshInfo(8, {"skf": 8}, {}),
+        0.9,
+        -60.0,
+        0.0,
+        summary["scalars"],
+        summary["spectra"],
+        {},
+        (TargetCheck("a", 0.1, "<=", 0.2, True), TargetCheck("b", 0.3, "<=", 0.2, False)),
+    )
     head = headline_metrics(typed, ["rms_a", "rms_b"])
     assert head["eval.median_rel_error"] == pytest.approx(0.2) and head["eval.p95_rel_error"] == pytest.approx(0.4)
     assert head["eval.r2_log10"] == pytest.approx(0.8) and "eval.coverage" not in head
@@ -80,8 +105,9 @@ def test_flat_metrics_and_headline():
 def test_best_model_choice():
     def o(name, v):
         return ModelOutcome(name, "x", "", "", False, 0.0, selection_value=v)
+
     outs = {"a": o("a", 0.3), "b": o("b", 0.1), "c": o("c", math.nan), "d": o("d", 0.1)}
-    assert _best(outs, higher_is_better=False) == "b"          # ties: config order; NaN never wins
+    assert _best(outs, higher_is_better=False) == "b"  # ties: config order; NaN never wins
     assert _best(outs, higher_is_better=True) == "a"
     with pytest.raises(ValueError, match="no model produced a finite"):
         _best({"c": o("c", math.nan)}, False)
@@ -90,6 +116,7 @@ def test_best_model_choice():
 def closed_port() -> int:
     """A localhost TCP port nobody listens on (bound, then released)."""
     import socket
+
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
@@ -98,11 +125,26 @@ def closed_port() -> int:
 def test_unreachable_tracking_server_fails_fast_naming_what_was_awaited(capsys):
     """Issue 13.6: a closed port is reported in one line with the stated timeout (no MLflow retries)."""
     from pipelines.cli import main
+
     uri = f"http://127.0.0.1:{closed_port()}"
     with pytest.raises(ConnectionError, match=r"MLflow tracking server .* did not answer within 0.5 s"):
         tracking.check_server(uri, timeout=0.5)
-    assert main(["predict", "--model", "models:/m@champion", "--tracking-uri", uri, "--tracking-timeout", "0.5",
-                 "--speed", "1000"]) == 2
+    assert (
+        main(
+            [
+                "predict",
+                "--model",
+                "models:/m@champion",
+                "--tracking-uri",
+                uri,
+                "--tracking-timeout",
+                "0.5",
+                "--speed",
+                "1000",
+            ]
+        )
+        == 2
+    )
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"error: MLflow tracking server {uri} did not answer within 0.5 s") and "\n" not in err
 
@@ -136,8 +178,9 @@ def test_logged_model_needs_no_pickle_and_predict_leaves_no_temporary(tmp_path, 
     save_model(model, tmp_path / "saved")
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     tracking.configure(uri, experiment="no-pickle", workdir=tmp_path)
-    query = pd.DataFrame({"operating.speed_rpm": [2000.0, 3000.0], "operating.force_z": [10.0, 40.0],
-                          "friction_model": ["none", "skf"]})
+    query = pd.DataFrame(
+        {"operating.speed_rpm": [2000.0, 3000.0], "operating.force_z": [10.0, 40.0], "friction_model": ["none", "skf"]}
+    )
     with mlflow.start_run() as run:
         info = tracking.log_surrogate(model, tmp_path / "saved", query)
     files = [p for p in (tmp_path / "mlruns").rglob("*") if p.is_file()]
@@ -150,8 +193,25 @@ def test_logged_model_needs_no_pickle_and_predict_leaves_no_temporary(tmp_path, 
     scratch.mkdir()
     monkeypatch.setattr(tempfile, "tempdir", str(scratch))
     capsys.readouterr()
-    assert main(["predict", "--model", f"runs:/{run.info.run_id}/model", "--tracking-uri", uri,
-                 "--speed", "2000", "--fz", "10", "--friction", "none", "--json"]) == 0
+    assert (
+        main(
+            [
+                "predict",
+                "--model",
+                f"runs:/{run.info.run_id}/model",
+                "--tracking-uri",
+                uri,
+                "--speed",
+                "2000",
+                "--fz",
+                "10",
+                "--friction",
+                "none",
+                "--json",
+            ]
+        )
+        == 0
+    )
     assert list(scratch.iterdir()) == []
 
 
@@ -171,5 +231,5 @@ def test_ui_replaces_itself_with_the_server(tmp_path, monkeypatch):
     monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
     with pytest.raises(SystemExit):
         main(["ui", "--port", "5123"])
-    (path, argv), = calls
+    ((path, argv),) = calls
     assert path == sys.executable and argv[1:4] == ["-m", "mlflow", "ui"] and argv[-1] == "5123"

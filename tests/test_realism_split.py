@@ -44,9 +44,25 @@ def static_bearings():
         h = 5 + 3 * k
         z = bc.n_balls
         q, q13, ca, sa = (np.empty(z) for _ in range(4))
-        fx, fy, fz, *_ = ball_contacts(x[0] + a * x[4] - x[h], x[1] - a * x[3] - x[h + 1], x[2] - x[h + 2], x[3],
-                                       x[4], 0.0, c, s, bc.stiffness, np.cbrt(bc.stiffness), bc.a0 * np.cos(bc.alpha0),
-                                       bc.a0, bc.r_inner_centre, q, q13, ca, sa)
+        fx, fy, fz, *_ = ball_contacts(
+            x[0] + a * x[4] - x[h],
+            x[1] - a * x[3] - x[h + 1],
+            x[2] - x[h + 2],
+            x[3],
+            x[4],
+            0.0,
+            c,
+            s,
+            bc.stiffness,
+            np.cbrt(bc.stiffness),
+            bc.a0 * np.cos(bc.alpha0),
+            bc.a0,
+            bc.r_inner_centre,
+            q,
+            q13,
+            ca,
+            sa,
+        )
         out.append((q, c, s, float(np.hypot(fx, fy)), abs(fz)))
     return system, bc, out
 
@@ -65,8 +81,9 @@ def _lateral(bc, torque, split, bearing, mode):
     return float(np.hypot(np.sum(t * s), np.sum(t * c)))
 
 
-@pytest.mark.parametrize("model, left, right", [("palmgren", 0.9993, 0.9990), ("skf", 0.0274, 0.0265),
-                                                ("analytical", 0.9925, 0.9920)])
+@pytest.mark.parametrize(
+    "model, left, right", [("palmgren", 0.9993, 0.9990), ("skf", 0.0274, 0.0265), ("analytical", 0.9925, 0.9920)]
+)
 def test_load_independent_fractions(static_bearings, model, left, right):
     """Spec 5.3: load-independent fraction M_ind / M_f of each model, left / right bearing (within 1%)."""
     system, bc, bearings = static_bearings
@@ -75,9 +92,14 @@ def test_load_independent_fractions(static_bearings, model, left, right):
         assert split[0] / m_f == pytest.approx(expected, rel=0.01)
 
 
-@pytest.mark.parametrize("model, load_lr, split_lr", [("palmgren", (1.887, 4.367), (0.0013, 0.0042)),
-                                                      ("skf", (0.255, 0.612), (0.248, 0.596)),
-                                                      ("analytical", (0.452, 1.046), (0.0052, 0.0122))])
+@pytest.mark.parametrize(
+    "model, load_lr, split_lr",
+    [
+        ("palmgren", (1.887, 4.367), (0.0013, 0.0042)),
+        ("skf", (0.255, 0.612), (0.248, 0.596)),
+        ("analytical", (0.452, 1.046), (0.0052, 0.0122)),
+    ],
+)
 def test_resultant_traction_force_load_vs_split(static_bearings, model, load_lr, split_lr):
     """Spec 5.3: resultant lateral force of the friction tractions under 'load' (1%) and 'split' (2%, or
     half a unit of the spec's last printed digit, 0.5e-4 N, for its two-digit values such as 0.0013)."""
@@ -139,8 +161,10 @@ def test_system_level_override_equals_the_friction_spec_sharing():
 def test_split_keeps_the_drive_torque():
     """Spec 5.2/5.5: the mean drive torque is the same in every sharing mode (the tractions only move)."""
     settings = dataclasses.replace(fast_settings(), t_end=0.2)
-    drive = [simulate(liu2021(), PAPER_CASE, FrictionSpec("palmgren", sharing=m), settings).scalars[
-        "drive_torque_mean"] for m in ("load", "uniform", "split")]
+    drive = [
+        simulate(liu2021(), PAPER_CASE, FrictionSpec("palmgren", sharing=m), settings).scalars["drive_torque_mean"]
+        for m in ("load", "uniform", "split")
+    ]
     assert drive[1] == pytest.approx(drive[0], rel=1e-6)
     assert drive[2] == pytest.approx(drive[0], rel=1e-6)
     bc = bearing_constants(liu2021().bearing, liu2021().material)

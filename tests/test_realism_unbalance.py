@@ -28,9 +28,18 @@ def problem(system, op=PAPER_CASE, friction="none"):
     return build_problem(system, op, friction, fast_settings())
 
 
-@pytest.mark.parametrize("grade, rpm, force", [(2.5, 3000, 2.7489), (0.4, 3000, 0.4398), (1.0, 3000, 1.0996),
-                                               (6.3, 3000, 6.9272), (2.5, 1000, 0.9163), (2.5, 2000, 1.8326),
-                                               (2.5, 4000, 3.6652)])
+@pytest.mark.parametrize(
+    "grade, rpm, force",
+    [
+        (2.5, 3000, 2.7489),
+        (0.4, 3000, 0.4398),
+        (1.0, 3000, 1.0996),
+        (6.3, 3000, 6.9272),
+        (2.5, 1000, 0.9163),
+        (2.5, 2000, 1.8326),
+        (2.5, 4000, 3.6652),
+    ],
+)
 def test_grade_gives_the_spec_force_amplitude(grade, rpm, force):
     """Spec 1.6: U = m_r G / Omega, force U Omega^2 (m_r = 3.5 kg); within 1e-4."""
     p, _, _ = problem(with_unbalance(grade=grade), OperatingPoint(speed_rpm=rpm))
@@ -57,6 +66,7 @@ def test_static_and_grade_together_are_refused():
 
 def test_unbalance_fields_are_sweepable_by_dotted_name():
     from solver import field_info, flatten
+
     flat = flatten(liu2021())
     for name in ("static", "grade", "plane", "phase", "couple", "couple_phase"):
         assert f"realism.unbalance.{name}" in flat
@@ -80,11 +90,12 @@ def test_kernel_rhs_adds_exactly_the_rotating_force_and_moments(t):
     om = 2 * math.pi * 50
     f = 3.5 * 2.5e-3 * om
     fx, fy = f * math.cos(om * t + phi), f * math.sin(om * t + phi)
-    mx = -a_u * fy - uc * om ** 2 * math.sin(om * t + phic)
-    my = a_u * fx + uc * om ** 2 * math.cos(om * t + phic)
+    mx = -a_u * fy - uc * om**2 * math.sin(om * t + phic)
+    my = a_u * fx + uc * om**2 * math.cos(om * t + phic)
     m_r, i_t = 3.5, 0.5177
-    np.testing.assert_allclose(dy[11:16] - dy0[11:16], [fx / m_r, fy / m_r, 0.0, mx / i_t, my / i_t],
-                               rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(
+        dy[11:16] - dy0[11:16], [fx / m_r, fy / m_r, 0.0, mx / i_t, my / i_t], rtol=1e-6, atol=1e-9
+    )
     ref, _ = rhs_numpy(t, y, p)
     np.testing.assert_allclose(dy, ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
 
@@ -113,13 +124,22 @@ def test_line_at_recovers_an_off_bin_sine():
 def g25():
     """The spec 1.6 response case: paper's case, friction none, G2.5 at a_u = 0, phase 0, steady state."""
     settings = dataclasses.replace(fast_settings(), t_end=1.1)
-    return {"on": simulate(with_unbalance(grade=2.5), PAPER_CASE, "none", settings).scalars,
-            "double": simulate(with_unbalance(grade=5.0), PAPER_CASE, "none", settings).scalars}
+    return {
+        "on": simulate(with_unbalance(grade=2.5), PAPER_CASE, "none", settings).scalars,
+        "double": simulate(with_unbalance(grade=5.0), PAPER_CASE, "none", settings).scalars,
+    }
 
 
-@pytest.mark.parametrize("channel, expected", [("theta_x_ddot", 8.880e-3), ("theta_y_ddot", 8.883e-3),
-                                               ("rotor_x_ddot", 5.988e-3), ("rotor_y_ddot", 5.985e-3),
-                                               ("housing_left_x_ddot", 5.388e-3)])
+@pytest.mark.parametrize(
+    "channel, expected",
+    [
+        ("theta_x_ddot", 8.880e-3),
+        ("theta_y_ddot", 8.883e-3),
+        ("rotor_x_ddot", 5.988e-3),
+        ("rotor_y_ddot", 5.985e-3),
+        ("housing_left_x_ddot", 5.388e-3),
+    ],
+)
 def test_g25_one_x_amplitudes(g25, channel, expected):
     """Spec 1.6: the 1x amplitudes of the paper's case under G2.5 (within 2%)."""
     assert g25["on"][f"line1x_amp_{channel}"] == pytest.approx(expected, rel=0.02)

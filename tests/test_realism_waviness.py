@@ -112,11 +112,14 @@ def test_ideal_bearing_is_silent():
     assert max(v for k, v in r.items() if k.startswith("rms_")) < 1e-9
 
 
-@pytest.mark.parametrize("field, p, f, thx, xr, tol", [
-    ("left_outer", 9, 153.792, 2.820, 0.0784, 0.05),
-    ("left_inner", 7, 196.208, 0.9623, 0.07303, 0.02),
-    ("left_inner", 9, 296.208, 0.4254, 0.2466, 0.02),
-])
+@pytest.mark.parametrize(
+    "field, p, f, thx, xr, tol",
+    [
+        ("left_outer", 9, 153.792, 2.820, 0.0784, 0.05),
+        ("left_inner", 7, 196.208, 0.9623, 0.07303, 0.02),
+        ("left_inner", 9, 296.208, 0.4254, 0.2466, 0.02),
+    ],
+)
 def test_radial_lines_frequency_and_amplitude(field, p, f, thx, xr, tol):
     """Sections 2.3 and 2.6: the order's radial/tilting line is the dominant one (within one bin), with the
     spec's theta_x and x_r amplitudes (2%; 5% for the near-resonant outer p = 9)."""

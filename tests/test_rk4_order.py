@@ -20,22 +20,21 @@ import pytest
 from solver import OperatingPoint, SimulationSettings, liu2021, replace_path, simulate
 
 FREE = {"bearing.diametral_clearance": 1e-3, "bearing_damping": 0.0, "gravity_x": 0.0, "axial_preload": 0.0}
-STEPS = (4e-5, 2e-5, 1e-5)   # w dt = 0.11, 0.053, 0.027: well inside RK4's asymptotic range
-T_END = 4e-3                 # 1.7 periods of the 425 Hz housing mode
+STEPS = (4e-5, 2e-5, 1e-5)  # w dt = 0.11, 0.053, 0.027: well inside RK4's asymptotic range
+T_END = 4e-3  # 1.7 periods of the 425 Hz housing mode
 
 
 def housing_errors(dt):
     system = replace_path(liu2021(), FREE)
     kh, ch, mh = system.housing.stiffness, system.housing.damping, system.housing.mass
     w, zeta = math.sqrt(kh / mh), ch / (2.0 * math.sqrt(kh * mh))
-    wd = w * math.sqrt(1.0 - zeta ** 2)
-    settings = SimulationSettings(dt=dt, t_end=T_END, t_settle=0.0, initial="paper", store_signals=True,
-                                  f_max=0.5 / dt)
+    wd = w * math.sqrt(1.0 - zeta**2)
+    settings = SimulationSettings(dt=dt, t_end=T_END, t_settle=0.0, initial="paper", store_signals=True, f_max=0.5 / dt)
     r = simulate(system, OperatingPoint(speed_rpm=0.0, force_x=0.0, force_y=0.0, force_z=0.0), "none", settings)
     x0, t = settings.initial_displacement, r.signals["time"]
     exact = x0 * np.exp(-zeta * w * t) * (np.cos(wd * t) + zeta * w / wd * np.sin(wd * t))
-    assert r.scalars["max_ball_load_left"] == 0.0 == r.scalars["max_ball_load_right"]   # no contact
-    np.testing.assert_array_equal(r.signals["x_r"], x0)                                 # free rotor at rest
+    assert r.scalars["max_ball_load_left"] == 0.0 == r.scalars["max_ball_load_right"]  # no contact
+    np.testing.assert_array_equal(r.signals["x_r"], x0)  # free rotor at rest
     return max(np.abs(r.signals[n] - exact).max() for n in ("x_hL", "y_hL", "z_hL", "x_hR", "y_hR", "z_hR"))
 
 
@@ -43,4 +42,4 @@ def test_rk4_global_error_falls_as_dt_to_the_fourth():
     errors = [housing_errors(dt) for dt in STEPS]
     slopes = np.diff(np.log(errors)) / np.diff(np.log(STEPS))
     assert slopes == pytest.approx([4.0, 4.0], abs=0.1)
-    assert errors[-1] < 1e-14   # 1e-8 of the 1e-6 m amplitude at dt = 1e-5 s
+    assert errors[-1] < 1e-14  # 1e-8 of the 1e-6 m amplitude at dt = 1e-5 s

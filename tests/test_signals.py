@@ -21,10 +21,10 @@ def test_hann_rms_of_a_sine_with_offset_does_not_depend_on_the_window_start():
     t = np.arange(60_000) * dt
     f = 153.79
     x = 3.0 + 2.0 * np.sin(2 * np.pi * f * t + 0.3) + 0.5 * np.sin(4 * np.pi * f * t)
-    exact = np.sqrt((2.0 ** 2 + 0.5 ** 2) / 2)
+    exact = np.sqrt((2.0**2 + 0.5**2) / 2)
     n = 40_000
-    hann = [float(hann_rms(x[i:i + n])) for i in range(0, 20_000, 1_111)]
-    plain = [float(rms(x[i:i + n])) for i in range(0, 20_000, 1_111)]
+    hann = [float(hann_rms(x[i : i + n])) for i in range(0, 20_000, 1_111)]
+    plain = [float(rms(x[i : i + n])) for i in range(0, 20_000, 1_111)]
     np.testing.assert_allclose(hann, exact, rtol=1e-6)
     assert (max(plain) - min(plain)) / exact > 1e-4
     assert hann_rms(np.stack([x[:n], 2 * x[:n]]), axis=-1) == pytest.approx([hann[0], 2 * hann[0]], rel=1e-12)
@@ -34,7 +34,7 @@ def test_hann_rms_of_a_sine_with_offset_does_not_depend_on_the_window_start():
 def test_hann_spectrum_is_amplitude_corrected():
     """A sine of amplitude A at a bin frequency shows as A; the axis runs 0..f_max at 1/T."""
     dt = 1e-4
-    t = np.arange(10_000) * dt        # 1 s: 1 Hz bins
+    t = np.arange(10_000) * dt  # 1 s: 1 Hz bins
     x = 0.7 * np.sin(2 * np.pi * 153 * t) + 0.2 * np.cos(2 * np.pi * 410 * t)
     f, a = amplitude_spectrum(x, dt, 1000.0)
     assert f[1] - f[0] == pytest.approx(1.0) and f[-1] == 1000.0 and len(f) == spectrum_bins(1.0, dt, 1000.0)

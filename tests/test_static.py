@@ -24,7 +24,7 @@ def test_stribeck_zero_clearance(zero_clearance, f_r):
     eq = solve_bearing(zero_clearance, radial_load=f_r)
     assert eq.max_ball_load == pytest.approx(4.37 * f_r / 8, rel=0.02)
     assert eq.residual < 1e-9
-    assert eq.n_loaded == 3   # balls at 0 and +-45 deg carry it
+    assert eq.n_loaded == 3  # balls at 0 and +-45 deg carry it
 
 
 def test_radial_equilibrium_balances_the_load(system):
@@ -65,7 +65,7 @@ def test_combined_load_and_moment(system):
     assert np.sum(q * np.cos(a) * np.cos(psi)) == pytest.approx(200.0, rel=1e-9)
     assert np.sum(q * np.cos(a) * np.sin(psi)) == pytest.approx(0.0, abs=1e-9 * 200.0)
     assert np.sum(q * np.sin(a)) == pytest.approx(100.0, rel=1e-9)
-    assert r_i * np.sum(q * np.sin(a) * np.cos(psi)) == pytest.approx(-0.5, rel=1e-9)   # the reaction
+    assert r_i * np.sum(q * np.sin(a) * np.cos(psi)) == pytest.approx(-0.5, rel=1e-9)  # the reaction
     assert eq.tilt[1] > 0.0 and abs(eq.tilt[0]) < 1e-12 * eq.tilt[1]
 
 
@@ -86,7 +86,7 @@ def test_system_equilibrium_residual(system):
         assert np.abs(forces[5:]).max() < 1e-9 * 50.0 * 3
 
 
-CLEARANCES = [0.0, 1e-6, 5e-6, 5e-5, 2e-4, 1e-3]   # m: zero, the paper's 5 um, up to the validated maximum
+CLEARANCES = [0.0, 1e-6, 5e-6, 5e-5, 2e-4, 1e-3]  # m: zero, the paper's 5 um, up to the validated maximum
 
 
 @pytest.mark.parametrize("clearance", CLEARANCES)
@@ -111,10 +111,17 @@ def test_pure_moment_converges_for_any_clearance(system, clearance, moment):
 
 
 @pytest.mark.parametrize("clearance", CLEARANCES)
-@pytest.mark.parametrize("loads", [dict(radial_load=50.0, moment=1.0), dict(radial_load=1000.0, moment=-5.0),
-                                   dict(axial_load=20.0, moment=0.3), dict(radial_load=-300.0, axial_load=300.0,
-                                                                           moment=3.0),
-                                   dict(radial_load=100.0), dict(axial_load=-50.0)])
+@pytest.mark.parametrize(
+    "loads",
+    [
+        dict(radial_load=50.0, moment=1.0),
+        dict(radial_load=1000.0, moment=-5.0),
+        dict(axial_load=20.0, moment=0.3),
+        dict(radial_load=-300.0, axial_load=300.0, moment=3.0),
+        dict(radial_load=100.0),
+        dict(axial_load=-50.0),
+    ],
+)
 def test_combined_loads_converge_for_any_clearance(system, clearance, loads):
     """Issue 10.8a: every load combination converges from zero to large clearance (a large clearance let
     the direct start of radial load plus moment fall into a local minimum; continuation in the load

@@ -40,15 +40,28 @@ def _mlp(**changes):
 FAST = {
     "mlp": lambda: dict(TINY),
     "ensemble": lambda: dict(estimator=_mlp(), n_members=2),
-    "distilled": lambda: dict(teacher=make_model("ensemble", estimator=_mlp(), n_members=2),
-                              student=_mlp(batch_size=64), spread_student=_mlp(hidden=(16, 16), batch_size=64),
-                              n_synthetic=320),
-    "gp": lambda: dict(max_train_cases=100),      # < the 160 training cases: the seed picks the subset
+    "distilled": lambda: dict(
+        teacher=make_model("ensemble", estimator=_mlp(), n_members=2),
+        student=_mlp(batch_size=64),
+        spread_student=_mlp(hidden=(16, 16), batch_size=64),
+        n_synthetic=320,
+    ),
+    "gp": lambda: dict(max_train_cases=100),  # < the 160 training cases: the seed picks the subset
     "hgb": lambda: dict(max_iter=100),
 }
 # For an architecture without an entry: these values for whichever of the names it has.
-GENERIC_FAST = dict(hidden=(32, 32), max_epochs=150, patience=150, batch_size=32, progress=False, n_members=2,
-                    max_iter=100, n_estimators=50, max_train_cases=100, n_synthetic=400)
+GENERIC_FAST = dict(
+    hidden=(32, 32),
+    max_epochs=150,
+    patience=150,
+    batch_size=32,
+    progress=False,
+    n_members=2,
+    max_iter=100,
+    n_estimators=50,
+    max_train_cases=100,
+    n_synthetic=400,
+)
 
 
 def fast_params(name: str) -> dict:
@@ -89,6 +102,7 @@ def _params_json(model) -> str:
 
 # -- hyperparameters ---------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("name", ARCHITECTURES)
 def test_registered_under_its_name_and_unknown_parameters_are_named(name):
     cls = get_architecture(name)
@@ -107,7 +121,7 @@ def test_init_stores_hyperparameters_untouched(name):
     model = make_model(name, **params)
     got = model.get_params(deep=False)
     for k, v in params.items():
-        assert got[k] is v, k                       # the very object passed, not a copy or a conversion
+        assert got[k] is v, k  # the very object passed, not a copy or a conversion
     assert not [k for k in vars(model) if k.endswith("_")], "learned state before fit"
     assert not model.is_fitted
 
@@ -119,12 +133,12 @@ def test_clone_get_params_set_params_round_trip(name, data):
     assert type(twin) is type(model) and _params_json(twin) == _params_json(model)
     for k, v in model.get_params(deep=False).items():
         if isinstance(v, Surrogate):
-            assert twin.get_params(deep=False)[k] is not v        # nested templates are copied
+            assert twin.get_params(deep=False)[k] is not v  # nested templates are copied
     assert model.set_params(**model.get_params(deep=False)) is model
     assert _params_json(model) == _params_json(twin)
     deep = model.get_params(deep=True)
     nested = [k for k in deep if "__" in k and k.endswith("__seed")]
-    for k in nested:                                 # nested hyperparameters are reachable by path
+    for k in nested:  # nested hyperparameters are reachable by path
         model.set_params(**{k: 12345})
         assert model.get_params(deep=True)[k] == 12345
     fit = fitted(name, data)
@@ -141,6 +155,7 @@ def test_fit_leaves_the_hyperparameters_alone(name, data):
 
 # -- before fit --------------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("name", ARCHITECTURES)
 def test_not_fitted_error_before_fit(name, data, tmp_path):
     model = make_model(name, **fast_params(name))
@@ -151,13 +166,14 @@ def test_not_fitted_error_before_fit(name, data, tmp_path):
     if model.supports_std:
         with pytest.raises(NotFittedError, match="not fitted"):
             model.predict_interval(X)
-    with pytest.raises(ValueError):                  # NotFittedError, or "scalars only"
+    with pytest.raises(ValueError):  # NotFittedError, or "scalars only"
         model.predict_spectra(X)
     with pytest.raises(NotFittedError, match="not fitted"):
         model.save(tmp_path / "m")
 
 
 # -- after fit ---------------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("name", ARCHITECTURES)
 def test_output_shapes(name, data, test_data):
@@ -187,7 +203,7 @@ def test_output_shapes(name, data, test_data):
         assert set(model.spectral_channels_) <= set(data.spectra)
         np.testing.assert_allclose(model.frequencies_, data.frequencies, rtol=0, atol=1e-9)
         if hasattr(model, "predict_harmonics"):
-            _, fb = model.predict_harmonics(X)       # the ball-pass frequency is known, not learned
+            _, fb = model.predict_harmonics(X)  # the ball-pass frequency is known, not learned
             np.testing.assert_allclose(fb, test_data.frame["f_bpfo"], rtol=1e-12)
     else:
         with pytest.raises(ValueError, match="scalars only|without spectra"):
@@ -233,7 +249,7 @@ def test_save_load_is_bit_exact(name, data, test_data, tmp_path):
     assert first.keys() == loaded.keys()
     for k in first:
         np.testing.assert_array_equal(loaded[k], first[k], err_msg=k)
-    back.save(tmp_path / "again")                    # and the loaded model saves the same state
+    back.save(tmp_path / "again")  # and the loaded model saves the same state
     assert json.loads((tmp_path / "again" / "config.json").read_text())["state"] == config["state"]
 
 
@@ -248,7 +264,7 @@ def test_beats_a_constant_predictor_on_the_known_answer(name, data, test_data):
     for j, t in enumerate(model.target_names_):
         err = np.log(pred[:, j]) - np.log(exact[t])
         const = np.log(exact[t]) - np.log(data.frame[t]).mean()
-        assert np.mean(err ** 2) < 0.05 * np.mean(const ** 2), t
+        assert np.mean(err**2) < 0.05 * np.mean(const**2), t
     if model.supports_spectra:
         spectra = model.predict_spectra(test_data.input_frame())
         for c, ch in enumerate(model.spectral_channels_):

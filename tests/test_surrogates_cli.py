@@ -82,29 +82,40 @@ def test_fresh_sweep_changes_design_and_seed_only(dataset):
     assert fresh.design.kind == "sobol" and fresh.design.seed == 11 and fresh.design.n_samples == 8
     assert fresh_sweep(meta, 9, seed=11, design="lhs").design.n_samples == 5
     assert {p.path: (p.low, p.high) for p in fresh.parameters} == {
-        "operating.speed_rpm": (1500.0, 3500.0), "operating.force_z": (10.0, 60.0)}
+        "operating.speed_rpm": (1500.0, 3500.0),
+        "operating.force_z": (10.0, 60.0),
+    }
     with pytest.raises(ValueError, match="training set's own"):
         fresh_sweep(meta, 9, seed=3, design="lhs")
 
 
 def test_fresh_sweep_of_a_per_friction_model_training_sweep():
-    d = tiny_sweep_dict(design={"kind": "lhs", "seed": 3, "n_samples": 4, "per_friction_model": True},
-                        parameters={"operating.speed_rpm": {"low": 1500.0, "high": 3500.0},
-                                    "operating.force_z": {"low": 10.0, "high": 60.0}})
+    d = tiny_sweep_dict(
+        design={"kind": "lhs", "seed": 3, "n_samples": 4, "per_friction_model": True},
+        parameters={
+            "operating.speed_rpm": {"low": 1500.0, "high": 3500.0},
+            "operating.force_z": {"low": 10.0, "high": 60.0},
+        },
+    )
     train = rbs_data.SweepDefinition.from_dict(d, source="test")
     meta = {"sweep": train.to_dict()}
     fresh = fresh_sweep(meta, 8, seed=4, design="lhs")
-    assert fresh.design.to_dict() == {"kind": "lhs", "seed": 4, "n_samples": 4}    # crossed
+    assert fresh.design.to_dict() == {"kind": "lhs", "seed": 4, "n_samples": 4}  # crossed
     assert fresh.friction_models == train.friction_models
     assert {c.case_id for c in rbs_data.iter_cases(fresh)}.isdisjoint(c.case_id for c in rbs_data.iter_cases(train))
     with pytest.raises(ValueError, match="training set's own"):
         fresh_sweep(meta, 8, seed=3, design="lhs")
-    for i in range(len(train.friction_models)):     # a model's derived seed would repeat its points
+    for i in range(len(train.friction_models)):  # a model's derived seed would repeat its points
         with pytest.raises(ValueError, match="training set's own"):
             fresh_sweep(meta, 8, seed=rbs_data.friction_model_seed(3, i), design="lhs")
     assert fresh_sweep(meta, 8, seed=rbs_data.friction_model_seed(3, 0), design="sobol").design.kind == "sobol"
-    joined = {**meta, "sources": [{"sweep": "a", "design": train.design.to_dict()},
-                                  {"sweep": "b", "design": {"kind": "lhs", "seed": 9, "n_samples": 2}}]}
+    joined = {
+        **meta,
+        "sources": [
+            {"sweep": "a", "design": train.design.to_dict()},
+            {"sweep": "b", "design": {"kind": "lhs", "seed": 9, "n_samples": 2}},
+        ],
+    }
     with pytest.raises(ValueError, match="training set's own"):
         fresh_sweep(joined, 8, seed=rbs_data.friction_model_seed(3, 1), design="lhs")
     with pytest.raises(ValueError, match="training set's own"):
@@ -121,12 +132,30 @@ def test_evaluate_writes_the_report(model_dir, dataset, tmp_path, capsys):
     assert main(["train", str(dataset), "--model", "hgb", "--out", str(base), "--set", "max_iter=20"]) == 0
     capsys.readouterr()
     out = tmp_path / "report"
-    rc = main(["evaluate", str(model_dir), "--fresh", "6", "--seed", "7", "--out", str(out), "--workers", "0",
-               "-q", "--baseline", str(base), "--json"])
+    rc = main(
+        [
+            "evaluate",
+            str(model_dir),
+            "--fresh",
+            "6",
+            "--seed",
+            "7",
+            "--out",
+            str(out),
+            "--workers",
+            "0",
+            "-q",
+            "--baseline",
+            str(base),
+            "--json",
+        ]
+    )
     assert rc == 0
     printed = json.loads(capsys.readouterr().out)
-    assert {t["target"] for t in printed["targets"]} >= {"rms_theta_x_ddot median relative error",
-                                                        "theta_x_ddot dominant peak in the right bin"}
+    assert {t["target"] for t in printed["targets"]} >= {
+        "rms_theta_x_ddot median relative error",
+        "theta_x_ddot dominant peak in the right bin",
+    }
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["fresh"]["n_cases"] == 8 and metrics["fresh"]["design"]["kind"] == "sobol"
     assert (out / "report.md").is_file() and (out / "scatter.png").is_file()
@@ -135,17 +164,27 @@ def test_evaluate_writes_the_report(model_dir, dataset, tmp_path, capsys):
     assert len(fresh) == 8
     assert set(fresh.frame["case_id"]).isdisjoint(load_dataset(dataset).frame["case_id"])
     parts = sorted((out / "fresh_data").rglob("*.parquet"))
-    assert main(["evaluate", str(model_dir), "--fresh", "6", "--seed", "7", "--out", str(out), "--workers", "0",
-                 "-q"]) == 0
+    assert (
+        main(["evaluate", str(model_dir), "--fresh", "6", "--seed", "7", "--out", str(out), "--workers", "0", "-q"])
+        == 0
+    )
     assert sorted((out / "fresh_data").rglob("*.parquet")) == parts
 
 
 def test_training_on_joined_datasets(dataset, tmp_path):
     other = tmp_path / "other"
-    sweep = rbs_data.SweepDefinition.from_dict(tiny_sweep_dict(
-        name="surr-tiny-2", friction_models=["palmgren"], design={"kind": "lhs", "seed": 9, "n_samples": 3},
-        parameters={"operating.speed_rpm": {"low": 1000.0, "high": 2000.0},
-                    "operating.force_z": {"low": 10.0, "high": 60.0}}), source="test")
+    sweep = rbs_data.SweepDefinition.from_dict(
+        tiny_sweep_dict(
+            name="surr-tiny-2",
+            friction_models=["palmgren"],
+            design={"kind": "lhs", "seed": 9, "n_samples": 3},
+            parameters={
+                "operating.speed_rpm": {"low": 1000.0, "high": 2000.0},
+                "operating.force_z": {"low": 10.0, "high": 60.0},
+            },
+        ),
+        source="test",
+    )
     rbs_data.generate(sweep, other, workers=0, progress=False)
     joined = load_dataset([dataset, other])
     assert len(joined) == 12 + 3

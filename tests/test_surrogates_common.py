@@ -14,8 +14,10 @@ TINY_SWEEP = {
     "friction_models": ["none", "skf"],
     "settings": {"preset": "fast", "dt": 5e-5, "t_end": 0.15, "t_settle": 0.05},
     "design": {"kind": "lhs", "seed": 3, "n_samples": 6},
-    "parameters": {"operating.speed_rpm": {"low": 1500.0, "high": 3500.0},
-                   "operating.force_z": {"low": 10.0, "high": 60.0}},
+    "parameters": {
+        "operating.speed_rpm": {"low": 1500.0, "high": 3500.0},
+        "operating.force_z": {"low": 10.0, "high": 60.0},
+    },
 }
 
 

@@ -27,16 +27,26 @@ def test_load_ratio_by_hand_for_the_paper_rotor():
     R_left = |(0.19070*50 + 0.59302*34.335, 0.19070*40)| = |(29.897, 7.628)| = 30.855 N; A = 30 N."""
     params = dict(liu_fixed())
     params = {k: np.array([v]) for k, v in params.items()}
-    params.update({"operating.force_x": np.array([50.0]), "operating.force_y": np.array([40.0]),
-                   "operating.force_z": np.array([10.0])})
+    params.update(
+        {
+            "operating.force_x": np.array([50.0]),
+            "operating.force_y": np.array([40.0]),
+            "operating.force_z": np.array([10.0]),
+        }
+    )
     got = BearingLoadRatio.compute(params)
     np.testing.assert_allclose(got, [[30.855 / 30.0, 63.337 / 30.0]], rtol=2e-4)
 
 
 def test_nonpositive_axial_load_is_an_error_not_a_clamp():
     params = {k: np.array([v]) for k, v in liu_fixed()}
-    params.update({"operating.force_x": np.array([50.0]), "operating.force_y": np.array([40.0]),
-                   "operating.force_z": np.array([-25.0])})
+    params.update(
+        {
+            "operating.force_x": np.array([50.0]),
+            "operating.force_y": np.array([40.0]),
+            "operating.force_z": np.array([-25.0]),
+        }
+    )
     with pytest.raises(ValueError, match="positive net axial load.*-5 N"):
         BearingLoadRatio.compute(params)
 
@@ -49,19 +59,32 @@ def test_unknown_derived_feature_lists_the_known_ones():
 
 def loads_data(n=64, fixed=True):
     rng = np.random.default_rng(0)
-    frame = {"operating.force_x": rng.uniform(25, 100, n), "operating.force_y": rng.uniform(25, 100, n),
-             "operating.force_z": rng.uniform(0, 100, n), "friction_model": ["none"] * n}
+    frame = {
+        "operating.force_x": rng.uniform(25, 100, n),
+        "operating.force_y": rng.uniform(25, 100, n),
+        "operating.force_z": rng.uniform(0, 100, n),
+        "friction_model": ["none"] * n,
+    }
     if fixed:
         for k, v in liu_fixed():
             if k not in frame:
                 frame[k] = np.full(n, v)
-    ratio = BearingLoadRatio.compute({k: np.asarray(v) for k, v in frame.items() if k != "friction_model"}
-                                     | {k: np.full(n, v) for k, v in liu_fixed() if k not in frame})
+    ratio = BearingLoadRatio.compute(
+        {k: np.asarray(v) for k, v in frame.items() if k != "friction_model"}
+        | {k: np.full(n, v) for k, v in liu_fixed() if k not in frame}
+    )
     frame["rms_theta_x_ddot"] = np.exp(ratio[:, 1])
     import pandas as pd
-    meta = {"inputs": list(LOADS), "parameter_ranges": {"operating.force_x": [25, 100], "operating.force_y": [25, 100],
-                                                        "operating.force_z": [0, 100]},
-            "input_columns": list(LOADS) + ([k for k, _ in liu_fixed() if k not in LOADS] if fixed else [])}
+
+    meta = {
+        "inputs": list(LOADS),
+        "parameter_ranges": {
+            "operating.force_x": [25, 100],
+            "operating.force_y": [25, 100],
+            "operating.force_z": [0, 100],
+        },
+        "input_columns": list(LOADS) + ([k for k, _ in liu_fixed() if k not in LOADS] if fixed else []),
+    }
     return from_arrays(pd.DataFrame(frame), None, None, meta)
 
 
@@ -72,7 +95,7 @@ def test_auto_uses_the_ratio_when_the_data_can_feed_it_and_scales_it_over_the_bo
     assert spec.derived_names == ("load_ratio_left", "load_ratio_right")
     x = spec.transform(data.frame)
     assert x.shape == (len(data), spec.n_features) == (len(data), 3 + 1 + 2)
-    assert np.all(np.abs(x[:, -2:]) <= 1.0 + 1e-6)      # the box range bounds every in-range case
+    assert np.all(np.abs(x[:, -2:]) <= 1.0 + 1e-6)  # the box range bounds every in-range case
     # the scale comes from the declared box, not from the sample: a subset gets the same spec
     assert FeatureSpec.from_data(data.subset(np.arange(5)), derived="auto") == spec
     assert FeatureSpec.from_dict(spec.to_dict()) == spec
@@ -93,7 +116,7 @@ def test_model_with_derived_features_round_trips_and_rejects_bad_names(tmp_path)
     np.testing.assert_array_equal(load_model(tmp_path / "m").predict(data.frame), m.predict(data.frame))
     with pytest.raises(ValueError, match=r"MLPSurrogate.derived_features = \['ratio'\]"):
         make_model("mlp", derived_features=["ratio"]).fit(data)
-    assert make_model("gp").derived_features is None    # baselines see the operating conditions only
+    assert make_model("gp").derived_features is None  # baselines see the operating conditions only
 
 
 def test_lever_rule_balances_forces_and_moments():

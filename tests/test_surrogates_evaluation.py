@@ -50,23 +50,26 @@ def test_metrics_of_a_known_prediction(data):
 
 
 def test_coverage_when_the_truth_is_inside(data):
-    m = Scaled(data, 1.05).fit(data)        # ln 1.05 = 0.0488 < 0.0822
+    m = Scaled(data, 1.05).fit(data)  # ln 1.05 = 0.0488 < 0.0822
     assert evaluate(m, data).summary.scalars["ptp_theta_x_ddot"]["all"]["coverage"] == 1.0
 
 
 def test_targets_pass_and_fail():
-    summary = {"level": 0.9, "spectra": {"theta_x_ddot": {"all": {"peak_same_bin_rate": 0.96}}},
-               "scalars": {"rms_theta_x_ddot": {"all": {"median_rel_error": 0.019, "p95_rel_error": 0.081,
-                                                        "coverage": 0.97}}},
-               "baselines": {"gp": {"scalars": {"rms_theta_x_ddot": {"median_rel_error": 0.02,
-                                                                     "p95_rel_error": 0.05}}}}}
+    summary = {
+        "level": 0.9,
+        "spectra": {"theta_x_ddot": {"all": {"peak_same_bin_rate": 0.96}}},
+        "scalars": {"rms_theta_x_ddot": {"all": {"median_rel_error": 0.019, "p95_rel_error": 0.081, "coverage": 0.97}}},
+        "baselines": {"gp": {"scalars": {"rms_theta_x_ddot": {"median_rel_error": 0.02, "p95_rel_error": 0.05}}}},
+    }
     got = {t["target"]: t["pass"] for t in check_targets(summary, Targets())}
-    assert got == {"rms_theta_x_ddot median relative error": True,
-                   "rms_theta_x_ddot 95th percentile relative error": False,
-                   "rms_theta_x_ddot 90% interval coverage": False,
-                   "theta_x_ddot dominant peak in the right bin": True,
-                   "rms_theta_x_ddot median rel error vs gp": True,
-                   "rms_theta_x_ddot p95 rel error vs gp": False}
+    assert got == {
+        "rms_theta_x_ddot median relative error": True,
+        "rms_theta_x_ddot 95th percentile relative error": False,
+        "rms_theta_x_ddot 90% interval coverage": False,
+        "theta_x_ddot dominant peak in the right bin": True,
+        "rms_theta_x_ddot median rel error vs gp": True,
+        "rms_theta_x_ddot p95 rel error vs gp": False,
+    }
 
 
 def test_spectral_metrics_regimes_baselines_and_report(tmp_path, data):
@@ -92,7 +95,8 @@ def test_spectral_metrics_regimes_baselines_and_report(tmp_path, data):
         assert (tmp_path / png).stat().st_size > 1000 and png in text
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["scalars"]["rms_theta_x_ddot"]["all"]["median_rel_error"] == pytest.approx(
-        r.summary.scalars["rms_theta_x_ddot"]["all"]["median_rel_error"])
+        r.summary.scalars["rms_theta_x_ddot"]["all"]["median_rel_error"]
+    )
     assert len((tmp_path / "cases.csv").read_text().splitlines()) == len(data) + 1
 
 
@@ -109,7 +113,7 @@ def test_summary_is_typed_and_round_trips(data):
     rms = next(t for t in s.targets if t.target == "rms_theta_x_ddot median relative error")
     assert rms.rule == "<=" and rms.threshold == 0.02 and not rms.passed
     plain = s.to_dict()
-    again = EvaluationSummary.from_dict(json.loads(json.dumps(plain)))      # NaN != NaN: compare the JSON
+    again = EvaluationSummary.from_dict(json.loads(json.dumps(plain)))  # NaN != NaN: compare the JSON
     assert again.model == s.model and again.targets == s.targets and json.dumps(again.to_dict()) == json.dumps(plain)
     assert s["targets"] == plain["targets"] and plain["targets"][0]["pass"] in (True, False)
     del plain["regimes"]

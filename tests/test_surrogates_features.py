@@ -8,13 +8,21 @@ import pytest
 
 from surrogates.features import ExtrapolationWarning, FeatureSpec
 
-SPEC = FeatureSpec(("operating.speed_rpm", "operating.force_z"), (1000.0, 0.0), (4000.0, 100.0),
-                   ("none", "skf", "palmgren"), (("axial_preload", 20.0),))
+SPEC = FeatureSpec(
+    ("operating.speed_rpm", "operating.force_z"),
+    (1000.0, 0.0),
+    (4000.0, 100.0),
+    ("none", "skf", "palmgren"),
+    (("axial_preload", 20.0),),
+)
 
 
 def frame(**cols):
-    base = {"operating.speed_rpm": [2500.0, 4000.0], "operating.force_z": [0.0, 75.0],
-            "friction_model": ["skf", "palmgren"]}
+    base = {
+        "operating.speed_rpm": [2500.0, 4000.0],
+        "operating.force_z": [0.0, 75.0],
+        "friction_model": ["skf", "palmgren"],
+    }
     base.update(cols)
     return pd.DataFrame(base)
 

@@ -25,8 +25,8 @@ def test_relative_error_summary_by_hand():
 
 def test_log_r2_is_computed_on_log10_values():
     y = np.array([1e-6, 1e-3, 1.0])
-    p = np.array([1e-6, 1e-2, 1.0])          # log10: -6, -2, 0 against -6, -3, 0
-    ss_res, ss_tot = 1.0, ((-6 + 3) ** 2 + 0 + 3 ** 2)
+    p = np.array([1e-6, 1e-2, 1.0])  # log10: -6, -2, 0 against -6, -3, 0
+    ss_res, ss_tot = 1.0, ((-6 + 3) ** 2 + 0 + 3**2)
     assert metrics.error_summary(y, p)["r2_log10"] == pytest.approx(1 - ss_res / ss_tot)
 
 
@@ -36,8 +36,8 @@ def test_interval_coverage_by_hand():
 
 def test_peak_errors_by_hand():
     f = np.arange(6) * 10.0
-    true = np.array([[9, 1, 5, 2, 0, 0], [0, 1, 2, 8, 1, 0]], dtype=float)     # DC ignored: peaks at 20 and 30 Hz
-    pred = np.array([[0, 1, 4, 2, 0, 0], [0, 9, 2, 6, 1, 0]], dtype=float)     # peaks at 20 and 10 Hz
+    true = np.array([[9, 1, 5, 2, 0, 0], [0, 1, 2, 8, 1, 0]], dtype=float)  # DC ignored: peaks at 20 and 30 Hz
+    pred = np.array([[0, 1, 4, 2, 0, 0], [0, 9, 2, 6, 1, 0]], dtype=float)  # peaks at 20 and 10 Hz
     e = metrics.peak_errors(f, true, pred)
     assert e["same_bin"].tolist() == [True, False]
     np.testing.assert_allclose(e["freq_error_hz"], [0.0, 20.0])

@@ -1,6 +1,5 @@
 """Models: determinism under a seed, exact save/load, a known answer, the interface's errors."""
 
-
 import numpy as np
 import pandas as pd
 import pytest
@@ -62,6 +61,7 @@ def test_training_is_deterministic_under_a_seed(data, mlp):
 
 def test_training_leaves_the_global_torch_rng_alone(data):
     import torch
+
     torch.manual_seed(123)
     expected = torch.rand(3)
     torch.manual_seed(123)
@@ -82,6 +82,7 @@ def test_hgb_export_matches_scikit_learn(data):
     from sklearn.ensemble import HistGradientBoostingRegressor
 
     from surrogates.features import FeatureSpec
+
     X = FeatureSpec.from_data(data).transform(data.frame)
     y = np.log(data.frame["rms_theta_x_ddot"].to_numpy())
     est = HistGradientBoostingRegressor(max_iter=40, random_state=0).fit(X, y)
@@ -104,6 +105,7 @@ def test_non_positive_target_is_refused(data):
     frame = data.frame.copy()
     frame.loc[0, "ptp_theta_x_ddot"] = 0.0
     from surrogates.data import from_arrays
+
     bad = from_arrays(frame, data.spectra, data.frequencies, data.metadata)
     with pytest.raises(ValueError, match="ptp_theta_x_ddot.*log space"):
         tiny_mlp().fit(bad)
@@ -131,6 +133,7 @@ def test_ensemble_mean_std_and_interval(data):
 def test_ensemble_calibration_hits_its_level_on_the_calibration_split(data):
     ens = EnsembleSurrogate(tiny_mlp(), n_members=3, calibration_fraction=0.3, level=0.8).fit(data)
     from surrogates.models.ensemble import _stratified_holdout
+
     cal = _stratified_holdout(data, 0.3, 0)
     sub = data.subset(cal)
     lo, hi = ens.predict_interval(sub.input_frame(), 0.8)
@@ -146,6 +149,7 @@ def test_ensemble_resumes_from_finished_members(tmp_path, data, monkeypatch):
 
     def no_training(*a, **k):
         raise AssertionError("a finished member was trained again")
+
     monkeypatch.setattr(MLPSurrogate, "fit", no_training)
     again = EnsembleSurrogate(tiny_mlp(), n_members=2, seed=1).fit(data, checkpoint_dir=tmp_path)
     X = data.input_frame()
@@ -186,8 +190,9 @@ def test_spectral_lines_are_referred_to_the_predicted_rms(data, mlp):
 def distilled(data):
     teacher = make_model("ensemble", estimator=tiny_mlp(max_epochs=200, patience=200), n_members=3, seed=2)
     student = tiny_mlp(hidden=(32, 32), max_epochs=300, patience=300)
-    return make_model("distilled", teacher=teacher, student=student, spread_student=student, n_synthetic=600,
-                      seed=4).fit(data)
+    return make_model(
+        "distilled", teacher=teacher, student=student, spread_student=student, n_synthetic=600, seed=4
+    ).fit(data)
 
 
 def test_distilled_student_answers_what_its_teacher_answers(distilled, test_data):
@@ -219,37 +224,51 @@ def test_distilled_synthetic_points_stay_in_the_box_and_follow_the_data(distille
     assert np.all(values >= np.array(spec.lows)) and np.all(values <= np.array(spec.highs))
     assert len(pts) == 600 and set(pts["friction_model"]) == set(spec.friction_models)
     again = distilled._synthetic_inputs(data)
-    pd.testing.assert_frame_equal(pts, again)     # seeded
+    pd.testing.assert_frame_equal(pts, again)  # seeded
 
 
 def test_progress_on_a_composite_reaches_every_sub_model(data, capfd):
     """Issue 9.8: ``progress=False`` on the distilled model silences its teacher's members and both
     students, whatever their templates say; ``progress=True`` draws a bar for each of them."""
     loud = tiny_mlp(max_epochs=2, progress=True)
-    model = make_model("distilled", teacher=make_model("ensemble", estimator=loud, n_members=2),
-                       student=loud, spread_student=loud, n_synthetic=40, progress=False)
+    model = make_model(
+        "distilled",
+        teacher=make_model("ensemble", estimator=loud, n_members=2),
+        student=loud,
+        spread_student=loud,
+        n_synthetic=40,
+        progress=False,
+    )
     capfd.readouterr()
     model.fit(data)
     assert capfd.readouterr().err == ""
     quiet = tiny_mlp(max_epochs=2, progress=False)
-    model = make_model("distilled", teacher=make_model("ensemble", estimator=quiet, n_members=2),
-                       student=quiet, spread_student=quiet, n_synthetic=40, progress=True)
+    model = make_model(
+        "distilled",
+        teacher=make_model("ensemble", estimator=quiet, n_members=2),
+        student=quiet,
+        spread_student=quiet,
+        n_synthetic=40,
+        progress=True,
+    )
     model.fit(data)
     err = capfd.readouterr().err
     for bar in ("member 1/2", "member 2/2", "student (mean)", "student (spread)"):
         assert bar in err, bar
-    assert make_model("ensemble").progress is None      # default: the template's own setting
+    assert make_model("ensemble").progress is None  # default: the template's own setting
 
 
 def test_distilled_uses_a_fitted_teacher_as_it_is(data, distilled, monkeypatch):
     """A fitted ensemble passed as ``teacher`` is not trained again, and the students come out as
     they do when the distilled model trains that same teacher itself."""
     from surrogates.models.ensemble import EnsembleSurrogate as Ens
+
     teacher = distilled.teacher_
     params = {k: v for k, v in distilled.get_params(deep=False).items() if k != "teacher"}
 
     def no_training(*a, **k):
         raise AssertionError("the fitted teacher was trained again")
+
     monkeypatch.setattr(Ens, "_fit", no_training)
     reused = make_model("distilled", teacher=teacher, **params).fit(data)
     assert reused.teacher_ is teacher
@@ -270,7 +289,7 @@ def test_lbfgs_phase_starts_from_the_best_adam_weights_and_keeps_its_best(data):
     assert rows and all("lbfgs_iteration" in r for r in rows)
     for h in ("scalar", "spectral"):
         before, after = adam.train_result_["best_val_loss"][h], both.train_result_["best_val_loss"][h]
-        assert after < 0.5 * before, h         # a smooth known answer: curvature information pays
+        assert after < 0.5 * before, h  # a smooth known answer: curvature information pays
         assert after == min([before] + [r[f"val_loss_{h}"] for r in rows if f"val_loss_{h}" in r])
         ran, best_it = both.train_result_["lbfgs_iterations"][h]
         assert 0 < best_it <= ran <= 60
@@ -281,10 +300,10 @@ def test_lbfgs_phase_starts_from_the_best_adam_weights_and_keeps_its_best(data):
 def test_distilled_accepts_as_teacher_only_an_identical_fitted_ensemble(distilled):
     template = make_model("distilled", teacher=clone(distilled.teacher))
     assert template.accepts_teacher(distilled.teacher_)
-    assert not template.accepts_teacher(clone(distilled.teacher))            # not fitted
+    assert not template.accepts_teacher(clone(distilled.teacher))  # not fitted
     other = make_model("distilled", teacher=clone(distilled.teacher).set_params(seed=99))
-    assert not other.accepts_teacher(distilled.teacher_)                      # another ensemble
-    assert not make_model("distilled").accepts_teacher(distilled.student_)   # not an ensemble
+    assert not other.accepts_teacher(distilled.teacher_)  # another ensemble
+    assert not make_model("distilled").accepts_teacher(distilled.student_)  # not an ensemble
 
 
 def test_distilled_warm_start_begins_at_the_teachers_first_member(data, distilled):
@@ -298,7 +317,13 @@ def test_distilled_warm_start_begins_at_the_teachers_first_member(data, distille
     out = {}
     for warm in (True, False):
         student = clone(member).set_params(**still)
-        m = make_model("distilled", teacher=teacher, student=student, spread_student=tiny_mlp(max_epochs=1),
-                       n_synthetic=40, warm_start=warm).fit(data)
+        m = make_model(
+            "distilled",
+            teacher=teacher,
+            student=student,
+            spread_student=tiny_mlp(max_epochs=1),
+            n_synthetic=40,
+            warm_start=warm,
+        ).fit(data)
         out[warm] = np.abs(m.predict_log(X) - member.predict_log(X)).max()
     assert out[True] < 0.01 < 0.5 < out[False]

@@ -8,7 +8,7 @@ from solver.signals import amplitude_spectrum
 from surrogates.data import from_arrays
 from surrogates.spectra import BaseFrequency, HarmonicBasis, hann_kernel
 
-DT, N = 5e-5, 20000          # 1 s window: 1 Hz bins, as the solver's fast preset
+DT, N = 5e-5, 20000  # 1 s window: 1 Hz bins, as the solver's fast preset
 
 
 def tones(freqs, amps):
@@ -62,8 +62,12 @@ def test_axis_must_be_uniform_from_zero():
 
 def _data(speed, fb):
     frame = pd.DataFrame({"operating.speed_rpm": speed, "friction_model": "none", "f_bpfo": fb})
-    return from_arrays(frame, None, None, {"inputs": ["operating.speed_rpm"],
-                                           "parameter_ranges": {"operating.speed_rpm": [1000, 4000]}})
+    return from_arrays(
+        frame,
+        None,
+        None,
+        {"inputs": ["operating.speed_rpm"], "parameter_ranges": {"operating.speed_rpm": [1000, 4000]}},
+    )
 
 
 def test_base_frequency_is_the_exact_bpfo_order():

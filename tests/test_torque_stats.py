@@ -10,14 +10,14 @@ from solver.integrate import N_STATS, ST_TORQUE_M2, ST_TORQUE_MEAN, accumulate_t
 
 
 def test_welford_update_matches_numpy_where_the_naive_formula_cancels():
-    m = 0.5 + 1e-9 * np.sin(np.arange(4000) * 0.37)     # mean 0.5 N m, fluctuation 1e-9 N m
+    m = 0.5 + 1e-9 * np.sin(np.arange(4000) * 0.37)  # mean 0.5 N m, fluctuation 1e-9 N m
     stats = np.zeros((2, N_STATS))
     for i, x in enumerate(m):
         accumulate_torque(stats, 1, i + 1, x)
     assert stats[1, ST_TORQUE_MEAN] == pytest.approx(m.mean(), rel=1e-15)
     assert np.sqrt(stats[1, ST_TORQUE_M2] / m.size) == pytest.approx(m.std(), rel=1e-6)
     naive = np.sqrt(max(np.mean(m * m) - m.mean() ** 2, 0.0))
-    assert naive > 0.5 * (m.max() - m.min())             # the old formula: a std beyond what the range allows
+    assert naive > 0.5 * (m.max() - m.min())  # the old formula: a std beyond what the range allows
 
 
 @pytest.mark.parametrize("model", available_models())

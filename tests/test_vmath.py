@@ -6,7 +6,7 @@ import pytest
 
 from solver.vmath import vexp, vlog, vpow, vsin
 
-ULP = 2.0 ** -52
+ULP = 2.0**-52
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +29,7 @@ def test_pow_over_the_friction_laws_arguments(rng):
     """x^y for loads of 1e-8 .. 1e7 N and load ratios, the exponents of Palmgren and SKF."""
     x = 10.0 ** rng.uniform(-8, 7, 4000)
     for y in (0.55, 0.24, 0.54, 1.0 / 3.0, 1.96, 2.5):
-        rel = np.abs(np.array([vpow(v, y) for v in x]) / x ** y - 1.0)
+        rel = np.abs(np.array([vpow(v, y) for v in x]) / x**y - 1.0)
         assert np.all(rel <= (2.0 * np.abs(y * np.log(x)) + 8.0) * ULP), y
     assert vpow(0.0, 0.55) == 0.0 and vpow(-1.0, 0.5) == 0.0 and vpow(1e-310, 0.5) == 0.0 and vpow(1.0, 0.7) == 1.0
 

@@ -24,6 +24,7 @@ def bearing_radial_stiffness(system) -> float:
     """Left bearing's k_xx = -dF_x/du_x [N/m] at the static state of the modal analysis (the spec's u)."""
     from solver.batch import prepare
     from solver.static import solve_system
+
     case = prepare(system, PAPER, "none", solver.SimulationSettings())
     q = solve_system(case.p, case.bc).q
     a = case.p[P_AL]
@@ -32,7 +33,7 @@ def bearing_radial_stiffness(system) -> float:
     th = ball_angles(8)
     c, s = np.cos(th), np.sin(th)
     r = math.hypot(u[0], u[1])
-    d = np.array([u[0], u[1], 0, 0, 0]) / r       # along the load
+    d = np.array([u[0], u[1], 0, 0, 0]) / r  # along the load
     h = 1e-5 * r
     f = [np.dot(_contacts(u + sgn * h * d, bc, c, s)[3][:2], d[:2]) for sgn in (1, -1)]
     return -(f[0] - f[1]) / (2 * h)
@@ -44,9 +45,11 @@ def main():
     c = campbell(base, speeds, PAPER)
     plot_campbell(c, OUT, title="Campbell diagram, liu2021, F = (50, 50, 50) N (rbs modes --speeds 0:6000:61)")
     print(f"wrote {OUT}")
-    print("| k_h [N/m] | bearing k_r at the static state [N/m] | tilting modes at 3000 r/min [Hz] (backward / "
-          "forward) | damping ratio | BPFO at 3000 r/min [Hz] | crossing with BPFO [r/min] | "
-          "sqrt(k_eq (l1^2 + l2^2) / I_t) [Hz] |")
+    print(
+        "| k_h [N/m] | bearing k_r at the static state [N/m] | tilting modes at 3000 r/min [Hz] (backward / "
+        "forward) | damping ratio | BPFO at 3000 r/min [Hz] | crossing with BPFO [r/min] | "
+        "sqrt(k_eq (l1^2 + l2^2) / I_t) [Hz] |"
+    )
     print("|---|---|---|---|---|---|---|")
     r = base.rotor
     for k_h in HOUSING:
@@ -58,11 +61,14 @@ def main():
         cc = campbell(system, grid, PAPER)
         cross = [x["speed_rpm"] for x in cc.crossings if x["excitation"] == "BPFO" and "tilt" in x["mode"]]
         k_eq = 1.0 / (1.0 / k_r + 1.0 / k_h)
-        est = math.sqrt(k_eq * (r.left_bearing_distance ** 2 + r.right_bearing_distance ** 2)
-                        / r.inertia_transverse) / (2 * math.pi)
-        print(f"| {k_h:.4g} | {k_r:.3g} | {m.frequencies[b]:.1f} / {m.frequencies[f]:.1f} | "
-              f"{m.damping_ratios[b]:.3f} | {m.excitations['f_bpfo']:.1f} | "
-              f"{' / '.join(f'{x:.0f}' for x in sorted(cross))} | {est:.0f} |")
+        est = math.sqrt(k_eq * (r.left_bearing_distance**2 + r.right_bearing_distance**2) / r.inertia_transverse) / (
+            2 * math.pi
+        )
+        print(
+            f"| {k_h:.4g} | {k_r:.3g} | {m.frequencies[b]:.1f} / {m.frequencies[f]:.1f} | "
+            f"{m.damping_ratios[b]:.3f} | {m.excitations['f_bpfo']:.1f} | "
+            f"{' / '.join(f'{x:.0f}' for x in sorted(cross))} | {est:.0f} |"
+        )
 
 
 if __name__ == "__main__":

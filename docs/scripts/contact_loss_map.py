@@ -48,8 +48,13 @@ def main(argv=None) -> int:
         row = rms.loc[z]
         fx = row.index.to_numpy(dtype=float)
         params = {k: np.full(len(fx), v) for k, v in fixed.items()}
-        params.update({"operating.force_x": fx, "operating.force_y": np.full(len(fx), 60.0),
-                       "operating.force_z": np.full(len(fx), float(z))})
+        params.update(
+            {
+                "operating.force_x": fx,
+                "operating.force_y": np.full(len(fx), 60.0),
+                "operating.force_z": np.full(len(fx), float(z)),
+            }
+        )
         ratio = BearingLoadRatio.compute(params)[:, 1]
         ax[1].semilogy(fx, row.to_numpy(), ".-", label=f"F_z = {z:g} N")
         ax[2].semilogy(ratio, row.to_numpy(), ".-", label=f"F_z = {z:g} N")

@@ -17,12 +17,17 @@ from solver.parameter_sets import FAST_DT, FAST_SETTLE
 from solver.signals import hann_rms, rms
 
 PAPER_CASE = OperatingPoint(speed_rpm=3000, force_x=50, force_y=50, force_z=50)
-CASES = [*((PAPER_CASE, m) for m in available_models()),
-         (OperatingPoint(speed_rpm=1000, force_z=0.0), "none"), (OperatingPoint(speed_rpm=4000, force_z=-20.0), "skf")]
+CASES = [
+    *((PAPER_CASE, m) for m in available_models()),
+    (OperatingPoint(speed_rpm=1000, force_z=0.0), "none"),
+    (OperatingPoint(speed_rpm=4000, force_z=-20.0), "skf"),
+]
 # a wider set (``--wide``): 1000 r/min under three axial loads with every model, 2000 r/min with 100 N
-WIDE = [*((OperatingPoint(speed_rpm=1000, force_z=fz), m) for fz in (0.0, 50.0, -20.0) for m in available_models()),
-        (OperatingPoint(speed_rpm=2000, force_x=100.0, force_y=100.0, force_z=0.0), "none"),
-        (OperatingPoint(speed_rpm=500, force_z=0.0), "none")]
+WIDE = [
+    *((OperatingPoint(speed_rpm=1000, force_z=fz), m) for fz in (0.0, 50.0, -20.0) for m in available_models()),
+    (OperatingPoint(speed_rpm=2000, force_x=100.0, force_y=100.0, force_z=0.0), "none"),
+    (OperatingPoint(speed_rpm=500, force_z=0.0), "none"),
+]
 ALTERNATIVES = [(FAST_DT, FAST_SETTLE), (FAST_DT, 0.05), (5e-5, FAST_SETTLE), (FAST_DT, 0.2)]
 
 
@@ -33,21 +38,25 @@ def both(result):
 
 def main():
     import sys
+
     cases = WIDE if "--wide" in sys.argv else CASES
     system = solver.liu2021()
     worst = {alt: 0.0 for alt in ALTERNATIVES}
     print("| case | estimator | " + " | ".join(CHANNELS) + " |")
     print("|---|---|" + "---|" * len(CHANNELS))
     for op, friction in cases:
-        period = 1.0 / bearing_constants(system.bearing, system.material).characteristic_frequencies(
-            op.speed_rpm)["f_bpfo"]
+        period = (
+            1.0 / bearing_constants(system.bearing, system.material).characteristic_frequencies(op.speed_rpm)["f_bpfo"]
+        )
         t_long = round((FAST_SETTLE + round(0.5 / period) * period) / 1e-5) * 1e-5
-        fine = simulate(system, op, friction, SimulationSettings(dt=1e-5, t_settle=t_long, t_end=t_long + 1.0,
-                                                                 store_signals=True))
+        fine = simulate(
+            system, op, friction, SimulationSettings(dt=1e-5, t_settle=t_long, t_end=t_long + 1.0, store_signals=True)
+        )
         fp, fh = both(fine)
         for dt, settle in ALTERNATIVES:
-            fast = simulate(system, op, friction, SimulationSettings(dt=dt, t_settle=settle, t_end=settle + 1.0,
-                                                                     store_signals=True))
+            fast = simulate(
+                system, op, friction, SimulationSettings(dt=dt, t_settle=settle, t_end=settle + 1.0, store_signals=True)
+            )
             sp, sh = both(fast)
             ep, eh = np.abs(sp / fp - 1), np.abs(sh / fh - 1)
             worst[(dt, settle)] = max(worst[(dt, settle)], float(eh.max()))

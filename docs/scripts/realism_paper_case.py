@@ -11,9 +11,10 @@ import sys
 
 from solver import OperatingPoint, fast_settings, parameter_set, simulate_batch
 
-CASES = {"F = (50, 50, 50) N": OperatingPoint(speed_rpm=3000, force_x=50, force_y=50, force_z=50),
-         "F = (50, 50, -20) N (zero net axial load)": OperatingPoint(speed_rpm=3000, force_x=50, force_y=50,
-                                                                     force_z=-20)}
+CASES = {
+    "F = (50, 50, 50) N": OperatingPoint(speed_rpm=3000, force_x=50, force_y=50, force_z=50),
+    "F = (50, 50, -20) N (zero net axial load)": OperatingPoint(speed_rpm=3000, force_x=50, force_y=50, force_z=-20),
+}
 SETS = ("liu2021", "liu2021_realistic")
 CHANNELS = ("theta_x_ddot", "theta_y_ddot", "rotor_x_ddot", "housing_left_x_ddot")
 
@@ -29,8 +30,11 @@ def main(friction: str = "none") -> None:
     runs = [(label, s) for label in CASES for s in SETS]
     res = simulate_batch([(parameter_set(s), CASES[label], friction) for label, s in runs], fast_settings())
     print(f"friction {friction!r}, fast preset")
-    print("| case | set | " + " | ".join(f"{c} RMS / PTP" for c in CHANNELS)
-          + " | theta_x 1x | theta_x lines Hz (amp) | theta_y lines Hz (amp) |")
+    print(
+        "| case | set | "
+        + " | ".join(f"{c} RMS / PTP" for c in CHANNELS)
+        + " | theta_x 1x | theta_x lines Hz (amp) | theta_y lines Hz (amp) |"
+    )
     print("|---|---|" + "---|" * (len(CHANNELS) + 3))
     for (label, s), r in zip(runs, res):
         sc = r.scalars

@@ -45,26 +45,27 @@ def plain_rms(x):
 
 
 def spread(values):
-    v = np.array(values)            # (shifts, channels)
+    v = np.array(values)  # (shifts, channels)
     return float(np.max((v.max(0) - v.min(0)) / np.abs(v).min(0)))
 
 
 def main():
     system = solver.liu2021()
-    settings = SimulationSettings(dt=DT, t_settle=SETTLE, t_end=SETTLE + WINDOW + max(SHIFTS) + 0.01,
-                                  store_signals=True)
+    settings = SimulationSettings(
+        dt=DT, t_settle=SETTLE, t_end=SETTLE + WINDOW + max(SHIFTS) + 0.01, store_signals=True
+    )
     n_w = int(round(WINDOW / DT))
     rows = []
     for name, op, friction in CASES:
         res = simulate(system, op, friction, settings)
         x = np.array([res.signals[ch] for ch in CHANNELS])
         f_bp = res.scalars["f_bpfo"]
-        n_per = int(np.floor(WINDOW * f_bp)) / f_bp       # whole ball-pass periods in the window [s]
+        n_per = int(np.floor(WINDOW * f_bp)) / f_bp  # whole ball-pass periods in the window [s]
         n_p = int(round(n_per / DT))
         stats = {k: [] for k in ("plain", "hann", "periods", "hann_periods", "ptp", "ptp_periods", "peak_amp")}
         for s in SHIFTS:
             i0 = int(round(s / DT))
-            seg, segp = x[:, i0:i0 + n_w], x[:, i0:i0 + n_p]
+            seg, segp = x[:, i0 : i0 + n_w], x[:, i0 : i0 + n_p]
             stats["plain"].append(plain_rms(seg))
             stats["hann"].append(hann_rms(seg))
             stats["periods"].append(plain_rms(segp))

@@ -47,40 +47,70 @@ def main(argv=None) -> int:
     a = cfg.adaptive
     gaps = [b - a_ for a_, b in zip(budgets, budgets[1:])]
     batch = args.batch or (math.gcd(*gaps) if gaps else budgets[0])
-    a = replace(a, enabled=True, initial=args.initial or budgets[0], batch=batch, max_cases=budgets[-1],
-                max_wall_s=math.inf, patience=10_000, holdout=args.holdout, compare=True,
-                acquisition=args.acquisition or a.acquisition, seed=a.seed if args.seed is None else args.seed)
+    a = replace(
+        a,
+        enabled=True,
+        initial=args.initial or budgets[0],
+        batch=batch,
+        max_cases=budgets[-1],
+        max_wall_s=math.inf,
+        patience=10_000,
+        holdout=args.holdout,
+        compare=True,
+        acquisition=args.acquisition or a.acquisition,
+        seed=a.seed if args.seed is None else args.seed,
+    )
     mcfg = uncertain_model(cfg)
     ex = cfg.execution
     out = Path(args.out)
     t0 = time.perf_counter()
-    loop = AdaptiveLoop(a, cfg.train_sweep(), mcfg, cfg.evaluation.targets, out,
-                        gen_kwargs={"workers": ex.workers, "progress": False},
-                        say=lambda m: print(m, file=sys.stderr, flush=True))
+    loop = AdaptiveLoop(
+        a,
+        cfg.train_sweep(),
+        mcfg,
+        cfg.evaluation.targets,
+        out,
+        gen_kwargs={"workers": ex.workers, "progress": False},
+        say=lambda m: print(m, file=sys.stderr, flush=True),
+    )
     res = loop.run()
     wall = time.perf_counter() - t0
-    curve = {"adaptive": [{"n_cases": r.n_cases, "metrics": r.metrics} for r in res.records],
-             "spacefill": [{"n_cases": s["n_cases"], "metrics": s["metrics"]} for s in res.spacefill]}
-    fig = plot_curve(curve, out / "adaptive_vs_spacefill.png",
-                     f"{cfg.name}: adaptive ({a.acquisition}) vs Sobol, model {mcfg.name}")
+    curve = {
+        "adaptive": [{"n_cases": r.n_cases, "metrics": r.metrics} for r in res.records],
+        "spacefill": [{"n_cases": s["n_cases"], "metrics": s["metrics"]} for s in res.spacefill],
+    }
+    fig = plot_curve(
+        curve, out / "adaptive_vs_spacefill.png", f"{cfg.name}: adaptive ({a.acquisition}) vs Sobol, model {mcfg.name}"
+    )
     rows = []
     for b in budgets:
         ad = max((p for p in curve["adaptive"] if p["n_cases"] <= b), key=lambda p: p["n_cases"], default=None)
         sf = max((p for p in curve["spacefill"] if p["n_cases"] <= b), key=lambda p: p["n_cases"], default=None)
         if ad is None or sf is None:
             continue
-        rows.append({"budget": b, "adaptive_cases": ad["n_cases"], "spacefill_cases": sf["n_cases"],
-                     "adaptive_p95": ad["metrics"]["p95_rel_error"], "spacefill_p95": sf["metrics"]["p95_rel_error"],
-                     "adaptive_median": ad["metrics"]["median_rel_error"],
-                     "spacefill_median": sf["metrics"]["median_rel_error"],
-                     "p95_ratio": ad["metrics"]["p95_rel_error"] / sf["metrics"]["p95_rel_error"]})
-    print(f"{cfg.name} box, model {mcfg.name}, acquisition {a.acquisition}, initial {a.initial}, batch {a.batch}, "
-          f"held-out {a.holdout} cases; solver cases computed this run {res.n_computed}, models trained "
-          f"{res.trained}, wall {wall:.0f} s")
+        rows.append(
+            {
+                "budget": b,
+                "adaptive_cases": ad["n_cases"],
+                "spacefill_cases": sf["n_cases"],
+                "adaptive_p95": ad["metrics"]["p95_rel_error"],
+                "spacefill_p95": sf["metrics"]["p95_rel_error"],
+                "adaptive_median": ad["metrics"]["median_rel_error"],
+                "spacefill_median": sf["metrics"]["median_rel_error"],
+                "p95_ratio": ad["metrics"]["p95_rel_error"] / sf["metrics"]["p95_rel_error"],
+            }
+        )
+    print(
+        f"{cfg.name} box, model {mcfg.name}, acquisition {a.acquisition}, initial {a.initial}, batch {a.batch}, "
+        f"held-out {a.holdout} cases; solver cases computed this run {res.n_computed}, models trained "
+        f"{res.trained}, wall {wall:.0f} s"
+    )
     print(f"{'budget':>7} {'adapt p95':>10} {'sobol p95':>10} {'ratio':>6} {'adapt med':>10} {'sobol med':>10}")
     for r in rows:
-        print(f"{r['budget']:>7} {100 * r['adaptive_p95']:>9.2f}% {100 * r['spacefill_p95']:>9.2f}% "
-              f"{r['p95_ratio']:>6.2f} {100 * r['adaptive_median']:>9.2f}% {100 * r['spacefill_median']:>9.2f}%")
+        print(
+            f"{r['budget']:>7} {100 * r['adaptive_p95']:>9.2f}% {100 * r['spacefill_p95']:>9.2f}% "
+            f"{r['p95_ratio']:>6.2f} {100 * r['adaptive_median']:>9.2f}% {100 * r['spacefill_median']:>9.2f}%"
+        )
     (out / "adaptive_bench.json").write_text(json.dumps({"rows": rows, "curve": curve, "wall_s": wall}, indent=1))
     print(f"plot: {fig}")
     return 0

@@ -94,8 +94,24 @@ def _scalar_bearing_force(k, axial_pos, y, p, cos_t, sin_t, q, q13, cos_a, sin_a
     uy = y[1] - axial_pos * y[3] - y[h + 1]
     uz = y[2] - y[h + 2]
     fx, fy, fz, mx, my, total, q_max, unloaded, sqc, sqs = ball_contacts(
-        ux, uy, uz, y[3], y[4], axial_pos, cos_t, sin_t, p[P_KB], p[P_KB13], p[P_SR0], p[P_A0], p[P_RI],
-        q, q13, cos_a, sin_a)
+        ux,
+        uy,
+        uz,
+        y[3],
+        y[4],
+        axial_pos,
+        cos_t,
+        sin_t,
+        p[P_KB],
+        p[P_KB13],
+        p[P_SR0],
+        p[P_A0],
+        p[P_RI],
+        q,
+        q13,
+        cos_a,
+        sin_a,
+    )
     torque = 0.0
     code = int(p[P_FRIC_CODE])
     if code != NO_FRICTION and total > 0.0:
@@ -184,8 +200,7 @@ def scalar_rk4(y0, p, dt, n_steps, n_settle, max_disp, channel_index, channels, 
     k4 = np.empty(N_STATE)
     aux = np.zeros(N_AUX)
     scratch = np.zeros(N_AUX)
-    cos_t, sin_t, q, q13, cos_a, sin_a = (np.empty(z), np.empty(z), np.empty(z), np.empty(z), np.empty(z),
-                                          np.empty(z))
+    cos_t, sin_t, q, q13, cos_a, sin_a = (np.empty(z), np.empty(z), np.empty(z), np.empty(z), np.empty(z), np.empty(z))
     for b in range(2):
         stats[b, :] = 0.0
         stats[b, ST_TORQUE_MIN] = np.inf
@@ -229,18 +244,31 @@ def scalar_rk4(y0, p, dt, n_steps, n_settle, max_disp, channel_index, channels, 
 
 # ----------------------------------------------------------------------------------------------
 
+
 def _cases(model: str, n: int) -> list:
     """``n`` cases of ``model`` on liu2021: speeds 1000-4000 r/min, radial loads 25-100 N, axial 0-100 N."""
     import solver
+
     system = solver.liu2021()
     u = (np.arange(n) + 0.5) / max(n, 1)
-    return [(system, solver.OperatingPoint(speed_rpm=1000.0 + 3000.0 * u[i], force_x=25.0 + 75.0 * u[i],
-                                           force_y=100.0 - 75.0 * u[i], force_z=100.0 * ((7 * i) % n) / n),
-             model) for i in range(n)]
+    return [
+        (
+            system,
+            solver.OperatingPoint(
+                speed_rpm=1000.0 + 3000.0 * u[i],
+                force_x=25.0 + 75.0 * u[i],
+                force_y=100.0 - 75.0 * u[i],
+                force_z=100.0 * ((7 * i) % n) / n,
+            ),
+            model,
+        )
+        for i in range(n)
+    ]
 
 
 def _packed(cases, settings):
     from solver.batch import pack_batch, prepare, start_states
+
     prepared = [prepare(s, o, f, settings) for s, o, f in cases]
     batch = pack_batch(prepared)
     y0, errors = start_states(batch, prepared, settings)
@@ -261,14 +289,25 @@ def _scalar_run(prepared, y0, settings):
     """A callable running the baseline scalar kernel over the prepared cases (one call each)."""
     from solver.integrate import N_STATS
     from solver.layout import CHANNEL_STATE_INDEX, CHANNELS
+
     channels = np.empty((settings.n_window, len(CHANNELS)))
     stats = np.empty((2, N_STATS))
 
     def go():
         for k, c in enumerate(prepared):
-            status, _ = scalar_rk4(y0[:, k].copy(), c.p, settings.dt, settings.n_steps, settings.n_settle,
-                                   settings.max_displacement, CHANNEL_STATE_INDEX, channels, stats)
+            status, _ = scalar_rk4(
+                y0[:, k].copy(),
+                c.p,
+                settings.dt,
+                settings.n_steps,
+                settings.n_settle,
+                settings.max_displacement,
+                CHANNEL_STATE_INDEX,
+                channels,
+                stats,
+            )
             assert status == 0
+
     return go
 
 
@@ -279,6 +318,7 @@ def kernel_part(steps: int, repeats: int, models=None) -> dict:
 
     import solver
     from solver.batch import integrate_batch
+
     dt = solver.parameter_sets.FAST_DT
     settings = solver.SimulationSettings(dt=dt, t_end=steps * dt, t_settle=steps // 2 * dt)
     threads = min(2, numba.config.NUMBA_NUM_THREADS)
@@ -286,11 +326,11 @@ def kernel_part(steps: int, repeats: int, models=None) -> dict:
     for model in models or solver.available_models():
         _, y08, prep8 = _packed(_cases(model, 8), settings)
         scalar = _scalar_run(prep8, y08, settings)
-        scalar()   # compile / load
+        scalar()  # compile / load
         rows = {}
         for b in BATCH_SIZES:
             batch, y0, _ = _packed(_cases(model, b), settings)
-            integrate_batch(batch, y0, settings)                  # compile / load
+            integrate_batch(batch, y0, settings)  # compile / load
             numba.set_num_threads(threads)
             integrate_batch(batch, y0, settings, threads=threads)
             ts = t1 = t2 = math.inf
@@ -301,11 +341,19 @@ def kernel_part(steps: int, repeats: int, models=None) -> dict:
             ns_s = 1e9 * ts / (8 * settings.n_steps)
             ns1 = 1e9 * t1 / (b * settings.n_steps)
             ns2 = 1e9 * t2 / (b * settings.n_steps)
-            rows[b] = {"scalar_ns_per_step": ns_s, "ns_per_case_step_1t": ns1, f"ns_per_case_step_{threads}t": ns2,
-                       "speedup_vs_scalar_1t": ns_s / ns1, "speedup_vs_scalar_2t": ns_s / ns2,
-                       "gain_2t_over_1t": t1 / t2}
-            print(f"{model:<11} B={b:<4} scalar {ns_s:7.0f} ns | batched 1 thread {ns1:7.1f} ns (x{ns_s / ns1:5.2f}) | "
-                  f"{threads} threads {ns2:7.1f} ns (x{ns_s / ns2:5.2f}, {t1 / t2:4.2f} over 1)", flush=True)
+            rows[b] = {
+                "scalar_ns_per_step": ns_s,
+                "ns_per_case_step_1t": ns1,
+                f"ns_per_case_step_{threads}t": ns2,
+                "speedup_vs_scalar_1t": ns_s / ns1,
+                "speedup_vs_scalar_2t": ns_s / ns2,
+                "gain_2t_over_1t": t1 / t2,
+            }
+            print(
+                f"{model:<11} B={b:<4} scalar {ns_s:7.0f} ns | batched 1 thread {ns1:7.1f} ns (x{ns_s / ns1:5.2f}) | "
+                f"{threads} threads {ns2:7.1f} ns (x{ns_s / ns2:5.2f}, {t1 / t2:4.2f} over 1)",
+                flush=True,
+            )
         out[model] = {"batched": rows}
     return {"steps": settings.n_steps, "dt": settings.dt, "threads": threads, "models": out}
 
@@ -314,6 +362,7 @@ def overhead_part(n_cases: int, repeats: int) -> dict:
     """simulate_batch (everything) against its kernel alone, fast preset, all friction models mixed."""
     import solver
     from solver.batch import integrate_batch
+
     settings = solver.fast_settings()
     models = solver.available_models()
     cases = [c for m in models for c in _cases(m, n_cases // len(models))]
@@ -323,11 +372,20 @@ def overhead_part(n_cases: int, repeats: int) -> dict:
     # with the channel buffer warm as in simulate_batch's steady state
     batch, y0, _ = _packed(sorted(cases, key=lambda c: solver.get_model(c[2]).code), settings)
     kern = _best(lambda: integrate_batch(batch, y0, settings, reuse=True), repeats)
-    res = {"cases": len(cases), "total_s": total, "kernel_s": kern, "overhead_fraction": total / kern - 1.0,
-           "per_case_total_ms": 1e3 * total / len(cases), "per_case_kernel_ms": 1e3 * kern / len(cases)}
-    print(f"overhead: {len(cases)} fast cases, simulate_batch {total:.2f} s, kernel {kern:.2f} s -> "
-          f"{100 * res['overhead_fraction']:.1f} % outside the integrator "
-          f"({res['per_case_total_ms']:.2f} ms per case, one thread)", flush=True)
+    res = {
+        "cases": len(cases),
+        "total_s": total,
+        "kernel_s": kern,
+        "overhead_fraction": total / kern - 1.0,
+        "per_case_total_ms": 1e3 * total / len(cases),
+        "per_case_kernel_ms": 1e3 * kern / len(cases),
+    }
+    print(
+        f"overhead: {len(cases)} fast cases, simulate_batch {total:.2f} s, kernel {kern:.2f} s -> "
+        f"{100 * res['overhead_fraction']:.1f} % outside the integrator "
+        f"({res['per_case_total_ms']:.2f} ms per case, one thread)",
+        flush=True,
+    )
     return res
 
 
@@ -337,6 +395,7 @@ def paper_part(repeats: int, models=None) -> dict:
     import solver
     from solver.batch import integrate_batch
     from solver.dynamics import BLOCK
+
     settings = solver.paper_settings()
     threads = min(2, numba.config.NUMBA_NUM_THREADS)
     out = {}
@@ -347,8 +406,11 @@ def paper_part(repeats: int, models=None) -> dict:
         t2 = _best(lambda bt=batch, y=y0: integrate_batch(bt, y, settings, threads=threads), repeats)
         n = BLOCK * threads
         out[model] = {"per_case_s_1t": t1 / n, f"per_case_s_{threads}t": t2 / n}
-        print(f"paper case {model:<11} {t1 / n:.4f} s per case (1 thread), {t2 / n:.4f} s ({threads} threads), "
-              f"batch of {n}", flush=True)
+        print(
+            f"paper case {model:<11} {t1 / n:.4f} s per case (1 thread), {t2 / n:.4f} s ({threads} threads), "
+            f"batch of {n}",
+            flush=True,
+        )
     return {"cases_per_batch": BLOCK * threads, "models": out, "target_s": 0.1}
 
 
@@ -356,6 +418,7 @@ def reference_part(span: float, models=None) -> dict:
     import solver
     from solver.batch import integrate_batch
     from solver.reference import simulate_reference
+
     settings = solver.SimulationSettings(dt=1e-5, t_end=span, t_settle=span / 2)
     out = {}
     for model in models or solver.available_models():
@@ -367,18 +430,27 @@ def reference_part(span: float, models=None) -> dict:
         t1 = _best(lambda bt=one, y=y1: integrate_batch(bt, y, settings), 2)
         mine = solver.simulate(*case, settings=settings)
         agree = max(abs(mine.scalars[f"rms_{c}"] / ref.scalars[f"rms_{c}"] - 1.0) for c in solver.CHANNELS)
-        out[model] = {"reference_s": ref.wall_time, "kernel_s_batch_of_one": t1, "kernel_s_per_case_in_8": t8,
-                      "ratio_batch_of_one": ref.wall_time / t1, "ratio_in_batch": ref.wall_time / t8,
-                      "max_rms_rel_diff": agree}
-        print(f"reference {model:<11} scipy {ref.wall_time:.2f} s, kernel {t1 * 1e3:.1f} ms alone / "
-              f"{t8 * 1e3:.1f} ms per case in 8: x{ref.wall_time / t1:.0f} / x{ref.wall_time / t8:.0f}, "
-              f"RMS agree {agree:.1e}", flush=True)
+        out[model] = {
+            "reference_s": ref.wall_time,
+            "kernel_s_batch_of_one": t1,
+            "kernel_s_per_case_in_8": t8,
+            "ratio_batch_of_one": ref.wall_time / t1,
+            "ratio_in_batch": ref.wall_time / t8,
+            "max_rms_rel_diff": agree,
+        }
+        print(
+            f"reference {model:<11} scipy {ref.wall_time:.2f} s, kernel {t1 * 1e3:.1f} ms alone / "
+            f"{t8 * 1e3:.1f} ms per case in 8: x{ref.wall_time / t1:.0f} / x{ref.wall_time / t8:.0f}, "
+            f"RMS agree {agree:.1e}",
+            flush=True,
+        )
     return {"span_s": span, "models": out}
 
 
 def sweep_part(n_cases: int, workers: int) -> dict:
     from rbs_data.generate import generate
     from rbs_data.sweep import load_sweep
+
     sweep = load_sweep("large")
     n_models = len(sweep.friction_models)
     if n_cases < sweep.design.n_samples * n_models:
@@ -388,11 +460,22 @@ def sweep_part(n_cases: int, workers: int) -> dict:
         s = generate(sweep, root / "ds", workers=workers, progress=False)
     finally:
         shutil.rmtree(root, ignore_errors=True)
-    res = {"sweep": "large", "cases": s.n_computed, "failed": s.n_failed, "workers": s.n_workers,
-           "chunk_size": s.chunk_size, "wall_time_s": s.wall_time_s, "cases_per_s": s.cases_per_second,
-           "target_cases_per_s": 100.0, "before_cases_per_s": 15.4}
-    print(f"sweep: {s.n_computed} fast cases on {s.n_workers} workers in {s.wall_time_s:.1f} s -> "
-          f"{s.cases_per_second:.1f} cases/s (chunks of {s.chunk_size}; {s.n_failed} failed)", flush=True)
+    res = {
+        "sweep": "large",
+        "cases": s.n_computed,
+        "failed": s.n_failed,
+        "workers": s.n_workers,
+        "chunk_size": s.chunk_size,
+        "wall_time_s": s.wall_time_s,
+        "cases_per_s": s.cases_per_second,
+        "target_cases_per_s": 100.0,
+        "before_cases_per_s": 15.4,
+    }
+    print(
+        f"sweep: {s.n_computed} fast cases on {s.n_workers} workers in {s.wall_time_s:.1f} s -> "
+        f"{s.cases_per_second:.1f} cases/s (chunks of {s.chunk_size}; {s.n_failed} failed)",
+        flush=True,
+    )
     return res
 
 

@@ -36,10 +36,15 @@ def sweep40(preset: str) -> SweepDefinition:
     """10 speeds from 1000 to 4000 r/min x every registered friction model (4: 40 cases)."""
     from solver import available_models
 
-    return SweepDefinition.from_dict({
-        "name": "bench40", "settings": {"preset": preset}, "design": {"kind": "grid"},
-        "parameters": {"operating.speed_rpm": {"low": 1000.0, "high": 4000.0, "n": 10}},
-        "friction_models": list(available_models())})
+    return SweepDefinition.from_dict(
+        {
+            "name": "bench40",
+            "settings": {"preset": preset},
+            "design": {"kind": "grid"},
+            "parameters": {"operating.speed_rpm": {"low": 1000.0, "high": 4000.0, "n": 10}},
+            "friction_models": list(available_models()),
+        }
+    )
 
 
 def _run(label: str, make_backend, sweep: SweepDefinition, root: Path) -> dict:
@@ -52,19 +57,31 @@ def _run(label: str, make_backend, sweep: SweepDefinition, root: Path) -> dict:
     finally:
         backend.close()
     total = time.perf_counter() - t0
-    rec = {"backend": label, "cases": s.n_computed, "startup_s": t_start, "compute_s": s.wall_time_s,
-           "total_s": total, "cases_per_s_warm": s.n_computed / s.wall_time_s,
-           "cases_per_s_end_to_end": s.n_computed / total, "chunk_size": s.chunk_size}
-    print(f"{label:<10} startup {t_start:6.2f} s  compute {s.wall_time_s:6.2f} s  "
-          f"-> {rec['cases_per_s_warm']:.3f} cases/s warm, {rec['cases_per_s_end_to_end']:.3f} end to end",
-          flush=True)
+    rec = {
+        "backend": label,
+        "cases": s.n_computed,
+        "startup_s": t_start,
+        "compute_s": s.wall_time_s,
+        "total_s": total,
+        "cases_per_s_warm": s.n_computed / s.wall_time_s,
+        "cases_per_s_end_to_end": s.n_computed / total,
+        "chunk_size": s.chunk_size,
+    }
+    print(
+        f"{label:<10} startup {t_start:6.2f} s  compute {s.wall_time_s:6.2f} s  "
+        f"-> {rec['cases_per_s_warm']:.3f} cases/s warm, {rec['cases_per_s_end_to_end']:.3f} end to end",
+        flush=True,
+    )
     return rec
 
 
 def scaling(args) -> dict:
     sweep = sweep40(args.preset)
-    backends = {"local-1": lambda: ProcessBackend(1), "local-2": lambda: ProcessBackend(2),
-                "dask-2": lambda: DaskBackend(n_workers=2)}
+    backends = {
+        "local-1": lambda: ProcessBackend(1),
+        "local-2": lambda: ProcessBackend(2),
+        "dask-2": lambda: DaskBackend(n_workers=2),
+    }
     all_runs, identical = [], True
     for rep in range(args.repeat):
         root = Path(tempfile.mkdtemp(prefix="rbs_bench_"))
@@ -78,21 +95,31 @@ def scaling(args) -> dict:
             r["repeat"] = rep
         all_runs += runs
     # best of the repeats per backend: the machine is shared, the fastest run is the least disturbed
-    by = {label: min((r for r in all_runs if r["backend"] == label), key=lambda r: r["compute_s"])
-          for label in backends}
+    by = {
+        label: min((r for r in all_runs if r["backend"] == label), key=lambda r: r["compute_s"]) for label in backends
+    }
     runs = list(by.values())
     res = {
-        "sweep": "bench40", "preset": args.preset, "repeats": args.repeat, "best_runs": runs,
-        "all_runs": all_runs, "identical_rows": identical, "load_average_after": list(os.getloadavg()),
+        "sweep": "bench40",
+        "preset": args.preset,
+        "repeats": args.repeat,
+        "best_runs": runs,
+        "all_runs": all_runs,
+        "identical_rows": identical,
+        "load_average_after": list(os.getloadavg()),
         "speedup_1_to_2_warm": by["local-2"]["cases_per_s_warm"] / by["local-1"]["cases_per_s_warm"],
         "speedup_1_to_2_end_to_end": by["local-2"]["cases_per_s_end_to_end"] / by["local-1"]["cases_per_s_end_to_end"],
         "dask_overhead_warm": by["dask-2"]["compute_s"] / by["local-2"]["compute_s"] - 1.0,
         "dask_overhead_end_to_end": by["dask-2"]["total_s"] / by["local-2"]["total_s"] - 1.0,
     }
-    print(f"speed-up 1 -> 2 workers: {res['speedup_1_to_2_warm']:.2f}x warm, "
-          f"{res['speedup_1_to_2_end_to_end']:.2f}x end to end (target >= 1.8x)")
-    print(f"Dask overhead vs local processes: {100 * res['dask_overhead_warm']:+.1f}% warm, "
-          f"{100 * res['dask_overhead_end_to_end']:+.1f}% end to end (target <= 10%)")
+    print(
+        f"speed-up 1 -> 2 workers: {res['speedup_1_to_2_warm']:.2f}x warm, "
+        f"{res['speedup_1_to_2_end_to_end']:.2f}x end to end (target >= 1.8x)"
+    )
+    print(
+        f"Dask overhead vs local processes: {100 * res['dask_overhead_warm']:+.1f}% warm, "
+        f"{100 * res['dask_overhead_end_to_end']:+.1f}% end to end (target <= 10%)"
+    )
     print(f"rows identical across backends: {identical}")
     return res
 
@@ -104,15 +131,27 @@ def large(args) -> dict:
     peak_rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     size = disk_usage(out)
     data = read_dataset(out, status="all", spectra=False)
-    res = {"sweep": sweep.name, "cases_in_sweep": s.n_cases, "computed_this_run": s.n_computed,
-           "failed_this_run": s.n_failed, "already_present": s.n_existing, "wall_time_s": s.wall_time_s,
-           "cases_per_s": s.cases_per_second, "workers": s.n_workers, "chunk_size": s.chunk_size,
-           "rows_in_dataset": len(data), "unique_ids": int(data.frame["case_id"].nunique()),
-           "bytes_on_disk": size, "bytes_per_case": size / max(1, len(data)),
-           "driver_peak_rss_mb": peak_rss_mb,
-           "status_counts": {k: int(v) for k, v in data.frame["status"].value_counts().items()},
-           "rms_theta_x_ddot_range": [float(np.nanmin(data.frame["rms_theta_x_ddot"])),
-                                      float(np.nanmax(data.frame["rms_theta_x_ddot"]))]}
+    res = {
+        "sweep": sweep.name,
+        "cases_in_sweep": s.n_cases,
+        "computed_this_run": s.n_computed,
+        "failed_this_run": s.n_failed,
+        "already_present": s.n_existing,
+        "wall_time_s": s.wall_time_s,
+        "cases_per_s": s.cases_per_second,
+        "workers": s.n_workers,
+        "chunk_size": s.chunk_size,
+        "rows_in_dataset": len(data),
+        "unique_ids": int(data.frame["case_id"].nunique()),
+        "bytes_on_disk": size,
+        "bytes_per_case": size / max(1, len(data)),
+        "driver_peak_rss_mb": peak_rss_mb,
+        "status_counts": {k: int(v) for k, v in data.frame["status"].value_counts().items()},
+        "rms_theta_x_ddot_range": [
+            float(np.nanmin(data.frame["rms_theta_x_ddot"])),
+            float(np.nanmax(data.frame["rms_theta_x_ddot"])),
+        ],
+    }
     print(json.dumps(res, indent=2))
     return res
 

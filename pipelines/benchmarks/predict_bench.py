@@ -42,6 +42,7 @@ def queries(model, n: int, seed: int = 0) -> pd.DataFrame:
 def solver_seconds_per_case(model, n_cases: int) -> tuple[float, str]:
     """Median wall time of ``simulate`` at the model's training settings (fast preset if unknown)."""
     import solver
+
     meta = model.training_metadata_
     settings = solver.fast_settings()
     label = "fast preset"
@@ -53,9 +54,11 @@ def solver_seconds_per_case(model, n_cases: int) -> tuple[float, str]:
         label = f"training settings ({preset} preset{', overrides ' + str(st) if st else ''})"
     system = solver.liu2021()
     q = queries(model, n_cases + 1, seed=1)
-    ops = [solver.OperatingPoint(**{k.split(".", 1)[1]: float(r[k]) for k in q.columns if k.startswith("operating.")})
-           for _, r in q.iterrows()]
-    solver.simulate(system, ops[0], q["friction_model"].iloc[0], settings)     # compile / load the cache
+    ops = [
+        solver.OperatingPoint(**{k.split(".", 1)[1]: float(r[k]) for k in q.columns if k.startswith("operating.")})
+        for _, r in q.iterrows()
+    ]
+    solver.simulate(system, ops[0], q["friction_model"].iloc[0], settings)  # compile / load the cache
     times = []
     for op, fm in zip(ops[1:], q["friction_model"].iloc[1:]):
         t = time.perf_counter()
@@ -75,6 +78,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     import torch
+
     from surrogates import load_model, make_model
     from surrogates.synthetic import synthetic_dataset
 
@@ -92,17 +96,27 @@ def main(argv=None) -> int:
     feats = model.feature_spec_.transform(X)
     t_net = _best(lambda: model._predict_log(feats), 3)
     t_one = _best(lambda: [model.predict(one) for _ in range(args.single)], 3) / args.single
-    res = {"model": name, "architecture": model.architecture, "torch_threads": torch.get_num_threads(),
-           "batch": args.batch, "batched_per_s": args.batch / t_batch, "network_only_per_s": args.batch / t_net,
-           "single_query_s": t_one}
+    res = {
+        "model": name,
+        "architecture": model.architecture,
+        "torch_threads": torch.get_num_threads(),
+        "batch": args.batch,
+        "batched_per_s": args.batch / t_batch,
+        "network_only_per_s": args.batch / t_net,
+        "single_query_s": t_one,
+    }
     if model.supports_spectra:
-        Xs = X.iloc[:args.spectra_batch]
+        Xs = X.iloc[: args.spectra_batch]
         t_spec = _best(lambda: model.predict_spectra(Xs), 2)
         res["spectra_per_s"] = len(Xs) / t_spec
         res["spectra_bins"] = int(len(model.frequencies_)) * len(model.spectral_channels_)
     t_solver, label = solver_seconds_per_case(model, args.solver_cases)
-    res.update(solver_s_per_case=t_solver, solver_settings=label,
-               speedup_batched=t_solver * res["batched_per_s"], speedup_single=t_solver / t_one)
+    res.update(
+        solver_s_per_case=t_solver,
+        solver_settings=label,
+        speedup_batched=t_solver * res["batched_per_s"],
+        speedup_single=t_solver / t_one,
+    )
     if "spectra_per_s" in res:
         res["speedup_spectra_batched"] = t_solver * res["spectra_per_s"]
     if args.json:
@@ -110,14 +124,24 @@ def main(argv=None) -> int:
         return 0
     print(f"model: {name} ({model.architecture}), torch threads {res['torch_threads']}")
     print(f"{'path':<44}{'time per case':>16}{'per second':>14}{'speed-up vs solver':>20}")
-    rows = [("solver.simulate, " + label[:26], t_solver, 1.0),
-            (f"predict, batched ({args.batch} validated rows)", 1 / res["batched_per_s"], res["speedup_batched"]),
-            ("network only, batched (prepared features)", 1 / res["network_only_per_s"],
-             t_solver * res["network_only_per_s"]),
-            ("predict, single validated query", t_one, res["speedup_single"])]
+    rows = [
+        ("solver.simulate, " + label[:26], t_solver, 1.0),
+        (f"predict, batched ({args.batch} validated rows)", 1 / res["batched_per_s"], res["speedup_batched"]),
+        (
+            "network only, batched (prepared features)",
+            1 / res["network_only_per_s"],
+            t_solver * res["network_only_per_s"],
+        ),
+        ("predict, single validated query", t_one, res["speedup_single"]),
+    ]
     if "spectra_per_s" in res:
-        rows.append((f"predict_spectra, batched ({res['spectra_bins']} bins)", 1 / res["spectra_per_s"],
-                     res["speedup_spectra_batched"]))
+        rows.append(
+            (
+                f"predict_spectra, batched ({res['spectra_bins']} bins)",
+                1 / res["spectra_per_s"],
+                res["speedup_spectra_batched"],
+            )
+        )
     for label_, t, sp in rows:
         print(f"{label_:<44}{t * 1e6:>13.2f} us{1 / t:>14.3g}{sp:>19.3g}x")
     target = res["batched_per_s"] >= 1e5

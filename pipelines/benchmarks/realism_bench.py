@@ -21,10 +21,12 @@ def variants() -> dict:
     base = liu2021()
     return {
         "all off (liu2021)": base,
-        "unbalance G2.5": dataclasses.replace(base, realism=dataclasses.replace(base.realism,
-                                                                              unbalance=real.unbalance)),
-        "waviness + ball diameters": dataclasses.replace(base, realism=dataclasses.replace(base.realism,
-                                                                                        waviness=real.waviness)),
+        "unbalance G2.5": dataclasses.replace(
+            base, realism=dataclasses.replace(base.realism, unbalance=real.unbalance)
+        ),
+        "waviness + ball diameters": dataclasses.replace(
+            base, realism=dataclasses.replace(base.realism, waviness=real.waviness)
+        ),
         "split sharing": replace_path(base, {"realism.friction_sharing": 3}),
         "all of liu2021_realistic": parameter_set("liu2021_realistic"),
     }
@@ -38,15 +40,20 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     settings = fast_settings()
     systems = variants()
-    for sys_ in systems.values():      # compile and warm every path
+    for sys_ in systems.values():  # compile and warm every path
         simulate_batch([(sys_, PAPER_CASE, args.friction)], dataclasses.replace(settings, t_end=0.12))
     one = {k: [] for k in systems}
     many = {k: [] for k in systems}
     for _ in range(args.repeat):
-        for k, sys_ in systems.items():     # in turn, so drifts of the machine hit every variant alike
+        for k, sys_ in systems.items():  # in turn, so drifts of the machine hit every variant alike
             one[k].append(simulate_batch([(sys_, PAPER_CASE, args.friction)], settings)[0].wall_time)
-            rs = simulate_batch([(sys_, dataclasses.replace(PAPER_CASE, speed_rpm=1000 + 40 * i), args.friction)
-                                 for i in range(args.batch)], settings)
+            rs = simulate_batch(
+                [
+                    (sys_, dataclasses.replace(PAPER_CASE, speed_rpm=1000 + 40 * i), args.friction)
+                    for i in range(args.batch)
+                ],
+                settings,
+            )
             many[k].append(rs[0].wall_time)
     b1, bm = min(one["all off (liu2021)"]), min(many["all off (liu2021)"])
     print(f"friction {args.friction!r}, fast preset (1.1 s simulated), min of {args.repeat}")

@@ -31,7 +31,7 @@ def run(reference_span: float = 0.2, models: tuple[str, ...] | None = None, repe
     fast = solver.fast_settings()
     short = solver.SimulationSettings(dt=1e-5, t_end=reference_span, t_settle=reference_span / 2)
     models = models or solver.available_models()
-    t0 = time.perf_counter()   # any model compiles the whole kernel (the dispatch holds every model)
+    t0 = time.perf_counter()  # any model compiles the whole kernel (the dispatch holds every model)
     solver.simulate(system, op, models[0], solver.SimulationSettings(dt=1e-5, t_end=0.01, t_settle=0.0))
     warmup = time.perf_counter() - t0
     rows = {}
@@ -45,23 +45,34 @@ def run(reference_span: float = 0.2, models: tuple[str, ...] | None = None, repe
         kernel_per_s = kernel / paper.t_end
         ref_per_s = ref.wall_time / short.t_end
         rows[model] = {
-            "kernel_paper_case_s": kernel, "kernel_s_per_sim_s": kernel_per_s,
-            "reference_s_per_sim_s": ref_per_s, "speedup": ref_per_s / kernel_per_s,
-            "max_rms_rel_diff": agree, "fast_preset_s": fast_wall,
+            "kernel_paper_case_s": kernel,
+            "kernel_s_per_sim_s": kernel_per_s,
+            "reference_s_per_sim_s": ref_per_s,
+            "speedup": ref_per_s / kernel_per_s,
+            "max_rms_rel_diff": agree,
+            "fast_preset_s": fast_wall,
             "rms_theta_x_ddot": mine.scalars["rms_theta_x_ddot"],
         }
-    return {"first_call_s (compile or cache load)": warmup, "reference_span_s": reference_span, "models": rows,
-            "targets": {"speedup": ">= 100", "kernel_paper_case_s": "< 0.5", "fast_preset_s": "< 0.1"}}
+    return {
+        "first_call_s (compile or cache load)": warmup,
+        "reference_span_s": reference_span,
+        "models": rows,
+        "targets": {"speedup": ">= 100", "kernel_paper_case_s": "< 0.5", "fast_preset_s": "< 0.1"},
+    }
 
 
 def report(result: dict) -> str:
-    lines = [f"first call (compile / cache load): {result['first_call_s (compile or cache load)']:.2f} s",
-             f"{'model':<11}{'kernel 2 s [s]':>15}{'kernel s/s':>12}{'scipy s/s':>11}{'ratio':>8}"
-             f"{'RMS diff':>10}{'fast [s]':>10}"]
+    lines = [
+        f"first call (compile / cache load): {result['first_call_s (compile or cache load)']:.2f} s",
+        f"{'model':<11}{'kernel 2 s [s]':>15}{'kernel s/s':>12}{'scipy s/s':>11}{'ratio':>8}"
+        f"{'RMS diff':>10}{'fast [s]':>10}",
+    ]
     for m, r in result["models"].items():
-        lines.append(f"{m:<11}{r['kernel_paper_case_s']:>15.3f}{r['kernel_s_per_sim_s']:>12.4f}"
-                     f"{r['reference_s_per_sim_s']:>11.2f}{r['speedup']:>8.0f}{r['max_rms_rel_diff']:>10.1e}"
-                     f"{r['fast_preset_s']:>10.4f}")
+        lines.append(
+            f"{m:<11}{r['kernel_paper_case_s']:>15.3f}{r['kernel_s_per_sim_s']:>12.4f}"
+            f"{r['reference_s_per_sim_s']:>11.2f}{r['speedup']:>8.0f}{r['max_rms_rel_diff']:>10.1e}"
+            f"{r['fast_preset_s']:>10.4f}"
+        )
     lines.append("targets: ratio >= 100, kernel 2 s < 0.5 s, fast preset < 0.1 s (one core, compiled)")
     return "\n".join(lines)
 

@@ -40,22 +40,41 @@ import numpy as np
 from surrogates import load_dataset, load_model, make_model, save_model
 from surrogates.evaluation import HEADLINE, evaluate
 
-MLP_OLD = dict(hidden=(256, 256, 256, 256), batch_size=32, learning_rate=3e-3, weight_decay=1e-3,
-               schedule="plateau", lr_patience=40, patience=400, max_epochs=4000)
-OLD = {   # pipelines/configs/large.toml and the model defaults before issue 12.2
+MLP_OLD = dict(
+    hidden=(256, 256, 256, 256),
+    batch_size=32,
+    learning_rate=3e-3,
+    weight_decay=1e-3,
+    schedule="plateau",
+    lr_patience=40,
+    patience=400,
+    max_epochs=4000,
+)
+OLD = {  # pipelines/configs/large.toml and the model defaults before issue 12.2
     "ensemble": ("ensemble", dict(n_members=5, n_jobs=2, estimator=("mlp", MLP_OLD))),
-    "distilled": ("distilled", dict(
-        n_synthetic=16000, box_share=0.5, jitter=0.05,
-        teacher=("ensemble", dict(n_members=5, n_jobs=2, estimator=("mlp", MLP_OLD))),
-        student=("mlp", {**MLP_OLD, "batch_size": 128, "patience": 400}),
-        spread_student=("mlp", {**MLP_OLD, "hidden": (64, 64), "batch_size": 128, "patience": 200}))),
+    "distilled": (
+        "distilled",
+        dict(
+            n_synthetic=16000,
+            box_share=0.5,
+            jitter=0.05,
+            teacher=("ensemble", dict(n_members=5, n_jobs=2, estimator=("mlp", MLP_OLD))),
+            student=("mlp", {**MLP_OLD, "batch_size": 128, "patience": 400}),
+            spread_student=("mlp", {**MLP_OLD, "hidden": (64, 64), "batch_size": 128, "patience": 200}),
+        ),
+    ),
 }
 
 
 def _build(spec):
     arch, params = spec
-    return make_model(arch, **{k: _build(v) if isinstance(v, tuple) and len(v) == 2 and isinstance(v[1], dict)
-                               else v for k, v in params.items()})
+    return make_model(
+        arch,
+        **{
+            k: _build(v) if isinstance(v, tuple) and len(v) == 2 and isinstance(v[1], dict) else v
+            for k, v in params.items()
+        },
+    )
 
 
 def variant_models(variant: str) -> dict:
@@ -64,6 +83,7 @@ def variant_models(variant: str) -> dict:
         return {name: _build(spec) for name, spec in OLD.items()}
     if variant == "new":
         from pipelines.config import load_config
+
         return {m.name: m.build() for m in load_config("large").models if m.name in ("ensemble", "distilled")}
     raise ValueError(f"variant = {variant!r}; known: old, new")
 
@@ -78,8 +98,12 @@ def timed_fit(model, data) -> dict:
     load0 = os.getloadavg()[0]
     c0, t0 = _cpu(), time.perf_counter()
     model.fit(data)
-    return {"wall_s": time.perf_counter() - t0, "cpu_s": _cpu() - c0, "load_before": load0,
-            "load_after": os.getloadavg()[0]}
+    return {
+        "wall_s": time.perf_counter() - t0,
+        "cpu_s": _cpu() - c0,
+        "load_before": load0,
+        "load_after": os.getloadavg()[0],
+    }
 
 
 def figures(model, fresh) -> dict:
@@ -92,8 +116,11 @@ def figures(model, fresh) -> dict:
     out["lsd_p95_db"] = {ch: b["all"]["lsd_db"]["p95"] for ch, b in s["spectra"].items()}
     cl = s["regimes"].get("contact_loss", {}).get("inside", {}).get("rms_theta_x_ddot")
     if cl:
-        out["contact_loss_rms_x"] = {"median": cl["median_rel_error"], "p95": cl["p95_rel_error"],
-                                     "coverage": cl.get("coverage")}
+        out["contact_loss_rms_x"] = {
+            "median": cl["median_rel_error"],
+            "p95": cl["p95_rel_error"],
+            "coverage": cl.get("coverage"),
+        }
     return out
 
 
@@ -138,7 +165,7 @@ def print_table(all_results: dict) -> None:
         for name, r in res.items():
             t, f = r["timing"], r["figures"]
             wall, cpu = t["wall_s"], t["cpu_s"]
-            if "teacher_wall_s" in t:            # the distilled model's own fit excluded its teacher
+            if "teacher_wall_s" in t:  # the distilled model's own fit excluded its teacher
                 wall_total, cpu_total = wall + t["teacher_wall_s"], cpu + t["teacher_cpu_s"]
                 time_txt = f"{wall_total:.0f} ({wall:.0f} + teacher {t['teacher_wall_s']:.0f})"
                 cpu_txt = f"{cpu_total:.0f}"
@@ -153,14 +180,27 @@ def print_table(all_results: dict) -> None:
             cl = f.get("contact_loss_rms_x")
             cells.append(f"{_pct(cl['median'])} / {_pct(cl['p95'])}" if cl else "–")
             rows.append(cells)
-    head = ["model", "train wall [s]", "CPU [s]", "load 1 min", "RMS θ̈x", "RMS θ̈y", "PTP θ̈x", "PTP θ̈y",
-            "coverage x / y", "peak bin x / y", "contact loss RMS θ̈x"]
+    head = [
+        "model",
+        "train wall [s]",
+        "CPU [s]",
+        "load 1 min",
+        "RMS θ̈x",
+        "RMS θ̈y",
+        "PTP θ̈x",
+        "PTP θ̈y",
+        "coverage x / y",
+        "peak bin x / y",
+        "contact loss RMS θ̈x",
+    ]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for cells in rows:
         print("| " + " | ".join(cells) + " |")
-    print("\nrelative errors: median / 95th percentile [%]; coverage of the 90 % interval [%]; "
-          "train wall of a distilled model fed its variant's fitted ensemble: total (students + teacher)")
+    print(
+        "\nrelative errors: median / 95th percentile [%]; coverage of the 90 % interval [%]; "
+        "train wall of a distilled model fed its variant's fitted ensemble: total (students + teacher)"
+    )
 
 
 def main(argv=None) -> None:

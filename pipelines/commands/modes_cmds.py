@@ -16,20 +16,22 @@ from .solver_cmds import SET_HELP, _system
 
 console = Console(markup=False)
 
-MAX_SPEEDS = 400   # points of a Campbell diagram at most
+MAX_SPEEDS = 400  # points of a Campbell diagram at most
 
 
 def parse_speeds(text: str) -> list[float]:
     """``LO:HI:N`` -> N speeds [r/min] from LO to HI; a ValueError naming --speeds otherwise."""
     import solver
+
     parts = text.split(":")
     try:
         if len(parts) != 3:
             raise ValueError
         lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
     except ValueError:
-        raise ValueError(f"--speeds {text!r}: expected LO:HI:N (speeds in r/min, N an integer), e.g. 0:6000:61") \
-            from None
+        raise ValueError(
+            f"--speeds {text!r}: expected LO:HI:N (speeds in r/min, N an integer), e.g. 0:6000:61"
+        ) from None
     md = solver.field_info(solver.OperatingPoint(), "speed_rpm")
     if not (math.isfinite(lo) and math.isfinite(hi) and md["lo"] <= lo < hi <= md["hi"]):
         raise ValueError(f"--speeds {text!r}: need {md['lo']:g} <= LO < HI <= {md['hi']:g} r/min")
@@ -41,11 +43,11 @@ def parse_speeds(text: str) -> list[float]:
 def _check_operating(**values: float) -> None:
     """Refuse a speed or load outside the operating point's ranges, naming the option."""
     import solver
+
     for flag, value in values.items():
         md = solver.field_info(solver.OperatingPoint(), "speed_rpm" if flag == "speed" else "force_x")
         if not (math.isfinite(value) and md["lo"] <= value <= md["hi"]):
-            raise ValueError(f"--{flag} = {value:g} is out of range; allowed [{md['lo']:g}, {md['hi']:g}] "
-                             f"{md['unit']}")
+            raise ValueError(f"--{flag} = {value:g} is out of range; allowed [{md['lo']:g}, {md['hi']:g}] {md['unit']}")
 
 
 @app.command()
@@ -75,9 +77,14 @@ def modes(
     system = _system(parameter_set, set_)
     spec = solver.FrictionSpec(friction, sharing=sharing)
     op = solver.OperatingPoint(speed_rpm=speed, force_x=fx, force_y=fy, force_z=fz)
-    head = {"parameter_set": parameter_set, "overrides": dict(set_), "friction": friction, "sharing": sharing,
-            "operating_point": {"speed_rpm": speed, "force_x_N": fx, "force_y_N": fy, "force_z_N": fz},
-            "solver_version": solver.SOLVER_VERSION}
+    head = {
+        "parameter_set": parameter_set,
+        "overrides": dict(set_),
+        "friction": friction,
+        "sharing": sharing,
+        "operating_point": {"speed_rpm": speed, "force_x_N": fx, "force_y_N": fy, "force_z_N": fz},
+        "solver_version": solver.SOLVER_VERSION,
+    }
     if grid is None:
         m = modal(system, op, spec)
         if as_json:
@@ -87,13 +94,20 @@ def modes(
         for col in ("#", "f_n [Hz]", "damping ratio", "dominant DOF", "group", "whirl"):
             table.add_column(col, justify="right" if col in ("#", "f_n [Hz]", "damping ratio") else "left")
         for i in range(len(m)):
-            table.add_row(str(i + 1), f"{m.frequencies[i]:.2f}", f"{m.damping_ratios[i]:.4f}", m.labels[i],
-                          m.groups[i], m.whirl[i])
+            table.add_row(
+                str(i + 1),
+                f"{m.frequencies[i]:.2f}",
+                f"{m.damping_ratios[i]:.4f}",
+                m.labels[i],
+                m.groups[i],
+                m.whirl[i],
+            )
         console.print(table)
         e = m.excitations
         console.print(f"1x {e['f_shaft']:.2f} Hz, BPFO {e['f_bpfo']:.2f} Hz, BPFI {e['f_bpfi']:.2f} Hz")
         return
     from ..campbell_plot import plot_campbell
+
     c = campbell(system, grid, op, spec)
     plot.parent.mkdir(parents=True, exist_ok=True)
     plot_campbell(c, plot, title=f"Campbell diagram, {parameter_set}, F = ({fx:g}, {fy:g}, {fz:g}) N")

@@ -46,10 +46,10 @@ class Assignment:
         if values not in ("number", "json"):
             raise ValueError(f"values = {values!r}: expected 'number' or 'json'")
         self.values = values
-        self.__name__ = "KEY=VALUE"   # typer shows a parser's name in some messages
+        self.__name__ = "KEY=VALUE"  # typer shows a parser's name in some messages
 
     def __call__(self, text: Any) -> tuple[str, Any]:
-        if isinstance(text, tuple):    # typer may hand back an already parsed default
+        if isinstance(text, tuple):  # typer may hand back an already parsed default
             return text
         key, sep, raw = str(text).partition("=")
         key = key.strip()
@@ -120,13 +120,13 @@ def no_new_empty_dirs(path: "str | Path"):
     """Run the body; if it fails, remove the directories it created on the way to ``path`` that are
     still empty (a command that fails validation leaves no ``--out`` directory behind)."""
     p = Path(path).absolute()
-    created = [d for d in [p, *p.parents] if not d.exists()]     # deepest first
+    created = [d for d in [p, *p.parents] if not d.exists()]  # deepest first
     try:
         yield
     except BaseException:
         for d in created:
             try:
-                d.rmdir()           # an empty directory only: nothing with content is touched
+                d.rmdir()  # an empty directory only: nothing with content is touched
             except OSError:
                 break
         raise

@@ -22,6 +22,7 @@ SET_HELP = "override a parameter of the set, PATH=VALUE (e.g. bearing.diametral_
 def _system(parameter_set: str, overrides: list):
     """The named parameter set with the ``--set PATH=VALUE`` overrides applied (and validated)."""
     import solver
+
     system = solver.parameter_set(parameter_set)
     updates = assignments(overrides, "--set")
     return solver.replace_path(system, updates) if updates else system
@@ -30,15 +31,19 @@ def _system(parameter_set: str, overrides: list):
 def _check_loads(**loads: float) -> None:
     """Refuse a load outside the operating point's range of external forces (the solver's bounds)."""
     import solver
+
     md = solver.field_info(solver.OperatingPoint(), "force_x")
     for flag, value in loads.items():
         if not md["lo"] <= value <= md["hi"]:
-            raise ValueError(f"--{flag} = {value:g} N is out of range; allowed [{md['lo']:g}, {md['hi']:g}] N "
-                             "(the bounds of operating.force_*)")
+            raise ValueError(
+                f"--{flag} = {value:g} N is out of range; allowed [{md['lo']:g}, {md['hi']:g}] N "
+                "(the bounds of operating.force_*)"
+            )
 
 
 def _models(friction: str) -> list[str]:
     import solver
+
     if friction == "all":
         return list(solver.available_models())
     names = [m.strip() for m in friction.split(",")]
@@ -68,10 +73,10 @@ def simulate(
 ):
     """Simulate one operating point and print RMS, PTP, peaks and friction statistics."""
     import solver
+
     system = _system(parameter_set, set_)
     op = solver.OperatingPoint(speed_rpm=speed, force_x=fx, force_y=fy, force_z=fz)
-    overrides = {k: v for k, v in dict(dt=dt, t_end=t_end, t_settle=t_settle, initial=initial).items()
-                 if v is not None}
+    overrides = {k: v for k, v in dict(dt=dt, t_end=t_end, t_settle=t_settle, initial=initial).items() if v is not None}
     settings = solver.settings_preset(preset, **overrides)
     if plot is not None:
         settings = replace(settings, store_signals=True)
@@ -81,18 +86,20 @@ def simulate(
         results[model] = solver.simulate(system, op, spec, settings)
     if plot is not None:
         from ..solver_plots import plot_spectra, plot_time_signals
+
         plot.mkdir(parents=True, exist_ok=True)
-        files = [plot_time_signals(results, plot / "time_signals.png"),
-                 plot_spectra(results, plot / "spectra.png")]
+        files = [plot_time_signals(results, plot / "time_signals.png"), plot_spectra(results, plot / "spectra.png")]
         if not as_json:
             for f in files:
                 console.print(f"wrote {f}")
     if as_json:
-        out = {"operating_point": {"speed_rpm": speed, "force_x_N": fx, "force_y_N": fy, "force_z_N": fz},
-               "settings": {k: v for k, v in solver.flatten(settings).items()},
-               "units": {k: solver.scalar_unit(k) for k in solver.scalar_names()},
-               "solver_version": solver.SOLVER_VERSION,
-               "results": {m: r.to_dict(spectra=spectra) for m, r in results.items()}}
+        out = {
+            "operating_point": {"speed_rpm": speed, "force_x_N": fx, "force_y_N": fy, "force_z_N": fz},
+            "settings": {k: v for k, v in solver.flatten(settings).items()},
+            "units": {k: solver.scalar_unit(k) for k in solver.scalar_names()},
+            "solver_version": solver.SOLVER_VERSION,
+            "results": {m: r.to_dict(spectra=spectra) for m, r in results.items()},
+        }
         typer.echo(json.dumps(out, indent=2))
         return
     table = Table(title=f"{speed:g} r/min, F = ({fx:g}, {fy:g}, {fz:g}) N, preset {preset}")
@@ -100,10 +107,23 @@ def simulate(
     table.add_column("unit")
     for m in results:
         table.add_column(m, justify="right")
-    rows = ["rms_theta_x_ddot", "rms_theta_y_ddot", "ptp_theta_x_ddot", "ptp_theta_y_ddot",
-            "peak_freq_theta_x_ddot", "peak_amp_theta_x_ddot", "rms_rotor_x_ddot", "rms_rotor_y_ddot",
-            "f_bpfo", "friction_torque_mean_left", "friction_torque_mean_right", "drive_torque_mean",
-            "friction_power_mean", "max_ball_load_left", "unloaded_fraction_left"]
+    rows = [
+        "rms_theta_x_ddot",
+        "rms_theta_y_ddot",
+        "ptp_theta_x_ddot",
+        "ptp_theta_y_ddot",
+        "peak_freq_theta_x_ddot",
+        "peak_amp_theta_x_ddot",
+        "rms_rotor_x_ddot",
+        "rms_rotor_y_ddot",
+        "f_bpfo",
+        "friction_torque_mean_left",
+        "friction_torque_mean_right",
+        "drive_torque_mean",
+        "friction_power_mean",
+        "max_ball_load_left",
+        "unloaded_fraction_left",
+    ]
     for name in rows:
         table.add_row(name, solver.scalar_unit(name), *[f"{r.scalars[name]:.5g}" for r in results.values()])
     table.add_row("wall time", "s", *[f"{r.wall_time:.3f}" for r in results.values()])
@@ -122,16 +142,18 @@ def friction_cmd(
 ):
     """Friction torque of one bearing for each model at given loads, speed and lubricant."""
     import solver
+
     system = _system(parameter_set, set_)
-    solver.OperatingPoint(speed_rpm=speed)   # the speed's range is the operating point's
+    solver.OperatingPoint(speed_rpm=speed)  # the speed's range is the operating point's
     _check_loads(radial=radial, axial=axial)
     out = {}
     for m in _models(model):
         t = solver.bearing_friction_torque(m, system, speed, radial, axial)
         out[m] = {"total_N_m": t.total, "components_N_m": t.components}
     if as_json:
-        typer.echo(json.dumps({"speed_rpm": speed, "radial_load_N": radial, "axial_load_N": axial,
-                               "models": out}, indent=2))
+        typer.echo(
+            json.dumps({"speed_rpm": speed, "radial_load_N": radial, "axial_load_N": axial, "models": out}, indent=2)
+        )
         return
     table = Table(title=f"friction torque per bearing: {speed:g} r/min, F_r {radial:g} N, F_a {axial:g} N")
     table.add_column("model")
@@ -154,6 +176,7 @@ def bearing(
 ):
     """Quasi-static equilibrium of one bearing: ring displacement, tilt, ball loads, contact angles."""
     import solver
+
     system = _system(parameter_set, set_)
     eq = solver.solve_bearing(system, radial_load=radial, axial_load=axial, moment=moment)
     d = eq.to_dict()

@@ -19,5 +19,15 @@ from .base import (
     tracked_run,
 )
 
-__all__ = ["STAGES", "Reporter", "RunInfo", "Stage", "StageContext", "available_stages", "get_stage",
-           "register_stage", "run_tags", "tracked_run"]
+__all__ = [
+    "STAGES",
+    "Reporter",
+    "RunInfo",
+    "Stage",
+    "StageContext",
+    "available_stages",
+    "get_stage",
+    "register_stage",
+    "run_tags",
+    "tracked_run",
+]

@@ -32,24 +32,39 @@ def uncertain_model(cfg):
 
 def dataset_info(role: str, path: Path, n_planned: int, n_computed: int, seconds: float) -> DatasetInfo:
     import rbs_data
+
     data = rbs_data.read_dataset(path, status="all", spectra=False)
     frame = data.frame
     ok = frame[frame["status"] == "ok"]
-    return DatasetInfo(role, str(path), data.metadata.sweep.name, int(len(ok)), n_planned, n_computed,
-        int(len(frame) - len(ok)), dataset_digest(ok, data.metadata.varied_columns),
-        digest([frame["case_id"].sort_values().str.cat(sep=",")]), seconds)
+    return DatasetInfo(
+        role,
+        str(path),
+        data.metadata.sweep.name,
+        int(len(ok)),
+        n_planned,
+        n_computed,
+        int(len(frame) - len(ok)),
+        dataset_digest(ok, data.metadata.varied_columns),
+        digest([frame["case_id"].sort_values().str.cat(sep=",")]),
+        seconds,
+    )
 
 
 def curve(outcome) -> dict[str, Any]:
     """The error-against-cases curves: adaptive rounds and (``compare``) space-filling prefixes."""
-    return {"adaptive": [{"round": r.round, "n_cases": r.n_cases, "metrics": r.metrics, "stop": r.stop,
-                          "acquisition": r.acquisition} for r in outcome.records],
-            "spacefill": [{"n_cases": s["n_cases"], "metrics": s["metrics"]} for s in outcome.spacefill]}
+    return {
+        "adaptive": [
+            {"round": r.round, "n_cases": r.n_cases, "metrics": r.metrics, "stop": r.stop, "acquisition": r.acquisition}
+            for r in outcome.records
+        ],
+        "spacefill": [{"n_cases": s["n_cases"], "metrics": s["metrics"]} for s in outcome.spacefill],
+    }
 
 
 def plot_curve(c: Mapping[str, Any], path: Path, title: str = "") -> Path:
     """Held-out p95 (solid) and median (dashed) relative error against training cases, log scale."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -61,8 +76,9 @@ def plot_curve(c: Mapping[str, Any], path: Path, title: str = "") -> Path:
             continue
         n = [p["n_cases"] for p in pts]
         ax.plot(n, [100 * p["metrics"]["p95_rel_error"] for p in pts], "o-", color=color, label=f"{label} p95")
-        ax.plot(n, [100 * p["metrics"]["median_rel_error"] for p in pts], "s--", color=color, ms=4,
-                label=f"{label} median")
+        ax.plot(
+            n, [100 * p["metrics"]["median_rel_error"] for p in pts], "s--", color=color, ms=4, label=f"{label} median"
+        )
     ax.set_yscale("log")
     ax.set_xlabel("training cases (solver runs)")
     ax.set_ylabel("held-out relative error [%] (mean over targets)")
@@ -94,17 +110,34 @@ class AdaptiveStage(Stage):
         a, ex = cfg.adaptive, cfg.execution
         root = ctx.out / "data" / "adaptive"
         mcfg = uncertain_model(cfg)
-        ctx.say(self.name, f"adaptive: {a.initial} initial cases, batches of {a.batch} by {a.acquisition!r} "
-                           f"up to {a.max_cases} cases, model {mcfg.name} -> {root}")
+        ctx.say(
+            self.name,
+            f"adaptive: {a.initial} initial cases, batches of {a.batch} by {a.acquisition!r} "
+            f"up to {a.max_cases} cases, model {mcfg.name} -> {root}",
+        )
         t0 = time.perf_counter()
-        loop = AdaptiveLoop(a, cfg.train_sweep(), mcfg, cfg.evaluation.targets, root,
-                            gen_kwargs={"workers": ex.workers, "scheduler": ex.scheduler,
-                                        "dask_workers": ex.dask_workers, "progress": ex.progress},
-                            on_round=on_round, say=lambda m: ctx.say(self.name, m))
+        loop = AdaptiveLoop(
+            a,
+            cfg.train_sweep(),
+            mcfg,
+            cfg.evaluation.targets,
+            root,
+            gen_kwargs={
+                "workers": ex.workers,
+                "scheduler": ex.scheduler,
+                "dask_workers": ex.dask_workers,
+                "progress": ex.progress,
+            },
+            on_round=on_round,
+            say=lambda m: ctx.say(self.name, m),
+        )
         outcome = loop.run(t0)
         import rbs_data
-        parts = [dataset_info(f"train/adaptive-{d.name}", d, len(rbs_data.read_points(d)), 0, 0.0)
-                 for d in outcome.round_dirs]
+
+        parts = [
+            dataset_info(f"train/adaptive-{d.name}", d, len(rbs_data.read_points(d)), 0, 0.0)
+            for d in outcome.round_dirs
+        ]
         train = concat([load_dataset(d) for d in outcome.round_dirs])
         overlap = len(set(train.frame["case_id"]) & set(inputs["eval_data"].frame["case_id"]))
         if overlap:
@@ -112,16 +145,35 @@ class AdaptiveStage(Stage):
         datasets = {r: d for r, d in inputs["datasets"].items() if not r.startswith("train")}
         datasets.update({p.role: p for p in parts})
         joined = joined_dataset(parts, len(train), root)
-        datasets["train"] = DatasetInfo(joined.role, joined.path, joined.sweep, joined.n_cases, joined.n_planned,
-                                        outcome.n_computed, joined.n_failed, joined.digest, joined.ids_digest,
-                                        time.perf_counter() - t0, joined.parts)
+        datasets["train"] = DatasetInfo(
+            joined.role,
+            joined.path,
+            joined.sweep,
+            joined.n_cases,
+            joined.n_planned,
+            outcome.n_computed,
+            joined.n_failed,
+            joined.digest,
+            joined.ids_digest,
+            time.perf_counter() - t0,
+            joined.parts,
+        )
         c = curve(outcome)
         write_json_atomic(c, root / "curve.json", indent=1, allow_nan=True)
-        fig = plot_curve(c, ctx.out / "figures" / "adaptive.png",
-                         f"adaptive ({a.acquisition}) vs space-filling, model {mcfg.name}")
-        info = {"curve": c, "figure": str(fig), "n_computed": outcome.n_computed, "trained": outcome.trained,
-                "stop": outcome.records[-1].stop, "n_cases": len(train), "model": mcfg.name,
-                "acquisition": a.acquisition, "holdout": str(outcome.holdout)}
+        fig = plot_curve(
+            c, ctx.out / "figures" / "adaptive.png", f"adaptive ({a.acquisition}) vs space-filling, model {mcfg.name}"
+        )
+        info = {
+            "curve": c,
+            "figure": str(fig),
+            "n_computed": outcome.n_computed,
+            "trained": outcome.trained,
+            "stop": outcome.records[-1].stop,
+            "n_cases": len(train),
+            "model": mcfg.name,
+            "acquisition": a.acquisition,
+            "holdout": str(outcome.holdout),
+        }
         return {"datasets": datasets, "train_data": train, "adaptive": info}
 
     def run_tracked(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
@@ -132,10 +184,17 @@ class AdaptiveStage(Stage):
         from surrogates.io import json_safe
 
         def log_round(rec) -> None:
-            mlflow.log_metrics({"cases": float(rec.n_cases), "fit_seconds": rec.fit_s, "elapsed_s": rec.elapsed_s,
-                                "batch_planned": float(rec.n_planned_next),
-                                **{f"holdout.{k}": v for k, v in rec.metrics.items()},
-                                **{k: v for k, v in rec.acquisition.items()}}, step=rec.round)
+            mlflow.log_metrics(
+                {
+                    "cases": float(rec.n_cases),
+                    "fit_seconds": rec.fit_s,
+                    "elapsed_s": rec.elapsed_s,
+                    "batch_planned": float(rec.n_planned_next),
+                    **{f"holdout.{k}": v for k, v in rec.metrics.items()},
+                    **{k: v for k, v in rec.acquisition.items()},
+                },
+                step=rec.round,
+            )
 
         with tracked_run(run_name="adaptive", nested=True, tags=run_tags(ctx, "adaptive")):
             mlflow.log_params({f"adaptive.{k}": v for k, v in ctx.config.adaptive.to_dict().items()})
@@ -143,8 +202,13 @@ class AdaptiveStage(Stage):
             info = outputs["adaptive"]
             for s in info["curve"]["spacefill"]:
                 mlflow.log_metrics({f"spacefill.holdout.{k}": v for k, v in s["metrics"].items()}, step=s["n_cases"])
-            mlflow.log_metrics({"n_computed": float(info["n_computed"]), "n_cases": float(info["n_cases"]),
-                                "models_trained": float(info["trained"])})
+            mlflow.log_metrics(
+                {
+                    "n_computed": float(info["n_computed"]),
+                    "n_cases": float(info["n_cases"]),
+                    "models_trained": float(info["trained"]),
+                }
+            )
             mlflow.set_tag("rbs.adaptive.stop", info["stop"] or "none")
             mlflow.log_dict(json_safe(info["curve"]), "adaptive_curve.json")
             mlflow.log_artifact(info["figure"], "figures")
@@ -157,5 +221,7 @@ class AdaptiveStage(Stage):
     def summary(self, outputs: Mapping[str, Any]) -> Any:
         info = outputs.get("adaptive")
         train = outputs["datasets"]["train"]
-        return {"train": {"digest": train.digest, "ids_digest": train.ids_digest, "n_cases": train.n_cases},
-                "curve": None if not info else info["curve"]}
+        return {
+            "train": {"digest": train.digest, "ids_digest": train.ids_digest, "n_cases": train.n_cases},
+            "curve": None if not info else info["curve"],
+        }

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 STAGES: dict[str, type["Stage"]] = {}
-INITIAL_STATE = ("stage_seconds",)     # what the runner itself puts in the state: {stage: seconds}
+INITIAL_STATE = ("stage_seconds",)  # what the runner itself puts in the state: {stage: seconds}
 
 
 def register_stage(cls: type["Stage"]) -> type["Stage"]:
@@ -48,7 +48,7 @@ class RunInfo:
 
     tracking_uri: str = ""
     experiment_id: str = ""
-    run_id: str = ""                 # the parent run
+    run_id: str = ""  # the parent run
 
 
 @dataclass(frozen=True)
@@ -57,7 +57,7 @@ class StageContext:
     ``retrain``, the reproducibility record ``repro`` (``pipelines.tracking.reproducibility_info``),
     the progress ``reporter``, the MLflow ``run`` and the run's start time ``t_start`` [s, perf_counter]."""
 
-    config: Any                      # pipelines.config.PipelineConfig
+    config: Any  # pipelines.config.PipelineConfig
     out: Path
     retrain: bool = False
     repro: Mapping[str, Any] = field(default_factory=dict, hash=False)
@@ -74,9 +74,9 @@ class Stage:
     """Interface of a pipeline stage (see the module docstring)."""
 
     name: ClassVar[str] = ""
-    order: ClassVar[int] = 0                    # position in the pipeline (ascending)
-    requires: ClassVar[tuple[str, ...]] = ()    # state entries read
-    provides: ClassVar[tuple[str, ...]] = ()    # state entries written (may update one it requires)
+    order: ClassVar[int] = 0  # position in the pipeline (ascending)
+    requires: ClassVar[tuple[str, ...]] = ()  # state entries read
+    provides: ClassVar[tuple[str, ...]] = ()  # state entries written (may update one it requires)
 
     def enabled(self, ctx: StageContext) -> bool:
         """Whether the config runs this stage."""
@@ -101,6 +101,7 @@ class Stage:
 
 # --------------------------------------------------------------------------- shared helpers
 
+
 class Reporter:
     """Stage headlines on stderr (rich), numbered by the stage's place in the pipeline; silent when off."""
 
@@ -108,6 +109,7 @@ class Reporter:
         self.enabled = enabled
         if enabled:
             from rich.console import Console
+
             self.console = Console(stderr=True)
 
     def stage(self, stage: str, msg: str) -> None:
@@ -117,15 +119,18 @@ class Reporter:
 
     def done(self, result) -> None:
         if self.enabled:
-            self.console.print(f"[bold green]done[/] in {result.wall_time_s:.0f} s: best {result.best}, "
-                               f"champion {result.champion['uri']} = version {result.champion['version']}; "
-                               f"report {result.report}")
+            self.console.print(
+                f"[bold green]done[/] in {result.wall_time_s:.0f} s: best {result.best}, "
+                f"champion {result.champion['uri']} = version {result.champion['version']}; "
+                f"report {result.report}"
+            )
 
 
 @contextmanager
 def tracked_run(**kwargs):
     """``mlflow.start_run`` that marks the run KILLED (not FAILED) on Ctrl-C."""
     import mlflow
+
     with mlflow.start_run(**kwargs) as run:
         try:
             yield run
@@ -137,9 +142,14 @@ def tracked_run(**kwargs):
 def run_tags(ctx: StageContext, stage: str) -> dict[str, str]:
     """The tags of every run of the pipeline: stage, config and its fingerprint, versions, git."""
     cfg, repro = ctx.config, ctx.repro
-    tags = {"rbs.stage": stage, "rbs.config": cfg.name, "rbs.config_fingerprint": cfg.fingerprint,
-            "rbs.version": repro["rbs_version"], "rbs.solver_version": repro["solver_version"],
-            "rbs.git_dirty": repro["git_dirty"]}
+    tags = {
+        "rbs.stage": stage,
+        "rbs.config": cfg.name,
+        "rbs.config_fingerprint": cfg.fingerprint,
+        "rbs.version": repro["rbs_version"],
+        "rbs.solver_version": repro["solver_version"],
+        "rbs.git_dirty": repro["git_dirty"],
+    }
     if repro["git_commit"] != "none":
         tags["mlflow.source.git.commit"] = repro["git_commit"]
     if stage == "pipeline":

@@ -33,6 +33,7 @@ def planned_datasets(config, out: Path) -> dict[str, tuple[Any, Path]]:
 def dataset_digest(frame, varied_columns) -> str:
     """Content digest of a dataset frame: ids, friction models, varied inputs, rms_/ptp_ outputs."""
     from ..tracking import frame_digest
+
     frame = frame.sort_values("case_id")
     return frame_digest(frame, digest_columns(frame, varied_columns))
 
@@ -40,28 +41,48 @@ def dataset_digest(frame, varied_columns) -> str:
 def generate_dataset(sweep, path: Path, role: str, config) -> DatasetInfo:
     """Compute the sweep's missing cases into ``path`` (resume) and summarise the dataset."""
     import rbs_data
+
     ex = config.execution
     t0 = time.perf_counter()
-    summary = rbs_data.generate(sweep, path, workers=ex.workers, scheduler=ex.scheduler,
-                                dask_workers=ex.dask_workers, progress=ex.progress)
+    summary = rbs_data.generate(
+        sweep, path, workers=ex.workers, scheduler=ex.scheduler, dask_workers=ex.dask_workers, progress=ex.progress
+    )
     data = rbs_data.read_dataset(path, status="all", spectra=False)
     frame = data.frame
     ok = frame[frame["status"] == "ok"]
     if ok.empty:
-        raise ValueError(f"the {role} dataset {path} has no successful cases ({len(frame)} failed); "
-                         "see `rbs dataset info`")
-    return DatasetInfo(role, str(path), sweep.name, int(len(ok)), sweep.n_cases(), summary.n_computed,
-                       int(len(frame) - len(ok)), dataset_digest(ok, data.metadata.varied_columns),
-                       digest([frame["case_id"].sort_values().str.cat(sep=",")]), time.perf_counter() - t0)
+        raise ValueError(
+            f"the {role} dataset {path} has no successful cases ({len(frame)} failed); see `rbs dataset info`"
+        )
+    return DatasetInfo(
+        role,
+        str(path),
+        sweep.name,
+        int(len(ok)),
+        sweep.n_cases(),
+        summary.n_computed,
+        int(len(frame) - len(ok)),
+        dataset_digest(ok, data.metadata.varied_columns),
+        digest([frame["case_id"].sort_values().str.cat(sep=",")]),
+        time.perf_counter() - t0,
+    )
 
 
 def joined_dataset(parts: "list[DatasetInfo]", n_cases: int, path: Path) -> DatasetInfo:
     """The ``train`` dataset joining the training ``parts`` (see :class:`DatasetInfo`)."""
-    return DatasetInfo("train", str(path), " + ".join(p.sweep for p in parts), n_cases,
-                       sum(p.n_planned for p in parts), sum(p.n_computed for p in parts),
-                       sum(p.n_failed for p in parts), digest([p.digest for p in parts]),
-                       digest([p.ids_digest for p in parts]), sum(p.wall_time_s for p in parts),
-                       tuple(p.role for p in parts))
+    return DatasetInfo(
+        "train",
+        str(path),
+        " + ".join(p.sweep for p in parts),
+        n_cases,
+        sum(p.n_planned for p in parts),
+        sum(p.n_computed for p in parts),
+        sum(p.n_failed for p in parts),
+        digest([p.digest for p in parts]),
+        digest([p.ids_digest for p in parts]),
+        sum(p.wall_time_s for p in parts),
+        tuple(p.role for p in parts),
+    )
 
 
 def model_frame(data):
@@ -104,10 +125,17 @@ class DataStage(Stage):
         figures = {}
         for role in train_roles:
             sub = role.partition("/")[2]
-            figures[role] = plot_dataset(rbs_data.read_dataset(generated[role].path, spectra=False),
-                                         out / "figures" / "data" / sub if sub else out / "figures" / "data")
-        return {"datasets": datasets, "train_data": train, "eval_data": loaded["eval"],
-                "data_parts": {r: loaded[r] for r in generated}, "data_figures": figures}
+            figures[role] = plot_dataset(
+                rbs_data.read_dataset(generated[role].path, spectra=False),
+                out / "figures" / "data" / sub if sub else out / "figures" / "data",
+            )
+        return {
+            "datasets": datasets,
+            "train_data": train,
+            "eval_data": loaded["eval"],
+            "data_parts": {r: loaded[r] for r in generated},
+            "data_figures": figures,
+        }
 
     def run_tracked(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
         import mlflow
@@ -118,18 +146,29 @@ class DataStage(Stage):
         from .. import tracking
 
         def log_counts(role: str, d: DatasetInfo) -> None:
-            mlflow.log_metrics({f"{role}.{k}": float(getattr(d, k)) for k in
-                                ("n_cases", "n_planned", "n_computed", "n_failed", "wall_time_s")})
-            mlflow.log_params({f"{role}.path": d.path, f"{role}.sweep": d.sweep, f"{role}.digest": d.digest,
-                               f"{role}.ids_digest": d.ids_digest})
+            mlflow.log_metrics(
+                {
+                    f"{role}.{k}": float(getattr(d, k))
+                    for k in ("n_cases", "n_planned", "n_computed", "n_failed", "wall_time_s")
+                }
+            )
+            mlflow.log_params(
+                {
+                    f"{role}.path": d.path,
+                    f"{role}.sweep": d.sweep,
+                    f"{role}.digest": d.digest,
+                    f"{role}.ids_digest": d.ids_digest,
+                }
+            )
 
         with tracked_run(run_name="data", nested=True, tags=run_tags(ctx, "data")):
             outputs = self.run(ctx, inputs)
             datasets = outputs["datasets"]
             for role, data in outputs["data_parts"].items():
                 d = datasets[role]
-                tracking.log_dataset(model_frame(data), d.path, d.sweep,
-                                     "evaluation" if role == "eval" else "training", d.digest)
+                tracking.log_dataset(
+                    model_frame(data), d.path, d.sweep, "evaluation" if role == "eval" else "training", d.digest
+                )
                 log_counts(role, d)
                 mlflow.log_dict(json_safe(rbs_data.dataset_info(d.path)), f"{role.replace('/', '-')}_dataset_info.json")
             if datasets["train"].parts:
@@ -139,8 +178,9 @@ class DataStage(Stage):
                 sub = role.partition("/")[2]
                 for f in figs:
                     mlflow.log_artifact(str(f), f"figures/{sub}" if sub else "figures")
-        mlflow.log_metrics({f"data.{r}.{k}": getattr(d, k) for r, d in datasets.items()
-                            for k in ("n_cases", "n_computed", "n_failed")})
+        mlflow.log_metrics(
+            {f"data.{r}.{k}": getattr(d, k) for r, d in datasets.items() for k in ("n_cases", "n_computed", "n_failed")}
+        )
         mlflow.set_tags({f"rbs.data.{r}.digest": d.digest for r, d in datasets.items()})
         return outputs
 
@@ -148,5 +188,13 @@ class DataStage(Stage):
         return sum(d.n_computed for r, d in outputs["datasets"].items() if not d.parts)
 
     def summary(self, outputs: Mapping[str, Any]) -> Any:
-        return {r: {"digest": d.digest, "ids_digest": d.ids_digest, "n_cases": d.n_cases, "n_planned": d.n_planned,
-                    "parts": list(d.parts)} for r, d in outputs["datasets"].items()}
+        return {
+            r: {
+                "digest": d.digest,
+                "ids_digest": d.ids_digest,
+                "n_cases": d.n_cases,
+                "n_planned": d.n_planned,
+                "parts": list(d.parts),
+            }
+            for r, d in outputs["datasets"].items()
+        }

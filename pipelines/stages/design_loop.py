@@ -41,11 +41,15 @@ class DesignLoopStage(Stage):
         from .evaluate import flat_metrics
 
         dl, name = ctx.config.design_loop, loop_model(ctx, inputs["models"])
-        with tracked_run(run_name="design-loop", nested=True,
-                         tags={**run_tags(ctx, "design-loop"), "rbs.model_name": name}):
+        with tracked_run(
+            run_name="design-loop", nested=True, tags={**run_tags(ctx, "design-loop"), "rbs.model_name": name}
+        ):
             outputs = self.run(ctx, inputs)
-            mlflow.log_params(tracking.json_params({"model": name, "target": dl.target, "limit": dl.limit,
-                                                    "load": dl.load, "level": dl.level}))
+            mlflow.log_params(
+                tracking.json_params(
+                    {"model": name, "target": dl.target, "limit": dl.limit, "load": dl.load, "level": dl.level}
+                )
+            )
             mlflow.log_metrics(flat_metrics(outputs["design_loop"]["metrics"]))
             mlflow.log_artifacts(str(ctx.out / "design_loop"), "design_loop")
         return outputs
@@ -54,5 +58,5 @@ class DesignLoopStage(Stage):
         loop = outputs["design_loop"]
         if loop is None:
             return None
-        checks = [{k: v for k, v in c.items() if k != "solver_seconds"} for c in loop["checks"]]   # wall time
+        checks = [{k: v for k, v in c.items() if k != "solver_seconds"} for c in loop["checks"]]  # wall time
         return {"fractions": loop["fractions"], "metrics": loop["metrics"], "grid": loop["grid"], "checks": checks}

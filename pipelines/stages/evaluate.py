@@ -72,8 +72,12 @@ class EvaluateStage(Stage):
         result = evaluate(inputs["models"][mcfg.name], eval_data, name=mcfg.name, level=cfg.evaluation.level)
         report = write_report(result, ctx.out / "evaluation" / mcfg.name)
         metrics = headline_metrics(result.summary, cfg.evaluation.targets)
-        outcome = replace(inputs["outcomes"][mcfg.name], metrics=metrics, report=str(report),
-                          selection_value=metrics.get(f"eval.{cfg.selection.metric}", float("nan")))
+        outcome = replace(
+            inputs["outcomes"][mcfg.name],
+            metrics=metrics,
+            report=str(report),
+            selection_value=metrics.get(f"eval.{cfg.selection.metric}", float("nan")),
+        )
         return outcome, result
 
     def run(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
@@ -90,13 +94,17 @@ class EvaluateStage(Stage):
         ev, eval_data = inputs["datasets"]["eval"], inputs["eval_data"]
         outcomes, results = dict(inputs["outcomes"]), {}
         for mcfg in ctx.config.models:
-            with tracked_run(run_name=f"evaluate/{mcfg.name}", nested=True,
-                             tags={**run_tags(ctx, "evaluate"), "rbs.model_name": mcfg.name}) as run:
+            with tracked_run(
+                run_name=f"evaluate/{mcfg.name}",
+                nested=True,
+                tags={**run_tags(ctx, "evaluate"), "rbs.model_name": mcfg.name},
+            ) as run:
                 tracking.log_dataset(model_frame(eval_data), ev.path, ev.sweep, "evaluation", ev.digest)
                 o, result = self.evaluate_one(ctx, mcfg, inputs)
                 s = result.summary
-                mlflow.log_metrics({**o.metrics, **flat_metrics({"scalars": s.scalars, "spectra": s.spectra,
-                                                                  "regimes": s.regimes})})
+                mlflow.log_metrics(
+                    {**o.metrics, **flat_metrics({"scalars": s.scalars, "spectra": s.spectra, "regimes": s.regimes})}
+                )
                 mlflow.log_metric("predict_seconds", float(s.predict_seconds))
                 mlflow.log_artifacts(str(ctx.out / "evaluation" / mcfg.name), "evaluation")
             outcomes[mcfg.name], results[mcfg.name] = replace(o, eval_run_id=run.info.run_id), result
@@ -104,5 +112,7 @@ class EvaluateStage(Stage):
         return {"outcomes": outcomes, "evaluations": results}
 
     def summary(self, outputs: Mapping[str, Any]) -> Any:
-        return {n: {"metrics": o.metrics, "selection_value": o.selection_value, "report": o.report}
-                for n, o in outputs["outcomes"].items()}
+        return {
+            n: {"metrics": o.metrics, "selection_value": o.selection_value, "report": o.report}
+            for n, o in outputs["outcomes"].items()
+        }

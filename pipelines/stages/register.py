@@ -43,8 +43,13 @@ class RegisterStage(Stage):
         sel = ctx.config.selection
         ctx.say(self.name, f"register under {sel.registered_model!r}")
         best = best_model(inputs["outcomes"], sel.higher_is_better)
-        untracked = {"alias": sel.alias, "version": "", "previous": None, "changed": False,
-                     "reason": "not registered: the run is not tracked"}
+        untracked = {
+            "alias": sel.alias,
+            "version": "",
+            "previous": None,
+            "changed": False,
+            "reason": "not registered: the run is not tracked",
+        }
         return {"outcomes": dict(inputs["outcomes"]), "best": best, "champion": champion_record(sel, untracked)}
 
     def run_tracked(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
@@ -57,22 +62,33 @@ class RegisterStage(Stage):
         best, outcomes = core["best"], core["outcomes"]
         with tracked_run(run_name="register", nested=True, tags=run_tags(ctx, "register")):
             for name, o in outcomes.items():
-                tags = {"rbs.model_name": o.name, "rbs.architecture": o.architecture, "rbs.config": cfg.name,
-                        "rbs.pipeline_run": ctx.run.run_id, "rbs.data.train.digest": datasets["train"].digest,
-                        "rbs.data.eval.digest": datasets["eval"].digest,
-                        **{f"rbs.metric.{k[len('eval.'):]}": repr(v) for k, v in o.metrics.items()}}
+                tags = {
+                    "rbs.model_name": o.name,
+                    "rbs.architecture": o.architecture,
+                    "rbs.config": cfg.name,
+                    "rbs.pipeline_run": ctx.run.run_id,
+                    "rbs.data.train.digest": datasets["train"].digest,
+                    "rbs.data.eval.digest": datasets["eval"].digest,
+                    **{f"rbs.metric.{k[len('eval.') :]}": repr(v) for k, v in o.metrics.items()},
+                }
                 mv, created = tracking.register(o.model_uri, sel.registered_model, o.fingerprint, tags)
                 outcomes[name] = replace(o, version=str(mv.version), version_created=created)
                 mlflow.log_param(f"version.{o.name}", str(mv.version))
             b = outcomes[best]
-            champ = champion_record(sel, tracking.promote_if_better(sel.registered_model, b.version, sel.metric,
-                                                                     b.selection_value, sel.higher_is_better,
-                                                                     sel.alias))
+            champ = champion_record(
+                sel,
+                tracking.promote_if_better(
+                    sel.registered_model, b.version, sel.metric, b.selection_value, sel.higher_is_better, sel.alias
+                ),
+            )
             mlflow.log_dict(champ, "champion.json")
             mlflow.set_tags({"rbs.champion.version": champ["version"], "rbs.champion.changed": str(champ["changed"])})
         mlflow.set_tags({"rbs.best_model": best, "rbs.champion.version": champ["version"]})
         return {"outcomes": outcomes, "best": best, "champion": champ}
 
     def summary(self, outputs: Mapping[str, Any]) -> Any:
-        return {"best": outputs["best"], "versions": {n: o.version for n, o in outputs["outcomes"].items()},
-                "champion": outputs["champion"]["version"]}
+        return {
+            "best": outputs["best"],
+            "versions": {n: o.version for n, o in outputs["outcomes"].items()},
+            "champion": outputs["champion"]["version"],
+        }

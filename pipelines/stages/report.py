@@ -28,10 +28,21 @@ class ReportStage(Stage):
         t0 = time.perf_counter()
         cfg, out = ctx.config, ctx.out
         ctx.say(self.name, f"report -> {out / 'report.md'}")
-        result = PipelineResult(cfg.name, cfg.fingerprint, str(out), ctx.run.tracking_uri, ctx.run.experiment_id,
-                                ctx.run.run_id, dict(inputs["datasets"]), dict(inputs["outcomes"]), inputs["best"],
-                                dict(inputs["champion"]), inputs["design_loop"], str(out / "report.md"),
-                                dict(ctx.repro))
+        result = PipelineResult(
+            cfg.name,
+            cfg.fingerprint,
+            str(out),
+            ctx.run.tracking_uri,
+            ctx.run.experiment_id,
+            ctx.run.run_id,
+            dict(inputs["datasets"]),
+            dict(inputs["outcomes"]),
+            inputs["best"],
+            dict(inputs["champion"]),
+            inputs["design_loop"],
+            str(out / "report.md"),
+            dict(ctx.repro),
+        )
         write_pipeline_report(result, cfg, out / "report.md", inputs.get("adaptive"))
         result.stage_seconds = {**inputs["stage_seconds"], "report": time.perf_counter() - t0}
         result.wall_time_s = time.perf_counter() - ctx.t_start
@@ -58,7 +69,10 @@ class ReportStage(Stage):
 
         result = outputs["result"]
         text = open(result.report, encoding="utf-8").read()
-        return {"best": result.best, "champion": result.champion["uri"],
-                "figures": re.findall(r"!\[[^]]*\]\(([^)]+)\)", text),
-                "datasets": {r: d.digest for r, d in result.datasets.items()},
-                "models": {n: o.metrics for n, o in result.models.items()}}
+        return {
+            "best": result.best,
+            "champion": result.champion["uri"],
+            "figures": re.findall(r"!\[[^]]*\]\(([^)]+)\)", text),
+            "datasets": {r: d.digest for r, d in result.datasets.items()},
+            "models": {n: o.metrics for n, o in result.models.items()},
+        }

@@ -26,12 +26,26 @@ def model_fingerprint(model_cfg, train: DatasetInfo) -> str:
     """sha256 (16 hex) of what determines a trained model: training data, architecture, params
     (seeds included) and the versions of the numerical libraries."""
     from ..tracking import library_versions
-    return digest([train.digest, model_cfg.architecture, json.dumps(model_cfg.params_dict(), sort_keys=True),
-                   json.dumps(library_versions(("torch", "scikit-learn", "numpy")), sort_keys=True)])
+
+    return digest(
+        [
+            train.digest,
+            model_cfg.architecture,
+            json.dumps(model_cfg.params_dict(), sort_keys=True),
+            json.dumps(library_versions(("torch", "scikit-learn", "numpy")), sort_keys=True),
+        ]
+    )
 
 
-def train_model(model_cfg, train_data, fingerprint: str, out: Path, retrain: bool = False, progress: bool = True,
-                earlier: "Mapping[str, Any] | None" = None):
+def train_model(
+    model_cfg,
+    train_data,
+    fingerprint: str,
+    out: Path,
+    retrain: bool = False,
+    progress: bool = True,
+    earlier: "Mapping[str, Any] | None" = None,
+):
     """Fit (or reuse) one model; returns (model, reused, fit_seconds). The model is saved in
     ``out/models/<name>`` and its fingerprint written beside it after the save completed.
 
@@ -49,12 +63,13 @@ def train_model(model_cfg, train_data, fingerprint: str, out: Path, retrain: boo
     model = model_cfg.build()
     if not progress:
         _quiet(model)
-    teacher = next((m for m in (earlier or {}).values()
-                    if hasattr(model, "accepts_teacher") and model.accepts_teacher(m)), None)
+    teacher = next(
+        (m for m in (earlier or {}).values() if hasattr(model, "accepts_teacher") and model.accepts_teacher(m)), None
+    )
     if teacher is not None:
         model.set_params(teacher=teacher)
     fit_kw = {}
-    if model.resumable:                          # finished members survive an interruption
+    if model.resumable:  # finished members survive an interruption
         fit_kw["checkpoint_dir"] = str(inside(out / "checkpoints", model_cfg.name))
     t0 = time.perf_counter()
     model.fit(train_data, **fit_kw)
@@ -63,7 +78,7 @@ def train_model(model_cfg, train_data, fingerprint: str, out: Path, retrain: boo
         tag.unlink()
     save_model(model, model_dir)
     write_json_atomic({"fingerprint": fingerprint, "fit_seconds": fit_seconds}, tag, allow_nan=True)
-    if "checkpoint_dir" in fit_kw:               # the saved model now holds every member
+    if "checkpoint_dir" in fit_kw:  # the saved model now holds every member
         remove_tree(fit_kw["checkpoint_dir"], out / "checkpoints")
     return model, False, fit_seconds
 
@@ -85,6 +100,7 @@ def training_histories(model) -> dict[str, list]:
 def plot_training_curves(histories: Mapping[str, list], path: Path, title: str) -> Path:
     """Training and validation loss (standardised MSE, log scale) against epoch, one colour per network."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -93,12 +109,23 @@ def plot_training_curves(histories: Mapping[str, list], path: Path, title: str) 
     for i, (prefix, hist) in enumerate(histories.items()):
         color = f"C{i}"
         epochs = [h["epoch"] for h in hist]
-        ax.semilogy(epochs, [h["train_loss"] for h in hist], color=color, lw=0.9,
-                    label=f"{prefix.rstrip('.') or 'network'} train")
+        ax.semilogy(
+            epochs,
+            [h["train_loss"] for h in hist],
+            color=color,
+            lw=0.9,
+            label=f"{prefix.rstrip('.') or 'network'} train",
+        )
         for key, ls in (("val_loss_scalar", "--"), ("val_loss_spectral", ":")):
             if key in hist[0]:
-                ax.semilogy(epochs, [h[key] for h in hist], color=color, lw=0.9, ls=ls,
-                            label=f"{prefix.rstrip('.') or 'network'} {key.replace('_', ' ')}")
+                ax.semilogy(
+                    epochs,
+                    [h[key] for h in hist],
+                    color=color,
+                    lw=0.9,
+                    ls=ls,
+                    label=f"{prefix.rstrip('.') or 'network'} {key.replace('_', ' ')}",
+                )
     ax.set_xlabel("epoch")
     ax.set_ylabel("loss (standardised MSE)")
     ax.set_title(f"training curves: {title}")
@@ -124,19 +151,24 @@ class TrainStage(Stage):
         cfg, out = ctx.config, ctx.out
         fp = model_fingerprint(mcfg, inputs["datasets"]["train"])
         ctx.say(self.name, f"train {mcfg.name} ({mcfg.architecture}) [{i}/{len(cfg.models)}]")
-        model, reused, fit_s = train_model(mcfg, inputs["train_data"], fp, out, ctx.retrain, cfg.execution.progress,
-                                           earlier)
+        model, reused, fit_s = train_model(
+            mcfg, inputs["train_data"], fp, out, ctx.retrain, cfg.execution.progress, earlier
+        )
         histories = training_histories(model)
-        fig = (plot_training_curves(histories, out / "figures" / f"training_{mcfg.name}.png", mcfg.name)
-               if histories else None)
+        fig = (
+            plot_training_curves(histories, out / "figures" / f"training_{mcfg.name}.png", mcfg.name)
+            if histories
+            else None
+        )
         outcome = ModelOutcome(mcfg.name, mcfg.architecture, str(out / "models" / mcfg.name), fp, reused, fit_s)
         return model, outcome, histories, fig
 
     def run(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
         models, outcomes, histories = {}, {}, {}
         for i, mcfg in enumerate(ctx.config.models, 1):
-            models[mcfg.name], outcomes[mcfg.name], histories[mcfg.name], _ = self.fit_one(ctx, i, mcfg, inputs,
-                                                                                            dict(models))
+            models[mcfg.name], outcomes[mcfg.name], histories[mcfg.name], _ = self.fit_one(
+                ctx, i, mcfg, inputs, dict(models)
+            )
         return {"models": models, "outcomes": outcomes, "histories": histories}
 
     def run_tracked(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
@@ -151,8 +183,11 @@ class TrainStage(Stage):
             fp = model_fingerprint(mcfg, train)
             tags = {**run_tags(ctx, "train"), "rbs.model_name": mcfg.name, tracking.FINGERPRINT_TAG: fp}
             with tracked_run(run_name=f"train/{mcfg.name}", nested=True, tags=tags) as run:
-                mlflow.log_params(tracking.json_params({"architecture": mcfg.architecture,
-                                                        **{f"params.{k}": v for k, v in mcfg.params_dict().items()}}))
+                mlflow.log_params(
+                    tracking.json_params(
+                        {"architecture": mcfg.architecture, **{f"params.{k}": v for k, v in mcfg.params_dict().items()}}
+                    )
+                )
                 tracking.log_dataset(model_frame(data), train.path, train.sweep, "training", train.digest)
                 model, o, hist, fig = self.fit_one(ctx, i, mcfg, inputs, dict(models))
                 mlflow.set_tag("rbs.reused", str(o.reused).lower())
@@ -161,8 +196,9 @@ class TrainStage(Stage):
                     tracking.log_step_metrics(h, prefix)
                 if fig is not None:
                     mlflow.log_artifact(str(fig), "figures")
-                info = tracking.log_surrogate(model, o.model_dir, example,
-                                              tags={"rbs.model_name": mcfg.name, tracking.FINGERPRINT_TAG: fp})
+                info = tracking.log_surrogate(
+                    model, o.model_dir, example, tags={"rbs.model_name": mcfg.name, tracking.FINGERPRINT_TAG: fp}
+                )
                 models[mcfg.name], histories[mcfg.name] = model, hist
                 outcomes[mcfg.name] = replace(o, model_uri=info.model_uri, train_run_id=run.info.run_id)
         return {"models": models, "outcomes": outcomes, "histories": histories}
@@ -171,5 +207,7 @@ class TrainStage(Stage):
         return sum(not o.reused for o in outputs["outcomes"].values())
 
     def summary(self, outputs: Mapping[str, Any]) -> Any:
-        return {n: {"fingerprint": o.fingerprint, "model_dir": o.model_dir, "fit_seconds": o.fit_seconds}
-                for n, o in outputs["outcomes"].items()}
+        return {
+            n: {"fingerprint": o.fingerprint, "model_dir": o.model_dir, "fit_seconds": o.fit_seconds}
+            for n, o in outputs["outcomes"].items()
+        }

@@ -44,13 +44,17 @@ class FrictionSpec:
     def __post_init__(self):
         m = get_model(self.model)
         if self.sharing not in SHARING_MODES:
-            raise ParameterError(f"friction.sharing = {self.sharing!r} is not allowed; "
-                                 f"expected one of {', '.join(map(repr, SHARING_MODES))}")
+            raise ParameterError(
+                f"friction.sharing = {self.sharing!r} is not allowed; "
+                f"expected one of {', '.join(map(repr, SHARING_MODES))}"
+            )
         if self.coefficients is None:
             object.__setattr__(self, "coefficients", m.default_coefficients())
         elif not isinstance(self.coefficients, m.coefficients_type):
-            raise ParameterError(f"friction.coefficients for model {self.model!r} must be "
-                                 f"{m.coefficients_type.__name__}, got {type(self.coefficients).__name__}")
+            raise ParameterError(
+                f"friction.coefficients for model {self.model!r} must be "
+                f"{m.coefficients_type.__name__}, got {type(self.coefficients).__name__}"
+            )
 
     @property
     def registered(self) -> FrictionModel:
@@ -83,8 +87,14 @@ class FrictionTorque:
     components: dict = field(default_factory=dict)
 
 
-def bearing_friction_torque(friction: "str | FrictionSpec", system, speed_rpm: float, radial_load: float,
-                            axial_load: float, ball_loads: "np.ndarray | None" = None) -> FrictionTorque:
+def bearing_friction_torque(
+    friction: "str | FrictionSpec",
+    system,
+    speed_rpm: float,
+    radial_load: float,
+    axial_load: float,
+    ball_loads: "np.ndarray | None" = None,
+) -> FrictionTorque:
     """Friction torque of one bearing of ``system`` at ``speed_rpm`` [r/min] under ``radial_load``
     and ``axial_load`` [N].
 
@@ -96,8 +106,10 @@ def bearing_friction_torque(friction: "str | FrictionSpec", system, speed_rpm: f
 
     spec = as_spec(friction)
     if speed_rpm < 0 or radial_load < 0 or axial_load < 0:
-        raise ParameterError(f"speed_rpm = {speed_rpm!r}, radial_load = {radial_load!r}, axial_load = "
-                             f"{axial_load!r} must all be >= 0 (r/min, N, N)")
+        raise ParameterError(
+            f"speed_rpm = {speed_rpm!r}, radial_load = {radial_load!r}, axial_load = "
+            f"{axial_load!r} must all be >= 0 (r/min, N, N)"
+        )
     bc = bearing_constants(system.bearing, system.material)
     blk = spec.block(system, bc, speed_rpm)
     if ball_loads is None:
@@ -106,13 +118,25 @@ def bearing_friction_torque(friction: "str | FrictionSpec", system, speed_rpm: f
         else:
             ball_loads = np.zeros(system.bearing.n_balls)
     q = np.ascontiguousarray(ball_loads, dtype=np.float64)
-    comps = friction_components(spec.registered.code, blk, 0, float(radial_load), float(axial_load), q,
-                                np.cbrt(q))
+    comps = friction_components(spec.registered.code, blk, 0, float(radial_load), float(axial_load), q, np.cbrt(q))
     names = spec.registered.component_names
     used = {n: float(c) for n, c in zip(names, comps) if not n.startswith("unused")}
     return FrictionTorque(spec.model, float(sum(comps)), used)
 
 
-__all__ = ["FrictionModel", "FrictionSpec", "FrictionTorque", "available_models", "get_model", "register",
-           "bearing_friction_torque", "friction_components", "friction_torque", "as_spec",
-           "PalmgrenCoefficients", "SKFCoefficients", "AnalyticalCoefficients", "SHARING_MODES"]
+__all__ = [
+    "FrictionModel",
+    "FrictionSpec",
+    "FrictionTorque",
+    "available_models",
+    "get_model",
+    "register",
+    "bearing_friction_torque",
+    "friction_components",
+    "friction_torque",
+    "as_spec",
+    "PalmgrenCoefficients",
+    "SKFCoefficients",
+    "AnalyticalCoefficients",
+    "SHARING_MODES",
+]

@@ -26,8 +26,8 @@ from ..params import _Validated, param
 from .base import FrictionModel, register
 
 CODE = 3
-HEATHCOTE_FACTOR = 0.08   # F_s = 0.08 mu_s Q (a/R)^2 (Harris & Kotzalas, differential slip)
-DRAG_FORM_FACTOR = math.pi / 32.0   # F_D = (pi/32) C_d rho D_b^2 v^2 (sphere frontal area pi D_b^2/4, 1/8 rho v^2)
+HEATHCOTE_FACTOR = 0.08  # F_s = 0.08 mu_s Q (a/R)^2 (Harris & Kotzalas, differential slip)
+DRAG_FORM_FACTOR = math.pi / 32.0  # F_D = (pi/32) C_d rho D_b^2 v^2 (sphere frontal area pi D_b^2/4, 1/8 rho v^2)
 
 
 @dataclass(frozen=True)
@@ -38,8 +38,13 @@ class AnalyticalCoefficients(_Validated):
     hysteresis: float = param(0.01, "-", 0, 1, doc="elastic hysteresis coefficient a_h (paper)")
     mu_slip: float = param(0.05, "-", 0, 1, doc="ball-race sliding friction coefficient mu_s")
     drag_coefficient: float = param(3.0, "-", 0, 100, doc="ball drag coefficient C_d (paper)")
-    oil_fraction: float = param(0.1, "-", 0, 1, doc="oil volume fraction X in the cavity, rho_eff = X rho "
-                                                    "(assumption: X = 1 gives ~1 N m at 3000 r/min)")
+    oil_fraction: float = param(
+        0.1,
+        "-",
+        0,
+        1,
+        doc="oil volume fraction X in the cavity, rho_eff = X rho (assumption: X = 1 gives ~1 N m at 3000 r/min)",
+    )
     mu_cage: float = param(0.1, "-", 0, 1, doc="ball-cage friction coefficient mu_c")
 
 
@@ -65,7 +70,7 @@ def ball_drag_force(c: AnalyticalCoefficients, system, bc, speed_rpm: float) -> 
     omega_c = 2.0 * math.pi * speed_rpm / 60.0 * bc.cage_ratio()
     v = system.bearing.pitch_diameter * omega_c
     rho_eff = c.oil_fraction * system.lubricant.density
-    return DRAG_FORM_FACTOR * c.drag_coefficient * rho_eff * system.bearing.ball_diameter ** 2 * v * v
+    return DRAG_FORM_FACTOR * c.drag_coefficient * rho_eff * system.bearing.ball_diameter**2 * v * v
 
 
 def block(coefficients: AnalyticalCoefficients, system, bc, speed_rpm: float) -> np.ndarray:
@@ -80,10 +85,19 @@ def block(coefficients: AnalyticalCoefficients, system, bc, speed_rpm: float) ->
     so = HEATHCOTE_FACTOR * c.mu_slip * (bc.outer.a_coef / r_ball) ** 2
     f_drag = ball_drag_force(c, system, bc, speed_rpm)
     # omega_b D_b / (2 Omega) = (d_m / (2 D_b)) (1 - gamma^2) D_b / 2 = d_m (1 - gamma^2) / 4
-    cage = dm * (1.0 - bc.gamma ** 2) / 4.0 * c.mu_cage
-    return np.array([hyst_force * dm / 2.0, hyst_force,
-                     si * (dm - d_b) / 2.0 + so * (dm + d_b) / 2.0, si + so,
-                     cage, f_drag, b.n_balls * f_drag * dm / 2.0, float(b.n_balls)])
+    cage = dm * (1.0 - bc.gamma**2) / 4.0 * c.mu_cage
+    return np.array(
+        [
+            hyst_force * dm / 2.0,
+            hyst_force,
+            si * (dm - d_b) / 2.0 + so * (dm + d_b) / 2.0,
+            si + so,
+            cage,
+            f_drag,
+            b.n_balls * f_drag * dm / 2.0,
+            float(b.n_balls),
+        ]
+    )
 
 
 def load_independent(blk: np.ndarray) -> float:
@@ -98,8 +112,17 @@ def split_powers(blk: np.ndarray) -> tuple[float, float]:
     return blk[0] + blk[4] * blk[1], blk[2] + blk[4] * blk[3]
 
 
-MODEL = register(FrictionModel("analytical", CODE, AnalyticalCoefficients, block,
-                               ("hysteresis", "slip", "cage", "drag"), components,
-                               doc="analytical component model (hysteresis, slip, cage, drag)",
-                               needs_ball_loads=True, load_independent=load_independent,
-                               split_powers=split_powers))
+MODEL = register(
+    FrictionModel(
+        "analytical",
+        CODE,
+        AnalyticalCoefficients,
+        block,
+        ("hysteresis", "slip", "cage", "drag"),
+        components,
+        doc="analytical component model (hysteresis, slip, cage, drag)",
+        needs_ball_loads=True,
+        load_independent=load_independent,
+        split_powers=split_powers,
+    )
+)

@@ -52,7 +52,7 @@ class FrictionModel:
     kernel: Callable
     doc: str = ""
     needs_ball_loads: bool = False
-    label: str = ""   # display name in reports and figures (default: ``name``)
+    label: str = ""  # display name in reports and figures (default: ``name``)
     # load-independent part of the torque [N m] from the packed block (physics-spec-realism section 5:
     # shared uniformly by the balls under "split" sharing); None: the whole torque is load-dependent
     load_independent: Callable[[np.ndarray], float] | None = None
@@ -70,10 +70,10 @@ class FrictionModel:
 
 
 _REGISTRY: dict[str, FrictionModel] = {}
-_SEALED = False   # set once the numba dispatch has been generated from the registry
+_SEALED = False  # set once the numba dispatch has been generated from the registry
 
 KERNEL_ARGS = ("p", "off", "f_r", "f_a", "s4", "s5")
-BLOCK_ARGS = 4    # block(coefficients, system, bearing_constants, speed_rpm)
+BLOCK_ARGS = 4  # block(coefficients, system, bearing_constants, speed_rpm)
 N_COMPONENTS = 4
 
 
@@ -87,11 +87,18 @@ def conformance_errors(model: FrictionModel) -> list[str]:
     if isinstance(model.code, bool) or not isinstance(model.code, int) or model.code < 0:
         errors.append(f"code {model.code!r} must be an int >= 0")
     names = model.component_names
-    if not (isinstance(names, tuple) and len(names) == N_COMPONENTS and all(isinstance(n, str) for n in names)
-            and len(set(names)) == N_COMPONENTS):
+    if not (
+        isinstance(names, tuple)
+        and len(names) == N_COMPONENTS
+        and all(isinstance(n, str) for n in names)
+        and len(set(names)) == N_COMPONENTS
+    ):
         errors.append(f"component_names {names!r} must be a tuple of {N_COMPONENTS} distinct strings")
-    if not (dataclasses.is_dataclass(model.coefficients_type) and isinstance(model.coefficients_type, type)
-            and model.coefficients_type.__dataclass_params__.frozen):
+    if not (
+        dataclasses.is_dataclass(model.coefficients_type)
+        and isinstance(model.coefficients_type, type)
+        and model.coefficients_type.__dataclass_params__.frozen
+    ):
         errors.append(f"coefficients_type {model.coefficients_type!r} must be a frozen dataclass")
     try:
         n_block = len(inspect.signature(model.block).parameters)
@@ -111,8 +118,7 @@ def conformance_errors(model: FrictionModel) -> list[str]:
     except (OSError, TypeError, SyntaxError):
         return errors
     returns = [n for n in ast.walk(tree) if isinstance(n, ast.Return)]
-    if not returns or any(not (isinstance(r.value, ast.Tuple) and len(r.value.elts) == N_COMPONENTS)
-                          for r in returns):
+    if not returns or any(not (isinstance(r.value, ast.Tuple) and len(r.value.elts) == N_COMPONENTS) for r in returns):
         errors.append(f"kernel must return a tuple of {N_COMPONENTS} torques [N m] on every path")
     return errors
 
@@ -120,8 +126,10 @@ def conformance_errors(model: FrictionModel) -> list[str]:
 def register(model: FrictionModel) -> FrictionModel:
     """Add ``model`` to the registry after checking it conforms (:func:`conformance_errors`)."""
     if _SEALED:
-        raise RuntimeError(f"friction model {model.name!r} registered after the numba dispatch was generated; "
-                           f"import its module in solver/friction/__init__.py before solver.friction.dispatch")
+        raise RuntimeError(
+            f"friction model {model.name!r} registered after the numba dispatch was generated; "
+            f"import its module in solver/friction/__init__.py before solver.friction.dispatch"
+        )
     errors = conformance_errors(model)
     if errors:
         raise TypeError(f"friction model {model.name!r} does not conform: " + "; ".join(errors))
@@ -150,8 +158,7 @@ def get_model(name: str) -> FrictionModel:
     try:
         return _REGISTRY[name]
     except KeyError:
-        raise UnknownNameError(
-            f"unknown friction model {name!r}; known: {', '.join(available_models())}") from None
+        raise UnknownNameError(f"unknown friction model {name!r}; known: {', '.join(available_models())}") from None
 
 
 def available_models() -> tuple[str, ...]:

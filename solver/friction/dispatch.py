@@ -22,24 +22,24 @@ from ..errors import UnknownNameError
 from ..jit import inline_kernel, jit
 from .base import FrictionModel, registered_models, seal
 
-UNKNOWN_TORQUE = math.nan   # every component of an unhandled code [N m]: NaN, so the run fails
-ARGS = "p, off, f_r, f_a, s4, s5"   # the fixed kernel signature (checked by base.register)
+UNKNOWN_TORQUE = math.nan  # every component of an unhandled code [N m]: NaN, so the run fails
+ARGS = "p, off, f_r, f_a, s4, s5"  # the fixed kernel signature (checked by base.register)
 
 
 def registry_tag(models: tuple[FrictionModel, ...]) -> str:
     """Short hash of the (code, name, kernel) triples a dispatch is generated from."""
-    text = ";".join(f"{m.code}:{m.name}:{m.kernel.py_func.__module__}.{m.kernel.py_func.__qualname__}"
-                    for m in models)
+    text = ";".join(f"{m.code}:{m.name}:{m.kernel.py_func.__module__}.{m.kernel.py_func.__qualname__}" for m in models)
     return "reg-" + hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
 def dispatch_source(models: tuple[FrictionModel, ...]) -> str:
     """Python source of ``friction_components_sums(code, p, off, f_r, f_a, s4, s5)`` over ``models``."""
-    lines = [f"def friction_components_sums(code, {ARGS}):",
-             '    """The four torque components [N m] of model ``code`` for one bearing (generated)."""']
+    lines = [
+        f"def friction_components_sums(code, {ARGS}):",
+        '    """The four torque components [N m] of model ``code`` for one bearing (generated)."""',
+    ]
     for m in models:
-        lines += [f"    if code == {int(m.code)}:   # {m.name}",
-                  f"        return kernel_{int(m.code)}({ARGS})"]
+        lines += [f"    if code == {int(m.code)}:   # {m.name}", f"        return kernel_{int(m.code)}({ARGS})"]
     lines.append("    return UNKNOWN_TORQUE, UNKNOWN_TORQUE, UNKNOWN_TORQUE, UNKNOWN_TORQUE")
     return "\n".join(lines) + "\n"
 
@@ -48,7 +48,7 @@ def generate_dispatch(models: tuple[FrictionModel, ...]):
     """The numba (inlined) dispatch over ``models``."""
     namespace = {"UNKNOWN_TORQUE": UNKNOWN_TORQUE, "__name__": __name__}
     namespace.update({f"kernel_{int(m.code)}": m.kernel for m in models})
-    exec(compile(dispatch_source(models), __file__, "exec"), namespace)   # source generated above
+    exec(compile(dispatch_source(models), __file__, "exec"), namespace)  # source generated above
     func = namespace["friction_components_sums"]
     func.__module__ = __name__
     return jit(cache_tag=registry_tag(models), inline="always")(func)
@@ -102,6 +102,10 @@ def check_code(code: int) -> FrictionModel:
             return m
     known = ", ".join(f"{m.name!r} (code {m.code})" for m in MODELS)
     late = [m.name for m in registered_models() if m.code == code]
-    why = (f"model {late[0]!r} was registered after solver.friction.dispatch was generated; register it "
-           f"in solver/friction/__init__.py" if late else "no such model is registered")
+    why = (
+        f"model {late[0]!r} was registered after solver.friction.dispatch was generated; register it "
+        f"in solver/friction/__init__.py"
+        if late
+        else "no such model is registered"
+    )
     raise UnknownNameError(f"friction model code {code!r} has no dispatch branch ({why}); known: {known}")

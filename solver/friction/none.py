@@ -26,6 +26,15 @@ def block(coefficients, system, bc, speed_rpm: float) -> np.ndarray:
     return np.zeros(0)
 
 
-MODEL = register(FrictionModel("none", CODE, NoFrictionCoefficients, block,
-                               ("zero", "unused1", "unused2", "unused3"), components,
-                               doc="no friction", label="no friction"))
+MODEL = register(
+    FrictionModel(
+        "none",
+        CODE,
+        NoFrictionCoefficients,
+        block,
+        ("zero", "unused1", "unused2", "unused3"),
+        components,
+        doc="no friction",
+        label="no friction",
+    )
+)

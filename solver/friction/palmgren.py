@@ -26,9 +26,9 @@ from ..vmath import vpow
 from .base import FrictionModel, register
 
 CODE = 1
-NU_N_THRESHOLD = 2000.0    # [mm^2/s * r/min] boundary of the two M0 branches (Harris)
-M0_LOW_SPEED_FACTOR = 160e-7   # [-] coefficient of the low nu*n branch (Harris)
-M0_FACTOR = 1e-7               # [-] coefficient of the (nu n)^(2/3) branch (Harris)
+NU_N_THRESHOLD = 2000.0  # [mm^2/s * r/min] boundary of the two M0 branches (Harris)
+M0_LOW_SPEED_FACTOR = 160e-7  # [-] coefficient of the low nu*n branch (Harris)
+M0_FACTOR = 1e-7  # [-] coefficient of the (nu n)^(2/3) branch (Harris)
 NMM_TO_NM = 1e-3
 
 
@@ -66,20 +66,29 @@ def load_independent_torque(f0: float, nu_mm2s: float, n_rpm: float, dm_mm: floa
     """M0 [N mm] for kinematic viscosity [mm^2/s], speed [r/min] and pitch diameter [mm]."""
     nu_n = nu_mm2s * n_rpm
     if nu_n >= NU_N_THRESHOLD:
-        return M0_FACTOR * f0 * nu_n ** (2.0 / 3.0) * dm_mm ** 3
-    return M0_LOW_SPEED_FACTOR * f0 * dm_mm ** 3
+        return M0_FACTOR * f0 * nu_n ** (2.0 / 3.0) * dm_mm**3
+    return M0_LOW_SPEED_FACTOR * f0 * dm_mm**3
 
 
 def block(coefficients: PalmgrenCoefficients, system, bc, speed_rpm: float) -> np.ndarray:
     if bc.alpha0 <= 0.0:
         raise ParameterError(
             "friction model 'palmgren' needs a free contact angle alpha0 > 0 for P1 = 0.9 F_a cot(alpha0) - "
-            "0.1 F_r: bearing.diametral_clearance = 0 gives alpha0 = 0")
+            "0.1 F_r: bearing.diametral_clearance = 0 gives alpha0 = 0"
+        )
     c = coefficients
-    dm_mm = system.bearing.pitch_diameter * 1e3                      # m -> mm
-    nu_mm2s = system.lubricant.kinematic_viscosity * 1e6             # m^2/s -> mm^2/s
-    return np.array([load_independent_torque(c.f0, nu_mm2s, speed_rpm, dm_mm), c.z, c.y, dm_mm,
-                     system.bearing.static_load_rating, 1.0 / math.tan(bc.alpha0)])
+    dm_mm = system.bearing.pitch_diameter * 1e3  # m -> mm
+    nu_mm2s = system.lubricant.kinematic_viscosity * 1e6  # m^2/s -> mm^2/s
+    return np.array(
+        [
+            load_independent_torque(c.f0, nu_mm2s, speed_rpm, dm_mm),
+            c.z,
+            c.y,
+            dm_mm,
+            system.bearing.static_load_rating,
+            1.0 / math.tan(bc.alpha0),
+        ]
+    )
 
 
 def load_independent(blk: np.ndarray) -> float:
@@ -87,6 +96,16 @@ def load_independent(blk: np.ndarray) -> float:
     return blk[0] * NMM_TO_NM
 
 
-MODEL = register(FrictionModel("palmgren", CODE, PalmgrenCoefficients, block,
-                               ("load_independent", "load_dependent", "unused2", "unused3"), components,
-                               doc="Palmgren M0 + M1 (Harris)", label="Palmgren", load_independent=load_independent))
+MODEL = register(
+    FrictionModel(
+        "palmgren",
+        CODE,
+        PalmgrenCoefficients,
+        block,
+        ("load_independent", "load_dependent", "unused2", "unused3"),
+        components,
+        doc="Palmgren M0 + M1 (Harris)",
+        label="Palmgren",
+        load_independent=load_independent,
+    )
+)

@@ -33,16 +33,16 @@ from .base import FrictionModel, register
 
 CODE = 2
 NMM_TO_NM = 1e-3
-ISH_FACTOR = 1.84e-9     # inlet shear heating reduction constant (SKF)
+ISH_FACTOR = 1.84e-9  # inlet shear heating reduction constant (SKF)
 ISH_SPEED_EXP = 1.28
 ISH_VISC_EXP = 0.64
-ROLLING_EXP = 0.6        # M_rr = G_rr (nu n)^0.6
+ROLLING_EXP = 0.6  # M_rr = G_rr (nu n)^0.6
 ROLLING_LOAD_EXP = 0.54  # G_rr = R1 d_m^1.96 (F_r + R2 F_a / sin alpha_F)^0.54 (SKF)
-BLEND_FACTOR = 2.6e-8    # phi_bl = 1/exp(2.6e-8 (n nu)^1.4 d_m) (SKF)
+BLEND_FACTOR = 2.6e-8  # phi_bl = 1/exp(2.6e-8 (n nu)^1.4 d_m) (SKF)
 BLEND_EXP = 1.4
-DRAG_FACTOR = 0.4        # M_drag = 0.4 V_M K_ball d_m^5 n^2 (SKF, ball bearings)
+DRAG_FACTOR = 0.4  # M_drag = 0.4 V_M K_ball d_m^5 n^2 (SKF, ball bearings)
 K_BALL_SCALE = 1e-12
-ALPHA_F_DEG = 24.6       # alpha_F = 24.6 (F_a/C0)^0.24 deg (SKF, deep-groove ball)
+ALPHA_F_DEG = 24.6  # alpha_F = 24.6 (F_a/C0)^0.24 deg (SKF, deep-groove ball)
 ALPHA_F_EXP = 0.24
 MU_MODES = ("constant", "blend")
 
@@ -58,8 +58,12 @@ class SKFCoefficients(_Validated):
     s2: float = param(92.8, "-", 0, 1e4, doc="S2, series 63")
     k_rs: float = param(3e-8, "-", 0, 1e-3, doc="replenishment/starvation constant, oil bath (SKF)")
     k_z: float = param(3.1, "-", 0, 100, doc="bearing-type geometry constant, deep-groove ball (SKF)")
-    mu_mode: str = param("constant", "", choices=MU_MODES,
-                         doc="'constant': mu_sl as given (paper); 'blend': phi_bl mu_bl + (1-phi_bl) mu_ehl")
+    mu_mode: str = param(
+        "constant",
+        "",
+        choices=MU_MODES,
+        doc="'constant': mu_sl as given (paper); 'blend': phi_bl mu_bl + (1-phi_bl) mu_ehl",
+    )
     mu_sl: float = param(0.02, "-", 0, 1, doc="sliding friction coefficient (paper's value)")
     mu_bl: float = param(0.15, "-", 0, 1, doc="boundary-film friction coefficient (SKF)")
     mu_ehl: float = param(0.05, "-", 0, 1, doc="full-film friction coefficient (SKF)")
@@ -106,7 +110,7 @@ def components(p, off, f_r, f_a, s4, s5):
 def speed_factors(c: SKFCoefficients, nu: float, n: float, dm: float, d: float, dd: float):
     """(phi_ish, phi_rs, mu_sl, M_drag [N mm]) at kinematic viscosity ``nu`` [mm^2/s], speed ``n``
     [r/min], pitch, bore and outside diameters [mm]."""
-    phi_ish = 1.0 / (1.0 + ISH_FACTOR * (n * dm) ** ISH_SPEED_EXP * nu ** ISH_VISC_EXP)
+    phi_ish = 1.0 / (1.0 + ISH_FACTOR * (n * dm) ** ISH_SPEED_EXP * nu**ISH_VISC_EXP)
     phi_rs = 1.0 / math.exp(c.k_rs * nu * n * (d + dd) * math.sqrt(c.k_z / (2.0 * (dd - d))))
     if c.mu_mode == "blend":
         phi_bl = 1.0 / math.exp(BLEND_FACTOR * (n * nu) ** BLEND_EXP * dm)
@@ -114,20 +118,31 @@ def speed_factors(c: SKFCoefficients, nu: float, n: float, dm: float, d: float, 
     else:
         mu = c.mu_sl
     k_ball = c.i_rw * c.k_z * (d + dd) / (dd - d) * K_BALL_SCALE
-    m_drag = DRAG_FACTOR * c.v_m * k_ball * dm ** 5 * n * n
+    m_drag = DRAG_FACTOR * c.v_m * k_ball * dm**5 * n * n
     return phi_ish, phi_rs, mu, m_drag
 
 
 def block(coefficients: SKFCoefficients, system, bc, speed_rpm: float) -> np.ndarray:
     c = coefficients
     b = system.bearing
-    nu = system.lubricant.kinematic_viscosity * 1e6      # m^2/s -> mm^2/s
-    dm, d, dd = b.pitch_diameter * 1e3, b.bore * 1e3, b.outside_diameter * 1e3   # m -> mm
+    nu = system.lubricant.kinematic_viscosity * 1e6  # m^2/s -> mm^2/s
+    dm, d, dd = b.pitch_diameter * 1e3, b.bore * 1e3, b.outside_diameter * 1e3  # m -> mm
     phi_ish, phi_rs, mu, m_drag = speed_factors(c, nu, speed_rpm, dm, d, dd)
     m_seal = c.k_s1 * (c.seal_diameter * 1e3) ** c.seal_beta + c.k_s2 if (c.k_s1 > 0 or c.k_s2 > 0) else 0.0
-    return np.array([c.r1 * dm ** 1.96, c.r2, c.s1 * dm ** -0.26, c.s1 * dm ** -0.145, c.s2 * dm ** 1.5,
-                     b.static_load_rating, phi_ish * phi_rs * (nu * speed_rpm) ** ROLLING_EXP, mu,
-                     m_seal, m_drag])
+    return np.array(
+        [
+            c.r1 * dm**1.96,
+            c.r2,
+            c.s1 * dm**-0.26,
+            c.s1 * dm**-0.145,
+            c.s2 * dm**1.5,
+            b.static_load_rating,
+            phi_ish * phi_rs * (nu * speed_rpm) ** ROLLING_EXP,
+            mu,
+            m_seal,
+            m_drag,
+        ]
+    )
 
 
 def load_independent(blk: np.ndarray) -> float:
@@ -135,6 +150,16 @@ def load_independent(blk: np.ndarray) -> float:
     return blk[8] * NMM_TO_NM + blk[9] * NMM_TO_NM
 
 
-MODEL = register(FrictionModel("skf", CODE, SKFCoefficients, block,
-                               ("rolling", "sliding", "seal", "drag"), components,
-                               doc="SKF four-component model", label="SKF", load_independent=load_independent))
+MODEL = register(
+    FrictionModel(
+        "skf",
+        CODE,
+        SKFCoefficients,
+        block,
+        ("rolling", "sliding", "seal", "drag"),
+        components,
+        doc="SKF four-component model",
+        label="SKF",
+        load_independent=load_independent,
+    )
+)

@@ -31,7 +31,7 @@ class Surrogate(BaseEstimator):
     """Base of all surrogates. See the module docstring for the contract."""
 
     architecture: ClassVar[str] = ""
-    weights_format: ClassVar[str] = "npz"   # "pt" (torch state dict) or "npz" (numpy arrays)
+    weights_format: ClassVar[str] = "npz"  # "pt" (torch state dict) or "npz" (numpy arrays)
     # True when fit(data, checkpoint_dir=DIR) saves finished parts (ensemble members) to resume from
     resumable: ClassVar[bool] = False
 
@@ -104,8 +104,9 @@ class Surrogate(BaseEstimator):
             raise ValueError(f"the {self.architecture!r} model gives no uncertainty; use 'ensemble' or 'gp'")
         return self._predict_log_std(self._features(X, extrapolation))
 
-    def predict_interval(self, X: Any, level: float = 0.9, extrapolation: str = "warn"
-                         ) -> tuple[np.ndarray, np.ndarray]:
+    def predict_interval(
+        self, X: Any, level: float = 0.9, extrapolation: str = "warn"
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Central ``level`` predictive interval (low (n, T), high (n, T)) in physical units."""
         if not 0 < level < 1:
             raise ValueError(f"level={level} must lie in (0, 1)")
@@ -115,8 +116,7 @@ class Surrogate(BaseEstimator):
 
     def predict_spectra(self, X: Any, extrapolation: str = "warn") -> np.ndarray:
         """(n, C, M) amplitude spectra of ``spectral_channels_`` on ``frequencies_`` [Hz]."""
-        raise ValueError(f"the {self.architecture!r} model predicts scalars only; use 'mlp' or 'ensemble' "
-                         "for spectra")
+        raise ValueError(f"the {self.architecture!r} model predicts scalars only; use 'mlp' or 'ensemble' for spectra")
 
     def _predict_log(self, features: np.ndarray) -> np.ndarray:
         raise NotImplementedError
@@ -129,20 +129,26 @@ class Surrogate(BaseEstimator):
     def save(self, path) -> None:
         """Write ``config.json`` and the weights file into the directory ``path``."""
         from ..io import save_model
+
         save_model(self, path)
 
     @classmethod
     def load(cls, path) -> "Surrogate":
         """Read a model written by :meth:`save` (no training data needed)."""
         from ..io import load_model
+
         model = load_model(path)
         if not isinstance(model, cls):
             raise ValueError(f"{path} holds a {type(model).__name__}, not a {cls.__name__}")
         return model
 
     def _base_state(self) -> dict:
-        return {"feature_spec": self.feature_spec_.to_dict(), "target_names": list(self.target_names_),
-                "training_metadata": self.training_metadata_, "n_train_cases": int(self.n_train_cases_)}
+        return {
+            "feature_spec": self.feature_spec_.to_dict(),
+            "target_names": list(self.target_names_),
+            "training_metadata": self.training_metadata_,
+            "n_train_cases": int(self.n_train_cases_),
+        }
 
     def _set_base_state(self, state: dict) -> None:
         self.feature_spec_ = FeatureSpec.from_dict(state["feature_spec"])
@@ -175,8 +181,9 @@ def as_training_data(X: Any, y: Any = None) -> SurrogateData:
     return from_arrays(frame, None, None, {"inputs": inputs, "parameter_ranges": ranges})
 
 
-def check_range(owner: str, name: str, value: Any, lo: float, hi: float, integer: bool = False,
-                lo_open: bool = False) -> None:
+def check_range(
+    owner: str, name: str, value: Any, lo: float, hi: float, integer: bool = False, lo_open: bool = False
+) -> None:
     """Raise ValueError naming ``owner.name``, the value and the allowed range when out of it."""
     ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
     if ok and integer:
@@ -192,11 +199,13 @@ def check_range(owner: str, name: str, value: Any, lo: float, hi: float, integer
 def check_derived(owner: str, value: Any) -> None:
     """``derived_features`` must be None, "auto" or a sequence of registered names."""
     from ..derived import DERIVED_FEATURES
+
     if value is None or value == "auto":
         return
     if isinstance(value, str) or not all(v in DERIVED_FEATURES for v in value):
-        raise ValueError(f"{owner}.derived_features = {value!r}; allowed: None, 'auto' or a list of "
-                         f"{list(DERIVED_FEATURES)}")
+        raise ValueError(
+            f"{owner}.derived_features = {value!r}; allowed: None, 'auto' or a list of {list(DERIVED_FEATURES)}"
+        )
 
 
 def check_choice(owner: str, name: str, value: Any, choices) -> None:
@@ -207,4 +216,5 @@ def check_choice(owner: str, name: str, value: Any, choices) -> None:
 def normal_quantile(p: float) -> float:
     """Standard normal quantile Φ⁻¹(p)."""
     from scipy.special import ndtri
+
     return float(ndtri(p))

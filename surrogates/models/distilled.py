@@ -27,7 +27,7 @@ from .mlp import MLPSurrogate
 from .registry import register
 from .spectral import SpectralMixin
 
-STD_SUFFIX = "__std"   # student target column of a target's standard deviation of ln y
+STD_SUFFIX = "__std"  # student target column of a target's standard deviation of ln y
 
 
 @register("distilled")
@@ -70,10 +70,20 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
     """
 
     weights_format = "pt"
-    resumable = True      # the teacher's finished members
+    resumable = True  # the teacher's finished members
 
-    def __init__(self, teacher=None, student=None, spread_student=None, n_synthetic=16000, box_share=0.5,
-                 jitter=0.05, warm_start=True, seed=0, progress=None):
+    def __init__(
+        self,
+        teacher=None,
+        student=None,
+        spread_student=None,
+        n_synthetic=16000,
+        box_share=0.5,
+        jitter=0.05,
+        warm_start=True,
+        seed=0,
+        progress=None,
+    ):
         self.teacher = teacher
         self.student = student
         self.spread_student = spread_student
@@ -94,8 +104,9 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
 
     def _spread_student(self) -> MLPSurrogate:
         if self.spread_student is None:
-            return MLPSurrogate(hidden=(64, 64), batch_size=512, learning_rate=6e-3, schedule="cosine", max_epochs=400,
-                                patience=400)
+            return MLPSurrogate(
+                hidden=(64, 64), batch_size=512, learning_rate=6e-3, schedule="cosine", max_epochs=400, patience=400
+            )
         return self.spread_student
 
     def _derived_features(self):
@@ -135,22 +146,34 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
 
         def params(m):
             return {k: v for k, v in encode_params(m.get_params(deep=False)).items() if k != "progress"}
+
         template = self._teacher()
-        return (isinstance(model, EnsembleSurrogate) and model.is_fitted and not template.is_fitted
-                and params(model) == params(template))
+        return (
+            isinstance(model, EnsembleSurrogate)
+            and model.is_fitted
+            and not template.is_fitted
+            and params(model) == params(template)
+        )
 
     def _fitted_teacher(self, data: SurrogateData, checkpoint_dir=None) -> EnsembleSurrogate:
         """The given teacher when it is fitted (checked against this fit's data), else a fitted copy."""
         given = self._teacher()
         if not given.is_fitted:
             return self._sub_model(given).fit(data, checkpoint_dir=checkpoint_dir)
-        mismatch = [name for name, mine, theirs in
-                    (("inputs", self.feature_spec_, given.feature_spec_),
-                     ("targets", self.target_names_, given.target_names_),
-                     ("number of cases", self.n_train_cases_, given.n_train_cases_)) if mine != theirs]
+        mismatch = [
+            name
+            for name, mine, theirs in (
+                ("inputs", self.feature_spec_, given.feature_spec_),
+                ("targets", self.target_names_, given.target_names_),
+                ("number of cases", self.n_train_cases_, given.n_train_cases_),
+            )
+            if mine != theirs
+        ]
         if mismatch:
-            raise ValueError(f"{type(self).__name__}.teacher is fitted on other data than this fit's: its "
-                             f"{', '.join(mismatch)} differ; pass an unfitted teacher to train one here")
+            raise ValueError(
+                f"{type(self).__name__}.teacher is fitted on other data than this fit's: its "
+                f"{', '.join(mismatch)} differ; pass an unfitted teacher to train one here"
+            )
         return given
 
     def _fit(self, features: np.ndarray, ylog: np.ndarray, data: SurrogateData, checkpoint_dir=None) -> None:
@@ -164,10 +187,8 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         std_names = [t + STD_SUFFIX for t in names]
         fixed = {k: v for k, v in self.feature_spec_.fixed}
         real = data.frame[list(self.feature_spec_.inputs) + [FRICTION_COLUMN]].reset_index(drop=True)
-        real = real.assign(**fixed,
-                           **dict(zip(names, np.exp(ylog).T)), **dict(zip(std_names, real_std.T)))
-        syn = synthetic.assign(**fixed,
-                               **dict(zip(names, np.exp(syn_mean).T)), **dict(zip(std_names, syn_std.T)))
+        real = real.assign(**fixed, **dict(zip(names, np.exp(ylog).T)), **dict(zip(std_names, real_std.T)))
+        syn = synthetic.assign(**fixed, **dict(zip(names, np.exp(syn_mean).T)), **dict(zip(std_names, syn_std.T)))
         frame = pd.concat([real, syn], ignore_index=True)
         meta = dict(data.metadata)
         meta["input_columns"] = list(self.feature_spec_.inputs) + list(fixed)
@@ -177,8 +198,7 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         student = self._sub_model(self._student(), targets=tuple(names), spectra=False, seed=int(self.seed))
         init = self._warm_member(teacher, student)
         student.fit(table, description="student (mean)", **({"init": init} if init is not None else {}))
-        spread = self._sub_model(self._spread_student(), targets=tuple(std_names), spectra=False,
-                                 seed=int(self.seed))
+        spread = self._sub_model(self._spread_student(), targets=tuple(std_names), spectra=False, seed=int(self.seed))
         spread.fit(table, description="student (spread)")
         for m in (student, spread):
             if m.feature_spec_ != self.feature_spec_:
@@ -193,8 +213,11 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         if not self.warm_start:
             return None
         member = teacher.members_[0]
-        same = (isinstance(member, MLPSurrogate) and tuple(member.hidden) == tuple(student.hidden)
-                and member.activation == student.activation)
+        same = (
+            isinstance(member, MLPSurrogate)
+            and tuple(member.hidden) == tuple(student.hidden)
+            and member.activation == student.activation
+        )
         return member if same else None
 
     def _synthetic_inputs(self, data: SurrogateData) -> pd.DataFrame:
@@ -202,13 +225,14 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         import warnings
 
         from scipy.stats import qmc
+
         spec = self.feature_spec_
         lo, hi = np.array(spec.lows), np.array(spec.highs)
         n = int(self.n_synthetic)
         n_box = int(round(float(self.box_share) * n))
         rng = np.random.default_rng(int(self.seed))
         d = len(spec.inputs)
-        with warnings.catch_warnings():   # any n is fine here: the points only need to cover the box
+        with warnings.catch_warnings():  # any n is fine here: the points only need to cover the box
             warnings.filterwarnings("ignore", message=".*balance properties of Sobol")
             unit_box = qmc.Sobol(d, scramble=True, seed=rng).random(n_box) if n_box else np.zeros((0, d))
         models_box = np.array(spec.friction_models)[np.arange(n_box) % len(spec.friction_models)]
@@ -216,8 +240,8 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         width = np.where(hi > lo, hi - lo, 1.0)
         start = (data.frame[list(spec.inputs)].to_numpy(dtype=np.float64)[rows] - lo) / width
         moved = start + rng.uniform(-1.0, 1.0, start.shape) * float(self.jitter)
-        moved = np.abs(moved)                       # reflect at 0 ...
-        moved = 1.0 - np.abs(1.0 - moved)           # ... and at 1
+        moved = np.abs(moved)  # reflect at 0 ...
+        moved = 1.0 - np.abs(1.0 - moved)  # ... and at 1
         unit = np.vstack([unit_box, moved])
         frame = pd.DataFrame(lo + unit * (hi - lo), columns=list(spec.inputs))
         frame[FRICTION_COLUMN] = np.concatenate([models_box, data.frame[FRICTION_COLUMN].to_numpy()[rows]])
@@ -244,8 +268,11 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
         state = self._base_state()
         state["n_synthetic"] = int(self.n_synthetic_)
         arrays = {}
-        for name, model in (("teacher", self.teacher_), ("student", self.student_),
-                            ("spread_student", self.spread_student_)):
+        for name, model in (
+            ("teacher", self.teacher_),
+            ("student", self.student_),
+            ("spread_student", self.spread_student_),
+        ):
             s, a = model._state()
             state[name] = s
             arrays.update({f"{name}.{k}": v for k, v in a.items()})
@@ -254,10 +281,16 @@ class DistilledSurrogate(SpectralMixin, Surrogate):
     def _set_state(self, state: dict, arrays: dict) -> None:
         self._set_base_state(state)
         self.n_synthetic_ = int(state.get("n_synthetic", 0))
-        for name, template in (("teacher", self._teacher()), ("student", self._student()),
-                               ("spread_student", self._spread_student())):
-            model = self._sub_model(template) if name == "teacher" else \
-                self._sub_model(template, spectra=False, seed=int(self.seed))
+        for name, template in (
+            ("teacher", self._teacher()),
+            ("student", self._student()),
+            ("spread_student", self._spread_student()),
+        ):
+            model = (
+                self._sub_model(template)
+                if name == "teacher"
+                else self._sub_model(template, spectra=False, seed=int(self.seed))
+            )
             prefix = f"{name}."
-            model._set_state(state[name], {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)})
+            model._set_state(state[name], {k[len(prefix) :]: v for k, v in arrays.items() if k.startswith(prefix)})
             setattr(self, f"{name}_", model)

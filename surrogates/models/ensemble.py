@@ -47,8 +47,17 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
 
     resumable = True
 
-    def __init__(self, estimator=None, n_members=5, calibrate=True, calibration_fraction=0.1, level=0.9, seed=0,
-                 n_jobs=1, progress=None):
+    def __init__(
+        self,
+        estimator=None,
+        n_members=5,
+        calibrate=True,
+        calibration_fraction=0.1,
+        level=0.9,
+        seed=0,
+        n_jobs=1,
+        progress=None,
+    ):
         self.estimator = estimator
         self.n_members = n_members
         self.calibrate = calibrate
@@ -82,8 +91,9 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         if self.calibrate:
             check_range(owner, "calibration_fraction", self.calibration_fraction, 0, 0.5, lo_open=True)
         if not isinstance(self._template(), MLPSurrogate):
-            raise ValueError(f"{owner}.estimator must be a torch surrogate (MLPSurrogate), "
-                             f"got {type(self._template()).__name__}")
+            raise ValueError(
+                f"{owner}.estimator must be a torch surrogate (MLPSurrogate), got {type(self._template()).__name__}"
+            )
         self._template()._validate_params()
 
     def _derived_features(self):
@@ -115,8 +125,10 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         members = [members[i] for i in range(len(seeds))]
         for member in members:
             if member.feature_spec_ != self.feature_spec_ or member.target_names_ != self.target_names_:
-                raise ValueError("an ensemble member saw different inputs or targets than the ensemble "
-                                 "(a friction model with too few cases for the calibration split?)")
+                raise ValueError(
+                    "an ensemble member saw different inputs or targets than the ensemble "
+                    "(a friction model with too few cases for the calibration split?)"
+                )
         self.members_ = members
         self.calibration_factors_ = np.ones(ylog.shape[1])
         self.calibration_cases_ = int(len(cal))
@@ -139,13 +151,19 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         from tqdm.auto import tqdm
 
         from ..io import encode_params
+
         template = self._member_template()
         params = encode_params(clone(template).set_params(progress=False).get_params(deep=False))
         with ProcessPoolExecutor(jobs, mp_context=mp.get_context("spawn")) as pool:
-            futures = {pool.submit(_fit_member, self._template().architecture, params, seeds[i], train): i
-                       for i in todo}
-            bar = tqdm(total=len(todo), desc=f"members ({jobs} processes)", leave=False,
-                       disable=not getattr(template, "progress", False))
+            futures = {
+                pool.submit(_fit_member, self._template().architecture, params, seeds[i], train): i for i in todo
+            }
+            bar = tqdm(
+                total=len(todo),
+                desc=f"members ({jobs} processes)",
+                leave=False,
+                disable=not getattr(template, "progress", False),
+            )
             for fut in as_completed(futures):
                 i = futures[fut]
                 state, arrays = fut.result()
@@ -165,6 +183,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         if checkpoint_dir is None:
             return None
         from ..io import load_model
+
         d = self._member_dir(checkpoint_dir, i)
         tag = d / "fingerprint.json"
         if not tag.is_file():
@@ -177,6 +196,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         if checkpoint_dir is None:
             return
         from ..io import save_model
+
         d = self._member_dir(checkpoint_dir, i)
         save_model(member, d)
         (d / "fingerprint.json").write_text(json.dumps({"fingerprint": fingerprint, "seed": member.seed}))
@@ -184,7 +204,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
     # -- prediction -----------------------------------------------------------------------------------
 
     def _member_stats(self, features: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        preds = np.stack([m._predict_log(features) for m in self.members_])      # (m, n, T)
+        preds = np.stack([m._predict_log(features) for m in self.members_])  # (m, n, T)
         return preds.mean(axis=0), preds.std(axis=0, ddof=1)
 
     def _predict_log(self, features: np.ndarray) -> np.ndarray:
@@ -225,7 +245,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         for i, entry in enumerate(state["members"]):
             m = self._member_template().set_params(seed=entry["seed"])
             prefix = f"member{i}."
-            m._set_state(entry["state"], {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)})
+            m._set_state(entry["state"], {k[len(prefix) :]: v for k, v in arrays.items() if k.startswith(prefix)})
             members.append(m)
         self.members_ = members
 
@@ -234,6 +254,7 @@ def _fit_member(architecture: str, params: dict, seed: int, train: SurrogateData
     """Worker: fit one member, return its saved state (JSON-able dict, arrays)."""
     from ..io import decode_params
     from .registry import get_architecture
+
     member = get_architecture(architecture)(**decode_params(params)).set_params(seed=seed)
     member.fit(train)
     return member._state()
@@ -242,6 +263,7 @@ def _fit_member(architecture: str, params: dict, seed: int, train: SurrogateData
 def _stratified_holdout(data: SurrogateData, fraction: float, seed: int) -> np.ndarray:
     """Row indices of a seeded holdout with ``fraction`` of each friction model's cases (at least one)."""
     from ..data import FRICTION_COLUMN
+
     rng = np.random.default_rng(seed + 7919)
     models = data.frame[FRICTION_COLUMN].to_numpy()
     rows = []
@@ -256,6 +278,7 @@ def _stratified_holdout(data: SurrogateData, fraction: float, seed: int) -> np.n
 def _fingerprint(data: SurrogateData, template: Surrogate) -> str:
     """Hash of the training cases and the member hyperparameters (seed excluded)."""
     from ..io import encode_params
+
     h = hashlib.sha256()
     cols = list(data.frame.columns)
     h.update(json.dumps(cols).encode())

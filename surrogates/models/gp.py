@@ -37,8 +37,16 @@ class GPSurrogate(Surrogate):
     seed : seeds the subset and the restarts.
     """
 
-    def __init__(self, kernel="matern52", n_restarts=0, max_train_cases=1000, per_target=False, targets=None,
-                 derived_features=None, seed=0):
+    def __init__(
+        self,
+        kernel="matern52",
+        n_restarts=0,
+        max_train_cases=1000,
+        per_target=False,
+        targets=None,
+        derived_features=None,
+        seed=0,
+    ):
         self.kernel = kernel
         self.n_restarts = n_restarts
         self.max_train_cases = max_train_cases
@@ -57,6 +65,7 @@ class GPSurrogate(Surrogate):
 
     def _make_kernel(self, n_features: int):
         from sklearn.gaussian_process.kernels import RBF, ConstantKernel, Matern, WhiteKernel
+
         ls = np.ones(n_features)
         if self.kernel == "rbf":
             core = RBF(ls, length_scale_bounds=(1e-2, 1e3))
@@ -69,6 +78,7 @@ class GPSurrogate(Surrogate):
 
         from sklearn.exceptions import ConvergenceWarning
         from sklearn.gaussian_process import GaussianProcessRegressor
+
         rows = np.arange(len(features))
         if len(rows) > self.max_train_cases:
             rows = np.sort(np.random.default_rng(self.seed).choice(rows, int(self.max_train_cases), replace=False))
@@ -79,8 +89,12 @@ class GPSurrogate(Surrogate):
         theta = np.empty((z.shape[1], len(self._make_kernel(X.shape[1]).theta)))
         notes = set()
         for cols in groups:
-            gp = GaussianProcessRegressor(self._make_kernel(X.shape[1]), normalize_y=False,
-                                          n_restarts_optimizer=int(self.n_restarts), random_state=int(self.seed))
+            gp = GaussianProcessRegressor(
+                self._make_kernel(X.shape[1]),
+                normalize_y=False,
+                n_restarts_optimizer=int(self.n_restarts),
+                random_state=int(self.seed),
+            )
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always", ConvergenceWarning)
                 gp.fit(X, z[:, cols] if len(cols) > 1 else z[:, cols[0]])

@@ -25,9 +25,20 @@ class HGBSurrogate(Surrogate):
     cases, ``n_iter_no_change`` rounds), ``seed`` (random_state); ``targets`` as for the other models.
     """
 
-    def __init__(self, max_iter=2000, learning_rate=0.05, max_leaf_nodes=31, min_samples_leaf=5,
-                 l2_regularization=0.0, early_stopping=True, validation_fraction=0.15, n_iter_no_change=50,
-                 targets=None, derived_features=None, seed=0):
+    def __init__(
+        self,
+        max_iter=2000,
+        learning_rate=0.05,
+        max_leaf_nodes=31,
+        min_samples_leaf=5,
+        l2_regularization=0.0,
+        early_stopping=True,
+        validation_fraction=0.15,
+        n_iter_no_change=50,
+        targets=None,
+        derived_features=None,
+        seed=0,
+    ):
         self.max_iter = max_iter
         self.learning_rate = learning_rate
         self.max_leaf_nodes = max_leaf_nodes
@@ -54,16 +65,22 @@ class HGBSurrogate(Surrogate):
 
     def _fit(self, features: np.ndarray, ylog: np.ndarray, data: SurrogateData) -> None:
         from sklearn.ensemble import HistGradientBoostingRegressor
+
         self.scaler_ = Standardizer.fit(ylog)
         z = self.scaler_.transform(ylog)
         forests = []
         for j in range(z.shape[1]):
             est = HistGradientBoostingRegressor(
-                max_iter=int(self.max_iter), learning_rate=float(self.learning_rate),
-                max_leaf_nodes=int(self.max_leaf_nodes), min_samples_leaf=int(self.min_samples_leaf),
-                l2_regularization=float(self.l2_regularization), early_stopping=bool(self.early_stopping),
-                validation_fraction=float(self.validation_fraction), n_iter_no_change=int(self.n_iter_no_change),
-                random_state=int(self.seed))
+                max_iter=int(self.max_iter),
+                learning_rate=float(self.learning_rate),
+                max_leaf_nodes=int(self.max_leaf_nodes),
+                min_samples_leaf=int(self.min_samples_leaf),
+                l2_regularization=float(self.l2_regularization),
+                early_stopping=bool(self.early_stopping),
+                validation_fraction=float(self.validation_fraction),
+                n_iter_no_change=int(self.n_iter_no_change),
+                random_state=int(self.seed),
+            )
             est.fit(features, z[:, j])
             forests.append(export_forest(est))
         self._set_forests(forests)
@@ -91,7 +108,7 @@ class HGBSurrogate(Surrogate):
         forests = []
         for j in range(int(state["n_targets"])):
             prefix = f"t{j}."
-            forests.append({k[len(prefix):]: np.asarray(v) for k, v in arrays.items() if k.startswith(prefix)})
+            forests.append({k[len(prefix) :]: np.asarray(v) for k, v in arrays.items() if k.startswith(prefix)})
         self._set_forests(forests)
 
 
@@ -104,22 +121,24 @@ def export_forest(est) -> dict:
     offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
     cat = np.concatenate(nodes) if nodes else np.zeros(0, dtype=nodes[0].dtype)
     shift = np.repeat(offsets, sizes)
-    return {"roots": offsets,
-            "feature": cat["feature_idx"].astype(np.int64),
-            "threshold": cat["num_threshold"].astype(np.float64),
-            "missing_left": cat["missing_go_to_left"].astype(bool),
-            "left": cat["left"].astype(np.int64) + shift,
-            "right": cat["right"].astype(np.int64) + shift,
-            "is_leaf": cat["is_leaf"].astype(bool),
-            "value": cat["value"].astype(np.float64),
-            "baseline": np.asarray(est._baseline_prediction, dtype=np.float64).reshape(-1)[:1]}
+    return {
+        "roots": offsets,
+        "feature": cat["feature_idx"].astype(np.int64),
+        "threshold": cat["num_threshold"].astype(np.float64),
+        "missing_left": cat["missing_go_to_left"].astype(bool),
+        "left": cat["left"].astype(np.int64) + shift,
+        "right": cat["right"].astype(np.int64) + shift,
+        "is_leaf": cat["is_leaf"].astype(bool),
+        "value": cat["value"].astype(np.float64),
+        "baseline": np.asarray(est._baseline_prediction, dtype=np.float64).reshape(-1)[:1],
+    }
 
 
 def predict_forest(f: dict, X: np.ndarray) -> np.ndarray:
     """(n,) raw prediction: baseline plus every tree's leaf value, trees added in order."""
     X = np.asarray(X, dtype=np.float64)
     n, roots = len(X), f["roots"]
-    node = np.broadcast_to(roots, (n, len(roots))).copy()          # (n, n_trees) current node per tree
+    node = np.broadcast_to(roots, (n, len(roots))).copy()  # (n, n_trees) current node per tree
     rows = np.arange(n)[:, None]
     active = ~f["is_leaf"][node]
     while active.any():

@@ -67,11 +67,33 @@ class MLPSurrogate(SpectralMixin, Surrogate):
 
     weights_format = "pt"
 
-    def __init__(self, hidden=(256, 256, 256, 256), spectral_hidden=None, activation="silu", spectra="auto",
-                 spectral_channels=None, spectra_relative=True, max_harmonics=64, spectral_weight=1.0, targets=None,
-                 derived_features="auto", max_epochs=4000, batch_size=32, learning_rate=3e-3, weight_decay=1e-3,
-                 schedule="plateau", lr_patience=40, patience=100, lbfgs_iterations=0, lbfgs_patience=200,
-                 val_fraction=0.15, seed=0, device="auto", num_threads=1, progress=True):
+    def __init__(
+        self,
+        hidden=(256, 256, 256, 256),
+        spectral_hidden=None,
+        activation="silu",
+        spectra="auto",
+        spectral_channels=None,
+        spectra_relative=True,
+        max_harmonics=64,
+        spectral_weight=1.0,
+        targets=None,
+        derived_features="auto",
+        max_epochs=4000,
+        batch_size=32,
+        learning_rate=3e-3,
+        weight_decay=1e-3,
+        schedule="plateau",
+        lr_patience=40,
+        patience=100,
+        lbfgs_iterations=0,
+        lbfgs_patience=200,
+        val_fraction=0.15,
+        seed=0,
+        device="auto",
+        num_threads=1,
+        progress=True,
+    ):
         self.hidden = hidden
         self.spectral_hidden = spectral_hidden
         self.activation = activation
@@ -115,17 +137,28 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         check_choice(owner, "schedule", self.schedule, SCHEDULES)
         check_derived(owner, self.derived_features)
         try:
-            self._train_config()   # validates the optimiser settings
+            self._train_config()  # validates the optimiser settings
         except ValueError as exc:
             raise ValueError(str(exc).replace("TrainConfig.", f"{owner}.")) from None
 
     def _train_config(self, description: str = "mlp") -> TrainConfig:
-        return TrainConfig(max_epochs=self.max_epochs, batch_size=self.batch_size, learning_rate=self.learning_rate,
-                           weight_decay=self.weight_decay, schedule=self.schedule, lr_patience=self.lr_patience,
-                           patience=self.patience, lbfgs_iterations=self.lbfgs_iterations,
-                           lbfgs_patience=self.lbfgs_patience, val_fraction=self.val_fraction, seed=self.seed,
-                           device=self.device, num_threads=self.num_threads, progress=self.progress,
-                           description=description)
+        return TrainConfig(
+            max_epochs=self.max_epochs,
+            batch_size=self.batch_size,
+            learning_rate=self.learning_rate,
+            weight_decay=self.weight_decay,
+            schedule=self.schedule,
+            lr_patience=self.lr_patience,
+            patience=self.patience,
+            lbfgs_iterations=self.lbfgs_iterations,
+            lbfgs_patience=self.lbfgs_patience,
+            val_fraction=self.val_fraction,
+            seed=self.seed,
+            device=self.device,
+            num_threads=self.num_threads,
+            progress=self.progress,
+            description=description,
+        )
 
     def _wants_spectra(self, data: SurrogateData) -> bool:
         if self.spectra is False:
@@ -134,8 +167,14 @@ class MLPSurrogate(SpectralMixin, Surrogate):
             raise ValueError("spectra=True but the dataset has no spectra")
         return bool(data.spectra)
 
-    def _fit(self, features: np.ndarray, ylog: np.ndarray, data: SurrogateData, description: str = "mlp",
-             init: "MLPSurrogate | None" = None) -> None:
+    def _fit(
+        self,
+        features: np.ndarray,
+        ylog: np.ndarray,
+        data: SurrogateData,
+        description: str = "mlp",
+        init: "MLPSurrogate | None" = None,
+    ) -> None:
         """``init``: a fitted MLP with the same inputs, scalar targets and scalar-head shape whose scalar
         head is the starting point (a warm start, e.g. a distilled model's student from a teacher's
         member) instead of a random initialisation."""
@@ -144,8 +183,12 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         sizes = {"scalar": (tuple(self.hidden), ylog.shape[1])}
         self.spectral_ = None
         if self._wants_spectra(data):
-            self.spectral_ = SpectralTargets.build(data, self.spectral_channels, int(self.max_harmonics),
-                                                   self.target_names_ if self.spectra_relative else ())
+            self.spectral_ = SpectralTargets.build(
+                data,
+                self.spectral_channels,
+                int(self.max_harmonics),
+                self.target_names_ if self.spectra_relative else (),
+            )
             logs, mask = self.spectral_.encode(data)
             self.spectral_scaler_ = Standardizer.fit(logs, mask)
             heads["spectral"] = Head(self.spectral_scaler_.transform(logs) * mask, mask, float(self.spectral_weight))
@@ -168,14 +211,19 @@ class MLPSurrogate(SpectralMixin, Surrogate):
             raise ValueError(f"warm start from {type(init).__name__}: needs a fitted MLPSurrogate")
         mine, theirs = net.heads["scalar"], init.net_.heads["scalar"]
         shapes = [tuple(p.shape) for p in mine.parameters()], [tuple(p.shape) for p in theirs.parameters()]
-        if (init.feature_spec_ != self.feature_spec_ or init.target_names_ != self.target_names_
-                or shapes[0] != shapes[1] or init.activation != self.activation):
+        if (
+            init.feature_spec_ != self.feature_spec_
+            or init.target_names_ != self.target_names_
+            or shapes[0] != shapes[1]
+            or init.activation != self.activation
+        ):
             raise ValueError("warm start: the initial MLP has other inputs, targets, widths or activation")
         state = {k: v.clone() for k, v in theirs.state_dict().items()}
         last = max(int(k.split(".")[0]) for k in state)
         scale = torch.as_tensor(init.scalar_scaler_.std / self.scalar_scaler_.std, dtype=torch.float32)
-        shift = torch.as_tensor((init.scalar_scaler_.mean - self.scalar_scaler_.mean) / self.scalar_scaler_.std,
-                                dtype=torch.float32)
+        shift = torch.as_tensor(
+            (init.scalar_scaler_.mean - self.scalar_scaler_.mean) / self.scalar_scaler_.std, dtype=torch.float32
+        )
         state[f"{last}.weight"] = state[f"{last}.weight"] * scale[:, None]
         state[f"{last}.bias"] = state[f"{last}.bias"] * scale + shift
         mine.load_state_dict(state)
@@ -201,9 +249,13 @@ class MLPSurrogate(SpectralMixin, Surrogate):
 
     def _state(self) -> tuple[dict, dict]:
         state = self._base_state()
-        state.update(scalar_scaler=self.scalar_scaler_.to_dict(), train_result=self.train_result_,
-                     history=self.history_, n_features=self.feature_spec_.n_features,
-                     n_scalar=len(self.target_names_))
+        state.update(
+            scalar_scaler=self.scalar_scaler_.to_dict(),
+            train_result=self.train_result_,
+            history=self.history_,
+            n_features=self.feature_spec_.n_features,
+            n_scalar=len(self.target_names_),
+        )
         if self.spectral_ is not None:
             state.update(spectral=self.spectral_.to_dict(), spectral_scaler=self.spectral_scaler_.to_dict())
         return state, dict(self.net_.state_dict())

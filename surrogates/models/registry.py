@@ -2,19 +2,22 @@
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 _REGISTRY: dict[str, type] = {}
 
 
 def register(name: str) -> Callable[[type], type]:
     """Class decorator: make an architecture available under ``name``."""
+
     def deco(cls: type) -> type:
         if name in _REGISTRY and _REGISTRY[name] is not cls:
             raise ValueError(f"architecture {name!r} is already registered ({_REGISTRY[name].__name__})")
         cls.architecture = name
         _REGISTRY[name] = cls
         return cls
+
     return deco
 
 
