@@ -47,19 +47,9 @@ MODEL_CODE = Path(__file__).with_name("pyfunc_model.py")
 
 def tracking_timeout(timeout: float | None = None) -> float:
     """Seconds to wait for a tracking server: ``timeout``, else ``$RBS_TRACKING_TIMEOUT``, else the default."""
-    where = "--tracking-timeout"
-    if timeout is None:
-        raw = os.environ.get(TRACKING_TIMEOUT_ENV)
-        if raw is None or not raw.strip():
-            return TRACKING_TIMEOUT_S
-        where = f"${TRACKING_TIMEOUT_ENV}"
-        try:
-            timeout = float(raw)
-        except ValueError:
-            raise ValueError(f"{where} = {raw!r} is not a number of seconds") from None
-    if isinstance(timeout, bool) or not (math.isfinite(timeout) and timeout > 0):
-        raise ValueError(f"{where} = {timeout!r} must be a positive number of seconds")
-    return float(timeout)
+    from rbs_data.backends import seconds_setting
+
+    return seconds_setting(timeout, TRACKING_TIMEOUT_ENV, TRACKING_TIMEOUT_S, "--tracking-timeout")
 
 
 def check_server(uri: str, timeout: float | None = None) -> None:

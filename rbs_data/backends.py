@@ -133,21 +133,27 @@ DASK_TIMEOUT_ENV = "RBS_DASK_TIMEOUT"
 PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
 
 
-def dask_timeout(timeout: float | None = None) -> float:
-    """Seconds to wait for a Dask scheduler: ``timeout``, else ``$RBS_DASK_TIMEOUT``, else the default."""
-    where = "timeout"
-    if timeout is None:
-        raw = os.environ.get(DASK_TIMEOUT_ENV)
+def seconds_setting(value: float | None, env_var: str, default: float, flag: str) -> float:
+    """A positive number of seconds: ``value`` (given as ``flag``), else ``$env_var``, else ``default``;
+    anything else is a ValueError naming where it came from."""
+    where = flag
+    if value is None:
+        raw = os.environ.get(env_var)
         if raw is None or not raw.strip():
-            return DASK_CONNECT_TIMEOUT_S
-        where = f"${DASK_TIMEOUT_ENV}"
+            return default
+        where = f"${env_var}"
         try:
-            timeout = float(raw)
+            value = float(raw)
         except ValueError:
             raise ValueError(f"{where} = {raw!r} is not a number of seconds") from None
-    if isinstance(timeout, bool) or not (math.isfinite(timeout) and timeout > 0):
-        raise ValueError(f"{where} = {timeout!r} must be a positive number of seconds")
-    return float(timeout)
+    if isinstance(value, bool) or not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{where} = {value!r} must be a positive number of seconds")
+    return float(value)
+
+
+def dask_timeout(timeout: float | None = None) -> float:
+    """Seconds to wait for a Dask scheduler: ``timeout``, else ``$RBS_DASK_TIMEOUT``, else the default."""
+    return seconds_setting(timeout, DASK_TIMEOUT_ENV, DASK_CONNECT_TIMEOUT_S, "timeout")
 
 
 def die_with_parent(parent_pid: int, interval: float = WATCHDOG_INTERVAL_S) -> None:
