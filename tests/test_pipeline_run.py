@@ -518,6 +518,7 @@ progress = false
 """
 
 
+@pytest.mark.slow  # 11 s; the single-sweep path of the same stages runs in the default suite
 def test_two_training_sweeps_are_generated_apart_and_trained_on_together(tmp_path, capsys, monkeypatch):
     import mlflow
 

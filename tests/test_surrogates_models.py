@@ -258,6 +258,7 @@ def test_progress_on_a_composite_reaches_every_sub_model(data, capfd):
     assert make_model("ensemble").progress is None  # default: the template's own setting
 
 
+@pytest.mark.slow  # 6 s; the pipeline-level handover is tested in test_pipeline_config.py
 def test_distilled_uses_a_fitted_teacher_as_it_is(data, distilled, monkeypatch):
     """A fitted ensemble passed as ``teacher`` is not trained again, and the students come out as
     they do when the distilled model trains that same teacher itself."""
