@@ -539,6 +539,18 @@ EVALUATE = [
     Case("eval-corrupt", ("evaluate", "{C:config-garbage}", "--out", "rep", "--fresh", "2"), "config.json"),
 ]
 
+
+def run_config_case(case: str, fragment: str, /, **config) -> "Case":
+    """``rbs run c.toml --dry-run`` on a config made by :func:`config_text` with ``config`` changed,
+    beside a valid sweep file; the error must name ``fragment``."""
+    return Case(
+        case,
+        ("run", "c.toml", "--dry-run"),
+        fragment,
+        files=(("c.toml", config_text(**config)), ("fuzz.toml", sweep_text())),
+    )
+
+
 RUN = [
     Case(
         "paper-unknown-set",
@@ -548,36 +560,11 @@ RUN = [
     Case("run-missing", ("run", "nope.toml", "--dry-run"), "nope.toml"),
     Case("run-unknown-name", ("run", "defualt", "--dry-run"), "shipped: "),
     Case("run-bad-toml", ("run", "c.toml", "--dry-run"), "c.toml: not valid TOML", files=(("c.toml", "name = [\n"),)),
-    Case(
-        "run-name-dotdot",
-        ("run", "c.toml", "--dry-run"),
-        "name = '..'",
-        files=(("c.toml", config_text(name="..")), ("fuzz.toml", sweep_text())),
-    ),
-    Case(
-        "run-model-dotdot",
-        ("run", "c.toml", "--dry-run"),
-        "models[0].name = '..'",
-        files=(("c.toml", config_text(model_name="..")), ("fuzz.toml", sweep_text())),
-    ),
-    Case(
-        "run-registered-dotdot",
-        ("run", "c.toml", "--dry-run"),
-        "selection.registered_model = '..'",
-        files=(("c.toml", config_text(registered="..")), ("fuzz.toml", sweep_text())),
-    ),
-    Case(
-        "run-arch",
-        ("run", "c.toml", "--dry-run"),
-        "transformer",
-        files=(("c.toml", config_text(arch="transformer")), ("fuzz.toml", sweep_text())),
-    ),
-    Case(
-        "run-metric",
-        ("run", "c.toml", "--dry-run"),
-        "selection.metric",
-        files=(("c.toml", config_text(metric="accuracy")), ("fuzz.toml", sweep_text())),
-    ),
+    run_config_case("run-name-dotdot", "name = '..'", name=".."),
+    run_config_case("run-model-dotdot", "models[0].name = '..'", model_name=".."),
+    run_config_case("run-registered-dotdot", "selection.registered_model = '..'", registered=".."),
+    run_config_case("run-arch", "transformer", arch="transformer"),
+    run_config_case("run-metric", "selection.metric", metric="accuracy"),
     Case(
         "run-sweep-missing",
         ("run", "c.toml", "--dry-run"),
@@ -590,12 +577,7 @@ RUN = [
         'parameters."operating.force_x".n = 0',
         files=(("c.toml", config_text()), ("fuzz.toml", sweep_text(param="low = 25.0\nhigh = 100.0\nn = 0"))),
     ),
-    Case(
-        "run-unknown-key",
-        ("run", "c.toml", "--dry-run"),
-        "bogus",
-        files=(("c.toml", config_text(extra="bogus = 1")), ("fuzz.toml", sweep_text())),
-    ),
+    run_config_case("run-unknown-key", "bogus", extra="bogus = 1"),
     Case(
         "run-backends",
         ("run", "c.toml", "--dry-run", "--workers", "1", "--dask-local", "2"),
