@@ -1,4 +1,5 @@
-"""Plots of single simulations: time signals (paper Fig. 2) and spectra with BPFO marked (Fig. 3)."""
+"""Plots of single simulations: time signals (paper Fig. 2) and spectra with the bearing's characteristic
+lines marked (Fig. 3; the waviness and unbalance lines of physics-spec-realism section 2.3 and 1)."""
 
 from __future__ import annotations
 
@@ -32,23 +33,62 @@ def plot_time_signals(results: dict, path: Path, span: float = 0.05) -> Path:
     return path
 
 
+# line families on the radial/tilting channels (physics-spec-realism table 2.3; k = 1, 2, ...):
+# (label, colour, line style); frequencies from :func:`spectral_lines`
+LINE_STYLES = {
+    "1x": ("1× shaft", "tab:red", "--"),
+    "cage": ("cage", "tab:green", "-."),
+    "bpfo": ("k·BPFO (outer race)", "k", ":"),
+    "bpfi_sb": ("k·BPFI ± 1× (inner race)", "tab:blue", "-."),
+    "ball": ("2k·f_b ± f_c (ball)", "tab:purple", ":"),
+}
+
+
+def spectral_lines(scalars: dict, f_top: float) -> dict[str, list[float]]:
+    """Characteristic lines [Hz] below ``f_top`` [Hz] on the radial and tilting channels, by family, from a
+    result's ``f_shaft``, ``f_cage``, ``f_bpfo``, ``f_bpfi`` and ``f_ball_spin`` scalars (table 2.3 of
+    physics-spec-realism: outer race k Z f_c, inner race k Z (f_s - f_c) +- f_s, ball 2k f_b +- f_c,
+    ball-diameter variation f_c, unbalance f_s)."""
+    f_s, f_c = scalars["f_shaft"], scalars["f_cage"]
+    bpfo, bpfi, f_b = scalars["f_bpfo"], scalars["f_bpfi"], scalars["f_ball_spin"]
+    lines: dict[str, list[float]] = {"1x": [f_s], "cage": [f_c], "bpfo": [], "bpfi_sb": [], "ball": []}
+    k = 1
+    while bpfo > 0 and k * bpfo <= f_top:
+        lines["bpfo"].append(k * bpfo)
+        k += 1
+    k = 1
+    while bpfi > 0 and k * bpfi - f_s <= f_top:
+        lines["bpfi_sb"] += [k * bpfi - f_s, k * bpfi + f_s]
+        k += 1
+    k = 1
+    while f_b > 0 and 2 * k * f_b - f_c <= f_top:
+        lines["ball"] += [2 * k * f_b - f_c, 2 * k * f_b + f_c]
+        k += 1
+    return {name: [f for f in fs if 0.0 < f <= f_top] for name, fs in lines.items()}
+
+
 def plot_spectra(results: dict, path: Path, f_max: float | None = None) -> Path:
-    """Amplitude spectra of theta_x'' and theta_y'' (log scale) with BPFO and its harmonics marked."""
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
+    """Amplitude spectra of theta_x'' and theta_y'' (log scale) with the characteristic lines of
+    :func:`spectral_lines` marked: 1×, cage, BPFO harmonics, BPFI ± 1× sidebands and the ball lines."""
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), constrained_layout=True)
     any_res = next(iter(results.values()))
-    bpfo = any_res.scalars["f_bpfo"]
+    top = f_max or any_res.frequencies[-1]
+    lines = spectral_lines(any_res.scalars, top)
     for (ch, label), ax in zip(PLOT_CHANNELS, axes):
         for model, res in results.items():
             ax.semilogy(res.frequencies[1:], np.maximum(res.spectra[ch][1:], 1e-300), lw=0.9, label=model)
-        top = f_max or any_res.frequencies[-1]
-        for k in range(1, int(top // bpfo) + 1):
-            ax.axvline(k * bpfo, color="k", ls=":", lw=0.7, alpha=0.6)
+        for family, freqs in lines.items():
+            name, colour, style = LINE_STYLES[family]
+            for i, f in enumerate(freqs):
+                ax.axvline(f, color=colour, ls=style, lw=0.7, alpha=0.6, label=name if i == 0 else None)
         ax.set_xlim(0, top)
-        ax.text(bpfo, 1.0, f" BPFO {bpfo:.1f} Hz", transform=ax.get_xaxis_transform(), va="top", fontsize=8)
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel(f"|{label}| [rad/s²]")
         ax.grid(alpha=0.3, which="both")
-    axes[0].legend(title="friction model")
+    handles, labels = axes[0].get_legend_handles_labels()
+    n_models = len(results)
+    axes[0].legend(handles[:n_models], labels[:n_models], title="friction model", fontsize=8)
+    axes[1].legend(handles[n_models:], labels[n_models:], title="lines", fontsize=7, loc="upper right")
     fig.suptitle(_title(results))
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -57,4 +97,8 @@ def plot_spectra(results: dict, path: Path, f_max: float | None = None) -> Path:
 
 def _title(results: dict) -> str:
     res = next(iter(results.values()))
-    return f"shaft {res.scalars['f_shaft'] * 60:.0f} r/min, BPFO {res.scalars['f_bpfo']:.2f} Hz"
+    sc = res.scalars
+    return (
+        f"shaft {sc['f_shaft'] * 60:.0f} r/min: 1× {sc['f_shaft']:.2f} Hz, cage {sc['f_cage']:.2f} Hz, "
+        f"BPFO {sc['f_bpfo']:.2f} Hz, BPFI {sc['f_bpfi']:.2f} Hz, ball spin {sc['f_ball_spin']:.2f} Hz"
+    )
