@@ -110,11 +110,11 @@ def save_model(model, path: str | os.PathLike) -> Path:
         "versions": {"torch": torch.__version__, "scikit-learn": sklearn.__version__, "numpy": np.__version__},
     }
     # fsynced temporary + rename + directory fsync: a config.json on disk always names complete weights
-    _write_text_atomic(json.dumps(config, indent=1, allow_nan=False), out / CONFIG_FILE)
+    write_text_atomic(json.dumps(config, indent=1, allow_nan=False), out / CONFIG_FILE)
     return out
 
 
-def _write_text_atomic(text: str, path: Path) -> None:
+def write_text_atomic(text: str, path: Path) -> None:
     """Write via a hidden fsynced temporary, rename over ``path`` and fsync the directory."""
     tmp = path.with_name(f".{path.name}.tmp")
     with open(tmp, "w", encoding="utf-8") as fh:

@@ -157,6 +157,10 @@ def test_ensemble_resumes_from_finished_members(tmp_path, data, monkeypatch):
     # other hyperparameters: the checkpoints do not match and training is attempted
     with pytest.raises(AssertionError, match="trained again"):
         EnsembleSurrogate(tiny_mlp(hidden=(8,)), n_members=2, seed=1).fit(data, checkpoint_dir=tmp_path)
+    # a fingerprint cut short (kill -9 during its write) marks the member stale: it is trained again
+    (tmp_path / "member-001" / "fingerprint.json").write_bytes(b"")
+    with pytest.raises(AssertionError, match="trained again"):
+        EnsembleSurrogate(tiny_mlp(), n_members=2, seed=1).fit(data, checkpoint_dir=tmp_path)
 
 
 def test_ensemble_members_trained_in_other_processes_are_the_same(data):

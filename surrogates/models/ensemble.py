@@ -188,18 +188,22 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         tag = d / "fingerprint.json"
         if not tag.is_file():
             return None
-        if json.loads(tag.read_text()) != {"fingerprint": fingerprint, "seed": seed}:
+        try:
+            stored = json.loads(tag.read_text())
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+            return None  # a tag cut short by a kill during its write: the member is retrained, not trusted
+        if stored != {"fingerprint": fingerprint, "seed": seed}:
             return None
         return load_model(d)
 
     def _save_checkpoint(self, checkpoint_dir, i: int, fingerprint: str, member) -> None:
         if checkpoint_dir is None:
             return
-        from ..io import save_model
+        from ..io import save_model, write_text_atomic
 
         d = self._member_dir(checkpoint_dir, i)
         save_model(member, d)
-        (d / "fingerprint.json").write_text(json.dumps({"fingerprint": fingerprint, "seed": member.seed}))
+        write_text_atomic(json.dumps({"fingerprint": fingerprint, "seed": member.seed}), d / "fingerprint.json")
 
     # -- prediction -----------------------------------------------------------------------------------
 
