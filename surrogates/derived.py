@@ -24,6 +24,7 @@ starts from.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -37,10 +38,29 @@ class DerivedFeature:
     name: ClassVar[str] = ""
     requires: ClassVar[tuple[str, ...]] = ()
     names: ClassVar[tuple[str, ...]] = ()
+    auto: ClassVar[bool] = True  # chosen by derived_features = "auto" when its parameters are there
 
     @classmethod
     def compute(cls, params: Mapping[str, np.ndarray]) -> np.ndarray:
         raise NotImplementedError
+
+    @classmethod
+    def compute_in_box(cls, params: Mapping[str, np.ndarray], box: "Box | None") -> np.ndarray:
+        """The values a model sees for rows ``params`` of a model whose input box is ``box``: by
+        default :meth:`compute` (a feature too slow for the prediction path overrides this with a
+        cheap emulator built once per box)."""
+        return cls.compute(params)
+
+
+@dataclass(frozen=True)
+class Box:
+    """A model's declared input box: continuous ``inputs`` with their ``lows``/``highs`` and the
+    ``fixed`` (path, value) parameters of its training data (a hashable key of the emulator cache)."""
+
+    inputs: tuple[str, ...]
+    lows: tuple[float, ...]
+    highs: tuple[float, ...]
+    fixed: tuple[tuple[str, float], ...]
 
 
 DERIVED_FEATURES: dict[str, type[DerivedFeature]] = {}
@@ -114,7 +134,9 @@ def resolve(names, inputs: set[str], fixed: set[str], auto: bool) -> tuple[str, 
     available = inputs | fixed
     if auto:
         return tuple(
-            n for n, cls in DERIVED_FEATURES.items() if set(cls.requires) <= available and set(cls.requires) & inputs
+            n
+            for n, cls in DERIVED_FEATURES.items()
+            if cls.auto and set(cls.requires) <= available and set(cls.requires) & inputs
         )
     out = []
     for n in names:
@@ -129,15 +151,21 @@ def resolve(names, inputs: set[str], fixed: set[str], auto: bool) -> tuple[str, 
     return tuple(out)
 
 
-def compute_all(names: tuple[str, ...], params: Mapping[str, "np.ndarray | float"], n: int) -> np.ndarray:
+def compute_all(
+    names: tuple[str, ...], params: Mapping[str, "np.ndarray | float"], n: int, box: "Box | None" = None
+) -> np.ndarray:
     """(n, sum k) values of the named derived features, in order (a feature of fixed parameters only
-    is broadcast to the n rows)."""
+    is broadcast to the n rows); ``box``: the model's input box (see :meth:`DerivedFeature.compute_in_box`)."""
     blocks = []
     for k in names:
         cls = get_derived(k)
-        blocks.append(np.broadcast_to(np.asarray(cls.compute(params), dtype=np.float64), (n, len(cls.names))))
+        values = cls.compute_in_box(params, box)
+        blocks.append(np.broadcast_to(np.asarray(values, dtype=np.float64), (n, len(cls.names))))
     return np.hstack(blocks) if blocks else np.zeros((n, 0))
 
 
 def feature_names(names: tuple[str, ...]) -> tuple[str, ...]:
     return tuple(c for k in names for c in get_derived(k).names)
+
+
+from . import quasi_static  # noqa: E402,F401  (registers "quasi_static")

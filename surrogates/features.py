@@ -111,7 +111,7 @@ class FeatureSpec:
             else np.zeros((0, len(self.inputs)))
         )
         box = lo + np.vstack([unit, corners]) * (hi - lo)
-        values = derived_features.compute_all(names, self._parameters(box), len(box))
+        values = derived_features.compute_all(names, self._parameters(box), len(box), self.box)
         return FeatureSpec(
             self.inputs,
             self.lows,
@@ -129,6 +129,11 @@ class FeatureSpec:
         params: dict[str, np.ndarray | float] = dict(self.fixed)
         params.update({c: values[:, i] for i, c in enumerate(self.inputs)})
         return params
+
+    @property
+    def box(self) -> derived_features.Box:
+        """The declared input box (what an emulated derived feature is built over)."""
+        return derived_features.Box(self.inputs, self.lows, self.highs, self.fixed)
 
     @property
     def feature_names_in(self) -> tuple[str, ...]:
@@ -296,7 +301,7 @@ class FeatureSpec:
         onehot[np.arange(len(values)), model_idx] = 1.0
         blocks = [_scale(values, self.lows, self.highs), onehot]
         if self.derived:
-            extra = derived_features.compute_all(self.derived, self._parameters(values), len(values))
+            extra = derived_features.compute_all(self.derived, self._parameters(values), len(values), self.box)
             blocks.append(_scale(extra, self.derived_lows, self.derived_highs))
         return np.hstack(blocks)
 
