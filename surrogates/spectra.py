@@ -10,6 +10,16 @@ move with speed by construction; a model only has to learn how their heights cha
 
 What the lines do not explain (broadband content, sub-harmonics of a chaotic response) is measured by
 :meth:`HarmonicBasis.residual_fraction` and reported, not modelled.
+
+Line sets (issue 12.5). Under the realistic parameter sets the spectra also carry the 1x line
+(unbalance), the cage line and its harmonics (ball-diameter variation) and the waviness tones
+(physics-spec-realism section 2.3): :func:`characteristic_lines` derives every such line from the
+case's characteristic frequencies (:meth:`solver.geometry.BearingConstants.characteristic_frequencies`,
+the dataset's ``f_shaft``, ``f_cage``, ``f_bpfo``, ``f_bpfi``, ``f_ball_spin`` columns). All of them are
+fixed multiples of the shaft speed, so a basis holds them as ``orders`` relative to f_b = BPFO and they
+move with speed as the harmonics do. Lines of a set can lie close to each other (at low speed within a
+bin): their amplitudes are then fitted jointly (least squares over the bins around every line, with
+a small ridge :data:`LINE_RIDGE`), so two lines in one bin share its content instead of both taking it.
 """
 
 from __future__ import annotations
@@ -23,6 +33,68 @@ import numpy as np
 from .data import BASE_FREQUENCY_COLUMN, SPEED_COLUMN, SurrogateData
 
 _RATIO_TOL = 1e-9  # relative spread of f_b / f_shaft accepted as "f_b is proportional to speed"
+LINE_RIDGE = 1e-6  # ridge of the joint line fit, relative to the mean diagonal of the normal matrix [-]
+LINE_RATIO_TOL = 1e-6  # relative spread of f_x / f_bpfo accepted as one bearing geometry [-]
+LINE_MERGE = 1e-6  # lines whose orders differ by less than this (relative) are one line [-]
+CAGE_HARMONICS = 3  # cage lines m f_c, m = 1..3 (ball-diameter variation: "f_c and harmonics")
+SHAFT_HARMONICS = 2  # shaft lines 1x, 2x
+CHARACTERISTIC_COLUMNS = ("f_shaft", "f_cage", "f_bpfo", "f_bpfi", "f_ball_spin")
+_FIT_ELEMENTS = 2**22  # elements of one block of the joint fit's dense (cases, lines, bins) design matrix
+
+
+def characteristic_lines(freqs: Mapping[str, float], max_frequency: float) -> tuple[tuple[str, float], ...]:
+    """(name, frequency [Hz]) of every line the physics puts on the axis up to ``max_frequency`` [Hz],
+    sorted by frequency, for one case's characteristic frequencies ``freqs`` (keys of
+    :data:`CHARACTERISTIC_COLUMNS`, Hz). The families (physics-spec-realism section 2.3; Z f_c = BPFO,
+    Z (f_s - f_c) = BPFI, f_b the ball-spin frequency):
+
+    * ``1x``, ``2x``: m f_s (unbalance, m <= :data:`SHAFT_HARMONICS`);
+    * ``cage<m>``: m f_c (ball-diameter variation, m <= :data:`CAGE_HARMONICS`);
+    * ``bpfo<k>``: k BPFO (varying compliance, outer-race waviness orders kZ, kZ +- 1);
+    * ``bpfi<k>``, ``bpfi<k>-1x``, ``bpfi<k>+1x``: k BPFI and k BPFI -+ f_s (inner-race orders kZ, kZ -+ 1);
+    * ``ball<2k>``, ``ball<2k>-fc``, ``ball<2k>+fc``: 2k f_b and 2k f_b -+ f_c (ball waviness, even orders).
+
+    Lines at the same frequency (within :data:`LINE_MERGE`) are kept once, under the first name."""
+    missing = [c for c in CHARACTERISTIC_COLUMNS if c not in freqs]
+    if missing:
+        raise ValueError(f"characteristic frequencies {missing} missing (need {list(CHARACTERISTIC_COLUMNS)})")
+    fs, fc, fo, fi, fb = (float(freqs[c]) for c in CHARACTERISTIC_COLUMNS)
+    if not (fs > 0 and fo > 0):
+        raise ValueError(f"line sets need f_shaft > 0 and f_bpfo > 0 Hz, got {fs}, {fo}")
+    lines: list[tuple[str, float]] = [(f"{m}x", m * fs) for m in range(1, SHAFT_HARMONICS + 1)]
+    lines += [(f"cage{m}", m * fc) for m in range(1, CAGE_HARMONICS + 1)]
+    lines += [(f"bpfo{k}", k * fo) for k in range(1, int(max_frequency / fo) + 2)]
+    for k in range(1, int(max_frequency / fi) + 2) if fi > 0 else ():
+        lines += [(f"bpfi{k}", k * fi), (f"bpfi{k}-1x", k * fi - fs), (f"bpfi{k}+1x", k * fi + fs)]
+    for k in range(1, int(max_frequency / (2 * fb)) + 2) if fb > 0 else ():
+        f2 = 2 * k * fb
+        lines += [(f"ball{2 * k}", f2), (f"ball{2 * k}-fc", f2 - fc), (f"ball{2 * k}+fc", f2 + fc)]
+    out: list[tuple[str, float]] = []
+    for name, f in sorted((ln for ln in lines if 0 < ln[1] <= max_frequency), key=lambda ln: ln[1]):
+        if out and abs(f - out[-1][1]) <= LINE_MERGE * f:
+            continue
+        out.append((name, f))
+    return tuple(out)
+
+
+def line_orders(
+    frame, max_frequency_at_min_speed: float, speed_scale: float
+) -> tuple[tuple[str, ...], tuple[float, ...]]:
+    """(names, orders relative to f_bpfo) of the characteristic lines of a dataset ``frame`` holding
+    :data:`CHARACTERISTIC_COLUMNS`; each ratio f_x / f_bpfo must be the same in every case (one
+    bearing geometry). ``speed_scale`` = (lowest f_bpfo of the box) / (f_bpfo of the first case): the
+    set is the one that covers the axis (up to ``max_frequency_at_min_speed`` [Hz]) at the lowest speed."""
+    fo = frame["f_bpfo"].to_numpy(dtype=np.float64)
+    ratios = {}
+    for c in CHARACTERISTIC_COLUMNS:
+        r = frame[c].to_numpy(dtype=np.float64) / fo
+        if np.ptp(r) > LINE_RATIO_TOL * max(abs(float(np.mean(r))), 1e-300):
+            raise ValueError(f"{c} / f_bpfo varies over the dataset (a bearing geometry parameter is swept?)")
+        ratios[c] = float(np.mean(r))
+    f_min = {c: ratios[c] * fo[0] * speed_scale for c in CHARACTERISTIC_COLUMNS}
+    lines = characteristic_lines(f_min, max_frequency_at_min_speed)
+    base = f_min["f_bpfo"]
+    return tuple(n for n, _ in lines), tuple(f / base for _, f in lines)
 
 
 def hann_kernel(x: np.ndarray) -> np.ndarray:
@@ -46,12 +118,39 @@ class HarmonicBasis:
     n_harmonics: int
     fit_half_width: int = 2
     kernel_half_width: int = 32
+    orders: tuple[float, ...] = ()
+    line_names: tuple[str, ...] = ()
 
     def __post_init__(self):
         if not self.df > 0:
             raise ValueError(f"frequency resolution df={self.df} Hz must be > 0")
         if self.n_bins < 2 or self.n_harmonics < 1:
             raise ValueError(f"need n_bins >= 2 and n_harmonics >= 1, got {self.n_bins}, {self.n_harmonics}")
+        if self.orders and len(self.orders) != self.n_harmonics:
+            raise ValueError(f"{len(self.orders)} line orders for n_harmonics = {self.n_harmonics}")
+        if self.line_names and len(self.line_names) != self.n_harmonics:
+            raise ValueError(f"{len(self.line_names)} line names for n_harmonics = {self.n_harmonics}")
+
+    @classmethod
+    def for_lines(
+        cls, frequencies: np.ndarray, names: tuple[str, ...], orders: tuple[float, ...], **kw
+    ) -> "HarmonicBasis":
+        """The basis of a line set on the axis ``frequencies`` (M,) [Hz]: line l at ``orders[l]`` f_b."""
+        f = np.asarray(frequencies, dtype=np.float64)
+        base = cls.for_axis(f, 1.0, 1, **kw)
+        if not orders:
+            raise ValueError("a line set needs at least one line")
+        half = (base.fit_half_width, base.kernel_half_width)
+        return cls(base.df, base.n_bins, len(orders), *half, tuple(orders), tuple(names))
+
+    @property
+    def line_orders(self) -> np.ndarray:
+        """(K,) line frequency / f_b: the orders of the line set, or 1..K (the ball-pass harmonics)."""
+        return np.asarray(self.orders, dtype=np.float64) if self.orders else np.arange(1, self.n_harmonics + 1.0)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return self.line_names or tuple(f"bpfo{k}" for k in range(1, self.n_harmonics + 1))
 
     @classmethod
     def for_axis(
@@ -80,6 +179,7 @@ class HarmonicBasis:
             "n_harmonics": self.n_harmonics,
             "fit_half_width": self.fit_half_width,
             "kernel_half_width": self.kernel_half_width,
+            **({"orders": list(self.orders), "line_names": list(self.line_names)} if self.orders else {}),
         }
 
     @classmethod
@@ -90,11 +190,13 @@ class HarmonicBasis:
             int(d["n_harmonics"]),
             int(d["fit_half_width"]),
             int(d["kernel_half_width"]),
+            tuple(float(v) for v in d.get("orders", ())),
+            tuple(d.get("line_names", ())),
         )
 
     def harmonic_frequencies(self, f_base: np.ndarray) -> np.ndarray:
-        """(n, K) [Hz] line frequencies k f_b."""
-        return np.asarray(f_base, dtype=np.float64)[:, None] * np.arange(1, self.n_harmonics + 1)
+        """(n, K) [Hz] line frequencies (k f_b, or the line set's orders times f_b)."""
+        return np.asarray(f_base, dtype=np.float64)[:, None] * self.line_orders
 
     def valid(self, f_base: np.ndarray) -> np.ndarray:
         """(n, K) bool: the line falls on the axis (its nearest bin is 1..M-1)."""
@@ -125,10 +227,32 @@ class HarmonicBasis:
         s = np.asarray(spectra, dtype=np.float64)
         if s.ndim != 2 or s.shape[1] != self.n_bins:
             raise ValueError(f"spectra must have shape (n, {self.n_bins}), got {s.shape}")
+        if self.orders:
+            return np.where(self.valid(f_base), self._joint_fit(s, f_base), np.nan)
         j, kern, _ = self._window(f_base, self.fit_half_width)
         vals = np.take_along_axis(s[:, None, :], j.reshape(len(s), -1)[:, None, :], axis=2).reshape(j.shape)
         amps = np.sum(vals * kern, axis=-1) / np.maximum(np.sum(kern * kern, axis=-1), 1e-300)
         return np.where(self.valid(f_base), amps, np.nan)
+
+    def _joint_fit(self, s: np.ndarray, f_base: np.ndarray) -> np.ndarray:
+        """(n, K) amplitudes of all lines fitted together: least squares of the windowed kernels (the
+        bins within ``fit_half_width`` of each line) against the spectrum, ridge :data:`LINE_RIDGE`."""
+        n, k = len(s), self.n_harmonics
+        out = np.empty((n, k))
+        chunk = max(1, _FIT_ELEMENTS // (k * self.n_bins))
+        for a in range(0, n, chunk):
+            b = min(n, a + chunk)
+            j, kern, _ = self._window(f_base[a:b], self.fit_half_width)
+            H = np.zeros((b - a, k, self.n_bins))
+            rows = np.arange(b - a)[:, None, None]
+            cols = np.arange(k)[None, :, None]
+            np.add.at(H, (rows, cols, j), kern * self.valid(f_base[a:b])[..., None])
+            G = H @ H.transpose(0, 2, 1)
+            ridge = LINE_RIDGE * np.maximum(np.trace(G, axis1=1, axis2=2) / k, 1e-300)
+            G += ridge[:, None, None] * np.eye(k)
+            rhs = (H @ s[a:b, :, None])[..., 0]
+            out[a:b] = np.linalg.solve(G, rhs[..., None])[..., 0]
+        return out
 
     def decode(self, amps: np.ndarray, f_base: np.ndarray) -> np.ndarray:
         """Spectra (n, M) from line amplitudes (n, K); NaN amplitudes contribute nothing."""

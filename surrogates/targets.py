@@ -15,10 +15,11 @@ import numpy as np
 import pandas as pd
 
 from .data import SurrogateData
-from .spectra import BaseFrequency, HarmonicBasis
+from .spectra import CHARACTERISTIC_COLUMNS, BaseFrequency, HarmonicBasis, line_orders
 
 DEFAULT_TARGET_PREFIXES = ("rms_", "ptp_")
 DEFAULT_SPECTRAL_CHANNELS = ("theta_x_ddot", "theta_y_ddot")
+LINE_SETS = ("auto", "characteristic", "harmonics")  # spectral_lines: "auto" = characteristic where the data can
 
 
 def default_targets(frame: pd.DataFrame) -> tuple[str, ...]:
@@ -100,10 +101,20 @@ class SpectralTargets:
 
     @classmethod
     def build(
-        cls, data: SurrogateData, channels: Sequence[str] | None, max_harmonics: int, scalar_targets: Sequence[str] = ()
+        cls,
+        data: SurrogateData,
+        channels: Sequence[str] | None,
+        max_harmonics: int,
+        scalar_targets: Sequence[str] = (),
+        lines: str = "auto",
     ) -> "SpectralTargets":
         """Channels (default θ̈_x, θ̈_y where present); each is referred to its ``rms_<channel>``
-        when that is among ``scalar_targets``."""
+        when that is among ``scalar_targets``. ``lines``: "harmonics" the ball-pass harmonics k f_b;
+        "characteristic" every line of :func:`~surrogates.spectra.characteristic_lines` (the lowest
+        ``max_harmonics`` of them at the lowest speed of the box); "auto" the latter when the dataset
+        has the characteristic-frequency columns, else the harmonics."""
+        if lines not in LINE_SETS:
+            raise ValueError(f"spectral_lines = {lines!r}; allowed: {list(LINE_SETS)}")
         if channels is None:
             channels = [c for c in DEFAULT_SPECTRAL_CHANNELS if c in data.spectra]
             if not channels:
@@ -115,7 +126,17 @@ class SpectralTargets:
         if missing:
             raise ValueError(f"spectral channel(s) {missing} not in the dataset (has {sorted(data.spectra)})")
         base = BaseFrequency.fit(data)
-        basis = HarmonicBasis.for_axis(data.frequencies, base.minimum(data.parameter_ranges), max_harmonics)
+        have = all(c in data.frame.columns for c in CHARACTERISTIC_COLUMNS)
+        if lines == "characteristic" and not have:
+            missing = [c for c in CHARACTERISTIC_COLUMNS if c not in data.frame.columns]
+            raise ValueError(f"spectral_lines = 'characteristic' needs the dataset columns {missing}")
+        if lines != "harmonics" and have:
+            fb = data.frame["f_bpfo"].to_numpy(dtype=np.float64)
+            scale = base.minimum(data.parameter_ranges) / fb[0]
+            names, orders = line_orders(data.frame, float(data.frequencies[-1]), scale)
+            basis = HarmonicBasis.for_lines(data.frequencies, names[:max_harmonics], orders[:max_harmonics])
+        else:
+            basis = HarmonicBasis.for_axis(data.frequencies, base.minimum(data.parameter_ranges), max_harmonics)
         ref = tuple(f"rms_{c}" if f"rms_{c}" in scalar_targets else None for c in channels)
         return cls(tuple(channels), basis, base, ref)
 

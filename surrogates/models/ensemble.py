@@ -43,6 +43,8 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         weights do not depend on where it was trained.
     progress : progress bars of the members' training: None leaves the template's own ``progress``,
         True / False sets it on every member (so ``set_params(progress=False)`` silences the whole fit).
+    warm_start : refit each member from its own previous weights (:class:`MLPSurrogate` ``warm_start``)
+        when the ensemble is already fitted with as many members; members then train in this process.
     """
 
     resumable = True
@@ -57,6 +59,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         seed=0,
         n_jobs=1,
         progress=None,
+        warm_start=False,
     ):
         self.estimator = estimator
         self.n_members = n_members
@@ -66,6 +69,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         self.seed = seed
         self.n_jobs = n_jobs
         self.progress = progress
+        self.warm_start = warm_start
 
     @property
     def weights_format(self) -> str:
@@ -88,6 +92,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         check_range(owner, "seed", self.seed, 0, 2**32 - 1, integer=True)
         check_range(owner, "n_jobs", self.n_jobs, 1, 1024, integer=True)
         check_choice(owner, "progress", self.progress, (None, True, False))
+        check_choice(owner, "warm_start", self.warm_start, (True, False))
         if self.calibrate:
             check_range(owner, "calibration_fraction", self.calibration_fraction, 0, 0.5, lo_open=True)
         if not isinstance(self._template(), MLPSurrogate):
@@ -140,9 +145,17 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
     def _train_members(self, train: SurrogateData, todo: list[int], seeds: list[int]):
         """Yield (index, fitted member) for the members in ``todo``, in this process or ``n_jobs`` others."""
         jobs = min(int(self.n_jobs), len(todo))
-        if jobs <= 1:
+        previous = getattr(self, "members_", None) if self.warm_start else None
+        if previous is not None and len(previous) != len(seeds):
+            previous = None
+        if jobs <= 1 or previous is not None:
             for i in todo:
-                member = self._member_template().set_params(seed=seeds[i])
+                if previous is not None:  # warm: member i refits from its own previous weights
+                    member = previous[i].set_params(seed=seeds[i], warm_start=True)
+                    if self.progress is not None:
+                        member.set_params(progress=bool(self.progress))
+                else:
+                    member = self._member_template().set_params(seed=seeds[i])
                 yield i, member.fit(train, description=f"member {i + 1}/{self.n_members}")
             return
         import multiprocessing as mp

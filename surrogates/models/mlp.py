@@ -9,7 +9,7 @@ import torch
 
 from ..data import SurrogateData
 from ..nn import ACTIVATIONS, HeadsNet
-from ..targets import SpectralTargets, Standardizer
+from ..targets import LINE_SETS, SpectralTargets, Standardizer
 from ..training import SCHEDULES, Head, TrainConfig, seeded, train_network
 from .base import Surrogate, check_choice, check_derived, check_range
 from .registry import register
@@ -47,7 +47,16 @@ class MLPSurrogate(SpectralMixin, Surrogate):
     spectral_channels : channels whose spectra are learned (None: theta_x_ddot and theta_y_ddot).
     spectra_relative : learn each channel's lines relative to its RMS (when rms_<channel> is a
         target) and take the level from the scalar head; False: absolute line amplitudes.
-    max_harmonics : most ball-pass harmonics per spectrum (the axis usually needs fewer).
+    max_harmonics : most spectral lines per spectrum (the axis usually needs fewer).
+    spectral_lines : the lines of the spectral head (:data:`surrogates.targets.LINE_SETS`): "auto"
+        (every line the characteristic frequencies give, :func:`surrogates.spectra.characteristic_lines`:
+        1x, cage, BPFO and BPFI harmonics with their shaft sidebands, ball-waviness tones; the
+        ball-pass harmonics when the dataset lacks the frequency columns), "characteristic" or
+        "harmonics" (the ball-pass harmonics k BPFO only, the head before issue 12.5).
+    warm_start : refit from this model's own fitted weights (both heads, the output layers mapped to
+        the new target standardisation) when the inputs, targets and widths are unchanged, instead of
+        a fresh initialisation (scikit-learn's meaning; the adaptive stage refits round after round).
+        ``warm_started_`` says whether the last fit did.
     spectral_weight : scale of the spectral head's loss (the heads share no weights; each has its
         own optimiser, learning-rate schedule and early stopping).
     targets : scalar target columns (None: every rms_* and ptp_* column).
@@ -76,6 +85,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         spectral_channels=None,
         spectra_relative=True,
         max_harmonics=64,
+        spectral_lines="auto",
         spectral_weight=1.0,
         targets=None,
         derived_features="auto",
@@ -93,6 +103,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         device="auto",
         num_threads=1,
         progress=True,
+        warm_start=False,
     ):
         self.hidden = hidden
         self.spectral_hidden = spectral_hidden
@@ -101,6 +112,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         self.spectral_channels = spectral_channels
         self.spectra_relative = spectra_relative
         self.max_harmonics = max_harmonics
+        self.spectral_lines = spectral_lines
         self.spectral_weight = spectral_weight
         self.targets = targets
         self.derived_features = derived_features
@@ -118,6 +130,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         self.device = device
         self.num_threads = num_threads
         self.progress = progress
+        self.warm_start = warm_start
 
     # -- fitting --------------------------------------------------------------------------------------
 
@@ -133,6 +146,8 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         check_choice(owner, "spectra", self.spectra, SPECTRA_CHOICES)
         check_choice(owner, "spectra_relative", self.spectra_relative, (True, False))
         check_range(owner, "max_harmonics", self.max_harmonics, 1, 4096, integer=True)
+        check_choice(owner, "spectral_lines", self.spectral_lines, LINE_SETS)
+        check_choice(owner, "warm_start", self.warm_start, (True, False))
         check_range(owner, "spectral_weight", self.spectral_weight, 0, 1e6, lo_open=True)
         check_choice(owner, "schedule", self.schedule, SCHEDULES)
         check_derived(owner, self.derived_features)
@@ -188,6 +203,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
                 self.spectral_channels,
                 int(self.max_harmonics),
                 self.target_names_ if self.spectra_relative else (),
+                self.spectral_lines,
             )
             logs, mask = self.spectral_.encode(data)
             self.spectral_scaler_ = Standardizer.fit(logs, mask)
@@ -199,10 +215,50 @@ class MLPSurrogate(SpectralMixin, Surrogate):
             net = HeadsNet(features.shape[1], sizes, self.activation)
             if init is not None:
                 self._warm_start(net, init)
+            self.warm_started_ = init is None and self._warm_from_previous(net, sizes)
             result = train_network(net, features, heads, cfg)
         self.net_ = net
         self.train_result_ = result.to_dict()
         self.history_ = result.history
+
+    def fit(self, X, y=None, **fit_params):
+        """:meth:`Surrogate.fit`; with ``warm_start`` and a fitted model, from its weights (see the class)."""
+        self._warm_previous = None
+        if getattr(self, "warm_start", False) and self.is_fitted and hasattr(self, "net_"):
+            self._warm_previous = {
+                "spec": self.feature_spec_,
+                "targets": self.target_names_,
+                "net": self.net_,
+                "scalar": self.scalar_scaler_,
+                "spectral": self.spectral_,
+                "spectral_scaler": getattr(self, "spectral_scaler_", None),
+            }
+        try:
+            return super().fit(X, y, **fit_params)
+        finally:
+            self._warm_previous = None
+
+    def _warm_from_previous(self, net: HeadsNet, sizes: dict) -> bool:
+        """Load the previous fit's heads into ``net`` where everything matches; False: a cold start."""
+        prev = getattr(self, "_warm_previous", None)
+        if not prev or prev["spec"] != self.feature_spec_ or prev["targets"] != self.target_names_:
+            return False
+        if set(prev["net"].heads) != set(sizes) or (prev["spectral"] is None) != (self.spectral_ is None):
+            return False
+        if self.spectral_ is not None and prev["spectral"].to_dict()["basis"] != self.spectral_.to_dict()["basis"]:
+            return False
+        pairs = {"scalar": (prev["scalar"], self.scalar_scaler_)}
+        if self.spectral_ is not None:
+            pairs["spectral"] = (prev["spectral_scaler"], self.spectral_scaler_)
+        states = {}
+        for name, (old, new) in pairs.items():
+            mine, theirs = net.heads[name], prev["net"].heads[name]
+            if [p.shape for p in mine.parameters()] != [p.shape for p in theirs.parameters()]:
+                return False
+            states[name] = _remapped(theirs.state_dict(), old, new)
+        for name, state in states.items():
+            net.heads[name].load_state_dict(state)
+        return True
 
     def _warm_start(self, net: HeadsNet, init: "MLPSurrogate") -> None:
         """Copy ``init``'s scalar head into ``net``, its output layer mapped from ``init``'s target
@@ -218,15 +274,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
             or init.activation != self.activation
         ):
             raise ValueError("warm start: the initial MLP has other inputs, targets, widths or activation")
-        state = {k: v.clone() for k, v in theirs.state_dict().items()}
-        last = max(int(k.split(".")[0]) for k in state)
-        scale = torch.as_tensor(init.scalar_scaler_.std / self.scalar_scaler_.std, dtype=torch.float32)
-        shift = torch.as_tensor(
-            (init.scalar_scaler_.mean - self.scalar_scaler_.mean) / self.scalar_scaler_.std, dtype=torch.float32
-        )
-        state[f"{last}.weight"] = state[f"{last}.weight"] * scale[:, None]
-        state[f"{last}.bias"] = state[f"{last}.bias"] * scale + shift
-        mine.load_state_dict(state)
+        mine.load_state_dict(_remapped(theirs.state_dict(), init.scalar_scaler_, self.scalar_scaler_))
 
     # -- prediction -----------------------------------------------------------------------------------
 
@@ -275,3 +323,15 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         net = HeadsNet(int(state["n_features"]), sizes, self.activation)
         net.load_state_dict(arrays)
         self.net_ = net.eval()
+
+
+def _remapped(state: dict, old: Standardizer, new: Standardizer) -> dict:
+    """A head's state dict with its output layer mapped from the ``old`` target standardisation to the
+    ``new`` one (an exact affine change: the same ln y before and after)."""
+    state = {k: v.clone() for k, v in state.items()}
+    last = max(int(k.split(".")[0]) for k in state)
+    scale = torch.as_tensor(old.std / new.std, dtype=torch.float32)
+    shift = torch.as_tensor((old.mean - new.mean) / new.std, dtype=torch.float32)
+    state[f"{last}.weight"] = state[f"{last}.weight"] * scale[:, None]
+    state[f"{last}.bias"] = state[f"{last}.bias"] * scale + shift
+    return state
