@@ -134,3 +134,56 @@ def test_lever_rule_balances_forces_and_moments():
     np.testing.assert_allclose(a_l * ly + a_r * ry + a_f * fy, 0, atol=1e-9)
     left, right = radial_bearing_loads(fx, fy, wx, wy, a_l, a_r, a_f)
     np.testing.assert_allclose((left, right), (np.hypot(lx, ly), np.hypot(rx, ry)))
+
+
+# -- the quasi-static feature set (issue 12.4) ------------------------------------------------------
+
+
+def with_speed(data, speed=3000.0):
+    """``data`` with the shaft speed recorded as a fixed parameter (as every rbs_data dataset has it)."""
+    frame = data.frame.assign(**{"operating.speed_rpm": speed})
+    meta = dict(data.metadata) | {"input_columns": list(data.metadata["input_columns"]) + ["operating.speed_rpm"]}
+    return from_arrays(frame, None, None, meta)
+
+
+def test_every_registered_feature_set_feeds_a_spec_and_a_model(monkeypatch):
+    """Conformance over the registry: each derived feature set, named explicitly, gives finite scaled
+    columns in [-1, 1] for in-box rows, its declared names, and a spec that round-trips."""
+    import surrogates.quasi_static as qs
+
+    monkeypatch.setattr(qs, "TABLE_NODES", 27)  # 3 nodes per load axis: a tiny emulator
+    qs._table.cache_clear()
+    data = with_speed(loads_data(n=16))
+    for name, cls in DERIVED_FEATURES.items():
+        spec = FeatureSpec.from_data(data, derived=(name,))
+        assert spec.derived_names == cls.names
+        x = spec.transform(data.frame)
+        assert np.isfinite(x).all() and np.all(np.abs(x[:, -len(cls.names) :]) <= 1 + 1e-9)
+        assert FeatureSpec.from_dict(spec.to_dict()) == spec
+    qs._table.cache_clear()
+
+
+def test_quasi_static_is_offered_not_automatic():
+    data = with_speed(loads_data(n=8))
+    assert "quasi_static" in DERIVED_FEATURES and not get_derived("quasi_static").auto
+    assert "quasi_static" not in FeatureSpec.from_data(data, derived="auto").derived
+
+
+def test_quasi_static_emulator_is_exact_on_its_nodes_and_clamps_outside(monkeypatch):
+    """At a grid node the emulated features are the exact ones; outside the box they are those of the
+    nearest face (clamped), never an extrapolation."""
+    import surrogates.quasi_static as qs
+    from surrogates.derived import Box
+
+    monkeypatch.setattr(qs, "TABLE_NODES", 27)
+    qs._table.cache_clear()
+    fixed = liu_fixed() + (("operating.speed_rpm", 3000.0),)
+    box = Box(LOADS, (25.0, 25.0, 0.0), (100.0, 100.0, 100.0), fixed)
+    node = {"operating.force_x": np.array([62.5, 150.0]), "operating.force_y": np.array([25.0, 25.0]),
+            "operating.force_z": np.array([100.0, 100.0])}  # fmt: skip
+    emu = qs.QuasiStatic.compute_in_box(dict(fixed) | node, box)
+    exact = qs.QuasiStatic.compute(dict(fixed) | {k: v[:1] for k, v in node.items()})
+    np.testing.assert_allclose(emu[0], exact[0], rtol=1e-9)
+    corner = qs.QuasiStatic.compute(dict(fixed) | {k: np.array([v]) for k, v in zip(LOADS, (100.0, 25.0, 100.0))})
+    np.testing.assert_allclose(emu[1], corner[0], rtol=1e-9)
+    qs._table.cache_clear()

@@ -82,3 +82,66 @@ def test_base_frequency_refuses_a_varying_order():
     speed = np.array([1000.0, 2500.0, 4000.0])
     with pytest.raises(ValueError, match="not proportional to speed"):
         BaseFrequency.fit(_data(speed, np.array([3.0, 3.1, 3.2]) * speed / 60))
+
+
+# -- line sets from the characteristic frequencies (issue 12.5) --------------------------------------
+
+
+def test_line_set_of_the_paper_bearing_at_3000_rpm_is_the_specs():
+    """physics-spec-realism section 2.3, the 6308 of liu2021 at 3000 r/min: f_c = 19.2240 Hz,
+    BPFO 153.792, BPFI 246.208, f_b 101.9998 Hz; waviness tones BPFI -+ f_s = 196.21 / 296.21 Hz,
+    2 f_b -+ f_c = 184.78 / 223.22 Hz, 4 f_b -+ f_c = 388.78 / 427.22 Hz."""
+    from solver.geometry import bearing_constants
+    from solver.parameter_sets import liu2021
+    from surrogates.spectra import characteristic_lines
+
+    system = liu2021()
+    f = bearing_constants(system.bearing, system.material).characteristic_frequencies(3000.0)
+    assert f["f_cage"] == pytest.approx(19.2240, abs=1e-4)
+    assert f["f_bpfo"] == pytest.approx(153.792, abs=1e-3)
+    assert f["f_bpfi"] == pytest.approx(246.208, abs=1e-3)
+    assert f["f_ball_spin"] == pytest.approx(101.9998, abs=1e-4)
+    lines = dict(characteristic_lines(f, 500.0))
+    expected = {
+        "1x": 50.0, "cage1": 19.224, "bpfo1": 153.792, "bpfo2": 307.584, "bpfi1": 246.208,
+        "bpfi1-1x": 196.208, "bpfi1+1x": 296.208, "ball2": 204.0, "ball2-fc": 184.776, "ball2+fc": 223.224,
+        "ball4-fc": 388.775, "ball4+fc": 427.223, "bpfi2-1x": 442.416, "bpfo3": 461.377, "bpfi2": 492.416,
+    }  # fmt: skip
+    for name, hz in expected.items():
+        assert lines[name] == pytest.approx(hz, abs=2e-3), name
+    assert all(0 < v <= 500.0 for v in lines.values()) and "bpfi2+1x" not in lines
+    freqs = sorted(lines.values())
+    assert all(b > a for a, b in zip(freqs, freqs[1:]))  # one line per frequency
+
+
+def test_joint_fit_recovers_lines_that_share_a_bin():
+    """Two lines 0.4 bins apart and a distant one. Two close tones interfere (the magnitude of a sum is
+    not the sum of magnitudes), so no magnitude model is exact there; the joint fit shares the bin
+    between them, so the decoded peak is the measured one, where fitting each line on its own gives
+    both the whole bin (a peak near twice as high). The distant line is recovered exactly."""
+    f0 = 100.0
+    orders = (1.0, 1.004, 2.5)
+    amps = [0.2, 0.1, 0.05]
+    freqs, spec = amplitude_spectrum(tones([f0 * o for o in orders], amps), DT, 1000.0)
+    basis = HarmonicBasis.for_lines(freqs, ("a", "b", "c"), orders)
+    enc = basis.encode(spec[None], np.array([f0]))
+    rec = basis.decode(enc, np.array([f0]))[0]
+    assert rec.max() == pytest.approx(spec.max(), rel=0.05)
+    assert enc[0, 2] == pytest.approx(amps[2], rel=5e-3)
+    alone = [HarmonicBasis.for_lines(freqs, ("x",), (o,)) for o in orders[:2]]
+    naive = sum(b.decode(b.encode(spec[None], np.array([f0])), np.array([f0]))[0] for b in alone)
+    assert naive.max() > 1.5 * spec.max()
+    assert HarmonicBasis.from_dict(basis.to_dict()) == basis
+
+
+def test_line_orders_need_one_bearing_geometry():
+    from surrogates.spectra import line_orders
+
+    fs = np.array([20.0, 50.0])
+    frame = pd.DataFrame({"f_shaft": fs, "f_cage": 0.38 * fs, "f_bpfo": 3.07 * fs, "f_bpfi": 4.9 * fs,
+                          "f_ball_spin": 2.04 * fs})  # fmt: skip
+    names, orders = line_orders(frame, 300.0, 1.0)
+    assert names[0] == "cage1" and orders[0] == pytest.approx(0.38 / 3.07)
+    frame.loc[1, "f_cage"] *= 1.01
+    with pytest.raises(ValueError, match="f_cage / f_bpfo varies"):
+        line_orders(frame, 300.0, 1.0)
