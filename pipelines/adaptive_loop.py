@@ -61,6 +61,7 @@ class AdaptiveOutcome:
     spacefill: list[dict] = field(default_factory=list)
     n_computed: int = 0
     trained: int = 0
+    seconds: dict[str, float] = field(default_factory=dict)  # wall time of this run by part [s]
 
 
 def _seed(*words: int) -> int:
@@ -160,6 +161,7 @@ class AdaptiveLoop:
         self.say = say or (lambda m: None)
         self.n_models = len(box.friction_models)
         self.d = len(box.parameters)
+        self.seconds = {"solver": 0.0, "training": 0.0, "acquisition": 0.0, "space-filling comparison": 0.0}
 
     # -- solver
     def _generate(self, sweep, points, out_dir):
@@ -179,7 +181,11 @@ class AdaptiveLoop:
             rbs_data.write_points(out_dir, points)
         points = rbs_data.read_points(out_dir)
         sweep = rbs_data.point_sweep(self.box, f"{self.box.name}-adaptive-{label}")
-        return int(self.simulate(sweep, points, out_dir).n_computed)
+        t0 = time.perf_counter()
+        try:
+            return int(self.simulate(sweep, points, out_dir).n_computed)
+        finally:
+            self.seconds["solver"] += time.perf_counter() - t0
 
     def scaler(self):
         from rbs_data.sweep_ops import parameter_range
@@ -233,6 +239,8 @@ class AdaptiveLoop:
                 continue
             self.say(f"adaptive round {r}: train {self.model_cfg.name} on {len(data)} cases")
             model, fit_s = fit_model(self.model_cfg, data, model)
+            self.seconds["training"] += fit_s
+            t_acq = time.perf_counter()
             trained += 1
             metrics = relative_errors(model, holdout, self.targets)
             n_planned = sum(len(rbs_data.read_points(d)) for d in dirs)
@@ -253,6 +261,7 @@ class AdaptiveLoop:
                 if rbs_data.read_points(nxt) is None:  # a planned batch is never re-planned
                     rbs_data.write_points(nxt, [points[i] for i in chosen])
                 n_next = len(chosen)
+            self.seconds["acquisition"] += time.perf_counter() - t_acq
             rec = RoundRecord(r, len(data), metrics, acq, n_next, stop, elapsed, fit_s)
             write_json_atomic(rec.to_dict(), rec_path, allow_nan=True)
             records.append(rec)
@@ -260,9 +269,14 @@ class AdaptiveLoop:
             if stop:
                 break
             r += 1
-        out = AdaptiveOutcome(records, dirs, hold_dir, n_computed=computed, trained=trained)
+        out = AdaptiveOutcome(records, dirs, hold_dir, n_computed=computed, trained=trained, seconds=self.seconds)
         if a.compare:
+            before = self.seconds["solver"]
+            t_sf = time.perf_counter()
             self._spacefill(out, holdout)
+            # its solver runs are counted in the comparison, not in the rounds' solver time
+            self.seconds["space-filling comparison"] = time.perf_counter() - t_sf
+            self.seconds["solver"] = before
         return out
 
     def _stop(self, records: list[RoundRecord], metrics: Mapping[str, float], n_planned: int, elapsed: float) -> str:

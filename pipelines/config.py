@@ -39,6 +39,7 @@ TOP_KEYS = (
     "selection",
     "design_loop",
     "adaptive",
+    "features",
     "execution",
 )
 DATA_KEYS = ("sweep", "sweeps", "n_samples", "seed")
@@ -72,6 +73,7 @@ ADAPTIVE_KEYS = (
     "candidates",
     "compare",
 )
+FEATURES_KEYS = ("compare", "model")
 EXEC_KEYS = ("workers", "scheduler", "dask_workers", "progress")
 
 
@@ -227,6 +229,34 @@ class AdaptiveConfig:
 
 
 @dataclass(frozen=True)
+class FeaturesConfig:
+    """Feature-set comparison (stage ``features``, issue 12.4): ``model`` (a model of this config whose
+    inputs can take derived features; default the first ``mlp``) is refitted on the training data once
+    per entry of ``compare`` and scored on the fresh evaluation cases. An entry is ``"none"`` (the
+    operating conditions only) or names of :data:`surrogates.derived.DERIVED_FEATURES` joined by
+    ``+`` (e.g. ``"bearing_load_ratio"``, ``"quasi_static"``, ``"bearing_load_ratio+quasi_static"``).
+    Empty ``compare``: the stage does not run."""
+
+    compare: tuple[str, ...] = ()
+    model: str | None = None
+
+    @property
+    def enabled(self) -> bool:
+        return bool(self.compare)
+
+    def to_dict(self) -> dict:
+        out: dict[str, Any] = {"compare": list(self.compare)}
+        if self.model is not None:
+            out["model"] = self.model
+        return out
+
+
+def feature_set_names(entry: str) -> tuple[str, ...]:
+    """The derived-feature names of a ``[features] compare`` entry (``"none"``: none)."""
+    return () if entry == "none" else tuple(entry.split("+"))
+
+
+@dataclass(frozen=True)
 class ExecutionConfig:
     """Where generation runs (does not change any result): ``workers`` local processes (None: all
     cores; 0: in this process), or a Dask ``scheduler`` address, or a LocalCluster of
@@ -254,6 +284,7 @@ class PipelineConfig:
     design_loop: DesignLoopConfig = DesignLoopConfig()
     execution: ExecutionConfig = ExecutionConfig()
     adaptive: AdaptiveConfig = AdaptiveConfig()
+    features: FeaturesConfig = FeaturesConfig()
     source: str = field(default="config", compare=False)
 
     # ---- derived
@@ -343,6 +374,8 @@ class PipelineConfig:
         out["design_loop"] = loop
         if self.adaptive != AdaptiveConfig():  # absent: the fingerprint of a config without it is unchanged
             out["adaptive"] = self.adaptive.to_dict()
+        if self.features != FeaturesConfig():  # absent: the fingerprint of a config without it is unchanged
+            out["features"] = self.features.to_dict()
         ex = self.execution
         out["execution"] = {
             k: v

@@ -25,6 +25,7 @@ from .config import (
     DESIGN_KEYS,
     EVAL_KEYS,
     EXEC_KEYS,
+    FEATURES_KEYS,
     FRESH_DESIGNS,
     HEADLINE_TARGETS,
     MODEL_KEYS,
@@ -38,6 +39,7 @@ from .config import (
     DesignLoopConfig,
     EvaluationConfig,
     ExecutionConfig,
+    FeaturesConfig,
     ModelConfig,
     PipelineConfig,
     SelectionConfig,
@@ -377,6 +379,7 @@ class ConfigReader(TableReader):
         design = self.design_section(data.get("design_loop", {}), rbs_data.union_sweep(sweeps), models)
         execution = self.exec_section(data.get("execution", {}))
         adaptive = self.adaptive_section(data.get("adaptive", {}), rbs_data.union_sweep(sweeps), models)
+        features = self.features_section(data.get("features", {}), models)
         self.check_targets(models, evaluation, design)
         return PipelineConfig(
             name=name,
@@ -391,8 +394,45 @@ class ConfigReader(TableReader):
             design_loop=design,
             execution=execution,
             adaptive=adaptive,
+            features=features,
             source=self.source,
         )
+
+    def features_section(self, tbl: Mapping[str, Any], models: tuple[ModelConfig, ...]) -> FeaturesConfig:
+        from surrogates.derived import DERIVED_FEATURES
+
+        tbl = self.table(tbl, "features", FEATURES_KEYS)
+        compare = tbl.get("compare", [])
+        if not isinstance(compare, list):
+            raise self.fail("features.compare", f"= {compare!r} must be a list of feature sets")
+        entries = []
+        for i, entry in enumerate(compare):
+            where = f"features.compare[{i}]"
+            entry = self.string(entry, where)
+            for name in () if entry == "none" else entry.split("+"):
+                if name not in DERIVED_FEATURES:
+                    raise self.fail(
+                        where,
+                        f"= {entry!r}: unknown feature set {name!r}; known: 'none', "
+                        + ", ".join(repr(k) for k in DERIVED_FEATURES)
+                        + " (join several with '+')",
+                    )
+            if entry in entries:
+                raise self.fail(where, f"= {entry!r} is listed twice")
+            entries.append(entry)
+        takes = [m.name for m in models if _takes_derived(m)]
+        model = tbl.get("model")
+        if model is not None:
+            model = self.string(model, "features.model")
+            if model not in takes:
+                raise self.fail(
+                    "features.model",
+                    f"= {model!r} is not a model of this config that takes derived features; those: "
+                    + (", ".join(takes) or "(none)"),
+                )
+        elif entries and not takes:
+            raise self.fail("features.compare", "needs a model that takes derived features (mlp, ensemble, hgb, gp)")
+        return FeaturesConfig(tuple(entries), model)
 
     def adaptive_section(self, tbl: Mapping[str, Any], sweep, models: tuple[ModelConfig, ...]) -> AdaptiveConfig:
         from surrogates.acquisition import available_acquisitions
@@ -482,3 +522,12 @@ def _flat(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
         else:
             out[f"{prefix}{k}"] = v
     return out
+
+
+def _takes_derived(m: ModelConfig) -> bool:
+    """Whether the model (or its ensemble member template) has a ``derived_features`` hyperparameter."""
+    try:
+        params = m.build().get_params(deep=True)
+    except Exception:  # noqa: BLE001 - a model that cannot be built is reported by the models section
+        return False
+    return any(k == "derived_features" or k.endswith("__derived_features") for k in params)

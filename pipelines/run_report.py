@@ -37,9 +37,53 @@ def adaptive_lines(adaptive, rel) -> list[str]:
     return lines + ["", f"![held-out error against cases]({rel(adaptive['figure'])})", ""]
 
 
-def write_pipeline_report(result: PipelineResult, cfg: PipelineConfig, path: Path, adaptive=None) -> Path:
+def feature_set_lines(info) -> list[str]:
+    """The section "Feature sets" (stage ``features``): one row per compared set."""
+    if not info:
+        return []
+    lines = [
+        "## Feature sets",
+        "",
+        f"Model `{info['model']}` refitted on the training data with each set of derived inputs and scored "
+        "on the fresh evaluation cases (mean over the evaluation targets); prediction throughput batched "
+        "over 1e5 in-box rows, this machine.",
+        "",
+        "| feature set | features | median rel. err | p95 rel. err | peak bin θ̈x | fit [s] | predictions/s |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for row in info["sets"]:
+        m = row["metrics"]
+        lines.append(
+            f"| {row['set']} | {row['n_features']} | {_pct(m.get('eval.median_rel_error'))} | "
+            f"{_pct(m.get('eval.p95_rel_error'))} | {_pct(m.get('eval.theta_x_ddot.peak_same_bin_rate'))} | "
+            f"{row['fit_seconds']:.1f} | {row['predict_rows_per_s']:.3g} |"
+        )
+    return lines + [""]
+
+
+def stage_time_lines(result: PipelineResult, adaptive=None) -> list[str]:
+    """The section "Wall time by stage": seconds and share of each stage so far (the report's own time
+    is in ``run.json``), and the adaptive stage's split when it ran."""
+    sec = dict(result.stage_seconds or {})
+    if not sec:
+        return []
+    total = result.wall_time_s or sum(sec.values())
+    lines = ["## Wall time by stage", "", "| stage | seconds | share |", "|---|---|---|"]
+    for k, v in sec.items():
+        lines.append(f"| {k} | {v:.1f} | {v / total:.0%} |")
+    lines.append(f"| **total** (set-up included) | {total:.1f} | |")
+    split = (adaptive or {}).get("seconds")
+    if split:
+        lines += ["", "Adaptive stage: " + ", ".join(f"{k} {v:.1f} s" for k, v in split.items()) + "."]
+    return lines + [""]
+
+
+def write_pipeline_report(
+    result: PipelineResult, cfg: PipelineConfig, path: Path, adaptive=None, feature_sets=None
+) -> Path:
     """The pipeline's markdown report: data, models and their figures, champion, design loop, provenance
-    (and ``adaptive``, the adaptive stage's info, when it ran)."""
+    (and ``adaptive``, the adaptive stage's info, and ``feature_sets``, the feature comparison, when
+    they ran), and the wall time by stage."""
     out = path.parent
     rel = lambda p: Path(p).resolve().relative_to(out.resolve()).as_posix()  # noqa: E731
     r = result.reproducibility
@@ -119,6 +163,8 @@ def write_pipeline_report(result: PipelineResult, cfg: PipelineConfig, path: Pat
         from .design_loop import report_lines
 
         lines += report_lines(result.design_loop, rel)
+    lines += feature_set_lines(feature_sets)
+    lines += stage_time_lines(result, adaptive)
     lines += [
         "## Reproduce",
         "",

@@ -5,7 +5,7 @@ A new stage is one module here with a :class:`~pipelines.stages.base.Stage` subc
 import below; the conformance suite (tests/test_pipeline_stages.py) then covers it.
 """
 
-from . import adaptive, data, design_loop, evaluate, register, report, train  # noqa: F401 - each module registers its stage
+from . import adaptive, data, design_loop, evaluate, features, register, report, train  # noqa: F401 - each module registers its stage
 from .base import (
     STAGES,
     Reporter,

@@ -173,6 +173,7 @@ class AdaptiveStage(Stage):
             "model": mcfg.name,
             "acquisition": a.acquisition,
             "holdout": str(outcome.holdout),
+            "seconds": dict(outcome.seconds),
         }
         return {"datasets": datasets, "train_data": train, "adaptive": info}
 
@@ -202,6 +203,7 @@ class AdaptiveStage(Stage):
             info = outputs["adaptive"]
             for s in info["curve"]["spacefill"]:
                 mlflow.log_metrics({f"spacefill.holdout.{k}": v for k, v in s["metrics"].items()}, step=s["n_cases"])
+            mlflow.log_metrics({f"seconds.{k.replace(' ', '_')}": v for k, v in info["seconds"].items()})
             mlflow.log_metrics(
                 {
                     "n_computed": float(info["n_computed"]),

@@ -20,9 +20,16 @@ from .base import Stage, StageContext, digest_columns, register_stage, run_tags,
 def planned_datasets(config, out: Path) -> dict[str, tuple[Any, Path]]:
     """The run's datasets by role, each with its sweep and directory under ``out/data``: ``train``
     (one training sweep) or ``train/<sweep name>`` per training sweep (several, in config order,
-    in ``data/train-<sweep name>``), then ``eval`` (``config.eval_sweep()``)."""
+    in ``data/train-<sweep name>``), then ``eval`` (``config.eval_sweep()``).
+
+    With ``[adaptive] enabled`` the training sweeps are not generated: the adaptive stage finds the
+    training data itself inside their box (``data/adaptive``) and the train stage sees only that, so
+    the data stage plans the evaluation set alone (the sweeps still define the box and the
+    evaluation design)."""
     sweeps = config.train_sweeps()
-    if len(sweeps) == 1:
+    if config.adaptive.enabled:
+        planned = {}
+    elif len(sweeps) == 1:
         planned = {"train": (sweeps[0], out / "data" / "train")}
     else:
         planned = {f"train/{s.name}": (s, out / "data" / f"train-{s.name}") for s in sweeps}
@@ -107,8 +114,12 @@ class DataStage(Stage):
 
         cfg, out = ctx.config, ctx.out
         planned = planned_datasets(cfg, out)
-        n_train = sum(s.n_cases() for s in cfg.train_sweeps())
-        ctx.say(self.name, f"data: {n_train} training + {planned['eval'][0].n_cases()} fresh cases -> {out / 'data'}")
+        n_train = sum(s.n_cases() for r, (s, _) in planned.items() if r != "eval")
+        adaptive = " (training data: the adaptive stage)" if cfg.adaptive.enabled else ""
+        ctx.say(
+            self.name,
+            f"data: {n_train} training + {planned['eval'][0].n_cases()} fresh cases{adaptive} -> {out / 'data'}",
+        )
         generated = {role: generate_dataset(sweep, path, role, cfg) for role, (sweep, path) in planned.items()}
         loaded = {role: load_dataset(d.path) for role, d in generated.items()}
         train_roles = [r for r in generated if r != "eval"]
@@ -117,9 +128,9 @@ class DataStage(Stage):
             train = concat([loaded[r] for r in train_roles])
             datasets["train"] = joined_dataset([generated[r] for r in train_roles], len(train), out / "data")
         else:
-            train = loaded["train"]
+            train = loaded.get("train")  # None with [adaptive] on: that stage provides it
         datasets["eval"] = generated["eval"]
-        overlap = len(set(train.frame["case_id"]) & set(loaded["eval"].frame["case_id"]))
+        overlap = 0 if train is None else len(set(train.frame["case_id"]) & set(loaded["eval"].frame["case_id"]))
         if overlap:
             raise ValueError(f"{overlap} evaluation cases are also training cases; choose another evaluation seed")
         figures = {}
@@ -171,7 +182,7 @@ class DataStage(Stage):
                 )
                 log_counts(role, d)
                 mlflow.log_dict(json_safe(rbs_data.dataset_info(d.path)), f"{role.replace('/', '-')}_dataset_info.json")
-            if datasets["train"].parts:
+            if "train" in datasets and datasets["train"].parts:
                 log_counts("train", datasets["train"])
                 mlflow.log_param("train.parts", ",".join(datasets["train"].parts))
             for role, figs in outputs["data_figures"].items():

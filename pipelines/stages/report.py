@@ -19,7 +19,9 @@ class ReportStage(Stage):
 
     name = "report"
     order = 90
-    requires = ("datasets", "outcomes", "best", "champion", "design_loop", "stage_seconds", "adaptive")
+    requires = (
+        "datasets", "outcomes", "best", "champion", "design_loop", "stage_seconds", "adaptive", "feature_sets",
+    )  # fmt: skip
     provides = ("result",)
 
     def run(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
@@ -43,7 +45,11 @@ class ReportStage(Stage):
             str(out / "report.md"),
             dict(ctx.repro),
         )
-        write_pipeline_report(result, cfg, out / "report.md", inputs.get("adaptive"))
+        result.stage_seconds = dict(inputs["stage_seconds"])
+        result.wall_time_s = time.perf_counter() - ctx.t_start
+        write_pipeline_report(
+            result, cfg, out / "report.md", inputs.get("adaptive"), inputs.get("feature_sets")
+        )
         result.stage_seconds = {**inputs["stage_seconds"], "report": time.perf_counter() - t0}
         result.wall_time_s = time.perf_counter() - ctx.t_start
         write_json_atomic(result.to_dict(), out / "run.json", indent=1, allow_nan=True)
