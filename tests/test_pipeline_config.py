@@ -155,6 +155,16 @@ def test_relative_sweep_resolves_against_the_config_file(tmp_path, sweep_path):
         (lambda d: d.update(selection={"metric": "accuracy"}), ["selection.metric = 'accuracy'", "p95_rel_error"]),
         (lambda d: d.update(selection={"alias": "v3"}), ["selection.alias = 'v3'"]),
         (lambda d: d.update(name="has space"), ["name = 'has space'"]),
+        (
+            lambda d: d.update(features={"compare": ["none", "load+quasi_static"]}),
+            ["features.compare[1] = 'load+quasi_static'", "unknown feature set 'load'", "'bearing_load_ratio'"],
+        ),
+        (lambda d: d.update(features={"compare": ["none", "none"]}), ["features.compare[1]", "twice"]),
+        (lambda d: d.update(features={"compare": "none"}), ["features.compare = 'none'", "list"]),
+        (
+            lambda d: d.update(features={"compare": ["none"], "model": "nope"}),
+            ["features.model = 'nope'", "takes derived features", "ens"],
+        ),
     ],
 )
 def test_invalid_values_name_field_value_and_rule(sweep_path, mutate, fragments):
@@ -341,3 +351,19 @@ def test_train_stage_hands_a_fitted_ensemble_to_the_distilled_model(tmp_path, sw
     dist, _, _ = train_model(cfg.models[1], train, "fp-dist", tmp_path, progress=False, earlier={"ens": ens})
     assert fits == [ens]  # one ensemble training in all
     assert dist.get_params()["teacher"] is ens
+
+
+def test_features_section_round_trips_and_names_its_sets(sweep_path):
+    from pipelines.config import feature_set_names
+
+    data = base(sweep_path)
+    data["features"] = {"compare": ["none", "bearing_load_ratio+quasi_static"]}
+    cfg = PipelineConfig.from_dict(data)
+    assert cfg.features.enabled and cfg.features.compare[1] == "bearing_load_ratio+quasi_static"
+    assert PipelineConfig.from_dict(cfg.to_dict()) == cfg
+    assert feature_set_names("none") == () and feature_set_names(cfg.features.compare[1]) == (
+        "bearing_load_ratio",
+        "quasi_static",
+    )
+    assert not PipelineConfig.from_dict(base(sweep_path)).features.enabled  # absent: off, fingerprint unchanged
+    assert "features" not in PipelineConfig.from_dict(base(sweep_path)).to_dict()

@@ -58,6 +58,8 @@ max_cases = 8
 holdout = 4
 candidates = 16
 compare = true
+[features]
+compare = ["none", "quasi_static"]
 [execution]
 workers = 0
 progress = false
@@ -139,7 +141,8 @@ def test_rerun_with_the_same_inputs_is_idempotent(core_runs, name):
 
 def test_the_first_run_did_the_work_and_wrote_its_files(core_runs):
     ctx, (first, second), again = core_runs
-    assert get_stage("data").work(first["data"]) == 14  # 10 training + 4 fresh cases
+    # the 4 fresh cases only: with [adaptive] on, the training sweep's 10 cases are not generated
+    assert get_stage("data").work(first["data"]) == 4 and not (ctx.out / "data" / "train").exists()
     assert get_stage("train").work(first["train"]) == 1 and second["train"]["outcomes"]["gp"].reused
     adaptive = first["adaptive"]["adaptive"]  # 4 initial + 2 + 2 cases, 4 held out, 8 space-filling
     assert len(first["adaptive"]["train_data"]) == 8 and adaptive["n_computed"] == 20
@@ -151,6 +154,11 @@ def test_the_first_run_did_the_work_and_wrote_its_files(core_runs):
     assert (ctx.out / "design_loop" / "region.png").is_file()
     assert again["result"].models["gp"].reused and not first["report"]["result"].models["gp"].reused
     assert set(again["stage_seconds"]) == set(NAMES)
+    sets = first["features"]["feature_sets"]["sets"]  # the feature-set comparison, on the fresh cases
+    assert [r["set"] for r in sets] == ["none", "quasi_static"] and sets[1]["derived"] == ["quasi_static"]
+    assert sets[1]["n_features"] == sets[0]["n_features"] + 14 and sets[1]["predict_rows_per_s"] > 0
+    report = (ctx.out / "report.md").read_text()
+    assert "## Feature sets" in report and "## Wall time by stage" in report and "| adaptive |" in report
 
 
 def test_unknown_stage_lists_the_known_ones():

@@ -89,8 +89,11 @@ class FeaturesStage(Stage):
         from .train import model_fingerprint, train_model
 
         cfg = ctx.config
+        if not cfg.features.enabled:
+            return {"feature_sets": None}
         base = comparison_model(cfg)
         root = ctx.out / "features"
+        root.mkdir(parents=True, exist_ok=True)
         rows = []
         for entry in cfg.features.compare:
             mcfg = with_feature_set(base, entry)
@@ -117,6 +120,8 @@ class FeaturesStage(Stage):
         return {"feature_sets": info}
 
     def run_tracked(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
+        if not ctx.config.features.enabled:
+            return self.run(ctx, inputs)
         import mlflow
 
         def log_set(row) -> None:
