@@ -328,3 +328,22 @@ def test_distilled_warm_start_begins_at_the_teachers_first_member(data, distille
         ).fit(data)
         out[warm] = np.abs(m.predict_log(X) - member.predict_log(X)).max()
     assert out[True] < 0.01 < 0.5 < out[False]
+
+
+def test_warm_start_refits_from_the_fitted_weights(data):
+    """warm_start (scikit-learn's meaning): a refit starts from the model's own weights, the output
+    layers mapped exactly to the new target standardisation. With a vanishing learning rate a warm
+    refit on other rows predicts what the first fit predicted; a cold refit starts from scratch."""
+    kw = dict(hidden=(16,), max_epochs=30, progress=False, seed=3)
+    first = make_model("mlp", warm_start=True, **kw).fit(data)
+    assert first.warm_start is True and first.warm_started_ is False  # nothing to start from
+    before = first.predict(data.frame)
+    other = data.subset(np.random.default_rng(0).permutation(len(data))[:100])  # other target scaling
+    first.set_params(learning_rate=1e-5, max_epochs=1).fit(other)
+    assert first.warm_started_
+    np.testing.assert_allclose(first.predict(data.frame), before, rtol=2e-3)
+    cold = make_model("mlp", **{**kw, "learning_rate": 1e-5, "max_epochs": 1}).fit(other)
+    assert not cold.warm_started_ and np.max(np.abs(cold.predict(data.frame) / before - 1)) > 0.1
+    ens = make_model("ensemble", n_members=2, estimator=make_model("mlp", **kw), warm_start=True).fit(data)
+    ens.fit(data)
+    assert all(m.warm_started_ for m in ens.members_)
