@@ -12,9 +12,13 @@ per-spectrum blocks inside it are plain ``{figure: value}`` tables of :mod:`surr
 Regimes (found in the fresh physics, not in the model):
 ``contact_loss``: some ball of a bearing is unloaded part of the time (``unloaded_fraction`` > 0);
 ``harmonic_peak``: the dominant peak of θ̈_x is a harmonic k >= 2 of the ball-pass frequency (a
-harmonic meets the ~150 Hz tilting mode); ``peak_competition``: the two strongest ball-pass lines of
-θ̈_x are within 3 dB, so which one is "dominant" hangs on a few dB of modelling error; ``non_periodic``: more
-than 0.1 % of the θ̈_x spectral energy lies off the ball-pass harmonics (sub-harmonics, chaos).
+harmonic meets the ~150 Hz tilting mode); ``peak_competition``: the two strongest lines of θ̈_x are
+within 3 dB, so which one is "dominant" hangs on a few dB of modelling error; ``non_periodic``: more
+than 0.1 % of the θ̈_x spectral energy lies off the lines (sub-harmonics, chaos). "Lines": every line
+the characteristic frequencies give (:func:`surrogates.spectra.characteristic_lines`: 1x, cage,
+BPFO and BPFI harmonics with their shaft sidebands, ball-waviness tones) where the data has those
+columns, else the ball-pass harmonics; without realism options the ball-pass lines carry the energy
+either way, with them (waviness, unbalance) only the full set tells a periodic response from another.
 """
 
 from __future__ import annotations
@@ -36,6 +40,7 @@ HEADLINE = ("rms_theta_x_ddot", "rms_theta_y_ddot", "ptp_theta_x_ddot", "ptp_the
 REGIME_CHANNEL = "theta_x_ddot"
 NON_PERIODIC_SHARE = 1e-3
 COMPETITION_DB = 3.0
+REGIME_LINES = 64  # lines of the physics' line set the regimes look at (as the spectral head's max_harmonics)
 # Nominal levels of the calibration curve (central intervals of the model's Gaussian in ln y)
 CALIBRATION_LEVELS = (0.5, 0.6, 0.7, 0.8, 0.9, 0.95)
 
@@ -236,6 +241,21 @@ def _spectral_block(pk: dict, lsd: np.ndarray) -> dict:
     }
 
 
+def _physics_lines(fresh: SurrogateData, fb: np.ndarray) -> HarmonicBasis:
+    """The lines the physics has in the fresh cases: the characteristic line set
+    (:func:`surrogates.spectra.characteristic_lines`, at most :data:`REGIME_LINES`) where the data
+    has the characteristic-frequency columns of one bearing geometry, else the ball-pass harmonics."""
+    from .spectra import CHARACTERISTIC_COLUMNS, line_orders
+
+    if all(c in fresh.frame.columns for c in CHARACTERISTIC_COLUMNS):
+        try:
+            names, orders = line_orders(fresh.frame, float(fresh.frequencies[-1]), float(fb.min() / fb[0]))
+            return HarmonicBasis.for_lines(fresh.frequencies, names[:REGIME_LINES], orders[:REGIME_LINES])
+        except ValueError:
+            pass  # a swept geometry: no one line set
+    return HarmonicBasis.for_axis(fresh.frequencies, float(fb.min()))
+
+
 def _regimes(fresh: SurrogateData, model) -> dict[str, np.ndarray]:
     frame = fresh.frame
     n = len(frame)
@@ -249,7 +269,7 @@ def _regimes(fresh: SurrogateData, model) -> dict[str, np.ndarray]:
         out["harmonic_peak"] = np.rint(order) >= 2
     if REGIME_CHANNEL in fresh.spectra and "f_bpfo" in frame.columns and len(fresh.frequencies) > 1:
         fb = frame["f_bpfo"].to_numpy(dtype=np.float64)
-        basis = HarmonicBasis.for_axis(fresh.frequencies, float(fb.min()))
+        basis = _physics_lines(fresh, fb)
         s = fresh.spectra[REGIME_CHANNEL]
         amps = np.nan_to_num(basis.encode(s, fb), nan=0.0)
         top2 = -np.sort(-amps, axis=1)[:, :2]

@@ -145,3 +145,29 @@ def test_line_orders_need_one_bearing_geometry():
     frame.loc[1, "f_cage"] *= 1.01
     with pytest.raises(ValueError, match="f_cage / f_bpfo varies"):
         line_orders(frame, 300.0, 1.0)
+
+
+def test_line_set_holds_the_peak_of_a_realistic_case_that_the_harmonics_miss():
+    """liu2021_realistic (unbalance, waviness, ball-diameter variation) at 2400 r/min: the dominant
+    θ̈_x line is the inner-race waviness tone BPFI - f_s = 157 Hz (near the ~150 Hz tilting mode),
+    not a ball-pass harmonic (physics-spec-realism 2.3), so the harmonic
+    basis decodes the peak elsewhere and leaves most of the energy unexplained, while the
+    characteristic line set puts it in the right bin and explains nearly all of it."""
+    import solver
+    from solver.parameter_sets import fast_settings, liu2021_realistic
+    from surrogates import metrics
+    from surrogates.spectra import CHARACTERISTIC_COLUMNS, characteristic_lines
+
+    r = solver.simulate(liu2021_realistic(), solver.OperatingPoint(speed_rpm=2400.0), "skf", fast_settings())
+    f, s = r.frequencies, r.spectra["theta_x_ddot"][None]
+    fb = np.array([r.scalars["f_bpfo"]])
+    lines = characteristic_lines({c: r.scalars[c] for c in CHARACTERISTIC_COLUMNS}, float(f[-1]))
+    sets = {
+        "harmonics": HarmonicBasis.for_axis(f, fb[0]),
+        "lines": HarmonicBasis.for_lines(f, tuple(n for n, _ in lines), tuple(v / fb[0] for _, v in lines)),
+    }
+    peak = {k: metrics.dominant_peak_index(b.decode(b.encode(s, fb), fb))[0] for k, b in sets.items()}
+    true = metrics.dominant_peak_index(s)[0]
+    assert peak["lines"] == true and peak["harmonics"] != true
+    assert f[true] == pytest.approx(r.scalars["f_bpfi"] - r.scalars["f_shaft"], abs=1.0)
+    assert sets["lines"].residual_fraction(s, fb)[0] < 0.1 < 0.5 < sets["harmonics"].residual_fraction(s, fb)[0]
