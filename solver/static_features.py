@@ -59,15 +59,17 @@ from .layout import (
     P_FX,
     P_FY,
     P_FZ,
+    P_IT,
     P_KB,
     P_KB13,
+    P_MH,
+    P_MR,
     P_OMEGA,
     P_OMEGA_C,
     P_RI,
     P_SR0,
     P_THETA0,
     P_Z,
-    masses,
     without_rotating_loads,
 )
 
@@ -228,7 +230,8 @@ def tilt_frequencies(jac: np.ndarray, P: np.ndarray) -> np.ndarray:
     dominant DOF by modal kinetic energy (as solver.modes) is a rotor tilt; NaN where there is none."""
     lam, vec = np.linalg.eig(jac)
     shapes = vec[:, :N_DOF, :]  # (B, 11, 22)
-    m = np.stack([masses(P[:, i]) for i in range(jac.shape[0])]) if jac.shape[0] else np.zeros((0, N_DOF))
+    b = jac.shape[0]
+    m = np.stack([P[P_MR, :b]] * 3 + [P[P_IT, :b]] * 2 + [P[P_MH, :b]] * 6, axis=1)  # solver.layout.masses
     energy = m[:, :, None] * np.abs(shapes) ** 2
     dominant = np.argmax(energy, axis=1)  # (B, 22)
     mag = np.abs(lam)
@@ -258,8 +261,8 @@ def static_features(
         p[P_BALL_OFF] = N_HEADER
         p[P_FRIC_OFF] = N_HEADER + 2 * cphi.size
         try:
-            x[i] = solve_system(p, bcs[i]).q
-            ok[i] = True
+            eq = solve_system(p, bcs[i])
+            x[i], res[i], ok[i] = eq.q, eq.residual, True
         except EquilibriumError:
             x[i] = 0.0
     Pn = P[:, :n]
