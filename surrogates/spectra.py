@@ -35,6 +35,7 @@ from .data import BASE_FREQUENCY_COLUMN, SPEED_COLUMN, SurrogateData
 _RATIO_TOL = 1e-9  # relative spread of f_b / f_shaft accepted as "f_b is proportional to speed"
 LINE_RIDGE = 1e-6  # ridge of the joint line fit, relative to the mean diagonal of the normal matrix [-]
 LINE_RATIO_TOL = 1e-6  # relative spread of f_x / f_bpfo accepted as one bearing geometry [-]
+ORDER_DIGITS = 12  # significant digits of a line order (its round-off over the rows is ~1e-16)
 LINE_MERGE = 1e-6  # lines whose orders differ by less than this (relative) are one line [-]
 CAGE_HARMONICS = 3  # cage lines m f_c, m = 1..3 (ball-diameter variation: "f_c and harmonics")
 SHAFT_HARMONICS = 2  # shaft lines 1x, 2x
@@ -94,7 +95,8 @@ def line_orders(
     f_min = {c: ratios[c] * fo[0] * speed_scale for c in CHARACTERISTIC_COLUMNS}
     lines = characteristic_lines(f_min, max_frequency_at_min_speed)
     base = f_min["f_bpfo"]
-    return tuple(n for n, _ in lines), tuple(f / base for _, f in lines)
+    # orders rounded to ORDER_DIGITS: the same bearing gives the same basis whatever rows it is fitted on
+    return tuple(n for n, _ in lines), tuple(float(f"{f / base:.{ORDER_DIGITS}g}") for _, f in lines)
 
 
 def hann_kernel(x: np.ndarray) -> np.ndarray:

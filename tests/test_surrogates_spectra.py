@@ -142,6 +142,12 @@ def test_line_orders_need_one_bearing_geometry():
                           "f_ball_spin": 2.04 * fs})  # fmt: skip
     names, orders = line_orders(frame, 300.0, 1.0)
     assert names[0] == "cage1" and orders[0] == pytest.approx(0.38 / 3.07)
+    rng = np.random.default_rng(0)  # the same bearing gives the same orders from any rows (warm refits)
+    fs_many = rng.uniform(15.0, 70.0, 50)
+    many = pd.DataFrame({c: r * fs_many for c, r in zip(frame.columns, (1.0, 0.38, 3.07, 4.9, 2.04))})
+    for rows in (slice(0, 20), slice(10, 50)):
+        sub = many.iloc[rows].reset_index(drop=True)
+        assert line_orders(sub, 300.0, 20.0 / sub["f_shaft"][0]) == line_orders(many, 300.0, 20.0 / fs_many[0])
     frame.loc[1, "f_cage"] *= 1.01
     with pytest.raises(ValueError, match="f_cage / f_bpfo varies"):
         line_orders(frame, 300.0, 1.0)
