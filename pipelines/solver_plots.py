@@ -11,6 +11,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from solver.lines import CHARACTERISTIC_COLUMNS, characteristic_lines  # noqa: E402
+
 PLOT_CHANNELS = (("theta_x_ddot", r"$\ddot\theta_x$"), ("theta_y_ddot", r"$\ddot\theta_y$"))
 
 
@@ -33,38 +35,26 @@ def plot_time_signals(results: dict, path: Path, span: float = 0.05) -> Path:
     return path
 
 
-# line families on the radial/tilting channels (physics-spec-realism table 2.3; k = 1, 2, ...):
-# (label, colour, line style); frequencies from :func:`spectral_lines`
-LINE_STYLES = {
-    "1x": ("1× shaft", "tab:red", "--"),
-    "cage": ("cage", "tab:green", "-."),
-    "bpfo": ("k·BPFO (outer race)", "k", ":"),
-    "bpfi_sb": ("k·BPFI ± 1× (inner race)", "tab:blue", "-."),
-    "ball": ("2k·f_b ± f_c (ball)", "tab:purple", ":"),
-}
+# line families of :func:`solver.lines.characteristic_lines` by name prefix: (label, colour, line style)
+LINE_STYLES = (
+    ("bpfi", "k·BPFI ± 1× (inner race)", "tab:blue", "-."),
+    ("bpfo", "k·BPFO (outer race)", "k", ":"),
+    ("ball", "2k·f_b ± f_c (ball)", "tab:purple", ":"),
+    ("cage", "cage and harmonics", "tab:green", "-."),
+    ("", "1×, 2× shaft", "tab:red", "--"),
+)
 
 
 def spectral_lines(scalars: dict, f_top: float) -> dict[str, list[float]]:
-    """Characteristic lines [Hz] below ``f_top`` [Hz] on the radial and tilting channels, by family, from a
-    result's ``f_shaft``, ``f_cage``, ``f_bpfo``, ``f_bpfi`` and ``f_ball_spin`` scalars (table 2.3 of
-    physics-spec-realism: outer race k Z f_c, inner race k Z (f_s - f_c) +- f_s, ball 2k f_b +- f_c,
-    ball-diameter variation f_c, unbalance f_s)."""
-    f_s, f_c = scalars["f_shaft"], scalars["f_cage"]
-    bpfo, bpfi, f_b = scalars["f_bpfo"], scalars["f_bpfi"], scalars["f_ball_spin"]
-    lines: dict[str, list[float]] = {"1x": [f_s], "cage": [f_c], "bpfo": [], "bpfi_sb": [], "ball": []}
-    k = 1
-    while bpfo > 0 and k * bpfo <= f_top:
-        lines["bpfo"].append(k * bpfo)
-        k += 1
-    k = 1
-    while bpfi > 0 and k * bpfi - f_s <= f_top:
-        lines["bpfi_sb"] += [k * bpfi - f_s, k * bpfi + f_s]
-        k += 1
-    k = 1
-    while f_b > 0 and 2 * k * f_b - f_c <= f_top:
-        lines["ball"] += [2 * k * f_b - f_c, 2 * k * f_b + f_c]
-        k += 1
-    return {name: [f for f in fs if 0.0 < f <= f_top] for name, fs in lines.items()}
+    """The characteristic lines [Hz] up to ``f_top`` [Hz] (:func:`solver.lines.characteristic_lines`, from a
+    result's ``f_shaft``, ``f_cage``, ``f_bpfo``, ``f_bpfi``, ``f_ball_spin`` scalars), grouped by the
+    families of :data:`LINE_STYLES` (keyed by their name prefix; "" the shaft lines)."""
+    lines = characteristic_lines({c: scalars[c] for c in CHARACTERISTIC_COLUMNS}, f_top)
+    groups: dict[str, list[float]] = {prefix: [] for prefix, *_ in LINE_STYLES}
+    for name, f in lines:
+        prefix = next(p for p, *_ in LINE_STYLES if name.startswith(p))
+        groups[prefix].append(f)
+    return groups
 
 
 def plot_spectra(results: dict, path: Path, f_max: float | None = None) -> Path:
@@ -77,9 +67,8 @@ def plot_spectra(results: dict, path: Path, f_max: float | None = None) -> Path:
     for (ch, label), ax in zip(PLOT_CHANNELS, axes):
         for model, res in results.items():
             ax.semilogy(res.frequencies[1:], np.maximum(res.spectra[ch][1:], 1e-300), lw=0.9, label=model)
-        for family, freqs in lines.items():
-            name, colour, style = LINE_STYLES[family]
-            for i, f in enumerate(freqs):
+        for prefix, name, colour, style in LINE_STYLES:
+            for i, f in enumerate(lines[prefix]):
                 ax.axvline(f, color=colour, ls=style, lw=0.7, alpha=0.6, label=name if i == 0 else None)
         ax.set_xlim(0, top)
         ax.set_xlabel("frequency [Hz]")

@@ -15,7 +15,7 @@ Regimes (found in the fresh physics, not in the model):
 harmonic meets the ~150 Hz tilting mode); ``peak_competition``: the two strongest lines of θ̈_x are
 within 3 dB, so which one is "dominant" hangs on a few dB of modelling error; ``non_periodic``: more
 than 0.1 % of the θ̈_x spectral energy lies off the lines (sub-harmonics, chaos). "Lines": every line
-the characteristic frequencies give (:func:`surrogates.spectra.characteristic_lines`: 1x, cage,
+the characteristic frequencies give (:func:`solver.lines.characteristic_lines`: 1x, cage,
 BPFO and BPFI harmonics with their shaft sidebands, ball-waviness tones) where the data has those
 columns, else the ball-pass harmonics; without realism options the ball-pass lines carry the energy
 either way, with them (waviness, unbalance) only the full set tells a periodic response from another.
@@ -243,7 +243,7 @@ def _spectral_block(pk: dict, lsd: np.ndarray) -> dict:
 
 def _physics_lines(fresh: SurrogateData, fb: np.ndarray) -> HarmonicBasis:
     """The lines the physics has in the fresh cases: the characteristic line set
-    (:func:`surrogates.spectra.characteristic_lines`, at most :data:`REGIME_LINES`) where the data
+    (:func:`solver.lines.characteristic_lines`, at most :data:`REGIME_LINES`) where the data
     has the characteristic-frequency columns of one bearing geometry, else the ball-pass harmonics."""
     from .spectra import CHARACTERISTIC_COLUMNS, line_orders
 

@@ -110,7 +110,7 @@ class SpectralTargets:
     ) -> "SpectralTargets":
         """Channels (default θ̈_x, θ̈_y where present); each is referred to its ``rms_<channel>``
         when that is among ``scalar_targets``. ``lines``: "harmonics" the ball-pass harmonics k f_b;
-        "characteristic" every line of :func:`~surrogates.spectra.characteristic_lines` (the lowest
+        "characteristic" every line of :func:`~solver.lines.characteristic_lines` (the lowest
         ``max_harmonics`` of them at the lowest speed of the box); "auto" the latter when the dataset
         has the characteristic-frequency columns, else the harmonics."""
         if lines not in LINE_SETS:

@@ -5,7 +5,7 @@
 Generates (resumable) ``--points`` Latin-hypercube points x four friction models of the shipped sweep
 ``realistic`` (liu2021_realistic: unbalance, race waviness, ball-diameter variation), then encodes the
 true θ̈_x, θ̈_y spectra on each line set of :data:`surrogates.targets.LINE_SETS` ("harmonics": k BPFO;
-"characteristic": :func:`surrogates.spectra.characteristic_lines`) and decodes them again: the best
+"characteristic": :func:`solver.lines.characteristic_lines`) and decodes them again: the best
 any model of that form can do. Reported per set and channel: lines, the share of cases whose decoded
 dominant peak is in the true peak's bin, and the spectral energy off the lines (median, p95).
 """

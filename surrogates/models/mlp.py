@@ -49,7 +49,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         target) and take the level from the scalar head; False: absolute line amplitudes.
     max_harmonics : most spectral lines per spectrum (the axis usually needs fewer).
     spectral_lines : the lines of the spectral head (:data:`surrogates.targets.LINE_SETS`): "auto"
-        (every line the characteristic frequencies give, :func:`surrogates.spectra.characteristic_lines`:
+        (every line the characteristic frequencies give, :func:`solver.lines.characteristic_lines`:
         1x, cage, BPFO and BPFI harmonics with their shaft sidebands, ball-waviness tones; the
         ball-pass harmonics when the dataset lacks the frequency columns), "characteristic" or
         "harmonics" (the ball-pass harmonics k BPFO only, the head before issue 12.5).
