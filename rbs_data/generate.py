@@ -16,6 +16,8 @@ from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from solver.dynamics import BLOCK
+
 from .backends import Backend, check_backend_args, make_backend
 from .cases import Case, CaseContext, iter_cases
 from .progress import GenerationProgress
@@ -24,8 +26,11 @@ from .storage import DatasetWriter, existing_ids
 from .sweep import SweepDefinition, load_sweep
 from .worker import ChunkTask, run_chunk
 
-MAX_CHUNK = 64  # cases per chunk at most (a chunk is one part file)
+MAX_CHUNK = 64  # cases per chunk at most (a chunk is one part file and one batch of the kernel)
 CHUNKS_PER_WORKER = 8  # aim for this many chunks per worker, for load balance
+# A chunk is integrated in blocks of solver.dynamics.BLOCK lanes, a short last block padded with copies
+# of its last case: chunk sizes are multiples of it, so that no lane is computed for nothing.
+LANES = BLOCK
 # Cases one sweep may hold. Planning keeps every case id in memory (about 100 bytes each) and at
 # ~0.1 s per case a million cases is a day of 2-core compute; larger sweeps are refused up front.
 MAX_CASES = 1_000_000
@@ -90,8 +95,10 @@ def plan(sweep: "SweepDefinition | str | Path", out_dir: "str | Path") -> Plan:
 
 
 def auto_chunk_size(n_todo: int, n_workers: int) -> int:
-    """Cases per chunk: about :data:`CHUNKS_PER_WORKER` chunks per worker, at most :data:`MAX_CHUNK`."""
-    return max(1, min(MAX_CHUNK, math.ceil(n_todo / (max(1, n_workers) * CHUNKS_PER_WORKER))))
+    """Cases per chunk: about :data:`CHUNKS_PER_WORKER` chunks per worker, rounded up to a multiple of
+    :data:`LANES`, at most :data:`MAX_CHUNK`."""
+    want = math.ceil(n_todo / (max(1, n_workers) * CHUNKS_PER_WORKER))
+    return max(LANES, min(MAX_CHUNK, -(-want // LANES) * LANES))
 
 
 def _chunks(

@@ -10,7 +10,7 @@ from .friction import FrictionSpec
 from .integrate import ST_QMAX, ST_TORQUE_M2, ST_TORQUE_MAX, ST_TORQUE_MEAN, ST_TORQUE_MIN, ST_UNLOADED_SUM
 from .layout import CHANNEL_UNITS, CHANNELS, DOF_NAMES, N_DOF
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
-from .signals import amplitude_spectrum, hann_rms, line_at, peak_to_peak
+from .signals import hann_rms, hann_windowed, peak_to_peak, windowed_line, windowed_spectrum
 
 # Bump when a change alters any simulated number (tests/golden.json holds the numbers of this version).
 # 1.1.0: friction-torque mean and std by Welford's update (the std was E[M^2] - mean^2, which cancelled).
@@ -156,32 +156,29 @@ def summarise_batch(
     (B, 22, N) or None; ``systems``, ``operatings``, ``bcs`` one per case; ``wall`` [s] per case.
     """
     n_w = channels.shape[2]
+    f_shaft = np.array([op.speed_rpm / 60.0 for op in operatings])[:, None]  # (B, 1)
     # spectra and statistics over the batch, SUMMARY_CASES cases at a time (row by row the same numbers;
     # the temporaries stay small instead of several times the batch's channel memory)
-    parts = [
-        (
-            amplitude_spectrum(channels[k : k + SUMMARY_CASES], settings.dt, settings.f_max),
-            hann_rms(channels[k : k + SUMMARY_CASES]),
-            peak_to_peak(channels[k : k + SUMMARY_CASES]),
+    parts = []
+    for k in range(0, channels.shape[0], SUMMARY_CASES):
+        x = channels[k : k + SUMMARY_CASES]
+        xw, window = hann_windowed(x)  # shared by the spectrum and the 1x line (the same numbers as apart)
+        parts.append(
+            (
+                windowed_spectrum(xw, window, settings.dt, settings.f_max),
+                hann_rms(x),
+                peak_to_peak(x),
+                windowed_line(xw, window, settings.dt, settings.n_settle * settings.dt, f_shaft[k : k + SUMMARY_CASES]),
+            )
         )
-        for k in range(0, channels.shape[0], SUMMARY_CASES)
-    ]
+        del xw
     freqs = parts[0][0][0]
-    spec_all = np.concatenate([sp for (_, sp), _, _ in parts])  # (B, C, M)
-    rms_all = np.concatenate([r for _, r, _ in parts])  # (B, C), window-start free
-    ptp_all = np.concatenate([q for _, _, q in parts])
+    spec_all = np.concatenate([sp for (_, sp), _, _, _ in parts])  # (B, C, M)
+    rms_all = np.concatenate([r for _, r, _, _ in parts])  # (B, C), window-start free
+    ptp_all = np.concatenate([q for _, _, q, _ in parts])
     i_pk = np.argmax(spec_all[:, :, 1:], axis=2) + 1  # largest bin above DC
     a_pk = np.take_along_axis(spec_all, i_pk[:, :, None], axis=2)[:, :, 0]
-    f_shaft = np.array([op.speed_rpm / 60.0 for op in operatings])[:, None]  # (B, 1)
-    lines = [
-        line_at(
-            channels[k : k + SUMMARY_CASES],
-            settings.dt,
-            settings.n_settle * settings.dt,
-            f_shaft[k : k + SUMMARY_CASES],
-        )
-        for k in range(0, channels.shape[0], SUMMARY_CASES)
-    ]
+    lines = [line for _, _, _, line in parts]
     a_1x = np.concatenate([a for a, _ in lines])  # (B, C) 1x line
     phi_1x = np.concatenate([ph for _, ph in lines])
     mean = stats[:, :, ST_TORQUE_MEAN]  # (B, 2)

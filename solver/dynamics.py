@@ -34,10 +34,11 @@ from __future__ import annotations
 
 import math
 
-from .friction.dispatch import friction_torque_sums
+from .friction.dispatch import MODELS as FRICTION_MODELS
+from .friction.dispatch import UNKNOWN_TORQUE, friction_torque_sums, registry_tag
 from .friction.none import CODE as NO_FRICTION
 from .geometry import ball_load, ball_load_offset
-from .jit import inline_kernel, kernel
+from .jit import inline_kernel, jit
 from .layout import (
     AUX_QMAX_L,
     AUX_TORQUE_L,
@@ -191,29 +192,75 @@ def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj):
         ws[WS_ACC + A_W, c] = total
 
 
-@kernel
-def friction_block(ws, c0, FP, nf, codes):
-    """Friction torque [N m] of every case of the block into row ``A_TORQUE``, from the bearing's
-    contact resultant (rows ``A_FX .. A_FZ``) and ball-load sums (``A_S4``, ``A_S5``); zero without
-    friction or without load.
+@inline_kernel
+def friction_lanes(ws, c0, FP, nf, codes, model):
+    """Friction torque [N m] of model ``model`` (a literal code) for every lane of the block, from the
+    bearing's contact resultant (rows ``A_FX .. A_FZ``) and ball-load sums (``A_S4``, ``A_S5``), stored
+    into row ``A_TORQUE`` of the lanes whose code is ``model`` (the other lanes keep theirs).
 
-    One loop, one code path for every lane whatever its neighbours' models (so that a case's numbers
-    do not depend on its batch; two paths compiled separately round differently). The laws are
-    branch-free and use :mod:`solver.vmath` (3x faster than libm's pow here); LLVM does not vectorise
-    this loop (the generated if-chain over the models and the gathers of the constants stop it), so
-    the friction laws remain the costliest part of an RK stage for SKF. Not inlined: one
-    compiled copy of every friction law serves the 8 calls of an RK step (inlining them multiplied the
-    compile time by ten).
-    """
+    The one friction call of the dynamics. ``model`` is a constant where :func:`friction_block` calls
+    this, so the dispatch's if-chain folds away and the loop over the lanes is straight-line code that
+    LLVM vectorises (the laws are branch-free, :mod:`solver.vmath`)."""
     acc = WS_ACC
     for c in range(BLOCK):
-        code = codes[c0 + c]
         f_r = math.sqrt(ws[acc + A_FX, c] * ws[acc + A_FX, c] + ws[acc + A_FY, c] * ws[acc + A_FY, c])
         torque = friction_torque_sums(
-            code, FP, (c0 + c) * nf, f_r, abs(ws[acc + A_FZ, c]), ws[acc + A_S4, c], ws[acc + A_S5, c]
+            model, FP, (c0 + c) * nf, f_r, abs(ws[acc + A_FZ, c]), ws[acc + A_S4, c], ws[acc + A_S5, c]
         )
-        on = code != NO_FRICTION and ws[acc + A_TOTAL, c] > 0.0
-        ws[acc + A_TORQUE, c] = torque if on else 0.0
+        ws[acc + A_TORQUE, c] = torque if codes[c0 + c] == model else ws[acc + A_TORQUE, c]
+
+
+def friction_block_source(models) -> str:
+    """Python source of :func:`friction_block` over the registered ``models`` (generated, so that a
+    registered model cannot lack its loop)."""
+    active = [int(m.code) for m in models if int(m.code) != NO_FRICTION]
+    lines = [
+        "def friction_block(ws, c0, FP, nf, codes):",
+        f"    {FRICTION_BLOCK_DOC!r}",
+        "    acc = WS_ACC",
+        *[f"    has_{k} = False" for k in active],
+        "    for c in range(BLOCK):",
+        "        code = codes[c0 + c]",
+        "        ws[acc + A_TORQUE, c] = UNKNOWN_TORQUE",
+        *[f"        has_{k} = has_{k} or code == {k}" for k in active],
+        *[line for k in active for line in (f"    if has_{k}:", f"        friction_lanes(ws, c0, FP, nf, codes, {k})")],
+        "    for c in range(BLOCK):",
+        "        on = codes[c0 + c] != NO_FRICTION and ws[acc + A_TOTAL, c] > 0.0",
+        "        ws[acc + A_TORQUE, c] = ws[acc + A_TORQUE, c] if on else 0.0",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+FRICTION_BLOCK_DOC = """Friction torque [N m] of every case of the block into row ``A_TORQUE``; zero without
+    friction or without load, NaN for a code without a dispatch branch (the run then fails).
+
+    One loop per friction model present in the block (:func:`friction_lanes` at that model's code),
+    each over all the lanes and kept only in the lanes of that model: a block of one model (batches are
+    sorted by model, so nearly every block) runs one vectorised loop; a mixed block runs the loop of each
+    of its models. A lane's torque comes from the same compiled loop whatever its neighbours' models, so
+    a case's numbers do not depend on its batch (tests/test_batch.py checks it bit for bit). Generated
+    from the registry (:func:`friction_block_source`). Not inlined: one compiled copy of every friction
+    law serves the 8 calls of an RK step (inlining them multiplied the compile time by ten)."""
+
+
+def _generate_friction_block():
+    namespace = {
+        "WS_ACC": WS_ACC,
+        "A_TORQUE": A_TORQUE,
+        "A_TOTAL": A_TOTAL,
+        "BLOCK": BLOCK,
+        "NO_FRICTION": NO_FRICTION,
+        "UNKNOWN_TORQUE": UNKNOWN_TORQUE,
+        "friction_lanes": friction_lanes,
+        "__name__": __name__,
+    }
+    exec(compile(friction_block_source(FRICTION_MODELS), __file__, "exec"), namespace)  # source generated above
+    func = namespace["friction_block"]
+    func.__module__ = __name__
+    return jit(cache_tag=registry_tag(FRICTION_MODELS))(func)
+
+
+friction_block = _generate_friction_block()
 
 
 @inline_kernel

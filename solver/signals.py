@@ -42,22 +42,36 @@ def peak_to_peak(x: np.ndarray, axis: int = -1) -> np.ndarray:
     return np.ptp(np.asarray(x), axis=axis)
 
 
+def hann_windowed(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(x less its mean, times the periodic Hann window, along the last axis; the window (N,)): what
+    :func:`amplitude_spectrum` and :func:`line_at` both transform (computed once by
+    :func:`solver.api.summarise_batch` for both, the same numbers)."""
+    x = np.asarray(x, dtype=np.float64)
+    window = hann_window(x.shape[-1])  # periodic Hann: exact amplitude at bin frequencies
+    xw = x - x.mean(axis=-1, keepdims=True)
+    xw *= window  # in place: one temporary of the size of x, not two
+    return xw, window
+
+
 def amplitude_spectrum(x: np.ndarray, dt: float, f_max: float) -> tuple[np.ndarray, np.ndarray]:
     """One-sided, Hann-windowed, amplitude-corrected spectrum of ``x`` (..., N) sampled every ``dt`` [s].
 
     A sine of amplitude A at a bin frequency shows as A. Returns (frequencies (M,) [Hz], amplitudes
     (..., M)) for the bins 0 .. f_max at resolution 1 / (N dt).
     """
-    x = np.asarray(x, dtype=np.float64)
-    n = x.shape[-1]
-    window = hann_window(n)  # periodic Hann: exact amplitude at bin frequencies
-    xw = x - x.mean(axis=-1, keepdims=True)
-    xw *= window  # in place: one temporary of the size of x, not two
-    spec = np.abs(np.fft.rfft(xw, axis=-1))
-    spec *= 2.0 / window.sum()
+    return windowed_spectrum(*hann_windowed(x), dt, f_max)
+
+
+def windowed_spectrum(xw: np.ndarray, window: np.ndarray, dt: float, f_max: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`amplitude_spectrum` of an already windowed signal ``xw`` (..., N) (:func:`hann_windowed`).
+    Magnitudes are taken of the kept bins only (elementwise: the same numbers as of all bins, then cut)."""
+    n = xw.shape[-1]
     freqs = np.fft.rfftfreq(n, dt)
     keep = freqs <= f_max * (1.0 + 1e-12)
-    return freqs[keep], spec[..., keep]
+    m = int(np.count_nonzero(keep))  # keep is a prefix of the bins
+    spec = np.abs(np.fft.rfft(xw, axis=-1)[..., :m])
+    spec *= 2.0 / window.sum()
+    return freqs[:m], spec
 
 
 def line_at(x: np.ndarray, dt: float, t0: float, freq: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
@@ -70,12 +84,16 @@ def line_at(x: np.ndarray, dt: float, t0: float, freq: np.ndarray | float) -> tu
     amplitude spectrum of :func:`amplitude_spectrum` at a bin frequency and has no scalloping loss off the
     bins. ``freq`` scalar or broadcastable to ``x.shape[:-1]``.
     """
-    x = np.asarray(x, dtype=np.float64)
-    n = x.shape[-1]
-    window = np.hanning(n + 1)[:-1]
-    t = t0 + dt * np.arange(n)
+    return windowed_line(*hann_windowed(x), dt, t0, freq)
+
+
+def windowed_line(
+    xw: np.ndarray, window: np.ndarray, dt: float, t0: float, freq: np.ndarray | float
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`line_at` of an already windowed signal ``xw`` (..., N) (:func:`hann_windowed`)."""
+    t = t0 + dt * np.arange(xw.shape[-1])
     f = np.asarray(freq, dtype=np.float64)[..., None]
-    z = np.sum((x - x.mean(axis=-1, keepdims=True)) * window * np.exp(-2j * np.pi * f * t), axis=-1)
+    z = np.sum(xw * np.exp(-2j * np.pi * f * t), axis=-1)
     return 2.0 * np.abs(z) / window.sum(), np.angle(z)
 
 
