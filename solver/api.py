@@ -23,7 +23,10 @@ from .signals import hann_rms, hann_windowed, peak_to_peak, windowed_line, windo
 # 1.4.0: realism options (issue 10: unbalance, race waviness and ball-diameter variation, 'split' sharing),
 #        all off by default; new outputs (the 1x line per channel) and new inputs (realism.*) in every
 #        record, so case ids change; with every option off the old outputs are bit-for-bit 1.3.0's.
-SOLVER_VERSION = "1.4.0"
+# 1.4.1: the friction laws run as one vectorised loop per model present in a block of 8 cases (issue 11,
+#        SKF 2.3x, Palmgren 1.3x faster per step); every number with friction moved at the rounding level
+#        (fast-math contraction differs between the vector and the old scalar loop), so case ids change.
+SOLVER_VERSION = "1.4.1"
 
 SUMMARY_CASES = 8  # cases whose spectra and statistics are computed together (memory, not numbers)
 

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import BLOCK
-from .errors import EquilibriumError, SimulationDiverged
+from .dynamics import BLOCK, FRICTION_CONSTANTS
+from .errors import EquilibriumError, ParameterError, SimulationDiverged
 from .friction import as_spec
 from .geometry import bearing_constants
 from .integrate import N_STATS, STATUS_NONFINITE, STATUS_OK, rk4_batch, rk4_batch_parallel
@@ -75,6 +75,11 @@ def prepare(system: RotorBearingSystem, operating: OperatingPoint, friction, set
     override = system.realism.friction_sharing_name
     sharing = spec.sharing if override == "spec" else override
     block = spec.block(system, bc, operating.speed_rpm)
+    if block.size > FRICTION_CONSTANTS:
+        raise ParameterError(
+            f"friction model {spec.model!r}: its block holds {block.size} constants, the kernel at most "
+            f"{FRICTION_CONSTANTS} (solver.dynamics.FRICTION_CONSTANTS)"
+        )
     p = pack(
         system,
         operating,

@@ -83,6 +83,7 @@ from .layout import (
     P_UNBC_S,
     P_WAV_OFF,
 )
+from .vmath import flat_view
 
 BLOCK = 8  # cases per block: one AVX-512 register of float64 (measured in pipelines/benchmarks/batch_bench.py)
 
@@ -122,7 +123,15 @@ F_SPLIT = 2  # some lane uses "split" sharing
 F_WAVINESS = 3  # some lane has waviness / ball-diameter terms
 F_SHAFT = 4  # the shaft angle is needed (unbalance or inner-race waviness)
 N_FLAGS = 5
-N_WS = WS_FLAGS + N_FLAGS
+# Friction constants of the block's lanes (:func:`load_friction`), lane-major: constant i of lane c at
+# flat index WS_FRIC * BLOCK + c * FRICTION_CONSTANTS + i of ``ws``, i.e. a friction kernel's ``p[off + i]``
+# with p = ``ws`` flattened and off = :func:`friction_offset`. Read there rather than from ``FP``, so
+# that the friction loops touch one array at constant offsets and LLVM vectorises them.
+FRICTION_CONSTANTS = 16  # friction constants per case the kernel holds at most (solver.batch.prepare checks)
+WS_FRIC = WS_FLAGS + N_FLAGS
+WS_CODE = WS_FRIC + FRICTION_CONSTANTS  # FRICTION_CONSTANTS * BLOCK values = FRICTION_CONSTANTS rows of BLOCK
+# (row WS_CODE: each lane's friction model code, as a float64, so that the loops read no second array)
+N_WS = WS_CODE + 1
 
 
 @inline_kernel
@@ -149,6 +158,17 @@ def load_block(ws, P, c0):
         ws[WS_FLAGS + F_UNBALANCE, c] = unb
         ws[WS_FLAGS + F_SPLIT_POWER, c] = pw
         ws[WS_FLAGS + F_SPLIT, c] = split
+
+
+@inline_kernel
+def load_friction(ws, FP, nf, codes, c0):
+    """Copy the friction constants of the block's lanes (the first FRICTION_CONSTANTS of each lane's
+    ``FP`` block, zero beyond ``nf``) into the ``WS_FRIC`` rows (layout above), their codes into ``WS_CODE``."""
+    for c in range(BLOCK):
+        ws[WS_CODE, c] = float(codes[c0 + c])
+        for i in range(FRICTION_CONSTANTS):
+            k = c * FRICTION_CONSTANTS + i
+            ws[WS_FRIC + k // BLOCK, k % BLOCK] = FP[(c0 + c) * nf + i] if i < nf else 0.0
 
 
 @inline_kernel
@@ -193,21 +213,30 @@ def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj):
 
 
 @inline_kernel
-def friction_lanes(ws, c0, FP, nf, codes, model):
+def friction_lanes(wsf, model):
     """Friction torque [N m] of model ``model`` (a literal code) for every lane of the block, from the
     bearing's contact resultant (rows ``A_FX .. A_FZ``) and ball-load sums (``A_S4``, ``A_S5``), stored
-    into row ``A_TORQUE`` of the lanes whose code is ``model`` (the other lanes keep theirs).
+    into row ``A_TORQUE`` of the lanes whose code is ``model`` (the other lanes keep theirs). ``wsf``:
+    the block's workspace flattened (row r, lane c at ``r * BLOCK + c``); the constants are read from
+    its ``WS_FRIC`` rows.
 
     The one friction call of the dynamics. ``model`` is a constant where :func:`friction_block` calls
-    this, so the dispatch's if-chain folds away and the loop over the lanes is straight-line code that
-    LLVM vectorises (the laws are branch-free, :mod:`solver.vmath`)."""
-    acc = WS_ACC
+    this, so the dispatch's if-chain folds away, and every access is at a constant offset from one
+    pointer, so the loop over the lanes is straight-line code that LLVM vectorises (the laws are
+    branch-free, :mod:`solver.vmath`)."""
+    fx = (WS_ACC + A_FX) * BLOCK
+    fy = (WS_ACC + A_FY) * BLOCK
+    fz = (WS_ACC + A_FZ) * BLOCK
+    s4 = (WS_ACC + A_S4) * BLOCK
+    s5 = (WS_ACC + A_S5) * BLOCK
+    out = (WS_ACC + A_TORQUE) * BLOCK
+    code = WS_CODE * BLOCK
     for c in range(BLOCK):
-        f_r = math.sqrt(ws[acc + A_FX, c] * ws[acc + A_FX, c] + ws[acc + A_FY, c] * ws[acc + A_FY, c])
+        f_r = math.sqrt(wsf[fx + c] * wsf[fx + c] + wsf[fy + c] * wsf[fy + c])
         torque = friction_torque_sums(
-            model, FP, (c0 + c) * nf, f_r, abs(ws[acc + A_FZ, c]), ws[acc + A_S4, c], ws[acc + A_S5, c]
+            model, wsf, WS_FRIC * BLOCK + c * FRICTION_CONSTANTS, f_r, abs(wsf[fz + c]), wsf[s4 + c], wsf[s5 + c]
         )
-        ws[acc + A_TORQUE, c] = torque if codes[c0 + c] == model else ws[acc + A_TORQUE, c]
+        wsf[out + c] = torque if wsf[code + c] == model else wsf[out + c]
 
 
 def friction_block_source(models) -> str:
@@ -223,7 +252,8 @@ def friction_block_source(models) -> str:
         "        code = codes[c0 + c]",
         "        ws[acc + A_TORQUE, c] = UNKNOWN_TORQUE",
         *[f"        has_{k} = has_{k} or code == {k}" for k in active],
-        *[line for k in active for line in (f"    if has_{k}:", f"        friction_lanes(ws, c0, FP, nf, codes, {k})")],
+        "    wsf = flat_view(ws)",
+        *[line for k in active for line in (f"    if has_{k}:", f"        friction_lanes(wsf, {k})")],
         "    for c in range(BLOCK):",
         "        on = codes[c0 + c] != NO_FRICTION and ws[acc + A_TOTAL, c] > 0.0",
         "        ws[acc + A_TORQUE, c] = ws[acc + A_TORQUE, c] if on else 0.0",
@@ -234,7 +264,9 @@ def friction_block_source(models) -> str:
 FRICTION_BLOCK_DOC = """Friction torque [N m] of every case of the block into row ``A_TORQUE``; zero without
     friction or without load, NaN for a code without a dispatch branch (the run then fails).
 
-    One loop per friction model present in the block (:func:`friction_lanes` at that model's code),
+    One loop per friction model present in the block (:func:`friction_lanes` at that model's code,
+    on the workspace flattened: a 2-D argument's row length is not known to LLVM, so it could not
+    prove the rows apart and left the loops scalar),
     each over all the lanes and kept only in the lanes of that model: a block of one model (batches are
     sorted by model, so nearly every block) runs one vectorised loop; a mixed block runs the loop of each
     of its models. A lane's torque comes from the same compiled loop whatever its neighbours' models, so
@@ -249,6 +281,7 @@ def _generate_friction_block():
         "A_TORQUE": A_TORQUE,
         "A_TOTAL": A_TOTAL,
         "BLOCK": BLOCK,
+        "flat_view": flat_view,
         "NO_FRICTION": NO_FRICTION,
         "UNKNOWN_TORQUE": UNKNOWN_TORQUE,
         "friction_lanes": friction_lanes,

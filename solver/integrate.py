@@ -43,6 +43,7 @@ from .dynamics import (
     WS_TMP,
     WS_Y,
     load_block,
+    load_friction,
     rhs_block,
 )
 from .jit import inline_kernel, jit, kernel
@@ -164,6 +165,7 @@ def run_block(
     c0 = blk * BLOCK
     ws = np.zeros((N_WS, BLOCK))
     load_block(ws, P, c0)
+    load_friction(ws, FP, nf, codes, c0)
     half = 0.5 * dt
     p0, p_half, p1 = WS_PH, WS_PH + 2, WS_PH + 4  # phase rows at t, t + dt/2, t + dt
     for c in range(BLOCK):
@@ -367,6 +369,7 @@ def rhs_batch(t, Y, P, FP, nf, codes, cphi, sphi, dy, aux):
     for blk in range(P.shape[1] // BLOCK):
         c0 = blk * BLOCK
         load_block(ws, P, c0)
+        load_friction(ws, FP, nf, codes, c0)
         _phase(ws, t, WS_PH)
         _shaft_phase(ws, t, WS_SH)
         for i in range(N_STATE):

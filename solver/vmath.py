@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 from llvmlite import ir
 from numba import types
+from numba.core import cgutils
 from numba.extending import intrinsic
 
 from .jit import inline_kernel
@@ -63,6 +64,36 @@ def _as_float(typingctx, i):
         return builder.bitcast(args[0], ir.DoubleType())
 
     return sig, codegen
+
+
+@intrinsic
+def flat_view(typingctx, a):
+    """A 1-D view of every element of the C-contiguous 2-D float64 array ``a`` (row r, column c at
+    ``r * a.shape[1] + c``), without a reference of its own (the caller keeps ``a`` alive): numba's
+    ``reshape`` calls a library helper and counts references, ~70 ns per call in the kernel's loop."""
+    if not (isinstance(a, types.Array) and a.ndim == 2 and a.layout == "C" and a.dtype == types.float64):
+        return None
+    out = types.Array(types.float64, 1, "C")
+
+    def codegen(context, builder, signature, args):
+        from numba.np.arrayobj import make_array, populate_array
+
+        src = make_array(signature.args[0])(context, builder, args[0])
+        dst = make_array(out)(context, builder)
+        rows, cols = cgutils.unpack_tuple(builder, src.shape, 2)
+        n = builder.mul(rows, cols)
+        itemsize = context.get_constant(types.intp, 8)
+        populate_array(
+            dst,
+            data=src.data,
+            shape=cgutils.pack_array(builder, [n]),
+            strides=cgutils.pack_array(builder, [itemsize]),
+            itemsize=itemsize,
+            meminfo=None,
+        )
+        return dst._getvalue()
+
+    return out(a), codegen
 
 
 @inline_kernel
