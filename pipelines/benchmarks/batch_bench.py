@@ -245,11 +245,15 @@ def scalar_rk4(y0, p, dt, n_steps, n_settle, max_disp, channel_index, channels, 
 # ----------------------------------------------------------------------------------------------
 
 
+PARAMETER_SET = "liu2021"  # the cases' parameter set (--parameter-set)
+
+
 def _cases(model: str, n: int) -> list:
-    """``n`` cases of ``model`` on liu2021: speeds 1000-4000 r/min, radial loads 25-100 N, axial 0-100 N."""
+    """``n`` cases of ``model`` on :data:`PARAMETER_SET`: speeds 1000-4000 r/min, radial loads 25-100 N,
+    axial 0-100 N."""
     import solver
 
-    system = solver.liu2021()
+    system = solver.parameter_set(PARAMETER_SET)
     u = (np.arange(n) + 0.5) / max(n, 1)
     return [
         (
@@ -489,11 +493,19 @@ def main(argv=None) -> int:
     ap.add_argument("--reference-span", type=float, default=0.05)
     ap.add_argument("--sweep-cases", type=int, default=10000)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument(
+        "--parameter-set",
+        default=PARAMETER_SET,
+        help="cases' parameter set, e.g. liu2021_realistic (the scalar 1.1.0 baseline ignores its realism "
+        "options, so its ratio is then the cost of the options plus the kernel's gain)",
+    )
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
+    global PARAMETER_SET
+    PARAMETER_SET = args.parameter_set
     models = tuple(args.models.split(",")) if args.models else None
     parts = args.parts.split(",")
-    res = {"load_average_before": list(os.getloadavg()), "cpus": os.cpu_count()}
+    res = {"load_average_before": list(os.getloadavg()), "cpus": os.cpu_count(), "parameter_set": PARAMETER_SET}
     if "kernel" in parts:
         res["kernel"] = kernel_part(args.steps, args.repeats, models)
     if "overhead" in parts:
