@@ -484,6 +484,7 @@ def sweep_part(n_cases: int, workers: int) -> dict:
 
 
 def main(argv=None) -> int:
+    global PARAMETER_SET
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--parts", default="kernel,overhead,paper,reference,sweep")
     ap.add_argument("--models", default=None, help="comma list of friction models (default: all)")
@@ -501,7 +502,6 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
-    global PARAMETER_SET
     PARAMETER_SET = args.parameter_set
     models = tuple(args.models.split(",")) if args.models else None
     parts = args.parts.split(",")
