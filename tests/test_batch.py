@@ -108,3 +108,19 @@ def test_two_threads_give_the_same_numbers(mixed_cases, mixed_batch, short_setti
     """The parallel variant (blocks over numba's threads) computes every case as the serial one."""
     for a, b in zip(mixed_batch, simulate_batch(mixed_cases, short_settings, threads=2)):
         assert_same(a, b)
+
+
+def test_a_friction_block_longer_than_the_kernel_holds_is_refused(system, short_settings, monkeypatch):
+    """The kernel copies at most FRICTION_CONSTANTS constants per case into its workspace; a longer
+    block would be cut silently, so prepare() refuses it, naming the model and the limit."""
+    from solver.batch import prepare
+    from solver.dynamics import FRICTION_CONSTANTS
+    from solver.friction import FrictionSpec
+
+    monkeypatch.setattr(FrictionSpec, "block", lambda self, *a: np.ones(FRICTION_CONSTANTS + 1))
+    with pytest.raises(
+        solver.ParameterError, match=rf"'skf'.*{FRICTION_CONSTANTS + 1} constants.*at most {FRICTION_CONSTANTS}"
+    ):
+        prepare(system, OperatingPoint(), "skf", short_settings)
+    monkeypatch.undo()
+    assert prepare(system, OperatingPoint(), "skf", short_settings).friction_block.size <= FRICTION_CONSTANTS
