@@ -85,6 +85,7 @@ def prepare(system: RotorBearingSystem, operating: OperatingPoint, friction, set
         settings.cage_angle0,
         spec.load_independent_torque(block),
         spec.split_powers(block),
+        spec.split_powers_outer(block),
     )
     return Prepared(system, operating, p, bc)
 

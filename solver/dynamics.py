@@ -36,7 +36,15 @@ import math
 
 from .friction.dispatch import friction_torque_sums
 from .friction.none import CODE as NO_FRICTION
-from .geometry import ball_load, ball_load_offset
+from .geometry import (
+    BALL_NEWTON_COLD,
+    BALL_NEWTON_WARM,
+    ball_contact_state,
+    ball_load,
+    ball_load_offset,
+    ball_newton_step,
+    ball_start,
+)
 from .jit import inline_kernel, kernel
 from .layout import (
     AUX_QMAX_L,
@@ -50,6 +58,20 @@ from .layout import (
     P_AF,
     P_AL,
     P_AR,
+    P_BCF_A4O,
+    P_BCF_A5O,
+    P_BCF_FC,
+    P_BCF_KI,
+    P_BCF_KI13,
+    P_BCF_KO,
+    P_BCF_KO13,
+    P_BCF_ON,
+    P_BCF_RATIO,
+    P_BCF_RHO_I,
+    P_BCF_RHO_O,
+    P_BCF_RISE,
+    P_BCF_SHARE,
+    P_BCF_TOL,
     P_CB,
     P_CH,
     P_FX,
@@ -101,7 +123,16 @@ A_TORQUE = 22  # friction torque of the bearing [N m]
 A_S4C, A_S4S, A_S5C, A_S5S = 23, 24, 25, 26  # sum Q^(4/3) cos t, sin t, Q^(5/3) cos t, sin t ("split" sharing
 # of a model with per-ball torque terms; evaluated only then)
 A_W = 27  # waviness and ball-diameter terms of the current ball [m]
-N_ACC = 28
+A_WO = 28  # the outer-contact part of A_W: outer-race waviness + half the ball-diameter terms [m]
+# ball centrifugal force (physics-spec-realism section 3), rows used only in a block with the option on
+A_GR, A_GA = 29, 30  # s_r, s_a of the current ball: inner-groove centre from the outer-groove centre [m]
+A_S4O, A_S5O = 31, 32  # outer-contact sums of Q_o^(4/3), Q_o^(5/3) (analytical friction)
+A_DHX, A_DHY, A_DHZ = 33, 34, 35  # sum of Q_o n_o - Q_i n_i over the balls: housing force less the rotor's [N]
+A_OWN, A_OWNC, A_OWNS = 36, 37, 38  # "split": outer-contact correction of the per-ball torque terms, its
+# sums times cos t, sin t [N m]
+A_SR, A_SRO = 39, 40  # sums of Q^e_R over the loaded inner / outer contacts for the EHL rolling resistance
+# (physics-spec-realism 4.7): summed by that option in the contact loops, 0 until it is there
+N_ACC = 41
 WS_Y = WS_ACC + N_ACC  # state (N_STATE rows)
 WS_TMP = WS_Y + N_STATE  # RK stage state
 WS_K1 = WS_TMP + N_STATE  # RK stage derivatives k1 .. k4
@@ -120,8 +151,20 @@ F_SPLIT_POWER = 1  # some lane shares per-ball Q^(4/3), Q^(5/3) torque terms ("s
 F_SPLIT = 2  # some lane uses "split" sharing
 F_WAVINESS = 3  # some lane has waviness / ball-diameter terms
 F_SHAFT = 4  # the shaft angle is needed (unbalance or inner-race waviness)
-N_FLAGS = 5
+F_CENTRIFUGAL = 5  # some lane has the ball centrifugal force: per-ball equilibrium (physics-spec-realism 3)
+F_BALL_WARM = 6  # the per-ball solutions in the rows from WS_X hold this block's previous evaluation
+N_FLAGS = 7
 N_WS = WS_FLAGS + N_FLAGS
+# Per-ball equilibrium positions X = (X_r, X_a) [m] of the ball centrifugal option, 2 rows per ball and
+# bearing: bearing k, ball j at rows WS_X + 2 (k Z + j), + 1. They are algebraic unknowns kept between
+# right-hand-side calls only as Newton warm starts (physics-spec-realism 3.2, 6); the workspace holds
+# N_WS + 4 Z rows (:func:`workspace_rows`).
+WS_X = N_WS
+
+
+def workspace_rows(n_balls: int) -> int:
+    """Rows of a block's workspace for ``n_balls`` balls per bearing."""
+    return N_WS + 4 * n_balls
 
 
 @inline_kernel
@@ -142,7 +185,12 @@ def load_block(ws, P, c0):
     wav = 0.0
     for c in range(BLOCK):
         wav = max(wav, 1.0 if ws[WS_P + P_WAV_OFF, c] >= 0.0 else 0.0)
+    cf = 0.0
     for c in range(BLOCK):
+        cf = max(cf, 1.0 if ws[WS_P + P_BCF_ON, c] > 0.5 else 0.0)
+    for c in range(BLOCK):
+        ws[WS_FLAGS + F_CENTRIFUGAL, c] = cf
+        ws[WS_FLAGS + F_BALL_WARM, c] = 0.0
         ws[WS_FLAGS + F_WAVINESS, c] = wav
         ws[WS_FLAGS + F_SHAFT, c] = max(unb, wav)
         ws[WS_FLAGS + F_UNBALANCE, c] = unb
@@ -155,10 +203,13 @@ def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj):
     """w_i,j + w_o,j + dD_j [m] of ball ``j`` of bearing ``k`` for every lane into row ``A_W``
     (physics-spec-realism section 2.2; block layout in :mod:`solver.waviness`): sums of
     a_p Re(e^{ipx}) - b_p Im(e^{ipx}) by powers of e^{ix}, x = theta_j (outer race) and theta_j - Omega t
-    (inner race, shaft rows ``ph + SHAFT_ROWS``). A lane without waviness gets 0."""
+    (inner race, shaft rows ``ph + SHAFT_ROWS``); the outer-race part plus half the ball-diameter term into
+    row ``A_WO`` (the outer contact's share with the per-ball equilibrium, spec 2.2). A lane without
+    waviness gets 0."""
     for c in range(BLOCK):
         w_off = ws[WS_P + P_WAV_OFF, c]
         total = 0.0
+        outer = 0.0
         if w_off >= 0.0:
             base = (c0 + c) * nf + int(w_off)
             p_li = int(FP[base])
@@ -178,6 +229,7 @@ def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj):
             for q in range(n_out):
                 total += FP[o_out + 2 * q] * zr - FP[o_out + 2 * q + 1] * zi
                 zr, zi = zr * ct - zi * st, zi * ct + zr * st
+            outer = total
             cs = ws[ph + SHAFT_ROWS, c]
             sn = ws[ph + SHAFT_ROWS + 1, c]
             xr = ct * cs + st * sn  # e^{i (theta_j - Omega t)}
@@ -187,15 +239,19 @@ def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj):
             for q in range(n_in):
                 total += FP[o_in + 2 * q] * zr - FP[o_in + 2 * q + 1] * zi
                 zr, zi = zr * xr - zi * xi, zi * xr + zr * xi
-            total += FP[base + 4 + 2 * (p_li + p_lo + p_ri + p_ro) + k * z + j]
+            dd = FP[base + 4 + 2 * (p_li + p_lo + p_ri + p_ro) + k * z + j]
+            total += dd
+            outer += 0.5 * dd
         ws[WS_ACC + A_W, c] = total
+        ws[WS_ACC + A_WO, c] = outer
 
 
 @kernel
 def friction_block(ws, c0, FP, nf, codes):
     """Friction torque [N m] of every case of the block into row ``A_TORQUE``, from the bearing's
-    contact resultant (rows ``A_FX .. A_FZ``) and ball-load sums (``A_S4``, ``A_S5``); zero without
-    friction or without load.
+    contact resultant (rows ``A_FX .. A_FZ``) and ball-load sums (inner ``A_S4``, ``A_S5``; outer
+    ``A_S4O``, ``A_S5O`` with the ball centrifugal force; EHL rolling sums ``A_SR``, ``A_SRO``); zero
+    without friction or without load.
 
     One loop, one code path for every lane whatever its neighbours' models (so that a case's numbers
     do not depend on its batch; two paths compiled separately round differently). The laws are
@@ -206,14 +262,181 @@ def friction_block(ws, c0, FP, nf, codes):
     compile time by ten).
     """
     acc = WS_ACC
+    cf = ws[WS_FLAGS + F_CENTRIFUGAL, 0] > 0.0
     for c in range(BLOCK):
         code = codes[c0 + c]
         f_r = math.sqrt(ws[acc + A_FX, c] * ws[acc + A_FX, c] + ws[acc + A_FY, c] * ws[acc + A_FY, c])
+        s4 = ws[acc + A_S4, c]
+        s5 = ws[acc + A_S5, c]
+        # outer-contact sums: their own with the ball centrifugal force, else the inner ones (equal loads)
+        s4o = ws[acc + A_S4O, c] if cf else s4
+        s5o = ws[acc + A_S5O, c] if cf else s5
         torque = friction_torque_sums(
-            code, FP, (c0 + c) * nf, f_r, abs(ws[acc + A_FZ, c]), ws[acc + A_S4, c], ws[acc + A_S5, c]
+            code,
+            FP,
+            (c0 + c) * nf,
+            f_r,
+            abs(ws[acc + A_FZ, c]),
+            s4,
+            s5,
+            s4o,
+            s5o,
+            ws[acc + A_SR, c],
+            ws[acc + A_SRO, c],
         )
         on = code != NO_FRICTION and ws[acc + A_TOTAL, c] > 0.0
         ws[acc + A_TORQUE, c] = torque if on else 0.0
+
+
+@kernel
+def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split):
+    """The contact loop of bearing ``k`` with the ball centrifugal force (physics-spec-realism section 3):
+    per ball and case the two-contact equilibrium of the ball centre X (solver.geometry: ball_start, a
+    fixed number of ball_newton_step, ball_contact_state), warm-started from the same ball's previous
+    solution in the rows from ``WS_X``. The rotor takes the inner contact (Q_i, alpha_i; its line of action
+    through the inner-groove centre, so the main spec's moment arms), the housing the outer one (rows
+    ``A_DHX .. A_DHZ`` hold the difference); the friction sums take Q_i (load sharing, Q^(4/3), Q^(5/3))
+    and Q_o (``A_S4O``, ``A_S5O``). A lane without the option takes the series law of the other loops,
+    bit for bit (its outer sums equal its inner ones, its differences are exact zeros).
+
+    Newton steps: :data:`~solver.geometry.BALL_NEWTON_COLD` on the block's first evaluation (nothing to
+    warm-start from), :data:`~solver.geometry.BALL_NEWTON_WARM` after it; the same count in every lane.
+    Not inlined (as :func:`friction_block`): one compiled copy serves the 8 calls of an RK step."""
+    acc = WS_ACC
+    z = cphi.shape[0]
+    warm = ws[WS_FLAGS + F_BALL_WARM, 0] > 0.0
+    n_steps = BALL_NEWTON_WARM if warm else BALL_NEWTON_COLD
+    arow = WS_P + (P_AL if k == 0 else P_AR)
+    for j in range(z):
+        cpj = cphi[j]
+        spj = sphi[j]
+        xrow = WS_X + 2 * (k * z + j)
+        if wavy:
+            waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj)
+        for c in range(BLOCK):
+            ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+            st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+            s_r = ws[WS_P + P_SR0, c] + ws[acc + A_UX, c] * ct + ws[acc + A_UY, c] * st
+            s_a = ws[acc + A_UZ, c] + ws[WS_P + P_RI, c] * (ws[y + 3, c] * st - ws[y + 4, c] * ct)
+            ws[acc + A_GR, c] = s_r
+            ws[acc + A_GA, c] = s_a
+            w_o = ws[acc + A_WO, c] if wavy else 0.0
+            w_i = ws[acc + A_W, c] - w_o if wavy else 0.0
+            x_r, x_a = ball_start(
+                s_r,
+                s_a,
+                w_i,
+                w_o,
+                ws[WS_P + P_BCF_RHO_I, c],
+                ws[WS_P + P_BCF_RHO_O, c],
+                ws[WS_P + P_BCF_SHARE, c],
+                ws[WS_P + P_BCF_RISE, c],
+                ws[xrow, c],
+                ws[xrow + 1, c],
+                warm,
+            )
+            ws[xrow, c] = x_r
+            ws[xrow + 1, c] = x_a
+        for _ in range(n_steps):
+            for c in range(BLOCK):
+                w_o = ws[acc + A_WO, c] if wavy else 0.0
+                w_i = ws[acc + A_W, c] - w_o if wavy else 0.0
+                x_r, x_a, res = ball_newton_step(
+                    ws[acc + A_GR, c],
+                    ws[acc + A_GA, c],
+                    ws[xrow, c],
+                    ws[xrow + 1, c],
+                    w_i,
+                    w_o,
+                    ws[WS_P + P_BCF_FC, c],
+                    ws[WS_P + P_BCF_KI, c],
+                    ws[WS_P + P_BCF_KO, c],
+                    ws[WS_P + P_BCF_RHO_I, c],
+                    ws[WS_P + P_BCF_RHO_O, c],
+                    ws[WS_P + P_BCF_RATIO, c],
+                    ws[WS_P + P_BCF_TOL, c],
+                )
+                ws[xrow, c] = x_r
+                ws[xrow + 1, c] = x_a
+        for c in range(BLOCK):
+            a = ws[arow, c]
+            r_i = ws[WS_P + P_RI, c]
+            ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+            st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+            extra = ws[acc + A_W, c] if wavy else 0.0
+            w_o = ws[acc + A_WO, c] if wavy else 0.0
+            w_i = extra - w_o if wavy else 0.0
+            # the series law (what a lane without the option takes, exactly as the other loops)
+            load, q13, ca, sa, delta = ball_load_offset(
+                ct,
+                st,
+                ws[acc + A_UX, c],
+                ws[acc + A_UY, c],
+                ws[acc + A_UZ, c],
+                ws[y + 3, c],
+                ws[y + 4, c],
+                ws[WS_P + P_SR0, c],
+                ws[WS_P + P_A0, c],
+                r_i,
+                ws[WS_P + P_KB, c],
+                ws[WS_P + P_KB13, c],
+                extra,
+            )
+            q_i, del_i, ni_r, ni_a, l_i, q_o, del_o, no_r, no_a, l_o = ball_contact_state(
+                ws[acc + A_GR, c],
+                ws[acc + A_GA, c],
+                ws[xrow, c],
+                ws[xrow + 1, c],
+                w_i,
+                w_o,
+                ws[WS_P + P_BCF_KI, c],
+                ws[WS_P + P_BCF_KO, c],
+                ws[WS_P + P_BCF_RHO_I, c],
+                ws[WS_P + P_BCF_RHO_O, c],
+            )
+            on = ws[WS_P + P_BCF_ON, c] > 0.5
+            qi = q_i if on else load
+            qi13 = ws[WS_P + P_BCF_KI13, c] * math.sqrt(del_i) if on else q13
+            cai = ni_r if on else ca
+            sai = ni_a if on else sa
+            di = del_i if on else delta
+            qo = q_o if on else load
+            qo13 = ws[WS_P + P_BCF_KO13, c] * math.sqrt(del_o) if on else q13
+            cao = no_r if on else ca
+            sao = no_a if on else sa
+            fr = qi * cai
+            fzj = -qi * sai
+            ws[acc + A_FX, c] -= fr * ct
+            ws[acc + A_FY, c] -= fr * st
+            ws[acc + A_FZ, c] += fzj
+            ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
+            ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
+            ws[acc + A_TOTAL, c] += qi
+            ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], qi)
+            ws[acc + A_UNLOADED, c] += 1.0 if di <= 0.0 else 0.0
+            ws[acc + A_SQC, c] += qi * ct
+            ws[acc + A_SQS, c] += qi * st
+            ws[acc + A_SC, c] += ct
+            ws[acc + A_SS, c] += st
+            w = qi * qi13
+            ws[acc + A_S4, c] += w
+            ws[acc + A_S5, c] += w * qi13
+            wo4 = qo * qo13
+            ws[acc + A_S4O, c] += wo4
+            ws[acc + A_S5O, c] += wo4 * qo13
+            d_r = qo * cao - qi * cai  # Q_o n_o - Q_i n_i: F_c radially at equilibrium (0 without the option)
+            ws[acc + A_DHX, c] += d_r * ct
+            ws[acc + A_DHY, c] += d_r * st
+            ws[acc + A_DHZ, c] += qo * sao - qi * sai
+            if power_split:
+                ws[acc + A_S4C, c] += w * ct
+                ws[acc + A_S4S, c] += w * st
+                ws[acc + A_S5C, c] += w * qi13 * ct
+                ws[acc + A_S5S, c] += w * qi13 * st
+                own = ws[WS_P + P_BCF_A4O, c] * (wo4 - w) + ws[WS_P + P_BCF_A5O, c] * (wo4 * qo13 - w * qi13)
+                ws[acc + A_OWN, c] += own
+                ws[acc + A_OWNC, c] += own * ct
+                ws[acc + A_OWNS, c] += own * st
 
 
 @inline_kernel
@@ -238,7 +461,13 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
         for c in range(BLOCK):
             ws[acc + r, c] = 0.0
     wavy = ws[WS_FLAGS + F_WAVINESS, 0] > 0.0
-    if wavy:
+    cf = ws[WS_FLAGS + F_CENTRIFUGAL, 0] > 0.0
+    if cf:
+        for r in range(A_S4O, A_OWNS + 1):
+            for c in range(BLOCK):
+                ws[acc + r, c] = 0.0
+        centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
+    elif wavy:
         # the contact loop with the waviness / ball-diameter terms (physics-spec-realism section 2); a copy
         # of the loop below, which stays exactly the loop of a kernel without this option
         for j in range(cphi.shape[0]):
@@ -328,7 +557,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 ws[acc + A_S4, c] += w
                 ws[acc + A_S5, c] += w * q13
 
-    if power_split and not wavy:
+    if power_split and not wavy and not cf:
         # per-ball power sums of "split" sharing for a model with per-ball torque terms: a second pass over
         # the balls (the same contact law), kept out of the loop above so that its code, and therefore
         # every number of the other cases, is exactly that of a kernel without this option
@@ -382,12 +611,17 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             a4 = ws[WS_P + P_SPLIT_A4, c]
             a5 = ws[WS_P + P_SPLIT_A5, c]
             rest = torque - m_u - a4 * ws[acc + A_S4, c] - a5 * ws[acc + A_S5, c]
+            if cf:  # the outer-contact correction of the per-ball terms (0 in a lane without the option)
+                rest -= ws[acc + A_OWN, c]
             s_l = spin_s * rest / rc / max(ws[acc + A_TOTAL, c], 1e-300)
             s_u = spin_s * m_u / rc / z
             s4 = spin_s * a4 / rc
             s5 = spin_s * a5 / rc
             tx = s_l * ws[acc + A_SQS, c] + s_u * ws[acc + A_SS, c] + s4 * ws[acc + A_S4S, c] + s5 * ws[acc + A_S5S, c]
             ty = s_l * ws[acc + A_SQC, c] + s_u * ws[acc + A_SC, c] + s4 * ws[acc + A_S4C, c] + s5 * ws[acc + A_S5C, c]
+            if cf:
+                tx += spin_s / rc * ws[acc + A_OWNS, c]
+                ty += spin_s / rc * ws[acc + A_OWNC, c]
             ws[acc + A_FX, c] += tx
             ws[acc + A_FY, c] -= ty
             ws[acc + A_MX, c] += a * ty
@@ -476,8 +710,18 @@ def rhs_block(ws, y, dy, aux, ph, c0, FP, nf, codes, cphi, sphi):
             ws[dy + v + h, c] = (-fx - kh * ws[y + h, c] - ch * ws[y + v + h, c]) / mh
             ws[dy + v + h + 1, c] = (-fy - kh * ws[y + h + 1, c] - ch * ws[y + v + h + 1, c]) / mh
             ws[dy + v + h + 2, c] = (-fz - kh * ws[y + h + 2, c] - ch * ws[y + v + h + 2, c]) / mh
+        if ws[WS_FLAGS + F_CENTRIFUGAL, 0] > 0.0:
+            # the housing takes the outer contact: the rotor's reaction plus sum Q_o n_o - Q_i n_i
+            for c in range(BLOCK):
+                mh = ws[WS_P + P_MH, c]
+                ws[dy + v + h, c] += ws[acc + A_DHX, c] / mh
+                ws[dy + v + h + 1, c] += ws[acc + A_DHY, c] / mh
+                ws[dy + v + h + 2, c] += ws[acc + A_DHZ, c] / mh
     if ws[WS_FLAGS + F_UNBALANCE, 0] > 0.0:
         unbalance_block(ws, ph + SHAFT_ROWS)
+    if ws[WS_FLAGS + F_CENTRIFUGAL, 0] > 0.0:
+        for c in range(BLOCK):
+            ws[WS_FLAGS + F_BALL_WARM, c] = 1.0  # the per-ball solutions now hold this evaluation's
     for c in range(BLOCK):
         mr = ws[WS_P + P_MR, c]
         it = ws[WS_P + P_IT, c]

@@ -174,3 +174,196 @@ def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13,
         sqc += load * c
         sqs += load * s
     return fx, fy, fz, mx, my, total, q_max, unloaded, sqc, sqs
+
+
+# --- ball centrifugal force and the per-ball two-contact equilibrium (physics-spec-realism section 3) ---
+#
+# Fixed Newton step counts of the per-ball solve (no data-dependent trip count, so that the kernel's
+# loop over the cases vectorises); a lane whose force residual is already below the tolerance keeps its
+# X. Chosen by measurement (tests/test_ball_centrifugal.py::test_newton_counts_reach_the_tolerance and
+# pipelines/benchmarks/batch_bench.py --ball-centrifugal): from the cold start of
+# :func:`ball_cold_start` the residual falls below 1e-10 N within 17 steps over random ring positions
+# (ball loads 0 .. 2 kN, F_c 0 .. 50 N); from the previous solution of the same ball in an RK4 run
+# (warm start) within 3 steps. The counts leave margin over that.
+BALL_NEWTON_COLD = 24  # Newton steps from the cold start [-]
+BALL_NEWTON_WARM = 4  # Newton steps from the warm start (the ball's previous solution) [-]
+
+
+@dataclass(frozen=True)
+class BallEquilibriumConstants:
+    """Constants of the per-ball equilibrium of one bearing at one speed (physics-spec-realism 3.2).
+
+    ``force`` F_c = m_b d_m omega_c^2 / 2 [N]; ``k_inner``, ``k_outer`` K_i, K_o [N/m^1.5];
+    ``rho_inner``, ``rho_outer`` rho_i = r_i - D_b/2, rho_o = r_o - D_b/2 [m]; ``outer_share``
+    K_i^(2/3) / (K_i^(2/3) + K_o^(2/3)), the outer contact's share of the series approach [-];
+    ``outer_rise`` (F_c / K_o)^(2/3) [m], the outer approach under F_c alone; ``ratio`` (K_o/K_i)^(2/3)
+    [-] (the step limit of :func:`ball_newton_step`); ``tol`` [N].
+    """
+
+    force: float
+    k_inner: float
+    k_outer: float
+    rho_inner: float
+    rho_outer: float
+    outer_share: float
+    outer_rise: float
+    ratio: float
+    tol: float
+
+
+def ball_mass(bearing: BearingGeometry, density: float) -> float:
+    """m_b = rho_b pi D_b^3 / 6 [kg] for ball density ``density`` [kg/m^3]."""
+    return density * math.pi * bearing.ball_diameter**3 / 6.0
+
+
+def centrifugal_force(bearing: BearingGeometry, bc: BearingConstants, density: float, speed_rpm: float) -> float:
+    """F_c = m_b d_m omega_c^2 / 2 [N] of one ball orbiting with the cage at ``speed_rpm`` [r/min]
+    (omega_c kinematic, from alpha0; physics-spec-realism 3.1)."""
+    omega_c = 2.0 * math.pi * speed_rpm / 60.0 * bc.cage_ratio()
+    return 0.5 * ball_mass(bearing, density) * bearing.pitch_diameter * omega_c * omega_c
+
+
+def ball_equilibrium_constants(system, bc: BearingConstants, speed_rpm: float) -> BallEquilibriumConstants:
+    """:class:`BallEquilibriumConstants` of ``system``'s bearing at ``speed_rpm`` [r/min] (F_c from
+    ``system.realism.ball_density``, whether or not the switch is on)."""
+    b = system.bearing
+    fc = centrifugal_force(b, bc, system.realism.ball_density, speed_rpm)
+    ki, ko = bc.inner.stiffness, bc.outer.stiffness
+    wi, wo = ki ** (2.0 / 3.0), ko ** (2.0 / 3.0)
+    return BallEquilibriumConstants(
+        fc,
+        ki,
+        ko,
+        b.inner_groove_radius - 0.5 * b.ball_diameter,
+        b.outer_groove_radius - 0.5 * b.ball_diameter,
+        wi / (wi + wo),
+        (fc / ko) ** (2.0 / 3.0),
+        wo / wi,
+        system.realism.ball_newton_tol,
+    )
+
+
+@inline_kernel
+def ball_start(s_r, s_a, w_i, w_o, rho_i, rho_o, share, rise, x_r, x_a, warm):
+    """Starting point X = (X_r, X_a) [m] of the per-ball Newton, from the outer-groove centre.
+
+    ``s_r, s_a`` [m] the inner-groove centre; ``w_i``, ``w_o`` [m] profile terms added to the inner and
+    outer approach (waviness, half the ball-diameter deviation); ``x_r, x_a`` [m] the ball's previous
+    solution, used when ``warm`` and its outer contact is closed. Where the inner contact is open at
+    X_open = (rho_o - w_o + (F_c/K_o)^(2/3), 0), X_open is the exact solution (spec 3.2: Q_o = F_c,
+    alpha_o = 0, Q_i = 0) and is taken whatever the previous solution (a ball leaving the load zone
+    would otherwise approach the kink of Q_i = K_i delta_i^1.5 only linearly). Otherwise the cold start
+    is the ball on the line of centres with the series approach shared as in the two-spring series
+    (exact for F_c = 0), the outer approach raised by (F_c/K_o)^(2/3). Branch-free."""
+    xr_open = rho_o - w_o + rise
+    di_open = math.sqrt((s_r - xr_open) * (s_r - xr_open) + s_a * s_a) - rho_i + w_i
+    dist = math.sqrt(s_r * s_r + s_a * s_a)
+    series = dist - rho_i - rho_o + w_i + w_o
+    length = rho_o - w_o + max(series, 0.0) * share + rise
+    open_inner = di_open <= 0.0
+    use_prev = warm and math.sqrt(x_r * x_r + x_a * x_a) - rho_o + w_o > 0.0
+    cold_r = s_r / dist * length
+    cold_a = s_a / dist * length
+    x_r = xr_open if open_inner else (x_r if use_prev else cold_r)
+    x_a = 0.0 if open_inner else (x_a if use_prev else cold_a)
+    return x_r, x_a
+
+
+@inline_kernel
+def ball_contact_state(s_r, s_a, x_r, x_a, w_i, w_o, k_i, k_o, rho_i, rho_o):
+    """Both contacts of a ball with its centre at X = (``x_r``, ``x_a``) [m] from the outer-groove centre.
+
+    Returns (Q_i, delta_i, n_i,r, n_i,a, L_i, Q_o, delta_o, n_o,r, n_o,a, L_o): loads [N], approaches
+    (clipped at 0) [m], unit normals (n_i from the ball to the inner-groove centre, n_o from the outer-groove
+    centre to the ball) and centre distances [m] (physics-spec-realism 3.2). Branch-free."""
+    l_o = math.sqrt(x_r * x_r + x_a * x_a)
+    d_r = s_r - x_r
+    d_a = s_a - x_a
+    l_i = math.sqrt(d_r * d_r + d_a * d_a)
+    del_o = max(l_o - rho_o + w_o, 0.0)
+    del_i = max(l_i - rho_i + w_i, 0.0)
+    inv_o = 1.0 / l_o
+    inv_i = 1.0 / l_i
+    return (
+        k_i * del_i * math.sqrt(del_i),
+        del_i,
+        d_r * inv_i,
+        d_a * inv_i,
+        l_i,
+        k_o * del_o * math.sqrt(del_o),
+        del_o,
+        x_r * inv_o,
+        x_a * inv_o,
+        l_o,
+    )
+
+
+@inline_kernel
+def ball_newton_step(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol):
+    """One Newton step on the ball centre X [m] of the per-ball equilibrium (physics-spec-realism 3.2):
+    the gradient of V(X) = (2/5) K_o delta_o^2.5 + (2/5) K_i delta_i^2.5 - F_c X_r,
+    g = Q_o n_o - Q_i n_i - (F_c, 0), and its 2x2 Hessian
+    H = sum_c [Q_c' n_c n_c^T + (Q_c / L_c)(I - n_c n_c^T)].
+
+    Step limit (in place of the spec's backtracking, which would make the trip count data-dependent):
+    the step is shortened so that the inner approach it predicts does not exceed its present value (if
+    positive) plus ``ratio`` delta_o, ``ratio`` = (K_o/K_i)^(2/3), i.e. the inner approach under the
+    outer contact's present load, which bounds the solution's (Q_i < Q_o for F_c > 0). Without it a ball
+    whose inner contact has just opened sees only the outer contact's soft transverse stiffness
+    Q_o/L_o, steps far into the inner race and comes back only linearly (the kink of delta^1.5).
+    A lane whose residual |g| is below ``tol`` [N], or whose Hessian is singular (both contacts open,
+    F_c = 0), keeps X. Branch-free.
+
+    Returns (X_r, X_a, |g| at the input X [N])."""
+    l_o = math.sqrt(x_r * x_r + x_a * x_a)
+    d_r = s_r - x_r
+    d_a = s_a - x_a
+    l_i = math.sqrt(d_r * d_r + d_a * d_a)
+    raw_i = l_i - rho_i + w_i
+    del_o = max(l_o - rho_o + w_o, 0.0)
+    del_i = max(raw_i, 0.0)
+    inv_o = 1.0 / l_o
+    inv_i = 1.0 / l_i
+    no_r = x_r * inv_o
+    no_a = x_a * inv_o
+    ni_r = d_r * inv_i
+    ni_a = d_a * inv_i
+    root_o = math.sqrt(del_o)
+    root_i = math.sqrt(del_i)
+    q_o = k_o * del_o * root_o
+    q_i = k_i * del_i * root_i
+    g_r = q_o * no_r - q_i * ni_r - fc
+    g_a = q_o * no_a - q_i * ni_a
+    qp_o = 1.5 * k_o * root_o
+    qp_i = 1.5 * k_i * root_i
+    t_o = q_o * inv_o
+    t_i = q_i * inv_i
+    h_rr = (qp_o - t_o) * no_r * no_r + (qp_i - t_i) * ni_r * ni_r + t_o + t_i
+    h_ra = (qp_o - t_o) * no_r * no_a + (qp_i - t_i) * ni_r * ni_a
+    h_aa = (qp_o - t_o) * no_a * no_a + (qp_i - t_i) * ni_a * ni_a + t_o + t_i
+    det = h_rr * h_aa - h_ra * h_ra
+    res2 = g_r * g_r + g_a * g_a
+    move = det > 0.0 and res2 >= tol * tol
+    inv = 1.0 / det if move else 0.0
+    p_r = -(h_aa * g_r - h_ra * g_a) * inv
+    p_a = -(h_rr * g_a - h_ra * g_r) * inv
+    rise = -(ni_r * p_r + ni_a * p_a)  # predicted change of the inner approach [m]
+    room = del_i + ratio * del_o - raw_i  # allowed rise [m], > 0 while the outer contact is loaded
+    lam = min(1.0, room / rise) if rise > room else 1.0
+    return x_r + lam * p_r, x_a + lam * p_a, math.sqrt(res2)
+
+
+@inline_kernel
+def ball_equilibrium(s_r, s_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, share, rise, ratio, tol, x_r, x_a, warm, n_steps):
+    """The per-ball equilibrium of physics-spec-realism 3.2 for one ball: ``n_steps`` Newton steps
+    (:func:`ball_newton_step`) from :func:`ball_start` (the previous solution ``x_r, x_a`` when ``warm``).
+    What the static solvers call; the batched dynamics call the same functions with the case loop inside
+    the step loop.
+
+    Returns (X_r, X_a [m], |g| [N] before the last step, and :func:`ball_contact_state` at X)."""
+    x_r, x_a = ball_start(s_r, s_a, w_i, w_o, rho_i, rho_o, share, rise, x_r, x_a, warm)
+    res = 0.0
+    for _ in range(n_steps):
+        x_r, x_a, res = ball_newton_step(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol)
+    state = ball_contact_state(s_r, s_a, x_r, x_a, w_i, w_o, k_i, k_o, rho_i, rho_o)
+    return x_r, x_a, res, state

@@ -162,7 +162,7 @@ def run_block(
 ):
     """Integrate the block ``blk`` (cases ``blk * BLOCK ..``) of the batch; see :func:`rk4_batch`."""
     c0 = blk * BLOCK
-    ws = np.zeros((N_WS, BLOCK))
+    ws = np.zeros((N_WS + 4 * cphi.shape[0], BLOCK))  # + the per-ball rows (dynamics.WS_X)
     load_block(ws, P, c0)
     half = 0.5 * dt
     p0, p_half, p1 = WS_PH, WS_PH + 2, WS_PH + 4  # phase rows at t, t + dt/2, t + dt
@@ -363,7 +363,7 @@ def rk4_batch_parallel(
 @kernel
 def rhs_batch(t, Y, P, FP, nf, codes, cphi, sphi, dy, aux):
     """dy/dt (N_STATE, B) and aux (N_AUX, B) of every case of a batch at time ``t`` [s] and states ``Y``."""
-    ws = np.zeros((N_WS, BLOCK))
+    ws = np.zeros((N_WS + 4 * cphi.shape[0], BLOCK))  # + the per-ball rows (dynamics.WS_X)
     for blk in range(P.shape[1] // BLOCK):
         c0 = blk * BLOCK
         load_block(ws, P, c0)

@@ -69,7 +69,22 @@ P_M_IND = 37  # load-independent friction torque per bearing, shared uniformly u
 P_SPLIT_A4 = 38  # "split": the model's own per-ball torque a4 Q_j^(4/3) + a5 Q_j^(5/3) [N m / N^(4/3), / N^(5/3)]
 P_SPLIT_A5 = 39  #    (analytical model; 0 for the models whose load-dependent part is shared by load)
 P_WAV_OFF = 40  # offset of the waviness block (solver.waviness) inside the case's friction block, -1: none
-N_HEADER = 41
+# ball centrifugal force (physics-spec-realism section 3)
+P_BCF_ON = 41  # 1: per-ball two-contact equilibrium with F_c (realism.ball_centrifugal), 0: series contact law
+P_BCF_FC = 42  # F_c = m_b d_m omega_c^2 / 2 per ball [N] (0 with the switch off)
+P_BCF_KI = 43  # inner and outer Hertz constants K_i, K_o [N/m^1.5]
+P_BCF_KO = 44
+P_BCF_KI13 = 45  # their cube roots [N^(1/3)/m^0.5]
+P_BCF_KO13 = 46
+P_BCF_RHO_I = 47  # rho_i = r_i - D_b/2, rho_o = r_o - D_b/2 [m]
+P_BCF_RHO_O = 48
+P_BCF_SHARE = 49  # K_i^(2/3) / (K_i^(2/3) + K_o^(2/3)): outer share of the series approach (cold start) [-]
+P_BCF_RISE = 50  # (F_c / K_o)^(2/3), the outer approach under F_c alone [m]
+P_BCF_RATIO = 51  # (K_o / K_i)^(2/3), the Newton step limit of solver.geometry.ball_newton_step [-]
+P_BCF_TOL = 52  # force residual of the per-ball Newton (realism.ball_newton_tol) [N]
+P_BCF_A4O = 53  # "split": the outer-contact part of P_SPLIT_A4, P_SPLIT_A5 (their terms take Q_o^(4/3), Q_o^(5/3))
+P_BCF_A5O = 54
+N_HEADER = 55
 
 # slot names in index order (every P_* constant above; checked contiguous at import)
 HEADER_SLOTS = tuple(
@@ -116,12 +131,14 @@ def pack(
     theta0: float,
     load_independent_torque: float = 0.0,
     split_powers: tuple[float, float] = (0.0, 0.0),
+    split_powers_outer: tuple[float, float] = (0.0, 0.0),
 ) -> np.ndarray:
     """Build the kernel parameter vector ``p`` (float64) from the parameter objects.
 
     ``load_independent_torque`` [N m] and ``split_powers`` (a4, a5): the friction model's load-independent
-    part and its per-ball torque terms, used by the "split" sharing only. The realism options (unbalance)
-    come from ``system.realism``.
+    part and its per-ball torque terms, used by the "split" sharing only; ``split_powers_outer`` the part of
+    (a4, a5) that belongs to the outer contact (its terms take Q_o with the ball centrifugal force). The
+    realism options (unbalance, waviness, ball centrifugal force) come from ``system.realism``.
 
     ``friction_code`` must have a branch in the friction dispatch (else an error naming the known
     models; the kernel itself would return NaN torques for it)."""
@@ -178,6 +195,24 @@ def pack(
     p[P_M_IND] = load_independent_torque if split else 0.0
     p[P_SPLIT_A4] = split_powers[0] if split else 0.0
     p[P_SPLIT_A5] = split_powers[1] if split else 0.0
+    p[P_BCF_A4O] = split_powers_outer[0] if split else 0.0
+    p[P_BCF_A5O] = split_powers_outer[1] if split else 0.0
+    from .geometry import ball_equilibrium_constants
+
+    bcf = ball_equilibrium_constants(system, bc, operating.speed_rpm)
+    on = bool(system.realism.ball_centrifugal)
+    p[P_BCF_ON] = 1.0 if on else 0.0
+    p[P_BCF_FC] = bcf.force if on else 0.0
+    p[P_BCF_KI] = bcf.k_inner
+    p[P_BCF_KO] = bcf.k_outer
+    p[P_BCF_KI13] = np.cbrt(bcf.k_inner)
+    p[P_BCF_KO13] = np.cbrt(bcf.k_outer)
+    p[P_BCF_RHO_I] = bcf.rho_inner
+    p[P_BCF_RHO_O] = bcf.rho_outer
+    p[P_BCF_SHARE] = bcf.outer_share
+    p[P_BCF_RISE] = bcf.outer_rise if on else 0.0
+    p[P_BCF_RATIO] = bcf.ratio
+    p[P_BCF_TOL] = bcf.tol
     p[P_BALL_OFF] = N_HEADER
     phi = ball_angles(z)
     p[N_HEADER : N_HEADER + z] = np.cos(phi)

@@ -332,6 +332,31 @@ class Realism(_Validated):
         "3 'split' override it (physics-spec-realism section 5; a "
         "number so that datasets can hold it)",
     )
+    ball_centrifugal: int = param(
+        0,
+        "-",
+        0,
+        1,
+        doc="1: ball centrifugal force F_c = m_b d_m omega_c^2 / 2 with the per-ball two-contact equilibrium "
+        "(physics-spec-realism section 3; Jones 1960); 0: the series contact law (a number so that "
+        "datasets can hold it)",
+    )
+    ball_density: float = param(
+        7850.0,
+        "kg/m^3",
+        0,
+        25000,
+        lo_open=True,
+        doc="ball material density rho_b, m_b = rho_b pi D_b^3 / 6 (spec 3.4: 7850 bearing steel, 3200 Si3N4)",
+    )
+    ball_newton_tol: float = param(
+        1e-10,
+        "N",
+        1e-14,
+        1e-6,
+        doc="force residual of the per-ball equilibrium below which its Newton steps stop (spec 3.4: "
+        "1e-10 .. 1e-12 N)",
+    )
 
     @property
     def friction_sharing_name(self) -> str:

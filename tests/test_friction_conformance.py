@@ -35,7 +35,8 @@ def components(name, system, speed, f_r, f_a, q=None):
         dtype=float,
     )
     python = bearing_friction_torque(name, system, speed, f_r, f_a, ball_loads=q)
-    own = m.kernel(blk, 0, f_r, f_a, *dispatch.load_sums(q, np.cbrt(q)))  # the kernels take ball-load sums
+    s4, s5 = dispatch.load_sums(q, np.cbrt(q))
+    own = m.kernel(blk, 0, f_r, f_a, s4, s5, s4, s5, 0.0, 0.0)  # the kernels take contact-load sums
     routed = dispatch.friction_components(m.code, blk, 0, f_r, f_a, q, np.cbrt(q))
     return python, own, routed, blk
 
@@ -112,7 +113,8 @@ def test_kernel_reads_only_its_block(system, name):
     pad = 7
     p = np.concatenate([np.full(pad, np.nan), blk, np.full(pad, np.nan)])
     q = solve_bearing(system, radial_load=150.0, axial_load=40.0).ball_loads
-    assert get_model(name).kernel(p, pad, 150.0, 40.0, *dispatch.load_sums(q, np.cbrt(q))) == own
+    s4, s5 = dispatch.load_sums(q, np.cbrt(q))
+    assert get_model(name).kernel(p, pad, 150.0, 40.0, s4, s5, s4, s5, 0.0, 0.0) == own
 
 
 @pytest.mark.parametrize("name", MODELS)

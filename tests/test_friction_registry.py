@@ -26,12 +26,12 @@ class _NoCoefficients:
 
 
 @inline_kernel
-def _constant_kernel(p, off, f_r, f_a, s4, s5):
+def _constant_kernel(p, off, f_r, f_a, s4, s5, s4o, s5o, sr, sro):
     return 1.0, 2.0, 3.0, p[off]
 
 
 @inline_kernel
-def _three_components(p, off, f_r, f_a, s4, s5):
+def _three_components(p, off, f_r, f_a, s4, s5, s4o, s5o, sr, sro):
     return 1.0, 2.0, 3.0
 
 
@@ -86,10 +86,10 @@ def test_a_fifth_model_needs_no_dispatch_edit():
     fifth = fake_model()
     generated = dispatch.generate_dispatch((*dispatch.MODELS, fifth))
     s4, s5 = 10.0 ** (4 / 3) * 8, 10.0 ** (5 / 3) * 8  # ball-load sums of eight 10 N balls
-    assert generated(UNKNOWN_CODE, np.array([4.0]), 0, 1.0, 1.0, s4, s5) == (1.0, 2.0, 3.0, 4.0)
+    assert generated(UNKNOWN_CODE, np.array([4.0]), 0, 1.0, 1.0, s4, s5, s4, s5, 0.0, 0.0) == (1.0, 2.0, 3.0, 4.0)
     p = get_model("palmgren")
-    assert generated(p.code, np.array([5.0, 0.0, 0.0, 65.0, 24e3, 1.0]), 0, 0.0, 0.0, s4, s5) == (5e-3, 0.0, 0.0, 0.0)
-    assert all(math.isnan(c) for c in generated(UNKNOWN_CODE + 1, np.zeros(1), 0, 1.0, 1.0, s4, s5))
+    assert generated(p.code, np.array([5.0, 0.0, 0.0, 65.0, 24e3, 1.0]), 0, 0.0, 0.0, s4, s5, s4, s5, 0.0, 0.0) == (5e-3, 0.0, 0.0, 0.0)
+    assert all(math.isnan(c) for c in generated(UNKNOWN_CODE + 1, np.zeros(1), 0, 1.0, 1.0, s4, s5, s4, s5, 0.0, 0.0))
 
 
 def test_generated_dispatch_is_cached_per_registry():

@@ -18,7 +18,7 @@ from ..errors import ParameterError
 from . import analytical, none, palmgren, skf  # noqa: F401
 from .analytical import AnalyticalCoefficients
 from .base import FrictionModel, available_models, get_model, register
-from .dispatch import friction_components, friction_torque
+from .dispatch import friction_components, friction_components_contacts, friction_torque
 from .palmgren import PalmgrenCoefficients
 from .skf import SKFCoefficients
 
@@ -71,6 +71,11 @@ class FrictionSpec:
     def split_powers(self, block: np.ndarray) -> tuple[float, float]:
         """(a4, a5) of the model's per-ball torque terms a4 Q^(4/3) + a5 Q^(5/3) ((0, 0): shared by load)."""
         fn = self.registered.split_powers
+        return (0.0, 0.0) if fn is None else tuple(float(v) for v in fn(block))
+
+    def split_powers_outer(self, block: np.ndarray) -> tuple[float, float]:
+        """The outer-contact part of :meth:`split_powers` ((0, 0) for a model that declares none)."""
+        fn = self.registered.split_powers_outer
         return (0.0, 0.0) if fn is None else tuple(float(v) for v in fn(block))
 
 

@@ -1,6 +1,7 @@
 """Analytical component friction model (paper Eqs. 9-13, after Liu et al., ref. [15]),
 with the dimensionally consistent forms of the physics spec section 6. SI units, per ball j
-with load Q_j at both its inner (i) and outer (o) contact (no ball centrifugal force):
+with load Q_j at both its inner (i) and outer (o) contact; with the ball centrifugal force the inner
+terms take Q_ij and the outer terms Q_oj (physics-spec-realism 3.2):
 
     M   = M_e + M_s + M_c + M_d
     M_e = sum_j (2 a_h Q_j b_ij / (3 pi R) + 2 a_h Q_j b_oj / (3 pi R)) d_m / 2
@@ -49,18 +50,24 @@ class AnalyticalCoefficients(_Validated):
 
 
 @inline_kernel
-def components(p, off, f_r, f_a, s4, s5):
-    """(hysteresis, slip, cage, drag) torques [N m] from the ball-load sums ``s4`` = sum Q^(4/3) and
-    ``s5`` = sum Q^(5/3) over the Z balls [N^(4/3), N^(5/3)].
+def components(p, off, f_r, f_a, s4, s5, s4o, s5o, sr, sro):
+    """(hysteresis, slip, cage, drag) torques [N m] from the contact-load sums ``s4`` = sum Q_i^(4/3),
+    ``s5`` = sum Q_i^(5/3) at the inner and ``s4o``, ``s5o`` at the outer contacts [N^(4/3), N^(5/3)].
 
-    With a = a* Q^(1/3), b = b* Q^(1/3) every per-ball force is a constant times Q^(4/3)
-    (hysteresis) or Q^(5/3) (slip), so the sums over the balls need only S4 and S5.
-    ``p[off:]`` (see :func:`block`): hysteresis torque and force factors, slip torque and force
-    factors, cage factor, drag force per ball [N], drag torque [N m], number of balls Z.
+    With a = a* Q^(1/3), b = b* Q^(1/3) every per-contact force is a constant times Q^(4/3)
+    (hysteresis) or Q^(5/3) (slip), so the sums over the balls need only these four sums.
+    ``p[off:]`` (see :func:`block`): hysteresis torque and force factors of both contacts, slip torque
+    and force factors of both contacts, cage factor, drag force per ball [N], drag torque [N m], number
+    of balls Z, then the outer contact's part of the four factors. Written as (both contacts) x inner
+    sums + (outer part) x (outer - inner sums), so that with equal loads (no ball centrifugal force) the
+    second term is an exact 0 and the torque is bit for bit the single-load form. ``sr``, ``sro`` (EHL
+    rolling resistance, physics-spec-realism 4.7) are not used yet.
     """
-    m_e = p[off] * s4
-    m_s = p[off + 2] * s5
-    f_cage = p[off + 1] * s4 + p[off + 3] * s5 + p[off + 7] * p[off + 5]
+    d4 = s4o - s4
+    d5 = s5o - s5
+    m_e = p[off] * s4 + p[off + 8] * d4
+    m_s = p[off + 2] * s5 + p[off + 10] * d5
+    f_cage = (p[off + 1] * s4 + p[off + 3] * s5 + p[off + 7] * p[off + 5]) + (p[off + 9] * d4 + p[off + 11] * d5)
     m_c = p[off + 4] * f_cage
     return m_e, m_s, m_c, p[off + 6]
 
@@ -80,6 +87,7 @@ def block(coefficients: AnalyticalCoefficients, system, bc, speed_rpm: float) ->
     r_ball = d_b / 2.0
     # per ball: F_h = hyst_force Q^(4/3), torque F_h dm/2 (paper Eq. 10)
     hyst_force = 2.0 * c.hysteresis * (bc.inner.b_coef + bc.outer.b_coef) / (3.0 * math.pi * r_ball)
+    hyst_force_o = 2.0 * c.hysteresis * bc.outer.b_coef / (3.0 * math.pi * r_ball)  # the outer contact's part
     # per ball: F_s,i + F_s,o = slip_force Q^(5/3); torque F_s,i (dm - D_b)/2 + F_s,o (dm + D_b)/2
     si = HEATHCOTE_FACTOR * c.mu_slip * (bc.inner.a_coef / r_ball) ** 2
     so = HEATHCOTE_FACTOR * c.mu_slip * (bc.outer.a_coef / r_ball) ** 2
@@ -96,6 +104,10 @@ def block(coefficients: AnalyticalCoefficients, system, bc, speed_rpm: float) ->
             f_drag,
             b.n_balls * f_drag * dm / 2.0,
             float(b.n_balls),
+            hyst_force_o * dm / 2.0,  # the outer contact's part of [0] .. [3] (its terms take Q_o)
+            hyst_force_o,
+            so * (dm + d_b) / 2.0,
+            so,
         ]
     )
 
@@ -112,6 +124,12 @@ def split_powers(blk: np.ndarray) -> tuple[float, float]:
     return blk[0] + blk[4] * blk[1], blk[2] + blk[4] * blk[3]
 
 
+def split_powers_outer(blk: np.ndarray) -> tuple[float, float]:
+    """The outer contact's part of :func:`split_powers` [N m / N^(4/3), N m / N^(5/3)] (with the ball
+    centrifugal force those terms take Q_o, physics-spec-realism 3.2)."""
+    return blk[8] + blk[4] * blk[9], blk[10] + blk[4] * blk[11]
+
+
 MODEL = register(
     FrictionModel(
         "analytical",
@@ -124,5 +142,6 @@ MODEL = register(
         needs_ball_loads=True,
         load_independent=load_independent,
         split_powers=split_powers,
+        split_powers_outer=split_powers_outer,
     )
 )

@@ -4,12 +4,16 @@ A friction model turns the instantaneous loads of one bearing into a friction to
 M_f [N m]. Each model is one module holding
 
 * a frozen ``Coefficients`` dataclass (its empirical constants, each cited),
-* a numba function ``components(p, off, f_r, f_a, s4, s5) -> (c0, c1, c2, c3)`` reading its constants
-  from ``p[off:]`` and returning its torque components [N m] for radial and axial bearing load
-  ``f_r``, ``f_a`` [N] and the ball-load sums ``s4`` = sum Q_j^(4/3), ``s5`` = sum Q_j^(5/3) over the
-  balls (scalars, so that the batched dynamics call it once per case without per-ball arrays; a model
-  that needs another function of the ball loads adds its sum to the contact loop of
-  :mod:`solver.dynamics` and to :func:`solver.friction.dispatch.load_sums`),
+* a numba function ``components(p, off, f_r, f_a, s4, s5, s4o, s5o, sr, sro) -> (c0, c1, c2, c3)``
+  reading its constants from ``p[off:]`` and returning its torque components [N m] for radial and axial
+  bearing load ``f_r``, ``f_a`` [N] (the inner-contact resultant) and the contact-load sums over the
+  balls: ``s4`` = sum Q_ij^(4/3), ``s5`` = sum Q_ij^(5/3) at the inner contacts, ``s4o``, ``s5o`` the same
+  at the outer contacts (equal to ``s4``, ``s5`` unless the ball centrifugal force is on,
+  physics-spec-realism 3.2), ``sr``, ``sro`` = sum Q^e_R over the loaded inner / outer contacts for the
+  EHL rolling resistance (spec 4.7; 0 until that option sums them). Scalars, so that the batched
+  dynamics call it once per case without per-ball arrays; a model that needs another function of the
+  ball loads adds its sum to the contact loops of :mod:`solver.dynamics` and to
+  :func:`solver.friction.dispatch.load_sums`,
 * a :class:`FrictionModel` instance registered here by name (:func:`register` checks that it
   conforms to this interface).
 
@@ -60,6 +64,9 @@ class FrictionModel:
     # per-ball terms a4 Q_j^(4/3) + a5 Q_j^(5/3) ("split" then gives each ball its own terms); None: the
     # load-dependent part is shared by load
     split_powers: Callable[[np.ndarray], tuple[float, float]] | None = None
+    # the outer-contact part of ``split_powers`` (its terms take Q_o with the ball centrifugal force,
+    # physics-spec-realism 3.2); None: (0, 0)
+    split_powers_outer: Callable[[np.ndarray], tuple[float, float]] | None = None
 
     @property
     def display_name(self) -> str:
@@ -72,14 +79,14 @@ class FrictionModel:
 _REGISTRY: dict[str, FrictionModel] = {}
 _SEALED = False  # set once the numba dispatch has been generated from the registry
 
-KERNEL_ARGS = ("p", "off", "f_r", "f_a", "s4", "s5")
+KERNEL_ARGS = ("p", "off", "f_r", "f_a", "s4", "s5", "s4o", "s5o", "sr", "sro")
 BLOCK_ARGS = 4  # block(coefficients, system, bearing_constants, speed_rpm)
 N_COMPONENTS = 4
 
 
 def conformance_errors(model: FrictionModel) -> list[str]:
     """What makes ``model`` not a valid plug-in (empty when it is): the fixed kernel signature
-    ``components(p, off, f_r, f_a, s4, s5)`` returning a 4-tuple on every path, four component
+    ``components(p, off, f_r, f_a, s4, s5, s4o, s5o, sr, sro)`` returning a 4-tuple on every path, four component
     names, a frozen coefficients dataclass and a ``block(coefficients, system, bc, speed_rpm)``."""
     errors = []
     if not (isinstance(model.name, str) and model.name.isidentifier()):

@@ -23,7 +23,7 @@ from ..jit import inline_kernel, jit
 from .base import FrictionModel, registered_models, seal
 
 UNKNOWN_TORQUE = math.nan  # every component of an unhandled code [N m]: NaN, so the run fails
-ARGS = "p, off, f_r, f_a, s4, s5"  # the fixed kernel signature (checked by base.register)
+ARGS = "p, off, f_r, f_a, s4, s5, s4o, s5o, sr, sro"  # the fixed kernel signature (checked by base.register)
 
 
 def registry_tag(models: tuple[FrictionModel, ...]) -> str:
@@ -33,7 +33,7 @@ def registry_tag(models: tuple[FrictionModel, ...]) -> str:
 
 
 def dispatch_source(models: tuple[FrictionModel, ...]) -> str:
-    """Python source of ``friction_components_sums(code, p, off, f_r, f_a, s4, s5)`` over ``models``."""
+    """Python source of ``friction_components_sums(code, p, off, f_r, f_a, s4, s5, s4o, s5o, sr, sro)`` over ``models``."""
     lines = [
         f"def friction_components_sums(code, {ARGS}):",
         '    """The four torque components [N m] of model ``code`` for one bearing (generated)."""',
@@ -60,10 +60,11 @@ friction_components_sums = generate_dispatch(MODELS)
 
 
 @inline_kernel
-def friction_torque_sums(code, p, off, f_r, f_a, s4, s5):
-    """Total friction torque [N m] of model ``code`` for one bearing, from its loads and ball-load sums
-    (what the batched dynamics call, once per case)."""
-    c0, c1, c2, c3 = friction_components_sums(code, p, off, f_r, f_a, s4, s5)
+def friction_torque_sums(code, p, off, f_r, f_a, s4, s5, s4o, s5o, sr, sro):
+    """Total friction torque [N m] of model ``code`` for one bearing, from its loads and contact-load sums
+    (what the batched dynamics call, once per case; arguments as :data:`ARGS`, see
+    :mod:`solver.friction.base`)."""
+    c0, c1, c2, c3 = friction_components_sums(code, p, off, f_r, f_a, s4, s5, s4o, s5o, sr, sro)
     return c0 + c1 + c2 + c3
 
 
@@ -82,15 +83,32 @@ def load_sums(q, q13):
 @inline_kernel
 def friction_components(code, p, off, f_r, f_a, q, q13):
     """The four torque components [N m] of model ``code`` for one bearing with ball loads ``q`` (Z,) [N]
-    and their cube roots ``q13`` (Z,)."""
+    and their cube roots ``q13`` (Z,), the same at the inner and the outer contact (no ball centrifugal
+    force) and no EHL rolling sums."""
     s4, s5 = load_sums(q, q13)
-    return friction_components_sums(code, p, off, f_r, f_a, s4, s5)
+    return friction_components_sums(code, p, off, f_r, f_a, s4, s5, s4, s5, 0.0, 0.0)
+
+
+@inline_kernel
+def friction_components_contacts(code, p, off, f_r, f_a, q_i, q13_i, q_o, q13_o):
+    """:func:`friction_components` with inner- and outer-contact loads ``q_i``, ``q_o`` (Z,) [N] and their
+    cube roots (physics-spec-realism 3.2: they differ with the ball centrifugal force)."""
+    s4, s5 = load_sums(q_i, q13_i)
+    s4o, s5o = load_sums(q_o, q13_o)
+    return friction_components_sums(code, p, off, f_r, f_a, s4, s5, s4o, s5o, 0.0, 0.0)
 
 
 @inline_kernel
 def friction_torque(code, p, off, f_r, f_a, q, q13):
     """Total friction torque [N m] of model ``code`` for one bearing with ball loads ``q`` (Z,)."""
     c0, c1, c2, c3 = friction_components(code, p, off, f_r, f_a, q, q13)
+    return c0 + c1 + c2 + c3
+
+
+@inline_kernel
+def friction_torque_contacts(code, p, off, f_r, f_a, q_i, q13_i, q_o, q13_o):
+    """Total friction torque [N m] of model ``code`` with inner- and outer-contact loads (Z,) [N]."""
+    c0, c1, c2, c3 = friction_components_contacts(code, p, off, f_r, f_a, q_i, q13_i, q_o, q13_o)
     return c0 + c1 + c2 + c3
 
 

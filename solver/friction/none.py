@@ -18,7 +18,7 @@ class NoFrictionCoefficients:
 
 
 @inline_kernel
-def components(p, off, f_r, f_a, s4, s5):
+def components(p, off, f_r, f_a, s4, s5, s4o, s5o, sr, sro):
     return 0.0, 0.0, 0.0, 0.0
 
 

@@ -43,7 +43,7 @@ class PalmgrenCoefficients(_Validated):
 
 
 @inline_kernel
-def components(p, off, f_r, f_a, s4, s5):
+def components(p, off, f_r, f_a, s4, s5, s4o, s5o, sr, sro):
     """(M0, M1, 0, 0) [N m]; ``p[off:]`` = M0 [N mm], z, y, d_m [mm], C0 [N], cot(alpha0).
 
     Branch-free (selects, :func:`solver.vmath.vpow`), so that the batched kernel's loop over cases

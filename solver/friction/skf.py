@@ -76,7 +76,7 @@ class SKFCoefficients(_Validated):
 
 
 @inline_kernel
-def components(p, off, f_r, f_a, s4, s5):
+def components(p, off, f_r, f_a, s4, s5, s4o, s5o, sr, sro):
     """(rolling, sliding, seal, drag) torques [N m] for loads ``f_r``, ``f_a`` [N].
 
     ``p[off:]`` (see :func:`block`): R1 d_m^1.96, R2, S1 d_m^-0.26, S1 d_m^-0.145, S2 d_m^1.5, C0 [N],
