@@ -132,7 +132,9 @@ A_OWN, A_OWNC, A_OWNS = 36, 37, 38  # "split": outer-contact correction of the p
 # sums times cos t, sin t [N m]
 A_SR, A_SRO = 39, 40  # sums of Q^e_R over the loaded inner / outer contacts for the EHL rolling resistance
 # (physics-spec-realism 4.7): summed by that option in the contact loops, 0 until it is there
-N_ACC = 41
+C_SHIFT = 41 - A_FX  # the centrifugal loop sums into rows A_FX + C_SHIFT .. A_S5S + C_SHIFT, then a lane with
+# the option takes them over the series loop's (a lane without it keeps the series loop's bit for bit)
+N_ACC = A_S5S + C_SHIFT + 1
 WS_Y = WS_ACC + N_ACC  # state (N_STATE rows)
 WS_TMP = WS_Y + N_STATE  # RK stage state
 WS_K1 = WS_TMP + N_STATE  # RK stage derivatives k1 .. k4
@@ -262,15 +264,15 @@ def friction_block(ws, c0, FP, nf, codes):
     compile time by ten).
     """
     acc = WS_ACC
-    cf = ws[WS_FLAGS + F_CENTRIFUGAL, 0] > 0.0
     for c in range(BLOCK):
         code = codes[c0 + c]
         f_r = math.sqrt(ws[acc + A_FX, c] * ws[acc + A_FX, c] + ws[acc + A_FY, c] * ws[acc + A_FY, c])
         s4 = ws[acc + A_S4, c]
         s5 = ws[acc + A_S5, c]
-        # outer-contact sums: their own with the ball centrifugal force, else the inner ones (equal loads)
-        s4o = ws[acc + A_S4O, c] if cf else s4
-        s5o = ws[acc + A_S5O, c] if cf else s5
+        # outer-contact sums: their own in a lane with the ball centrifugal force, else the inner ones
+        on = ws[WS_P + P_BCF_ON, c] > 0.5
+        s4o = ws[acc + A_S4O, c] if on else s4
+        s5o = ws[acc + A_S5O, c] if on else s5
         torque = friction_torque_sums(
             code,
             FP,
@@ -296,23 +298,38 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
     solution in the rows from ``WS_X``. The rotor takes the inner contact (Q_i, alpha_i; its line of action
     through the inner-groove centre, so the main spec's moment arms), the housing the outer one (rows
     ``A_DHX .. A_DHZ`` hold the difference); the friction sums take Q_i (load sharing, Q^(4/3), Q^(5/3))
-    and Q_o (``A_S4O``, ``A_S5O``). A lane without the option takes the series law of the other loops,
-    bit for bit (its outer sums equal its inner ones, its differences are exact zeros).
+    and Q_o (``A_S4O``, ``A_S5O``).
+
+    Runs after the series loop of :func:`bearing_block`, summing into the shifted rows (``C_SHIFT``); a
+    lane with the option then takes them over the series sums, a lane without it keeps the series sums
+    (bit for bit what a block without the option computes: the same loop, not a select inside another
+    loop that LLVM might contract or reassociate differently) and exact zeros in the rows of this option.
 
     Newton steps: :data:`~solver.geometry.BALL_NEWTON_COLD` on the block's first evaluation (nothing to
     warm-start from), :data:`~solver.geometry.BALL_NEWTON_WARM` after it; the same count in every lane.
     Not inlined (as :func:`friction_block`): one compiled copy serves the 8 calls of an RK step."""
     acc = WS_ACC
+    cs = acc + C_SHIFT
     z = cphi.shape[0]
     warm = ws[WS_FLAGS + F_BALL_WARM, 0] > 0.0
     n_steps = BALL_NEWTON_WARM if warm else BALL_NEWTON_COLD
     arow = WS_P + (P_AL if k == 0 else P_AR)
+    for r in range(A_FX, A_S5S + 1):
+        for c in range(BLOCK):
+            ws[cs + r, c] = 0.0
+    for r in range(A_S4O, A_OWNS + 1):
+        for c in range(BLOCK):
+            ws[acc + r, c] = 0.0
     for j in range(z):
         cpj = cphi[j]
         spj = sphi[j]
         xrow = WS_X + 2 * (k * z + j)
         if wavy:
             waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj)
+        else:
+            for c in range(BLOCK):
+                ws[acc + A_W, c] = 0.0
+                ws[acc + A_WO, c] = 0.0
         for c in range(BLOCK):
             ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
             st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
@@ -320,12 +337,11 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
             s_a = ws[acc + A_UZ, c] + ws[WS_P + P_RI, c] * (ws[y + 3, c] * st - ws[y + 4, c] * ct)
             ws[acc + A_GR, c] = s_r
             ws[acc + A_GA, c] = s_a
-            w_o = ws[acc + A_WO, c] if wavy else 0.0
-            w_i = ws[acc + A_W, c] - w_o if wavy else 0.0
+            w_o = ws[acc + A_WO, c]
             x_r, x_a = ball_start(
                 s_r,
                 s_a,
-                w_i,
+                ws[acc + A_W, c] - w_o,
                 w_o,
                 ws[WS_P + P_BCF_RHO_I, c],
                 ws[WS_P + P_BCF_RHO_O, c],
@@ -339,14 +355,13 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
             ws[xrow + 1, c] = x_a
         for _ in range(n_steps):
             for c in range(BLOCK):
-                w_o = ws[acc + A_WO, c] if wavy else 0.0
-                w_i = ws[acc + A_W, c] - w_o if wavy else 0.0
+                w_o = ws[acc + A_WO, c]
                 x_r, x_a, res = ball_newton_step(
                     ws[acc + A_GR, c],
                     ws[acc + A_GA, c],
                     ws[xrow, c],
                     ws[xrow + 1, c],
-                    w_i,
+                    ws[acc + A_W, c] - w_o,
                     w_o,
                     ws[WS_P + P_BCF_FC, c],
                     ws[WS_P + P_BCF_KI, c],
@@ -363,80 +378,63 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
             r_i = ws[WS_P + P_RI, c]
             ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
             st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
-            extra = ws[acc + A_W, c] if wavy else 0.0
-            w_o = ws[acc + A_WO, c] if wavy else 0.0
-            w_i = extra - w_o if wavy else 0.0
-            # the series law (what a lane without the option takes, exactly as the other loops)
-            load, q13, ca, sa, delta = ball_load_offset(
-                ct,
-                st,
-                ws[acc + A_UX, c],
-                ws[acc + A_UY, c],
-                ws[acc + A_UZ, c],
-                ws[y + 3, c],
-                ws[y + 4, c],
-                ws[WS_P + P_SR0, c],
-                ws[WS_P + P_A0, c],
-                r_i,
-                ws[WS_P + P_KB, c],
-                ws[WS_P + P_KB13, c],
-                extra,
-            )
-            q_i, del_i, ni_r, ni_a, l_i, q_o, del_o, no_r, no_a, l_o = ball_contact_state(
+            w_o = ws[acc + A_WO, c]
+            qi, di, cai, sai, _, qo, do, cao, sao, _ = ball_contact_state(
                 ws[acc + A_GR, c],
                 ws[acc + A_GA, c],
                 ws[xrow, c],
                 ws[xrow + 1, c],
-                w_i,
+                ws[acc + A_W, c] - w_o,
                 w_o,
                 ws[WS_P + P_BCF_KI, c],
                 ws[WS_P + P_BCF_KO, c],
                 ws[WS_P + P_BCF_RHO_I, c],
                 ws[WS_P + P_BCF_RHO_O, c],
             )
-            on = ws[WS_P + P_BCF_ON, c] > 0.5
-            qi = q_i if on else load
-            qi13 = ws[WS_P + P_BCF_KI13, c] * math.sqrt(del_i) if on else q13
-            cai = ni_r if on else ca
-            sai = ni_a if on else sa
-            di = del_i if on else delta
-            qo = q_o if on else load
-            qo13 = ws[WS_P + P_BCF_KO13, c] * math.sqrt(del_o) if on else q13
-            cao = no_r if on else ca
-            sao = no_a if on else sa
+            qi13 = ws[WS_P + P_BCF_KI13, c] * math.sqrt(di)
+            qo13 = ws[WS_P + P_BCF_KO13, c] * math.sqrt(do)
             fr = qi * cai
             fzj = -qi * sai
-            ws[acc + A_FX, c] -= fr * ct
-            ws[acc + A_FY, c] -= fr * st
-            ws[acc + A_FZ, c] += fzj
-            ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
-            ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
-            ws[acc + A_TOTAL, c] += qi
-            ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], qi)
-            ws[acc + A_UNLOADED, c] += 1.0 if di <= 0.0 else 0.0
-            ws[acc + A_SQC, c] += qi * ct
-            ws[acc + A_SQS, c] += qi * st
-            ws[acc + A_SC, c] += ct
-            ws[acc + A_SS, c] += st
+            ws[cs + A_FX, c] -= fr * ct
+            ws[cs + A_FY, c] -= fr * st
+            ws[cs + A_FZ, c] += fzj
+            ws[cs + A_MX, c] += r_i * st * fzj + a * fr * st
+            ws[cs + A_MY, c] -= a * fr * ct + r_i * ct * fzj
+            ws[cs + A_TOTAL, c] += qi
+            ws[cs + A_QMAX, c] = max(ws[cs + A_QMAX, c], qi)
+            ws[cs + A_UNLOADED, c] += 1.0 if di <= 0.0 else 0.0
+            ws[cs + A_SQC, c] += qi * ct
+            ws[cs + A_SQS, c] += qi * st
+            ws[cs + A_SC, c] += ct
+            ws[cs + A_SS, c] += st
             w = qi * qi13
-            ws[acc + A_S4, c] += w
-            ws[acc + A_S5, c] += w * qi13
+            ws[cs + A_S4, c] += w
+            ws[cs + A_S5, c] += w * qi13
             wo4 = qo * qo13
             ws[acc + A_S4O, c] += wo4
             ws[acc + A_S5O, c] += wo4 * qo13
-            d_r = qo * cao - qi * cai  # Q_o n_o - Q_i n_i: F_c radially at equilibrium (0 without the option)
+            d_r = qo * cao - qi * cai  # Q_o n_o - Q_i n_i: F_c radially at equilibrium
             ws[acc + A_DHX, c] += d_r * ct
             ws[acc + A_DHY, c] += d_r * st
             ws[acc + A_DHZ, c] += qo * sao - qi * sai
             if power_split:
-                ws[acc + A_S4C, c] += w * ct
-                ws[acc + A_S4S, c] += w * st
-                ws[acc + A_S5C, c] += w * qi13 * ct
-                ws[acc + A_S5S, c] += w * qi13 * st
+                ws[cs + A_S4C, c] += w * ct
+                ws[cs + A_S4S, c] += w * st
+                ws[cs + A_S5C, c] += w * qi13 * ct
+                ws[cs + A_S5S, c] += w * qi13 * st
                 own = ws[WS_P + P_BCF_A4O, c] * (wo4 - w) + ws[WS_P + P_BCF_A5O, c] * (wo4 * qo13 - w * qi13)
                 ws[acc + A_OWN, c] += own
                 ws[acc + A_OWNC, c] += own * ct
                 ws[acc + A_OWNS, c] += own * st
+    for r in range(A_FX, A_S5S + 1):
+        if r < A_RFX or r > A_TORQUE:
+            for c in range(BLOCK):
+                on = ws[WS_P + P_BCF_ON, c] > 0.5
+                ws[acc + r, c] = ws[cs + r, c] if on else ws[acc + r, c]
+    for r in range(A_S4O, A_OWNS + 1):
+        for c in range(BLOCK):
+            on = ws[WS_P + P_BCF_ON, c] > 0.5
+            ws[acc + r, c] = ws[acc + r, c] if on else 0.0
 
 
 @inline_kernel
@@ -462,12 +460,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             ws[acc + r, c] = 0.0
     wavy = ws[WS_FLAGS + F_WAVINESS, 0] > 0.0
     cf = ws[WS_FLAGS + F_CENTRIFUGAL, 0] > 0.0
-    if cf:
-        for r in range(A_S4O, A_OWNS + 1):
-            for c in range(BLOCK):
-                ws[acc + r, c] = 0.0
-        centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
-    elif wavy:
+    if wavy:
         # the contact loop with the waviness / ball-diameter terms (physics-spec-realism section 2); a copy
         # of the loop below, which stays exactly the loop of a kernel without this option
         for j in range(cphi.shape[0]):
@@ -557,7 +550,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 ws[acc + A_S4, c] += w
                 ws[acc + A_S5, c] += w * q13
 
-    if power_split and not wavy and not cf:
+    if power_split and not wavy:
         # per-ball power sums of "split" sharing for a model with per-ball torque terms: a second pass over
         # the balls (the same contact law), kept out of the loop above so that its code, and therefore
         # every number of the other cases, is exactly that of a kernel without this option
@@ -592,6 +585,9 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 ws[acc + A_S5C, c] += w5 * ct
                 ws[acc + A_S5S, c] += w5 * st
 
+    if cf:
+        # the ball centrifugal force (physics-spec-realism section 3): its lanes replace the sums above
+        centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
     friction_block(ws, c0, FP, nf, codes)
     z = float(cphi.shape[0])
     # tractions T_j on the rotor oppose the surface velocity Omega z x r_j: force T_j (sin t_j, -cos t_j, 0)

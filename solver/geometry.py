@@ -210,6 +210,20 @@ class BallEquilibriumConstants:
     ratio: float
     tol: float
 
+    def as_tuple(self) -> tuple:
+        """(F_c, K_i, K_o, rho_i, rho_o, share, rise, ratio, tol): the form :func:`ball_contacts_centrifugal` takes."""
+        return (
+            self.force,
+            self.k_inner,
+            self.k_outer,
+            self.rho_inner,
+            self.rho_outer,
+            self.outer_share,
+            self.outer_rise,
+            self.ratio,
+            self.tol,
+        )
+
 
 def ball_mass(bearing: BearingGeometry, density: float) -> float:
     """m_b = rho_b pi D_b^3 / 6 [kg] for ball density ``density`` [kg/m^3]."""
@@ -367,3 +381,60 @@ def ball_equilibrium(s_r, s_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, share, rise
         x_r, x_a, res = ball_newton_step(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol)
     state = ball_contact_state(s_r, s_a, x_r, x_a, w_i, w_o, k_i, k_o, rho_i, rho_o)
     return x_r, x_a, res, state
+
+
+@inline_kernel
+def ball_contacts_centrifugal(
+    ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, s_r0, r_i, bcf, n_steps, q, q13, cos_a, sin_a, q_o, cos_o, sin_o
+):
+    """:func:`ball_contacts` with the ball centrifugal force: each ball's two-contact equilibrium
+    (:func:`ball_equilibrium`, the functions the batched dynamics call, from the cold start with
+    ``n_steps`` Newton steps). ``bcf`` = (F_c, K_i, K_o, rho_i, rho_o, share, rise, ratio, tol) as in
+    :class:`BallEquilibriumConstants` (a tuple of floats).
+
+    Writes the inner-contact ``q``, ``q13``, ``cos_a``, ``sin_a`` (Z,) as :func:`ball_contacts` does, and
+    the outer-contact loads ``q_o`` [N] and angle cosines and sines ``cos_o``, ``sin_o`` (Z,). The ring
+    takes the inner contacts, f_j = -Q_ij (cos a_ij cos t, cos a_ij sin t, sin a_ij) at
+    r_j = (R_i cos t, R_i sin t, axial_pos) (physics-spec-realism 3.2). Returns what :func:`ball_contacts`
+    returns (inner-contact sums)."""
+    fc, k_i, k_o, rho_i, rho_o, share, rise, ratio, tol = bcf
+    k13 = k_i ** (1.0 / 3.0)
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    mx = 0.0
+    my = 0.0
+    total = 0.0
+    q_max = 0.0
+    unloaded = 0
+    sqc = 0.0
+    sqs = 0.0
+    for j in range(cos_t.shape[0]):
+        c = cos_t[j]
+        s = sin_t[j]
+        s_r = s_r0 + ux * c + uy * s
+        s_a = uz + r_i * (thx * s - thy * c)
+        _, _, _, state = ball_equilibrium(
+            s_r, s_a, 0.0, 0.0, fc, k_i, k_o, rho_i, rho_o, share, rise, ratio, tol, 0.0, 0.0, False, n_steps
+        )
+        load, delta, ca, sa, _, load_o, _, co, so, _ = state
+        cos_a[j] = ca
+        sin_a[j] = sa
+        q[j] = load
+        q13[j] = k13 * math.sqrt(delta)
+        q_o[j] = load_o
+        cos_o[j] = co
+        sin_o[j] = so
+        total += load
+        q_max = max(q_max, load)
+        unloaded += delta <= 0.0
+        fr = load * ca
+        fzj = -load * sa
+        fx -= fr * c
+        fy -= fr * s
+        fz += fzj
+        mx += r_i * s * fzj + axial_pos * fr * s
+        my -= axial_pos * fr * c + r_i * c * fzj
+        sqc += load * c
+        sqs += load * s
+    return fx, fy, fz, mx, my, total, q_max, unloaded, sqc, sqs

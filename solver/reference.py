@@ -15,7 +15,7 @@ from scipy.integrate import solve_ivp
 from .api import SimulationResult, build_problem, summarise
 from .errors import SimulationDiverged
 from .friction import FrictionSpec
-from .friction.dispatch import friction_torque
+from .friction.dispatch import friction_torque, friction_torque_contacts
 from .friction.none import CODE as NO_FRICTION
 from .integrate import N_STATS, ST_QMAX, ST_TORQUE_MAX, ST_TORQUE_MIN, ST_UNLOADED_SUM, accumulate_torque
 from .layout import (
@@ -27,6 +27,15 @@ from .layout import (
     P_AL,
     P_AR,
     P_BALL_OFF,
+    P_BCF_A4O,
+    P_BCF_A5O,
+    P_BCF_FC,
+    P_BCF_KI,
+    P_BCF_KO,
+    P_BCF_ON,
+    P_BCF_RHO_I,
+    P_BCF_RHO_O,
+    P_BCF_TOL,
     P_CB,
     P_CH,
     P_FRIC_CODE,
@@ -74,15 +83,33 @@ REFERENCE_ATOL_VELOCITY = 1e-19  # [m/s, rad/s]
 
 
 def traction_forces(
-    torque: float, q: np.ndarray, mode: float, m_ind: float = 0.0, a4: float = 0.0, a5: float = 0.0
+    torque: float,
+    q: np.ndarray,
+    mode: float,
+    m_ind: float = 0.0,
+    a4: float = 0.0,
+    a5: float = 0.0,
+    q_o: np.ndarray | None = None,
+    a4o: float = 0.0,
+    a5o: float = 0.0,
 ) -> np.ndarray:
     """Per-ball traction torques T_j r_c [N m] (Z,) of a bearing with friction torque ``torque`` [N m] and
     ball loads ``q`` [N]: mode 0 "load" (T_j r_c = M Q_j / sum Q), 1 "uniform" (M / Z), 2 "split"
     (physics-spec-realism section 5.2: M_ind / Z + a4 Q_j^(4/3) + a5 Q_j^(5/3) + the rest of M by load,
-    with (a4, a5) a model's own per-ball terms, zero for models shared by load). Sums to ``torque``."""
+    with (a4, a5) a model's own per-ball terms, zero for models shared by load). Sums to ``torque``.
+    With the ball centrifugal force ``q`` are the inner-contact loads and ``q_o`` the outer ones; the part
+    (a4o, a5o) of (a4, a5) that belongs to the outer contact then takes Q_o (spec 3.2)."""
     z = q.size
     if mode > 1.5:
-        own = a4 * q ** (4.0 / 3.0) + a5 * q ** (5.0 / 3.0)
+        if q_o is None:
+            own = a4 * q ** (4.0 / 3.0) + a5 * q ** (5.0 / 3.0)
+        else:
+            own = (
+                (a4 - a4o) * q ** (4.0 / 3.0)
+                + (a5 - a5o) * q ** (5.0 / 3.0)
+                + a4o * q_o ** (4.0 / 3.0)
+                + a5o * q_o ** (5.0 / 3.0)
+            )
         return m_ind / z + own + (torque - m_ind - own.sum()) * q / q.sum()
     if mode > 0.5:
         return np.full(z, torque / z)
@@ -122,6 +149,88 @@ def waviness_numpy(p: np.ndarray, bearing: int, theta: np.ndarray, t: float) -> 
     return w
 
 
+def waviness_parts_numpy(p: np.ndarray, bearing: int, theta: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """(inner, outer) profile terms [m] (Z,) of the balls at angles ``theta`` of ``bearing`` at time ``t``:
+    each race's waviness plus half the ball-diameter term (physics-spec-realism 2.2 with section 3)."""
+    z = theta.size
+    inner = np.zeros(z)
+    outer = np.zeros(z)
+    if p[P_WAV_OFF] < 0:
+        return inner, outer
+    base = int(p[P_FRIC_OFF] + p[P_WAV_OFF])
+    orders = p[base : base + 4].astype(int)
+    starts = base + 4 + 2 * np.r_[0, np.cumsum(orders)]
+    half_dd = 0.5 * p[starts[4] + bearing * z : starts[4] + (bearing + 1) * z]
+    for race, x, w in ((0, theta - p[P_OMEGA] * t, inner), (1, theta, outer)):
+        i = 2 * bearing + race
+        ab = p[starts[i] : starts[i] + 2 * orders[i]].reshape(-1, 2)
+        for q, (a, b) in enumerate(ab, start=1):
+            w += np.hypot(a, b) * np.cos(q * x + np.arctan2(b, a))
+    return inner + half_dd, outer + half_dd
+
+
+BALL_MAX_NEWTON = 200  # Newton iterations of the reference's per-ball solve at most
+BALL_MIN_STEP = 2.0**-30  # smallest backtracking factor [-]
+
+
+def ball_equilibrium_numpy(
+    s_r: np.ndarray, s_a: np.ndarray, w_i: np.ndarray, w_o: np.ndarray, p: np.ndarray
+) -> tuple[np.ndarray, ...]:
+    """The per-ball equilibrium of physics-spec-realism 3.2, written again for the reference: for every ball
+    (arrays (Z,): inner-groove centre ``s_r, s_a`` [m] from the outer-groove centre, profile terms
+    ``w_i, w_o`` [m]) the minimiser X of the convex V(X) = (2/5) K_o delta_o^2.5 + (2/5) K_i delta_i^2.5
+    - F_c X_r, by Newton's method with a backtracking line search on the force residual (spec 3.2) from
+    the ball halfway into the series approach on the line of centres, to a force residual below the
+    packed tolerance.
+
+    Returns (Q_i, cos a_i, sin a_i, Q_o, cos a_o, sin a_o) (Z,) each."""
+    fc, k_i, k_o = p[P_BCF_FC], p[P_BCF_KI], p[P_BCF_KO]
+    rho_i, rho_o = p[P_BCF_RHO_I], p[P_BCF_RHO_O]
+    s = np.stack([s_r, s_a], axis=1)
+    dist = np.linalg.norm(s, axis=1)
+    x = s / dist[:, None] * (rho_o - w_o + 0.5 * np.maximum(dist - rho_i - rho_o + w_i + w_o, 0.0))[:, None]
+    x[:, 0] += (fc / k_o) ** (2.0 / 3.0)
+
+    def parts(x):
+        l_o = np.linalg.norm(x, axis=1)
+        d = s - x
+        l_i = np.linalg.norm(d, axis=1)
+        e_o = np.clip(l_o - rho_o + w_o, 0.0, None)
+        e_i = np.clip(l_i - rho_i + w_i, 0.0, None)
+        return l_o, l_i, x / l_o[:, None], d / l_i[:, None], e_o, e_i
+
+    def gradient(x):
+        _, _, n_o, n_i, e_o, e_i = parts(x)
+        g = (k_o * e_o**1.5)[:, None] * n_o - (k_i * e_i**1.5)[:, None] * n_i
+        g[:, 0] -= fc
+        return g
+
+    eye = np.eye(2)
+    for _ in range(BALL_MAX_NEWTON):
+        g = gradient(x)
+        if np.abs(g).max() < p[P_BCF_TOL]:
+            break
+        l_o, l_i, n_o, n_i, e_o, e_i = parts(x)
+        h = np.zeros((x.shape[0], 2, 2))
+        for n, length, e, k in ((n_o, l_o, e_o, k_o), (n_i, l_i, e_i, k_i)):
+            nn = n[:, :, None] * n[:, None, :]
+            h += (1.5 * k * np.sqrt(e))[:, None, None] * nn + (k * e**1.5 / length)[:, None, None] * (eye - nn)
+        h += 1e-300 * eye  # both contacts open with F_c = 0: no step
+        step = -np.linalg.solve(h, g[:, :, None])[:, :, 0]
+        r0 = np.linalg.norm(g, axis=1)
+        lam = np.ones(x.shape[0])
+        while True:
+            xn = x + lam[:, None] * step
+            bad = np.linalg.norm(gradient(xn), axis=1) >= r0
+            bad &= lam > BALL_MIN_STEP
+            if not bad.any():
+                break
+            lam = np.where(bad, 0.5 * lam, lam)
+        x = x + lam[:, None] * step
+    _, _, n_o, n_i, e_o, e_i = parts(x)
+    return k_i * e_i**1.5, n_i[:, 0], n_i[:, 1], k_o * e_o**1.5, n_o[:, 0], n_o[:, 1]
+
+
 def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
     """dy/dt (22,) and per-bearing (torque [N m], max ball load [N], unloaded balls) at (t, y)."""
     z = int(p[P_Z])
@@ -142,27 +251,57 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
         du = np.array([vel[0] + a * vel[4] - vel[h], vel[1] - a * vel[3] - vel[h + 1], vel[2] - vel[h + 2]])
         s_r = p[P_SR0] + u[0] * c + u[1] * s
         s_a = u[2] + p[P_RI] * (thx * s - thy * c)
-        dist = np.hypot(s_r, s_a)
-        q = p[P_KB] * np.clip(dist - p[P_A0] + waviness_numpy(p, k, theta, t), 0.0, None) ** 1.5
-        cos_a, sin_a = s_r / dist, s_a / dist
+        centrifugal = p[P_BCF_ON] > 0.5
+        if centrifugal:  # per-ball two-contact equilibrium (physics-spec-realism 3.2)
+            w_i, w_o = waviness_parts_numpy(p, k, theta, t)
+            q, cos_a, sin_a, q_o, cos_o, sin_o = ball_equilibrium_numpy(s_r, s_a, w_i, w_o, p)
+            # housing force less the rotor's reaction: sum Q_o n_o - Q_i n_i, in x, y, z
+            d_r = q_o * cos_o - q * cos_a
+            housing_extra = np.array([(d_r * c).sum(), (d_r * s).sum(), (q_o * sin_o - q * sin_a).sum()])
+        else:
+            dist = np.hypot(s_r, s_a)
+            q = p[P_KB] * np.clip(dist - p[P_A0] + waviness_numpy(p, k, theta, t), 0.0, None) ** 1.5
+            cos_a, sin_a = s_r / dist, s_a / dist
+            q_o = q
+            housing_extra = np.zeros(3)
         f = np.stack([-q * cos_a * c, -q * cos_a * s, -q * sin_a])  # (3, Z) on the inner ring
         arm = np.stack([p[P_RI] * c, p[P_RI] * s, np.full(z, a)])  # (3, Z) from the COG
         force = f.sum(axis=1)
         torque = 0.0
         if int(p[P_FRIC_CODE]) != NO_FRICTION and q.sum() > 0.0:
             f_r = float(np.hypot(force[0], force[1]))
-            torque = friction_torque(
-                int(p[P_FRIC_CODE]), p, int(p[P_FRIC_OFF]), f_r, abs(float(force[2])), q, np.cbrt(q)
-            )
+            if centrifugal:
+                code, off = int(p[P_FRIC_CODE]), int(p[P_FRIC_OFF])
+                f_a = abs(float(force[2]))
+                torque = friction_torque_contacts(code, p, off, f_r, f_a, q, np.cbrt(q), q_o, np.cbrt(q_o))
+            else:
+                torque = friction_torque(
+                    int(p[P_FRIC_CODE]), p, int(p[P_FRIC_OFF]), f_r, abs(float(force[2])), q, np.cbrt(q)
+                )
             if p[P_OMEGA] > 0.0 and torque != 0.0:
-                traction = traction_forces(torque, q, p[P_SHARING], p[P_M_IND], p[P_SPLIT_A4], p[P_SPLIT_A5]) / p[P_RC]
+                traction = (
+                    traction_forces(
+                        torque,
+                        q,
+                        p[P_SHARING],
+                        p[P_M_IND],
+                        p[P_SPLIT_A4],
+                        p[P_SPLIT_A5],
+                        q_o if centrifugal else None,
+                        p[P_BCF_A4O],
+                        p[P_BCF_A5O],
+                    )
+                    / p[P_RC]
+                )
                 f = f + np.stack([traction * s, -traction * c, np.zeros(z)])
         moment = np.cross(arm.T, f.T).sum(axis=0)[:2]
         force = f.sum(axis=1) - p[P_CB] * du
         moment = moment + np.array([a * p[P_CB] * du[1], -a * p[P_CB] * du[0]])
         total_f += force
         total_m += moment
-        dy[N_DOF + h : N_DOF + h + 3] = (-force - p[P_KH] * pos[h : h + 3] - p[P_CH] * vel[h : h + 3]) / p[P_MH]
+        dy[N_DOF + h : N_DOF + h + 3] = (
+            -force + housing_extra - p[P_KH] * pos[h : h + 3] - p[P_CH] * vel[h : h + 3]
+        ) / p[P_MH]
         info.append((torque, float(q.max()), int((q <= 0.0).sum())))
     total_f[:2] += unbalance_force(t, p)
     total_m += unbalance_moment(t, p)

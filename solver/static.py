@@ -15,7 +15,15 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .errors import EquilibriumError, ParameterError
-from .geometry import BearingConstants, ball_angles, ball_contacts, bearing_constants
+from .geometry import (
+    BALL_NEWTON_COLD,
+    BearingConstants,
+    ball_angles,
+    ball_contacts,
+    ball_contacts_centrifugal,
+    ball_equilibrium_constants,
+    bearing_constants,
+)
 from .layout import N_DOF, N_STATE, masses
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings, field_info
 
@@ -37,7 +45,10 @@ class BearingEquilibrium:
     """Equilibrium of one bearing: inner-ring displacement against the outer ring.
 
     ``displacement`` (u_x, u_y, u_z) [m]; ``tilt`` (theta_x, theta_y) [rad]; ``ball_angles`` (Z,)
-    [rad]; ``ball_loads`` (Z,) [N]; ``contact_angles`` (Z,) [rad]; ``residual`` relative force residual.
+    [rad]; ``ball_loads`` (Z,) [N] and ``contact_angles`` (Z,) [rad] at the inner contacts;
+    ``residual`` relative force residual; ``outer_loads``, ``outer_contact_angles`` (Z,) [N, rad] at the
+    outer contacts, which differ with the ball centrifugal force (physics-spec-realism 3; None: equal to
+    the inner ones).
     """
 
     displacement: tuple
@@ -46,6 +57,18 @@ class BearingEquilibrium:
     ball_loads: np.ndarray
     contact_angles: np.ndarray
     residual: float
+    outer_loads: np.ndarray | None = None
+    outer_contact_angles: np.ndarray | None = None
+
+    @property
+    def outer_ball_loads(self) -> np.ndarray:
+        """Outer-contact loads (Z,) [N]."""
+        return self.ball_loads if self.outer_loads is None else self.outer_loads
+
+    @property
+    def outer_angles(self) -> np.ndarray:
+        """Outer-contact angles (Z,) [rad]."""
+        return self.contact_angles if self.outer_contact_angles is None else self.outer_contact_angles
 
     @property
     def max_ball_load(self) -> float:
@@ -62,18 +85,48 @@ class BearingEquilibrium:
             "ball_angles_deg": np.degrees(self.ball_angles).tolist(),
             "ball_loads_N": self.ball_loads.tolist(),
             "contact_angles_deg": np.degrees(self.contact_angles).tolist(),
+            "outer_ball_loads_N": self.outer_ball_loads.tolist(),
+            "outer_contact_angles_deg": np.degrees(self.outer_angles).tolist(),
             "max_ball_load_N": self.max_ball_load,
             "loaded_balls": self.n_loaded,
             "relative_residual": self.residual,
         }
 
 
-def _contacts(x, bc: BearingConstants, cos_t, sin_t):
+def _contacts(x, bc: BearingConstants, cos_t, sin_t, bcf=None, outer=False):
     """Ball loads, contact-angle cosines and sines (Z,) and the ring force (F_x, F_y, F_z, M_x, M_y)
-    for the relative displacement ``x`` = (u_x, u_y, u_z, theta_x, theta_y) of a bearing at axial position 0."""
+    for the relative displacement ``x`` = (u_x, u_y, u_z, theta_x, theta_y) of a bearing at axial position 0.
+
+    ``bcf``: the per-ball equilibrium's constants (:meth:`~solver.geometry.BallEquilibriumConstants.as_tuple`)
+    when the ball centrifugal force is on (the loads and angles are then the inner contacts'; with
+    ``outer`` also the outer loads, cosines and sines are returned after them), None for the series law."""
     z = cos_t.size
     q, q13, ca, sa = np.zeros(z), np.zeros(z), np.zeros(z), np.zeros(z)
-    out = ball_contacts(
+    if bcf is None:
+        out = ball_contacts(
+            x[0],
+            x[1],
+            x[2],
+            x[3],
+            x[4],
+            0.0,
+            cos_t,
+            sin_t,
+            bc.stiffness,
+            np.cbrt(bc.stiffness),
+            bc.a0 * math.cos(bc.alpha0),
+            bc.a0,
+            bc.r_inner_centre,
+            q,
+            q13,
+            ca,
+            sa,
+        )
+        if outer:
+            return q, ca, sa, np.array(out[:5]), q, ca, sa
+        return q, ca, sa, np.array(out[:5])
+    q_o, co, so = np.zeros(z), np.zeros(z), np.zeros(z)
+    out = ball_contacts_centrifugal(
         x[0],
         x[1],
         x[2],
@@ -82,16 +135,20 @@ def _contacts(x, bc: BearingConstants, cos_t, sin_t):
         0.0,
         cos_t,
         sin_t,
-        bc.stiffness,
-        np.cbrt(bc.stiffness),
         bc.a0 * math.cos(bc.alpha0),
-        bc.a0,
         bc.r_inner_centre,
+        bcf,
+        BALL_NEWTON_COLD,
         q,
         q13,
         ca,
         sa,
+        q_o,
+        co,
+        so,
     )
+    if outer:
+        return q, ca, sa, np.array(out[:5]), q_o, co, so
     return q, ca, sa, np.array(out[:5])
 
 
@@ -130,6 +187,7 @@ def solve_bearing(
     moment: float = 0.0,
     theta0: float = 0.0,
     max_displacement: float = MAX_DISPLACEMENT,
+    speed_rpm: float = 0.0,
 ) -> BearingEquilibrium:
     """Equilibrium of one bearing of ``system`` under loads applied to its inner ring.
 
@@ -138,7 +196,12 @@ def solve_bearing(
     ``theta0`` [rad] places ball 1 (0: under the radial load). An equilibrium with a displacement, or a
     tilt times the pitch radius, beyond ``max_displacement`` [m] (default: the dynamics' divergence limit) raises
     :class:`EquilibriumError`: the bearing does not carry that load within its elastic contacts.
+    ``speed_rpm`` [r/min] sets the ball centrifugal force when ``system.realism.ball_centrifugal`` is on
+    (physics-spec-realism 3: per-ball two-contact equilibrium, inner and outer loads and angles differ);
+    it does not enter otherwise.
     """
+    if not (math.isfinite(speed_rpm) and speed_rpm >= 0.0):
+        raise ParameterError(f"speed_rpm = {speed_rpm!r} must be finite and >= 0 (r/min)")
     for name, value, bound, unit in (
         ("radial_load", radial_load, LOAD_BOUND, "N"),
         ("axial_load", axial_load, LOAD_BOUND, "N"),
@@ -149,6 +212,7 @@ def solve_bearing(
         if abs(value) > bound:
             raise ParameterError(f"{name} = {value:g} {unit} is out of range; allowed [{-bound:g}, {bound:g}] {unit}")
     bc = bearing_constants(system.bearing, system.material)
+    bcf = ball_equilibrium_constants(system, bc, speed_rpm).as_tuple() if system.realism.ball_centrifugal else None
     if radial_load == 0 and axial_load == 0 and moment == 0:
         raise ParameterError(
             "radial_load, axial_load and moment are all 0: the unloaded bearing has "
@@ -162,7 +226,7 @@ def solve_bearing(
 
     def solve(applied, x0, length):
         def residual(x):
-            r = _contacts(x, bc, cos_t, sin_t)[3] + applied
+            r = _contacts(x, bc, cos_t, sin_t, bcf)[3] + applied
             r[3:] /= bc.r_inner_centre
             return r / f_scale
 
@@ -174,7 +238,7 @@ def solve_bearing(
 
     x0, length = _bearing_guess(bc, radial_load, axial_load, moment, z)
     if moment:
-        x0[4] = _tilt_guess(bc, x0, moment, cos_t, sin_t)
+        x0[4] = _tilt_guess(bc, x0, moment, cos_t, sin_t, bcf)
         length = max(length, abs(x0[4]) * bc.r_inner_centre)
     x, res = solve(load, x0, length)
     if not res < 1e-9 and moment and (radial_load or axial_load):
@@ -185,7 +249,7 @@ def solve_bearing(
         for first, second in ((only_moment, only_forces), (only_forces, only_moment)):
             xs, ls = _bearing_guess(bc, *(load * first)[[0, 2, 4]], z)
             if first[4]:
-                xs[4] = _tilt_guess(bc, xs, moment, cos_t, sin_t)
+                xs[4] = _tilt_guess(bc, xs, moment, cos_t, sin_t, bcf)
                 ls = max(ls, abs(xs[4]) * bc.r_inner_centre)
             xs, rs = solve(load * first, xs, ls)
             done, step = 0.0, 1.0 / 8.0
@@ -210,8 +274,12 @@ def solve_bearing(
             f"needs a ring displacement of {worst:.3g} m, beyond the limit {max_displacement:g} m "
             "(settings.max_displacement, the dynamics' divergence guard): more load than the bearing carries"
         )
-    q, ca, sa, _ = _contacts(x, bc, cos_t, sin_t)
-    return BearingEquilibrium((x[0], x[1], x[2]), (x[3], x[4]), th, q, np.arctan2(sa, ca), res)
+    q, ca, sa, _, q_o, co, so = _contacts(x, bc, cos_t, sin_t, bcf, outer=True)
+    if bcf is None:
+        return BearingEquilibrium((x[0], x[1], x[2]), (x[3], x[4]), th, q, np.arctan2(sa, ca), res)
+    return BearingEquilibrium(
+        (x[0], x[1], x[2]), (x[3], x[4]), th, q, np.arctan2(sa, ca), res, q_o, np.arctan2(so, co)
+    )
 
 
 def _bearing_guess(bc: BearingConstants, f_r, f_a, moment, z):
@@ -232,7 +300,7 @@ def _bearing_guess(bc: BearingConstants, f_r, f_a, moment, z):
     return np.array([ux, 0.0, uz, 0.0, tilt]), length
 
 
-def _tilt_guess(bc: BearingConstants, x0, moment, cos_t, sin_t, max_doublings=60):
+def _tilt_guess(bc: BearingConstants, x0, moment, cos_t, sin_t, bcf=None, max_doublings=60):
     """Starting tilt theta_y [rad] under ``moment`` [N m]: the tilt at which the contact model's own moment,
     with the translations of ``x0`` held, balances it (bisection; the moment grows monotonically with the
     tilt). Inside the clearance no ball touches and no moment builds up, so a tilt scaled from the radial
@@ -244,7 +312,7 @@ def _tilt_guess(bc: BearingConstants, x0, moment, cos_t, sin_t, max_doublings=60
         """|moment| less the restoring moment of the balls at tilt ``tilt`` (> 0: not reached yet)."""
         x = x0.copy()
         x[4] = math.copysign(tilt, moment)
-        return abs(moment) + math.copysign(1.0, moment) * _contacts(x, bc, cos_t, sin_t)[3][4]
+        return abs(moment) + math.copysign(1.0, moment) * _contacts(x, bc, cos_t, sin_t, bcf)[3][4]
 
     free = bc.a0 * math.sin(bc.alpha0) / bc.r_inner_centre
     lo, hi = 0.0, max(free, 1e-9)
@@ -285,7 +353,8 @@ def solve_system(p: np.ndarray, bc: BearingConstants, t: float = 0.0) -> SystemE
     """Static equilibrium of the system packed in ``p`` (zero velocities, ball positions at time ``t``).
 
     Friction tractions at the imposed speed are included, so this is the equilibrium the
-    dynamics start from.
+    dynamics start from; so is the ball centrifugal force at the run's speed when packed (the residual
+    is the kernel's right-hand side; the ball loads returned are then the inner contacts').
     """
     from .integrate import evaluate_rhs
     from .layout import P_AF, P_AL, P_AR, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_KH, P_MR, P_OMEGA_C, P_THETA0
@@ -344,5 +413,27 @@ def solve_system(p: np.ndarray, bc: BearingConstants, t: float = 0.0) -> SystemE
     for k, a in enumerate((a_l, a_r)):
         h = 5 + 3 * k
         rel = np.array([x[0] + a * x[4] - x[h], x[1] - a * x[3] - x[h + 1], x[2] - x[h + 2], x[3], x[4]])
-        loads[k] = _contacts(rel, bc, cos_t, sin_t)[0]
+        loads[k] = _contacts(rel, bc, cos_t, sin_t, _packed_bcf(p))[0]
     return SystemEquilibrium(x, res, loads)
+
+
+def _packed_bcf(p: np.ndarray):
+    """The per-ball equilibrium's constants packed in ``p`` (as ``BallEquilibriumConstants.as_tuple``), or
+    None when the ball centrifugal force is off there."""
+    from .layout import (
+        P_BCF_FC,
+        P_BCF_KI,
+        P_BCF_KO,
+        P_BCF_ON,
+        P_BCF_RATIO,
+        P_BCF_RHO_I,
+        P_BCF_RHO_O,
+        P_BCF_RISE,
+        P_BCF_SHARE,
+        P_BCF_TOL,
+    )
+
+    if not p[P_BCF_ON] > 0.5:
+        return None
+    slots = (P_BCF_FC, P_BCF_KI, P_BCF_KO, P_BCF_RHO_I, P_BCF_RHO_O, P_BCF_SHARE, P_BCF_RISE, P_BCF_RATIO, P_BCF_TOL)
+    return tuple(float(p[s]) for s in slots)

@@ -88,7 +88,8 @@ def test_a_fifth_model_needs_no_dispatch_edit():
     s4, s5 = 10.0 ** (4 / 3) * 8, 10.0 ** (5 / 3) * 8  # ball-load sums of eight 10 N balls
     assert generated(UNKNOWN_CODE, np.array([4.0]), 0, 1.0, 1.0, s4, s5, s4, s5, 0.0, 0.0) == (1.0, 2.0, 3.0, 4.0)
     p = get_model("palmgren")
-    assert generated(p.code, np.array([5.0, 0.0, 0.0, 65.0, 24e3, 1.0]), 0, 0.0, 0.0, s4, s5, s4, s5, 0.0, 0.0) == (5e-3, 0.0, 0.0, 0.0)
+    palmgren_block = np.array([5.0, 0.0, 0.0, 65.0, 24e3, 1.0])
+    assert generated(p.code, palmgren_block, 0, 0.0, 0.0, s4, s5, s4, s5, 0.0, 0.0) == (5e-3, 0.0, 0.0, 0.0)
     assert all(math.isnan(c) for c in generated(UNKNOWN_CODE + 1, np.zeros(1), 0, 1.0, 1.0, s4, s5, s4, s5, 0.0, 0.0))
 
 

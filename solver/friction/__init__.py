@@ -99,12 +99,15 @@ def bearing_friction_torque(
     radial_load: float,
     axial_load: float,
     ball_loads: "np.ndarray | None" = None,
+    outer_ball_loads: "np.ndarray | None" = None,
 ) -> FrictionTorque:
     """Friction torque of one bearing of ``system`` at ``speed_rpm`` [r/min] under ``radial_load``
     and ``axial_load`` [N].
 
     ``ball_loads`` (Z,) [N] are needed by load-distribution models (``analytical``); when omitted
-    they come from the quasi-static bearing solver for the given loads.
+    they come from the quasi-static bearing solver for the given loads (with the ball centrifugal force
+    at ``speed_rpm`` when ``system.realism.ball_centrifugal`` is on). ``outer_ball_loads`` (Z,) [N]: the
+    outer-contact loads where they differ from the inner ones (default: the solver's, or ``ball_loads``).
     """
     from ..geometry import bearing_constants
     from ..static import solve_bearing
@@ -119,11 +122,17 @@ def bearing_friction_torque(
     blk = spec.block(system, bc, speed_rpm)
     if ball_loads is None:
         if spec.registered.needs_ball_loads and (radial_load > 0 or axial_load > 0):
-            ball_loads = solve_bearing(system, radial_load=radial_load, axial_load=axial_load).ball_loads
+            eq = solve_bearing(system, radial_load=radial_load, axial_load=axial_load, speed_rpm=speed_rpm)
+            ball_loads = eq.ball_loads
+            if outer_ball_loads is None:
+                outer_ball_loads = eq.outer_ball_loads
         else:
             ball_loads = np.zeros(system.bearing.n_balls)
     q = np.ascontiguousarray(ball_loads, dtype=np.float64)
-    comps = friction_components(spec.registered.code, blk, 0, float(radial_load), float(axial_load), q, np.cbrt(q))
+    q_o = q if outer_ball_loads is None else np.ascontiguousarray(outer_ball_loads, dtype=np.float64)
+    comps = friction_components_contacts(
+        spec.registered.code, blk, 0, float(radial_load), float(axial_load), q, np.cbrt(q), q_o, np.cbrt(q_o)
+    )
     names = spec.registered.component_names
     used = {n: float(c) for n, c in zip(names, comps) if not n.startswith("unused")}
     return FrictionTorque(spec.model, float(sum(comps)), used)
@@ -138,6 +147,7 @@ __all__ = [
     "register",
     "bearing_friction_torque",
     "friction_components",
+    "friction_components_contacts",
     "friction_torque",
     "as_spec",
     "PalmgrenCoefficients",

@@ -33,7 +33,7 @@ def registry_tag(models: tuple[FrictionModel, ...]) -> str:
 
 
 def dispatch_source(models: tuple[FrictionModel, ...]) -> str:
-    """Python source of ``friction_components_sums(code, p, off, f_r, f_a, s4, s5, s4o, s5o, sr, sro)`` over ``models``."""
+    """Python source of ``friction_components_sums(code, ARGS)`` over ``models`` (:data:`ARGS`)."""
     lines = [
         f"def friction_components_sums(code, {ARGS}):",
         '    """The four torque components [N m] of model ``code`` for one bearing (generated)."""',
