@@ -23,7 +23,11 @@ from .signals import amplitude_spectrum, hann_rms, line_at, peak_to_peak
 # 1.4.0: realism options (issue 10: unbalance, race waviness and ball-diameter variation, 'split' sharing),
 #        all off by default; new outputs (the 1x line per channel) and new inputs (realism.*) in every
 #        record, so case ids change; with every option off the old outputs are bit-for-bit 1.3.0's.
-SOLVER_VERSION = "1.4.0"
+# 1.5.0: ball centrifugal force with the per-ball two-contact equilibrium (issue 10.3, physics-spec-realism
+#        section 3), off by default and on in liu2021_realistic (whose numbers change); new inputs
+#        realism.ball_centrifugal, ball_density, ball_newton_tol in every record; with it off every number
+#        is bit for bit 1.4.0's.
+SOLVER_VERSION = "1.5.0"
 
 SUMMARY_CASES = 8  # cases whose spectra and statistics are computed together (memory, not numbers)
 

@@ -79,12 +79,12 @@ def liu2021_realistic() -> RotorBearingSystem:
     * ball diameters: deviations uniform in +-0.25 um, seeded - ISO 3290-1 grade G10 lot diameter
       variation 0.5 um; no ball waviness (balls are much rounder than rings);
     * seed 2024, drawn with the recipe of the addendum's section 2.2;
+    * ball centrifugal force with the per-ball two-contact equilibrium, rho_b = 7850 kg/m^3 (bearing
+      steel) - Jones 1960; Harris & Kotzalas 2007 (addendum section 3; ``realism.ball_centrifugal = 1``);
     * friction sharing "split" (addendum section 5; ``realism.friction_sharing = 3``).
 
-    NOT yet included (not implemented on this branch; the set's numbers will change when they land):
-    the ball centrifugal force with per-ball equilibrium (section 3, rho_b = 7850 kg/m^3; Jones 1960) and
-    the analytical model's EHL rolling resistance (section 4.7). Their effect on the vibration level is
-    small beside the waviness (section 3.6: centrifugal force alone raises theta_x RMS to ~1e-4 rad/s^2).
+    NOT yet included (not implemented on this branch; the set's numbers will change when it lands): the
+    analytical model's EHL rolling resistance (section 4.7).
     """
     return dataclasses.replace(
         liu2021(),
@@ -94,6 +94,8 @@ def liu2021_realistic() -> RotorBearingSystem:
                 race_amplitude=0.2e-6, order_min=2, order_max=10, bearings=0, ball_diameter_max=0.25e-6, seed=2024
             ),
             friction_sharing=3,
+            ball_centrifugal=1,
+            ball_density=7850.0,
         ),
     )
 

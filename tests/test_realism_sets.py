@@ -37,6 +37,9 @@ NEW_SCALARS = {
     "realism.waviness.left_inner": "7:1e-7:0",
     "realism.waviness.right_ball_diameters": "2:1e-7",
     "realism.friction_sharing": 3,
+    "realism.ball_centrifugal": 1,
+    "realism.ball_density": 3200.0,
+    "realism.ball_newton_tol": 1e-12,
 }
 
 
@@ -89,7 +92,8 @@ def test_zero_amplitudes_pack_exactly_the_ideal_problem():
 
 def test_liu2021_realistic_values():
     """Section 7's table (the parts implemented): G2.5 at a_u = 0, waviness 2-10 with A_2 = 0.2 um, ball
-    diameters +-0.25 um, seed 2024, 'split' sharing; the rest is liu2021."""
+    diameters +-0.25 um, seed 2024, ball centrifugal force with rho_b = 7850 kg/m^3, 'split' sharing;
+    the rest is liu2021."""
     s = parameter_set("liu2021_realistic")
     assert "liu2021_realistic" in PARAMETER_SETS
     u, w = s.realism.unbalance, s.realism.waviness
@@ -103,6 +107,7 @@ def test_liu2021_realistic_values():
         2024,
     )
     assert s.realism.friction_sharing_name == "split"
+    assert (s.realism.ball_centrifugal, s.realism.ball_density) == (1, 7850.0)
     assert (
         replace_path(
             s,
@@ -111,6 +116,7 @@ def test_liu2021_realistic_values():
                 "realism.waviness.race_amplitude": 0.0,
                 "realism.waviness.ball_diameter_max": 0.0,
                 "realism.friction_sharing": 0,
+                "realism.ball_centrifugal": 0,
             },
         )
         == liu2021()
