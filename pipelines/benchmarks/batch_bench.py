@@ -8,6 +8,8 @@ ratios measured in one process.
   before the clock starts). B = 1 pays for a whole block of BLOCK lanes;
 * ``overhead``: a batch of fast-preset cases through :func:`solver.simulate_batch` (packing, batched
   start-state Newton, kernel, FFTs and summaries) against its kernel time alone;
+* ``centrifugal`` (not in the default parts): ns per case and step with the ball centrifugal force on
+  against off (physics-spec-realism section 3), B = 8 and 64, 1 thread, timed in turn;
 * ``paper``: the paper's case (2 s at dt = 1e-5 s) per case inside a batch of one block, 1 and 2 threads;
 * ``reference``: the scipy ``solve_ivp`` reference per simulated second against the kernel, as in
   ``solver_bench.py``;
@@ -18,7 +20,7 @@ The machine may be shared: every figure is the best of ``--repeats`` runs, the l
 reported with the figures, and the ratios (batched / scalar in the same process) are the numbers
 to compare.
 
-    python -m pipelines.benchmarks.batch_bench [--parts kernel,overhead,paper,reference,sweep]
+    python -m pipelines.benchmarks.batch_bench [--parts kernel,centrifugal,overhead,paper,reference,sweep]
         [--steps 2000] [--sweep-cases 10000] [--workers 2] [--json out.json]
 """
 
@@ -358,6 +360,43 @@ def kernel_part(steps: int, repeats: int, models=None) -> dict:
     return {"steps": settings.n_steps, "dt": settings.dt, "threads": threads, "models": out}
 
 
+def centrifugal_part(steps: int, repeats: int, models=None, sizes=(8, 64)) -> dict:
+    """Per model and B: ns per case and step of the batched kernel (1 thread) with the ball centrifugal
+    force (``realism.ball_centrifugal = 1``, physics-spec-realism section 3) against the same cases with
+    it off, timed in turn within each repeat in this process; integrator time only."""
+    import solver
+    from solver.batch import integrate_batch
+
+    dt = solver.parameter_sets.FAST_DT
+    settings = solver.SimulationSettings(dt=dt, t_end=steps * dt, t_settle=steps // 2 * dt)
+    on = {"realism.ball_centrifugal": 1}
+    out = {}
+    for model in models or solver.available_models():
+        rows = {}
+        for b in sizes:
+            cases = _cases(model, b)
+            runs = {}
+            for name, cs in (("off", cases), ("on", [(solver.replace_path(s, on), o, f) for s, o, f in cases])):
+                batch, y0, _ = _packed(cs, settings)
+                integrate_batch(batch, y0, settings, threads=1)  # compile / load
+                runs[name] = (batch, y0)
+            best = {"off": math.inf, "on": math.inf}
+            for _ in range(repeats):
+                for name, (batch, y0) in runs.items():
+                    run = lambda bt=batch, y=y0: integrate_batch(bt, y, settings, threads=1)  # noqa: E731
+                    best[name] = min(best[name], _best(run, 1))
+            ns = {k: 1e9 * v / (b * settings.n_steps) for k, v in best.items()}
+            rows[b] = {"ns_per_case_step_off": ns["off"], "ns_per_case_step_on": ns["on"]}
+            rows[b]["ratio"] = ns["on"] / ns["off"]
+            print(
+                f"{model:<11} B={b:<4} ball centrifugal off {ns['off']:7.1f} ns | on {ns['on']:7.1f} ns per case-step "
+                f"(x{ns['on'] / ns['off']:4.2f})",
+                flush=True,
+            )
+        out[model] = rows
+    return {"steps": settings.n_steps, "dt": settings.dt, "threads": 1, "models": out}
+
+
 def overhead_part(n_cases: int, repeats: int) -> dict:
     """simulate_batch (everything) against its kernel alone, fast preset, all friction models mixed."""
     import solver
@@ -496,6 +535,8 @@ def main(argv=None) -> int:
     res = {"load_average_before": list(os.getloadavg()), "cpus": os.cpu_count()}
     if "kernel" in parts:
         res["kernel"] = kernel_part(args.steps, args.repeats, models)
+    if "centrifugal" in parts:
+        res["centrifugal"] = centrifugal_part(args.steps, args.repeats, models)
     if "overhead" in parts:
         res["overhead"] = overhead_part(args.overhead_cases, args.repeats)
     if "paper" in parts:

@@ -28,6 +28,7 @@ def variants() -> dict:
             base, realism=dataclasses.replace(base.realism, waviness=real.waviness)
         ),
         "split sharing": replace_path(base, {"realism.friction_sharing": 3}),
+        "ball centrifugal force": replace_path(base, {"realism.ball_centrifugal": 1}),
         "all of liu2021_realistic": parameter_set("liu2021_realistic"),
     }
 
