@@ -132,7 +132,10 @@ A_OWN, A_OWNC, A_OWNS = 36, 37, 38  # "split": outer-contact correction of the p
 # sums times cos t, sin t [N m]
 A_SR, A_SRO = 39, 40  # sums of Q^e_R over the loaded inner / outer contacts for the EHL rolling resistance
 # (physics-spec-realism 4.7): summed by that option in the contact loops, 0 until it is there
-C_SHIFT = 41 - A_FX  # the centrifugal loop sums into rows A_FX + C_SHIFT .. A_S5S + C_SHIFT, then a lane with
+A_CT, A_ST, A_XR, A_XA, A_ARM = 41, 42, 43, 44, 45  # the current ball's cos t, sin t, its X_r, X_a [m] and the
+# bearing's axial position [m], copied to fixed rows so that the centrifugal loops index only constant rows
+# (a runtime row index carries numba's negative-index wraparound, which stops LLVM vectorising the loop)
+C_SHIFT = 46 - A_FX  # the centrifugal loop sums into rows A_FX + C_SHIFT .. A_S5S + C_SHIFT, then a lane with
 # the option takes them over the series loop's (a lane without it keeps the series loop's bit for bit)
 N_ACC = A_S5S + C_SHIFT + 1
 WS_Y = WS_ACC + N_ACC  # state (N_STATE rows)
@@ -309,6 +312,9 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
     warm-start from), :data:`~solver.geometry.BALL_NEWTON_WARM` after it; the same count in every lane.
     Not inlined (as :func:`friction_block`): one compiled copy serves the 8 calls of an RK step."""
     acc = WS_ACC
+    # a flat view with the row stride BLOCK known to LLVM: rows at distinct offsets provably do not overlap,
+    # so the case loops vectorise (indexed as ws[row, c] the stride is a runtime value)
+    wf = ws.reshape(ws.size)
     cs = acc + C_SHIFT
     z = cphi.shape[0]
     warm = ws[WS_FLAGS + F_BALL_WARM, 0] > 0.0
@@ -316,10 +322,10 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
     arow = WS_P + (P_AL if k == 0 else P_AR)
     for r in range(A_FX, A_S5S + 1):
         for c in range(BLOCK):
-            ws[cs + r, c] = 0.0
+            wf[(cs + r) * BLOCK + c] = 0.0
     for r in range(A_S4O, A_OWNS + 1):
         for c in range(BLOCK):
-            ws[acc + r, c] = 0.0
+            wf[(acc + r) * BLOCK + c] = 0.0
     for j in range(z):
         cpj = cphi[j]
         spj = sphi[j]
@@ -328,113 +334,147 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
             waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj)
         else:
             for c in range(BLOCK):
-                ws[acc + A_W, c] = 0.0
-                ws[acc + A_WO, c] = 0.0
+                wf[(acc + A_W) * BLOCK + c] = 0.0
+                wf[(acc + A_WO) * BLOCK + c] = 0.0
+        # the rows this ball reads at runtime offsets (phase, tilts, its X, the bearing's position), copied
+        # to fixed rows once; the loops below then vectorise over the cases
         for c in range(BLOCK):
-            ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
-            st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
-            s_r = ws[WS_P + P_SR0, c] + ws[acc + A_UX, c] * ct + ws[acc + A_UY, c] * st
-            s_a = ws[acc + A_UZ, c] + ws[WS_P + P_RI, c] * (ws[y + 3, c] * st - ws[y + 4, c] * ct)
-            ws[acc + A_GR, c] = s_r
-            ws[acc + A_GA, c] = s_a
-            w_o = ws[acc + A_WO, c]
+            ct = wf[(ph) * BLOCK + c] * cpj - wf[(ph + 1) * BLOCK + c] * spj
+            st = wf[(ph + 1) * BLOCK + c] * cpj + wf[(ph) * BLOCK + c] * spj
+            wf[(acc + A_CT) * BLOCK + c] = ct
+            wf[(acc + A_ST) * BLOCK + c] = st
+            tilt = wf[(y + 3) * BLOCK + c] * st - wf[(y + 4) * BLOCK + c] * ct
+            wf[(acc + A_GA) * BLOCK + c] = wf[(acc + A_UZ) * BLOCK + c] + wf[(WS_P + P_RI) * BLOCK + c] * tilt
+            wf[(acc + A_XR) * BLOCK + c] = wf[(xrow) * BLOCK + c]
+            wf[(acc + A_XA) * BLOCK + c] = wf[(xrow + 1) * BLOCK + c]
+            wf[(acc + A_ARM) * BLOCK + c] = wf[(arow) * BLOCK + c]
+        for c in range(BLOCK):
+            ux = wf[(acc + A_UX) * BLOCK + c]
+            uy = wf[(acc + A_UY) * BLOCK + c]
+            s_r = wf[(WS_P + P_SR0) * BLOCK + c] + ux * wf[(acc + A_CT) * BLOCK + c] + uy * wf[(acc + A_ST) * BLOCK + c]
+            wf[(acc + A_GR) * BLOCK + c] = s_r
+            w_o = wf[(acc + A_WO) * BLOCK + c]
             x_r, x_a = ball_start(
                 s_r,
-                s_a,
-                ws[acc + A_W, c] - w_o,
+                wf[(acc + A_GA) * BLOCK + c],
+                wf[(acc + A_W) * BLOCK + c] - w_o,
                 w_o,
-                ws[WS_P + P_BCF_RHO_I, c],
-                ws[WS_P + P_BCF_RHO_O, c],
-                ws[WS_P + P_BCF_SHARE, c],
-                ws[WS_P + P_BCF_RISE, c],
-                ws[xrow, c],
-                ws[xrow + 1, c],
+                wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
+                wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
+                wf[(WS_P + P_BCF_SHARE) * BLOCK + c],
+                wf[(WS_P + P_BCF_RISE) * BLOCK + c],
+                wf[(acc + A_XR) * BLOCK + c],
+                wf[(acc + A_XA) * BLOCK + c],
                 warm,
             )
-            ws[xrow, c] = x_r
-            ws[xrow + 1, c] = x_a
+            wf[(acc + A_XR) * BLOCK + c] = x_r
+            wf[(acc + A_XA) * BLOCK + c] = x_a
         for _ in range(n_steps):
             for c in range(BLOCK):
-                w_o = ws[acc + A_WO, c]
+                w_o = wf[(acc + A_WO) * BLOCK + c]
                 x_r, x_a, res = ball_newton_step(
-                    ws[acc + A_GR, c],
-                    ws[acc + A_GA, c],
-                    ws[xrow, c],
-                    ws[xrow + 1, c],
-                    ws[acc + A_W, c] - w_o,
+                    wf[(acc + A_GR) * BLOCK + c],
+                    wf[(acc + A_GA) * BLOCK + c],
+                    wf[(acc + A_XR) * BLOCK + c],
+                    wf[(acc + A_XA) * BLOCK + c],
+                    wf[(acc + A_W) * BLOCK + c] - w_o,
                     w_o,
-                    ws[WS_P + P_BCF_FC, c],
-                    ws[WS_P + P_BCF_KI, c],
-                    ws[WS_P + P_BCF_KO, c],
-                    ws[WS_P + P_BCF_RHO_I, c],
-                    ws[WS_P + P_BCF_RHO_O, c],
-                    ws[WS_P + P_BCF_RATIO, c],
-                    ws[WS_P + P_BCF_TOL, c],
+                    wf[(WS_P + P_BCF_FC) * BLOCK + c],
+                    wf[(WS_P + P_BCF_KI) * BLOCK + c],
+                    wf[(WS_P + P_BCF_KO) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RATIO) * BLOCK + c],
+                    wf[(WS_P + P_BCF_TOL) * BLOCK + c],
                 )
-                ws[xrow, c] = x_r
-                ws[xrow + 1, c] = x_a
+                wf[(acc + A_XR) * BLOCK + c] = x_r
+                wf[(acc + A_XA) * BLOCK + c] = x_a
         for c in range(BLOCK):
-            a = ws[arow, c]
-            r_i = ws[WS_P + P_RI, c]
-            ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
-            st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
-            w_o = ws[acc + A_WO, c]
+            a = wf[(acc + A_ARM) * BLOCK + c]
+            r_i = wf[(WS_P + P_RI) * BLOCK + c]
+            ct = wf[(acc + A_CT) * BLOCK + c]
+            st = wf[(acc + A_ST) * BLOCK + c]
+            w_o = wf[(acc + A_WO) * BLOCK + c]
             qi, di, cai, sai, _, qo, do, cao, sao, _ = ball_contact_state(
-                ws[acc + A_GR, c],
-                ws[acc + A_GA, c],
-                ws[xrow, c],
-                ws[xrow + 1, c],
-                ws[acc + A_W, c] - w_o,
+                wf[(acc + A_GR) * BLOCK + c],
+                wf[(acc + A_GA) * BLOCK + c],
+                wf[(acc + A_XR) * BLOCK + c],
+                wf[(acc + A_XA) * BLOCK + c],
+                wf[(acc + A_W) * BLOCK + c] - w_o,
                 w_o,
-                ws[WS_P + P_BCF_KI, c],
-                ws[WS_P + P_BCF_KO, c],
-                ws[WS_P + P_BCF_RHO_I, c],
-                ws[WS_P + P_BCF_RHO_O, c],
+                wf[(WS_P + P_BCF_KI) * BLOCK + c],
+                wf[(WS_P + P_BCF_KO) * BLOCK + c],
+                wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
+                wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
             )
-            qi13 = ws[WS_P + P_BCF_KI13, c] * math.sqrt(di)
-            qo13 = ws[WS_P + P_BCF_KO13, c] * math.sqrt(do)
+            qi13 = wf[(WS_P + P_BCF_KI13) * BLOCK + c] * math.sqrt(di)
+            qo13 = wf[(WS_P + P_BCF_KO13) * BLOCK + c] * math.sqrt(do)
             fr = qi * cai
             fzj = -qi * sai
-            ws[cs + A_FX, c] -= fr * ct
-            ws[cs + A_FY, c] -= fr * st
-            ws[cs + A_FZ, c] += fzj
-            ws[cs + A_MX, c] += r_i * st * fzj + a * fr * st
-            ws[cs + A_MY, c] -= a * fr * ct + r_i * ct * fzj
-            ws[cs + A_TOTAL, c] += qi
-            ws[cs + A_QMAX, c] = max(ws[cs + A_QMAX, c], qi)
-            ws[cs + A_UNLOADED, c] += 1.0 if di <= 0.0 else 0.0
-            ws[cs + A_SQC, c] += qi * ct
-            ws[cs + A_SQS, c] += qi * st
-            ws[cs + A_SC, c] += ct
-            ws[cs + A_SS, c] += st
+            wf[(cs + A_FX) * BLOCK + c] -= fr * ct
+            wf[(cs + A_FY) * BLOCK + c] -= fr * st
+            wf[(cs + A_FZ) * BLOCK + c] += fzj
+            wf[(cs + A_MX) * BLOCK + c] += r_i * st * fzj + a * fr * st
+            wf[(cs + A_MY) * BLOCK + c] -= a * fr * ct + r_i * ct * fzj
+            wf[(cs + A_TOTAL) * BLOCK + c] += qi
+            wf[(cs + A_QMAX) * BLOCK + c] = max(wf[(cs + A_QMAX) * BLOCK + c], qi)
+            wf[(cs + A_UNLOADED) * BLOCK + c] += 1.0 if di <= 0.0 else 0.0
+            wf[(cs + A_SQC) * BLOCK + c] += qi * ct
+            wf[(cs + A_SQS) * BLOCK + c] += qi * st
+            wf[(cs + A_SC) * BLOCK + c] += ct
+            wf[(cs + A_SS) * BLOCK + c] += st
             w = qi * qi13
-            ws[cs + A_S4, c] += w
-            ws[cs + A_S5, c] += w * qi13
+            wf[(cs + A_S4) * BLOCK + c] += w
+            wf[(cs + A_S5) * BLOCK + c] += w * qi13
             wo4 = qo * qo13
-            ws[acc + A_S4O, c] += wo4
-            ws[acc + A_S5O, c] += wo4 * qo13
+            wf[(acc + A_S4O) * BLOCK + c] += wo4
+            wf[(acc + A_S5O) * BLOCK + c] += wo4 * qo13
             d_r = qo * cao - qi * cai  # Q_o n_o - Q_i n_i: F_c radially at equilibrium
-            ws[acc + A_DHX, c] += d_r * ct
-            ws[acc + A_DHY, c] += d_r * st
-            ws[acc + A_DHZ, c] += qo * sao - qi * sai
-            if power_split:
-                ws[cs + A_S4C, c] += w * ct
-                ws[cs + A_S4S, c] += w * st
-                ws[cs + A_S5C, c] += w * qi13 * ct
-                ws[cs + A_S5S, c] += w * qi13 * st
-                own = ws[WS_P + P_BCF_A4O, c] * (wo4 - w) + ws[WS_P + P_BCF_A5O, c] * (wo4 * qo13 - w * qi13)
-                ws[acc + A_OWN, c] += own
-                ws[acc + A_OWNC, c] += own * ct
-                ws[acc + A_OWNS, c] += own * st
+            wf[(acc + A_DHX) * BLOCK + c] += d_r * ct
+            wf[(acc + A_DHY) * BLOCK + c] += d_r * st
+            wf[(acc + A_DHZ) * BLOCK + c] += qo * sao - qi * sai
+        if power_split:
+            for c in range(BLOCK):
+                ct = wf[(acc + A_CT) * BLOCK + c]
+                st = wf[(acc + A_ST) * BLOCK + c]
+                w_o = wf[(acc + A_WO) * BLOCK + c]
+                qi, di, _, _, _, qo, do, _, _, _ = ball_contact_state(
+                    wf[(acc + A_GR) * BLOCK + c],
+                    wf[(acc + A_GA) * BLOCK + c],
+                    wf[(acc + A_XR) * BLOCK + c],
+                    wf[(acc + A_XA) * BLOCK + c],
+                    wf[(acc + A_W) * BLOCK + c] - w_o,
+                    w_o,
+                    wf[(WS_P + P_BCF_KI) * BLOCK + c],
+                    wf[(WS_P + P_BCF_KO) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
+                )
+                qi13 = wf[(WS_P + P_BCF_KI13) * BLOCK + c] * math.sqrt(di)
+                qo13 = wf[(WS_P + P_BCF_KO13) * BLOCK + c] * math.sqrt(do)
+                w = qi * qi13
+                wo4 = qo * qo13
+                wf[(cs + A_S4C) * BLOCK + c] += w * ct
+                wf[(cs + A_S4S) * BLOCK + c] += w * st
+                wf[(cs + A_S5C) * BLOCK + c] += w * qi13 * ct
+                wf[(cs + A_S5S) * BLOCK + c] += w * qi13 * st
+                a4o = wf[(WS_P + P_BCF_A4O) * BLOCK + c]
+                own = a4o * (wo4 - w) + wf[(WS_P + P_BCF_A5O) * BLOCK + c] * (wo4 * qo13 - w * qi13)
+                wf[(acc + A_OWN) * BLOCK + c] += own
+                wf[(acc + A_OWNC) * BLOCK + c] += own * ct
+                wf[(acc + A_OWNS) * BLOCK + c] += own * st
+        for c in range(BLOCK):
+            wf[(xrow) * BLOCK + c] = wf[(acc + A_XR) * BLOCK + c]
+            wf[(xrow + 1) * BLOCK + c] = wf[(acc + A_XA) * BLOCK + c]
     for r in range(A_FX, A_S5S + 1):
         if r < A_RFX or r > A_TORQUE:
             for c in range(BLOCK):
-                on = ws[WS_P + P_BCF_ON, c] > 0.5
-                ws[acc + r, c] = ws[cs + r, c] if on else ws[acc + r, c]
+                on = wf[(WS_P + P_BCF_ON) * BLOCK + c] > 0.5
+                wf[(acc + r) * BLOCK + c] = wf[(cs + r) * BLOCK + c] if on else wf[(acc + r) * BLOCK + c]
     for r in range(A_S4O, A_OWNS + 1):
         for c in range(BLOCK):
-            on = ws[WS_P + P_BCF_ON, c] > 0.5
-            ws[acc + r, c] = ws[acc + r, c] if on else 0.0
+            on = wf[(WS_P + P_BCF_ON) * BLOCK + c] > 0.5
+            wf[(acc + r) * BLOCK + c] = wf[(acc + r) * BLOCK + c] if on else 0.0
 
 
 @inline_kernel
