@@ -433,27 +433,7 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
             wf[(acc + A_DHX) * BLOCK + c] += d_r * ct
             wf[(acc + A_DHY) * BLOCK + c] += d_r * st
             wf[(acc + A_DHZ) * BLOCK + c] += qo * sao - qi * sai
-        if power_split:
-            for c in range(BLOCK):
-                ct = wf[(acc + A_CT) * BLOCK + c]
-                st = wf[(acc + A_ST) * BLOCK + c]
-                w_o = wf[(acc + A_WO) * BLOCK + c]
-                qi, di, _, _, _, qo, do, _, _, _ = ball_contact_state(
-                    wf[(acc + A_GR) * BLOCK + c],
-                    wf[(acc + A_GA) * BLOCK + c],
-                    wf[(acc + A_XR) * BLOCK + c],
-                    wf[(acc + A_XA) * BLOCK + c],
-                    wf[(acc + A_W) * BLOCK + c] - w_o,
-                    w_o,
-                    wf[(WS_P + P_BCF_KI) * BLOCK + c],
-                    wf[(WS_P + P_BCF_KO) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
-                )
-                qi13 = wf[(WS_P + P_BCF_KI13) * BLOCK + c] * math.sqrt(di)
-                qo13 = wf[(WS_P + P_BCF_KO13) * BLOCK + c] * math.sqrt(do)
-                w = qi * qi13
-                wo4 = qo * qo13
+            if power_split:  # "split" sharing with per-ball terms: inner terms take Q_i, outer terms Q_o
                 wf[(cs + A_S4C) * BLOCK + c] += w * ct
                 wf[(cs + A_S4S) * BLOCK + c] += w * st
                 wf[(cs + A_S5C) * BLOCK + c] += w * qi13 * ct

@@ -336,8 +336,9 @@ def ball_newton_step(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, r
     raw_i = l_i - rho_i + w_i
     del_o = max(l_o - rho_o + w_o, 0.0)
     del_i = max(raw_i, 0.0)
-    inv_o = 1.0 / l_o
-    inv_i = 1.0 / l_i
+    inv = 1.0 / (l_o * l_i)  # one division for both
+    inv_o = l_i * inv
+    inv_i = l_o * inv
     no_r = x_r * inv_o
     no_a = x_a * inv_o
     ni_r = d_r * inv_i
@@ -358,9 +359,9 @@ def ball_newton_step(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, r
     det = h_rr * h_aa - h_ra * h_ra
     res2 = g_r * g_r + g_a * g_a
     move = det > 0.0 and res2 >= tol * tol
-    inv = 1.0 / det if move else 0.0
-    p_r = -(h_aa * g_r - h_ra * g_a) * inv
-    p_a = -(h_rr * g_a - h_ra * g_r) * inv
+    inv_det = 1.0 / det if move else 0.0
+    p_r = -(h_aa * g_r - h_ra * g_a) * inv_det
+    p_a = -(h_rr * g_a - h_ra * g_r) * inv_det
     rise = -(ni_r * p_r + ni_a * p_a)  # predicted change of the inner approach [m]
     room = del_i + ratio * del_o - raw_i  # allowed rise [m], > 0 while the outer contact is loaded
     lam = min(1.0, room / rise) if rise > room else 1.0
