@@ -24,7 +24,8 @@ load and number of unloaded balls; ``acc`` (N_ACC, BLOCK) is scratch. No allocat
 
 Where later options enter (issue 10): waviness and ball-diameter terms add to the approach inside
 :func:`solver.geometry.ball_load` (per ball and case, from per-case amplitude/phase rows of ``P``);
-the film changes that contact law; the per-ball centrifugal equilibrium replaces it by a fixed number
+the film changes that contact law (:func:`solver.geometry.ball_load_film`, the film copy of the
+contact loop in :func:`bearing_block`); the per-ball centrifugal equilibrium replaces it by a fixed number
 of Newton steps per ball (no data-dependent loop trip count, so the case loop still vectorises);
 unbalance adds rotating forces to the rotor rows at the end of :func:`rhs_block`, from the same
 cage-style rotation of the shaft angle.
@@ -36,7 +37,7 @@ import math
 
 from .friction.dispatch import friction_torque_sums
 from .friction.none import CODE as NO_FRICTION
-from .geometry import ball_load, ball_load_offset
+from .geometry import ball_load, ball_load_film, ball_load_offset
 from .jit import inline_kernel, kernel
 from .layout import (
     AUX_QMAX_L,
@@ -52,6 +53,8 @@ from .layout import (
     P_AR,
     P_CB,
     P_CH,
+    P_EHL_HF,
+    P_EHL_XF,
     P_FX,
     P_FY,
     P_FZ,
@@ -120,7 +123,8 @@ F_SPLIT_POWER = 1  # some lane shares per-ball Q^(4/3), Q^(5/3) torque terms ("s
 F_SPLIT = 2  # some lane uses "split" sharing
 F_WAVINESS = 3  # some lane has waviness / ball-diameter terms
 F_SHAFT = 4  # the shaft angle is needed (unbalance or inner-race waviness)
-N_FLAGS = 5
+F_FILM = 5  # some lane has the EHL film (physics-spec-realism section 4): the film copy of the contact loop
+N_FLAGS = 6
 N_WS = WS_FLAGS + N_FLAGS
 
 
@@ -142,7 +146,11 @@ def load_block(ws, P, c0):
     wav = 0.0
     for c in range(BLOCK):
         wav = max(wav, 1.0 if ws[WS_P + P_WAV_OFF, c] >= 0.0 else 0.0)
+    film = 0.0
     for c in range(BLOCK):
+        film = max(film, 1.0 if ws[WS_P + P_EHL_XF, c] > 0.0 else 0.0)
+    for c in range(BLOCK):
+        ws[WS_FLAGS + F_FILM, c] = film
         ws[WS_FLAGS + F_WAVINESS, c] = wav
         ws[WS_FLAGS + F_SHAFT, c] = max(unb, wav)
         ws[WS_FLAGS + F_UNBALANCE, c] = unb
@@ -238,7 +246,62 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
         for c in range(BLOCK):
             ws[acc + r, c] = 0.0
     wavy = ws[WS_FLAGS + F_WAVINESS, 0] > 0.0
-    if wavy:
+    film = ws[WS_FLAGS + F_FILM, 0] > 0.0
+    if film:
+        # the contact loop with the EHL film of the series ball (physics-spec-realism section 4.3), with the
+        # waviness terms when the block has them and the "split" per-ball sums when it needs them; a lane
+        # without the film takes h_f = 0 (and any x_f > 0): the dry law exactly
+        for j in range(cphi.shape[0]):
+            cpj = cphi[j]
+            spj = sphi[j]
+            if wavy:
+                waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], cpj, spj)
+            for c in range(BLOCK):
+                a = ws[arow, c]
+                r_i = ws[WS_P + P_RI, c]
+                ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+                st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+                x_f = ws[WS_P + P_EHL_XF, c]
+                load, q13, ca, sa, x_h, h_film = ball_load_film(
+                    ct,
+                    st,
+                    ws[acc + A_UX, c],
+                    ws[acc + A_UY, c],
+                    ws[acc + A_UZ, c],
+                    ws[y + 3, c],
+                    ws[y + 4, c],
+                    ws[WS_P + P_SR0, c],
+                    ws[WS_P + P_A0, c],
+                    r_i,
+                    ws[WS_P + P_KB, c],
+                    ws[WS_P + P_KB13, c],
+                    ws[acc + A_W, c] if wavy else 0.0,
+                    ws[WS_P + P_EHL_HF, c],
+                    x_f if x_f > 0.0 else 1.0,
+                )
+                fr = load * ca
+                fzj = -load * sa
+                ws[acc + A_FX, c] -= fr * ct
+                ws[acc + A_FY, c] -= fr * st
+                ws[acc + A_FZ, c] += fzj
+                ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
+                ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
+                ws[acc + A_TOTAL, c] += load
+                ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], load)
+                ws[acc + A_UNLOADED, c] += 1.0 if x_h <= 0.0 else 0.0
+                ws[acc + A_SQC, c] += load * ct
+                ws[acc + A_SQS, c] += load * st
+                ws[acc + A_SC, c] += ct
+                ws[acc + A_SS, c] += st
+                w = load * q13
+                ws[acc + A_S4, c] += w
+                ws[acc + A_S5, c] += w * q13
+                if power_split:
+                    ws[acc + A_S4C, c] += w * ct
+                    ws[acc + A_S4S, c] += w * st
+                    ws[acc + A_S5C, c] += w * q13 * ct
+                    ws[acc + A_S5S, c] += w * q13 * st
+    elif wavy:
         # the contact loop with the waviness / ball-diameter terms (physics-spec-realism section 2); a copy
         # of the loop below, which stays exactly the loop of a kernel without this option
         for j in range(cphi.shape[0]):
@@ -328,7 +391,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 ws[acc + A_S4, c] += w
                 ws[acc + A_S5, c] += w * q13
 
-    if power_split and not wavy:
+    if power_split and not wavy and not film:
         # per-ball power sums of "split" sharing for a model with per-ball torque terms: a second pass over
         # the balls (the same contact law), kept out of the loop above so that its code, and therefore
         # every number of the other cases, is exactly that of a kernel without this option

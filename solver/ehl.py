@@ -154,14 +154,14 @@ def film_floor(film_coefs: float, stiffness: float, floor_load: float) -> tuple[
 
 
 @inline_kernel
-def film_load(delta, k, h_f, x_f):
-    """Contact load with the EHL film and its load floor (spec 4.3): (Q [N], dQ/dDelta [N/m]).
+def film_approach(delta, h_f, x_f):
+    """Hertzian approach and film of the film law (spec 4.3): (x [m], h [m], s [-]) with x = (Q/K)^(2/3) >= 0,
+    h the central film at that load (h_f below the floor) and s = 1 / (1 + 0.1005 h/x) above the floor, 1
+    below it, so that dQ/dDelta = 1.5 K x^0.5 s.
 
-    ``delta`` the geometric approach Delta [m] (positive = overlap; not clamped), ``k`` the Hertz constant
-    K [N/m^1.5], ``h_f`` the film at the floor load [m], ``x_f`` = (Q_f/K)^(2/3) [m] (> 0). Solves
-    x - h_f (x/x_f)^-0.1005 = Delta for x = (Q/K)^(2/3) >= x_f, else x = Delta + h_f (constant film
-    below the floor, Q = 0 for Delta <= -h_f), and returns Q = K x^1.5, dQ/dDelta = 1.5 K x^0.5 /
-    (1 + 0.1005 h/x).
+    ``delta`` the geometric approach Delta [m] (positive = overlap; not clamped), ``h_f`` the film at the
+    floor load [m], ``x_f`` = (Q_f/K)^(2/3) [m] (> 0). Solves x - h_f (x/x_f)^-0.1005 = Delta for x >= x_f,
+    else x = Delta + h_f (constant film below the floor, x = 0 for Delta <= -h_f).
 
     Method: the left side phi(x) is increasing and concave. One fixed-point step from x = Delta + h_f
     (an upper bound of the root) gives the lower bound x_0 = max(Delta + h(Delta + h_f), x_f); from it
@@ -170,9 +170,7 @@ def film_load(delta, k, h_f, x_f):
     vectorises); 5 steps reach 1e-12 relative in Q over h_f <= 100 um (measured, see
     :data:`FILM_NEWTON_STEPS`). Branch-free; only :mod:`solver.vmath` functions.
 
-    With ``h_f = 0`` (zero speed): Q = K Delta sqrt(Delta) for Delta > 0, else 0, the dry law of
-    :func:`solver.geometry.ball_load` exactly (every Newton step is an exact no-op there).
-    """
+    With ``h_f = 0`` (zero speed) x = max(Delta, 0) exactly (every Newton step is an exact no-op)."""
     e = FILM_X_EXPONENT
     upper = max(delta + h_f, x_f)
     x = max(delta + h_f * vpow(upper / x_f, -e), x_f)
@@ -182,12 +180,26 @@ def film_load(delta, k, h_f, x_f):
         x = x * vexp(-step)
         h = h * vexp(e * step)
     below = delta + h_f <= x_f
-    x = max(delta + h_f, 0.0) if below else x
-    h = h_f if below else h
+    soft = 1.0 / (1.0 + e * h / x)
+    return (max(delta + h_f, 0.0) if below else x), (h_f if below else h), (1.0 if below else soft)
+
+
+@inline_kernel
+def film_load(delta, k, h_f, x_f):
+    """Contact load with the EHL film and its load floor (spec 4.3): (Q [N], dQ/dDelta [N/m]).
+
+    ``delta`` the geometric approach Delta [m] (positive = overlap; not clamped), ``k`` the Hertz constant
+    K [N/m^1.5] (K_b for the series ball, K_c per contact), ``h_f`` the film at the floor load [m]
+    (h_c,i(Q_f) + h_c,o(Q_f) for the series ball), ``x_f`` = (Q_f/K)^(2/3) [m] (> 0). Returns
+    Q = K x^1.5 and dQ/dDelta = 1.5 K x^0.5 / (1 + 0.1005 h/x) (1.5 K x^0.5 below the floor) with x from
+    :func:`film_approach` (5 fixed Newton steps, 1e-12 relative).
+
+    With ``h_f = 0`` (zero speed): Q = K Delta sqrt(Delta) for Delta > 0, else 0, the dry law of
+    :func:`solver.geometry.ball_load` exactly.
+    """
+    x, h, soft = film_approach(delta, h_f, x_f)
     root = math.sqrt(x)
-    load = k * x * root
-    slope = 1.5 * k * root / (1.0 + e * h / max(x, x_f)) if not below else 1.5 * k * root
-    return load, slope
+    return k * x * root, 1.5 * k * root * soft
 
 
 def film_potential(delta: float, k: float, h_f: float, x_f: float) -> float:

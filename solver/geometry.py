@@ -2,7 +2,8 @@
 
 :class:`BearingConstants` holds the derived geometry (free contact angle, curvature-centre
 radius, Hertz constants, characteristic frequency ratios). The numba function :func:`ball_load` is
-the only place where a ring displacement becomes a ball load (the contact law); :func:`ball_contacts`
+the only place where a ring displacement becomes a ball load (the contact law; :func:`ball_load_film` with
+the EHL film of physics-spec-realism section 4); :func:`ball_contacts`
 sums it over the balls of one bearing into the ring's resultant force and moment for the
 quasi-static solver, and the batched dynamics (:mod:`solver.dynamics`) call it per ball and case, so
 the paths cannot disagree (physics spec, section 3).
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .ehl import film_approach
 from .hertz import ContactConstants, combined_stiffness, contact_constants, reduced_modulus
 from .jit import inline_kernel
 from .params import BearingGeometry, Material
@@ -127,7 +129,35 @@ def ball_load_offset(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13, 
 
 
 @inline_kernel
+def ball_load_film(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13, extra, h_f, x_f):
+    """:func:`ball_load_offset` with the EHL film of the series ball (physics-spec-realism section 4.3):
+    (Q/K_b)^(2/3) = A - A0 + extra + h_c,i(Q) + h_c,o(Q), the film frozen below the load floor; ``h_f`` =
+    h_c,i(Q_f) + h_c,o(Q_f) [m], ``x_f`` = (Q_f/K_b)^(2/3) [m] > 0 (:func:`solver.ehl.film_approach`).
+    Contact angle unchanged. With ``h_f = 0`` the dry law of :func:`ball_load_offset` exactly.
+
+    Returns (Q [N], Q^(1/3), cos a, sin a, Hertzian approach x = (Q/K_b)^(2/3) [m] (0: unloaded),
+    film h_c,i + h_c,o at that load [m])."""
+    s_r = s_r0 + ux * c + uy * s
+    s_a = uz + r_i * (thx * s - thy * c)
+    dist = math.sqrt(s_r * s_r + s_a * s_a)
+    inv = 1.0 / dist
+    x, h, soft = film_approach(dist - a0 + extra, h_f, x_f)
+    root = math.sqrt(x)
+    return stiffness * x * root, k13 * root, s_r * inv, s_a * inv, x, h
+
+
+@inline_kernel
 def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13, s_r0, a0, r_i, q, q13, cos_a, sin_a):
+    """:func:`ring_contacts` of the dry contact law (no film)."""
+    return ring_contacts(
+        ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13, s_r0, a0, r_i, q, q13, cos_a, sin_a, 0.0, 0.0
+    )
+
+
+@inline_kernel
+def ring_contacts(
+    ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13, s_r0, a0, r_i, q, q13, cos_a, sin_a, h_f, x_f
+):
     """Ball loads of one bearing and their resultant on the inner ring, in one pass over the balls.
 
     Inputs: inner-ring displacement ``ux, uy, uz`` [m] and tilts ``thx, thy`` [rad] relative to the
@@ -137,8 +167,9 @@ def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13,
 
     Writes (Z,) arrays: ``q`` ball loads [N], ``q13`` = q^(1/3) [N^(1/3)], ``cos_a``, ``sin_a`` of the
     contact angles. Ball j pushes the ring with f_j = -Q_j (cos a cos t, cos a sin t, sin a) at
-    r_j = (R_i cos t, R_i sin t, axial_pos). The contact law is :func:`ball_load`, the same function the
-    batched dynamics (:mod:`solver.dynamics`) call.
+    r_j = (R_i cos t, R_i sin t, axial_pos). The contact law is :func:`ball_load` (``x_f = 0``: dry) or,
+    with the EHL film (``x_f`` > 0, ``h_f`` [m]: the series-ball floor of :mod:`solver.ehl`),
+    :func:`ball_load_film`, the same functions the batched dynamics (:mod:`solver.dynamics`) call.
 
     Returns (F_x, F_y, F_z [N], M_x, M_y [N m], sum q [N], max q [N], unloaded count,
     sum q cos t, sum q sin t [N]).
@@ -156,7 +187,12 @@ def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13,
     for j in range(cos_t.shape[0]):
         c = cos_t[j]
         s = sin_t[j]
-        load, root13, ca, sa, delta = ball_load(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13)
+        if x_f > 0.0:
+            load, root13, ca, sa, delta, h = ball_load_film(
+                c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13, 0.0, h_f, x_f
+            )
+        else:
+            load, root13, ca, sa, delta = ball_load(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13)
         cos_a[j] = ca
         sin_a[j] = sa
         q[j] = load

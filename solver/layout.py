@@ -69,7 +69,15 @@ P_M_IND = 37  # load-independent friction torque per bearing, shared uniformly u
 P_SPLIT_A4 = 38  # "split": the model's own per-ball torque a4 Q_j^(4/3) + a5 Q_j^(5/3) [N m / N^(4/3), / N^(5/3)]
 P_SPLIT_A5 = 39  #    (analytical model; 0 for the models whose load-dependent part is shared by load)
 P_WAV_OFF = 40  # offset of the waviness block (solver.waviness) inside the case's friction block, -1: none
-N_HEADER = 41
+# EHL film (physics-spec-realism section 4); all zero when realism.ehl_film is off (solver.ehl)
+P_EHL_XF = 41  # series ball: x_f = (Q_f / K_b)^(2/3) [m]; > 0 marks a case with the film on
+P_EHL_HF = 42  # series ball: film at the floor load, h_c,i(Q_f) + h_c,o(Q_f) [m] (0 at zero speed)
+P_EHL_XFI = 43  # per contact (ball equilibrium of section 3): (Q_f / K_i)^(2/3), (Q_f / K_o)^(2/3) [m]
+P_EHL_XFO = 44
+P_EHL_HFI = 45  # per contact: h_c,i(Q_f), h_c,o(Q_f) [m]
+P_EHL_HFO = 46
+P_EHL_CF = 47  # series squeeze damping at the floor load c(Q_f) [N s/m] (c = c_f h_f / h); 0: film damping off
+N_HEADER = 48
 
 # slot names in index order (every P_* constant above; checked contiguous at import)
 HEADER_SLOTS = tuple(
@@ -120,8 +128,8 @@ def pack(
     """Build the kernel parameter vector ``p`` (float64) from the parameter objects.
 
     ``load_independent_torque`` [N m] and ``split_powers`` (a4, a5): the friction model's load-independent
-    part and its per-ball torque terms, used by the "split" sharing only. The realism options (unbalance)
-    come from ``system.realism``.
+    part and its per-ball torque terms, used by the "split" sharing only. The realism options (unbalance,
+    waviness, EHL film) come from ``system.realism``.
 
     ``friction_code`` must have a branch in the friction dispatch (else an error naming the known
     models; the kernel itself would return NaN torques for it)."""
@@ -178,6 +186,9 @@ def pack(
     p[P_M_IND] = load_independent_torque if split else 0.0
     p[P_SPLIT_A4] = split_powers[0] if split else 0.0
     p[P_SPLIT_A5] = split_powers[1] if split else 0.0
+    film = film_slots(system, bc, omega)
+    for slot, value in film.items():
+        p[slot] = value
     p[P_BALL_OFF] = N_HEADER
     phi = ball_angles(z)
     p[N_HEADER : N_HEADER + z] = np.cos(phi)
@@ -188,6 +199,41 @@ def pack(
     p[P_WAV_OFF] = friction_block.size if wav.size else -1.0
     p[off + friction_block.size :] = wav
     return p
+
+
+def film_slots(system, bc: BearingConstants, omega: float) -> dict[int, float]:
+    """The EHL-film header slots of a case at shaft speed ``omega`` [rad/s] (physics-spec-realism section 4,
+    :mod:`solver.ehl`): series and per-contact floors, squeeze damping at the floor; all 0 with the film off."""
+    slots = (P_EHL_XF, P_EHL_HF, P_EHL_XFI, P_EHL_XFO, P_EHL_HFI, P_EHL_HFO, P_EHL_CF)
+    r = system.realism
+    if not r.ehl_film:
+        return dict.fromkeys(slots, 0.0)
+    from . import ehl
+    from .hertz import reduced_modulus
+
+    e_red = reduced_modulus(system.material.youngs_modulus, system.material.poisson_ratio)
+    lub = system.lubricant
+    film = ehl.series_film(
+        bc,
+        e_red,
+        omega,
+        system.bearing.pitch_diameter,
+        lub.dynamic_viscosity,
+        lub.pressure_viscosity,
+        r.film_floor,
+        r.film_scale,
+    )
+    h_fi, x_fi = ehl.film_floor(film.coef_inner, bc.inner.stiffness, r.film_floor)
+    h_fo, x_fo = ehl.film_floor(film.coef_outer, bc.outer.stiffness, r.film_floor)
+    return {
+        P_EHL_XF: film.x_floor,
+        P_EHL_HF: film.h_floor,
+        P_EHL_XFI: x_fi,
+        P_EHL_XFO: x_fo,
+        P_EHL_HFI: h_fi,
+        P_EHL_HFO: h_fo,
+        P_EHL_CF: film.damping(r.film_floor) if r.film_damping else 0.0,
+    }
 
 
 def without_rotating_loads(p: np.ndarray) -> np.ndarray:

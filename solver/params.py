@@ -333,6 +333,37 @@ class Realism(_Validated):
         "number so that datasets can hold it)",
     )
 
+    # EHL film (physics-spec-realism section 4); the oil's eta0 and alpha are ``lubricant.*``
+    ehl_film: int = param(
+        0,
+        "-",
+        0,
+        1,
+        doc="1: Hamrock-Dowson central film in the contact law (spec 4.3; isothermal, fully flooded), 0: dry "
+        "(a number so that datasets can hold it)",
+    )
+    film_floor: float = param(
+        5.0, "N", 0, 1e3, lo_open=True, doc="load floor Q_f below which the film is frozen (spec 4.3/4.4: 1 .. 10)"
+    )
+    film_scale: float = param(
+        1.0, "-", 0, 2, doc="film scale phi_film (starvation or a measured correction; spec 4.4: 0.3 .. 1)"
+    )
+    roughness: float = param(
+        0.1e-6,
+        "m",
+        0,
+        1e-5,
+        lo_open=True,
+        doc="composite RMS roughness sigma, for Lambda = h_min / sigma only (spec 4.4: 0.05e-6 .. 0.3e-6)",
+    )
+    film_damping: int = param(
+        0,
+        "-",
+        0,
+        1,
+        doc="1: squeeze-film damping of each loaded contact (spec 4.6; acts only with ehl_film = 1), 0: none",
+    )
+
     @property
     def friction_sharing_name(self) -> str:
         """``friction_sharing`` as its name: 'spec', 'load', 'uniform' or 'split'."""

@@ -13,6 +13,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .api import SimulationResult, build_problem, summarise
+from .ehl import FILM_X_EXPONENT
 from .errors import SimulationDiverged
 from .friction import FrictionSpec
 from .friction.dispatch import friction_torque
@@ -29,6 +30,8 @@ from .layout import (
     P_BALL_OFF,
     P_CB,
     P_CH,
+    P_EHL_HF,
+    P_EHL_XF,
     P_FRIC_CODE,
     P_FRIC_OFF,
     P_FX,
@@ -122,6 +125,31 @@ def waviness_numpy(p: np.ndarray, bearing: int, theta: np.ndarray, t: float) -> 
     return w
 
 
+FILM_BISECTIONS = 80  # halvings of [x_f, Delta + h_f] (width <= h_f): far below the ulp of x
+
+
+def ball_loads_numpy(approach: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Series ball loads Q [N] (Z,) at the approaches ``approach`` = A - A0 + waviness [m] (Z,): dry
+    K_b max(delta, 0)^1.5, or with the EHL film (physics-spec-realism 4.3; p[P_EHL_XF] > 0) the root of
+    x - h_f (x / x_f)^-0.1005 = delta by bisection above the floor (x >= x_f) and x = delta + h_f below it,
+    Q = K_b x^1.5 (written again here, independent of solver.ehl's Newton)."""
+    k = p[P_KB]
+    x_f = p[P_EHL_XF]
+    if x_f <= 0.0:
+        return k * np.clip(approach, 0.0, None) ** 1.5
+    h_f = p[P_EHL_HF]
+    below = approach + h_f <= x_f
+    lo = np.full(approach.shape, x_f)
+    hi = np.maximum(approach + h_f, x_f)
+    for _ in range(FILM_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        short = mid - h_f * (mid / x_f) ** -FILM_X_EXPONENT < approach
+        lo = np.where(short, mid, lo)
+        hi = np.where(short, hi, mid)
+    x = np.where(below, np.clip(approach + h_f, 0.0, None), 0.5 * (lo + hi))
+    return k * x**1.5
+
+
 def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
     """dy/dt (22,) and per-bearing (torque [N m], max ball load [N], unloaded balls) at (t, y)."""
     z = int(p[P_Z])
@@ -143,7 +171,7 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
         s_r = p[P_SR0] + u[0] * c + u[1] * s
         s_a = u[2] + p[P_RI] * (thx * s - thy * c)
         dist = np.hypot(s_r, s_a)
-        q = p[P_KB] * np.clip(dist - p[P_A0] + waviness_numpy(p, k, theta, t), 0.0, None) ** 1.5
+        q = ball_loads_numpy(dist - p[P_A0] + waviness_numpy(p, k, theta, t), p)
         cos_a, sin_a = s_r / dist, s_a / dist
         f = np.stack([-q * cos_a * c, -q * cos_a * s, -q * sin_a])  # (3, Z) on the inner ring
         arm = np.stack([p[P_RI] * c, p[P_RI] * s, np.full(z, a)])  # (3, Z) from the COG

@@ -15,7 +15,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .errors import EquilibriumError, ParameterError
-from .geometry import BearingConstants, ball_angles, ball_contacts, bearing_constants
+from .geometry import BearingConstants, ball_angles, bearing_constants, ring_contacts
 from .layout import N_DOF, N_STATE, masses
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings, field_info
 
@@ -68,12 +68,13 @@ class BearingEquilibrium:
         }
 
 
-def _contacts(x, bc: BearingConstants, cos_t, sin_t):
+def _contacts(x, bc: BearingConstants, cos_t, sin_t, film=(0.0, 0.0)):
     """Ball loads, contact-angle cosines and sines (Z,) and the ring force (F_x, F_y, F_z, M_x, M_y)
-    for the relative displacement ``x`` = (u_x, u_y, u_z, theta_x, theta_y) of a bearing at axial position 0."""
+    for the relative displacement ``x`` = (u_x, u_y, u_z, theta_x, theta_y) of a bearing at axial position 0.
+    ``film`` (h_f, x_f) [m]: the series-ball EHL floor (physics-spec-realism 4.3; x_f = 0: dry)."""
     z = cos_t.size
     q, q13, ca, sa = np.zeros(z), np.zeros(z), np.zeros(z), np.zeros(z)
-    out = ball_contacts(
+    out = ring_contacts(
         x[0],
         x[1],
         x[2],
@@ -91,8 +92,19 @@ def _contacts(x, bc: BearingConstants, cos_t, sin_t):
         q13,
         ca,
         sa,
+        float(film[0]),
+        float(film[1]),
     )
     return q, ca, sa, np.array(out[:5])
+
+
+def bearing_film(system: RotorBearingSystem, bc: BearingConstants, speed_rpm: float) -> tuple[float, float]:
+    """(h_f, x_f) [m] of the series-ball film law of ``system`` at ``speed_rpm`` [r/min]
+    (physics-spec-realism section 4.3; (0, 0) with ``realism.ehl_film`` off): the kernel's header slots."""
+    from .layout import P_EHL_HF, P_EHL_XF, film_slots
+
+    slots = film_slots(system, bc, 2.0 * math.pi * speed_rpm / 60.0)
+    return slots[P_EHL_HF], slots[P_EHL_XF]
 
 
 def _newton_polish(fun, x, scale, tol=RESIDUAL_TOL, max_iter=30):
@@ -130,6 +142,7 @@ def solve_bearing(
     moment: float = 0.0,
     theta0: float = 0.0,
     max_displacement: float = MAX_DISPLACEMENT,
+    speed_rpm: float = 0.0,
 ) -> BearingEquilibrium:
     """Equilibrium of one bearing of ``system`` under loads applied to its inner ring.
 
@@ -138,6 +151,8 @@ def solve_bearing(
     ``theta0`` [rad] places ball 1 (0: under the radial load). An equilibrium with a displacement, or a
     tilt times the pitch radius, beyond ``max_displacement`` [m] (default: the dynamics' divergence limit) raises
     :class:`EquilibriumError`: the bearing does not carry that load within its elastic contacts.
+    ``speed_rpm`` [r/min]: the shaft speed, used by the speed-dependent realism options (with
+    ``realism.ehl_film`` the film of physics-spec-realism section 4; 0: none).
     """
     for name, value, bound, unit in (
         ("radial_load", radial_load, LOAD_BOUND, "N"),
@@ -148,7 +163,10 @@ def solve_bearing(
             raise ParameterError(f"{name} = {value!r} must be finite")
         if abs(value) > bound:
             raise ParameterError(f"{name} = {value:g} {unit} is out of range; allowed [{-bound:g}, {bound:g}] {unit}")
+    if not (math.isfinite(speed_rpm) and speed_rpm >= 0.0):
+        raise ParameterError(f"speed_rpm = {speed_rpm!r} must be a finite speed >= 0 r/min")
     bc = bearing_constants(system.bearing, system.material)
+    film = bearing_film(system, bc, speed_rpm)
     if radial_load == 0 and axial_load == 0 and moment == 0:
         raise ParameterError(
             "radial_load, axial_load and moment are all 0: the unloaded bearing has "
@@ -162,7 +180,7 @@ def solve_bearing(
 
     def solve(applied, x0, length):
         def residual(x):
-            r = _contacts(x, bc, cos_t, sin_t)[3] + applied
+            r = _contacts(x, bc, cos_t, sin_t, film)[3] + applied
             r[3:] /= bc.r_inner_centre
             return r / f_scale
 
@@ -174,7 +192,7 @@ def solve_bearing(
 
     x0, length = _bearing_guess(bc, radial_load, axial_load, moment, z)
     if moment:
-        x0[4] = _tilt_guess(bc, x0, moment, cos_t, sin_t)
+        x0[4] = _tilt_guess(bc, x0, moment, cos_t, sin_t, film)
         length = max(length, abs(x0[4]) * bc.r_inner_centre)
     x, res = solve(load, x0, length)
     if not res < 1e-9 and moment and (radial_load or axial_load):
@@ -185,7 +203,7 @@ def solve_bearing(
         for first, second in ((only_moment, only_forces), (only_forces, only_moment)):
             xs, ls = _bearing_guess(bc, *(load * first)[[0, 2, 4]], z)
             if first[4]:
-                xs[4] = _tilt_guess(bc, xs, moment, cos_t, sin_t)
+                xs[4] = _tilt_guess(bc, xs, moment, cos_t, sin_t, film)
                 ls = max(ls, abs(xs[4]) * bc.r_inner_centre)
             xs, rs = solve(load * first, xs, ls)
             done, step = 0.0, 1.0 / 8.0
@@ -210,7 +228,7 @@ def solve_bearing(
             f"needs a ring displacement of {worst:.3g} m, beyond the limit {max_displacement:g} m "
             "(settings.max_displacement, the dynamics' divergence guard): more load than the bearing carries"
         )
-    q, ca, sa, _ = _contacts(x, bc, cos_t, sin_t)
+    q, ca, sa, _ = _contacts(x, bc, cos_t, sin_t, film)
     return BearingEquilibrium((x[0], x[1], x[2]), (x[3], x[4]), th, q, np.arctan2(sa, ca), res)
 
 
@@ -232,7 +250,7 @@ def _bearing_guess(bc: BearingConstants, f_r, f_a, moment, z):
     return np.array([ux, 0.0, uz, 0.0, tilt]), length
 
 
-def _tilt_guess(bc: BearingConstants, x0, moment, cos_t, sin_t, max_doublings=60):
+def _tilt_guess(bc: BearingConstants, x0, moment, cos_t, sin_t, film=(0.0, 0.0), max_doublings=60):
     """Starting tilt theta_y [rad] under ``moment`` [N m]: the tilt at which the contact model's own moment,
     with the translations of ``x0`` held, balances it (bisection; the moment grows monotonically with the
     tilt). Inside the clearance no ball touches and no moment builds up, so a tilt scaled from the radial
@@ -244,7 +262,7 @@ def _tilt_guess(bc: BearingConstants, x0, moment, cos_t, sin_t, max_doublings=60
         """|moment| less the restoring moment of the balls at tilt ``tilt`` (> 0: not reached yet)."""
         x = x0.copy()
         x[4] = math.copysign(tilt, moment)
-        return abs(moment) + math.copysign(1.0, moment) * _contacts(x, bc, cos_t, sin_t)[3][4]
+        return abs(moment) + math.copysign(1.0, moment) * _contacts(x, bc, cos_t, sin_t, film)[3][4]
 
     free = bc.a0 * math.sin(bc.alpha0) / bc.r_inner_centre
     lo, hi = 0.0, max(free, 1e-9)
@@ -288,7 +306,23 @@ def solve_system(p: np.ndarray, bc: BearingConstants, t: float = 0.0) -> SystemE
     dynamics start from.
     """
     from .integrate import evaluate_rhs
-    from .layout import P_AF, P_AL, P_AR, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_KH, P_MR, P_OMEGA_C, P_THETA0
+    from .layout import (
+        P_AF,
+        P_AL,
+        P_AR,
+        P_EHL_HF,
+        P_EHL_XF,
+        P_FX,
+        P_FY,
+        P_FZ,
+        P_GX,
+        P_GY,
+        P_GZ,
+        P_KH,
+        P_MR,
+        P_OMEGA_C,
+        P_THETA0,
+    )
 
     m = masses(p)
     mr = p[P_MR]
@@ -344,5 +378,5 @@ def solve_system(p: np.ndarray, bc: BearingConstants, t: float = 0.0) -> SystemE
     for k, a in enumerate((a_l, a_r)):
         h = 5 + 3 * k
         rel = np.array([x[0] + a * x[4] - x[h], x[1] - a * x[3] - x[h + 1], x[2] - x[h + 2], x[3], x[4]])
-        loads[k] = _contacts(rel, bc, cos_t, sin_t)[0]
+        loads[k] = _contacts(rel, bc, cos_t, sin_t, (p[P_EHL_HF], p[P_EHL_XF]))[0]
     return SystemEquilibrium(x, res, loads)
