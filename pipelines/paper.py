@@ -586,6 +586,13 @@ REALISTIC_NOTE = (
     "SKF's load-dependent part, and the paper's claims that friction changes the amplitudes are claims about "
     "'load' sharing (the default of `liu2021`)."
 )
+FILM_NOTE = (
+    " This set also carries the EHL oil film in the contact law (physics-spec-realism.md section 4: "
+    "Hamrock-Dowson central film, isothermal, fully flooded, load floor {floor:g} N): with the paper's viscous "
+    "oil the film is thicker than the radial play and preloads every ball (about 100 N at 3000 r/min), so the "
+    "response hardly depends on the external axial load; that rests on one formula extrapolated beyond its "
+    "fitted range and is not yet checked against measurement."
+)
 
 
 def render_summary(
@@ -621,6 +628,11 @@ def render_summary(
         lines[4] = f"**{n_agree} of {len(claims)} claims agree fully.** " + REALISTIC_NOTE.format(
             name=parameter_set, rms=sc["none"][STATS[0]]
         )
+        import solver
+
+        realism = solver.parameter_set(parameter_set).realism
+        if realism.ehl_film:
+            lines[4] += FILM_NOTE.format(floor=realism.film_floor)
     for i, c in enumerate(claims, 1):
         v = c.verdict if c.verdict != "agrees" else "**agrees**"
         lines.append(f"| {i} | {c.figure} | {c.paper} | {c.measured} | {v} |")

@@ -98,7 +98,40 @@ def liu2021_realistic() -> RotorBearingSystem:
     )
 
 
-PARAMETER_SETS = {"liu2021": liu2021, "liu2021_realistic": liu2021_realistic}
+def liu2021_realistic_ehl() -> RotorBearingSystem:
+    """:func:`liu2021_realistic` plus the EHL oil film in the contact law (physics-spec-realism.md section 7,
+    the film row, and section 4):
+
+    * ``realism.ehl_film = 1``: Hamrock-Dowson central film at both contacts of every ball, isothermal and
+      fully flooded (Hamrock & Dowson 1977, Part III), with the paper's oil eta0 = 0.37 Pa s and alpha =
+      1.5e-8 m^2/N (liu2021's lubricant; Liu 2021, Table 1), the exact ellipticity of the Hertz contact;
+    * ``realism.film_floor = 5`` N: the film is frozen below 5 N, where the formula leaves its
+      elastic-piezoviscous regime (spec 4.2-4.3: at 5 N, alpha p_H = 3.7 and g_E = 17 at 3000 r/min);
+    * ``realism.film_scale = 1``: no starvation or thermal correction (spec 4.4-4.5; the paper gives neither
+      the inlet meniscus nor the oil's thermal data);
+    * ``realism.film_damping = 0``: no squeeze-film damping (spec 4.6: the lumped c_b = 5000 N s/m is kept);
+    * ``realism.roughness = 0.1e-6`` m: sigma for Lambda only (spec 4.4's default; no effect on the dynamics).
+
+    Why a second set and not the realistic default (spec section 7): with this oil and speed the formula is
+    extrapolated far outside the range it was fitted on, and with its weak load dependence it predicts a
+    film preload of about 100 N per ball at 3000 r/min that makes the response nearly independent of the
+    external axial load; until checked against measurement it stays a named option. The rest of the set,
+    and what it does not include yet, is :func:`liu2021_realistic`'s.
+    """
+    base = liu2021_realistic()
+    return dataclasses.replace(
+        base,
+        realism=dataclasses.replace(
+            base.realism, ehl_film=1, film_floor=5.0, film_scale=1.0, film_damping=0, roughness=0.1e-6
+        ),
+    )
+
+
+PARAMETER_SETS = {
+    "liu2021": liu2021,
+    "liu2021_realistic": liu2021_realistic,
+    "liu2021_realistic_ehl": liu2021_realistic_ehl,
+}
 
 
 def parameter_set(name: str) -> RotorBearingSystem:

@@ -207,7 +207,9 @@ def reproduce_paper_cmd(
     tracking_uri: str | None = typer.Option(None, "--tracking-uri", help=TRACKING_HELP),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bars"),
     parameter_set: str = typer.Option(
-        "liu2021", "--parameter-set", help="named parameter set, e.g. liu2021 (the paper's) or liu2021_realistic"
+        "liu2021",
+        "--parameter-set",
+        help="named parameter set, e.g. liu2021 (the paper's), liu2021_realistic or liu2021_realistic_ehl",
     ),
 ) -> None:
     """The paper's section 3 with the four friction models: Figures 2–5 analogues and summary.md."""
