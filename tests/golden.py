@@ -42,6 +42,22 @@ EXTRA_CASES = (  # (name, operating overrides, model, sharing, settings override
     ),
 )
 
+# Cases with realism options switched on: {case name: dotted-path overrides of liu2021}; each is also in
+# EXTRA_CASES (its operating point, model, sharing and settings).
+SYSTEM_OVERRIDES = {
+    # EHL film (physics-spec-realism section 4), with waviness so that the film loop's waviness terms count
+    "none-load-ehl-film": {"realism.ehl_film": 1},
+    "analytical-split-ehl-film-waviness": {
+        "realism.ehl_film": 1,
+        "realism.waviness.race_amplitude": 2e-7,
+        "realism.waviness.ball_diameter_max": 2.5e-7,
+    },
+}
+EXTRA_CASES += (
+    ("none-load-ehl-film", {}, "none", "load", {}),
+    ("analytical-split-ehl-film-waviness", {"force_z": 50.0}, "analytical", "split", {}),
+)
+
 
 def cases() -> list[tuple[str, dict, str, str, dict]]:
     """(name, operating point, friction model, sharing, settings) of every golden case: every
@@ -56,13 +72,16 @@ def cases() -> list[tuple[str, dict, str, str, dict]]:
 
 def compute() -> dict[str, dict[str, float]]:
     """Every scalar of every golden case, {case: {scalar: value}}."""
-    from solver import FrictionSpec, OperatingPoint, SimulationSettings, liu2021, simulate
+    from solver import FrictionSpec, OperatingPoint, SimulationSettings, liu2021, replace_path, simulate
 
     system = liu2021()
     return {
         name: dict(
             simulate(
-                system, OperatingPoint(**op), FrictionSpec(model, sharing=sharing), SimulationSettings(**st)
+                replace_path(system, SYSTEM_OVERRIDES.get(name, {})),
+                OperatingPoint(**op),
+                FrictionSpec(model, sharing=sharing),
+                SimulationSettings(**st),
             ).scalars
         )
         for name, op, model, sharing, st in cases()
