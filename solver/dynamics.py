@@ -53,6 +53,7 @@ from .layout import (
     P_AR,
     P_CB,
     P_CH,
+    P_EHL_CF,
     P_EHL_HF,
     P_EHL_XF,
     P_FX,
@@ -70,6 +71,7 @@ from .layout import (
     P_MH,
     P_MR,
     P_OMEGA,
+    P_OMEGA_C,
     P_RC,
     P_RI,
     P_SHARING,
@@ -104,7 +106,9 @@ A_TORQUE = 22  # friction torque of the bearing [N m]
 A_S4C, A_S4S, A_S5C, A_S5S = 23, 24, 25, 26  # sum Q^(4/3) cos t, sin t, Q^(5/3) cos t, sin t ("split" sharing
 # of a model with per-ball torque terms; evaluated only then)
 A_W = 27  # waviness and ball-diameter terms of the current ball [m]
-N_ACC = 28
+A_WD = 28  # their time derivative [m/s] (film damping only)
+A_VX, A_VY, A_VZ = 29, 30, 31  # inner-ring velocity relative to the housing [m/s] (film damping only)
+N_ACC = 32
 WS_Y = WS_ACC + N_ACC  # state (N_STATE rows)
 WS_TMP = WS_Y + N_STATE  # RK stage state
 WS_K1 = WS_TMP + N_STATE  # RK stage derivatives k1 .. k4
@@ -124,7 +128,8 @@ F_SPLIT = 2  # some lane uses "split" sharing
 F_WAVINESS = 3  # some lane has waviness / ball-diameter terms
 F_SHAFT = 4  # the shaft angle is needed (unbalance or inner-race waviness)
 F_FILM = 5  # some lane has the EHL film (physics-spec-realism section 4): the film copy of the contact loop
-N_FLAGS = 6
+F_FILM_DAMP = 6  # some lane has the film's squeeze damping (section 4.6), inside the film loop
+N_FLAGS = 7
 N_WS = WS_FLAGS + N_FLAGS
 
 
@@ -149,8 +154,12 @@ def load_block(ws, P, c0):
     film = 0.0
     for c in range(BLOCK):
         film = max(film, 1.0 if ws[WS_P + P_EHL_XF, c] > 0.0 else 0.0)
+    damp = 0.0
+    for c in range(BLOCK):
+        damp = max(damp, 1.0 if ws[WS_P + P_EHL_CF, c] > 0.0 else 0.0)
     for c in range(BLOCK):
         ws[WS_FLAGS + F_FILM, c] = film
+        ws[WS_FLAGS + F_FILM_DAMP, c] = damp
         ws[WS_FLAGS + F_WAVINESS, c] = wav
         ws[WS_FLAGS + F_SHAFT, c] = max(unb, wav)
         ws[WS_FLAGS + F_UNBALANCE, c] = unb
@@ -197,6 +206,50 @@ def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj):
                 zr, zi = zr * xr - zi * xi, zi * xr + zr * xi
             total += FP[base + 4 + 2 * (p_li + p_lo + p_ri + p_ro) + k * z + j]
         ws[WS_ACC + A_W, c] = total
+
+
+@inline_kernel
+def waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj):
+    """d/dt of :func:`waviness_terms` [m/s] of ball ``j`` of bearing ``k`` for every lane into row ``A_WD``
+    (film damping, physics-spec-realism 4.6): a_p Re(e^{ipx}) - b_p Im(e^{ipx}) has the x-derivative
+    -p (a_p Im(e^{ipx}) + b_p Re(e^{ipx})), times dx/dt = omega_c (outer race, x = theta_j) or omega_c - Omega
+    (inner race, x = theta_j - Omega t); the ball-diameter deviations are constant. 0 without waviness."""
+    for c in range(BLOCK):
+        w_off = ws[WS_P + P_WAV_OFF, c]
+        total = 0.0
+        if w_off >= 0.0:
+            base = (c0 + c) * nf + int(w_off)
+            p_li = int(FP[base])
+            p_lo = int(FP[base + 1])
+            p_ri = int(FP[base + 2])
+            p_ro = int(FP[base + 3])
+            if k == 0:
+                o_in, n_in = base + 4, p_li
+                o_out, n_out = base + 4 + 2 * p_li, p_lo
+            else:
+                o_in, n_in = base + 4 + 2 * (p_li + p_lo), p_ri
+                o_out, n_out = base + 4 + 2 * (p_li + p_lo + p_ri), p_ro
+            ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+            st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+            zr = ct
+            zi = st
+            d_out = 0.0
+            for q in range(n_out):
+                d_out -= (q + 1.0) * (FP[o_out + 2 * q] * zi + FP[o_out + 2 * q + 1] * zr)
+                zr, zi = zr * ct - zi * st, zi * ct + zr * st
+            cs = ws[ph + SHAFT_ROWS, c]
+            sn = ws[ph + SHAFT_ROWS + 1, c]
+            xr = ct * cs + st * sn
+            xi = st * cs - ct * sn
+            zr = xr
+            zi = xi
+            d_in = 0.0
+            for q in range(n_in):
+                d_in -= (q + 1.0) * (FP[o_in + 2 * q] * zi + FP[o_in + 2 * q + 1] * zr)
+                zr, zi = zr * xr - zi * xi, zi * xr + zr * xi
+            w_c = ws[WS_P + P_OMEGA_C, c]
+            total = d_out * w_c + d_in * (w_c - ws[WS_P + P_OMEGA, c])
+        ws[WS_ACC + A_WD, c] = total
 
 
 @kernel
@@ -247,6 +300,14 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             ws[acc + r, c] = 0.0
     wavy = ws[WS_FLAGS + F_WAVINESS, 0] > 0.0
     film = ws[WS_FLAGS + F_FILM, 0] > 0.0
+    damp = ws[WS_FLAGS + F_FILM_DAMP, 0] > 0.0
+    if damp:
+        for c in range(BLOCK):
+            a = ws[arow, c]
+            ws[acc + A_VX, c] = ws[v, c] + a * ws[v + 4, c] - ws[v + h, c]
+            ws[acc + A_VY, c] = ws[v + 1, c] - a * ws[v + 3, c] - ws[v + h + 1, c]
+            ws[acc + A_VZ, c] = ws[v + 2, c] - ws[v + h + 2, c]
+            ws[acc + A_WD, c] = 0.0
     if film:
         # the contact loop with the EHL film of the series ball (physics-spec-realism section 4.3), with the
         # waviness terms when the block has them and the "split" per-ball sums when it needs them; a lane
@@ -256,6 +317,8 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             spj = sphi[j]
             if wavy:
                 waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], cpj, spj)
+                if damp:
+                    waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj)
             for c in range(BLOCK):
                 a = ws[arow, c]
                 r_i = ws[WS_P + P_RI, c]
@@ -279,8 +342,24 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                     ws[WS_P + P_EHL_HF, c],
                     x_f if x_f > 0.0 else 1.0,
                 )
-                fr = load * ca
-                fzj = -load * sa
+                f_n = load
+                if damp:
+                    # squeeze-film damping (section 4.6) on the rate of the ball's approach, the ring's relative
+                    # motion, the ball's orbit and the waviness; c = c_f h_f / h (c proportional to 1/h);
+                    # only while loaded, and never pulling (the contact force stays >= 0)
+                    w_c = ws[WS_P + P_OMEGA_C, c]
+                    thx = ws[y + 3, c]
+                    thy = ws[y + 4, c]
+                    ux = ws[acc + A_UX, c]
+                    uy = ws[acc + A_UY, c]
+                    sr_dot = ws[acc + A_VX, c] * ct + ws[acc + A_VY, c] * st + w_c * (uy * ct - ux * st)
+                    sa_dot = ws[acc + A_VZ, c] + r_i * (ws[v + 3, c] * st - ws[v + 4, c] * ct)
+                    sa_dot += r_i * w_c * (thx * ct + thy * st)
+                    rate = ca * sr_dot + sa * sa_dot + ws[acc + A_WD, c]
+                    c_d = ws[WS_P + P_EHL_CF, c] * ws[WS_P + P_EHL_HF, c] / max(h_film, 1e-300)
+                    f_n = max(load + c_d * rate, 0.0) if load > 0.0 else 0.0
+                fr = f_n * ca
+                fzj = -f_n * sa
                 ws[acc + A_FX, c] -= fr * ct
                 ws[acc + A_FY, c] -= fr * st
                 ws[acc + A_FZ, c] += fzj

@@ -13,7 +13,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .api import SimulationResult, build_problem, summarise
-from .ehl import FILM_X_EXPONENT
+from .ehl import FILM_LOAD_EXPONENT, FILM_X_EXPONENT
 from .errors import SimulationDiverged
 from .friction import FrictionSpec
 from .friction.dispatch import friction_torque
@@ -30,6 +30,7 @@ from .layout import (
     P_BALL_OFF,
     P_CB,
     P_CH,
+    P_EHL_CF,
     P_EHL_HF,
     P_EHL_XF,
     P_FRIC_CODE,
@@ -150,6 +151,39 @@ def ball_loads_numpy(approach: np.ndarray, p: np.ndarray) -> np.ndarray:
     return k * x**1.5
 
 
+SQUEEZE_TIME_STEP = 1e-7  # [s] central difference in time of the approach, for the film damping's rate
+
+
+def approaches_numpy(t: float, pos: np.ndarray, p: np.ndarray, bearing: int) -> np.ndarray:
+    """A_j - A0 + waviness [m] (Z,) of the balls of ``bearing`` at time ``t`` and positions ``pos`` (11,)."""
+    z = int(p[P_Z])
+    off = int(p[P_BALL_OFF])
+    theta = p[P_THETA0] + p[P_OMEGA_C] * t + np.arctan2(p[off + z : off + 2 * z], p[off : off + z])
+    c, s = np.cos(theta), np.sin(theta)
+    a = (p[P_AL], p[P_AR])[bearing]
+    h = 5 + 3 * bearing
+    x_r, y_r, z_r, thx, thy = pos[:5]
+    s_r = p[P_SR0] + (x_r + a * thy - pos[h]) * c + (y_r - a * thx - pos[h + 1]) * s
+    s_a = z_r - pos[h + 2] + p[P_RI] * (thx * s - thy * c)
+    return np.hypot(s_r, s_a) - p[P_A0] + waviness_numpy(p, bearing, theta, t)
+
+
+def film_damping_numpy(t: float, y: np.ndarray, p: np.ndarray, bearing: int, q: np.ndarray) -> np.ndarray:
+    """Squeeze-film damping force along each ball's normal [N] (Z,) (physics-spec-realism 4.6; 0 when off):
+    c(Q) dDelta/dt for loaded balls, c = c_f (max(Q, Q_f)/Q_f)^0.067, the rate of the approach by a central
+    difference in time along the state's velocity (orbit, ring motion and waviness together)."""
+    if p[P_EHL_CF] <= 0.0:
+        return np.zeros_like(q)
+    eps = SQUEEZE_TIME_STEP
+    pos, vel = y[:N_DOF], y[N_DOF:]
+    rate = (
+        approaches_numpy(t + eps, pos + eps * vel, p, bearing) - approaches_numpy(t - eps, pos - eps * vel, p, bearing)
+    ) / (2.0 * eps)
+    q_f = p[P_KB] * p[P_EHL_XF] ** 1.5
+    c = p[P_EHL_CF] * (np.maximum(q, q_f) / q_f) ** FILM_LOAD_EXPONENT
+    return np.where(q > 0.0, c * rate, 0.0)
+
+
 def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
     """dy/dt (22,) and per-bearing (torque [N m], max ball load [N], unloaded balls) at (t, y)."""
     z = int(p[P_Z])
@@ -173,7 +207,8 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
         dist = np.hypot(s_r, s_a)
         q = ball_loads_numpy(dist - p[P_A0] + waviness_numpy(p, k, theta, t), p)
         cos_a, sin_a = s_r / dist, s_a / dist
-        f = np.stack([-q * cos_a * c, -q * cos_a * s, -q * sin_a])  # (3, Z) on the inner ring
+        f_n = np.where(q > 0.0, np.maximum(q + film_damping_numpy(t, y, p, k, q), 0.0), 0.0)
+        f = np.stack([-f_n * cos_a * c, -f_n * cos_a * s, -f_n * sin_a])  # (3, Z) on the inner ring
         arm = np.stack([p[P_RI] * c, p[P_RI] * s, np.full(z, a)])  # (3, Z) from the COG
         force = f.sum(axis=1)
         torque = 0.0

@@ -191,3 +191,63 @@ def test_paper_case_film_only_vibration_level():
     dry = simulate(liu2021(), PAPER, "none", settings).scalars["rms_theta_x_ddot"]
     assert 1.6e-10 / 3 < film < 1.6e-10 * 3
     assert film < dry / 100
+
+
+DAMPED = {"realism.film_damping": 1}
+
+
+def test_film_damping_kernel_and_reference_agree():
+    """Spec 4.6: squeeze damping on the rate of each ball's approach (ring motion, orbit, waviness); the
+    kernel's analytic rate against the reference's central difference in time, at random velocities."""
+    p, _, y0 = build_problem(film_system(**WAVY, **DAMPED), PAPER, "none", fast_settings())
+    assert p[P_EHL_CF] > 0.0
+    rng = np.random.default_rng(11)
+    y = y0 + np.r_[rng.normal(0, 1e-9, 11), rng.normal(0, 1e-4, 11)]
+    for t in (0.0, 2.9e-3):
+        dy, _ = evaluate_rhs(t, y, p)
+        ref, _ = rhs_numpy(t, y, p)
+        np.testing.assert_allclose(dy, ref, rtol=1e-7, atol=1e-7 * np.abs(ref).max())
+    p_off, _, _ = build_problem(film_system(**WAVY), PAPER, "none", fast_settings())
+    assert np.abs(evaluate_rhs(0.0, y, p)[0] - evaluate_rhs(0.0, y, p_off)[0]).max() > 1e-6  # it acts
+
+
+def test_film_damping_at_zero_speed_adds_nothing():
+    """Spec 4.8: no film at zero speed, so no squeeze damping: the dry right-hand side (at any velocity)."""
+    op = OperatingPoint(speed_rpm=0.0, force_x=50, force_y=50, force_z=50)
+    p0, _, y0 = build_problem(liu2021(), op, "none", fast_settings())
+    p1, _, _ = build_problem(film_system(**DAMPED), op, "none", fast_settings())
+    assert p1[P_EHL_CF] == 0.0
+    y = y0 + np.r_[np.zeros(11), np.random.default_rng(2).normal(0, 1e-3, 11)]
+    np.testing.assert_allclose(evaluate_rhs(0.0, y, p1)[0], evaluate_rhs(0.0, y, p0)[0], rtol=1e-13, atol=1e-9)
+
+
+@pytest.mark.parametrize("v_x", [1e-4, -0.5, 0.5])
+def test_film_damping_coefficient_in_the_kernel(v_x):
+    """Rings concentric (every ball at A_j - A0 = -P_d/2, Q = 102.80 N at 3000 r/min, spec 4.9), rotor
+    moving radially at v_x: ball j's approach rate is v_x cos(theta_j), its normal force max(Q + c v_x
+    cos(theta_j), 0) with c = D Q^0.067 of solver.ehl (spec 4.6; never pulling); the rotor's x force
+    against the undamped film's."""
+    from solver.batch import prepare
+    from solver.ehl import series_film
+    from solver.hertz import reduced_modulus
+
+    s = film_system(**DAMPED, gravity_x=0.0, axial_preload=0.0)
+    op = OperatingPoint(speed_rpm=3000, force_x=0, force_y=0, force_z=0)
+    p = prepare(s, op, "none", fast_settings()).p
+    p_off = prepare(replace_path(s, {"realism.film_damping": 0}), op, "none", fast_settings()).p
+    y = np.zeros(22)
+    y[11] = v_x
+    bc = bearing_constants(s.bearing, s.material)
+    e_red = reduced_modulus(s.material.youngs_modulus, s.material.poisson_ratio)
+    film = series_film(bc, e_red, op.omega, s.bearing.pitch_diameter, 0.37, 1.5e-8, 5.0)
+    q = film.load(bc.a0 * math.cos(bc.alpha0) - bc.a0)[0]
+    assert q == pytest.approx(102.80, abs=0.006)
+    c = film.damping(q)
+    th = 2 * np.pi * np.arange(8) / 8
+    f_n = np.maximum(q + c * v_x * np.cos(th), 0.0)
+    expected = -2 * (f_n * np.cos(th)).sum()  # both bearings, on the rotor
+    undamped = -2 * (q * np.cos(th)).sum()
+    got = (evaluate_rhs(0.0, y, p)[0][11] - evaluate_rhs(0.0, y, p_off)[0][11]) * s.rotor.mass
+    assert got == pytest.approx(expected - undamped, rel=1e-9, abs=1e-12)
+    if abs(v_x) < 1e-3:
+        assert got == pytest.approx(-8 * c * v_x, rel=1e-9)  # (Z/2) c per bearing
