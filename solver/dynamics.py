@@ -24,8 +24,9 @@ load and number of unloaded balls; ``acc`` (N_ACC, BLOCK) is scratch. No allocat
 
 Where later options enter (issue 10): waviness and ball-diameter terms add to the approach inside
 :func:`solver.geometry.ball_load` (per ball and case, from per-case amplitude/phase rows of ``P``);
-the film changes that contact law (:func:`solver.geometry.ball_load_film`, the film copy of the
-contact loop in :func:`bearing_block`); the per-ball centrifugal equilibrium replaces it by a fixed number
+the film changes that contact law (the film loops of :func:`bearing_block`, from the stages of
+:func:`solver.ehl.film_approach`, the law :func:`solver.geometry.ball_load_film` gives the static solvers);
+the per-ball centrifugal equilibrium replaces it by a fixed number
 of Newton steps per ball (no data-dependent loop trip count, so the case loop still vectorises);
 unbalance adds rotating forces to the rotor rows at the end of :func:`rhs_block`, from the same
 cage-style rotation of the shaft angle.
@@ -35,9 +36,10 @@ from __future__ import annotations
 
 import math
 
+from .ehl import FILM_STEPS, film_finish, film_start, film_step
 from .friction.dispatch import friction_torque_sums
 from .friction.none import CODE as NO_FRICTION
-from .geometry import ball_load, ball_load_film, ball_load_offset
+from .geometry import ball_load, ball_load_offset
 from .jit import inline_kernel, kernel
 from .layout import (
     AUX_QMAX_L,
@@ -87,6 +89,7 @@ from .layout import (
     P_UNBC_S,
     P_WAV_OFF,
 )
+from .params import BearingGeometry, field_info
 
 BLOCK = 8  # cases per block: one AVX-512 register of float64 (measured in pipelines/benchmarks/batch_bench.py)
 
@@ -130,7 +133,11 @@ F_SHAFT = 4  # the shaft angle is needed (unbalance or inner-race waviness)
 F_FILM = 5  # some lane has the EHL film (physics-spec-realism section 4): the film copy of the contact loop
 F_FILM_DAMP = 6  # some lane has the film's squeeze damping (section 4.6), inside the film loop
 N_FLAGS = 7
-N_WS = WS_FLAGS + N_FLAGS
+WS_FILM = WS_FLAGS + N_FLAGS  # EHL film, per ball j: rows WS_FILM + FILM_ROWS j + FR_*, for up to MAX_BALLS balls
+FR_DELTA, FR_X, FR_H, FR_RATE = 0, 1, 2, 3  # approach Delta, iterate x, film h [m], waviness rate [m/s]
+FILM_ROWS = 4
+MAX_BALLS = int(field_info(BearingGeometry(), "n_balls")["hi"])
+N_WS = WS_FILM + FILM_ROWS * MAX_BALLS
 
 
 @inline_kernel
@@ -309,53 +316,91 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             ws[acc + A_VZ, c] = ws[v + 2, c] - ws[v + h + 2, c]
             ws[acc + A_WD, c] = 0.0
     if film:
-        # the contact loop with the EHL film of the series ball (physics-spec-realism section 4.3), with the
+        # the contact loops of the EHL film of the series ball (physics-spec-realism section 4.3), with the
         # waviness terms when the block has them and the "split" per-ball sums when it needs them; a lane
-        # without the film takes h_f = 0 (and any x_f > 0): the dry law exactly
-        for j in range(cphi.shape[0]):
+        # without the film takes h_f = 0 (and any x_f > 0): the dry law. The film law is solved stage by stage
+        # over all balls (film_start, FILM_STEPS x film_step, film_finish of solver.ehl, per-ball rows in
+        # WS_FILM), so that the balls' independent iterations overlap instead of waiting on one another (with
+        # the Householder steps: 6.1 against 17.3 us per case-step for 5 fused Newton steps per ball, measured
+        # with pipelines/benchmarks/ehl_bench.py, B = 64, friction none); the lane loops run to ws.shape[1]
+        # (= BLOCK, not a compile-time constant: LLVM fully unrolls a constant 8-trip loop around these long
+        # bodies). They still do not vectorise here (in isolation, with separate scratch arrays, they do:
+        # 4.4 against 15 ns per contact and step; one-row views of ws made the kernel slower)
+        nl = ws.shape[1]
+        nb = cphi.shape[0]
+        for j in range(nb):
             cpj = cphi[j]
             spj = sphi[j]
             if wavy:
-                waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], cpj, spj)
+                waviness_terms(k, j, ws, ph, c0, FP, nf, nb, cpj, spj)
                 if damp:
                     waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj)
-            for c in range(BLOCK):
+            row = WS_FILM + FILM_ROWS * j
+            for c in range(nl):
+                ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+                st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+                s_r = ws[WS_P + P_SR0, c] + ws[acc + A_UX, c] * ct + ws[acc + A_UY, c] * st
+                s_a = ws[acc + A_UZ, c] + ws[WS_P + P_RI, c] * (ws[y + 3, c] * st - ws[y + 4, c] * ct)
+                delta = math.sqrt(s_r * s_r + s_a * s_a) - ws[WS_P + P_A0, c] + (ws[acc + A_W, c] if wavy else 0.0)
+                x_f = ws[WS_P + P_EHL_XF, c]
+                x, h_film = film_start(delta, ws[WS_P + P_EHL_HF, c], x_f if x_f > 0.0 else 1.0)
+                ws[row + FR_DELTA, c] = delta
+                ws[row + FR_X, c] = x
+                ws[row + FR_H, c] = h_film
+                ws[row + FR_RATE, c] = ws[acc + A_WD, c] if damp else 0.0
+        for _ in range(FILM_STEPS):
+            for j in range(nb):
+                row = WS_FILM + FILM_ROWS * j
+                for c in range(nl):
+                    x_f = ws[WS_P + P_EHL_XF, c]
+                    x, h_film = film_step(
+                        ws[row + FR_X, c],
+                        ws[row + FR_H, c],
+                        ws[row + FR_DELTA, c],
+                        ws[WS_P + P_EHL_HF, c],
+                        x_f if x_f > 0.0 else 1.0,
+                    )
+                    ws[row + FR_X, c] = x
+                    ws[row + FR_H, c] = h_film
+        for j in range(nb):
+            cpj = cphi[j]
+            spj = sphi[j]
+            row = WS_FILM + FILM_ROWS * j
+            for c in range(nl):
                 a = ws[arow, c]
                 r_i = ws[WS_P + P_RI, c]
                 ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
                 st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+                ux = ws[acc + A_UX, c]
+                uy = ws[acc + A_UY, c]
+                thx = ws[y + 3, c]
+                thy = ws[y + 4, c]
+                s_r = ws[WS_P + P_SR0, c] + ux * ct + uy * st
+                s_a = ws[acc + A_UZ, c] + r_i * (thx * st - thy * ct)
+                inv = 1.0 / math.sqrt(s_r * s_r + s_a * s_a)
+                ca = s_r * inv
+                sa = s_a * inv
                 x_f = ws[WS_P + P_EHL_XF, c]
-                load, q13, ca, sa, x_h, h_film = ball_load_film(
-                    ct,
-                    st,
-                    ws[acc + A_UX, c],
-                    ws[acc + A_UY, c],
-                    ws[acc + A_UZ, c],
-                    ws[y + 3, c],
-                    ws[y + 4, c],
-                    ws[WS_P + P_SR0, c],
-                    ws[WS_P + P_A0, c],
-                    r_i,
-                    ws[WS_P + P_KB, c],
-                    ws[WS_P + P_KB13, c],
-                    ws[acc + A_W, c] if wavy else 0.0,
+                x_h, h_film, soft = film_finish(
+                    ws[row + FR_X, c],
+                    ws[row + FR_H, c],
+                    ws[row + FR_DELTA, c],
                     ws[WS_P + P_EHL_HF, c],
                     x_f if x_f > 0.0 else 1.0,
                 )
+                root = math.sqrt(x_h)
+                load = ws[WS_P + P_KB, c] * x_h * root
+                q13 = ws[WS_P + P_KB13, c] * root
                 f_n = load
                 if damp:
                     # squeeze-film damping (section 4.6) on the rate of the ball's approach, the ring's relative
                     # motion, the ball's orbit and the waviness; c = c_f h_f / h (c proportional to 1/h);
                     # only while loaded, and never pulling (the contact force stays >= 0)
                     w_c = ws[WS_P + P_OMEGA_C, c]
-                    thx = ws[y + 3, c]
-                    thy = ws[y + 4, c]
-                    ux = ws[acc + A_UX, c]
-                    uy = ws[acc + A_UY, c]
                     sr_dot = ws[acc + A_VX, c] * ct + ws[acc + A_VY, c] * st + w_c * (uy * ct - ux * st)
                     sa_dot = ws[acc + A_VZ, c] + r_i * (ws[v + 3, c] * st - ws[v + 4, c] * ct)
                     sa_dot += r_i * w_c * (thx * ct + thy * st)
-                    rate = ca * sr_dot + sa * sa_dot + ws[acc + A_WD, c]
+                    rate = ca * sr_dot + sa * sa_dot + ws[row + FR_RATE, c]
                     c_d = ws[WS_P + P_EHL_CF, c] * ws[WS_P + P_EHL_HF, c] / max(h_film, 1e-300)
                     f_n = max(load + c_d * rate, 0.0) if load > 0.0 else 0.0
                 fr = f_n * ca

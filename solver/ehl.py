@@ -55,12 +55,15 @@ HD_MIN_K_RATE = 0.68  # ellipticity factor 1 - e^(-0.68 k)
 FILM_LOAD_EXPONENT = -HD_CENTRAL_W  # h_c proportional to Q^-0.067
 FILM_X_EXPONENT = 1.5 * FILM_LOAD_EXPONENT  # h_c proportional to x^-0.1005, x = (Q/K)^(2/3)
 
-# film_load: Newton steps on ln x from a lower bound (fixed count, so that a loop over cases vectorises).
-# Measured (tests/test_ehl.py::test_film_load_newton_count and the module doc of film_load): the
-# relative error of Q after n steps, worst over h_f <= 100 um, Q_f in [1, 10] N, K in [K_b/3, 3 K_b],
-# Delta from the floor to +200 um, is 1.4e-1, 3.4e-3, 2.3e-6, 9.9e-13 and 4e-15 for n = 2, 3, 4, 5, 6;
-# 5 steps reach 1e-12 everywhere in that range (h_f <= 25 um: 2.3e-14).
-FILM_NEWTON_STEPS = 5
+# film_approach: third-order Householder steps on ln x from the upper bound x = max(Delta + h_f, x_f), a
+# fixed count (no data-dependent loop trip, so that a loop over cases calling it vectorises). Measured
+# (tests/test_ehl.py::test_film_load_step_count, and a scan over h_f <= 100 um, Q_f in [1, 10] N,
+# K in [K_b/3, 3 K_b], Delta from the floor to +200 um): the worst relative error of Q after n steps is
+# 4.2, 2.8e-2, 5.6e-10, 7.7e-15 for n = 1 .. 4 (h_f <= 25 um: 3.5e-1, 4.3e-5, 5.8e-15, 6.5e-15); 4 steps
+# reach 1e-12 everywhere in that range (Newton's method needs 5 steps and one more power for that).
+FILM_STEPS = 4
+FILM_X_EXPONENT_2 = FILM_X_EXPONENT * FILM_X_EXPONENT
+FILM_X_EXPONENT_3 = FILM_X_EXPONENT_2 * FILM_X_EXPONENT
 
 # --- Goksem & Hargreaves (1978), hydrodynamic rolling force of a line contact, applied strip-wise -------
 GH_COEF = 4.318  # F_R = phi_T (4.318 / alpha) (G U)^0.658 W_l^0.0126 R_x l
@@ -154,6 +157,38 @@ def film_floor(film_coefs: float, stiffness: float, floor_load: float) -> tuple[
 
 
 @inline_kernel
+def film_start(delta, h_f, x_f):
+    """Start of :func:`film_approach`'s iteration: (x, h) = (max(Delta + h_f, x_f), h_f (x/x_f)^-0.1005) [m],
+    an upper bound of the root and the film there."""
+    x = max(delta + h_f, x_f)
+    return x, h_f * vpow(x / x_f, -FILM_X_EXPONENT)
+
+
+@inline_kernel
+def film_step(x, h, delta, h_f, x_f):
+    """One third-order Householder step of :func:`film_approach` on u = ln x for F(u) = x - h - Delta
+    (x = e^u, h = h_f (x/x_f)^-e, e = 0.1005), whose derivatives are algebraic: F_1 = x + e h,
+    F_2 = x - e^2 h, F_3 = x + e^3 h; the step s = (6 F F_1^2 - 3 F^2 F_2) / (6 F_1^3 - 6 F F_1 F_2 + F^2 F_3),
+    x <- x e^-s, h <- h e^(e s), kept in x >= x_f (with h <= h_f: the same point of the film law), where the
+    root above the floor lies."""
+    e = FILM_X_EXPONENT
+    f = x - h - delta
+    f1 = x + e * h
+    f2 = x - FILM_X_EXPONENT_2 * h
+    f3 = x + FILM_X_EXPONENT_3 * h
+    s = (6.0 * f * f1 * f1 - 3.0 * f * f * f2) / (6.0 * f1 * f1 * f1 - 6.0 * f * f1 * f2 + f * f * f3)
+    return max(x * vexp(-s), x_f), min(h * vexp(e * s), h_f)
+
+
+@inline_kernel
+def film_finish(x, h, delta, h_f, x_f):
+    """End of :func:`film_approach`: the floor's branch selected, (x [m], h [m], s [-])."""
+    below = delta + h_f <= x_f
+    soft = 1.0 / (1.0 + FILM_X_EXPONENT * h / x)
+    return (max(delta + h_f, 0.0) if below else x), (h_f if below else h), (1.0 if below else soft)
+
+
+@inline_kernel
 def film_approach(delta, h_f, x_f):
     """Hertzian approach and film of the film law (spec 4.3): (x [m], h [m], s [-]) with x = (Q/K)^(2/3) >= 0,
     h the central film at that load (h_f below the floor) and s = 1 / (1 + 0.1005 h/x) above the floor, 1
@@ -163,25 +198,20 @@ def film_approach(delta, h_f, x_f):
     floor load [m], ``x_f`` = (Q_f/K)^(2/3) [m] (> 0). Solves x - h_f (x/x_f)^-0.1005 = Delta for x >= x_f,
     else x = Delta + h_f (constant film below the floor, x = 0 for Delta <= -h_f).
 
-    Method: the left side phi(x) is increasing and concave. One fixed-point step from x = Delta + h_f
-    (an upper bound of the root) gives the lower bound x_0 = max(Delta + h(Delta + h_f), x_f); from it
-    :data:`FILM_NEWTON_STEPS` Newton steps on ln x, x <- x exp(-F/(x F')), h <- h exp(0.1005 F/(x F')),
-    F = x - h - Delta. The count is fixed (no data-dependent loop trip, so a loop over cases calling this
-    vectorises); 5 steps reach 1e-12 relative in Q over h_f <= 100 um (measured, see
-    :data:`FILM_NEWTON_STEPS`). Branch-free; only :mod:`solver.vmath` functions.
+    Method: :data:`FILM_STEPS` = 4 third-order Householder steps on ln x (:func:`film_step`) from the upper
+    bound max(Delta + h_f, x_f) (:func:`film_start`), written out (no loop), then the floor's branch
+    (:func:`film_finish`); 1e-12 relative in Q over h_f <= 100 um (measured, see :data:`FILM_STEPS`).
+    Branch-free, only :mod:`solver.vmath` functions: a loop over cases calling it vectorises when its trip
+    count is not a compile-time constant (LLVM unrolls a constant 8-trip loop and leaves it scalar). The
+    batched kernel runs the same three functions stage by stage over all balls, for throughput.
 
-    With ``h_f = 0`` (zero speed) x = max(Delta, 0) exactly (every Newton step is an exact no-op)."""
-    e = FILM_X_EXPONENT
-    upper = max(delta + h_f, x_f)
-    x = max(delta + h_f * vpow(upper / x_f, -e), x_f)
-    h = h_f * vpow(x / x_f, -e)
-    for _ in range(FILM_NEWTON_STEPS):
-        step = (x - h - delta) / (x + e * h)
-        x = x * vexp(-step)
-        h = h * vexp(e * step)
-    below = delta + h_f <= x_f
-    soft = 1.0 / (1.0 + e * h / x)
-    return (max(delta + h_f, 0.0) if below else x), (h_f if below else h), (1.0 if below else soft)
+    With ``h_f = 0`` (zero speed) x = max(Delta, 0) exactly (every step is an exact no-op)."""
+    x, h = film_start(delta, h_f, x_f)
+    x, h = film_step(x, h, delta, h_f, x_f)
+    x, h = film_step(x, h, delta, h_f, x_f)
+    x, h = film_step(x, h, delta, h_f, x_f)
+    x, h = film_step(x, h, delta, h_f, x_f)
+    return film_finish(x, h, delta, h_f, x_f)
 
 
 @inline_kernel
@@ -192,7 +222,7 @@ def film_load(delta, k, h_f, x_f):
     K [N/m^1.5] (K_b for the series ball, K_c per contact), ``h_f`` the film at the floor load [m]
     (h_c,i(Q_f) + h_c,o(Q_f) for the series ball), ``x_f`` = (Q_f/K)^(2/3) [m] (> 0). Returns
     Q = K x^1.5 and dQ/dDelta = 1.5 K x^0.5 / (1 + 0.1005 h/x) (1.5 K x^0.5 below the floor) with x from
-    :func:`film_approach` (5 fixed Newton steps, 1e-12 relative).
+    :func:`film_approach` (4 fixed Householder steps, 1e-12 relative).
 
     With ``h_f = 0`` (zero speed): Q = K Delta sqrt(Delta) for Delta > 0, else 0, the dry law of
     :func:`solver.geometry.ball_load` exactly.

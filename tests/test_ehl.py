@@ -146,12 +146,32 @@ def test_zero_film_is_the_dry_law_exactly(setup):
     for d in np.concatenate([-np.geomspace(1e-9, 1e-4, 7), [0.0], np.geomspace(1e-12, 1e-4, 40)]):
         q, dq = ehl.film_load(float(d), k, 0.0, x_f)
         dd = max(float(d), 0.0)
-        assert q == k * dd * math.sqrt(dd)
+        assert q == pytest.approx(k * dd * math.sqrt(dd), rel=4e-16, abs=0.0)
         assert dq == pytest.approx(1.5 * k * math.sqrt(dd), rel=1e-15)
 
 
+def test_zero_film_contact_is_the_dry_contact(setup):
+    """Spec 4.8 in the kernels' own contact routine: geometry.ball_load_film with h_f = 0 returns what the dry
+    geometry.ball_load_offset returns, for loaded and unloaded balls: the same law, equal to the rounding
+    of Delta = dist - A0 + extra, whose association fast-math may choose differently in the two inlined
+    copies (dist ~ 4e-4 m against Delta ~ 1e-6 m: up to ~1e-13 relative)."""
+    from solver.geometry import ball_load_film, ball_load_offset
+
+    bc = setup[0]
+    k = bc.stiffness
+    x_f = (5.0 / k) ** (2.0 / 3.0)
+    a0 = bc.a0
+    for d in np.concatenate([-np.geomspace(1e-9, 1e-4, 5), [0.0], np.geomspace(1e-12, 1e-4, 30)]):
+        args = (0.6, 0.8, 1e-6, -2e-6, 3e-6, 1e-5, -2e-5, a0 * 0.99, a0, 0.03, k, k ** (1 / 3), float(d))
+        dry = ball_load_offset(*args)
+        wet = ball_load_film(*args, 0.0, x_f)
+        np.testing.assert_allclose(wet[:5], dry[:5], rtol=1e-12, atol=0.0)
+        assert (wet[0] == 0.0) == (dry[0] == 0.0)
+        assert wet[5] == 0.0
+
+
 def reference_root(delta, h_f, x_f):
-    """x of the film law by bisection (200 halvings; independent of film_load's Newton)."""
+    """x of the film law by bisection (200 halvings; independent of film_load's Householder steps)."""
     e = ehl.FILM_X_EXPONENT
     if delta + h_f <= x_f:
         return max(delta + h_f, 0.0)
@@ -167,9 +187,9 @@ def reference_root(delta, h_f, x_f):
 
 @pytest.mark.parametrize("h_f", [1e-7, 3e-6, 7.7e-6, 2.5e-5, 1e-4])
 @pytest.mark.parametrize("q_f", [1.0, 5.0, 10.0])
-def test_film_load_newton_count(setup, h_f, q_f):
-    """FILM_NEWTON_STEPS (5) fixed Newton steps solve the law to 1e-12 relative in Q over Delta from the
-    floor to +200 um, for films up to 100 um and floors 1 .. 10 N (the range the count was chosen on)."""
+def test_film_load_step_count(setup, h_f, q_f):
+    """FILM_STEPS (4) fixed third-order Householder steps solve the law to 1e-12 relative in Q over Delta
+    from the floor to +200 um, for films up to 100 um and floors 1 .. 10 N (the range the count was chosen on)."""
     k = setup[0].stiffness
     x_f = (q_f / k) ** (2.0 / 3.0)
     deltas = np.concatenate([np.linspace(-h_f + x_f, 2e-4, 150), -h_f + x_f * (1.0 + np.geomspace(1e-10, 1e4, 80))])
