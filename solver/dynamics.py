@@ -24,7 +24,9 @@ load and number of unloaded balls; ``acc`` (N_ACC, BLOCK) is scratch. No allocat
 
 Where later options enter (issue 10): waviness and ball-diameter terms add to the approach inside
 :func:`solver.geometry.ball_load` (per ball and case, from per-case amplitude/phase rows of ``P``);
-the film changes that contact law; the per-ball centrifugal equilibrium replaces it by a fixed number
+the film changes that contact law (the film loops of :func:`bearing_block`, from the stages of
+:func:`solver.ehl.film_approach`, the law :func:`solver.geometry.ball_load_film` gives the static solvers);
+the per-ball centrifugal equilibrium replaces it by a fixed number
 of Newton steps per ball (no data-dependent loop trip count, so the case loop still vectorises);
 unbalance adds rotating forces to the rotor rows at the end of :func:`rhs_block`, from the same
 cage-style rotation of the shaft angle.
@@ -34,6 +36,7 @@ from __future__ import annotations
 
 import math
 
+from .ehl import FILM_STEPS, film_finish, film_start, film_step
 from .friction.dispatch import friction_torque_sums
 from .friction.none import CODE as NO_FRICTION
 from .geometry import (
@@ -74,6 +77,9 @@ from .layout import (
     P_BCF_TOL,
     P_CB,
     P_CH,
+    P_EHL_CF,
+    P_EHL_HF,
+    P_EHL_XF,
     P_FX,
     P_FY,
     P_FZ,
@@ -89,6 +95,7 @@ from .layout import (
     P_MH,
     P_MR,
     P_OMEGA,
+    P_OMEGA_C,
     P_RC,
     P_RI,
     P_SHARING,
@@ -104,6 +111,7 @@ from .layout import (
     P_UNBC_S,
     P_WAV_OFF,
 )
+from .params import BearingGeometry, field_info
 
 BLOCK = 8  # cases per block: one AVX-512 register of float64 (measured in pipelines/benchmarks/batch_bench.py)
 
@@ -123,19 +131,21 @@ A_TORQUE = 22  # friction torque of the bearing [N m]
 A_S4C, A_S4S, A_S5C, A_S5S = 23, 24, 25, 26  # sum Q^(4/3) cos t, sin t, Q^(5/3) cos t, sin t ("split" sharing
 # of a model with per-ball torque terms; evaluated only then)
 A_W = 27  # waviness and ball-diameter terms of the current ball [m]
-A_WO = 28  # the outer-contact part of A_W: outer-race waviness + half the ball-diameter terms [m]
+A_WD = 28  # their time derivative [m/s] (film damping only)
+A_VX, A_VY, A_VZ = 29, 30, 31  # inner-ring velocity relative to the housing [m/s] (film damping only)
+A_WO = 32  # the outer-contact part of A_W: outer-race waviness + half the ball-diameter terms [m]
 # ball centrifugal force (physics-spec-realism section 3), rows used only in a block with the option on
-A_GR, A_GA = 29, 30  # s_r, s_a of the current ball: inner-groove centre from the outer-groove centre [m]
-A_S4O, A_S5O = 31, 32  # outer-contact sums of Q_o^(4/3), Q_o^(5/3) (analytical friction)
-A_DHX, A_DHY, A_DHZ = 33, 34, 35  # sum of Q_o n_o - Q_i n_i over the balls: housing force less the rotor's [N]
-A_OWN, A_OWNC, A_OWNS = 36, 37, 38  # "split": outer-contact correction of the per-ball torque terms, its
+A_GR, A_GA = 33, 34  # s_r, s_a of the current ball: inner-groove centre from the outer-groove centre [m]
+A_S4O, A_S5O = 35, 36  # outer-contact sums of Q_o^(4/3), Q_o^(5/3) (analytical friction)
+A_DHX, A_DHY, A_DHZ = 37, 38, 39  # sum of Q_o n_o - Q_i n_i over the balls: housing force less the rotor's [N]
+A_OWN, A_OWNC, A_OWNS = 40, 41, 42  # "split": outer-contact correction of the per-ball torque terms, its
 # sums times cos t, sin t [N m]
-A_SR, A_SRO = 39, 40  # sums of Q^e_R over the loaded inner / outer contacts for the EHL rolling resistance
+A_SR, A_SRO = 43, 44  # sums of Q^e_R over the loaded inner / outer contacts for the EHL rolling resistance
 # (physics-spec-realism 4.7): summed by that option in the contact loops, 0 until it is there
-A_CT, A_ST, A_XR, A_XA, A_ARM = 41, 42, 43, 44, 45  # the current ball's cos t, sin t, its X_r, X_a [m] and the
+A_CT, A_ST, A_XR, A_XA, A_ARM = 45, 46, 47, 48, 49  # the current ball's cos t, sin t, its X_r, X_a [m] and the
 # bearing's axial position [m], copied to fixed rows so that the centrifugal loops index only constant rows
 # (a runtime row index carries numba's negative-index wraparound, which stops LLVM vectorising the loop)
-C_SHIFT = 46 - A_FX  # the centrifugal loop sums into rows A_FX + C_SHIFT .. A_S5S + C_SHIFT, then a lane with
+C_SHIFT = 50 - A_FX  # the centrifugal loop sums into rows A_FX + C_SHIFT .. A_S5S + C_SHIFT, then a lane with
 # the option takes them over the series loop's (a lane without it keeps the series loop's bit for bit)
 N_ACC = A_S5S + C_SHIFT + 1
 WS_Y = WS_ACC + N_ACC  # state (N_STATE rows)
@@ -156,10 +166,16 @@ F_SPLIT_POWER = 1  # some lane shares per-ball Q^(4/3), Q^(5/3) torque terms ("s
 F_SPLIT = 2  # some lane uses "split" sharing
 F_WAVINESS = 3  # some lane has waviness / ball-diameter terms
 F_SHAFT = 4  # the shaft angle is needed (unbalance or inner-race waviness)
-F_CENTRIFUGAL = 5  # some lane has the ball centrifugal force: per-ball equilibrium (physics-spec-realism 3)
-F_BALL_WARM = 6  # the per-ball solutions in the rows from WS_X hold this block's previous evaluation
-N_FLAGS = 7
-N_WS = WS_FLAGS + N_FLAGS
+F_FILM = 5  # some lane has the EHL film (physics-spec-realism section 4): the film copy of the contact loop
+F_FILM_DAMP = 6  # some lane has the film's squeeze damping (section 4.6), inside the film loop
+F_CENTRIFUGAL = 7  # some lane has the ball centrifugal force: per-ball equilibrium (physics-spec-realism 3)
+F_BALL_WARM = 8  # the per-ball solutions in the rows from WS_X hold this block's previous evaluation
+N_FLAGS = 9
+WS_FILM = WS_FLAGS + N_FLAGS  # EHL film, per ball j: rows WS_FILM + FILM_ROWS j + FR_*, for up to MAX_BALLS balls
+FR_DELTA, FR_X, FR_H, FR_RATE = 0, 1, 2, 3  # approach Delta, iterate x, film h [m], waviness rate [m/s]
+FILM_ROWS = 4
+MAX_BALLS = int(field_info(BearingGeometry(), "n_balls")["hi"])
+N_WS = WS_FILM + FILM_ROWS * MAX_BALLS
 # Per-ball equilibrium positions X = (X_r, X_a) [m] of the ball centrifugal option, 2 rows per ball and
 # bearing: bearing k, ball j at rows WS_X + 2 (k Z + j), + 1. They are algebraic unknowns kept between
 # right-hand-side calls only as Newton warm starts (physics-spec-realism 3.2, 6); the workspace holds
@@ -196,6 +212,15 @@ def load_block(ws, P, c0):
     for c in range(BLOCK):
         ws[WS_FLAGS + F_CENTRIFUGAL, c] = cf
         ws[WS_FLAGS + F_BALL_WARM, c] = 0.0
+    film = 0.0
+    for c in range(BLOCK):
+        film = max(film, 1.0 if ws[WS_P + P_EHL_XF, c] > 0.0 else 0.0)
+    damp = 0.0
+    for c in range(BLOCK):
+        damp = max(damp, 1.0 if ws[WS_P + P_EHL_CF, c] > 0.0 else 0.0)
+    for c in range(BLOCK):
+        ws[WS_FLAGS + F_FILM, c] = film
+        ws[WS_FLAGS + F_FILM_DAMP, c] = damp
         ws[WS_FLAGS + F_WAVINESS, c] = wav
         ws[WS_FLAGS + F_SHAFT, c] = max(unb, wav)
         ws[WS_FLAGS + F_UNBALANCE, c] = unb
@@ -204,13 +229,14 @@ def load_block(ws, P, c0):
 
 
 @inline_kernel
-def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj):
+def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj, split=False):
     """w_i,j + w_o,j + dD_j [m] of ball ``j`` of bearing ``k`` for every lane into row ``A_W``
     (physics-spec-realism section 2.2; block layout in :mod:`solver.waviness`): sums of
     a_p Re(e^{ipx}) - b_p Im(e^{ipx}) by powers of e^{ix}, x = theta_j (outer race) and theta_j - Omega t
-    (inner race, shaft rows ``ph + SHAFT_ROWS``); the outer-race part plus half the ball-diameter term into
-    row ``A_WO`` (the outer contact's share with the per-ball equilibrium, spec 2.2). A lane without
-    waviness gets 0."""
+    (inner race, shaft rows ``ph + SHAFT_ROWS``); with ``split`` (a literal, so that the other callers compile
+    exactly the code without it) also the outer-race part plus half the ball-diameter term into row
+    ``A_WO`` (the outer contact's share with the per-ball equilibrium, spec 2.2). A lane without waviness
+    gets 0."""
     for c in range(BLOCK):
         w_off = ws[WS_P + P_WAV_OFF, c]
         total = 0.0
@@ -248,7 +274,52 @@ def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj):
             total += dd
             outer += 0.5 * dd
         ws[WS_ACC + A_W, c] = total
-        ws[WS_ACC + A_WO, c] = outer
+        if split:
+            ws[WS_ACC + A_WO, c] = outer
+
+
+@inline_kernel
+def waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj):
+    """d/dt of :func:`waviness_terms` [m/s] of ball ``j`` of bearing ``k`` for every lane into row ``A_WD``
+    (film damping, physics-spec-realism 4.6): a_p Re(e^{ipx}) - b_p Im(e^{ipx}) has the x-derivative
+    -p (a_p Im(e^{ipx}) + b_p Re(e^{ipx})), times dx/dt = omega_c (outer race, x = theta_j) or omega_c - Omega
+    (inner race, x = theta_j - Omega t); the ball-diameter deviations are constant. 0 without waviness."""
+    for c in range(BLOCK):
+        w_off = ws[WS_P + P_WAV_OFF, c]
+        total = 0.0
+        if w_off >= 0.0:
+            base = (c0 + c) * nf + int(w_off)
+            p_li = int(FP[base])
+            p_lo = int(FP[base + 1])
+            p_ri = int(FP[base + 2])
+            p_ro = int(FP[base + 3])
+            if k == 0:
+                o_in, n_in = base + 4, p_li
+                o_out, n_out = base + 4 + 2 * p_li, p_lo
+            else:
+                o_in, n_in = base + 4 + 2 * (p_li + p_lo), p_ri
+                o_out, n_out = base + 4 + 2 * (p_li + p_lo + p_ri), p_ro
+            ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+            st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+            zr = ct
+            zi = st
+            d_out = 0.0
+            for q in range(n_out):
+                d_out -= (q + 1.0) * (FP[o_out + 2 * q] * zi + FP[o_out + 2 * q + 1] * zr)
+                zr, zi = zr * ct - zi * st, zi * ct + zr * st
+            cs = ws[ph + SHAFT_ROWS, c]
+            sn = ws[ph + SHAFT_ROWS + 1, c]
+            xr = ct * cs + st * sn
+            xi = st * cs - ct * sn
+            zr = xr
+            zi = xi
+            d_in = 0.0
+            for q in range(n_in):
+                d_in -= (q + 1.0) * (FP[o_in + 2 * q] * zi + FP[o_in + 2 * q + 1] * zr)
+                zr, zi = zr * xr - zi * xi, zi * xr + zr * xi
+            w_c = ws[WS_P + P_OMEGA_C, c]
+            total = d_out * w_c + d_in * (w_c - ws[WS_P + P_OMEGA, c])
+        ws[WS_ACC + A_WD, c] = total
 
 
 @kernel
@@ -331,7 +402,7 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
         spj = sphi[j]
         xrow = WS_X + 2 * (k * z + j)
         if wavy:
-            waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj)
+            waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj, True)
         else:
             for c in range(BLOCK):
                 wf[(acc + A_W) * BLOCK + c] = 0.0
@@ -480,7 +551,126 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             ws[acc + r, c] = 0.0
     wavy = ws[WS_FLAGS + F_WAVINESS, 0] > 0.0
     cf = ws[WS_FLAGS + F_CENTRIFUGAL, 0] > 0.0
-    if wavy:
+    film = ws[WS_FLAGS + F_FILM, 0] > 0.0
+    damp = ws[WS_FLAGS + F_FILM_DAMP, 0] > 0.0
+    if damp:
+        for c in range(BLOCK):
+            a = ws[arow, c]
+            ws[acc + A_VX, c] = ws[v, c] + a * ws[v + 4, c] - ws[v + h, c]
+            ws[acc + A_VY, c] = ws[v + 1, c] - a * ws[v + 3, c] - ws[v + h + 1, c]
+            ws[acc + A_VZ, c] = ws[v + 2, c] - ws[v + h + 2, c]
+            ws[acc + A_WD, c] = 0.0
+    if film:
+        # the contact loops of the EHL film of the series ball (physics-spec-realism section 4.3), with the
+        # waviness terms when the block has them and the "split" per-ball sums when it needs them; a lane
+        # without the film takes h_f = 0 (and any x_f > 0): the dry law. The film law is solved stage by stage
+        # over all balls (film_start, FILM_STEPS x film_step, film_finish of solver.ehl, per-ball rows in
+        # WS_FILM), so that the balls' independent iterations overlap instead of waiting on one another (with
+        # the Householder steps: 6.1 against 17.3 us per case-step for 5 fused Newton steps per ball, measured
+        # with pipelines/benchmarks/ehl_bench.py, B = 64, friction none); the lane loops run to ws.shape[1]
+        # (= BLOCK, not a compile-time constant: LLVM fully unrolls a constant 8-trip loop around these long
+        # bodies). They still do not vectorise here (in isolation, with separate scratch arrays, they do:
+        # 4.4 against 15 ns per contact and step; one-row views of ws made the kernel slower)
+        nl = ws.shape[1]
+        nb = cphi.shape[0]
+        for j in range(nb):
+            cpj = cphi[j]
+            spj = sphi[j]
+            if wavy:
+                waviness_terms(k, j, ws, ph, c0, FP, nf, nb, cpj, spj)
+                if damp:
+                    waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj)
+            row = WS_FILM + FILM_ROWS * j
+            for c in range(nl):
+                ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+                st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+                s_r = ws[WS_P + P_SR0, c] + ws[acc + A_UX, c] * ct + ws[acc + A_UY, c] * st
+                s_a = ws[acc + A_UZ, c] + ws[WS_P + P_RI, c] * (ws[y + 3, c] * st - ws[y + 4, c] * ct)
+                delta = math.sqrt(s_r * s_r + s_a * s_a) - ws[WS_P + P_A0, c] + (ws[acc + A_W, c] if wavy else 0.0)
+                x_f = ws[WS_P + P_EHL_XF, c]
+                x, h_film = film_start(delta, ws[WS_P + P_EHL_HF, c], x_f if x_f > 0.0 else 1.0)
+                ws[row + FR_DELTA, c] = delta
+                ws[row + FR_X, c] = x
+                ws[row + FR_H, c] = h_film
+                ws[row + FR_RATE, c] = ws[acc + A_WD, c] if damp else 0.0
+        for _ in range(FILM_STEPS):
+            for j in range(nb):
+                row = WS_FILM + FILM_ROWS * j
+                for c in range(nl):
+                    x_f = ws[WS_P + P_EHL_XF, c]
+                    x, h_film = film_step(
+                        ws[row + FR_X, c],
+                        ws[row + FR_H, c],
+                        ws[row + FR_DELTA, c],
+                        ws[WS_P + P_EHL_HF, c],
+                        x_f if x_f > 0.0 else 1.0,
+                    )
+                    ws[row + FR_X, c] = x
+                    ws[row + FR_H, c] = h_film
+        for j in range(nb):
+            cpj = cphi[j]
+            spj = sphi[j]
+            row = WS_FILM + FILM_ROWS * j
+            for c in range(nl):
+                a = ws[arow, c]
+                r_i = ws[WS_P + P_RI, c]
+                ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+                st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+                ux = ws[acc + A_UX, c]
+                uy = ws[acc + A_UY, c]
+                thx = ws[y + 3, c]
+                thy = ws[y + 4, c]
+                s_r = ws[WS_P + P_SR0, c] + ux * ct + uy * st
+                s_a = ws[acc + A_UZ, c] + r_i * (thx * st - thy * ct)
+                inv = 1.0 / math.sqrt(s_r * s_r + s_a * s_a)
+                ca = s_r * inv
+                sa = s_a * inv
+                x_f = ws[WS_P + P_EHL_XF, c]
+                x_h, h_film, soft = film_finish(
+                    ws[row + FR_X, c],
+                    ws[row + FR_H, c],
+                    ws[row + FR_DELTA, c],
+                    ws[WS_P + P_EHL_HF, c],
+                    x_f if x_f > 0.0 else 1.0,
+                )
+                root = math.sqrt(x_h)
+                load = ws[WS_P + P_KB, c] * x_h * root
+                q13 = ws[WS_P + P_KB13, c] * root
+                f_n = load
+                if damp:
+                    # squeeze-film damping (section 4.6) on the rate of the ball's approach, the ring's relative
+                    # motion, the ball's orbit and the waviness; c = c_f h_f / h (c proportional to 1/h);
+                    # only while loaded, and never pulling (the contact force stays >= 0)
+                    w_c = ws[WS_P + P_OMEGA_C, c]
+                    sr_dot = ws[acc + A_VX, c] * ct + ws[acc + A_VY, c] * st + w_c * (uy * ct - ux * st)
+                    sa_dot = ws[acc + A_VZ, c] + r_i * (ws[v + 3, c] * st - ws[v + 4, c] * ct)
+                    sa_dot += r_i * w_c * (thx * ct + thy * st)
+                    rate = ca * sr_dot + sa * sa_dot + ws[row + FR_RATE, c]
+                    c_d = ws[WS_P + P_EHL_CF, c] * ws[WS_P + P_EHL_HF, c] / max(h_film, 1e-300)
+                    f_n = max(load + c_d * rate, 0.0) if load > 0.0 else 0.0
+                fr = f_n * ca
+                fzj = -f_n * sa
+                ws[acc + A_FX, c] -= fr * ct
+                ws[acc + A_FY, c] -= fr * st
+                ws[acc + A_FZ, c] += fzj
+                ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
+                ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
+                ws[acc + A_TOTAL, c] += load
+                ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], load)
+                ws[acc + A_UNLOADED, c] += 1.0 if x_h <= 0.0 else 0.0
+                ws[acc + A_SQC, c] += load * ct
+                ws[acc + A_SQS, c] += load * st
+                ws[acc + A_SC, c] += ct
+                ws[acc + A_SS, c] += st
+                w = load * q13
+                ws[acc + A_S4, c] += w
+                ws[acc + A_S5, c] += w * q13
+                if power_split:
+                    ws[acc + A_S4C, c] += w * ct
+                    ws[acc + A_S4S, c] += w * st
+                    ws[acc + A_S5C, c] += w * q13 * ct
+                    ws[acc + A_S5S, c] += w * q13 * st
+    elif wavy:
         # the contact loop with the waviness / ball-diameter terms (physics-spec-realism section 2); a copy
         # of the loop below, which stays exactly the loop of a kernel without this option
         for j in range(cphi.shape[0]):
@@ -570,7 +760,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 ws[acc + A_S4, c] += w
                 ws[acc + A_S5, c] += w * q13
 
-    if power_split and not wavy:
+    if power_split and not wavy and not film:
         # per-ball power sums of "split" sharing for a model with per-ball torque terms: a second pass over
         # the balls (the same contact law), kept out of the loop above so that its code, and therefore
         # every number of the other cases, is exactly that of a kernel without this option

@@ -19,10 +19,10 @@ from .geometry import (
     BALL_NEWTON_COLD,
     BearingConstants,
     ball_angles,
-    ball_contacts,
     ball_contacts_centrifugal,
     ball_equilibrium_constants,
     bearing_constants,
+    ring_contacts,
 )
 from .layout import N_DOF, N_STATE, masses
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings, field_info
@@ -93,17 +93,18 @@ class BearingEquilibrium:
         }
 
 
-def _contacts(x, bc: BearingConstants, cos_t, sin_t, bcf=None, outer=False):
+def _contacts(x, bc: BearingConstants, cos_t, sin_t, bcf=None, outer=False, film=(0.0, 0.0)):
     """Ball loads, contact-angle cosines and sines (Z,) and the ring force (F_x, F_y, F_z, M_x, M_y)
     for the relative displacement ``x`` = (u_x, u_y, u_z, theta_x, theta_y) of a bearing at axial position 0.
 
     ``bcf``: the per-ball equilibrium's constants (:meth:`~solver.geometry.BallEquilibriumConstants.as_tuple`)
     when the ball centrifugal force is on (the loads and angles are then the inner contacts'; with
-    ``outer`` also the outer loads, cosines and sines are returned after them), None for the series law."""
+    ``outer`` also the outer loads, cosines and sines are returned after them), None for the series law.
+    ``film`` (h_f, x_f) [m]: the series-ball EHL floor (physics-spec-realism 4.3; x_f = 0: dry)."""
     z = cos_t.size
     q, q13, ca, sa = np.zeros(z), np.zeros(z), np.zeros(z), np.zeros(z)
     if bcf is None:
-        out = ball_contacts(
+        out = ring_contacts(
             x[0],
             x[1],
             x[2],
@@ -121,6 +122,8 @@ def _contacts(x, bc: BearingConstants, cos_t, sin_t, bcf=None, outer=False):
             q13,
             ca,
             sa,
+            float(film[0]),
+            float(film[1]),
         )
         if outer:
             return q, ca, sa, np.array(out[:5]), q, ca, sa
@@ -150,6 +153,15 @@ def _contacts(x, bc: BearingConstants, cos_t, sin_t, bcf=None, outer=False):
     if outer:
         return q, ca, sa, np.array(out[:5]), q_o, co, so
     return q, ca, sa, np.array(out[:5])
+
+
+def bearing_film(system: RotorBearingSystem, bc: BearingConstants, speed_rpm: float) -> tuple[float, float]:
+    """(h_f, x_f) [m] of the series-ball film law of ``system`` at ``speed_rpm`` [r/min]
+    (physics-spec-realism section 4.3; (0, 0) with ``realism.ehl_film`` off): the kernel's header slots."""
+    from .layout import P_EHL_HF, P_EHL_XF, film_slots
+
+    slots = film_slots(system, bc, 2.0 * math.pi * speed_rpm / 60.0)
+    return slots[P_EHL_HF], slots[P_EHL_XF]
 
 
 def _newton_polish(fun, x, scale, tol=RESIDUAL_TOL, max_iter=30):
@@ -196,9 +208,10 @@ def solve_bearing(
     ``theta0`` [rad] places ball 1 (0: under the radial load). An equilibrium with a displacement, or a
     tilt times the pitch radius, beyond ``max_displacement`` [m] (default: the dynamics' divergence limit) raises
     :class:`EquilibriumError`: the bearing does not carry that load within its elastic contacts.
-    ``speed_rpm`` [r/min] sets the ball centrifugal force when ``system.realism.ball_centrifugal`` is on
-    (physics-spec-realism 3: per-ball two-contact equilibrium, inner and outer loads and angles differ);
-    it does not enter otherwise.
+    ``speed_rpm`` [r/min]: the shaft speed, used by the speed-dependent realism options: the ball
+    centrifugal force when ``system.realism.ball_centrifugal`` is on (physics-spec-realism 3: per-ball
+    two-contact equilibrium, inner and outer loads and angles differ) and the EHL film of section 4 with
+    ``realism.ehl_film``; 0: neither.
     """
     if not (math.isfinite(speed_rpm) and speed_rpm >= 0.0):
         raise ParameterError(f"speed_rpm = {speed_rpm!r} must be finite and >= 0 (r/min)")
@@ -213,6 +226,7 @@ def solve_bearing(
             raise ParameterError(f"{name} = {value:g} {unit} is out of range; allowed [{-bound:g}, {bound:g}] {unit}")
     bc = bearing_constants(system.bearing, system.material)
     bcf = ball_equilibrium_constants(system, bc, speed_rpm).as_tuple() if system.realism.ball_centrifugal else None
+    film = bearing_film(system, bc, speed_rpm)
     if radial_load == 0 and axial_load == 0 and moment == 0:
         raise ParameterError(
             "radial_load, axial_load and moment are all 0: the unloaded bearing has "
@@ -226,7 +240,7 @@ def solve_bearing(
 
     def solve(applied, x0, length):
         def residual(x):
-            r = _contacts(x, bc, cos_t, sin_t, bcf)[3] + applied
+            r = _contacts(x, bc, cos_t, sin_t, bcf, film=film)[3] + applied
             r[3:] /= bc.r_inner_centre
             return r / f_scale
 
@@ -238,7 +252,7 @@ def solve_bearing(
 
     x0, length = _bearing_guess(bc, radial_load, axial_load, moment, z)
     if moment:
-        x0[4] = _tilt_guess(bc, x0, moment, cos_t, sin_t, bcf)
+        x0[4] = _tilt_guess(bc, x0, moment, cos_t, sin_t, bcf, film)
         length = max(length, abs(x0[4]) * bc.r_inner_centre)
     x, res = solve(load, x0, length)
     if not res < 1e-9 and moment and (radial_load or axial_load):
@@ -249,7 +263,7 @@ def solve_bearing(
         for first, second in ((only_moment, only_forces), (only_forces, only_moment)):
             xs, ls = _bearing_guess(bc, *(load * first)[[0, 2, 4]], z)
             if first[4]:
-                xs[4] = _tilt_guess(bc, xs, moment, cos_t, sin_t, bcf)
+                xs[4] = _tilt_guess(bc, xs, moment, cos_t, sin_t, bcf, film)
                 ls = max(ls, abs(xs[4]) * bc.r_inner_centre)
             xs, rs = solve(load * first, xs, ls)
             done, step = 0.0, 1.0 / 8.0
@@ -274,7 +288,7 @@ def solve_bearing(
             f"needs a ring displacement of {worst:.3g} m, beyond the limit {max_displacement:g} m "
             "(settings.max_displacement, the dynamics' divergence guard): more load than the bearing carries"
         )
-    q, ca, sa, _, q_o, co, so = _contacts(x, bc, cos_t, sin_t, bcf, outer=True)
+    q, ca, sa, _, q_o, co, so = _contacts(x, bc, cos_t, sin_t, bcf, outer=True, film=film)
     if bcf is None:
         return BearingEquilibrium((x[0], x[1], x[2]), (x[3], x[4]), th, q, np.arctan2(sa, ca), res)
     return BearingEquilibrium(
@@ -300,7 +314,7 @@ def _bearing_guess(bc: BearingConstants, f_r, f_a, moment, z):
     return np.array([ux, 0.0, uz, 0.0, tilt]), length
 
 
-def _tilt_guess(bc: BearingConstants, x0, moment, cos_t, sin_t, bcf=None, max_doublings=60):
+def _tilt_guess(bc: BearingConstants, x0, moment, cos_t, sin_t, bcf=None, film=(0.0, 0.0), max_doublings=60):
     """Starting tilt theta_y [rad] under ``moment`` [N m]: the tilt at which the contact model's own moment,
     with the translations of ``x0`` held, balances it (bisection; the moment grows monotonically with the
     tilt). Inside the clearance no ball touches and no moment builds up, so a tilt scaled from the radial
@@ -312,7 +326,7 @@ def _tilt_guess(bc: BearingConstants, x0, moment, cos_t, sin_t, bcf=None, max_do
         """|moment| less the restoring moment of the balls at tilt ``tilt`` (> 0: not reached yet)."""
         x = x0.copy()
         x[4] = math.copysign(tilt, moment)
-        return abs(moment) + math.copysign(1.0, moment) * _contacts(x, bc, cos_t, sin_t, bcf)[3][4]
+        return abs(moment) + math.copysign(1.0, moment) * _contacts(x, bc, cos_t, sin_t, bcf, film=film)[3][4]
 
     free = bc.a0 * math.sin(bc.alpha0) / bc.r_inner_centre
     lo, hi = 0.0, max(free, 1e-9)
@@ -357,7 +371,23 @@ def solve_system(p: np.ndarray, bc: BearingConstants, t: float = 0.0) -> SystemE
     is the kernel's right-hand side; the ball loads returned are then the inner contacts').
     """
     from .integrate import evaluate_rhs
-    from .layout import P_AF, P_AL, P_AR, P_FX, P_FY, P_FZ, P_GX, P_GY, P_GZ, P_KH, P_MR, P_OMEGA_C, P_THETA0
+    from .layout import (
+        P_AF,
+        P_AL,
+        P_AR,
+        P_EHL_HF,
+        P_EHL_XF,
+        P_FX,
+        P_FY,
+        P_FZ,
+        P_GX,
+        P_GY,
+        P_GZ,
+        P_KH,
+        P_MR,
+        P_OMEGA_C,
+        P_THETA0,
+    )
 
     m = masses(p)
     mr = p[P_MR]
@@ -413,7 +443,7 @@ def solve_system(p: np.ndarray, bc: BearingConstants, t: float = 0.0) -> SystemE
     for k, a in enumerate((a_l, a_r)):
         h = 5 + 3 * k
         rel = np.array([x[0] + a * x[4] - x[h], x[1] - a * x[3] - x[h + 1], x[2] - x[h + 2], x[3], x[4]])
-        loads[k] = _contacts(rel, bc, cos_t, sin_t, _packed_bcf(p))[0]
+        loads[k] = _contacts(rel, bc, cos_t, sin_t, _packed_bcf(p), film=(p[P_EHL_HF], p[P_EHL_XF]))[0]
     return SystemEquilibrium(x, res, loads)
 
 

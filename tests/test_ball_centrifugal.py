@@ -319,3 +319,12 @@ def test_papers_case_at_3000_rpm():
     assert out["off"][1] == pytest.approx(7.7e-7, rel=0.05)
     assert out["on"][1] == pytest.approx(1.0e-4, rel=0.1)
     assert abs(out["on"][2] - out["on"][3]) <= 5.0
+
+
+def test_film_with_the_ball_equilibrium_is_refused_until_implemented():
+    """The per-contact film law inside the per-ball equilibrium (spec 4.3) is not implemented yet: the two
+    switches together are refused naming both, not silently computed without the film."""
+    from solver import ParameterError
+
+    with pytest.raises(ParameterError, match=r"realism.ball_centrifugal = 1 with realism.ehl_film = 1"):
+        replace_path(liu2021(), {"realism.ball_centrifugal": 1, "realism.ehl_film": 1})
