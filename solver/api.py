@@ -26,7 +26,12 @@ from .signals import hann_rms, hann_windowed, peak_to_peak, windowed_line, windo
 # 1.4.1: the friction laws run as one vectorised loop per model present in a block of 8 cases (issue 11,
 #        SKF 2.3x, Palmgren 1.3x faster per step); every number with friction moved at the rounding level
 #        (fast-math contraction differs between the vector and the old scalar loop), so case ids change.
-SOLVER_VERSION = "1.4.1"
+# 1.5.0: ball centrifugal force with the per-ball two-contact equilibrium (issue 10.3, physics-spec-realism
+#        section 3), off by default and on in liu2021_realistic (whose numbers change); the EHL film
+#        (section 4, off by default, on in liu2021_realistic_ehl); new inputs realism.ball_centrifugal,
+#        ball_density, ball_newton_tol, ehl_film, film_floor, film_scale, roughness, film_damping in every
+#        record; with them off every number is bit for bit 1.4.1's.
+SOLVER_VERSION = "1.5.0"
 
 SUMMARY_CASES = 8  # cases whose spectra and statistics are computed together (memory, not numbers)
 

@@ -24,7 +24,9 @@ load and number of unloaded balls; ``acc`` (N_ACC, BLOCK) is scratch. No allocat
 
 Where later options enter (issue 10): waviness and ball-diameter terms add to the approach inside
 :func:`solver.geometry.ball_load` (per ball and case, from per-case amplitude/phase rows of ``P``);
-the film changes that contact law; the per-ball centrifugal equilibrium replaces it by a fixed number
+the film changes that contact law (the film loops of :func:`bearing_block`, from the stages of
+:func:`solver.ehl.film_approach`, the law :func:`solver.geometry.ball_load_film` gives the static solvers);
+the per-ball centrifugal equilibrium replaces it by a fixed number
 of Newton steps per ball (no data-dependent loop trip count, so the case loop still vectorises);
 unbalance adds rotating forces to the rotor rows at the end of :func:`rhs_block`, from the same
 cage-style rotation of the shaft angle.
@@ -34,11 +36,20 @@ from __future__ import annotations
 
 import math
 
+from .ehl import FILM_STEPS, film_finish, film_start, film_step
 from .friction.dispatch import MODELS as FRICTION_MODELS
 from .friction.dispatch import UNKNOWN_TORQUE, friction_torque_sums, registry_tag
 from .friction.none import CODE as NO_FRICTION
-from .geometry import ball_load, ball_load_offset
-from .jit import inline_kernel, jit
+from .geometry import (
+    BALL_NEWTON_COLD,
+    BALL_NEWTON_WARM,
+    ball_contact_state,
+    ball_load,
+    ball_load_offset,
+    ball_newton_step,
+    ball_start,
+)
+from .jit import inline_kernel, jit, kernel
 from .layout import (
     AUX_QMAX_L,
     AUX_TORQUE_L,
@@ -51,8 +62,25 @@ from .layout import (
     P_AF,
     P_AL,
     P_AR,
+    P_BCF_A4O,
+    P_BCF_A5O,
+    P_BCF_FC,
+    P_BCF_KI,
+    P_BCF_KI13,
+    P_BCF_KO,
+    P_BCF_KO13,
+    P_BCF_ON,
+    P_BCF_RATIO,
+    P_BCF_RHO_I,
+    P_BCF_RHO_O,
+    P_BCF_RISE,
+    P_BCF_SHARE,
+    P_BCF_TOL,
     P_CB,
     P_CH,
+    P_EHL_CF,
+    P_EHL_HF,
+    P_EHL_XF,
     P_FX,
     P_FY,
     P_FZ,
@@ -68,6 +96,7 @@ from .layout import (
     P_MH,
     P_MR,
     P_OMEGA,
+    P_OMEGA_C,
     P_RC,
     P_RI,
     P_SHARING,
@@ -83,6 +112,7 @@ from .layout import (
     P_UNBC_S,
     P_WAV_OFF,
 )
+from .params import BearingGeometry, field_info
 from .vmath import flat_view
 
 BLOCK = 8  # cases per block: one AVX-512 register of float64 (measured in pipelines/benchmarks/batch_bench.py)
@@ -103,7 +133,23 @@ A_TORQUE = 22  # friction torque of the bearing [N m]
 A_S4C, A_S4S, A_S5C, A_S5S = 23, 24, 25, 26  # sum Q^(4/3) cos t, sin t, Q^(5/3) cos t, sin t ("split" sharing
 # of a model with per-ball torque terms; evaluated only then)
 A_W = 27  # waviness and ball-diameter terms of the current ball [m]
-N_ACC = 28
+A_WD = 28  # their time derivative [m/s] (film damping only)
+A_VX, A_VY, A_VZ = 29, 30, 31  # inner-ring velocity relative to the housing [m/s] (film damping only)
+A_WO = 32  # the outer-contact part of A_W: outer-race waviness + half the ball-diameter terms [m]
+# ball centrifugal force (physics-spec-realism section 3), rows used only in a block with the option on
+A_GR, A_GA = 33, 34  # s_r, s_a of the current ball: inner-groove centre from the outer-groove centre [m]
+A_S4O, A_S5O = 35, 36  # outer-contact sums of Q_o^(4/3), Q_o^(5/3) (analytical friction)
+A_DHX, A_DHY, A_DHZ = 37, 38, 39  # sum of Q_o n_o - Q_i n_i over the balls: housing force less the rotor's [N]
+A_OWN, A_OWNC, A_OWNS = 40, 41, 42  # "split": outer-contact correction of the per-ball torque terms, its
+# sums times cos t, sin t [N m]
+A_SR, A_SRO = 43, 44  # sums of Q^e_R over the loaded inner / outer contacts for the EHL rolling resistance
+# (physics-spec-realism 4.7): summed by that option in the contact loops, 0 until it is there
+A_CT, A_ST, A_XR, A_XA, A_ARM = 45, 46, 47, 48, 49  # the current ball's cos t, sin t, its X_r, X_a [m] and the
+# bearing's axial position [m], copied to fixed rows so that the centrifugal loops index only constant rows
+# (a runtime row index carries numba's negative-index wraparound, which stops LLVM vectorising the loop)
+C_SHIFT = 50 - A_FX  # the centrifugal loop sums into rows A_FX + C_SHIFT .. A_S5S + C_SHIFT, then a lane with
+# the option takes them over the series loop's (a lane without it keeps the series loop's bit for bit)
+N_ACC = A_S5S + C_SHIFT + 1
 WS_Y = WS_ACC + N_ACC  # state (N_STATE rows)
 WS_TMP = WS_Y + N_STATE  # RK stage state
 WS_K1 = WS_TMP + N_STATE  # RK stage derivatives k1 .. k4
@@ -122,16 +168,34 @@ F_SPLIT_POWER = 1  # some lane shares per-ball Q^(4/3), Q^(5/3) torque terms ("s
 F_SPLIT = 2  # some lane uses "split" sharing
 F_WAVINESS = 3  # some lane has waviness / ball-diameter terms
 F_SHAFT = 4  # the shaft angle is needed (unbalance or inner-race waviness)
-N_FLAGS = 5
+F_FILM = 5  # some lane has the EHL film (physics-spec-realism section 4): the film copy of the contact loop
+F_FILM_DAMP = 6  # some lane has the film's squeeze damping (section 4.6), inside the film loop
+F_CENTRIFUGAL = 7  # some lane has the ball centrifugal force: per-ball equilibrium (physics-spec-realism 3)
+F_BALL_WARM = 8  # the per-ball solutions in the rows from WS_X hold this block's previous evaluation
+N_FLAGS = 9
+WS_FILM = WS_FLAGS + N_FLAGS  # EHL film, per ball j: rows WS_FILM + FILM_ROWS j + FR_*, for up to MAX_BALLS balls
+FR_DELTA, FR_X, FR_H, FR_RATE = 0, 1, 2, 3  # approach Delta, iterate x, film h [m], waviness rate [m/s]
+FILM_ROWS = 4
+MAX_BALLS = int(field_info(BearingGeometry(), "n_balls")["hi"])
 # Friction constants of the block's lanes (:func:`load_friction`), lane-major: constant i of lane c at
 # flat index WS_FRIC * BLOCK + c * FRICTION_CONSTANTS + i of ``ws``, i.e. a friction kernel's ``p[off + i]``
 # with p = ``ws`` flattened and off = :func:`friction_offset`. Read there rather than from ``FP``, so
 # that the friction loops touch one array at constant offsets and LLVM vectorises them.
 FRICTION_CONSTANTS = 16  # friction constants per case the kernel holds at most (solver.batch.prepare checks)
-WS_FRIC = WS_FLAGS + N_FLAGS
+WS_FRIC = WS_FILM + FILM_ROWS * MAX_BALLS
 WS_CODE = WS_FRIC + FRICTION_CONSTANTS  # FRICTION_CONSTANTS * BLOCK values = FRICTION_CONSTANTS rows of BLOCK
 # (row WS_CODE: each lane's friction model code, as a float64, so that the loops read no second array)
 N_WS = WS_CODE + 1
+# Per-ball equilibrium positions X = (X_r, X_a) [m] of the ball centrifugal option, 2 rows per ball and
+# bearing: bearing k, ball j at rows WS_X + 2 (k Z + j), + 1. They are algebraic unknowns kept between
+# right-hand-side calls only as Newton warm starts (physics-spec-realism 3.2, 6); the workspace holds
+# N_WS + 4 Z rows (:func:`workspace_rows`).
+WS_X = N_WS
+
+
+def workspace_rows(n_balls: int) -> int:
+    """Rows of a block's workspace for ``n_balls`` balls per bearing."""
+    return N_WS + 4 * n_balls
 
 
 @inline_kernel
@@ -152,7 +216,21 @@ def load_block(ws, P, c0):
     wav = 0.0
     for c in range(BLOCK):
         wav = max(wav, 1.0 if ws[WS_P + P_WAV_OFF, c] >= 0.0 else 0.0)
+    cf = 0.0
     for c in range(BLOCK):
+        cf = max(cf, 1.0 if ws[WS_P + P_BCF_ON, c] > 0.5 else 0.0)
+    for c in range(BLOCK):
+        ws[WS_FLAGS + F_CENTRIFUGAL, c] = cf
+        ws[WS_FLAGS + F_BALL_WARM, c] = 0.0
+    film = 0.0
+    for c in range(BLOCK):
+        film = max(film, 1.0 if ws[WS_P + P_EHL_XF, c] > 0.0 else 0.0)
+    damp = 0.0
+    for c in range(BLOCK):
+        damp = max(damp, 1.0 if ws[WS_P + P_EHL_CF, c] > 0.0 else 0.0)
+    for c in range(BLOCK):
+        ws[WS_FLAGS + F_FILM, c] = film
+        ws[WS_FLAGS + F_FILM_DAMP, c] = damp
         ws[WS_FLAGS + F_WAVINESS, c] = wav
         ws[WS_FLAGS + F_SHAFT, c] = max(unb, wav)
         ws[WS_FLAGS + F_UNBALANCE, c] = unb
@@ -172,14 +250,18 @@ def load_friction(ws, FP, nf, codes, c0):
 
 
 @inline_kernel
-def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj):
+def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj, split=False):
     """w_i,j + w_o,j + dD_j [m] of ball ``j`` of bearing ``k`` for every lane into row ``A_W``
     (physics-spec-realism section 2.2; block layout in :mod:`solver.waviness`): sums of
     a_p Re(e^{ipx}) - b_p Im(e^{ipx}) by powers of e^{ix}, x = theta_j (outer race) and theta_j - Omega t
-    (inner race, shaft rows ``ph + SHAFT_ROWS``). A lane without waviness gets 0."""
+    (inner race, shaft rows ``ph + SHAFT_ROWS``); with ``split`` (a literal, so that the other callers compile
+    exactly the code without it) also the outer-race part plus half the ball-diameter term into row
+    ``A_WO`` (the outer contact's share with the per-ball equilibrium, spec 2.2). A lane without waviness
+    gets 0."""
     for c in range(BLOCK):
         w_off = ws[WS_P + P_WAV_OFF, c]
         total = 0.0
+        outer = 0.0
         if w_off >= 0.0:
             base = (c0 + c) * nf + int(w_off)
             p_li = int(FP[base])
@@ -199,6 +281,7 @@ def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj):
             for q in range(n_out):
                 total += FP[o_out + 2 * q] * zr - FP[o_out + 2 * q + 1] * zi
                 zr, zi = zr * ct - zi * st, zi * ct + zr * st
+            outer = total
             cs = ws[ph + SHAFT_ROWS, c]
             sn = ws[ph + SHAFT_ROWS + 1, c]
             xr = ct * cs + st * sn  # e^{i (theta_j - Omega t)}
@@ -208,14 +291,63 @@ def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj):
             for q in range(n_in):
                 total += FP[o_in + 2 * q] * zr - FP[o_in + 2 * q + 1] * zi
                 zr, zi = zr * xr - zi * xi, zi * xr + zr * xi
-            total += FP[base + 4 + 2 * (p_li + p_lo + p_ri + p_ro) + k * z + j]
+            dd = FP[base + 4 + 2 * (p_li + p_lo + p_ri + p_ro) + k * z + j]
+            total += dd
+            outer += 0.5 * dd
         ws[WS_ACC + A_W, c] = total
+        if split:
+            ws[WS_ACC + A_WO, c] = outer
+
+
+@inline_kernel
+def waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj):
+    """d/dt of :func:`waviness_terms` [m/s] of ball ``j`` of bearing ``k`` for every lane into row ``A_WD``
+    (film damping, physics-spec-realism 4.6): a_p Re(e^{ipx}) - b_p Im(e^{ipx}) has the x-derivative
+    -p (a_p Im(e^{ipx}) + b_p Re(e^{ipx})), times dx/dt = omega_c (outer race, x = theta_j) or omega_c - Omega
+    (inner race, x = theta_j - Omega t); the ball-diameter deviations are constant. 0 without waviness."""
+    for c in range(BLOCK):
+        w_off = ws[WS_P + P_WAV_OFF, c]
+        total = 0.0
+        if w_off >= 0.0:
+            base = (c0 + c) * nf + int(w_off)
+            p_li = int(FP[base])
+            p_lo = int(FP[base + 1])
+            p_ri = int(FP[base + 2])
+            p_ro = int(FP[base + 3])
+            if k == 0:
+                o_in, n_in = base + 4, p_li
+                o_out, n_out = base + 4 + 2 * p_li, p_lo
+            else:
+                o_in, n_in = base + 4 + 2 * (p_li + p_lo), p_ri
+                o_out, n_out = base + 4 + 2 * (p_li + p_lo + p_ri), p_ro
+            ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+            st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+            zr = ct
+            zi = st
+            d_out = 0.0
+            for q in range(n_out):
+                d_out -= (q + 1.0) * (FP[o_out + 2 * q] * zi + FP[o_out + 2 * q + 1] * zr)
+                zr, zi = zr * ct - zi * st, zi * ct + zr * st
+            cs = ws[ph + SHAFT_ROWS, c]
+            sn = ws[ph + SHAFT_ROWS + 1, c]
+            xr = ct * cs + st * sn
+            xi = st * cs - ct * sn
+            zr = xr
+            zi = xi
+            d_in = 0.0
+            for q in range(n_in):
+                d_in -= (q + 1.0) * (FP[o_in + 2 * q] * zi + FP[o_in + 2 * q + 1] * zr)
+                zr, zi = zr * xr - zi * xi, zi * xr + zr * xi
+            w_c = ws[WS_P + P_OMEGA_C, c]
+            total = d_out * w_c + d_in * (w_c - ws[WS_P + P_OMEGA, c])
+        ws[WS_ACC + A_WD, c] = total
 
 
 @inline_kernel
 def friction_lanes(wsf, model):
     """Friction torque [N m] of model ``model`` (a literal code) for every lane of the block, from the
-    bearing's contact resultant (rows ``A_FX .. A_FZ``) and ball-load sums (``A_S4``, ``A_S5``), stored
+    bearing's contact resultant (rows ``A_FX .. A_FZ``) and ball-load sums (inner ``A_S4``, ``A_S5``; outer
+    ``A_S4O``, ``A_S5O`` with the ball centrifugal force; EHL rolling sums ``A_SR``, ``A_SRO``), stored
     into row ``A_TORQUE`` of the lanes whose code is ``model`` (the other lanes keep theirs). ``wsf``:
     the block's workspace flattened (row r, lane c at ``r * BLOCK + c``); the constants are read from
     its ``WS_FRIC`` rows.
@@ -229,12 +361,33 @@ def friction_lanes(wsf, model):
     fz = (WS_ACC + A_FZ) * BLOCK
     s4 = (WS_ACC + A_S4) * BLOCK
     s5 = (WS_ACC + A_S5) * BLOCK
+    s4_o = (WS_ACC + A_S4O) * BLOCK
+    s5_o = (WS_ACC + A_S5O) * BLOCK
+    sr = (WS_ACC + A_SR) * BLOCK
+    sro = (WS_ACC + A_SRO) * BLOCK
+    bcf = (WS_P + P_BCF_ON) * BLOCK
     out = (WS_ACC + A_TORQUE) * BLOCK
     code = WS_CODE * BLOCK
     for c in range(BLOCK):
         f_r = math.sqrt(wsf[fx + c] * wsf[fx + c] + wsf[fy + c] * wsf[fy + c])
+        s4c = wsf[s4 + c]
+        s5c = wsf[s5 + c]
+        # outer-contact sums: their own in a lane with the ball centrifugal force, else the inner ones
+        on = wsf[bcf + c] > 0.5
+        s4o = wsf[s4_o + c] if on else s4c
+        s5o = wsf[s5_o + c] if on else s5c
         torque = friction_torque_sums(
-            model, wsf, WS_FRIC * BLOCK + c * FRICTION_CONSTANTS, f_r, abs(wsf[fz + c]), wsf[s4 + c], wsf[s5 + c]
+            model,
+            wsf,
+            WS_FRIC * BLOCK + c * FRICTION_CONSTANTS,
+            f_r,
+            abs(wsf[fz + c]),
+            s4c,
+            s5c,
+            s4o,
+            s5o,
+            wsf[sr + c],
+            wsf[sro + c],
         )
         wsf[out + c] = torque if wsf[code + c] == model else wsf[out + c]
 
@@ -296,6 +449,170 @@ def _generate_friction_block():
 friction_block = _generate_friction_block()
 
 
+@kernel
+def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split):
+    """The contact loop of bearing ``k`` with the ball centrifugal force (physics-spec-realism section 3):
+    per ball and case the two-contact equilibrium of the ball centre X (solver.geometry: ball_start, a
+    fixed number of ball_newton_step, ball_contact_state), warm-started from the same ball's previous
+    solution in the rows from ``WS_X``. The rotor takes the inner contact (Q_i, alpha_i; its line of action
+    through the inner-groove centre, so the main spec's moment arms), the housing the outer one (rows
+    ``A_DHX .. A_DHZ`` hold the difference); the friction sums take Q_i (load sharing, Q^(4/3), Q^(5/3))
+    and Q_o (``A_S4O``, ``A_S5O``).
+
+    Runs after the series loop of :func:`bearing_block`, summing into the shifted rows (``C_SHIFT``); a
+    lane with the option then takes them over the series sums, a lane without it keeps the series sums
+    (bit for bit what a block without the option computes: the same loop, not a select inside another
+    loop that LLVM might contract or reassociate differently) and exact zeros in the rows of this option.
+
+    Newton steps: :data:`~solver.geometry.BALL_NEWTON_COLD` on the block's first evaluation (nothing to
+    warm-start from), :data:`~solver.geometry.BALL_NEWTON_WARM` after it; the same count in every lane.
+    Not inlined (as :func:`friction_block`): one compiled copy serves the 8 calls of an RK step."""
+    acc = WS_ACC
+    # a flat view with the row stride BLOCK known to LLVM: rows at distinct offsets provably do not overlap,
+    # so the case loops vectorise (indexed as ws[row, c] the stride is a runtime value)
+    wf = flat_view(ws)
+    cs = acc + C_SHIFT
+    z = cphi.shape[0]
+    warm = ws[WS_FLAGS + F_BALL_WARM, 0] > 0.0
+    n_steps = BALL_NEWTON_WARM if warm else BALL_NEWTON_COLD
+    arow = WS_P + (P_AL if k == 0 else P_AR)
+    for r in range(A_FX, A_S5S + 1):
+        for c in range(BLOCK):
+            wf[(cs + r) * BLOCK + c] = 0.0
+    for r in range(A_S4O, A_OWNS + 1):
+        for c in range(BLOCK):
+            wf[(acc + r) * BLOCK + c] = 0.0
+    for j in range(z):
+        cpj = cphi[j]
+        spj = sphi[j]
+        xrow = WS_X + 2 * (k * z + j)
+        if wavy:
+            waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj, True)
+        else:
+            for c in range(BLOCK):
+                wf[(acc + A_W) * BLOCK + c] = 0.0
+                wf[(acc + A_WO) * BLOCK + c] = 0.0
+        # the rows this ball reads at runtime offsets (phase, tilts, its X, the bearing's position), copied
+        # to fixed rows once; the loops below then vectorise over the cases
+        for c in range(BLOCK):
+            ct = wf[(ph) * BLOCK + c] * cpj - wf[(ph + 1) * BLOCK + c] * spj
+            st = wf[(ph + 1) * BLOCK + c] * cpj + wf[(ph) * BLOCK + c] * spj
+            wf[(acc + A_CT) * BLOCK + c] = ct
+            wf[(acc + A_ST) * BLOCK + c] = st
+            tilt = wf[(y + 3) * BLOCK + c] * st - wf[(y + 4) * BLOCK + c] * ct
+            wf[(acc + A_GA) * BLOCK + c] = wf[(acc + A_UZ) * BLOCK + c] + wf[(WS_P + P_RI) * BLOCK + c] * tilt
+            wf[(acc + A_XR) * BLOCK + c] = wf[(xrow) * BLOCK + c]
+            wf[(acc + A_XA) * BLOCK + c] = wf[(xrow + 1) * BLOCK + c]
+            wf[(acc + A_ARM) * BLOCK + c] = wf[(arow) * BLOCK + c]
+        for c in range(BLOCK):
+            ux = wf[(acc + A_UX) * BLOCK + c]
+            uy = wf[(acc + A_UY) * BLOCK + c]
+            s_r = wf[(WS_P + P_SR0) * BLOCK + c] + ux * wf[(acc + A_CT) * BLOCK + c] + uy * wf[(acc + A_ST) * BLOCK + c]
+            wf[(acc + A_GR) * BLOCK + c] = s_r
+            w_o = wf[(acc + A_WO) * BLOCK + c]
+            x_r, x_a = ball_start(
+                s_r,
+                wf[(acc + A_GA) * BLOCK + c],
+                wf[(acc + A_W) * BLOCK + c] - w_o,
+                w_o,
+                wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
+                wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
+                wf[(WS_P + P_BCF_SHARE) * BLOCK + c],
+                wf[(WS_P + P_BCF_RISE) * BLOCK + c],
+                wf[(acc + A_XR) * BLOCK + c],
+                wf[(acc + A_XA) * BLOCK + c],
+                warm,
+            )
+            wf[(acc + A_XR) * BLOCK + c] = x_r
+            wf[(acc + A_XA) * BLOCK + c] = x_a
+        for _ in range(n_steps):
+            for c in range(BLOCK):
+                w_o = wf[(acc + A_WO) * BLOCK + c]
+                x_r, x_a, res = ball_newton_step(
+                    wf[(acc + A_GR) * BLOCK + c],
+                    wf[(acc + A_GA) * BLOCK + c],
+                    wf[(acc + A_XR) * BLOCK + c],
+                    wf[(acc + A_XA) * BLOCK + c],
+                    wf[(acc + A_W) * BLOCK + c] - w_o,
+                    w_o,
+                    wf[(WS_P + P_BCF_FC) * BLOCK + c],
+                    wf[(WS_P + P_BCF_KI) * BLOCK + c],
+                    wf[(WS_P + P_BCF_KO) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RATIO) * BLOCK + c],
+                    wf[(WS_P + P_BCF_TOL) * BLOCK + c],
+                )
+                wf[(acc + A_XR) * BLOCK + c] = x_r
+                wf[(acc + A_XA) * BLOCK + c] = x_a
+        for c in range(BLOCK):
+            a = wf[(acc + A_ARM) * BLOCK + c]
+            r_i = wf[(WS_P + P_RI) * BLOCK + c]
+            ct = wf[(acc + A_CT) * BLOCK + c]
+            st = wf[(acc + A_ST) * BLOCK + c]
+            w_o = wf[(acc + A_WO) * BLOCK + c]
+            qi, di, cai, sai, _, qo, do, cao, sao, _ = ball_contact_state(
+                wf[(acc + A_GR) * BLOCK + c],
+                wf[(acc + A_GA) * BLOCK + c],
+                wf[(acc + A_XR) * BLOCK + c],
+                wf[(acc + A_XA) * BLOCK + c],
+                wf[(acc + A_W) * BLOCK + c] - w_o,
+                w_o,
+                wf[(WS_P + P_BCF_KI) * BLOCK + c],
+                wf[(WS_P + P_BCF_KO) * BLOCK + c],
+                wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
+                wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
+            )
+            qi13 = wf[(WS_P + P_BCF_KI13) * BLOCK + c] * math.sqrt(di)
+            qo13 = wf[(WS_P + P_BCF_KO13) * BLOCK + c] * math.sqrt(do)
+            fr = qi * cai
+            fzj = -qi * sai
+            wf[(cs + A_FX) * BLOCK + c] -= fr * ct
+            wf[(cs + A_FY) * BLOCK + c] -= fr * st
+            wf[(cs + A_FZ) * BLOCK + c] += fzj
+            wf[(cs + A_MX) * BLOCK + c] += r_i * st * fzj + a * fr * st
+            wf[(cs + A_MY) * BLOCK + c] -= a * fr * ct + r_i * ct * fzj
+            wf[(cs + A_TOTAL) * BLOCK + c] += qi
+            wf[(cs + A_QMAX) * BLOCK + c] = max(wf[(cs + A_QMAX) * BLOCK + c], qi)
+            wf[(cs + A_UNLOADED) * BLOCK + c] += 1.0 if di <= 0.0 else 0.0
+            wf[(cs + A_SQC) * BLOCK + c] += qi * ct
+            wf[(cs + A_SQS) * BLOCK + c] += qi * st
+            wf[(cs + A_SC) * BLOCK + c] += ct
+            wf[(cs + A_SS) * BLOCK + c] += st
+            w = qi * qi13
+            wf[(cs + A_S4) * BLOCK + c] += w
+            wf[(cs + A_S5) * BLOCK + c] += w * qi13
+            wo4 = qo * qo13
+            wf[(acc + A_S4O) * BLOCK + c] += wo4
+            wf[(acc + A_S5O) * BLOCK + c] += wo4 * qo13
+            d_r = qo * cao - qi * cai  # Q_o n_o - Q_i n_i: F_c radially at equilibrium
+            wf[(acc + A_DHX) * BLOCK + c] += d_r * ct
+            wf[(acc + A_DHY) * BLOCK + c] += d_r * st
+            wf[(acc + A_DHZ) * BLOCK + c] += qo * sao - qi * sai
+            if power_split:  # "split" sharing with per-ball terms: inner terms take Q_i, outer terms Q_o
+                wf[(cs + A_S4C) * BLOCK + c] += w * ct
+                wf[(cs + A_S4S) * BLOCK + c] += w * st
+                wf[(cs + A_S5C) * BLOCK + c] += w * qi13 * ct
+                wf[(cs + A_S5S) * BLOCK + c] += w * qi13 * st
+                a4o = wf[(WS_P + P_BCF_A4O) * BLOCK + c]
+                own = a4o * (wo4 - w) + wf[(WS_P + P_BCF_A5O) * BLOCK + c] * (wo4 * qo13 - w * qi13)
+                wf[(acc + A_OWN) * BLOCK + c] += own
+                wf[(acc + A_OWNC) * BLOCK + c] += own * ct
+                wf[(acc + A_OWNS) * BLOCK + c] += own * st
+        for c in range(BLOCK):
+            wf[(xrow) * BLOCK + c] = wf[(acc + A_XR) * BLOCK + c]
+            wf[(xrow + 1) * BLOCK + c] = wf[(acc + A_XA) * BLOCK + c]
+    for r in range(A_FX, A_S5S + 1):
+        if r < A_RFX or r > A_TORQUE:
+            for c in range(BLOCK):
+                on = wf[(WS_P + P_BCF_ON) * BLOCK + c] > 0.5
+                wf[(acc + r) * BLOCK + c] = wf[(cs + r) * BLOCK + c] if on else wf[(acc + r) * BLOCK + c]
+    for r in range(A_S4O, A_OWNS + 1):
+        for c in range(BLOCK):
+            on = wf[(WS_P + P_BCF_ON) * BLOCK + c] > 0.5
+            wf[(acc + r) * BLOCK + c] = wf[(acc + r) * BLOCK + c] if on else 0.0
+
+
 @inline_kernel
 def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
     """Force of bearing ``k`` (0 left, 1 right) on the rotor for the block of cases starting at ``c0``:
@@ -318,7 +635,127 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
         for c in range(BLOCK):
             ws[acc + r, c] = 0.0
     wavy = ws[WS_FLAGS + F_WAVINESS, 0] > 0.0
-    if wavy:
+    cf = ws[WS_FLAGS + F_CENTRIFUGAL, 0] > 0.0
+    film = ws[WS_FLAGS + F_FILM, 0] > 0.0
+    damp = ws[WS_FLAGS + F_FILM_DAMP, 0] > 0.0
+    if damp:
+        for c in range(BLOCK):
+            a = ws[arow, c]
+            ws[acc + A_VX, c] = ws[v, c] + a * ws[v + 4, c] - ws[v + h, c]
+            ws[acc + A_VY, c] = ws[v + 1, c] - a * ws[v + 3, c] - ws[v + h + 1, c]
+            ws[acc + A_VZ, c] = ws[v + 2, c] - ws[v + h + 2, c]
+            ws[acc + A_WD, c] = 0.0
+    if film:
+        # the contact loops of the EHL film of the series ball (physics-spec-realism section 4.3), with the
+        # waviness terms when the block has them and the "split" per-ball sums when it needs them; a lane
+        # without the film takes h_f = 0 (and any x_f > 0): the dry law. The film law is solved stage by stage
+        # over all balls (film_start, FILM_STEPS x film_step, film_finish of solver.ehl, per-ball rows in
+        # WS_FILM), so that the balls' independent iterations overlap instead of waiting on one another (with
+        # the Householder steps: 6.1 against 17.3 us per case-step for 5 fused Newton steps per ball, measured
+        # with pipelines/benchmarks/ehl_bench.py, B = 64, friction none); the lane loops run to ws.shape[1]
+        # (= BLOCK, not a compile-time constant: LLVM fully unrolls a constant 8-trip loop around these long
+        # bodies). They still do not vectorise here (in isolation, with separate scratch arrays, they do:
+        # 4.4 against 15 ns per contact and step; one-row views of ws made the kernel slower)
+        nl = ws.shape[1]
+        nb = cphi.shape[0]
+        for j in range(nb):
+            cpj = cphi[j]
+            spj = sphi[j]
+            if wavy:
+                waviness_terms(k, j, ws, ph, c0, FP, nf, nb, cpj, spj)
+                if damp:
+                    waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj)
+            row = WS_FILM + FILM_ROWS * j
+            for c in range(nl):
+                ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+                st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+                s_r = ws[WS_P + P_SR0, c] + ws[acc + A_UX, c] * ct + ws[acc + A_UY, c] * st
+                s_a = ws[acc + A_UZ, c] + ws[WS_P + P_RI, c] * (ws[y + 3, c] * st - ws[y + 4, c] * ct)
+                delta = math.sqrt(s_r * s_r + s_a * s_a) - ws[WS_P + P_A0, c] + (ws[acc + A_W, c] if wavy else 0.0)
+                x_f = ws[WS_P + P_EHL_XF, c]
+                x, h_film = film_start(delta, ws[WS_P + P_EHL_HF, c], x_f if x_f > 0.0 else 1.0)
+                ws[row + FR_DELTA, c] = delta
+                ws[row + FR_X, c] = x
+                ws[row + FR_H, c] = h_film
+                ws[row + FR_RATE, c] = ws[acc + A_WD, c] if damp else 0.0
+        for _ in range(FILM_STEPS):
+            for j in range(nb):
+                row = WS_FILM + FILM_ROWS * j
+                for c in range(nl):
+                    x_f = ws[WS_P + P_EHL_XF, c]
+                    x, h_film = film_step(
+                        ws[row + FR_X, c],
+                        ws[row + FR_H, c],
+                        ws[row + FR_DELTA, c],
+                        ws[WS_P + P_EHL_HF, c],
+                        x_f if x_f > 0.0 else 1.0,
+                    )
+                    ws[row + FR_X, c] = x
+                    ws[row + FR_H, c] = h_film
+        for j in range(nb):
+            cpj = cphi[j]
+            spj = sphi[j]
+            row = WS_FILM + FILM_ROWS * j
+            for c in range(nl):
+                a = ws[arow, c]
+                r_i = ws[WS_P + P_RI, c]
+                ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+                st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+                ux = ws[acc + A_UX, c]
+                uy = ws[acc + A_UY, c]
+                thx = ws[y + 3, c]
+                thy = ws[y + 4, c]
+                s_r = ws[WS_P + P_SR0, c] + ux * ct + uy * st
+                s_a = ws[acc + A_UZ, c] + r_i * (thx * st - thy * ct)
+                inv = 1.0 / math.sqrt(s_r * s_r + s_a * s_a)
+                ca = s_r * inv
+                sa = s_a * inv
+                x_f = ws[WS_P + P_EHL_XF, c]
+                x_h, h_film, soft = film_finish(
+                    ws[row + FR_X, c],
+                    ws[row + FR_H, c],
+                    ws[row + FR_DELTA, c],
+                    ws[WS_P + P_EHL_HF, c],
+                    x_f if x_f > 0.0 else 1.0,
+                )
+                root = math.sqrt(x_h)
+                load = ws[WS_P + P_KB, c] * x_h * root
+                q13 = ws[WS_P + P_KB13, c] * root
+                f_n = load
+                if damp:
+                    # squeeze-film damping (section 4.6) on the rate of the ball's approach, the ring's relative
+                    # motion, the ball's orbit and the waviness; c = c_f h_f / h (c proportional to 1/h);
+                    # only while loaded, and never pulling (the contact force stays >= 0)
+                    w_c = ws[WS_P + P_OMEGA_C, c]
+                    sr_dot = ws[acc + A_VX, c] * ct + ws[acc + A_VY, c] * st + w_c * (uy * ct - ux * st)
+                    sa_dot = ws[acc + A_VZ, c] + r_i * (ws[v + 3, c] * st - ws[v + 4, c] * ct)
+                    sa_dot += r_i * w_c * (thx * ct + thy * st)
+                    rate = ca * sr_dot + sa * sa_dot + ws[row + FR_RATE, c]
+                    c_d = ws[WS_P + P_EHL_CF, c] * ws[WS_P + P_EHL_HF, c] / max(h_film, 1e-300)
+                    f_n = max(load + c_d * rate, 0.0) if load > 0.0 else 0.0
+                fr = f_n * ca
+                fzj = -f_n * sa
+                ws[acc + A_FX, c] -= fr * ct
+                ws[acc + A_FY, c] -= fr * st
+                ws[acc + A_FZ, c] += fzj
+                ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
+                ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
+                ws[acc + A_TOTAL, c] += load
+                ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], load)
+                ws[acc + A_UNLOADED, c] += 1.0 if x_h <= 0.0 else 0.0
+                ws[acc + A_SQC, c] += load * ct
+                ws[acc + A_SQS, c] += load * st
+                ws[acc + A_SC, c] += ct
+                ws[acc + A_SS, c] += st
+                w = load * q13
+                ws[acc + A_S4, c] += w
+                ws[acc + A_S5, c] += w * q13
+                if power_split:
+                    ws[acc + A_S4C, c] += w * ct
+                    ws[acc + A_S4S, c] += w * st
+                    ws[acc + A_S5C, c] += w * q13 * ct
+                    ws[acc + A_S5S, c] += w * q13 * st
+    elif wavy:
         # the contact loop with the waviness / ball-diameter terms (physics-spec-realism section 2); a copy
         # of the loop below, which stays exactly the loop of a kernel without this option
         for j in range(cphi.shape[0]):
@@ -408,7 +845,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 ws[acc + A_S4, c] += w
                 ws[acc + A_S5, c] += w * q13
 
-    if power_split and not wavy:
+    if power_split and not wavy and not film:
         # per-ball power sums of "split" sharing for a model with per-ball torque terms: a second pass over
         # the balls (the same contact law), kept out of the loop above so that its code, and therefore
         # every number of the other cases, is exactly that of a kernel without this option
@@ -443,6 +880,9 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 ws[acc + A_S5C, c] += w5 * ct
                 ws[acc + A_S5S, c] += w5 * st
 
+    if cf:
+        # the ball centrifugal force (physics-spec-realism section 3): its lanes replace the sums above
+        centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
     friction_block(ws, c0, FP, nf, codes)
     z = float(cphi.shape[0])
     # tractions T_j on the rotor oppose the surface velocity Omega z x r_j: force T_j (sin t_j, -cos t_j, 0)
@@ -462,12 +902,17 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             a4 = ws[WS_P + P_SPLIT_A4, c]
             a5 = ws[WS_P + P_SPLIT_A5, c]
             rest = torque - m_u - a4 * ws[acc + A_S4, c] - a5 * ws[acc + A_S5, c]
+            if cf:  # the outer-contact correction of the per-ball terms (0 in a lane without the option)
+                rest -= ws[acc + A_OWN, c]
             s_l = spin_s * rest / rc / max(ws[acc + A_TOTAL, c], 1e-300)
             s_u = spin_s * m_u / rc / z
             s4 = spin_s * a4 / rc
             s5 = spin_s * a5 / rc
             tx = s_l * ws[acc + A_SQS, c] + s_u * ws[acc + A_SS, c] + s4 * ws[acc + A_S4S, c] + s5 * ws[acc + A_S5S, c]
             ty = s_l * ws[acc + A_SQC, c] + s_u * ws[acc + A_SC, c] + s4 * ws[acc + A_S4C, c] + s5 * ws[acc + A_S5C, c]
+            if cf:
+                tx += spin_s / rc * ws[acc + A_OWNS, c]
+                ty += spin_s / rc * ws[acc + A_OWNC, c]
             ws[acc + A_FX, c] += tx
             ws[acc + A_FY, c] -= ty
             ws[acc + A_MX, c] += a * ty
@@ -556,8 +1001,18 @@ def rhs_block(ws, y, dy, aux, ph, c0, FP, nf, codes, cphi, sphi):
             ws[dy + v + h, c] = (-fx - kh * ws[y + h, c] - ch * ws[y + v + h, c]) / mh
             ws[dy + v + h + 1, c] = (-fy - kh * ws[y + h + 1, c] - ch * ws[y + v + h + 1, c]) / mh
             ws[dy + v + h + 2, c] = (-fz - kh * ws[y + h + 2, c] - ch * ws[y + v + h + 2, c]) / mh
+        if ws[WS_FLAGS + F_CENTRIFUGAL, 0] > 0.0:
+            # the housing takes the outer contact: the rotor's reaction plus sum Q_o n_o - Q_i n_i
+            for c in range(BLOCK):
+                mh = ws[WS_P + P_MH, c]
+                ws[dy + v + h, c] += ws[acc + A_DHX, c] / mh
+                ws[dy + v + h + 1, c] += ws[acc + A_DHY, c] / mh
+                ws[dy + v + h + 2, c] += ws[acc + A_DHZ, c] / mh
     if ws[WS_FLAGS + F_UNBALANCE, 0] > 0.0:
         unbalance_block(ws, ph + SHAFT_ROWS)
+    if ws[WS_FLAGS + F_CENTRIFUGAL, 0] > 0.0:
+        for c in range(BLOCK):
+            ws[WS_FLAGS + F_BALL_WARM, c] = 1.0  # the per-ball solutions now hold this evaluation's
     for c in range(BLOCK):
         mr = ws[WS_P + P_MR, c]
         it = ws[WS_P + P_IT, c]

@@ -2,7 +2,8 @@
 
 :class:`BearingConstants` holds the derived geometry (free contact angle, curvature-centre
 radius, Hertz constants, characteristic frequency ratios). The numba function :func:`ball_load` is
-the only place where a ring displacement becomes a ball load (the contact law); :func:`ball_contacts`
+the only place where a ring displacement becomes a ball load (the contact law; :func:`ball_load_film` with
+the EHL film of physics-spec-realism section 4); :func:`ball_contacts`
 sums it over the balls of one bearing into the ring's resultant force and moment for the
 quasi-static solver, and the batched dynamics (:mod:`solver.dynamics`) call it per ball and case, so
 the paths cannot disagree (physics spec, section 3).
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .ehl import film_approach
 from .hertz import ContactConstants, combined_stiffness, contact_constants, reduced_modulus
 from .jit import inline_kernel
 from .params import BearingGeometry, Material
@@ -127,7 +129,35 @@ def ball_load_offset(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13, 
 
 
 @inline_kernel
+def ball_load_film(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13, extra, h_f, x_f):
+    """:func:`ball_load_offset` with the EHL film of the series ball (physics-spec-realism section 4.3):
+    (Q/K_b)^(2/3) = A - A0 + extra + h_c,i(Q) + h_c,o(Q), the film frozen below the load floor; ``h_f`` =
+    h_c,i(Q_f) + h_c,o(Q_f) [m], ``x_f`` = (Q_f/K_b)^(2/3) [m] > 0 (:func:`solver.ehl.film_approach`).
+    Contact angle unchanged. With ``h_f = 0`` the dry law of :func:`ball_load_offset` exactly.
+
+    Returns (Q [N], Q^(1/3), cos a, sin a, Hertzian approach x = (Q/K_b)^(2/3) [m] (0: unloaded),
+    film h_c,i + h_c,o at that load [m])."""
+    s_r = s_r0 + ux * c + uy * s
+    s_a = uz + r_i * (thx * s - thy * c)
+    dist = math.sqrt(s_r * s_r + s_a * s_a)
+    inv = 1.0 / dist
+    x, h, soft = film_approach(dist - a0 + extra, h_f, x_f)
+    root = math.sqrt(x)
+    return stiffness * x * root, k13 * root, s_r * inv, s_a * inv, x, h
+
+
+@inline_kernel
 def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13, s_r0, a0, r_i, q, q13, cos_a, sin_a):
+    """:func:`ring_contacts` of the dry contact law (no film)."""
+    return ring_contacts(
+        ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13, s_r0, a0, r_i, q, q13, cos_a, sin_a, 0.0, 0.0
+    )
+
+
+@inline_kernel
+def ring_contacts(
+    ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13, s_r0, a0, r_i, q, q13, cos_a, sin_a, h_f, x_f
+):
     """Ball loads of one bearing and their resultant on the inner ring, in one pass over the balls.
 
     Inputs: inner-ring displacement ``ux, uy, uz`` [m] and tilts ``thx, thy`` [rad] relative to the
@@ -137,8 +167,9 @@ def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13,
 
     Writes (Z,) arrays: ``q`` ball loads [N], ``q13`` = q^(1/3) [N^(1/3)], ``cos_a``, ``sin_a`` of the
     contact angles. Ball j pushes the ring with f_j = -Q_j (cos a cos t, cos a sin t, sin a) at
-    r_j = (R_i cos t, R_i sin t, axial_pos). The contact law is :func:`ball_load`, the same function the
-    batched dynamics (:mod:`solver.dynamics`) call.
+    r_j = (R_i cos t, R_i sin t, axial_pos). The contact law is :func:`ball_load` (``x_f = 0``: dry) or,
+    with the EHL film (``x_f`` > 0, ``h_f`` [m]: the series-ball floor of :mod:`solver.ehl`),
+    :func:`ball_load_film`, the same functions the batched dynamics (:mod:`solver.dynamics`) call.
 
     Returns (F_x, F_y, F_z [N], M_x, M_y [N m], sum q [N], max q [N], unloaded count,
     sum q cos t, sum q sin t [N]).
@@ -156,11 +187,281 @@ def ball_contacts(ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, stiffness, k13,
     for j in range(cos_t.shape[0]):
         c = cos_t[j]
         s = sin_t[j]
-        load, root13, ca, sa, delta = ball_load(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13)
+        if x_f > 0.0:
+            load, root13, ca, sa, delta, h = ball_load_film(
+                c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13, 0.0, h_f, x_f
+            )
+        else:
+            load, root13, ca, sa, delta = ball_load(c, s, ux, uy, uz, thx, thy, s_r0, a0, r_i, stiffness, k13)
         cos_a[j] = ca
         sin_a[j] = sa
         q[j] = load
         q13[j] = root13
+        total += load
+        q_max = max(q_max, load)
+        unloaded += delta <= 0.0
+        fr = load * ca
+        fzj = -load * sa
+        fx -= fr * c
+        fy -= fr * s
+        fz += fzj
+        mx += r_i * s * fzj + axial_pos * fr * s
+        my -= axial_pos * fr * c + r_i * c * fzj
+        sqc += load * c
+        sqs += load * s
+    return fx, fy, fz, mx, my, total, q_max, unloaded, sqc, sqs
+
+
+# --- ball centrifugal force and the per-ball two-contact equilibrium (physics-spec-realism section 3) ---
+#
+# Fixed Newton step counts of the per-ball solve (no data-dependent trip count, so that the kernel's
+# loop over the cases vectorises); a lane whose force residual is already below the tolerance keeps its
+# X. Chosen by measurement (tests/test_ball_centrifugal.py::test_newton_counts_reach_the_tolerance and
+# pipelines/benchmarks/batch_bench.py --ball-centrifugal): from the cold start of
+# :func:`ball_cold_start` the residual falls below 1e-10 N within 17 steps over random ring positions
+# (ball loads 0 .. 2 kN, F_c 0 .. 50 N); from the previous solution of the same ball in an RK4 run
+# (warm start) within 3 steps. The counts leave margin over that.
+BALL_NEWTON_COLD = 24  # Newton steps from the cold start [-]
+BALL_NEWTON_WARM = 4  # Newton steps from the warm start (the ball's previous solution) [-]
+
+
+@dataclass(frozen=True)
+class BallEquilibriumConstants:
+    """Constants of the per-ball equilibrium of one bearing at one speed (physics-spec-realism 3.2).
+
+    ``force`` F_c = m_b d_m omega_c^2 / 2 [N]; ``k_inner``, ``k_outer`` K_i, K_o [N/m^1.5];
+    ``rho_inner``, ``rho_outer`` rho_i = r_i - D_b/2, rho_o = r_o - D_b/2 [m]; ``outer_share``
+    K_i^(2/3) / (K_i^(2/3) + K_o^(2/3)), the outer contact's share of the series approach [-];
+    ``outer_rise`` (F_c / K_o)^(2/3) [m], the outer approach under F_c alone; ``ratio`` (K_o/K_i)^(2/3)
+    [-] (the step limit of :func:`ball_newton_step`); ``tol`` [N].
+    """
+
+    force: float
+    k_inner: float
+    k_outer: float
+    rho_inner: float
+    rho_outer: float
+    outer_share: float
+    outer_rise: float
+    ratio: float
+    tol: float
+
+    def as_tuple(self) -> tuple:
+        """(F_c, K_i, K_o, rho_i, rho_o, share, rise, ratio, tol): the form :func:`ball_contacts_centrifugal` takes."""
+        return (
+            self.force,
+            self.k_inner,
+            self.k_outer,
+            self.rho_inner,
+            self.rho_outer,
+            self.outer_share,
+            self.outer_rise,
+            self.ratio,
+            self.tol,
+        )
+
+
+def ball_mass(bearing: BearingGeometry, density: float) -> float:
+    """m_b = rho_b pi D_b^3 / 6 [kg] for ball density ``density`` [kg/m^3]."""
+    return density * math.pi * bearing.ball_diameter**3 / 6.0
+
+
+def centrifugal_force(bearing: BearingGeometry, bc: BearingConstants, density: float, speed_rpm: float) -> float:
+    """F_c = m_b d_m omega_c^2 / 2 [N] of one ball orbiting with the cage at ``speed_rpm`` [r/min]
+    (omega_c kinematic, from alpha0; physics-spec-realism 3.1)."""
+    omega_c = 2.0 * math.pi * speed_rpm / 60.0 * bc.cage_ratio()
+    return 0.5 * ball_mass(bearing, density) * bearing.pitch_diameter * omega_c * omega_c
+
+
+def ball_equilibrium_constants(system, bc: BearingConstants, speed_rpm: float) -> BallEquilibriumConstants:
+    """:class:`BallEquilibriumConstants` of ``system``'s bearing at ``speed_rpm`` [r/min] (F_c from
+    ``system.realism.ball_density``, whether or not the switch is on)."""
+    b = system.bearing
+    fc = centrifugal_force(b, bc, system.realism.ball_density, speed_rpm)
+    ki, ko = bc.inner.stiffness, bc.outer.stiffness
+    wi, wo = ki ** (2.0 / 3.0), ko ** (2.0 / 3.0)
+    return BallEquilibriumConstants(
+        fc,
+        ki,
+        ko,
+        b.inner_groove_radius - 0.5 * b.ball_diameter,
+        b.outer_groove_radius - 0.5 * b.ball_diameter,
+        wi / (wi + wo),
+        (fc / ko) ** (2.0 / 3.0),
+        wo / wi,
+        system.realism.ball_newton_tol,
+    )
+
+
+@inline_kernel
+def ball_start(s_r, s_a, w_i, w_o, rho_i, rho_o, share, rise, x_r, x_a, warm):
+    """Starting point X = (X_r, X_a) [m] of the per-ball Newton, from the outer-groove centre.
+
+    ``s_r, s_a`` [m] the inner-groove centre; ``w_i``, ``w_o`` [m] profile terms added to the inner and
+    outer approach (waviness, half the ball-diameter deviation); ``x_r, x_a`` [m] the ball's previous
+    solution, used when ``warm`` and its outer contact is closed. Where the inner contact is open at
+    X_open = (rho_o - w_o + (F_c/K_o)^(2/3), 0), X_open is the exact solution (spec 3.2: Q_o = F_c,
+    alpha_o = 0, Q_i = 0) and is taken whatever the previous solution (a ball leaving the load zone
+    would otherwise approach the kink of Q_i = K_i delta_i^1.5 only linearly). Otherwise the cold start
+    is the ball on the line of centres with the series approach shared as in the two-spring series
+    (exact for F_c = 0), the outer approach raised by (F_c/K_o)^(2/3). Branch-free."""
+    xr_open = rho_o - w_o + rise
+    di_open = math.sqrt((s_r - xr_open) * (s_r - xr_open) + s_a * s_a) - rho_i + w_i
+    dist = math.sqrt(s_r * s_r + s_a * s_a)
+    series = dist - rho_i - rho_o + w_i + w_o
+    length = rho_o - w_o + max(series, 0.0) * share + rise
+    open_inner = di_open <= 0.0
+    use_prev = warm and math.sqrt(x_r * x_r + x_a * x_a) - rho_o + w_o > 0.0
+    cold_r = s_r / dist * length
+    cold_a = s_a / dist * length
+    x_r = xr_open if open_inner else (x_r if use_prev else cold_r)
+    x_a = 0.0 if open_inner else (x_a if use_prev else cold_a)
+    return x_r, x_a
+
+
+@inline_kernel
+def ball_contact_state(s_r, s_a, x_r, x_a, w_i, w_o, k_i, k_o, rho_i, rho_o):
+    """Both contacts of a ball with its centre at X = (``x_r``, ``x_a``) [m] from the outer-groove centre.
+
+    Returns (Q_i, delta_i, n_i,r, n_i,a, L_i, Q_o, delta_o, n_o,r, n_o,a, L_o): loads [N], approaches
+    (clipped at 0) [m], unit normals (n_i from the ball to the inner-groove centre, n_o from the outer-groove
+    centre to the ball) and centre distances [m] (physics-spec-realism 3.2). Branch-free."""
+    l_o = math.sqrt(x_r * x_r + x_a * x_a)
+    d_r = s_r - x_r
+    d_a = s_a - x_a
+    l_i = math.sqrt(d_r * d_r + d_a * d_a)
+    del_o = max(l_o - rho_o + w_o, 0.0)
+    del_i = max(l_i - rho_i + w_i, 0.0)
+    inv_o = 1.0 / l_o
+    inv_i = 1.0 / l_i
+    return (
+        k_i * del_i * math.sqrt(del_i),
+        del_i,
+        d_r * inv_i,
+        d_a * inv_i,
+        l_i,
+        k_o * del_o * math.sqrt(del_o),
+        del_o,
+        x_r * inv_o,
+        x_a * inv_o,
+        l_o,
+    )
+
+
+@inline_kernel
+def ball_newton_step(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol):
+    """One Newton step on the ball centre X [m] of the per-ball equilibrium (physics-spec-realism 3.2):
+    the gradient of V(X) = (2/5) K_o delta_o^2.5 + (2/5) K_i delta_i^2.5 - F_c X_r,
+    g = Q_o n_o - Q_i n_i - (F_c, 0), and its 2x2 Hessian
+    H = sum_c [Q_c' n_c n_c^T + (Q_c / L_c)(I - n_c n_c^T)].
+
+    Step limit (in place of the spec's backtracking, which would make the trip count data-dependent):
+    the step is shortened so that the inner approach it predicts does not exceed its present value (if
+    positive) plus ``ratio`` delta_o, ``ratio`` = (K_o/K_i)^(2/3), i.e. the inner approach under the
+    outer contact's present load, which bounds the solution's (Q_i < Q_o for F_c > 0). Without it a ball
+    whose inner contact has just opened sees only the outer contact's soft transverse stiffness
+    Q_o/L_o, steps far into the inner race and comes back only linearly (the kink of delta^1.5).
+    A lane whose residual |g| is below ``tol`` [N], or whose Hessian is singular (both contacts open,
+    F_c = 0), keeps X. Branch-free.
+
+    Returns (X_r, X_a, |g| at the input X [N])."""
+    l_o = math.sqrt(x_r * x_r + x_a * x_a)
+    d_r = s_r - x_r
+    d_a = s_a - x_a
+    l_i = math.sqrt(d_r * d_r + d_a * d_a)
+    raw_i = l_i - rho_i + w_i
+    del_o = max(l_o - rho_o + w_o, 0.0)
+    del_i = max(raw_i, 0.0)
+    inv = 1.0 / (l_o * l_i)  # one division for both
+    inv_o = l_i * inv
+    inv_i = l_o * inv
+    no_r = x_r * inv_o
+    no_a = x_a * inv_o
+    ni_r = d_r * inv_i
+    ni_a = d_a * inv_i
+    root_o = math.sqrt(del_o)
+    root_i = math.sqrt(del_i)
+    q_o = k_o * del_o * root_o
+    q_i = k_i * del_i * root_i
+    g_r = q_o * no_r - q_i * ni_r - fc
+    g_a = q_o * no_a - q_i * ni_a
+    qp_o = 1.5 * k_o * root_o
+    qp_i = 1.5 * k_i * root_i
+    t_o = q_o * inv_o
+    t_i = q_i * inv_i
+    h_rr = (qp_o - t_o) * no_r * no_r + (qp_i - t_i) * ni_r * ni_r + t_o + t_i
+    h_ra = (qp_o - t_o) * no_r * no_a + (qp_i - t_i) * ni_r * ni_a
+    h_aa = (qp_o - t_o) * no_a * no_a + (qp_i - t_i) * ni_a * ni_a + t_o + t_i
+    det = h_rr * h_aa - h_ra * h_ra
+    res2 = g_r * g_r + g_a * g_a
+    move = det > 0.0 and res2 >= tol * tol
+    inv_det = 1.0 / det if move else 0.0
+    p_r = -(h_aa * g_r - h_ra * g_a) * inv_det
+    p_a = -(h_rr * g_a - h_ra * g_r) * inv_det
+    rise = -(ni_r * p_r + ni_a * p_a)  # predicted change of the inner approach [m]
+    room = del_i + ratio * del_o - raw_i  # allowed rise [m], > 0 while the outer contact is loaded
+    lam = min(1.0, room / rise) if rise > room else 1.0
+    return x_r + lam * p_r, x_a + lam * p_a, math.sqrt(res2)
+
+
+@inline_kernel
+def ball_equilibrium(s_r, s_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, share, rise, ratio, tol, x_r, x_a, warm, n_steps):
+    """The per-ball equilibrium of physics-spec-realism 3.2 for one ball: ``n_steps`` Newton steps
+    (:func:`ball_newton_step`) from :func:`ball_start` (the previous solution ``x_r, x_a`` when ``warm``).
+    What the static solvers call; the batched dynamics call the same functions with the case loop inside
+    the step loop.
+
+    Returns (X_r, X_a [m], |g| [N] before the last step, and :func:`ball_contact_state` at X)."""
+    x_r, x_a = ball_start(s_r, s_a, w_i, w_o, rho_i, rho_o, share, rise, x_r, x_a, warm)
+    res = 0.0
+    for _ in range(n_steps):
+        x_r, x_a, res = ball_newton_step(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol)
+    state = ball_contact_state(s_r, s_a, x_r, x_a, w_i, w_o, k_i, k_o, rho_i, rho_o)
+    return x_r, x_a, res, state
+
+
+@inline_kernel
+def ball_contacts_centrifugal(
+    ux, uy, uz, thx, thy, axial_pos, cos_t, sin_t, s_r0, r_i, bcf, n_steps, q, q13, cos_a, sin_a, q_o, cos_o, sin_o
+):
+    """:func:`ball_contacts` with the ball centrifugal force: each ball's two-contact equilibrium
+    (:func:`ball_equilibrium`, the functions the batched dynamics call, from the cold start with
+    ``n_steps`` Newton steps). ``bcf`` = (F_c, K_i, K_o, rho_i, rho_o, share, rise, ratio, tol) as in
+    :class:`BallEquilibriumConstants` (a tuple of floats).
+
+    Writes the inner-contact ``q``, ``q13``, ``cos_a``, ``sin_a`` (Z,) as :func:`ball_contacts` does, and
+    the outer-contact loads ``q_o`` [N] and angle cosines and sines ``cos_o``, ``sin_o`` (Z,). The ring
+    takes the inner contacts, f_j = -Q_ij (cos a_ij cos t, cos a_ij sin t, sin a_ij) at
+    r_j = (R_i cos t, R_i sin t, axial_pos) (physics-spec-realism 3.2). Returns what :func:`ball_contacts`
+    returns (inner-contact sums)."""
+    fc, k_i, k_o, rho_i, rho_o, share, rise, ratio, tol = bcf
+    k13 = k_i ** (1.0 / 3.0)
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    mx = 0.0
+    my = 0.0
+    total = 0.0
+    q_max = 0.0
+    unloaded = 0
+    sqc = 0.0
+    sqs = 0.0
+    for j in range(cos_t.shape[0]):
+        c = cos_t[j]
+        s = sin_t[j]
+        s_r = s_r0 + ux * c + uy * s
+        s_a = uz + r_i * (thx * s - thy * c)
+        _, _, _, state = ball_equilibrium(
+            s_r, s_a, 0.0, 0.0, fc, k_i, k_o, rho_i, rho_o, share, rise, ratio, tol, 0.0, 0.0, False, n_steps
+        )
+        load, delta, ca, sa, _, load_o, _, co, so, _ = state
+        cos_a[j] = ca
+        sin_a[j] = sa
+        q[j] = load
+        q13[j] = k13 * math.sqrt(delta)
+        q_o[j] = load_o
+        cos_o[j] = co
+        sin_o[j] = so
         total += load
         q_max = max(q_max, load)
         unloaded += delta <= 0.0

@@ -332,6 +332,69 @@ class Realism(_Validated):
         "3 'split' override it (physics-spec-realism section 5; a "
         "number so that datasets can hold it)",
     )
+    ball_centrifugal: int = param(
+        0,
+        "-",
+        0,
+        1,
+        doc="1: ball centrifugal force F_c = m_b d_m omega_c^2 / 2 with the per-ball two-contact equilibrium "
+        "(physics-spec-realism section 3; Jones 1960); 0: the series contact law (a number so that "
+        "datasets can hold it)",
+    )
+    ball_density: float = param(
+        7850.0,
+        "kg/m^3",
+        0,
+        25000,
+        lo_open=True,
+        doc="ball material density rho_b, m_b = rho_b pi D_b^3 / 6 (spec 3.4: 7850 bearing steel, 3200 Si3N4)",
+    )
+    ball_newton_tol: float = param(
+        1e-10,
+        "N",
+        1e-14,
+        1e-6,
+        doc="force residual of the per-ball equilibrium below which its Newton steps stop (spec 3.4: "
+        "1e-10 .. 1e-12 N)",
+    )
+
+    # EHL film (physics-spec-realism section 4); the oil's eta0 and alpha are ``lubricant.*``
+    ehl_film: int = param(
+        0,
+        "-",
+        0,
+        1,
+        doc="1: Hamrock-Dowson central film in the contact law (spec 4.3; isothermal, fully flooded), 0: dry "
+        "(a number so that datasets can hold it)",
+    )
+    film_floor: float = param(
+        5.0, "N", 0, 1e3, lo_open=True, doc="load floor Q_f below which the film is frozen (spec 4.3/4.4: 1 .. 10)"
+    )
+    film_scale: float = param(
+        1.0, "-", 0, 2, doc="film scale phi_film (starvation or a measured correction; spec 4.4: 0.3 .. 1)"
+    )
+    roughness: float = param(
+        0.1e-6,
+        "m",
+        0,
+        1e-5,
+        lo_open=True,
+        doc="composite RMS roughness sigma, for Lambda = h_min / sigma only (spec 4.4: 0.05e-6 .. 0.3e-6)",
+    )
+    film_damping: int = param(
+        0,
+        "-",
+        0,
+        1,
+        doc="1: squeeze-film damping of each loaded contact (spec 4.6; acts only with ehl_film = 1), 0: none",
+    )
+
+    def _check(self) -> None:
+        if self.ball_centrifugal and self.ehl_film:
+            raise ParameterError(
+                "realism.ball_centrifugal = 1 with realism.ehl_film = 1 is not implemented yet (the per-contact "
+                "film law inside the per-ball equilibrium, physics-spec-realism 4.3); switch one of them off"
+            )
 
     @property
     def friction_sharing_name(self) -> str:
