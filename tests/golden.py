@@ -45,8 +45,10 @@ EXTRA_CASES = (  # (name, operating overrides, model, sharing, settings override
 # Cases with realism options switched on: {case name: dotted-path overrides of liu2021}; each is also in
 # EXTRA_CASES (its operating point, model, sharing and settings).
 SYSTEM_OVERRIDES = {
-    # EHL film (physics-spec-realism section 4), with waviness so that the film loop's waviness terms count
-    "none-load-ehl-film": {"realism.ehl_film": 1},
+    # EHL film (physics-spec-realism section 4): alone, under a radial load that unloads balls (with the film
+    # preloading every ball the response is otherwise at round-off level, not a reproducible number), and
+    # with waviness so that the film loop's waviness terms count
+    "palmgren-load-ehl-film-1000rpm-radial": {"realism.ehl_film": 1},
     "analytical-split-ehl-film-waviness": {
         "realism.ehl_film": 1,
         "realism.waviness.race_amplitude": 2e-7,
@@ -54,7 +56,13 @@ SYSTEM_OVERRIDES = {
     },
 }
 EXTRA_CASES += (
-    ("none-load-ehl-film", {}, "none", "load", {}),
+    (
+        "palmgren-load-ehl-film-1000rpm-radial",
+        {"speed_rpm": 1000.0, "force_x": 300.0, "force_y": 0.0},
+        "palmgren",
+        "load",
+        {},
+    ),
     ("analytical-split-ehl-film-waviness", {"force_z": 50.0}, "analytical", "split", {}),
 )
 

@@ -251,3 +251,22 @@ def test_film_damping_coefficient_in_the_kernel(v_x):
     assert got == pytest.approx(expected - undamped, rel=1e-9, abs=1e-12)
     if abs(v_x) < 1e-3:
         assert got == pytest.approx(-8 * c * v_x, rel=1e-9)  # (Z/2) c per bearing
+
+
+def test_rolling_resistance_moment_of_the_paper_case():
+    """Spec 4.7: M_RH = sum_j (F_R,ij + F_R,oj) d_m/2 with F_R,c = C_R,c Q_j^e_R over the loaded balls, at the
+    paper's case's static ball loads (ideal model, 3000 r/min): 0.2955 N m (left), 0.2937 N m (right). The
+    per-case constants an analytical friction model needs are C_R,i, C_R,o (solver.ehl.series_film) and
+    e_R = solver.ehl.ROLLING_LOAD_EXPONENT."""
+    from solver.ehl import ROLLING_LOAD_EXPONENT, series_film
+    from solver.hertz import reduced_modulus
+
+    s = liu2021()
+    p, bc, _ = build_problem(s, PAPER, "none", fast_settings())
+    loads = solve_system(p, bc).ball_loads
+    e_red = reduced_modulus(s.material.youngs_modulus, s.material.poisson_ratio)
+    film = series_film(bc, e_red, PAPER.omega, s.bearing.pitch_diameter, 0.37, 1.5e-8, 5.0)
+    for q, m_rh in zip(loads, (0.2955, 0.2937)):
+        sr = (q[q > 0] ** ROLLING_LOAD_EXPONENT).sum()
+        moment = (film.rolling_inner + film.rolling_outer) * sr * s.bearing.pitch_diameter / 2
+        assert moment == pytest.approx(m_rh, abs=5e-5)
