@@ -354,8 +354,7 @@ class Realism(_Validated):
         "N",
         1e-14,
         1e-6,
-        doc="force residual of the per-ball equilibrium below which its Newton steps stop (spec 3.4: "
-        "1e-10 .. 1e-12 N)",
+        doc="force residual of the per-ball equilibrium below which its Newton steps stop (spec 3.4: 1e-10 .. 1e-12 N)",
     )
 
     # EHL film (physics-spec-realism section 4); the oil's eta0 and alpha are ``lubricant.*``

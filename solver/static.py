@@ -291,9 +291,7 @@ def solve_bearing(
     q, ca, sa, _, q_o, co, so = _contacts(x, bc, cos_t, sin_t, bcf, outer=True, film=film)
     if bcf is None:
         return BearingEquilibrium((x[0], x[1], x[2]), (x[3], x[4]), th, q, np.arctan2(sa, ca), res)
-    return BearingEquilibrium(
-        (x[0], x[1], x[2]), (x[3], x[4]), th, q, np.arctan2(sa, ca), res, q_o, np.arctan2(so, co)
-    )
+    return BearingEquilibrium((x[0], x[1], x[2]), (x[3], x[4]), th, q, np.arctan2(sa, ca), res, q_o, np.arctan2(so, co))
 
 
 def _bearing_guess(bc: BearingConstants, f_r, f_a, moment, z):

@@ -47,9 +47,7 @@ class ReportStage(Stage):
         )
         result.stage_seconds = dict(inputs["stage_seconds"])
         result.wall_time_s = time.perf_counter() - ctx.t_start
-        write_pipeline_report(
-            result, cfg, out / "report.md", inputs.get("adaptive"), inputs.get("feature_sets")
-        )
+        write_pipeline_report(result, cfg, out / "report.md", inputs.get("adaptive"), inputs.get("feature_sets"))
         result.stage_seconds = {**inputs["stage_seconds"], "report": time.perf_counter() - t0}
         result.wall_time_s = time.perf_counter() - ctx.t_start
         write_json_atomic(result.to_dict(), out / "run.json", indent=1, allow_nan=True)
