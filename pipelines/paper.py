@@ -525,9 +525,13 @@ def evaluate_claims(case: dict, speed, load) -> list[Claim]:
             "magnitude",
             "Figs. 2, 4",
             f"θ̈ RMS at 3000 r/min and 50 N is of order {lo:g}–{hi:g} rad/s².",
-            f"this model gives {min(rms):.3g}–{max(rms):.3g} rad/s²: with 20 N preload plus 50 N axial "
-            "load every ball stays loaded and the varying-compliance excitation nearly vanishes "
-            "(physics spec section 9)",
+            f"this model gives {min(rms):.3g}–{max(rms):.3g} rad/s²"
+            + (
+                ": with 20 N preload plus 50 N axial load every ball stays loaded and the varying-compliance "
+                "excitation nearly vanishes (physics spec section 9)"
+                if max(rms) < lo / 10
+                else " (within a decade of the paper's)"
+            ),
             sum(lo / 10 <= v <= hi * 10 for v in rms),
             len(rms),
         )
@@ -644,7 +648,8 @@ def render_summary(
         "",
         "![Figure 2](figure2_time_signals.png)",
         "",
-        "Figure 3 analogue: amplitude spectra with BPFO and its harmonics marked.",
+        "Figure 3 analogue: amplitude spectra with the characteristic lines marked (1×, cage, BPFO harmonics, "
+        "BPFI ± 1×, ball tones).",
         "",
         "![Figure 3](figure3_spectra.png)",
         "",
