@@ -44,9 +44,11 @@ from .geometry import (
     BALL_NEWTON_COLD,
     BALL_NEWTON_WARM,
     ball_contact_state,
+    ball_contact_state_film,
     ball_load,
     ball_load_offset,
     ball_newton_step,
+    ball_newton_step_film,
     ball_start,
 )
 from .jit import inline_kernel, jit, kernel
@@ -80,7 +82,11 @@ from .layout import (
     P_CH,
     P_EHL_CF,
     P_EHL_HF,
+    P_EHL_HFI,
+    P_EHL_HFO,
     P_EHL_XF,
+    P_EHL_XFI,
+    P_EHL_XFO,
     P_FX,
     P_FY,
     P_FZ,
@@ -449,9 +455,13 @@ def _generate_friction_block():
 friction_block = _generate_friction_block()
 
 
-@kernel
-def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split):
-    """The contact loop of bearing ``k`` with the ball centrifugal force (physics-spec-realism section 3):
+@inline_kernel
+def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, film):
+    """The body of :func:`centrifugal_contacts` (``film`` a literal False) and :func:`centrifugal_contacts_film`
+    (True: the per-contact EHL film inside the per-ball equilibrium, physics-spec-realism 4.3 "with section
+    3": ball_start on the approaches from the lift-off points, ball_newton_step_film, ball_contact_state_film
+    with each lane's P_EHL_HFI .. P_EHL_XFO; a lane without the film has h_f,c = 0, the dry law, and takes
+    x_f,c = 1 m). The contact loop of bearing ``k`` with the ball centrifugal force (physics-spec-realism section 3):
     per ball and case the two-contact equilibrium of the ball centre X (solver.geometry: ball_start, a
     fixed number of ball_newton_step, ball_contact_state), warm-started from the same ball's previous
     solution in the rows from ``WS_X``. The rotor takes the inner contact (Q_i, alpha_i; its line of action
@@ -466,7 +476,8 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
 
     Newton steps: :data:`~solver.geometry.BALL_NEWTON_COLD` on the block's first evaluation (nothing to
     warm-start from), :data:`~solver.geometry.BALL_NEWTON_WARM` after it; the same count in every lane.
-    Not inlined (as :func:`friction_block`): one compiled copy serves the 8 calls of an RK step."""
+    The two wrappers are not inlined (as :func:`friction_block`): one compiled copy serves the 8 calls of an
+    RK step."""
     acc = WS_ACC
     # a flat view with the row stride BLOCK known to LLVM: rows at distinct offsets provably do not overlap,
     # so the case loops vectorise (indexed as ws[row, c] the stride is a runtime value)
@@ -510,59 +521,122 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
             s_r = wf[(WS_P + P_SR0) * BLOCK + c] + ux * wf[(acc + A_CT) * BLOCK + c] + uy * wf[(acc + A_ST) * BLOCK + c]
             wf[(acc + A_GR) * BLOCK + c] = s_r
             w_o = wf[(acc + A_WO) * BLOCK + c]
-            x_r, x_a = ball_start(
-                s_r,
-                wf[(acc + A_GA) * BLOCK + c],
-                wf[(acc + A_W) * BLOCK + c] - w_o,
-                w_o,
-                wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
-                wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
-                wf[(WS_P + P_BCF_SHARE) * BLOCK + c],
-                wf[(WS_P + P_BCF_RISE) * BLOCK + c],
-                wf[(acc + A_XR) * BLOCK + c],
-                wf[(acc + A_XA) * BLOCK + c],
-                warm,
-            )
-            wf[(acc + A_XR) * BLOCK + c] = x_r
-            wf[(acc + A_XA) * BLOCK + c] = x_a
-        for _ in range(n_steps):
-            for c in range(BLOCK):
-                w_o = wf[(acc + A_WO) * BLOCK + c]
-                x_r, x_a, res = ball_newton_step(
-                    wf[(acc + A_GR) * BLOCK + c],
+            if film:  # the approaches measured from the lift-off points, Delta_c + h_f,c
+                x_r, x_a = ball_start(
+                    s_r,
                     wf[(acc + A_GA) * BLOCK + c],
-                    wf[(acc + A_XR) * BLOCK + c],
-                    wf[(acc + A_XA) * BLOCK + c],
-                    wf[(acc + A_W) * BLOCK + c] - w_o,
-                    w_o,
-                    wf[(WS_P + P_BCF_FC) * BLOCK + c],
-                    wf[(WS_P + P_BCF_KI) * BLOCK + c],
-                    wf[(WS_P + P_BCF_KO) * BLOCK + c],
+                    wf[(acc + A_W) * BLOCK + c] - w_o + wf[(WS_P + P_EHL_HFI) * BLOCK + c],
+                    w_o + wf[(WS_P + P_EHL_HFO) * BLOCK + c],
                     wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
                     wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RATIO) * BLOCK + c],
-                    wf[(WS_P + P_BCF_TOL) * BLOCK + c],
+                    wf[(WS_P + P_BCF_SHARE) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RISE) * BLOCK + c],
+                    wf[(acc + A_XR) * BLOCK + c],
+                    wf[(acc + A_XA) * BLOCK + c],
+                    warm,
                 )
-                wf[(acc + A_XR) * BLOCK + c] = x_r
-                wf[(acc + A_XA) * BLOCK + c] = x_a
+            else:
+                x_r, x_a = ball_start(
+                    s_r,
+                    wf[(acc + A_GA) * BLOCK + c],
+                    wf[(acc + A_W) * BLOCK + c] - w_o,
+                    w_o,
+                    wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
+                    wf[(WS_P + P_BCF_SHARE) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RISE) * BLOCK + c],
+                    wf[(acc + A_XR) * BLOCK + c],
+                    wf[(acc + A_XA) * BLOCK + c],
+                    warm,
+                )
+            wf[(acc + A_XR) * BLOCK + c] = x_r
+            wf[(acc + A_XA) * BLOCK + c] = x_a
+        if film:
+            for _ in range(n_steps):
+                for c in range(BLOCK):
+                    w_o = wf[(acc + A_WO) * BLOCK + c]
+                    x_fi = wf[(WS_P + P_EHL_XFI) * BLOCK + c]
+                    x_fo = wf[(WS_P + P_EHL_XFO) * BLOCK + c]
+                    x_r, x_a, res = ball_newton_step_film(
+                        wf[(acc + A_GR) * BLOCK + c],
+                        wf[(acc + A_GA) * BLOCK + c],
+                        wf[(acc + A_XR) * BLOCK + c],
+                        wf[(acc + A_XA) * BLOCK + c],
+                        wf[(acc + A_W) * BLOCK + c] - w_o,
+                        w_o,
+                        wf[(WS_P + P_BCF_FC) * BLOCK + c],
+                        wf[(WS_P + P_BCF_KI) * BLOCK + c],
+                        wf[(WS_P + P_BCF_KO) * BLOCK + c],
+                        wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
+                        wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
+                        wf[(WS_P + P_BCF_RATIO) * BLOCK + c],
+                        wf[(WS_P + P_BCF_TOL) * BLOCK + c],
+                        wf[(WS_P + P_EHL_HFI) * BLOCK + c],
+                        x_fi if x_fi > 0.0 else 1.0,
+                        wf[(WS_P + P_EHL_HFO) * BLOCK + c],
+                        x_fo if x_fo > 0.0 else 1.0,
+                    )
+                    wf[(acc + A_XR) * BLOCK + c] = x_r
+                    wf[(acc + A_XA) * BLOCK + c] = x_a
+        else:
+            for _ in range(n_steps):
+                for c in range(BLOCK):
+                    w_o = wf[(acc + A_WO) * BLOCK + c]
+                    x_r, x_a, res = ball_newton_step(
+                        wf[(acc + A_GR) * BLOCK + c],
+                        wf[(acc + A_GA) * BLOCK + c],
+                        wf[(acc + A_XR) * BLOCK + c],
+                        wf[(acc + A_XA) * BLOCK + c],
+                        wf[(acc + A_W) * BLOCK + c] - w_o,
+                        w_o,
+                        wf[(WS_P + P_BCF_FC) * BLOCK + c],
+                        wf[(WS_P + P_BCF_KI) * BLOCK + c],
+                        wf[(WS_P + P_BCF_KO) * BLOCK + c],
+                        wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
+                        wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
+                        wf[(WS_P + P_BCF_RATIO) * BLOCK + c],
+                        wf[(WS_P + P_BCF_TOL) * BLOCK + c],
+                    )
+                    wf[(acc + A_XR) * BLOCK + c] = x_r
+                    wf[(acc + A_XA) * BLOCK + c] = x_a
         for c in range(BLOCK):
             a = wf[(acc + A_ARM) * BLOCK + c]
             r_i = wf[(WS_P + P_RI) * BLOCK + c]
             ct = wf[(acc + A_CT) * BLOCK + c]
             st = wf[(acc + A_ST) * BLOCK + c]
             w_o = wf[(acc + A_WO) * BLOCK + c]
-            qi, di, cai, sai, _, qo, do, cao, sao, _ = ball_contact_state(
-                wf[(acc + A_GR) * BLOCK + c],
-                wf[(acc + A_GA) * BLOCK + c],
-                wf[(acc + A_XR) * BLOCK + c],
-                wf[(acc + A_XA) * BLOCK + c],
-                wf[(acc + A_W) * BLOCK + c] - w_o,
-                w_o,
-                wf[(WS_P + P_BCF_KI) * BLOCK + c],
-                wf[(WS_P + P_BCF_KO) * BLOCK + c],
-                wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
-                wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
-            )
+            if film:  # di, do: the Hertzian approaches (Q/K)^(2/3) of the film law
+                x_fi = wf[(WS_P + P_EHL_XFI) * BLOCK + c]
+                x_fo = wf[(WS_P + P_EHL_XFO) * BLOCK + c]
+                qi, di, cai, sai, _, qo, do, cao, sao, _ = ball_contact_state_film(
+                    wf[(acc + A_GR) * BLOCK + c],
+                    wf[(acc + A_GA) * BLOCK + c],
+                    wf[(acc + A_XR) * BLOCK + c],
+                    wf[(acc + A_XA) * BLOCK + c],
+                    wf[(acc + A_W) * BLOCK + c] - w_o,
+                    w_o,
+                    wf[(WS_P + P_BCF_KI) * BLOCK + c],
+                    wf[(WS_P + P_BCF_KO) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
+                    wf[(WS_P + P_EHL_HFI) * BLOCK + c],
+                    x_fi if x_fi > 0.0 else 1.0,
+                    wf[(WS_P + P_EHL_HFO) * BLOCK + c],
+                    x_fo if x_fo > 0.0 else 1.0,
+                )
+            else:
+                qi, di, cai, sai, _, qo, do, cao, sao, _ = ball_contact_state(
+                    wf[(acc + A_GR) * BLOCK + c],
+                    wf[(acc + A_GA) * BLOCK + c],
+                    wf[(acc + A_XR) * BLOCK + c],
+                    wf[(acc + A_XA) * BLOCK + c],
+                    wf[(acc + A_W) * BLOCK + c] - w_o,
+                    w_o,
+                    wf[(WS_P + P_BCF_KI) * BLOCK + c],
+                    wf[(WS_P + P_BCF_KO) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
+                    wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
+                )
             qi13 = wf[(WS_P + P_BCF_KI13) * BLOCK + c] * math.sqrt(di)
             qo13 = wf[(WS_P + P_BCF_KO13) * BLOCK + c] * math.sqrt(do)
             fr = qi * cai
@@ -611,6 +685,21 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
         for c in range(BLOCK):
             on = wf[(WS_P + P_BCF_ON) * BLOCK + c] > 0.5
             wf[(acc + r) * BLOCK + c] = wf[(acc + r) * BLOCK + c] if on else 0.0
+
+
+@kernel
+def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split):
+    """The contact loop of bearing ``k`` with the ball centrifugal force, dry contacts
+    (:func:`centrifugal_loop` with ``film`` False: exactly the code of a kernel without the film)."""
+    centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, False)
+
+
+@kernel
+def centrifugal_contacts_film(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split):
+    """The contact loop of bearing ``k`` with the ball centrifugal force and the per-contact EHL film
+    (:func:`centrifugal_loop` with ``film`` True; physics-spec-realism 4.3 "with section 3"), for a block
+    that holds a lane with the film and one with the centrifugal force."""
+    centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, True)
 
 
 @inline_kernel
@@ -882,7 +971,10 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
 
     if cf:
         # the ball centrifugal force (physics-spec-realism section 3): its lanes replace the sums above
-        centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
+        if film:  # the per-contact film inside the ball equilibrium (physics-spec-realism 4.3 with 3)
+            centrifugal_contacts_film(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
+        else:
+            centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
     friction_block(ws, c0, FP, nf, codes)
     z = float(cphi.shape[0])
     # tractions T_j on the rotor oppose the surface velocity Omega z x r_j: force T_j (sin t_j, -cos t_j, 0)

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .ehl import film_approach
+from .ehl import FILM_X_EXPONENT, film_approach
 from .hertz import ContactConstants, combined_stiffness, contact_constants, reduced_modulus
 from .jit import inline_kernel
 from .params import BearingGeometry, Material
@@ -245,6 +245,15 @@ class BallEquilibriumConstants:
     outer_rise: float
     ratio: float
     tol: float
+    h_floor_inner: float = 0.0
+    x_floor_inner: float = 0.0
+    h_floor_outer: float = 0.0
+    x_floor_outer: float = 0.0
+
+    @property
+    def film(self) -> bool:
+        """Whether the per-contact EHL film is in the equilibrium (physics-spec-realism 4.3 "with section 3")."""
+        return self.x_floor_inner > 0.0
 
     def as_tuple(self) -> tuple:
         """(F_c, K_i, K_o, rho_i, rho_o, share, rise, ratio, tol): the form :func:`ball_contacts_centrifugal` takes."""
@@ -259,6 +268,11 @@ class BallEquilibriumConstants:
             self.ratio,
             self.tol,
         )
+
+    def film_tuple(self) -> tuple:
+        """(h_f,i, x_f,i, h_f,o, x_f,o) [m]: the per-contact film floors (:func:`solver.ehl.film_floor`), the
+        form :func:`ball_contacts_centrifugal_film` takes; zeros without the film."""
+        return (self.h_floor_inner, self.x_floor_inner, self.h_floor_outer, self.x_floor_outer)
 
 
 def ball_mass(bearing: BearingGeometry, density: float) -> float:
@@ -275,11 +289,26 @@ def centrifugal_force(bearing: BearingGeometry, bc: BearingConstants, density: f
 
 def ball_equilibrium_constants(system, bc: BearingConstants, speed_rpm: float) -> BallEquilibriumConstants:
     """:class:`BallEquilibriumConstants` of ``system``'s bearing at ``speed_rpm`` [r/min] (F_c from
-    ``system.realism.ball_density``, whether or not the switch is on)."""
+    ``system.realism.ball_density``, whether or not the switch is on).
+
+    With ``system.realism.ehl_film`` on, also the per-contact film floors (h_f,c = h_c,c(Q_f), x_f,c =
+    (Q_f/K_c)^(2/3); the kernel's header slots ``P_EHL_HFI`` .. ``P_EHL_XFO``, physics-spec-realism 4.3 "with
+    section 3"), and ``outer_rise`` is then the film law's: the outer approach under F_c alone is
+    Delta_o(F_c) = (F_c/K_o)^(2/3) - h_c,o(F_c), and ``outer_rise`` = Delta_o(F_c) + h_f,o (the offset
+    :func:`ball_start` adds to the outer-contact approach measured from its lift-off at -h_f,o)."""
     b = system.bearing
     fc = centrifugal_force(b, bc, system.realism.ball_density, speed_rpm)
     ki, ko = bc.inner.stiffness, bc.outer.stiffness
     wi, wo = ki ** (2.0 / 3.0), ko ** (2.0 / 3.0)
+    rise = (fc / ko) ** (2.0 / 3.0)
+    film = (0.0, 0.0, 0.0, 0.0)
+    if system.realism.ehl_film:
+        from .layout import P_EHL_HFI, P_EHL_HFO, P_EHL_XFI, P_EHL_XFO, film_slots
+
+        slots = film_slots(system, bc, 2.0 * math.pi * speed_rpm / 60.0)
+        film = (slots[P_EHL_HFI], slots[P_EHL_XFI], slots[P_EHL_HFO], slots[P_EHL_XFO])
+        h_fo, x_fo = film[2], film[3]
+        rise += h_fo - h_fo * (max(rise, x_fo) / x_fo) ** -FILM_X_EXPONENT  # + h_f,o - h_c,o(F_c)
     return BallEquilibriumConstants(
         fc,
         ki,
@@ -287,9 +316,10 @@ def ball_equilibrium_constants(system, bc: BearingConstants, speed_rpm: float) -
         b.inner_groove_radius - 0.5 * b.ball_diameter,
         b.outer_groove_radius - 0.5 * b.ball_diameter,
         wi / (wi + wo),
-        (fc / ko) ** (2.0 / 3.0),
+        rise,
         wo / wi,
         system.realism.ball_newton_tol,
+        *film,
     )
 
 
@@ -465,6 +495,227 @@ def ball_contacts_centrifugal(
         total += load
         q_max = max(q_max, load)
         unloaded += delta <= 0.0
+        fr = load * ca
+        fzj = -load * sa
+        fx -= fr * c
+        fy -= fr * s
+        fz += fzj
+        mx += r_i * s * fzj + axial_pos * fr * s
+        my -= axial_pos * fr * c + r_i * c * fzj
+        sqc += load * c
+        sqs += load * s
+    return fx, fy, fz, mx, my, total, q_max, unloaded, sqc, sqs
+
+
+# --- the EHL film inside the per-ball equilibrium (physics-spec-realism 4.3, "with section 3") ----------
+#
+# Each contact separately: Q_c = K_c (Delta_c + h_c,c(Q_c))^1.5 with the film frozen below the load floor
+# (solver.ehl.film_approach with K = K_c, h_f = h_c,c(Q_f), x_f = (Q_f/K_c)^(2/3)), Delta_c the contact's
+# geometric approach, NOT clamped: a contact carries load down to Delta_c = -h_f,c. The equilibrium is
+# still the minimum of a convex potential V(X) = Pi_o(Delta_o) + Pi_i(Delta_i) - F_c X_r (Pi_c' = Q_c >= 0
+# increasing, Delta_c convex in X), so its solution is unique. Film arguments: ``h_fi, x_fi, h_fo, x_fo``
+# [m] (x_f,c > 0; with h_f,c = 0, zero speed, the dry law exactly). The same fixed step counts
+# (BALL_NEWTON_COLD / BALL_NEWTON_WARM) serve (tests/test_ball_film.py::test_newton_counts_reach_the_tolerance).
+
+
+@inline_kernel
+def ball_contact_state_film(s_r, s_a, x_r, x_a, w_i, w_o, k_i, k_o, rho_i, rho_o, h_fi, x_fi, h_fo, x_fo):
+    """:func:`ball_contact_state` with the per-contact EHL film: (Q_i, x_i, n_i,r, n_i,a, L_i, Q_o, x_o, n_o,r,
+    n_o,a, L_o), x_c = (Q_c/K_c)^(2/3) the Hertzian approach [m] (0: unloaded) in place of the clipped
+    geometric approach (so that Q_c^(1/3) = K_c^(1/3) sqrt(x_c) as there). Branch-free."""
+    l_o = math.sqrt(x_r * x_r + x_a * x_a)
+    d_r = s_r - x_r
+    d_a = s_a - x_a
+    l_i = math.sqrt(d_r * d_r + d_a * d_a)
+    x_o, _, _ = film_approach(l_o - rho_o + w_o, h_fo, x_fo)
+    x_i, _, _ = film_approach(l_i - rho_i + w_i, h_fi, x_fi)
+    inv_o = 1.0 / l_o
+    inv_i = 1.0 / l_i
+    return (
+        k_i * x_i * math.sqrt(x_i),
+        x_i,
+        d_r * inv_i,
+        d_a * inv_i,
+        l_i,
+        k_o * x_o * math.sqrt(x_o),
+        x_o,
+        x_r * inv_o,
+        x_a * inv_o,
+        l_o,
+    )
+
+
+@inline_kernel
+def ball_newton_step_film(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol, h_fi, x_fi, h_fo, x_fo):
+    """:func:`ball_newton_step` with the per-contact EHL film (physics-spec-realism 4.3): Q_c and
+    Q_c' = dQ_c/dDelta_c = 1.5 K_c x_c^0.5 / (1 + 0.1005 h_c/x_c) of the film law in the gradient
+    g = Q_o n_o - Q_i n_i - (F_c, 0) and the Hessian H = sum_c [Q_c' n_c n_c^T + (Q_c/L_c)(I - n_c n_c^T)].
+
+    Step limit as in :func:`ball_newton_step`, on the inner approach measured from its lift-off,
+    e_i = Delta_i + h_f,i: the predicted e_i may not exceed max(e_i, 0) plus the e_i at which the inner
+    contact would carry the outer contact's present load Q_o, ratio x_o + h_f,i - h_c,i(Q_o), with
+    h_c,i(Q_o) = h_c,o (h_f,i / h_f,o) (both films scale as max(Q, Q_f)^-0.067). With the films 0 this is
+    the dry limit exactly. Returns (X_r, X_a, |g| at the input X [N]). Branch-free."""
+    l_o = math.sqrt(x_r * x_r + x_a * x_a)
+    d_r = s_r - x_r
+    d_a = s_a - x_a
+    l_i = math.sqrt(d_r * d_r + d_a * d_a)
+    del_i = l_i - rho_i + w_i  # geometric approaches, not clamped [m]
+    raw_i = del_i + h_fi  # e_i: the inner approach from its lift-off [m]
+    x_o, h_o, soft_o = film_approach(l_o - rho_o + w_o, h_fo, x_fo)
+    x_i, _, soft_i = film_approach(del_i, h_fi, x_fi)
+    inv = 1.0 / (l_o * l_i)  # one division for both
+    inv_o = l_i * inv
+    inv_i = l_o * inv
+    no_r = x_r * inv_o
+    no_a = x_a * inv_o
+    ni_r = d_r * inv_i
+    ni_a = d_a * inv_i
+    root_o = math.sqrt(x_o)
+    root_i = math.sqrt(x_i)
+    q_o = k_o * x_o * root_o
+    q_i = k_i * x_i * root_i
+    g_r = q_o * no_r - q_i * ni_r - fc
+    g_a = q_o * no_a - q_i * ni_a
+    qp_o = 1.5 * k_o * root_o * soft_o
+    qp_i = 1.5 * k_i * root_i * soft_i
+    t_o = q_o * inv_o
+    t_i = q_i * inv_i
+    h_rr = (qp_o - t_o) * no_r * no_r + (qp_i - t_i) * ni_r * ni_r + t_o + t_i
+    h_ra = (qp_o - t_o) * no_r * no_a + (qp_i - t_i) * ni_r * ni_a
+    h_aa = (qp_o - t_o) * no_a * no_a + (qp_i - t_i) * ni_a * ni_a + t_o + t_i
+    det = h_rr * h_aa - h_ra * h_ra
+    res2 = g_r * g_r + g_a * g_a
+    move = det > 0.0 and res2 >= tol * tol
+    inv_det = 1.0 / det if move else 0.0
+    p_r = -(h_aa * g_r - h_ra * g_a) * inv_det
+    p_a = -(h_rr * g_a - h_ra * g_r) * inv_det
+    rise = -(ni_r * p_r + ni_a * p_a)  # predicted change of the inner approach [m]
+    film_i = h_o * h_fi / h_fo if h_fo > 0.0 else 0.0  # h_c,i at the load Q_o [m]
+    room = max(raw_i, 0.0) + ratio * x_o + (h_fi - film_i) - raw_i  # allowed rise [m]
+    lam = min(1.0, room / rise) if rise > room else 1.0
+    return x_r + lam * p_r, x_a + lam * p_a, math.sqrt(res2)
+
+
+@inline_kernel
+def ball_equilibrium_film(
+    s_r,
+    s_a,
+    w_i,
+    w_o,
+    fc,
+    k_i,
+    k_o,
+    rho_i,
+    rho_o,
+    share,
+    rise,
+    ratio,
+    tol,
+    h_fi,
+    x_fi,
+    h_fo,
+    x_fo,
+    x_r,
+    x_a,
+    warm,
+    n_steps,
+):
+    """:func:`ball_equilibrium` with the per-contact EHL film: ``n_steps`` :func:`ball_newton_step_film` from
+    :func:`ball_start` on the approaches measured from the lift-off points (profile terms ``w_c + h_f,c``;
+    ``rise`` the film law's, :func:`ball_equilibrium_constants`): the open-inner exact solution
+    X = (rho_o - w_o + Delta_o(F_c), 0), and the cold start sharing the series approach from the lift-off,
+    A - A0 + w + h_f,i + h_f,o, as the two springs of constant films do (exact below the floors).
+
+    Returns (X_r, X_a [m], |g| [N] before the last step, :func:`ball_contact_state_film` at X)."""
+    x_r, x_a = ball_start(s_r, s_a, w_i + h_fi, w_o + h_fo, rho_i, rho_o, share, rise, x_r, x_a, warm)
+    res = 0.0
+    for _ in range(n_steps):
+        x_r, x_a, res = ball_newton_step_film(
+            s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol, h_fi, x_fi, h_fo, x_fo
+        )
+    state = ball_contact_state_film(s_r, s_a, x_r, x_a, w_i, w_o, k_i, k_o, rho_i, rho_o, h_fi, x_fi, h_fo, x_fo)
+    return x_r, x_a, res, state
+
+
+@inline_kernel
+def ball_contacts_centrifugal_film(
+    ux,
+    uy,
+    uz,
+    thx,
+    thy,
+    axial_pos,
+    cos_t,
+    sin_t,
+    s_r0,
+    r_i,
+    bcf,
+    film,
+    n_steps,
+    q,
+    q13,
+    cos_a,
+    sin_a,
+    q_o,
+    cos_o,
+    sin_o,
+):
+    """:func:`ball_contacts_centrifugal` with the per-contact EHL film (:func:`ball_equilibrium_film`);
+    ``film`` = (h_f,i, x_f,i, h_f,o, x_f,o) [m] (:meth:`BallEquilibriumConstants.film_tuple`), ``bcf`` with the
+    film law's ``rise``. Same outputs (inner-contact sums; ``q13`` = K_i^(1/3) sqrt(x_i) = Q_i^(1/3))."""
+    fc, k_i, k_o, rho_i, rho_o, share, rise, ratio, tol = bcf
+    h_fi, x_fi, h_fo, x_fo = film
+    k13 = k_i ** (1.0 / 3.0)
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    mx = 0.0
+    my = 0.0
+    total = 0.0
+    q_max = 0.0
+    unloaded = 0
+    sqc = 0.0
+    sqs = 0.0
+    for j in range(cos_t.shape[0]):
+        c = cos_t[j]
+        s = sin_t[j]
+        s_r = s_r0 + ux * c + uy * s
+        s_a = uz + r_i * (thx * s - thy * c)
+        _, _, _, state = ball_equilibrium_film(
+            s_r,
+            s_a,
+            0.0,
+            0.0,
+            fc,
+            k_i,
+            k_o,
+            rho_i,
+            rho_o,
+            share,
+            rise,
+            ratio,
+            tol,
+            h_fi,
+            x_fi,
+            h_fo,
+            x_fo,
+            0.0,
+            0.0,
+            False,
+            n_steps,
+        )
+        load, x_h, ca, sa, _, load_o, _, co, so, _ = state
+        cos_a[j] = ca
+        sin_a[j] = sa
+        q[j] = load
+        q13[j] = k13 * math.sqrt(x_h)
+        q_o[j] = load_o
+        cos_o[j] = co
+        sin_o[j] = so
+        total += load
+        q_max = max(q_max, load)
+        unloaded += x_h <= 0.0
         fr = load * ca
         fzj = -load * sa
         fx -= fr * c

@@ -118,10 +118,11 @@ def liu2021_realistic_ehl() -> RotorBearingSystem:
     extrapolated far outside the range it was fitted on, and with its weak load dependence it predicts a
     film preload of about 100 N per ball at 3000 r/min that makes the response nearly independent of the
     external axial load; until checked against measurement it stays a named option. The rest of the set,
-    and what it does not include yet, is :func:`liu2021_realistic`'s, except the ball centrifugal force
-    (``realism.ball_centrifugal = 0`` here): the per-contact film law inside the per-ball equilibrium
-    (spec 4.3, "with section 3: each contact separately") is not implemented yet, and the two options are
-    refused together until it is.
+    and what it does not include yet, is :func:`liu2021_realistic`'s, including the ball centrifugal force
+    (``realism.ball_centrifugal = 1``, section 7's row "ball centrifugal force: on" for both sets) with the
+    per-contact film law inside the per-ball equilibrium (spec 4.3, "with section 3: each contact
+    separately", Q_c = K_c (Delta_c + h_c,c(Q_c))^1.5; film damping stays off, as section 7 says, and is
+    refused together with the centrifugal force).
     """
     base = liu2021_realistic()
     return dataclasses.replace(
@@ -133,7 +134,7 @@ def liu2021_realistic_ehl() -> RotorBearingSystem:
             film_scale=1.0,
             film_damping=0,
             roughness=0.1e-6,
-            ball_centrifugal=0,
+            ball_centrifugal=1,
         ),
     )
 

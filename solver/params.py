@@ -389,10 +389,11 @@ class Realism(_Validated):
     )
 
     def _check(self) -> None:
-        if self.ball_centrifugal and self.ehl_film:
+        if self.ball_centrifugal and self.ehl_film and self.film_damping:
             raise ParameterError(
-                "realism.ball_centrifugal = 1 with realism.ehl_film = 1 is not implemented yet (the per-contact "
-                "film law inside the per-ball equilibrium, physics-spec-realism 4.3); switch one of them off"
+                "realism.film_damping = 1 with realism.ball_centrifugal = 1 (and realism.ehl_film = 1) is not "
+                "implemented (the squeeze damping of physics-spec-realism 4.6 on the rate of the per-ball "
+                "equilibrium's approach); allowed: realism.film_damping = 0 with realism.ball_centrifugal = 1"
             )
 
     @property

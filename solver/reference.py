@@ -41,7 +41,11 @@ from .layout import (
     P_CH,
     P_EHL_CF,
     P_EHL_HF,
+    P_EHL_HFI,
+    P_EHL_HFO,
     P_EHL_XF,
+    P_EHL_XFI,
+    P_EHL_XFO,
     P_FRIC_CODE,
     P_FRIC_OFF,
     P_FX,
@@ -187,9 +191,15 @@ def ball_equilibrium_numpy(
     the ball halfway into the series approach on the line of centres, to a force residual below the
     packed tolerance.
 
+    With the EHL film (``p[P_EHL_XF] > 0``; physics-spec-realism 4.3 "with section 3") each contact's load is
+    the film law's, Q_c = K_c (Delta_c + h_c,c(Q_c))^1.5 (:func:`contact_law_numpy`, bisection), Delta_c
+    not clamped, and the start measures the series approach from the lift-off points (+ h_f,i + h_f,o).
+
     Returns (Q_i, cos a_i, sin a_i, Q_o, cos a_o, sin a_o) (Z,) each."""
     fc, k_i, k_o = p[P_BCF_FC], p[P_BCF_KI], p[P_BCF_KO]
     rho_i, rho_o = p[P_BCF_RHO_I], p[P_BCF_RHO_O]
+    if p[P_EHL_XF] > 0.0:
+        return ball_equilibrium_film_numpy(s_r, s_a, w_i, w_o, p)
     s = np.stack([s_r, s_a], axis=1)
     dist = np.linalg.norm(s, axis=1)
     x = s / dist[:, None] * (rho_o - w_o + 0.5 * np.maximum(dist - rho_i - rho_o + w_i + w_o, 0.0))[:, None]
@@ -236,6 +246,84 @@ def ball_equilibrium_numpy(
 
 
 FILM_BISECTIONS = 80  # halvings of [x_f, Delta + h_f] (width <= h_f): far below the ulp of x
+
+
+def contact_law_numpy(delta: np.ndarray, k: float, h_f: float, x_f: float) -> tuple[np.ndarray, np.ndarray]:
+    """(Q [N], dQ/dDelta [N/m]) of one contact's film law Q = K x^1.5 at geometric approaches ``delta`` [m]
+    (physics-spec-realism 4.3; written again for the reference): the root x of x - h_f (x/x_f)^-0.1005 = Delta
+    by bisection for x >= x_f, x = max(Delta + h_f, 0) below; dQ/dDelta = 1.5 K x^0.5 / (1 + 0.1005 h/x)
+    above the floor (h the film there), 1.5 K x^0.5 below."""
+    e = FILM_X_EXPONENT
+    below = delta + h_f <= x_f
+    lo = np.full(delta.shape, x_f)
+    hi = np.maximum(delta + h_f, x_f)
+    for _ in range(FILM_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        short = mid - h_f * (mid / x_f) ** -e < delta
+        lo = np.where(short, mid, lo)
+        hi = np.where(short, hi, mid)
+    above = 0.5 * (lo + hi)
+    x = np.where(below, np.clip(delta + h_f, 0.0, None), above)
+    h = h_f * (np.maximum(x, x_f) / x_f) ** -e
+    dq = 1.5 * k * np.sqrt(x) / np.where(below, 1.0, 1.0 + e * h / np.maximum(x, 1e-300))
+    return k * x**1.5, dq
+
+
+def ball_equilibrium_film_numpy(
+    s_r: np.ndarray, s_a: np.ndarray, w_i: np.ndarray, w_o: np.ndarray, p: np.ndarray
+) -> tuple[np.ndarray, ...]:
+    """:func:`ball_equilibrium_numpy` with the per-contact EHL film (physics-spec-realism 4.3 "with section
+    3"): Newton on the ball centre X with the film laws' Q_c, dQ_c/dDelta_c in the gradient and the Hessian,
+    backtracking on the force residual, from the ball on the line of centres with half the series approach
+    measured from the lift-off points (A - A0 + w + h_f,i + h_f,o) at the outer contact, raised radially by
+    (F_c/K_o)^(2/3)."""
+    fc, k_i, k_o = p[P_BCF_FC], p[P_BCF_KI], p[P_BCF_KO]
+    rho_i, rho_o = p[P_BCF_RHO_I], p[P_BCF_RHO_O]
+    h_fi, x_fi, h_fo, x_fo = p[P_EHL_HFI], p[P_EHL_XFI], p[P_EHL_HFO], p[P_EHL_XFO]
+    s = np.stack([s_r, s_a], axis=1)
+    dist = np.linalg.norm(s, axis=1)
+    lift = np.maximum(dist - rho_i - rho_o + w_i + w_o + h_fi + h_fo, 0.0)
+    x = s / dist[:, None] * (rho_o - w_o - h_fo + 0.5 * lift)[:, None]
+    x[:, 0] += (fc / k_o) ** (2.0 / 3.0)
+
+    def parts(x):
+        l_o = np.linalg.norm(x, axis=1)
+        d = s - x
+        l_i = np.linalg.norm(d, axis=1)
+        q_o, dq_o = contact_law_numpy(l_o - rho_o + w_o, k_o, h_fo, x_fo)
+        q_i, dq_i = contact_law_numpy(l_i - rho_i + w_i, k_i, h_fi, x_fi)
+        return l_o, l_i, x / l_o[:, None], d / l_i[:, None], q_o, dq_o, q_i, dq_i
+
+    def gradient(x):
+        _, _, n_o, n_i, q_o, _, q_i, _ = parts(x)
+        g = q_o[:, None] * n_o - q_i[:, None] * n_i
+        g[:, 0] -= fc
+        return g
+
+    eye = np.eye(2)
+    for _ in range(BALL_MAX_NEWTON):
+        g = gradient(x)
+        if np.abs(g).max() < p[P_BCF_TOL]:
+            break
+        l_o, l_i, n_o, n_i, q_o, dq_o, q_i, dq_i = parts(x)
+        h = np.zeros((x.shape[0], 2, 2))
+        for n, length, q, dq in ((n_o, l_o, q_o, dq_o), (n_i, l_i, q_i, dq_i)):
+            nn = n[:, :, None] * n[:, None, :]
+            h += dq[:, None, None] * nn + (q / length)[:, None, None] * (eye - nn)
+        h += 1e-300 * eye
+        step = -np.linalg.solve(h, g[:, :, None])[:, :, 0]
+        r0 = np.linalg.norm(g, axis=1)
+        lam = np.ones(x.shape[0])
+        while True:
+            xn = x + lam[:, None] * step
+            bad = np.linalg.norm(gradient(xn), axis=1) >= r0
+            bad &= lam > BALL_MIN_STEP
+            if not bad.any():
+                break
+            lam = np.where(bad, 0.5 * lam, lam)
+        x = x + lam[:, None] * step
+    _, _, n_o, n_i, q_o, _, q_i, _ = parts(x)
+    return q_i, n_i[:, 0], n_i[:, 1], q_o, n_o[:, 0], n_o[:, 1]
 
 
 def ball_loads_numpy(approach: np.ndarray, p: np.ndarray) -> np.ndarray:

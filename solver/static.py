@@ -20,6 +20,7 @@ from .geometry import (
     BearingConstants,
     ball_angles,
     ball_contacts_centrifugal,
+    ball_contacts_centrifugal_film,
     ball_equilibrium_constants,
     bearing_constants,
     ring_contacts,
@@ -99,7 +100,9 @@ def _contacts(x, bc: BearingConstants, cos_t, sin_t, bcf=None, outer=False, film
 
     ``bcf``: the per-ball equilibrium's constants (:meth:`~solver.geometry.BallEquilibriumConstants.as_tuple`)
     when the ball centrifugal force is on (the loads and angles are then the inner contacts'; with
-    ``outer`` also the outer loads, cosines and sines are returned after them), None for the series law.
+    ``outer`` also the outer loads, cosines and sines are returned after them), None for the series law;
+    followed by :meth:`~solver.geometry.BallEquilibriumConstants.film_tuple` (13 values) with the EHL film
+    inside the per-ball equilibrium (physics-spec-realism 4.3 "with section 3").
     ``film`` (h_f, x_f) [m]: the series-ball EHL floor (physics-spec-realism 4.3; x_f = 0: dry)."""
     z = cos_t.size
     q, q13, ca, sa = np.zeros(z), np.zeros(z), np.zeros(z), np.zeros(z)
@@ -129,6 +132,32 @@ def _contacts(x, bc: BearingConstants, cos_t, sin_t, bcf=None, outer=False, film
             return q, ca, sa, np.array(out[:5]), q, ca, sa
         return q, ca, sa, np.array(out[:5])
     q_o, co, so = np.zeros(z), np.zeros(z), np.zeros(z)
+    if len(bcf) == 13:
+        out = ball_contacts_centrifugal_film(
+            x[0],
+            x[1],
+            x[2],
+            x[3],
+            x[4],
+            0.0,
+            cos_t,
+            sin_t,
+            bc.a0 * math.cos(bc.alpha0),
+            bc.r_inner_centre,
+            tuple(bcf[:9]),
+            tuple(bcf[9:]),
+            BALL_NEWTON_COLD,
+            q,
+            q13,
+            ca,
+            sa,
+            q_o,
+            co,
+            so,
+        )
+        if outer:
+            return q, ca, sa, np.array(out[:5]), q_o, co, so
+        return q, ca, sa, np.array(out[:5])
     out = ball_contacts_centrifugal(
         x[0],
         x[1],
@@ -225,7 +254,10 @@ def solve_bearing(
         if abs(value) > bound:
             raise ParameterError(f"{name} = {value:g} {unit} is out of range; allowed [{-bound:g}, {bound:g}] {unit}")
     bc = bearing_constants(system.bearing, system.material)
-    bcf = ball_equilibrium_constants(system, bc, speed_rpm).as_tuple() if system.realism.ball_centrifugal else None
+    bcf = None
+    if system.realism.ball_centrifugal:
+        k = ball_equilibrium_constants(system, bc, speed_rpm)
+        bcf = k.as_tuple() + k.film_tuple() if k.film else k.as_tuple()
     film = bearing_film(system, bc, speed_rpm)
     if radial_load == 0 and axial_load == 0 and moment == 0:
         raise ParameterError(
@@ -446,8 +478,8 @@ def solve_system(p: np.ndarray, bc: BearingConstants, t: float = 0.0) -> SystemE
 
 
 def _packed_bcf(p: np.ndarray):
-    """The per-ball equilibrium's constants packed in ``p`` (as ``BallEquilibriumConstants.as_tuple``), or
-    None when the ball centrifugal force is off there."""
+    """The per-ball equilibrium's constants packed in ``p`` (as ``BallEquilibriumConstants.as_tuple``, followed
+    by its ``film_tuple`` with the EHL film on), or None when the ball centrifugal force is off there."""
     from .layout import (
         P_BCF_FC,
         P_BCF_KI,
@@ -459,9 +491,16 @@ def _packed_bcf(p: np.ndarray):
         P_BCF_RISE,
         P_BCF_SHARE,
         P_BCF_TOL,
+        P_EHL_HFI,
+        P_EHL_HFO,
+        P_EHL_XF,
+        P_EHL_XFI,
+        P_EHL_XFO,
     )
 
     if not p[P_BCF_ON] > 0.5:
         return None
     slots = (P_BCF_FC, P_BCF_KI, P_BCF_KO, P_BCF_RHO_I, P_BCF_RHO_O, P_BCF_SHARE, P_BCF_RISE, P_BCF_RATIO, P_BCF_TOL)
+    if p[P_EHL_XF] > 0.0:
+        slots += (P_EHL_HFI, P_EHL_XFI, P_EHL_HFO, P_EHL_XFO)
     return tuple(float(p[s]) for s in slots)

@@ -321,10 +321,12 @@ def test_papers_case_at_3000_rpm():
     assert abs(out["on"][2] - out["on"][3]) <= 5.0
 
 
-def test_film_with_the_ball_equilibrium_is_refused_until_implemented():
-    """The per-contact film law inside the per-ball equilibrium (spec 4.3) is not implemented yet: the two
-    switches together are refused naming both, not silently computed without the film."""
+def test_film_damping_with_the_ball_equilibrium_is_refused():
+    """The film with the ball equilibrium is implemented (tests/test_ball_film.py); the squeeze-film damping of
+    spec 4.6 on the rate of the per-ball equilibrium's approach is not: refused naming both fields."""
     from solver import ParameterError
 
-    with pytest.raises(ParameterError, match=r"realism.ball_centrifugal = 1 with realism.ehl_film = 1"):
-        replace_path(liu2021(), {"realism.ball_centrifugal": 1, "realism.ehl_film": 1})
+    both = {"realism.ball_centrifugal": 1, "realism.ehl_film": 1}
+    assert replace_path(liu2021(), both).realism.ehl_film == 1
+    with pytest.raises(ParameterError, match=r"realism.film_damping = 1 with realism.ball_centrifugal = 1"):
+        replace_path(liu2021(), {**both, "realism.film_damping": 1})

@@ -178,7 +178,8 @@ def test_liu2021_realistic_ehl_values():
     r = s.realism
     assert (r.ehl_film, r.film_floor, r.film_scale, r.film_damping) == (1, 5.0, 1.0, 0)
     assert s.lubricant == liu2021().lubricant
-    # the ball centrifugal force is off in this set until the per-contact film law is in the ball equilibrium
+    # spec 7: the ball centrifugal force is on in both sets (the per-contact film inside the ball equilibrium)
+    assert r.ball_centrifugal == 1
     assert replace_path(s, {"realism.ehl_film": 0, "realism.ball_centrifugal": 1}) == parameter_set("liu2021_realistic")
 
 

@@ -1,5 +1,6 @@
 """Per-case cost of the EHL film (issue 10 point 4, physics-spec-realism section 4) in the batched kernel:
-ns per case and RK4 step with the film off, on, and on with squeeze damping, optionally with waviness, for
+ns per case and RK4 step with the film off, on, and on with squeeze damping, optionally with waviness or
+the ball centrifugal force (dry, and with the film inside the per-ball equilibrium), for
 one friction model, at B = 8 and 64 cases per kernel call on 1 thread. The cases are batch_bench's
 (liu2021, speeds 1000-4000 r/min, radial 25-100 N, axial 0-100 N); the variants are timed in turn within
 each repeat (best of ``--repeats``), integrator time only, so that a change of machine load hits all
@@ -26,6 +27,10 @@ VARIANTS = {
         "realism.waviness.ball_diameter_max": 2.5e-7,
         "realism.ehl_film": 1,
     },
+    # the ball centrifugal force (section 3), dry and with the per-contact film inside the ball equilibrium
+    # (section 4.3 "with section 3")
+    "centrifugal": {"realism.ball_centrifugal": 1},
+    "film + centrifugal": {"realism.ehl_film": 1, "realism.ball_centrifugal": 1},
 }
 
 
