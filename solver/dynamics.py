@@ -96,6 +96,7 @@ from .layout import (
     P_MH,
     P_MR,
     P_OMEGA,
+    P_OMEGA_B,
     P_OMEGA_C,
     P_RC,
     P_RI,
@@ -162,7 +163,9 @@ WS_PH = WS_AUX2 + N_AUX  # cos, sin of the cage phase: at t, t + dt/2, t + dt, a
 WS_BAD = WS_PH + 8  # divergence flags: non-finite, runaway
 WS_SH = WS_BAD + 2  # cos, sin of the shaft angle Omega t, laid out as the cage phase rows
 SHAFT_ROWS = WS_SH - WS_PH  # shaft rows = cage-phase rows + SHAFT_ROWS
-WS_FLAGS = WS_SH + 8  # block-wide switches (same value in every lane), below
+WS_BS = WS_SH + 8  # cos, sin of the ball spin angle omega_b t (ball waviness), laid out as the cage phase rows
+SPIN_ROWS = WS_BS - WS_PH  # spin rows = cage-phase rows + SPIN_ROWS
+WS_FLAGS = WS_BS + 8  # block-wide switches (same value in every lane), below
 F_UNBALANCE = 0  # some lane of the block has an unbalance: evaluate the rotating forces
 F_SPLIT_POWER = 1  # some lane shares per-ball Q^(4/3), Q^(5/3) torque terms ("split", analytical)
 F_SPLIT = 2  # some lane uses "split" sharing
@@ -172,7 +175,8 @@ F_FILM = 5  # some lane has the EHL film (physics-spec-realism section 4): the f
 F_FILM_DAMP = 6  # some lane has the film's squeeze damping (section 4.6), inside the film loop
 F_CENTRIFUGAL = 7  # some lane has the ball centrifugal force: per-ball equilibrium (physics-spec-realism 3)
 F_BALL_WARM = 8  # the per-ball solutions in the rows from WS_X hold this block's previous evaluation
-N_FLAGS = 9
+F_SPIN = 9  # some lane has ball waviness: the spin angle is advanced and the ball terms evaluated
+N_FLAGS = 10
 WS_FILM = WS_FLAGS + N_FLAGS  # EHL film, per ball j: rows WS_FILM + FILM_ROWS j + FR_*, for up to MAX_BALLS balls
 FR_DELTA, FR_X, FR_H, FR_RATE = 0, 1, 2, 3  # approach Delta, iterate x, film h [m], waviness rate [m/s]
 FILM_ROWS = 4
@@ -228,6 +232,11 @@ def load_block(ws, P, c0):
     damp = 0.0
     for c in range(BLOCK):
         damp = max(damp, 1.0 if ws[WS_P + P_EHL_CF, c] > 0.0 else 0.0)
+    spin = 0.0
+    for c in range(BLOCK):
+        spin = max(spin, 1.0 if ws[WS_P + P_OMEGA_B, c] > 0.0 else 0.0)
+    for c in range(BLOCK):
+        ws[WS_FLAGS + F_SPIN, c] = spin
     for c in range(BLOCK):
         ws[WS_FLAGS + F_FILM, c] = film
         ws[WS_FLAGS + F_FILM_DAMP, c] = damp
@@ -341,6 +350,46 @@ def waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj):
             w_c = ws[WS_P + P_OMEGA_C, c]
             total = d_out * w_c + d_in * (w_c - ws[WS_P + P_OMEGA, c])
         ws[WS_ACC + A_WD, c] = total
+
+
+@inline_kernel
+def ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, split=False, rates=False):
+    """Add the ball-waviness part of dD_j(t) (physics-spec-realism 2.2: 2 sum_{p even} A^b_j,p
+    cos(p omega_b t + phi)) of ball ``j`` of bearing ``k`` to row ``A_W`` (and half of it to ``A_WO`` with
+    ``split``, the outer contact's share with the per-ball equilibrium); with ``rates`` (film damping) add its
+    time derivative to row ``A_WD`` instead. Called after :func:`waviness_terms` / :func:`waviness_rates`, only
+    in blocks with the flag ``F_SPIN`` (literals ``split``, ``rates``: every caller compiles only its code).
+    Powers of e^{i 2 omega_b t} from the spin rows ``ph + SPIN_ROWS`` (block layout in :mod:`solver.waviness`)."""
+    for c in range(BLOCK):
+        w_off = ws[WS_P + P_WAV_OFF, c]
+        total = 0.0
+        if w_off >= 0.0:
+            base = (c0 + c) * nf + int(w_off)
+            n_race = int(FP[base]) + int(FP[base + 1]) + int(FP[base + 2]) + int(FP[base + 3])
+            bb = base + 4 + 2 * n_race + 2 * z
+            n_l = int(FP[bb])
+            n_q = n_l if k == 0 else int(FP[bb + 1])
+            o = bb + 2 + 2 * n_q * j + (0 if k == 0 else 2 * z * n_l)
+            cs = ws[ph + SPIN_ROWS, c]
+            sn = ws[ph + SPIN_ROWS + 1, c]
+            er = cs * cs - sn * sn  # e^{i 2 omega_b t}
+            ei = 2.0 * cs * sn
+            zr = er
+            zi = ei
+            for q in range(n_q):
+                if rates:
+                    total -= (2.0 * q + 2.0) * (FP[o + 2 * q] * zi + FP[o + 2 * q + 1] * zr)
+                else:
+                    total += FP[o + 2 * q] * zr - FP[o + 2 * q + 1] * zi
+                zr, zi = zr * er - zi * ei, zi * er + zr * ei
+            if rates:
+                total *= ws[WS_P + P_OMEGA_B, c]
+        if rates:
+            ws[WS_ACC + A_WD, c] += total
+        else:
+            ws[WS_ACC + A_W, c] += total
+            if split:
+                ws[WS_ACC + A_WO, c] += 0.5 * total
 
 
 @inline_kernel
@@ -474,6 +523,7 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
     cs = acc + C_SHIFT
     z = cphi.shape[0]
     warm = ws[WS_FLAGS + F_BALL_WARM, 0] > 0.0
+    spin = ws[WS_FLAGS + F_SPIN, 0] > 0.0
     n_steps = BALL_NEWTON_WARM if warm else BALL_NEWTON_COLD
     arow = WS_P + (P_AL if k == 0 else P_AR)
     for r in range(A_FX, A_S5S + 1):
@@ -488,6 +538,8 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
         xrow = WS_X + 2 * (k * z + j)
         if wavy:
             waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj, True)
+            if spin:
+                ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, True)
         else:
             for c in range(BLOCK):
                 wf[(acc + A_W) * BLOCK + c] = 0.0
@@ -635,6 +687,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
         for c in range(BLOCK):
             ws[acc + r, c] = 0.0
     wavy = ws[WS_FLAGS + F_WAVINESS, 0] > 0.0
+    spin = ws[WS_FLAGS + F_SPIN, 0] > 0.0
     cf = ws[WS_FLAGS + F_CENTRIFUGAL, 0] > 0.0
     film = ws[WS_FLAGS + F_FILM, 0] > 0.0
     damp = ws[WS_FLAGS + F_FILM_DAMP, 0] > 0.0
@@ -663,8 +716,12 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             spj = sphi[j]
             if wavy:
                 waviness_terms(k, j, ws, ph, c0, FP, nf, nb, cpj, spj)
+                if spin:
+                    ball_waviness_terms(k, j, ws, ph, c0, FP, nf, nb)
                 if damp:
                     waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj)
+                    if spin:
+                        ball_waviness_terms(k, j, ws, ph, c0, FP, nf, nb, False, True)
             row = WS_FILM + FILM_ROWS * j
             for c in range(nl):
                 ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
@@ -762,6 +819,8 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             cpj = cphi[j]
             spj = sphi[j]
             waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], cpj, spj)
+            if spin:
+                ball_waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0])
             for c in range(BLOCK):
                 a = ws[arow, c]
                 r_i = ws[WS_P + P_RI, c]

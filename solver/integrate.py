@@ -27,11 +27,14 @@ from numba import prange
 from .dynamics import (
     BLOCK,
     F_SHAFT,
+    F_SPIN,
     N_WS,
     SHAFT_ROWS,
+    SPIN_ROWS,
     WS_AUX,
     WS_AUX2,
     WS_BAD,
+    WS_BS,
     WS_FLAGS,
     WS_K1,
     WS_K2,
@@ -59,6 +62,7 @@ from .layout import (
     P_FRIC_CODE,
     P_FRIC_OFF,
     P_OMEGA,
+    P_OMEGA_B,
     P_OMEGA_C,
     P_THETA0,
     P_Z,
@@ -121,6 +125,15 @@ def _shaft_phase(ws, t, row):
 
 
 @inline_kernel
+def _spin_phase(ws, t, row):
+    """cos and sin of every lane's ball spin angle omega_b t into rows ``row``, ``row + 1`` (ball waviness)."""
+    for c in range(BLOCK):
+        ph = ws[WS_P + P_OMEGA_B, c] * t
+        ws[row, c] = math.cos(ph)
+        ws[row + 1, c] = math.sin(ph)
+
+
+@inline_kernel
 def _rotate(ws, src, dst, rc):
     """Rows ``dst, dst + 1`` = the phase in rows ``src, src + 1`` advanced by the angle whose cos and sin
     are in rows ``rc, rc + 1`` (omega_c dt / 2 for the cage, Omega dt / 2 for the shaft)."""
@@ -175,6 +188,9 @@ def run_block(
         w = ws[WS_P + P_OMEGA, c] * half
         ws[WS_SH + 6, c] = math.cos(w)
         ws[WS_SH + 7, c] = math.sin(w)
+        w = ws[WS_P + P_OMEGA_B, c] * half
+        ws[WS_BS + 6, c] = math.cos(w)
+        ws[WS_BS + 7, c] = math.sin(w)
         status[c0 + c] = STATUS_OK
         stop[c0 + c] = n_steps
         for b in range(2):
@@ -185,6 +201,7 @@ def run_block(
             stats[c0 + c, b, ST_QMAX] = 0.0
             stats[c0 + c, b, ST_UNLOADED_SUM] = 0.0
     shaft = ws[WS_FLAGS + F_SHAFT, 0] > 0.0  # unbalance or waviness: advance the shaft angle too
+    spin = ws[WS_FLAGS + F_SPIN, 0] > 0.0  # ball waviness: advance the ball spin angle too
     for i in range(N_STATE):
         for c in range(BLOCK):
             ws[WS_Y + i, c] = y0[i, c0 + c]
@@ -195,6 +212,8 @@ def run_block(
             _phase(ws, n * dt, p0)
             if shaft:
                 _shaft_phase(ws, n * dt, p0 + SHAFT_ROWS)
+            if spin:
+                _spin_phase(ws, n * dt, p0 + SPIN_ROWS)
         for c in range(BLOCK):
             ws[WS_BAD, c] = 0.0
             ws[WS_BAD + 1, c] = 0.0
@@ -236,6 +255,8 @@ def run_block(
         _rotate(ws, p0, p_half, WS_PH + 6)
         if shaft:
             _rotate(ws, p0 + SHAFT_ROWS, p_half + SHAFT_ROWS, WS_SH + 6)
+        if spin:
+            _rotate(ws, p0 + SPIN_ROWS, p_half + SPIN_ROWS, WS_BS + 6)
         _stage(ws, WS_TMP, WS_Y, half, WS_K1)
         rhs_block(ws, WS_TMP, WS_K2, WS_AUX2, p_half, c0, FP, nf, codes, cphi, sphi)
         _stage(ws, WS_TMP, WS_Y, half, WS_K2)
@@ -244,6 +265,8 @@ def run_block(
         _rotate(ws, p_half, p1, WS_PH + 6)
         if shaft:
             _rotate(ws, p_half + SHAFT_ROWS, p1 + SHAFT_ROWS, WS_SH + 6)
+        if spin:
+            _rotate(ws, p_half + SPIN_ROWS, p1 + SPIN_ROWS, WS_BS + 6)
         rhs_block(ws, WS_TMP, WS_K4, WS_AUX2, p1, c0, FP, nf, codes, cphi, sphi)
         for i in range(N_STATE):
             for c in range(BLOCK):
@@ -257,6 +280,10 @@ def run_block(
             for c in range(BLOCK):
                 ws[p0 + SHAFT_ROWS, c] = ws[p1 + SHAFT_ROWS, c]
                 ws[p0 + SHAFT_ROWS + 1, c] = ws[p1 + SHAFT_ROWS + 1, c]
+        if spin:
+            for c in range(BLOCK):
+                ws[p0 + SPIN_ROWS, c] = ws[p1 + SPIN_ROWS, c]
+                ws[p0 + SPIN_ROWS + 1, c] = ws[p1 + SPIN_ROWS + 1, c]
     for i in range(N_STATE):
         for c in range(BLOCK):
             y_end[i, c0 + c] = ws[WS_Y + i, c]
@@ -372,6 +399,7 @@ def rhs_batch(t, Y, P, FP, nf, codes, cphi, sphi, dy, aux):
         load_friction(ws, FP, nf, codes, c0)
         _phase(ws, t, WS_PH)
         _shaft_phase(ws, t, WS_SH)
+        _spin_phase(ws, t, WS_BS)
         for i in range(N_STATE):
             for c in range(BLOCK):
                 ws[WS_Y + i, c] = Y[i, c0 + c]

@@ -92,7 +92,8 @@ P_BCF_RATIO = 58  # (K_o / K_i)^(2/3), the Newton step limit of solver.geometry.
 P_BCF_TOL = 59  # force residual of the per-ball Newton (realism.ball_newton_tol) [N]
 P_BCF_A4O = 60  # "split": the outer-contact part of P_SPLIT_A4, P_SPLIT_A5 (their terms take Q_o^(4/3), Q_o^(5/3))
 P_BCF_A5O = 61
-N_HEADER = 62
+P_OMEGA_B = 62  # ball spin relative to the cage omega_b [rad/s] when some ball has waviness (section 2.2), else 0
+N_HEADER = 63
 
 # slot names in index order (every P_* constant above; checked contiguous at import)
 HEADER_SLOTS = tuple(
@@ -159,6 +160,7 @@ def pack(
     rotor, housing = system.rotor, system.housing
     omega = operating.omega
     from .waviness import block as waviness_block
+    from .waviness import has_ball_waviness
 
     wav = waviness_block(system.realism.waviness, z)
     p = np.zeros(N_HEADER + 2 * z + friction_block.size + wav.size)
@@ -232,6 +234,8 @@ def pack(
     p[P_FRIC_OFF] = off
     p[off : off + friction_block.size] = friction_block
     p[P_WAV_OFF] = friction_block.size if wav.size else -1.0
+    if has_ball_waviness(system.realism.waviness, z):
+        p[P_OMEGA_B] = 2.0 * np.pi * bc.characteristic_frequencies(operating.speed_rpm)["f_ball_spin"]
     p[off + friction_block.size :] = wav
     return p
 

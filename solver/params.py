@@ -253,9 +253,13 @@ class Waviness(_Validated):
     drawn with the spec's seeded recipe (section 2.2, :mod:`solver.waviness`).
     Explicit components (strings, also sweepable): per bearing and race ``"p:A:phi; ..."`` (order, radius
     amplitude [m], phase [rad]); per bearing ball-diameter deviations ``"j:dD; ..."`` (ball 1 .. Z, [m]).
+    Ball waviness (spec 2.2, spin-frequency orders): generated on every ball of ``bearings`` with even
+    orders 2 .. ``ball_order_max`` and radius amplitude A^b_p = ``ball_amplitude`` x 2 / p, phases by the
+    recipe (after the diameter deviations); explicit per bearing ``"j:p:A:phi; ..."`` (ball 1 .. Z, order,
+    radius amplitude [m], phase [rad]). An odd ball order changes no contact (the inner and outer
+    contacts lie at opposite points of the ball: 2A cos(p psi) for even p, 0 for odd p) and adds nothing.
     Every amplitude is multiplied by ``amplitude_scale``. The explicit lists are free text: they are
-    not dataset inputs (:func:`flatten` leaves them out; :func:`replace_path` sets them). Ball waviness
-    (spin-frequency orders) is not implemented yet.
+    not dataset inputs (:func:`flatten` leaves them out; :func:`replace_path` sets them).
     """
 
     _prefix = "realism.waviness."
@@ -282,18 +286,30 @@ class Waviness(_Validated):
     right_outer: str = text_param("", doc="explicit 'p:A:phi; ...', right outer race")
     left_ball_diameters: str = text_param("", doc="explicit 'j:dD; ...' [-, m], left bearing")
     right_ball_diameters: str = text_param("", doc="explicit 'j:dD; ...' [-, m], right bearing")
+    ball_amplitude: float = param(
+        0.0,
+        "m",
+        0,
+        1e-5,
+        doc="generated ball waviness: radius amplitude at order 2, A_p = this x 2/p (spec 2.4: 0.01-0.1 um)",
+    )
+    ball_order_max: int = param(4, "-", 2, 32, doc="generated ball waviness: highest (even) order")
+    left_ball_waviness: str = text_param("", doc="explicit ball waviness 'j:p:A:phi; ...' [-, -, m, rad], left bearing")
+    right_ball_waviness: str = text_param("", doc="explicit ball waviness 'j:p:A:phi; ...', right bearing")
 
     def _check(self) -> None:
         if self.order_max < self.order_min:
             raise ParameterError(
                 f"realism.waviness.order_max = {self.order_max} must be >= order_min = {self.order_min}"
             )
-        from .waviness import parse_balls, parse_race
+        from .waviness import parse_ball_waviness, parse_balls, parse_race
 
         for name in ("left_inner", "left_outer", "right_inner", "right_outer"):
             parse_race(getattr(self, name), f"realism.waviness.{name}")
         for name in ("left_ball_diameters", "right_ball_diameters"):
             parse_balls(getattr(self, name), f"realism.waviness.{name}")
+        for name in ("left_ball_waviness", "right_ball_waviness"):
+            parse_ball_waviness(getattr(self, name), f"realism.waviness.{name}")
 
     @property
     def active(self) -> bool:
@@ -306,9 +322,12 @@ class Waviness(_Validated):
                 "right_outer",
                 "left_ball_diameters",
                 "right_ball_diameters",
+                "left_ball_waviness",
+                "right_ball_waviness",
             )
         )
-        return self.amplitude_scale > 0 and (self.race_amplitude > 0 or self.ball_diameter_max > 0 or explicit)
+        generated = self.race_amplitude > 0 or self.ball_diameter_max > 0 or self.ball_amplitude > 0
+        return self.amplitude_scale > 0 and (generated or explicit)
 
 
 @dataclass(frozen=True)

@@ -58,6 +58,7 @@ from .layout import (
     P_MH,
     P_MR,
     P_OMEGA,
+    P_OMEGA_B,
     P_OMEGA_C,
     P_RC,
     P_RI,
@@ -135,6 +136,25 @@ def unbalance_moment(t: float, p: np.ndarray) -> np.ndarray:
     return np.array([-p[P_UNB_A] * f[1] - m * np.sin(phi_c), p[P_UNB_A] * f[0] + m * np.cos(phi_c)])
 
 
+def ball_waviness_numpy(p: np.ndarray, bearing: int, z: int, t: float) -> np.ndarray:
+    """The ball-waviness part of dD_j(t) [m] (Z,) of ``bearing`` at time ``t``: 2 sum_{p even} A^b_j,p
+    cos(p omega_b t + phi) (physics-spec-realism 2.2), read from the ball part of the waviness block of ``p``
+    (after the diameter deviations) and summed with cosines; zeros without it."""
+    out = np.zeros(z)
+    if p[P_WAV_OFF] < 0 or p[P_OMEGA_B] <= 0.0:
+        return out
+    base = int(p[P_FRIC_OFF] + p[P_WAV_OFF])
+    bb = base + 4 + 2 * int(p[base : base + 4].sum()) + 2 * z
+    n_q = p[bb : bb + 2].astype(int)
+    start = bb + 2 + (0 if bearing == 0 else 2 * z * n_q[0])
+    ab = p[start : start + 2 * z * n_q[bearing]].reshape(z, n_q[bearing], 2)
+    spin = p[P_OMEGA_B] * t
+    for q in range(n_q[bearing]):
+        a, b = ab[:, q, 0], ab[:, q, 1]
+        out += np.hypot(a, b) * np.cos(2 * (q + 1) * spin + np.arctan2(b, a))
+    return out
+
+
 def waviness_numpy(p: np.ndarray, bearing: int, theta: np.ndarray, t: float) -> np.ndarray:
     """w_i,j + w_o,j + dD_j [m] of the balls at angles ``theta`` (Z,) of ``bearing`` at time ``t``
     (physics-spec-realism 2.2), read from the waviness block of ``p`` and summed with cosines."""
@@ -150,7 +170,7 @@ def waviness_numpy(p: np.ndarray, bearing: int, theta: np.ndarray, t: float) -> 
         ab = p[starts[i] : starts[i] + 2 * orders[i]].reshape(-1, 2)
         for q, (a, b) in enumerate(ab, start=1):
             w += np.hypot(a, b) * np.cos(q * x + np.arctan2(b, a))
-    return w
+    return w + ball_waviness_numpy(p, bearing, theta.size, t)
 
 
 def waviness_parts_numpy(p: np.ndarray, bearing: int, theta: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -164,7 +184,7 @@ def waviness_parts_numpy(p: np.ndarray, bearing: int, theta: np.ndarray, t: floa
     base = int(p[P_FRIC_OFF] + p[P_WAV_OFF])
     orders = p[base : base + 4].astype(int)
     starts = base + 4 + 2 * np.r_[0, np.cumsum(orders)]
-    half_dd = 0.5 * p[starts[4] + bearing * z : starts[4] + (bearing + 1) * z]
+    half_dd = 0.5 * (p[starts[4] + bearing * z : starts[4] + (bearing + 1) * z] + ball_waviness_numpy(p, bearing, z, t))
     for race, x, w in ((0, theta - p[P_OMEGA] * t, inner), (1, theta, outer)):
         i = 2 * bearing + race
         ab = p[starts[i] : starts[i] + 2 * orders[i]].reshape(-1, 2)
