@@ -352,14 +352,19 @@ def waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj):
         ws[WS_ACC + A_WD, c] = total
 
 
-@inline_kernel
-def ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, split=False, rates=False):
+@kernel
+def ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, split, rates):
     """Add the ball-waviness part of dD_j(t) (physics-spec-realism 2.2: 2 sum_{p even} A^b_j,p
     cos(p omega_b t + phi)) of ball ``j`` of bearing ``k`` to row ``A_W`` (and half of it to ``A_WO`` with
     ``split``, the outer contact's share with the per-ball equilibrium); with ``rates`` (film damping) add its
     time derivative to row ``A_WD`` instead. Called after :func:`waviness_terms` / :func:`waviness_rates`, only
-    in blocks with the flag ``F_SPIN`` (literals ``split``, ``rates``: every caller compiles only its code).
-    Powers of e^{i 2 omega_b t} from the spin rows ``ph + SPIN_ROWS`` (block layout in :mod:`solver.waviness`)."""
+    in blocks with the flag ``F_SPIN`` (``split``, ``rates`` booleans; it returns at once without it).
+    Powers of e^{i 2 omega_b t} from the spin rows ``ph + SPIN_ROWS`` (block layout in :mod:`solver.waviness`).
+    Not inlined and called unconditionally (a test of the flag around an inlined body at its four call sites,
+    in each of the RK step's eight bearing evaluations, made the integrator's compile take over 20 CPU
+    minutes and 11 GB)."""
+    if ws[WS_FLAGS + F_SPIN, 0] <= 0.0:
+        return
     for c in range(BLOCK):
         w_off = ws[WS_P + P_WAV_OFF, c]
         total = 0.0
@@ -523,7 +528,6 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
     cs = acc + C_SHIFT
     z = cphi.shape[0]
     warm = ws[WS_FLAGS + F_BALL_WARM, 0] > 0.0
-    spin = ws[WS_FLAGS + F_SPIN, 0] > 0.0
     n_steps = BALL_NEWTON_WARM if warm else BALL_NEWTON_COLD
     arow = WS_P + (P_AL if k == 0 else P_AR)
     for r in range(A_FX, A_S5S + 1):
@@ -538,8 +542,7 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
         xrow = WS_X + 2 * (k * z + j)
         if wavy:
             waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj, True)
-            if spin:
-                ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, True)
+            ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, True, False)
         else:
             for c in range(BLOCK):
                 wf[(acc + A_W) * BLOCK + c] = 0.0
@@ -687,7 +690,6 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
         for c in range(BLOCK):
             ws[acc + r, c] = 0.0
     wavy = ws[WS_FLAGS + F_WAVINESS, 0] > 0.0
-    spin = ws[WS_FLAGS + F_SPIN, 0] > 0.0
     cf = ws[WS_FLAGS + F_CENTRIFUGAL, 0] > 0.0
     film = ws[WS_FLAGS + F_FILM, 0] > 0.0
     damp = ws[WS_FLAGS + F_FILM_DAMP, 0] > 0.0
@@ -716,12 +718,10 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             spj = sphi[j]
             if wavy:
                 waviness_terms(k, j, ws, ph, c0, FP, nf, nb, cpj, spj)
-                if spin:
-                    ball_waviness_terms(k, j, ws, ph, c0, FP, nf, nb)
+                ball_waviness_terms(k, j, ws, ph, c0, FP, nf, nb, False, False)
                 if damp:
                     waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj)
-                    if spin:
-                        ball_waviness_terms(k, j, ws, ph, c0, FP, nf, nb, False, True)
+                    ball_waviness_terms(k, j, ws, ph, c0, FP, nf, nb, False, True)
             row = WS_FILM + FILM_ROWS * j
             for c in range(nl):
                 ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
@@ -819,8 +819,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             cpj = cphi[j]
             spj = sphi[j]
             waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], cpj, spj)
-            if spin:
-                ball_waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0])
+            ball_waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], False, False)
             for c in range(BLOCK):
                 a = ws[arow, c]
                 r_i = ws[WS_P + P_RI, c]

@@ -27,7 +27,6 @@ from numba import prange
 from .dynamics import (
     BLOCK,
     F_SHAFT,
-    F_SPIN,
     N_WS,
     SHAFT_ROWS,
     SPIN_ROWS,
@@ -201,7 +200,6 @@ def run_block(
             stats[c0 + c, b, ST_QMAX] = 0.0
             stats[c0 + c, b, ST_UNLOADED_SUM] = 0.0
     shaft = ws[WS_FLAGS + F_SHAFT, 0] > 0.0  # unbalance or waviness: advance the shaft angle too
-    spin = ws[WS_FLAGS + F_SPIN, 0] > 0.0  # ball waviness: advance the ball spin angle too
     for i in range(N_STATE):
         for c in range(BLOCK):
             ws[WS_Y + i, c] = y0[i, c0 + c]
@@ -212,8 +210,7 @@ def run_block(
             _phase(ws, n * dt, p0)
             if shaft:
                 _shaft_phase(ws, n * dt, p0 + SHAFT_ROWS)
-            if spin:
-                _spin_phase(ws, n * dt, p0 + SPIN_ROWS)
+            _spin_phase(ws, n * dt, p0 + SPIN_ROWS)  # unconditional: omega_b = 0 without ball waviness
         for c in range(BLOCK):
             ws[WS_BAD, c] = 0.0
             ws[WS_BAD + 1, c] = 0.0
@@ -255,8 +252,7 @@ def run_block(
         _rotate(ws, p0, p_half, WS_PH + 6)
         if shaft:
             _rotate(ws, p0 + SHAFT_ROWS, p_half + SHAFT_ROWS, WS_SH + 6)
-        if spin:
-            _rotate(ws, p0 + SPIN_ROWS, p_half + SPIN_ROWS, WS_BS + 6)
+        _rotate(ws, p0 + SPIN_ROWS, p_half + SPIN_ROWS, WS_BS + 6)
         _stage(ws, WS_TMP, WS_Y, half, WS_K1)
         rhs_block(ws, WS_TMP, WS_K2, WS_AUX2, p_half, c0, FP, nf, codes, cphi, sphi)
         _stage(ws, WS_TMP, WS_Y, half, WS_K2)
@@ -265,8 +261,7 @@ def run_block(
         _rotate(ws, p_half, p1, WS_PH + 6)
         if shaft:
             _rotate(ws, p_half + SHAFT_ROWS, p1 + SHAFT_ROWS, WS_SH + 6)
-        if spin:
-            _rotate(ws, p_half + SPIN_ROWS, p1 + SPIN_ROWS, WS_BS + 6)
+        _rotate(ws, p_half + SPIN_ROWS, p1 + SPIN_ROWS, WS_BS + 6)
         rhs_block(ws, WS_TMP, WS_K4, WS_AUX2, p1, c0, FP, nf, codes, cphi, sphi)
         for i in range(N_STATE):
             for c in range(BLOCK):
@@ -280,10 +275,9 @@ def run_block(
             for c in range(BLOCK):
                 ws[p0 + SHAFT_ROWS, c] = ws[p1 + SHAFT_ROWS, c]
                 ws[p0 + SHAFT_ROWS + 1, c] = ws[p1 + SHAFT_ROWS + 1, c]
-        if spin:
-            for c in range(BLOCK):
-                ws[p0 + SPIN_ROWS, c] = ws[p1 + SPIN_ROWS, c]
-                ws[p0 + SPIN_ROWS + 1, c] = ws[p1 + SPIN_ROWS + 1, c]
+        for c in range(BLOCK):
+            ws[p0 + SPIN_ROWS, c] = ws[p1 + SPIN_ROWS, c]
+            ws[p0 + SPIN_ROWS + 1, c] = ws[p1 + SPIN_ROWS + 1, c]
     for i in range(N_STATE):
         for c in range(BLOCK):
             y_end[i, c0 + c] = ws[WS_Y + i, c]
