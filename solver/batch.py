@@ -91,6 +91,8 @@ def prepare(system: RotorBearingSystem, operating: OperatingPoint, friction, set
         spec.load_independent_torque(block),
         spec.split_powers(block),
         spec.split_powers_outer(block),
+        spec.rolling(block),
+        spec.split_rolling(block),
     )
     return Prepared(system, operating, p, bc)
 

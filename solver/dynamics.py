@@ -29,14 +29,16 @@ the film changes that contact law (the film loops of :func:`bearing_block`, from
 the per-ball centrifugal equilibrium replaces it by a fixed number
 of Newton steps per ball (no data-dependent loop trip count, so the case loop still vectorises);
 unbalance adds rotating forces to the rotor rows at the end of :func:`rhs_block`, from the same
-cage-style rotation of the shaft angle.
+cage-style rotation of the shaft angle; the analytical friction model's EHL rolling resistance
+(physics-spec-realism 4.7) adds the sums of Q^e_R over the loaded contacts to the contact loops
+(rows ``A_SR``, ``A_SRO``; block flag ``F_ROLLING``) and, under "split", its per-ball terms.
 """
 
 from __future__ import annotations
 
 import math
 
-from .ehl import FILM_STEPS, film_finish, film_start, film_step
+from .ehl import FILM_STEPS, ROLLING_LOAD_EXPONENT, film_finish, film_start, film_step
 from .friction.dispatch import MODELS as FRICTION_MODELS
 from .friction.dispatch import UNKNOWN_TORQUE, friction_torque_sums, registry_tag
 from .friction.none import CODE as NO_FRICTION
@@ -99,9 +101,12 @@ from .layout import (
     P_OMEGA_C,
     P_RC,
     P_RI,
+    P_RR_ON,
     P_SHARING,
     P_SPLIT_A4,
     P_SPLIT_A5,
+    P_SPLIT_ARI,
+    P_SPLIT_ARO,
     P_SR0,
     P_UNB_A,
     P_UNB_C,
@@ -113,7 +118,7 @@ from .layout import (
     P_WAV_OFF,
 )
 from .params import BearingGeometry, field_info
-from .vmath import flat_view
+from .vmath import flat_view, vpow
 
 BLOCK = 8  # cases per block: one AVX-512 register of float64 (measured in pipelines/benchmarks/batch_bench.py)
 
@@ -143,13 +148,18 @@ A_DHX, A_DHY, A_DHZ = 37, 38, 39  # sum of Q_o n_o - Q_i n_i over the balls: hou
 A_OWN, A_OWNC, A_OWNS = 40, 41, 42  # "split": outer-contact correction of the per-ball torque terms, its
 # sums times cos t, sin t [N m]
 A_SR, A_SRO = 43, 44  # sums of Q^e_R over the loaded inner / outer contacts for the EHL rolling resistance
-# (physics-spec-realism 4.7): summed by that option in the contact loops, 0 until it is there
+# (physics-spec-realism 4.7): summed in the contact loops only in a block with the option (F_ROLLING), else 0;
+# A_SRO by the centrifugal loop only (the series contact has Q_o = Q_i: its lanes read A_SR for both)
 A_CT, A_ST, A_XR, A_XA, A_ARM = 45, 46, 47, 48, 49  # the current ball's cos t, sin t, its X_r, X_a [m] and the
 # bearing's axial position [m], copied to fixed rows so that the centrifugal loops index only constant rows
 # (a runtime row index carries numba's negative-index wraparound, which stops LLVM vectorising the loop)
 C_SHIFT = 50 - A_FX  # the centrifugal loop sums into rows A_FX + C_SHIFT .. A_S5S + C_SHIFT, then a lane with
 # the option takes them over the series loop's (a lane without it keeps the series loop's bit for bit)
-N_ACC = A_S5S + C_SHIFT + 1
+A_SRC, A_SRS = A_S5S + C_SHIFT + 1, A_S5S + C_SHIFT + 2  # "split" with the EHL rolling resistance: sum over the
+# balls of their own rolling terms (a_R,i Q_i^e_R + a_R,o Q_o^e_R) cos t, sin t [N m] (physics-spec-realism 5.2)
+A_SR_CF, A_SRC_CF, A_SRS_CF = A_SRS + 1, A_SRS + 2, A_SRS + 3  # the centrifugal loop's own A_SR, A_SRC, A_SRS,
+# taken over by its lanes after it
+N_ACC = A_SRS_CF + 1
 WS_Y = WS_ACC + N_ACC  # state (N_STATE rows)
 WS_TMP = WS_Y + N_STATE  # RK stage state
 WS_K1 = WS_TMP + N_STATE  # RK stage derivatives k1 .. k4
@@ -172,7 +182,8 @@ F_FILM = 5  # some lane has the EHL film (physics-spec-realism section 4): the f
 F_FILM_DAMP = 6  # some lane has the film's squeeze damping (section 4.6), inside the film loop
 F_CENTRIFUGAL = 7  # some lane has the ball centrifugal force: per-ball equilibrium (physics-spec-realism 3)
 F_BALL_WARM = 8  # the per-ball solutions in the rows from WS_X hold this block's previous evaluation
-N_FLAGS = 9
+F_ROLLING = 9  # some lane has the EHL rolling resistance (physics-spec-realism 4.7): sum Q^e_R in the contact loops
+N_FLAGS = 10
 WS_FILM = WS_FLAGS + N_FLAGS  # EHL film, per ball j: rows WS_FILM + FILM_ROWS j + FR_*, for up to MAX_BALLS balls
 FR_DELTA, FR_X, FR_H, FR_RATE = 0, 1, 2, 3  # approach Delta, iterate x, film h [m], waviness rate [m/s]
 FILM_ROWS = 4
@@ -228,7 +239,11 @@ def load_block(ws, P, c0):
     damp = 0.0
     for c in range(BLOCK):
         damp = max(damp, 1.0 if ws[WS_P + P_EHL_CF, c] > 0.0 else 0.0)
+    rr = 0.0
     for c in range(BLOCK):
+        rr = max(rr, 1.0 if ws[WS_P + P_RR_ON, c] > 0.5 else 0.0)
+    for c in range(BLOCK):
+        ws[WS_FLAGS + F_ROLLING, c] = rr
         ws[WS_FLAGS + F_FILM, c] = film
         ws[WS_FLAGS + F_FILM_DAMP, c] = damp
         ws[WS_FLAGS + F_WAVINESS, c] = wav
@@ -344,13 +359,14 @@ def waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj):
 
 
 @inline_kernel
-def friction_lanes(wsf, model):
+def friction_lanes(wsf, model, rolling):
     """Friction torque [N m] of model ``model`` (a literal code) for every lane of the block, from the
     bearing's contact resultant (rows ``A_FX .. A_FZ``) and ball-load sums (inner ``A_S4``, ``A_S5``; outer
-    ``A_S4O``, ``A_S5O`` with the ball centrifugal force; EHL rolling sums ``A_SR``, ``A_SRO``), stored
-    into row ``A_TORQUE`` of the lanes whose code is ``model`` (the other lanes keep theirs). ``wsf``:
-    the block's workspace flattened (row r, lane c at ``r * BLOCK + c``); the constants are read from
-    its ``WS_FRIC`` rows.
+    ``A_S4O``, ``A_S5O`` with the ball centrifugal force; EHL rolling sums ``A_SR``, ``A_SRO`` when
+    ``rolling``, a literal: without it the constant 0.0, so that the rolling terms of the friction law fold
+    away and the loop is exactly the one without the option), stored into row ``A_TORQUE`` of the lanes
+    whose code is ``model`` (the other lanes keep theirs). ``wsf``: the block's workspace flattened (row r,
+    lane c at ``r * BLOCK + c``); the constants are read from its ``WS_FRIC`` rows.
 
     The one friction call of the dynamics. ``model`` is a constant where :func:`friction_block` calls
     this, so the dispatch's if-chain folds away, and every access is at a constant offset from one
@@ -376,6 +392,8 @@ def friction_lanes(wsf, model):
         on = wsf[bcf + c] > 0.5
         s4o = wsf[s4_o + c] if on else s4c
         s5o = wsf[s5_o + c] if on else s5c
+        src = wsf[sr + c] if rolling else 0.0
+        sroc = (wsf[sro + c] if on else src) if rolling else 0.0
         torque = friction_torque_sums(
             model,
             wsf,
@@ -386,8 +404,8 @@ def friction_lanes(wsf, model):
             s5c,
             s4o,
             s5o,
-            wsf[sr + c],
-            wsf[sro + c],
+            src,
+            sroc,
         )
         wsf[out + c] = torque if wsf[code + c] == model else wsf[out + c]
 
@@ -396,17 +414,31 @@ def friction_block_source(models) -> str:
     """Python source of :func:`friction_block` over the registered ``models`` (generated, so that a
     registered model cannot lack its loop)."""
     active = [int(m.code) for m in models if int(m.code) != NO_FRICTION]
+    rolling = {int(m.code) for m in models if m.rolling is not None}  # models that use the EHL rolling sums
+
+    def call(k):
+        if k not in rolling:
+            return [f"    if has_{k}:", f"        friction_lanes(wsf, {k}, False)"]
+        return [
+            f"    if has_{k}:",
+            "        if rolling:",
+            f"            friction_lanes(wsf, {k}, True)",
+            "        else:",
+            f"            friction_lanes(wsf, {k}, False)",
+        ]
+
     lines = [
         "def friction_block(ws, c0, FP, nf, codes):",
         f"    {FRICTION_BLOCK_DOC!r}",
         "    acc = WS_ACC",
+        "    rolling = ws[WS_FLAGS + F_ROLLING, 0] > 0.0",
         *[f"    has_{k} = False" for k in active],
         "    for c in range(BLOCK):",
         "        code = codes[c0 + c]",
         "        ws[acc + A_TORQUE, c] = UNKNOWN_TORQUE",
         *[f"        has_{k} = has_{k} or code == {k}" for k in active],
         "    wsf = flat_view(ws)",
-        *[line for k in active for line in (f"    if has_{k}:", f"        friction_lanes(wsf, {k})")],
+        *[line for k in active for line in call(k)],
         "    for c in range(BLOCK):",
         "        on = codes[c0 + c] != NO_FRICTION and ws[acc + A_TOTAL, c] > 0.0",
         "        ws[acc + A_TORQUE, c] = ws[acc + A_TORQUE, c] if on else 0.0",
@@ -422,7 +454,9 @@ FRICTION_BLOCK_DOC = """Friction torque [N m] of every case of the block into ro
     prove the rows apart and left the loops scalar),
     each over all the lanes and kept only in the lanes of that model: a block of one model (batches are
     sorted by model, so nearly every block) runs one vectorised loop; a mixed block runs the loop of each
-    of its models. A lane's torque comes from the same compiled loop whatever its neighbours' models, so
+    of its models (for a model with EHL rolling sums, the loop with them in a block that has the option,
+    F_ROLLING, else the loop without). A lane's torque comes from the same compiled loop whatever its
+    neighbours' models, so
     a case's numbers do not depend on its batch (tests/test_batch.py checks it bit for bit). Generated
     from the registry (:func:`friction_block_source`). Not inlined: one compiled copy of every friction
     law serves the 8 calls of an RK step (inlining them multiplied the compile time by ten)."""
@@ -434,6 +468,8 @@ def _generate_friction_block():
         "A_TORQUE": A_TORQUE,
         "A_TOTAL": A_TOTAL,
         "BLOCK": BLOCK,
+        "WS_FLAGS": WS_FLAGS,
+        "F_ROLLING": F_ROLLING,
         "flat_view": flat_view,
         "NO_FRICTION": NO_FRICTION,
         "UNKNOWN_TORQUE": UNKNOWN_TORQUE,
@@ -613,6 +649,118 @@ def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split
             wf[(acc + r) * BLOCK + c] = wf[(acc + r) * BLOCK + c] if on else 0.0
 
 
+@kernel
+def centrifugal_rolling_sums(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split):
+    """The EHL rolling sums (physics-spec-realism 4.7) of the lanes with the ball centrifugal force, after
+    :func:`centrifugal_contacts`: per ball the contact state at the equilibrium it left in the rows from
+    ``WS_X`` (solver.geometry.ball_contact_state, no Newton step), Q_i^e_R into ``A_SR_CF`` (taken over
+    ``A_SR`` by those lanes), Q_o^e_R into ``A_SRO`` and, for "split" sharing, the ball's own rolling terms
+    a_R,i Q_i^e_R + a_R,o Q_o^e_R times cos t, sin t into ``A_SRC_CF``, ``A_SRS_CF``. A pass of its own, so
+    that the centrifugal loop stays exactly the code without the option. Evaluated only in a block with
+    both options."""
+    acc = WS_ACC
+    wf = flat_view(ws)
+    z = cphi.shape[0]
+    for j in range(z):
+        cpj = cphi[j]
+        spj = sphi[j]
+        xrow = WS_X + 2 * (k * z + j)
+        if wavy:
+            waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj, True)
+        else:
+            for c in range(BLOCK):
+                wf[(acc + A_W) * BLOCK + c] = 0.0
+                wf[(acc + A_WO) * BLOCK + c] = 0.0
+        for c in range(BLOCK):
+            ct = wf[(ph) * BLOCK + c] * cpj - wf[(ph + 1) * BLOCK + c] * spj
+            st = wf[(ph + 1) * BLOCK + c] * cpj + wf[(ph) * BLOCK + c] * spj
+            tilt = wf[(y + 3) * BLOCK + c] * st - wf[(y + 4) * BLOCK + c] * ct
+            s_a = wf[(acc + A_UZ) * BLOCK + c] + wf[(WS_P + P_RI) * BLOCK + c] * tilt
+            s_r = wf[(WS_P + P_SR0) * BLOCK + c] + wf[(acc + A_UX) * BLOCK + c] * ct + wf[(acc + A_UY) * BLOCK + c] * st
+            w_o = wf[(acc + A_WO) * BLOCK + c]
+            qi, _, _, _, _, qo, _, _, _, _ = ball_contact_state(
+                s_r,
+                s_a,
+                wf[(xrow) * BLOCK + c],
+                wf[(xrow + 1) * BLOCK + c],
+                wf[(acc + A_W) * BLOCK + c] - w_o,
+                w_o,
+                wf[(WS_P + P_BCF_KI) * BLOCK + c],
+                wf[(WS_P + P_BCF_KO) * BLOCK + c],
+                wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
+                wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
+            )
+            qri = vpow(qi, ROLLING_LOAD_EXPONENT)
+            qro = vpow(qo, ROLLING_LOAD_EXPONENT)
+            wf[(acc + A_SR_CF) * BLOCK + c] += qri
+            wf[(acc + A_SRO) * BLOCK + c] += qro
+            if power_split:
+                own_r = wf[(WS_P + P_SPLIT_ARI) * BLOCK + c] * qri + wf[(WS_P + P_SPLIT_ARO) * BLOCK + c] * qro
+                wf[(acc + A_SRC_CF) * BLOCK + c] += own_r * ct
+                wf[(acc + A_SRS_CF) * BLOCK + c] += own_r * st
+
+
+@kernel
+def rolling_sums_dry(ws, y, ph, cphi, sphi):
+    """The EHL rolling sums (physics-spec-realism 4.7) of the dry series contact loop of :func:`bearing_block`:
+    a second pass over the balls with the same contact law (solver.geometry.ball_load), adding Q^e_R of every
+    loaded ball to row ``A_SR`` and, for "split" sharing, its own rolling terms (a_R,i + a_R,o) Q^e_R times
+    cos t, sin t to ``A_SRC``, ``A_SRS`` (a_R = 0 in a lane without "split"). Evaluated only in a block with the
+    option (F_ROLLING). Not inlined (as :func:`friction_block`): one compiled copy serves every call."""
+    acc = WS_ACC
+    for j in range(cphi.shape[0]):
+        cpj = cphi[j]
+        spj = sphi[j]
+        for c in range(BLOCK):
+            ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+            st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+            load, q13, ca, sa, delta = ball_load(
+                ct,
+                st,
+                ws[acc + A_UX, c],
+                ws[acc + A_UY, c],
+                ws[acc + A_UZ, c],
+                ws[y + 3, c],
+                ws[y + 4, c],
+                ws[WS_P + P_SR0, c],
+                ws[WS_P + P_A0, c],
+                ws[WS_P + P_RI, c],
+                ws[WS_P + P_KB, c],
+                ws[WS_P + P_KB13, c],
+            )
+            qr = vpow(load, ROLLING_LOAD_EXPONENT)
+            ws[acc + A_SR, c] += qr
+            own_r = (ws[WS_P + P_SPLIT_ARI, c] + ws[WS_P + P_SPLIT_ARO, c]) * qr
+            ws[acc + A_SRC, c] += own_r * ct
+            ws[acc + A_SRS, c] += own_r * st
+
+
+@kernel
+def split_rolling_tractions(k, ws):
+    """The per-ball EHL rolling terms under "split" sharing (physics-spec-realism 5.2, the terms of 4.7) of
+    bearing ``k``: each ball keeps its own a_R,i Q_ij^e_R + a_R,o Q_oj^e_R (rows ``A_SRC``, ``A_SRS``: their sums
+    times cos t, sin t), taken out of the part of the torque shared by load (sum a_R,i sr + a_R,o sro), added to
+    the bearing's force and moment rows as the split loop of :func:`bearing_block` adds its tractions; 0 in the
+    lanes of the other sharing modes. Evaluated only in a block with the option and a "split" lane."""
+    acc = WS_ACC
+    arow = WS_P + (P_AL if k == 0 else P_AR)
+    for c in range(BLOCK):
+        a = ws[arow, c]
+        loaded = ws[acc + A_TORQUE, c] != 0.0
+        spin_s = 1.0 if (ws[WS_P + P_OMEGA, c] > 0.0 and ws[WS_P + P_SHARING, c] > 1.5 and loaded) else 0.0
+        rc = ws[WS_P + P_RC, c]
+        sro = ws[acc + A_SRO, c] if ws[WS_P + P_BCF_ON, c] > 0.5 else ws[acc + A_SR, c]
+        own = ws[WS_P + P_SPLIT_ARI, c] * ws[acc + A_SR, c] + ws[WS_P + P_SPLIT_ARO, c] * sro
+        s_l = -spin_s * own / rc / max(ws[acc + A_TOTAL, c], 1e-300)
+        s_r = spin_s / rc
+        tx = s_l * ws[acc + A_SQS, c] + s_r * ws[acc + A_SRS, c]
+        ty = s_l * ws[acc + A_SQC, c] + s_r * ws[acc + A_SRC, c]
+        ws[acc + A_FX, c] += tx
+        ws[acc + A_FY, c] -= ty
+        ws[acc + A_MX, c] += a * ty
+        ws[acc + A_MY, c] += a * tx
+
+
 @inline_kernel
 def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
     """Force of bearing ``k`` (0 left, 1 right) on the rotor for the block of cases starting at ``c0``:
@@ -638,6 +786,11 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
     cf = ws[WS_FLAGS + F_CENTRIFUGAL, 0] > 0.0
     film = ws[WS_FLAGS + F_FILM, 0] > 0.0
     damp = ws[WS_FLAGS + F_FILM_DAMP, 0] > 0.0
+    rolling = ws[WS_FLAGS + F_ROLLING, 0] > 0.0
+    if rolling:  # the EHL rolling resistance's sums (physics-spec-realism 4.7), only in a block that has it
+        for r in (A_SR, A_SRO, A_SRC, A_SRS, A_SR_CF, A_SRC_CF, A_SRS_CF):
+            for c in range(BLOCK):
+                ws[acc + r, c] = 0.0
     if damp:
         for c in range(BLOCK):
             a = ws[arow, c]
@@ -755,6 +908,13 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                     ws[acc + A_S4S, c] += w * st
                     ws[acc + A_S5C, c] += w * q13 * ct
                     ws[acc + A_S5S, c] += w * q13 * st
+                if rolling:  # the EHL rolling sums (spec 4.7), here in the film copy of the loop
+                    qr = vpow(load, ROLLING_LOAD_EXPONENT)
+                    ws[acc + A_SR, c] += qr
+                    if power_split:
+                        own_r = (ws[WS_P + P_SPLIT_ARI, c] + ws[WS_P + P_SPLIT_ARO, c]) * qr
+                        ws[acc + A_SRC, c] += own_r * ct
+                        ws[acc + A_SRS, c] += own_r * st
     elif wavy:
         # the contact loop with the waviness / ball-diameter terms (physics-spec-realism section 2); a copy
         # of the loop below, which stays exactly the loop of a kernel without this option
@@ -804,6 +964,13 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                     ws[acc + A_S4S, c] += w * st
                     ws[acc + A_S5C, c] += w * q13 * ct
                     ws[acc + A_S5S, c] += w * q13 * st
+                if rolling:  # the EHL rolling sums (spec 4.7), here in the waviness copy of the loop
+                    qr = vpow(load, ROLLING_LOAD_EXPONENT)
+                    ws[acc + A_SR, c] += qr
+                    if power_split:
+                        own_r = (ws[WS_P + P_SPLIT_ARI, c] + ws[WS_P + P_SPLIT_ARO, c]) * qr
+                        ws[acc + A_SRC, c] += own_r * ct
+                        ws[acc + A_SRS, c] += own_r * st
     else:
         for j in range(cphi.shape[0]):
             cpj = cphi[j]
@@ -880,9 +1047,21 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 ws[acc + A_S5C, c] += w5 * ct
                 ws[acc + A_S5S, c] += w5 * st
 
+    if rolling and not wavy and not film:
+        # the EHL rolling sums (physics-spec-realism 4.7) of the dry series loop: a second pass over the balls,
+        # kept out of that loop so that its code is exactly the one without the option
+        rolling_sums_dry(ws, y, ph, cphi, sphi)
+
     if cf:
         # the ball centrifugal force (physics-spec-realism section 3): its lanes replace the sums above
         centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
+        if rolling:  # and their EHL rolling sums (A_SRO is the centrifugal lanes' own)
+            centrifugal_rolling_sums(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
+            for c in range(BLOCK):
+                on = ws[WS_P + P_BCF_ON, c] > 0.5
+                ws[acc + A_SR, c] = ws[acc + A_SR_CF, c] if on else ws[acc + A_SR, c]
+                ws[acc + A_SRC, c] = ws[acc + A_SRC_CF, c] if on else ws[acc + A_SRC, c]
+                ws[acc + A_SRS, c] = ws[acc + A_SRS_CF, c] if on else ws[acc + A_SRS, c]
     friction_block(ws, c0, FP, nf, codes)
     z = float(cphi.shape[0])
     # tractions T_j on the rotor oppose the surface velocity Omega z x r_j: force T_j (sin t_j, -cos t_j, 0)
@@ -917,6 +1096,10 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             ws[acc + A_FY, c] -= ty
             ws[acc + A_MX, c] += a * ty
             ws[acc + A_MY, c] += a * tx
+        if rolling:
+            # the per-ball EHL rolling terms under "split" (physics-spec-realism 5.2, the terms of 4.7), in a loop
+            # of their own, so that the loop above stays the code without the option
+            split_rolling_tractions(k, ws)
     for c in range(BLOCK):
         a = ws[arow, c]
         uniform = ws[WS_P + P_SHARING, c] > 0.5

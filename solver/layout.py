@@ -92,7 +92,11 @@ P_BCF_RATIO = 58  # (K_o / K_i)^(2/3), the Newton step limit of solver.geometry.
 P_BCF_TOL = 59  # force residual of the per-ball Newton (realism.ball_newton_tol) [N]
 P_BCF_A4O = 60  # "split": the outer-contact part of P_SPLIT_A4, P_SPLIT_A5 (their terms take Q_o^(4/3), Q_o^(5/3))
 P_BCF_A5O = 61
-N_HEADER = 62
+# EHL rolling resistance of the analytical friction model (physics-spec-realism 4.7); all zero when off
+P_RR_ON = 62  # 1: the case's friction model uses the sums of Q^e_R over the loaded contacts (C_R nonzero), 0: not
+P_SPLIT_ARI = 63  # "split": per-ball rolling terms a_R,i Q_ij^e_R + a_R,o Q_oj^e_R [N m / N^e_R] (spec 5.2)
+P_SPLIT_ARO = 64
+N_HEADER = 65
 
 # slot names in index order (every P_* constant above; checked contiguous at import)
 HEADER_SLOTS = tuple(
@@ -140,13 +144,17 @@ def pack(
     load_independent_torque: float = 0.0,
     split_powers: tuple[float, float] = (0.0, 0.0),
     split_powers_outer: tuple[float, float] = (0.0, 0.0),
+    rolling: tuple[float, float] = (0.0, 0.0),
+    split_rolling: tuple[float, float] = (0.0, 0.0),
 ) -> np.ndarray:
     """Build the kernel parameter vector ``p`` (float64) from the parameter objects.
 
     ``load_independent_torque`` [N m] and ``split_powers`` (a4, a5): the friction model's load-independent
     part and its per-ball torque terms, used by the "split" sharing only; ``split_powers_outer`` the part of
-    (a4, a5) that belongs to the outer contact (its terms take Q_o with the ball centrifugal force). The
-    realism options (unbalance, waviness, EHL film, ball centrifugal force) come from ``system.realism``.
+    (a4, a5) that belongs to the outer contact (its terms take Q_o with the ball centrifugal force).
+    ``rolling`` (C_R,i, C_R,o): the model's EHL rolling-force coefficients (physics-spec-realism 4.7; either
+    nonzero marks the case ``P_RR_ON``), ``split_rolling`` (a_R,i, a_R,o) its per-ball rolling terms under
+    "split". The realism options (unbalance, waviness, EHL film, ball centrifugal force) come from ``system.realism``.
 
     ``friction_code`` must have a branch in the friction dispatch (else an error naming the known
     models; the kernel itself would return NaN torques for it)."""
@@ -224,6 +232,9 @@ def pack(
     p[P_BCF_RISE] = bcf.outer_rise if on else 0.0
     p[P_BCF_RATIO] = bcf.ratio
     p[P_BCF_TOL] = bcf.tol
+    p[P_RR_ON] = 1.0 if (rolling[0] != 0.0 or rolling[1] != 0.0) else 0.0
+    p[P_SPLIT_ARI] = split_rolling[0] if split else 0.0
+    p[P_SPLIT_ARO] = split_rolling[1] if split else 0.0
     p[P_BALL_OFF] = N_HEADER
     phi = ball_angles(z)
     p[N_HEADER : N_HEADER + z] = np.cos(phi)

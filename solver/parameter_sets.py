@@ -67,8 +67,7 @@ def liu2021() -> RotorBearingSystem:
 
 
 def liu2021_realistic() -> RotorBearingSystem:
-    """:func:`liu2021` plus the physics of a real machine (physics-spec-realism.md section 7), as far as
-    implemented:
+    """:func:`liu2021` plus the physics of a real machine (physics-spec-realism.md section 7):
 
     * unbalance: grade G2.5, static, a_u = 0, phi_u = 0 (U = m_r G / Omega at each speed) - ISO
       21940-11:2016, the grade for machine-tool drives, small electric armatures, turbo-compressors;
@@ -81,10 +80,13 @@ def liu2021_realistic() -> RotorBearingSystem:
     * seed 2024, drawn with the recipe of the addendum's section 2.2;
     * ball centrifugal force with the per-ball two-contact equilibrium, rho_b = 7850 kg/m^3 (bearing
       steel) - Jones 1960; Harris & Kotzalas 2007 (addendum section 3; ``realism.ball_centrifugal = 1``);
-    * friction sharing "split" (addendum section 5; ``realism.friction_sharing = 3``).
-
-    NOT yet included (not implemented on this branch; the set's numbers will change when it lands): the
-    analytical model's EHL rolling resistance (section 4.7).
+    * friction sharing "split" (addendum section 5; ``realism.friction_sharing = 3``);
+    * the analytical friction model with its EHL rolling resistance (addendum section 4.7,
+      ``realism.rolling_resistance_ehl = 1``): the hydrodynamic rolling force of every loaded contact,
+      F_R = C_R Q^0.3417 from Goksem & Hargreaves (1978, line contact applied strip-wise across the contact
+      width), with the paper's oil (eta0 = 0.37 Pa s, alpha = 1.5e-8 m^2/N), its torque sum (F_R,i + F_R,o)
+      d_m/2 and its share of the ball-cage force; present whether or not the film enters the contact law (it
+      does not here). It acts only where the analytical model is chosen (the other models ignore it).
     """
     return dataclasses.replace(
         liu2021(),
@@ -96,6 +98,7 @@ def liu2021_realistic() -> RotorBearingSystem:
             friction_sharing=3,
             ball_centrifugal=1,
             ball_density=7850.0,
+            rolling_resistance_ehl=1,
         ),
     )
 
@@ -117,8 +120,9 @@ def liu2021_realistic_ehl() -> RotorBearingSystem:
     Why a second set and not the realistic default (spec section 7): with this oil and speed the formula is
     extrapolated far outside the range it was fitted on, and with its weak load dependence it predicts a
     film preload of about 100 N per ball at 3000 r/min that makes the response nearly independent of the
-    external axial load; until checked against measurement it stays a named option. The rest of the set,
-    and what it does not include yet, is :func:`liu2021_realistic`'s, except the ball centrifugal force
+    external axial load; until checked against measurement it stays a named option. The rest of the set
+    (the EHL rolling resistance of the analytical model included, spec 4.7) is :func:`liu2021_realistic`'s,
+    except the ball centrifugal force
     (``realism.ball_centrifugal = 0`` here): the per-contact film law inside the per-ball equilibrium
     (spec 4.3, "with section 3: each contact separately") is not implemented yet, and the two options are
     refused together until it is.

@@ -318,6 +318,9 @@ class Realism(_Validated):
 
     ``friction_sharing``: 0 keeps the :class:`~solver.friction.FrictionSpec`'s sharing; 1 "load",
     2 "uniform" or 3 "split" (spec section 5) override it, so that a sweep can vary it by dotted name.
+    ``rolling_resistance_ehl``: 1 turns the analytical friction model's EHL rolling resistance on (spec 4.7)
+    whatever its coefficient ``friction.analytical.rolling_resistance_ehl`` says (the system-level switch a
+    parameter set or a dataset carries); 0 leaves it to that coefficient.
     """
 
     _prefix = "realism."
@@ -386,6 +389,15 @@ class Realism(_Validated):
         0,
         1,
         doc="1: squeeze-film damping of each loaded contact (spec 4.6; acts only with ehl_film = 1), 0: none",
+    )
+    rolling_resistance_ehl: int = param(
+        0,
+        "-",
+        0,
+        1,
+        doc="1: the analytical friction model's EHL rolling resistance on (spec 4.7; with or without ehl_film) "
+        "whatever friction.analytical.rolling_resistance_ehl says; 0: as that coefficient (a number so that "
+        "datasets can hold it)",
     )
 
     def _check(self) -> None:

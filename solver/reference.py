@@ -13,10 +13,10 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .api import SimulationResult, build_problem, summarise
-from .ehl import FILM_LOAD_EXPONENT, FILM_X_EXPONENT
+from .ehl import FILM_LOAD_EXPONENT, FILM_X_EXPONENT, ROLLING_LOAD_EXPONENT
 from .errors import SimulationDiverged
 from .friction import FrictionSpec
-from .friction.dispatch import friction_torque, friction_torque_contacts
+from .friction.dispatch import friction_torque, friction_torque_contacts, friction_torque_rolling
 from .friction.none import CODE as NO_FRICTION
 from .integrate import N_STATS, ST_QMAX, ST_TORQUE_MAX, ST_TORQUE_MIN, ST_UNLOADED_SUM, accumulate_torque
 from .layout import (
@@ -61,9 +61,12 @@ from .layout import (
     P_OMEGA_C,
     P_RC,
     P_RI,
+    P_RR_ON,
     P_SHARING,
     P_SPLIT_A4,
     P_SPLIT_A5,
+    P_SPLIT_ARI,
+    P_SPLIT_ARO,
     P_SR0,
     P_THETA0,
     P_UNB_A,
@@ -96,13 +99,16 @@ def traction_forces(
     q_o: np.ndarray | None = None,
     a4o: float = 0.0,
     a5o: float = 0.0,
+    ar_i: float = 0.0,
+    ar_o: float = 0.0,
 ) -> np.ndarray:
     """Per-ball traction torques T_j r_c [N m] (Z,) of a bearing with friction torque ``torque`` [N m] and
     ball loads ``q`` [N]: mode 0 "load" (T_j r_c = M Q_j / sum Q), 1 "uniform" (M / Z), 2 "split"
     (physics-spec-realism section 5.2: M_ind / Z + a4 Q_j^(4/3) + a5 Q_j^(5/3) + the rest of M by load,
     with (a4, a5) a model's own per-ball terms, zero for models shared by load). Sums to ``torque``.
     With the ball centrifugal force ``q`` are the inner-contact loads and ``q_o`` the outer ones; the part
-    (a4o, a5o) of (a4, a5) that belongs to the outer contact then takes Q_o (spec 3.2)."""
+    (a4o, a5o) of (a4, a5) that belongs to the outer contact then takes Q_o (spec 3.2). (ar_i, ar_o): the
+    per-ball EHL rolling terms ar_i Q_i^e_R + ar_o Q_o^e_R of loaded contacts (spec 4.7, 5.2), in "split"."""
     z = q.size
     if mode > 1.5:
         if q_o is None:
@@ -114,6 +120,10 @@ def traction_forces(
                 + a4o * q_o ** (4.0 / 3.0)
                 + a5o * q_o ** (5.0 / 3.0)
             )
+        if ar_i != 0.0 or ar_o != 0.0:
+            q_out = q if q_o is None else q_o
+            own = own + ar_i * np.where(q > 0.0, q, 0.0) ** ROLLING_LOAD_EXPONENT
+            own = own + ar_o * np.where(q_out > 0.0, q_out, 0.0) ** ROLLING_LOAD_EXPONENT
         return m_ind / z + own + (torque - m_ind - own.sum()) * q / q.sum()
     if mode > 0.5:
         return np.full(z, torque / z)
@@ -334,7 +344,13 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
         torque = 0.0
         if int(p[P_FRIC_CODE]) != NO_FRICTION and q.sum() > 0.0:
             f_r = float(np.hypot(force[0], force[1]))
-            if centrifugal:
+            if p[P_RR_ON] > 0.5:  # EHL rolling resistance (physics-spec-realism 4.7): Q^e_R of the loaded contacts
+                code, off = int(p[P_FRIC_CODE]), int(p[P_FRIC_OFF])
+                qr_i = np.where(q > 0.0, np.abs(q) ** ROLLING_LOAD_EXPONENT, 0.0)
+                qr_o = np.where(q_o > 0.0, np.abs(q_o) ** ROLLING_LOAD_EXPONENT, 0.0)
+                args = (code, p, off, f_r, abs(float(force[2])), q, np.cbrt(q), q_o, np.cbrt(q_o), qr_i, qr_o)
+                torque = friction_torque_rolling(*args)
+            elif centrifugal:
                 code, off = int(p[P_FRIC_CODE]), int(p[P_FRIC_OFF])
                 f_a = abs(float(force[2]))
                 torque = friction_torque_contacts(code, p, off, f_r, f_a, q, np.cbrt(q), q_o, np.cbrt(q_o))
@@ -354,6 +370,8 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
                         q_o if centrifugal else None,
                         p[P_BCF_A4O],
                         p[P_BCF_A5O],
+                        p[P_SPLIT_ARI],
+                        p[P_SPLIT_ARO],
                     )
                     / p[P_RC]
                 )

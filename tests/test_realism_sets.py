@@ -40,6 +40,7 @@ NEW_SCALARS = {
     "realism.ball_centrifugal": 1,
     "realism.ball_density": 3200.0,
     "realism.ball_newton_tol": 1e-12,
+    "realism.rolling_resistance_ehl": 1,
 }
 
 
@@ -92,8 +93,8 @@ def test_zero_amplitudes_pack_exactly_the_ideal_problem():
 
 def test_liu2021_realistic_values():
     """Section 7's table (the parts implemented): G2.5 at a_u = 0, waviness 2-10 with A_2 = 0.2 um, ball
-    diameters +-0.25 um, seed 2024, ball centrifugal force with rho_b = 7850 kg/m^3, 'split' sharing;
-    the rest is liu2021."""
+    diameters +-0.25 um, seed 2024, ball centrifugal force with rho_b = 7850 kg/m^3, 'split' sharing, the
+    analytical model's EHL rolling resistance (section 4.7); the rest is liu2021."""
     s = parameter_set("liu2021_realistic")
     assert "liu2021_realistic" in PARAMETER_SETS
     u, w = s.realism.unbalance, s.realism.waviness
@@ -108,6 +109,7 @@ def test_liu2021_realistic_values():
     )
     assert s.realism.friction_sharing_name == "split"
     assert (s.realism.ball_centrifugal, s.realism.ball_density) == (1, 7850.0)
+    assert s.realism.rolling_resistance_ehl == 1
     assert (
         replace_path(
             s,
@@ -117,6 +119,7 @@ def test_liu2021_realistic_values():
                 "realism.waviness.ball_diameter_max": 0.0,
                 "realism.friction_sharing": 0,
                 "realism.ball_centrifugal": 0,
+                "realism.rolling_resistance_ehl": 0,
             },
         )
         == liu2021()

@@ -18,7 +18,13 @@ from ..errors import ParameterError
 from . import analytical, none, palmgren, skf  # noqa: F401
 from .analytical import AnalyticalCoefficients
 from .base import FrictionModel, available_models, get_model, register
-from .dispatch import friction_components, friction_components_contacts, friction_torque
+from .dispatch import (
+    friction_components,
+    friction_components_contacts,
+    friction_components_rolling,
+    friction_torque,
+    rolling_powers,
+)
 from .palmgren import PalmgrenCoefficients
 from .skf import SKFCoefficients
 
@@ -78,6 +84,17 @@ class FrictionSpec:
         fn = self.registered.split_powers_outer
         return (0.0, 0.0) if fn is None else tuple(float(v) for v in fn(block))
 
+    def rolling(self, block: np.ndarray) -> tuple[float, float]:
+        """(C_R,i, C_R,o) [N / N^e_R] of the model's EHL rolling force (physics-spec-realism 4.7; (0, 0) when it
+        has none, when its option is off or at zero speed)."""
+        fn = self.registered.rolling
+        return (0.0, 0.0) if fn is None else tuple(float(v) for v in fn(block))
+
+    def split_rolling(self, block: np.ndarray) -> tuple[float, float]:
+        """(a_R,i, a_R,o) [N m / N^e_R] of the per-ball rolling terms under "split" ((0, 0) for none)."""
+        fn = self.registered.split_rolling
+        return (0.0, 0.0) if fn is None else tuple(float(v) for v in fn(block))
+
 
 def as_spec(friction: "str | FrictionSpec") -> FrictionSpec:
     return friction if isinstance(friction, FrictionSpec) else FrictionSpec(model=friction)
@@ -104,7 +121,8 @@ def bearing_friction_torque(
     """Friction torque of one bearing of ``system`` at ``speed_rpm`` [r/min] under ``radial_load``
     and ``axial_load`` [N].
 
-    ``ball_loads`` (Z,) [N] are needed by load-distribution models (``analytical``); when omitted
+    ``ball_loads`` (Z,) [N] are needed by load-distribution models (``analytical``, also for its EHL rolling
+    resistance, physics-spec-realism 4.7, when on); when omitted
     they come from the quasi-static bearing solver for the given loads (with the ball centrifugal force
     at ``speed_rpm`` when ``system.realism.ball_centrifugal`` is on). ``outer_ball_loads`` (Z,) [N]: the
     outer-contact loads where they differ from the inner ones (default: the solver's, or ``ball_loads``).
@@ -130,9 +148,11 @@ def bearing_friction_torque(
             ball_loads = np.zeros(system.bearing.n_balls)
     q = np.ascontiguousarray(ball_loads, dtype=np.float64)
     q_o = q if outer_ball_loads is None else np.ascontiguousarray(outer_ball_loads, dtype=np.float64)
-    comps = friction_components_contacts(
-        spec.registered.code, blk, 0, float(radial_load), float(axial_load), q, np.cbrt(q), q_o, np.cbrt(q_o)
-    )
+    args = (spec.registered.code, blk, 0, float(radial_load), float(axial_load), q, np.cbrt(q), q_o, np.cbrt(q_o))
+    if any(spec.rolling(blk)):  # EHL rolling resistance (physics-spec-realism 4.7): sums of Q^e_R, loaded contacts
+        comps = friction_components_rolling(*args, rolling_powers(q), rolling_powers(q_o))
+    else:
+        comps = friction_components_contacts(*args)
     names = spec.registered.component_names
     used = {n: float(c) for n, c in zip(names, comps) if not n.startswith("unused")}
     return FrictionTorque(spec.model, float(sum(comps)), used)
@@ -148,6 +168,7 @@ __all__ = [
     "bearing_friction_torque",
     "friction_components",
     "friction_components_contacts",
+    "friction_components_rolling",
     "friction_torque",
     "as_spec",
     "PalmgrenCoefficients",

@@ -10,7 +10,8 @@ M_f [N m]. Each model is one module holding
   balls: ``s4`` = sum Q_ij^(4/3), ``s5`` = sum Q_ij^(5/3) at the inner contacts, ``s4o``, ``s5o`` the same
   at the outer contacts (equal to ``s4``, ``s5`` unless the ball centrifugal force is on,
   physics-spec-realism 3.2), ``sr``, ``sro`` = sum Q^e_R over the loaded inner / outer contacts for the
-  EHL rolling resistance (spec 4.7; 0 until that option sums them). Scalars, so that the batched
+  EHL rolling resistance (spec 4.7; summed only for a model that declares ``rolling`` coefficients, else the
+  constant 0.0). Scalars, so that the batched
   dynamics call it once per case without per-ball arrays; a model that needs another function of the
   ball loads adds its sum to the contact loops of :mod:`solver.dynamics` and to
   :func:`solver.friction.dispatch.load_sums`,
@@ -67,6 +68,13 @@ class FrictionModel:
     # the outer-contact part of ``split_powers`` (its terms take Q_o with the ball centrifugal force,
     # physics-spec-realism 3.2); None: (0, 0)
     split_powers_outer: Callable[[np.ndarray], tuple[float, float]] | None = None
+    # (C_R,i, C_R,o) [N / N^e_R] of a model's EHL rolling force F_R = C_R Q^e_R (physics-spec-realism 4.7) from
+    # the block: where either is nonzero the dynamics sum Q^e_R over the loaded contacts (``sr``, ``sro``);
+    # None: the model does not use those sums
+    rolling: Callable[[np.ndarray], tuple[float, float]] | None = None
+    # (a_R,i, a_R,o) [N m / N^e_R]: the per-ball torque terms a_R,i Q_ij^e_R + a_R,o Q_oj^e_R of those sums under
+    # "split" sharing (spec 5.2); None: (0, 0)
+    split_rolling: Callable[[np.ndarray], tuple[float, float]] | None = None
 
     @property
     def display_name(self) -> str:

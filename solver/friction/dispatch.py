@@ -18,6 +18,9 @@ from __future__ import annotations
 import hashlib
 import math
 
+import numpy as np
+
+from ..ehl import ROLLING_LOAD_EXPONENT
 from ..errors import UnknownNameError
 from ..jit import inline_kernel, jit
 from .base import FrictionModel, registered_models, seal
@@ -96,6 +99,30 @@ def friction_components_contacts(code, p, off, f_r, f_a, q_i, q13_i, q_o, q13_o)
     s4, s5 = load_sums(q_i, q13_i)
     s4o, s5o = load_sums(q_o, q13_o)
     return friction_components_sums(code, p, off, f_r, f_a, s4, s5, s4o, s5o, 0.0, 0.0)
+
+
+@inline_kernel
+def friction_components_rolling(code, p, off, f_r, f_a, q_i, q13_i, q_o, q13_o, qr_i, qr_o):
+    """:func:`friction_components_contacts` with the EHL rolling sums (physics-spec-realism 4.7): ``qr_i``,
+    ``qr_o`` (Z,) the inner- and outer-contact loads to the power e_R [N^e_R], 0 at unloaded contacts
+    (:func:`rolling_powers`)."""
+    s4, s5 = load_sums(q_i, q13_i)
+    s4o, s5o = load_sums(q_o, q13_o)
+    return friction_components_sums(code, p, off, f_r, f_a, s4, s5, s4o, s5o, qr_i.sum(), qr_o.sum())
+
+
+def rolling_powers(q: np.ndarray) -> np.ndarray:
+    """Q^e_R [N^e_R] (Z,) of contact loads ``q`` (Z,) [N], 0 where unloaded (e_R = 0.341733,
+    :data:`solver.ehl.ROLLING_LOAD_EXPONENT`; the rolling force acts only at loaded contacts, spec 4.7)."""
+    q = np.asarray(q, dtype=np.float64)
+    return np.where(q > 0.0, np.maximum(q, 0.0) ** ROLLING_LOAD_EXPONENT, 0.0)
+
+
+@inline_kernel
+def friction_torque_rolling(code, p, off, f_r, f_a, q_i, q13_i, q_o, q13_o, qr_i, qr_o):
+    """Total friction torque [N m] of :func:`friction_components_rolling`."""
+    c0, c1, c2, c3 = friction_components_rolling(code, p, off, f_r, f_a, q_i, q13_i, q_o, q13_o, qr_i, qr_o)
+    return c0 + c1 + c2 + c3
 
 
 @inline_kernel
