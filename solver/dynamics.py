@@ -1326,11 +1326,16 @@ def unbalance_block(ws, sh):
         ws[acc + A_RMY, c] += au * fux + mc * (cs * cc - sn * sc)
 
 
-@inline_kernel
+@kernel
 def rhs_block(ws, y, dy, aux, ph, c0, FP, nf, codes, cphi, sphi):
     """dy/dt of the rotor–bearing–housing system for the block of cases starting at ``c0``
     (physics spec section 4): state rows ``ws[y:y + N_STATE]`` -> derivative rows ``ws[dy:dy + N_STATE]``,
-    aux rows ``ws[aux:aux + N_AUX]``, cage phase cos/sin rows ``ws[ph]``, ``ws[ph + 1]``."""
+    aux rows ``ws[aux:aux + N_AUX]``, cage phase cos/sin rows ``ws[ph]``, ``ws[ph + 1]``.
+
+    Not inlined: one compiled copy serves the four RK stages of the serial and the parallel integrator and
+    :func:`solver.integrate.rhs_batch`. Inlined, the integrator held eight copies of it (sixteen of
+    :func:`bearing_block` with every option's loop copies), whose compile grew past 15 CPU minutes and 10 GB
+    of memory with the realism options; the call costs nothing measurable against a block's evaluation."""
     v = N_DOF
     acc = WS_ACC
     for i in range(N_DOF):

@@ -30,7 +30,6 @@ from .dynamics import (
     N_WS,
     SHAFT_ROWS,
     SPIN_ROWS,
-    WS_AUX,
     WS_AUX2,
     WS_BAD,
     WS_BS,
@@ -144,6 +143,25 @@ def _rotate(ws, src, dst, rc):
 
 
 @inline_kernel
+def _copy_rows(ws, src, dst, n):
+    """Rows ``dst .. dst + n - 1`` = rows ``src .. src + n - 1``."""
+    for i in range(n):
+        for c in range(BLOCK):
+            ws[dst + i, c] = ws[src + i, c]
+
+
+@inline_kernel
+def _rhs(ws, c0, FP, nf, codes, cphi, sphi):
+    """:func:`solver.dynamics.rhs_block` on the stage state in rows ``WS_TMP`` at the phases in rows ``WS_PH``
+    (cage; shaft and spin at + SHAFT_ROWS, + SPIN_ROWS), derivative into rows ``WS_K4``, aux into ``WS_AUX2``.
+
+    Always these rows: rhs_block is not inlined, and numba compiles a called function once per distinct set
+    of literal (constant) arguments, so four stages calling it with four sets of row constants compiled it
+    four times. The integrator copies the stage state and the phases in and the derivative out."""
+    rhs_block(ws, WS_TMP, WS_K4, WS_AUX2, WS_PH, c0, FP, nf, codes, cphi, sphi)
+
+
+@inline_kernel
 def _stage(ws, dst, src, h, k):
     """Rows ``dst`` = ``y`` + h * rows ``k`` (an RK stage state)."""
     for i in range(N_STATE):
@@ -227,7 +245,9 @@ def run_block(
                 n_failed += 1
         if n_failed == BLOCK:
             break
-        rhs_block(ws, WS_Y, WS_K1, WS_AUX, p0, c0, FP, nf, codes, cphi, sphi)
+        _copy_rows(ws, WS_Y, WS_TMP, N_STATE)
+        _rhs(ws, c0, FP, nf, codes, cphi, sphi)
+        _copy_rows(ws, WS_K4, WS_K1, N_STATE)
         if n >= n_settle:
             row = n - n_settle
             for ci in range(channel_index.shape[0]):
@@ -240,44 +260,43 @@ def run_block(
                         states[c0 + c, i, row] = ws[WS_Y + i, c]
             for b in range(2):
                 for c in range(BLOCK):
-                    m = ws[WS_AUX + AUX_TORQUE_L + b, c]
+                    m = ws[WS_AUX2 + AUX_TORQUE_L + b, c]
                     e = c0 + c
                     stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2] = welford(
                         stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2], row + 1, m
                     )
                     stats[e, b, ST_TORQUE_MIN] = min(stats[e, b, ST_TORQUE_MIN], m)
                     stats[e, b, ST_TORQUE_MAX] = max(stats[e, b, ST_TORQUE_MAX], m)
-                    stats[e, b, ST_QMAX] = max(stats[e, b, ST_QMAX], ws[WS_AUX + AUX_QMAX_L + b, c])
-                    stats[e, b, ST_UNLOADED_SUM] += ws[WS_AUX + AUX_UNLOADED_L + b, c]
+                    stats[e, b, ST_QMAX] = max(stats[e, b, ST_QMAX], ws[WS_AUX2 + AUX_QMAX_L + b, c])
+                    stats[e, b, ST_UNLOADED_SUM] += ws[WS_AUX2 + AUX_UNLOADED_L + b, c]
+        # the phases at t + dt/2 and t + dt, then the one at t + dt/2 into the rows every stage reads (p0)
         _rotate(ws, p0, p_half, WS_PH + 6)
+        _rotate(ws, p_half, p1, WS_PH + 6)
+        _copy_rows(ws, p_half, p0, 2)
         if shaft:
             _rotate(ws, p0 + SHAFT_ROWS, p_half + SHAFT_ROWS, WS_SH + 6)
-        _rotate(ws, p0 + SPIN_ROWS, p_half + SPIN_ROWS, WS_BS + 6)
-        _stage(ws, WS_TMP, WS_Y, half, WS_K1)
-        rhs_block(ws, WS_TMP, WS_K2, WS_AUX2, p_half, c0, FP, nf, codes, cphi, sphi)
-        _stage(ws, WS_TMP, WS_Y, half, WS_K2)
-        rhs_block(ws, WS_TMP, WS_K3, WS_AUX2, p_half, c0, FP, nf, codes, cphi, sphi)
-        _stage(ws, WS_TMP, WS_Y, dt, WS_K3)
-        _rotate(ws, p_half, p1, WS_PH + 6)
-        if shaft:
             _rotate(ws, p_half + SHAFT_ROWS, p1 + SHAFT_ROWS, WS_SH + 6)
+            _copy_rows(ws, p_half + SHAFT_ROWS, p0 + SHAFT_ROWS, 2)
+        _rotate(ws, p0 + SPIN_ROWS, p_half + SPIN_ROWS, WS_BS + 6)
         _rotate(ws, p_half + SPIN_ROWS, p1 + SPIN_ROWS, WS_BS + 6)
-        rhs_block(ws, WS_TMP, WS_K4, WS_AUX2, p1, c0, FP, nf, codes, cphi, sphi)
+        _copy_rows(ws, p_half + SPIN_ROWS, p0 + SPIN_ROWS, 2)
+        _stage(ws, WS_TMP, WS_Y, half, WS_K1)
+        _rhs(ws, c0, FP, nf, codes, cphi, sphi)
+        _copy_rows(ws, WS_K4, WS_K2, N_STATE)
+        _stage(ws, WS_TMP, WS_Y, half, WS_K2)
+        _rhs(ws, c0, FP, nf, codes, cphi, sphi)
+        _copy_rows(ws, WS_K4, WS_K3, N_STATE)
+        _stage(ws, WS_TMP, WS_Y, dt, WS_K3)
+        _copy_rows(ws, p1, p0, 2)
+        if shaft:
+            _copy_rows(ws, p1 + SHAFT_ROWS, p0 + SHAFT_ROWS, 2)
+        _copy_rows(ws, p1 + SPIN_ROWS, p0 + SPIN_ROWS, 2)
+        _rhs(ws, c0, FP, nf, codes, cphi, sphi)
         for i in range(N_STATE):
             for c in range(BLOCK):
                 ws[WS_Y + i, c] += (
                     dt / 6.0 * (ws[WS_K1 + i, c] + 2.0 * ws[WS_K2 + i, c] + 2.0 * ws[WS_K3 + i, c] + ws[WS_K4 + i, c])
                 )
-        for c in range(BLOCK):
-            ws[p0, c] = ws[p1, c]
-            ws[p0 + 1, c] = ws[p1 + 1, c]
-        if shaft:
-            for c in range(BLOCK):
-                ws[p0 + SHAFT_ROWS, c] = ws[p1 + SHAFT_ROWS, c]
-                ws[p0 + SHAFT_ROWS + 1, c] = ws[p1 + SHAFT_ROWS + 1, c]
-        for c in range(BLOCK):
-            ws[p0 + SPIN_ROWS, c] = ws[p1 + SPIN_ROWS, c]
-            ws[p0 + SPIN_ROWS + 1, c] = ws[p1 + SPIN_ROWS + 1, c]
     for i in range(N_STATE):
         for c in range(BLOCK):
             y_end[i, c0 + c] = ws[WS_Y + i, c]
@@ -396,14 +415,14 @@ def rhs_batch(t, Y, P, FP, nf, codes, cphi, sphi, dy, aux):
         _spin_phase(ws, t, WS_BS)
         for i in range(N_STATE):
             for c in range(BLOCK):
-                ws[WS_Y + i, c] = Y[i, c0 + c]
-        rhs_block(ws, WS_Y, WS_K1, WS_AUX, WS_PH, c0, FP, nf, codes, cphi, sphi)
+                ws[WS_TMP + i, c] = Y[i, c0 + c]
+        _rhs(ws, c0, FP, nf, codes, cphi, sphi)
         for i in range(N_STATE):
             for c in range(BLOCK):
-                dy[i, c0 + c] = ws[WS_K1 + i, c]
+                dy[i, c0 + c] = ws[WS_K4 + i, c]
         for i in range(N_AUX):
             for c in range(BLOCK):
-                aux[i, c0 + c] = ws[WS_AUX + i, c]
+                aux[i, c0 + c] = ws[WS_AUX2 + i, c]
 
 
 @kernel
