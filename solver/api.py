@@ -31,7 +31,14 @@ from .signals import hann_rms, hann_windowed, peak_to_peak, windowed_line, windo
 #        (section 4, off by default, on in liu2021_realistic_ehl); new inputs realism.ball_centrifugal,
 #        ball_density, ball_newton_tol, ehl_film, film_floor, film_scale, roughness, film_damping in every
 #        record; with them off every number is bit for bit 1.4.1's.
-SOLVER_VERSION = "1.5.0"
+# 1.6.0: the EHL film inside the per-ball equilibrium (physics-spec-realism 4.3 with 3), so the centrifugal
+#        force is on in liu2021_realistic_ehl (whose numbers change); the analytical model's EHL rolling
+#        resistance (4.7, off by default, on in liu2021_realistic: its analytical-friction numbers change);
+#        ball waviness (2.2, spin orders); new inputs realism.rolling_resistance_ehl,
+#        friction.analytical.rolling_resistance_ehl, realism.waviness.ball_amplitude, ball_order_max in
+#        every record; rhs_block no longer inlined; with the new options off every golden number is bit for
+#        bit 1.5.0's.
+SOLVER_VERSION = "1.6.0"
 
 SUMMARY_CASES = 8  # cases whose spectra and statistics are computed together (memory, not numbers)
 

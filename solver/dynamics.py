@@ -1326,16 +1326,22 @@ def unbalance_block(ws, sh):
         ws[acc + A_RMY, c] += au * fux + mc * (cs * cc - sn * sc)
 
 
-@kernel
-def rhs_block(ws, y, dy, aux, ph, c0, FP, nf, codes, cphi, sphi):
+@inline_kernel
+def rhs_block(ws, c0, FP, nf, codes, cphi, sphi):
     """dy/dt of the rotor–bearing–housing system for the block of cases starting at ``c0``
-    (physics spec section 4): state rows ``ws[y:y + N_STATE]`` -> derivative rows ``ws[dy:dy + N_STATE]``,
-    aux rows ``ws[aux:aux + N_AUX]``, cage phase cos/sin rows ``ws[ph]``, ``ws[ph + 1]``.
+    (physics spec section 4): state rows ``ws[WS_TMP:WS_TMP + N_STATE]`` -> derivative rows
+    ``ws[WS_K4:WS_K4 + N_STATE]``, aux rows ``ws[WS_AUX2:WS_AUX2 + N_AUX]``, cage phase cos/sin rows
+    ``ws[WS_PH]``, ``ws[WS_PH + 1]`` (shaft and spin at + SHAFT_ROWS, + SPIN_ROWS).
 
-    Not inlined: one compiled copy serves the four RK stages of the serial and the parallel integrator and
-    :func:`solver.integrate.rhs_batch`. Inlined, the integrator held eight copies of it (sixteen of
-    :func:`bearing_block` with every option's loop copies), whose compile grew past 15 CPU minutes and 10 GB
-    of memory with the realism options; the call costs nothing measurable against a block's evaluation."""
+    Fixed rows, and a single call site in each integrator (a loop over the four RK stages,
+    :func:`solver.integrate.run_block`): inlined at four call sites, the serial and the parallel integrator held
+    eight copies of it, whose cold compile ran past 20 CPU minutes and 11 GB with every realism option's loop
+    copies. Not inlined at all it compiles in 5.5 CPU minutes, but LLVM then no longer knows the workspace's
+    row stride and that it aliases nothing, and the dry contact loop runs scalar (2.7-4 times slower)."""
+    y = WS_TMP
+    dy = WS_K4
+    aux = WS_AUX2
+    ph = WS_PH
     v = N_DOF
     acc = WS_ACC
     for i in range(N_DOF):

@@ -155,10 +155,9 @@ def _rhs(ws, c0, FP, nf, codes, cphi, sphi):
     """:func:`solver.dynamics.rhs_block` on the stage state in rows ``WS_TMP`` at the phases in rows ``WS_PH``
     (cage; shaft and spin at + SHAFT_ROWS, + SPIN_ROWS), derivative into rows ``WS_K4``, aux into ``WS_AUX2``.
 
-    Always these rows: rhs_block is not inlined, and numba compiles a called function once per distinct set
-    of literal (constant) arguments, so four stages calling it with four sets of row constants compiled it
-    four times. The integrator copies the stage state and the phases in and the derivative out."""
-    rhs_block(ws, WS_TMP, WS_K4, WS_AUX2, WS_PH, c0, FP, nf, codes, cphi, sphi)
+    Always these rows (rhs_block's docstring says why); the integrator copies the stage state and the phases in
+    and the derivative out."""
+    rhs_block(ws, c0, FP, nf, codes, cphi, sphi)
 
 
 @inline_kernel
@@ -245,53 +244,54 @@ def run_block(
                 n_failed += 1
         if n_failed == BLOCK:
             break
-        _copy_rows(ws, WS_Y, WS_TMP, N_STATE)
-        _rhs(ws, c0, FP, nf, codes, cphi, sphi)
-        _copy_rows(ws, WS_K4, WS_K1, N_STATE)
-        if n >= n_settle:
-            row = n - n_settle
-            for ci in range(channel_index.shape[0]):
-                idx = WS_K1 + channel_index[ci]
-                for c in range(BLOCK):
-                    channels[c0 + c, ci, row] = ws[idx, c]
-            if store_states:
-                for i in range(N_STATE):
+        for stage in range(4):  # one call site of the inlined right-hand side (rhs_block's docstring says why)
+            if stage == 0:
+                _copy_rows(ws, WS_Y, WS_TMP, N_STATE)
+            elif stage == 1:
+                # the phases at t + dt/2 and t + dt, then the one at t + dt/2 into the rows rhs_block reads (p0)
+                _rotate(ws, p0, p_half, WS_PH + 6)
+                _rotate(ws, p_half, p1, WS_PH + 6)
+                _copy_rows(ws, p_half, p0, 2)
+                if shaft:
+                    _rotate(ws, p0 + SHAFT_ROWS, p_half + SHAFT_ROWS, WS_SH + 6)
+                    _rotate(ws, p_half + SHAFT_ROWS, p1 + SHAFT_ROWS, WS_SH + 6)
+                    _copy_rows(ws, p_half + SHAFT_ROWS, p0 + SHAFT_ROWS, 2)
+                _rotate(ws, p0 + SPIN_ROWS, p_half + SPIN_ROWS, WS_BS + 6)
+                _rotate(ws, p_half + SPIN_ROWS, p1 + SPIN_ROWS, WS_BS + 6)
+                _copy_rows(ws, p_half + SPIN_ROWS, p0 + SPIN_ROWS, 2)
+                _stage(ws, WS_TMP, WS_Y, half, WS_K1)
+            elif stage == 2:
+                _stage(ws, WS_TMP, WS_Y, half, WS_K2)
+            else:
+                _stage(ws, WS_TMP, WS_Y, dt, WS_K3)
+                _copy_rows(ws, p1, p0, 2)
+                if shaft:
+                    _copy_rows(ws, p1 + SHAFT_ROWS, p0 + SHAFT_ROWS, 2)
+                _copy_rows(ws, p1 + SPIN_ROWS, p0 + SPIN_ROWS, 2)
+            _rhs(ws, c0, FP, nf, codes, cphi, sphi)
+            if stage < 3:
+                _copy_rows(ws, WS_K4, WS_K1 + stage * N_STATE, N_STATE)
+            if stage == 0 and n >= n_settle:
+                row = n - n_settle
+                for ci in range(channel_index.shape[0]):
+                    idx = WS_K1 + channel_index[ci]
                     for c in range(BLOCK):
-                        states[c0 + c, i, row] = ws[WS_Y + i, c]
-            for b in range(2):
-                for c in range(BLOCK):
-                    m = ws[WS_AUX2 + AUX_TORQUE_L + b, c]
-                    e = c0 + c
-                    stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2] = welford(
-                        stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2], row + 1, m
-                    )
-                    stats[e, b, ST_TORQUE_MIN] = min(stats[e, b, ST_TORQUE_MIN], m)
-                    stats[e, b, ST_TORQUE_MAX] = max(stats[e, b, ST_TORQUE_MAX], m)
-                    stats[e, b, ST_QMAX] = max(stats[e, b, ST_QMAX], ws[WS_AUX2 + AUX_QMAX_L + b, c])
-                    stats[e, b, ST_UNLOADED_SUM] += ws[WS_AUX2 + AUX_UNLOADED_L + b, c]
-        # the phases at t + dt/2 and t + dt, then the one at t + dt/2 into the rows every stage reads (p0)
-        _rotate(ws, p0, p_half, WS_PH + 6)
-        _rotate(ws, p_half, p1, WS_PH + 6)
-        _copy_rows(ws, p_half, p0, 2)
-        if shaft:
-            _rotate(ws, p0 + SHAFT_ROWS, p_half + SHAFT_ROWS, WS_SH + 6)
-            _rotate(ws, p_half + SHAFT_ROWS, p1 + SHAFT_ROWS, WS_SH + 6)
-            _copy_rows(ws, p_half + SHAFT_ROWS, p0 + SHAFT_ROWS, 2)
-        _rotate(ws, p0 + SPIN_ROWS, p_half + SPIN_ROWS, WS_BS + 6)
-        _rotate(ws, p_half + SPIN_ROWS, p1 + SPIN_ROWS, WS_BS + 6)
-        _copy_rows(ws, p_half + SPIN_ROWS, p0 + SPIN_ROWS, 2)
-        _stage(ws, WS_TMP, WS_Y, half, WS_K1)
-        _rhs(ws, c0, FP, nf, codes, cphi, sphi)
-        _copy_rows(ws, WS_K4, WS_K2, N_STATE)
-        _stage(ws, WS_TMP, WS_Y, half, WS_K2)
-        _rhs(ws, c0, FP, nf, codes, cphi, sphi)
-        _copy_rows(ws, WS_K4, WS_K3, N_STATE)
-        _stage(ws, WS_TMP, WS_Y, dt, WS_K3)
-        _copy_rows(ws, p1, p0, 2)
-        if shaft:
-            _copy_rows(ws, p1 + SHAFT_ROWS, p0 + SHAFT_ROWS, 2)
-        _copy_rows(ws, p1 + SPIN_ROWS, p0 + SPIN_ROWS, 2)
-        _rhs(ws, c0, FP, nf, codes, cphi, sphi)
+                        channels[c0 + c, ci, row] = ws[idx, c]
+                if store_states:
+                    for i in range(N_STATE):
+                        for c in range(BLOCK):
+                            states[c0 + c, i, row] = ws[WS_Y + i, c]
+                for b in range(2):
+                    for c in range(BLOCK):
+                        m = ws[WS_AUX2 + AUX_TORQUE_L + b, c]
+                        e = c0 + c
+                        stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2] = welford(
+                            stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2], row + 1, m
+                        )
+                        stats[e, b, ST_TORQUE_MIN] = min(stats[e, b, ST_TORQUE_MIN], m)
+                        stats[e, b, ST_TORQUE_MAX] = max(stats[e, b, ST_TORQUE_MAX], m)
+                        stats[e, b, ST_QMAX] = max(stats[e, b, ST_QMAX], ws[WS_AUX2 + AUX_QMAX_L + b, c])
+                        stats[e, b, ST_UNLOADED_SUM] += ws[WS_AUX2 + AUX_UNLOADED_L + b, c]
         for i in range(N_STATE):
             for c in range(BLOCK):
                 ws[WS_Y + i, c] += (

@@ -62,6 +62,15 @@ SYSTEM_OVERRIDES = {
         "realism.waviness.race_amplitude": 2e-7,
         "realism.waviness.ball_diameter_max": 2.5e-7,
     },
+    # the film inside the per-ball equilibrium (section 4.3 with 3), balls unloaded by a radial load
+    "none-load-film-ball-centrifugal-1000rpm-radial": {"realism.ehl_film": 1, "realism.ball_centrifugal": 1},
+    # the analytical model's EHL rolling resistance (section 4.7) under "split" sharing, with ball waviness
+    # (section 2.2, spin orders) beside race waviness
+    "analytical-split-rolling-ehl-ball-waviness": {
+        "realism.rolling_resistance_ehl": 1,
+        "realism.waviness.race_amplitude": 2e-7,
+        "realism.waviness.ball_amplitude": 5e-8,
+    },
 }
 EXTRA_CASES += (
     (
@@ -74,6 +83,14 @@ EXTRA_CASES += (
     ("analytical-split-ehl-film-waviness", {"force_z": 50.0}, "analytical", "split", {}),
     ("none-load-ball-centrifugal", {}, "none", "load", {}),
     ("analytical-split-ball-centrifugal-waviness", {"force_z": 50.0}, "analytical", "split", {}),
+    (
+        "none-load-film-ball-centrifugal-1000rpm-radial",
+        {"speed_rpm": 1000.0, "force_x": 300.0, "force_y": 0.0},
+        "none",
+        "load",
+        {},
+    ),
+    ("analytical-split-rolling-ehl-ball-waviness", {"force_z": 50.0}, "analytical", "split", {}),
 )
 
 
