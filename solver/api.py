@@ -36,8 +36,9 @@ from .signals import hann_rms, hann_windowed, peak_to_peak, windowed_line, windo
 #        resistance (4.7, off by default, on in liu2021_realistic: its analytical-friction numbers change);
 #        ball waviness (2.2, spin orders); new inputs realism.rolling_resistance_ehl,
 #        friction.analytical.rolling_resistance_ehl, realism.waviness.ball_amplitude, ball_order_max in
-#        every record; rhs_block no longer inlined; with the new options off every golden number is bit for
-#        bit 1.5.0's.
+#        every record; the integrator calls the inlined rhs_block from one site (a loop over the RK stages):
+#        the ideal model's and the film-alone golden numbers are bit for bit 1.5.0's, the centrifugal cases
+#        move by up to 2.2e-8 relative and film + waviness by 4.8e-10 (fast-math code generation).
 SOLVER_VERSION = "1.6.0"
 
 SUMMARY_CASES = 8  # cases whose spectra and statistics are computed together (memory, not numbers)
