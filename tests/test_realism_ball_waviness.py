@@ -13,46 +13,20 @@ import math
 import numpy as np
 import pytest
 
-from solver import (
-    FrictionSpec,
-    OperatingPoint,
-    ParameterError,
-    bearing_constants,
-    fast_settings,
-    liu2021,
-    replace_path,
-    simulate,
-)
+from solver import FrictionSpec, ParameterError, bearing_constants, fast_settings, liu2021, replace_path, simulate
 from solver.api import build_problem
 from solver.integrate import evaluate_rhs
 from solver.layout import P_OMEGA_B
 from solver.params import Waviness
 from solver.reference import rhs_numpy
-from solver.signals import line_at
 from solver.waviness import ball_components, profile, recipe_draws
-
-OP = OperatingPoint(speed_rpm=3000, force_x=0, force_y=0, force_z=50)
-SETTINGS = fast_settings(store_signals=True, t_settle=0.3, t_end=1.3)
-A = 1e-7
-
-
-def system(**waviness):
-    return replace_path(liu2021(), {"gravity_x": 0.0, **{f"realism.waviness.{k}": v for k, v in waviness.items()}})
+from tests.test_realism_waviness import OP, SETTINGS, A, _axial_line, _line, system
 
 
 def frequencies():
     bc = bearing_constants(liu2021().bearing, liu2021().material)
     f = bc.characteristic_frequencies(3000)
     return f["f_ball_spin"], f["f_cage"]
-
-
-def _line(signals, name, f):
-    return line_at(signals[name], SETTINGS.dt, signals["time"][0], f)[0]
-
-
-def _axial_line(signals, f):
-    """z_r acceleration line at f from the stored velocity (z'' is not an output channel): 2 pi f |z'|."""
-    return 2 * math.pi * f * line_at(signals["z_r_dot"], SETTINGS.dt, signals["time"][0], f)[0]
 
 
 def test_spin_frequency_of_the_table():
