@@ -39,7 +39,12 @@ from .signals import hann_rms, hann_windowed, peak_to_peak, windowed_line, windo
 #        every record; the integrator calls the inlined rhs_block from one site (a loop over the RK stages):
 #        the ideal model's and the film-alone golden numbers are bit for bit 1.5.0's, the centrifugal cases
 #        move by up to 2.2e-8 relative and film + waviness by 4.8e-10 (fast-math code generation).
-SOLVER_VERSION = "1.6.0"
+# 1.6.1: compile time only: integrate.run_block is a function of its own (not inlined) that holds the one
+#        inlined rhs_block, and rhs_batch / evaluate_rhs call it (derivative-only mode) instead of a second
+#        inlined copy: the integrator's cold compile 420 -> 223 CPU seconds. Same per-step cost; the ideal
+#        and film-alone golden numbers are bit for bit 1.6.0's, the ball-centrifugal cases move by up to
+#        7.2e-8 relative (the 1x line's phase of a housing channel; fast-math code generation).
+SOLVER_VERSION = "1.6.1"
 
 SUMMARY_CASES = 8  # cases whose spectra and statistics are computed together (memory, not numbers)
 

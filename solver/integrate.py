@@ -151,16 +151,6 @@ def _copy_rows(ws, src, dst, n):
 
 
 @inline_kernel
-def _rhs(ws, c0, FP, nf, codes, cphi, sphi):
-    """:func:`solver.dynamics.rhs_block` on the stage state in rows ``WS_TMP`` at the phases in rows ``WS_PH``
-    (cage; shaft and spin at + SHAFT_ROWS, + SPIN_ROWS), derivative into rows ``WS_K4``, aux into ``WS_AUX2``.
-
-    Always these rows (rhs_block's docstring says why); the integrator copies the stage state and the phases in
-    and the derivative out."""
-    rhs_block(ws, c0, FP, nf, codes, cphi, sphi)
-
-
-@inline_kernel
 def _stage(ws, dst, src, h, k):
     """Rows ``dst`` = ``y`` + h * rows ``k`` (an RK stage state)."""
     for i in range(N_STATE):
@@ -168,9 +158,10 @@ def _stage(ws, dst, src, h, k):
             ws[dst + i, c] = ws[WS_Y + i, c] + h * ws[k + i, c]
 
 
-@inline_kernel
+@kernel
 def run_block(
     blk,
+    t0,
     y0,
     P,
     FP,
@@ -189,8 +180,20 @@ def run_block(
     status,
     stop,
     y_end,
+    dy_out,
+    aux_out,
 ):
-    """Integrate the block ``blk`` (cases ``blk * BLOCK ..``) of the batch; see :func:`rk4_batch`."""
+    """Integrate the block ``blk`` (cases ``blk * BLOCK ..``) of the batch from time ``t0`` [s]; see
+    :func:`rk4_batch`. With ``dy_out`` (N_STATE, B) and ``aux_out`` (N_AUX, B) not empty it only evaluates
+    the right-hand side at (t0, y0) into them and returns (:func:`rhs_batch`).
+
+    The one function that holds the right-hand side (:func:`solver.dynamics.rhs_block`, inlined at one call
+    site): the serial and the parallel integrator and :func:`rhs_batch` all call it, so the right-hand side is
+    compiled once. numba's ``inline="always"`` re-runs the callee's untyped passes and deep-copies its IR at
+    every level of the inlining tree (numba issues #8989, #9204), which made the cold compile of each extra
+    level or caller cost minutes; a non-inlined call costs nothing per step here (the hot loops are all
+    inside, on the block's own workspace)."""
+    deriv = dy_out.shape[1] > 0
     c0 = blk * BLOCK
     ws = np.zeros((N_WS + 4 * cphi.shape[0], BLOCK))  # + the per-ball rows (dynamics.WS_X)
     load_block(ws, P, c0)
@@ -224,10 +227,11 @@ def run_block(
     n_failed = 0
     for n in range(n_steps):
         if n % ANCHOR_STEPS == 0:
-            _phase(ws, n * dt, p0)
+            t = t0 + n * dt
+            _phase(ws, t, p0)
             if shaft:
-                _shaft_phase(ws, n * dt, p0 + SHAFT_ROWS)
-            _spin_phase(ws, n * dt, p0 + SPIN_ROWS)  # unconditional: omega_b = 0 without ball waviness
+                _shaft_phase(ws, t, p0 + SHAFT_ROWS)
+            _spin_phase(ws, t, p0 + SPIN_ROWS)  # unconditional: omega_b = 0 without ball waviness
         for c in range(BLOCK):
             ws[WS_BAD, c] = 0.0
             ws[WS_BAD + 1, c] = 0.0
@@ -242,7 +246,7 @@ def run_block(
                 status[c0 + c] = STATUS_NONFINITE if ws[WS_BAD, c] > 0.0 else STATUS_RUNAWAY
                 stop[c0 + c] = n
                 n_failed += 1
-        if n_failed == BLOCK:
+        if n_failed == BLOCK and not deriv:
             break
         for stage in range(4):  # one call site of the inlined right-hand side (rhs_block's docstring says why)
             if stage == 0:
@@ -268,7 +272,15 @@ def run_block(
                 if shaft:
                     _copy_rows(ws, p1 + SHAFT_ROWS, p0 + SHAFT_ROWS, 2)
                 _copy_rows(ws, p1 + SPIN_ROWS, p0 + SPIN_ROWS, 2)
-            _rhs(ws, c0, FP, nf, codes, cphi, sphi)
+            rhs_block(ws, c0, FP, nf, codes, cphi, sphi)  # stage state WS_TMP -> WS_K4, aux WS_AUX2
+            if deriv:
+                for i in range(N_STATE):
+                    for c in range(BLOCK):
+                        dy_out[i, c0 + c] = ws[WS_K4 + i, c]
+                for i in range(N_AUX):
+                    for c in range(BLOCK):
+                        aux_out[i, c0 + c] = ws[WS_AUX2 + i, c]
+                return
             if stage < 3:
                 _copy_rows(ws, WS_K4, WS_K1 + stage * N_STATE, N_STATE)
             if stage == 0 and n >= n_settle:
@@ -332,9 +344,12 @@ def rk4_batch(
     case's ``status`` (B,), the step ``stop`` (B,) at which it diverged (n_steps if it did not) and its
     final state ``y_end`` (N_STATE, B). B must be a multiple of BLOCK.
     """
+    no_dy = np.empty((N_STATE, 0))
+    no_aux = np.empty((N_AUX, 0))
     for blk in range(P.shape[1] // BLOCK):
         run_block(
             blk,
+            0.0,
             y0,
             P,
             FP,
@@ -353,6 +368,8 @@ def rk4_batch(
             status,
             stop,
             y_end,
+            no_dy,
+            no_aux,
         )
 
 
@@ -378,9 +395,12 @@ def rk4_batch_parallel(
     y_end,
 ):
     """:func:`rk4_batch` with the blocks spread over numba's threads (same numbers, case by case)."""
+    no_dy = np.empty((N_STATE, 0))
+    no_aux = np.empty((N_AUX, 0))
     for blk in prange(P.shape[1] // BLOCK):
         run_block(
             blk,
+            0.0,
             y0,
             P,
             FP,
@@ -399,33 +419,56 @@ def rk4_batch_parallel(
             status,
             stop,
             y_end,
+            no_dy,
+            no_aux,
         )
 
 
-@kernel
 def rhs_batch(t, Y, P, FP, nf, codes, cphi, sphi, dy, aux):
-    """dy/dt (N_STATE, B) and aux (N_AUX, B) of every case of a batch at time ``t`` [s] and states ``Y``."""
-    ws = np.zeros((N_WS + 4 * cphi.shape[0], BLOCK))  # + the per-ball rows (dynamics.WS_X)
-    for blk in range(P.shape[1] // BLOCK):
-        c0 = blk * BLOCK
-        load_block(ws, P, c0)
-        load_friction(ws, FP, nf, codes, c0)
-        _phase(ws, t, WS_PH)
-        _shaft_phase(ws, t, WS_SH)
-        _spin_phase(ws, t, WS_BS)
-        for i in range(N_STATE):
-            for c in range(BLOCK):
-                ws[WS_TMP + i, c] = Y[i, c0 + c]
-        _rhs(ws, c0, FP, nf, codes, cphi, sphi)
-        for i in range(N_STATE):
-            for c in range(BLOCK):
-                dy[i, c0 + c] = ws[WS_K4 + i, c]
-        for i in range(N_AUX):
-            for c in range(BLOCK):
-                aux[i, c0 + c] = ws[WS_AUX2 + i, c]
+    """dy/dt (N_STATE, B) and aux (N_AUX, B) of every case of a batch at time ``t`` [s] and states ``Y``
+    (N_STATE, B), written into ``dy`` and ``aux`` (C-contiguous float64). The packed batch as
+    :func:`rk4_batch`'s; :func:`run_block` in its derivative-only mode, block by block."""
+    if not (dy.flags.c_contiguous and aux.flags.c_contiguous and dy.dtype == np.float64 == aux.dtype):
+        raise ValueError("rhs_batch: dy and aux must be C-contiguous float64 arrays")
+    b = P.shape[1]
+    args = [np.require(a, np.float64, ("C", "W")) for a in (Y, P, FP)]
+    codes = np.require(codes, np.int64, ("C", "W"))
+    cphi, sphi = (np.require(a, np.float64, ("C", "W")) for a in (cphi, sphi))
+    chan = np.empty((b, 0, 0))
+    stats = np.empty((b, 2, N_STATS))
+    status = np.empty(b, dtype=np.int64)
+    stop = np.empty(b, dtype=np.int64)
+    y_end = np.empty((N_STATE, b))
+    for blk in range(b // BLOCK):
+        run_block(
+            blk,
+            float(t),
+            args[0],
+            args[1],
+            args[2],
+            int(nf),
+            codes,
+            cphi,
+            sphi,
+            1.0,
+            1,
+            1,
+            np.inf,
+            _NO_CHANNELS,
+            chan,
+            chan,
+            stats,
+            status,
+            stop,
+            y_end,
+            dy,
+            aux,
+        )
 
 
-@kernel
+_NO_CHANNELS = np.empty(0, dtype=np.int64)
+
+
 def evaluate_rhs(t, y, p):
     """dy/dt (22,) and aux (N_AUX,) of the single case packed in ``p`` at (t, y): the batched
     right-hand side with one case in every lane."""
@@ -433,19 +476,12 @@ def evaluate_rhs(t, y, p):
     off = int(p[P_BALL_OFF])
     foff = int(p[P_FRIC_OFF])
     nf = max(p.shape[0] - foff, 1)
-    P = np.empty((N_HEADER, BLOCK))
-    Y = np.empty((N_STATE, BLOCK))
-    FP = np.zeros(BLOCK * nf)
-    codes = np.empty(BLOCK, dtype=np.int64)
-    for c in range(BLOCK):
-        for i in range(N_HEADER):
-            P[i, c] = p[i]
-        for i in range(N_STATE):
-            Y[i, c] = y[i]
-        for i in range(p.shape[0] - foff):
-            FP[c * nf + i] = p[foff + i]
-        codes[c] = int(p[P_FRIC_CODE])
+    P = np.repeat(np.asarray(p[:N_HEADER], dtype=np.float64)[:, None], BLOCK, axis=1)
+    Y = np.repeat(np.asarray(y, dtype=np.float64)[:N_STATE, None], BLOCK, axis=1)
+    FP = np.zeros((BLOCK, nf))
+    FP[:, : p.shape[0] - foff] = p[foff:]
+    codes = np.full(BLOCK, int(p[P_FRIC_CODE]), dtype=np.int64)
     dy = np.empty((N_STATE, BLOCK))
     aux = np.zeros((N_AUX, BLOCK))
-    rhs_batch(t, Y, P, FP, nf, codes, p[off : off + z].copy(), p[off + z : off + 2 * z].copy(), dy, aux)
+    rhs_batch(t, Y, P, FP.ravel(), nf, codes, p[off : off + z].copy(), p[off + z : off + 2 * z].copy(), dy, aux)
     return dy[:, 0].copy(), aux[:, 0].copy()
