@@ -44,7 +44,11 @@ from .signals import hann_rms, hann_windowed, peak_to_peak, windowed_line, windo
 #        inlined copy: the integrator's cold compile 420 -> 223 CPU seconds. Same per-step cost; the ideal
 #        and film-alone golden numbers are bit for bit 1.6.0's, the ball-centrifugal cases move by up to
 #        7.2e-8 relative (the 1x line's phase of a housing channel; fast-math code generation).
-SOLVER_VERSION = "1.6.1"
+# 1.6.2: the 1x line's DFT as two real contractions (cos, sin) instead of one complex product: its amplitude
+#        and phase move at the summation-order level (golden: <= 1.6e-12 relative, every other number bit for
+#        bit 1.6.1's); run_blocks (a range of blocks) is the one compiled integrator function, rk4_batch a
+#        Python call of it (cold compile of simulate + evaluate_rhs 178 CPU s).
+SOLVER_VERSION = "1.6.2"
 
 SUMMARY_CASES = 8  # cases whose spectra and statistics are computed together (memory, not numbers)
 

@@ -1334,7 +1334,7 @@ def rhs_block(ws, c0, FP, nf, codes, cphi, sphi):
     ``ws[WS_PH]``, ``ws[WS_PH + 1]`` (shaft and spin at + SHAFT_ROWS, + SPIN_ROWS).
 
     Fixed rows, and a single call site in the whole solver (a loop over the four RK stages in
-    :func:`solver.integrate.run_block`, which the serial and the parallel integrator and ``rhs_batch`` call):
+    :func:`solver.integrate.run_blocks`, which the serial and the parallel integrator and ``rhs_batch`` call):
     inlined at four call sites, the serial and the parallel integrator held eight copies of it, whose cold
     compile ran past 20 CPU minutes and 11 GB with every realism option's loop copies. Not inlined at all it
     compiles in 5.5 CPU minutes, but LLVM then no longer knows the workspace's row stride and that it aliases

@@ -159,8 +159,9 @@ def _stage(ws, dst, src, h, k):
 
 
 @kernel
-def run_block(
-    blk,
+def run_blocks(
+    blk0,
+    blk1,
     t0,
     y0,
     P,
@@ -183,138 +184,143 @@ def run_block(
     dy_out,
     aux_out,
 ):
-    """Integrate the block ``blk`` (cases ``blk * BLOCK ..``) of the batch from time ``t0`` [s]; see
-    :func:`rk4_batch`. With ``dy_out`` (N_STATE, B) and ``aux_out`` (N_AUX, B) not empty it only evaluates
-    the right-hand side at (t0, y0) into them and returns (:func:`rhs_batch`).
+    """Integrate the blocks ``blk0 .. blk1 - 1`` (cases ``blk * BLOCK ..``) of the batch from time ``t0`` [s],
+    one after the other; see :func:`rk4_batch`. With ``dy_out`` (N_STATE, B) and ``aux_out`` (N_AUX, B) not
+    empty it only evaluates the right-hand side at (t0, y0) into them (:func:`rhs_batch`).
 
-    The one function that holds the right-hand side (:func:`solver.dynamics.rhs_block`, inlined at one call
-    site): the serial and the parallel integrator and :func:`rhs_batch` all call it, so the right-hand side is
-    compiled once. numba's ``inline="always"`` re-runs the callee's untyped passes and deep-copies its IR at
-    every level of the inlining tree (numba issues #8989, #9204), which made the cold compile of each extra
-    level or caller cost minutes; a non-inlined call costs nothing per step here (the hot loops are all
+    The one compiled function that holds the right-hand side (:func:`solver.dynamics.rhs_block`, inlined at
+    one call site): the serial integrator, the parallel one (a block per call) and :func:`rhs_batch` all call
+    it, so the right-hand side is compiled once, and the serial integrator and rhs_batch are one dispatch
+    each from Python. numba's ``inline="always"`` re-runs the callee's untyped passes and deep-copies its IR
+    at every level of the inlining tree (numba issues #8989, #9204), which made the cold compile of each
+    extra level or caller cost minutes; not being inlined costs nothing per step here (the hot loops are all
     inside, on the block's own workspace)."""
     deriv = dy_out.shape[1] > 0
-    c0 = blk * BLOCK
-    ws = np.zeros((N_WS + 4 * cphi.shape[0], BLOCK))  # + the per-ball rows (dynamics.WS_X)
-    load_block(ws, P, c0)
-    load_friction(ws, FP, nf, codes, c0)
-    half = 0.5 * dt
-    p0, p_half, p1 = WS_PH, WS_PH + 2, WS_PH + 4  # phase rows at t, t + dt/2, t + dt
-    for c in range(BLOCK):
-        w = ws[WS_P + P_OMEGA_C, c] * half
-        ws[WS_PH + 6, c] = math.cos(w)
-        ws[WS_PH + 7, c] = math.sin(w)
-        w = ws[WS_P + P_OMEGA, c] * half
-        ws[WS_SH + 6, c] = math.cos(w)
-        ws[WS_SH + 7, c] = math.sin(w)
-        w = ws[WS_P + P_OMEGA_B, c] * half
-        ws[WS_BS + 6, c] = math.cos(w)
-        ws[WS_BS + 7, c] = math.sin(w)
-        status[c0 + c] = STATUS_OK
-        stop[c0 + c] = n_steps
-        for b in range(2):
-            stats[c0 + c, b, ST_TORQUE_MEAN] = 0.0
-            stats[c0 + c, b, ST_TORQUE_M2] = 0.0
-            stats[c0 + c, b, ST_TORQUE_MIN] = np.inf
-            stats[c0 + c, b, ST_TORQUE_MAX] = -np.inf
-            stats[c0 + c, b, ST_QMAX] = 0.0
-            stats[c0 + c, b, ST_UNLOADED_SUM] = 0.0
-    shaft = ws[WS_FLAGS + F_SHAFT, 0] > 0.0  # unbalance or waviness: advance the shaft angle too
-    for i in range(N_STATE):
+    for blk in range(blk0, blk1):
+        c0 = blk * BLOCK
+        ws = np.zeros((N_WS + 4 * cphi.shape[0], BLOCK))  # + the per-ball rows (dynamics.WS_X)
+        load_block(ws, P, c0)
+        load_friction(ws, FP, nf, codes, c0)
+        half = 0.5 * dt
+        p0, p_half, p1 = WS_PH, WS_PH + 2, WS_PH + 4  # phase rows at t, t + dt/2, t + dt
         for c in range(BLOCK):
-            ws[WS_Y + i, c] = y0[i, c0 + c]
-    store_states = states.shape[2] > 0
-    n_failed = 0
-    for n in range(n_steps):
-        if n % ANCHOR_STEPS == 0:
-            t = t0 + n * dt
-            _phase(ws, t, p0)
-            if shaft:
-                _shaft_phase(ws, t, p0 + SHAFT_ROWS)
-            _spin_phase(ws, t, p0 + SPIN_ROWS)  # unconditional: omega_b = 0 without ball waviness
-        for c in range(BLOCK):
-            ws[WS_BAD, c] = 0.0
-            ws[WS_BAD + 1, c] = 0.0
-        for i in range(N_DOF):
-            for c in range(BLOCK):
-                x = ws[WS_Y + i, c]
-                bad = not (abs(x) <= FINITE_MAX and abs(ws[WS_Y + N_DOF + i, c]) <= FINITE_MAX)
-                ws[WS_BAD, c] = max(ws[WS_BAD, c], 1.0 if bad else 0.0)
-                ws[WS_BAD + 1, c] = max(ws[WS_BAD + 1, c], 1.0 if abs(x) > max_disp else 0.0)
-        for c in range(BLOCK):
-            if status[c0 + c] == STATUS_OK and (ws[WS_BAD, c] > 0.0 or ws[WS_BAD + 1, c] > 0.0):
-                status[c0 + c] = STATUS_NONFINITE if ws[WS_BAD, c] > 0.0 else STATUS_RUNAWAY
-                stop[c0 + c] = n
-                n_failed += 1
-        if n_failed == BLOCK and not deriv:
-            break
-        for stage in range(4):  # one call site of the inlined right-hand side (rhs_block's docstring says why)
-            if stage == 0:
-                _copy_rows(ws, WS_Y, WS_TMP, N_STATE)
-            elif stage == 1:
-                # the phases at t + dt/2 and t + dt, then the one at t + dt/2 into the rows rhs_block reads (p0)
-                _rotate(ws, p0, p_half, WS_PH + 6)
-                _rotate(ws, p_half, p1, WS_PH + 6)
-                _copy_rows(ws, p_half, p0, 2)
-                if shaft:
-                    _rotate(ws, p0 + SHAFT_ROWS, p_half + SHAFT_ROWS, WS_SH + 6)
-                    _rotate(ws, p_half + SHAFT_ROWS, p1 + SHAFT_ROWS, WS_SH + 6)
-                    _copy_rows(ws, p_half + SHAFT_ROWS, p0 + SHAFT_ROWS, 2)
-                _rotate(ws, p0 + SPIN_ROWS, p_half + SPIN_ROWS, WS_BS + 6)
-                _rotate(ws, p_half + SPIN_ROWS, p1 + SPIN_ROWS, WS_BS + 6)
-                _copy_rows(ws, p_half + SPIN_ROWS, p0 + SPIN_ROWS, 2)
-                _stage(ws, WS_TMP, WS_Y, half, WS_K1)
-            elif stage == 2:
-                _stage(ws, WS_TMP, WS_Y, half, WS_K2)
-            else:
-                _stage(ws, WS_TMP, WS_Y, dt, WS_K3)
-                _copy_rows(ws, p1, p0, 2)
-                if shaft:
-                    _copy_rows(ws, p1 + SHAFT_ROWS, p0 + SHAFT_ROWS, 2)
-                _copy_rows(ws, p1 + SPIN_ROWS, p0 + SPIN_ROWS, 2)
-            rhs_block(ws, c0, FP, nf, codes, cphi, sphi)  # stage state WS_TMP -> WS_K4, aux WS_AUX2
-            if deriv:
-                for i in range(N_STATE):
-                    for c in range(BLOCK):
-                        dy_out[i, c0 + c] = ws[WS_K4 + i, c]
-                for i in range(N_AUX):
-                    for c in range(BLOCK):
-                        aux_out[i, c0 + c] = ws[WS_AUX2 + i, c]
-                return
-            if stage < 3:
-                _copy_rows(ws, WS_K4, WS_K1 + stage * N_STATE, N_STATE)
-            if stage == 0 and n >= n_settle:
-                row = n - n_settle
-                for ci in range(channel_index.shape[0]):
-                    idx = WS_K1 + channel_index[ci]
-                    for c in range(BLOCK):
-                        channels[c0 + c, ci, row] = ws[idx, c]
-                if store_states:
-                    for i in range(N_STATE):
-                        for c in range(BLOCK):
-                            states[c0 + c, i, row] = ws[WS_Y + i, c]
-                for b in range(2):
-                    for c in range(BLOCK):
-                        m = ws[WS_AUX2 + AUX_TORQUE_L + b, c]
-                        e = c0 + c
-                        stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2] = welford(
-                            stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2], row + 1, m
-                        )
-                        stats[e, b, ST_TORQUE_MIN] = min(stats[e, b, ST_TORQUE_MIN], m)
-                        stats[e, b, ST_TORQUE_MAX] = max(stats[e, b, ST_TORQUE_MAX], m)
-                        stats[e, b, ST_QMAX] = max(stats[e, b, ST_QMAX], ws[WS_AUX2 + AUX_QMAX_L + b, c])
-                        stats[e, b, ST_UNLOADED_SUM] += ws[WS_AUX2 + AUX_UNLOADED_L + b, c]
+            w = ws[WS_P + P_OMEGA_C, c] * half
+            ws[WS_PH + 6, c] = math.cos(w)
+            ws[WS_PH + 7, c] = math.sin(w)
+            w = ws[WS_P + P_OMEGA, c] * half
+            ws[WS_SH + 6, c] = math.cos(w)
+            ws[WS_SH + 7, c] = math.sin(w)
+            w = ws[WS_P + P_OMEGA_B, c] * half
+            ws[WS_BS + 6, c] = math.cos(w)
+            ws[WS_BS + 7, c] = math.sin(w)
+            status[c0 + c] = STATUS_OK
+            stop[c0 + c] = n_steps
+            for b in range(2):
+                stats[c0 + c, b, ST_TORQUE_MEAN] = 0.0
+                stats[c0 + c, b, ST_TORQUE_M2] = 0.0
+                stats[c0 + c, b, ST_TORQUE_MIN] = np.inf
+                stats[c0 + c, b, ST_TORQUE_MAX] = -np.inf
+                stats[c0 + c, b, ST_QMAX] = 0.0
+                stats[c0 + c, b, ST_UNLOADED_SUM] = 0.0
+        shaft = ws[WS_FLAGS + F_SHAFT, 0] > 0.0  # unbalance or waviness: advance the shaft angle too
         for i in range(N_STATE):
             for c in range(BLOCK):
-                ws[WS_Y + i, c] += (
-                    dt / 6.0 * (ws[WS_K1 + i, c] + 2.0 * ws[WS_K2 + i, c] + 2.0 * ws[WS_K3 + i, c] + ws[WS_K4 + i, c])
-                )
-    for i in range(N_STATE):
-        for c in range(BLOCK):
-            y_end[i, c0 + c] = ws[WS_Y + i, c]
+                ws[WS_Y + i, c] = y0[i, c0 + c]
+        store_states = states.shape[2] > 0
+        n_failed = 0
+        for n in range(n_steps):
+            if n % ANCHOR_STEPS == 0:
+                t = t0 + n * dt
+                _phase(ws, t, p0)
+                if shaft:
+                    _shaft_phase(ws, t, p0 + SHAFT_ROWS)
+                _spin_phase(ws, t, p0 + SPIN_ROWS)  # unconditional: omega_b = 0 without ball waviness
+            for c in range(BLOCK):
+                ws[WS_BAD, c] = 0.0
+                ws[WS_BAD + 1, c] = 0.0
+            for i in range(N_DOF):
+                for c in range(BLOCK):
+                    x = ws[WS_Y + i, c]
+                    bad = not (abs(x) <= FINITE_MAX and abs(ws[WS_Y + N_DOF + i, c]) <= FINITE_MAX)
+                    ws[WS_BAD, c] = max(ws[WS_BAD, c], 1.0 if bad else 0.0)
+                    ws[WS_BAD + 1, c] = max(ws[WS_BAD + 1, c], 1.0 if abs(x) > max_disp else 0.0)
+            for c in range(BLOCK):
+                if status[c0 + c] == STATUS_OK and (ws[WS_BAD, c] > 0.0 or ws[WS_BAD + 1, c] > 0.0):
+                    status[c0 + c] = STATUS_NONFINITE if ws[WS_BAD, c] > 0.0 else STATUS_RUNAWAY
+                    stop[c0 + c] = n
+                    n_failed += 1
+            if n_failed == BLOCK and not deriv:
+                break
+            for stage in range(4):  # one call site of the inlined right-hand side (rhs_block's docstring says why)
+                if stage == 0:
+                    _copy_rows(ws, WS_Y, WS_TMP, N_STATE)
+                elif stage == 1:
+                    # the phases at t + dt/2 and t + dt, then the one at t + dt/2 into the rows rhs_block reads (p0)
+                    _rotate(ws, p0, p_half, WS_PH + 6)
+                    _rotate(ws, p_half, p1, WS_PH + 6)
+                    _copy_rows(ws, p_half, p0, 2)
+                    if shaft:
+                        _rotate(ws, p0 + SHAFT_ROWS, p_half + SHAFT_ROWS, WS_SH + 6)
+                        _rotate(ws, p_half + SHAFT_ROWS, p1 + SHAFT_ROWS, WS_SH + 6)
+                        _copy_rows(ws, p_half + SHAFT_ROWS, p0 + SHAFT_ROWS, 2)
+                    _rotate(ws, p0 + SPIN_ROWS, p_half + SPIN_ROWS, WS_BS + 6)
+                    _rotate(ws, p_half + SPIN_ROWS, p1 + SPIN_ROWS, WS_BS + 6)
+                    _copy_rows(ws, p_half + SPIN_ROWS, p0 + SPIN_ROWS, 2)
+                    _stage(ws, WS_TMP, WS_Y, half, WS_K1)
+                elif stage == 2:
+                    _stage(ws, WS_TMP, WS_Y, half, WS_K2)
+                else:
+                    _stage(ws, WS_TMP, WS_Y, dt, WS_K3)
+                    _copy_rows(ws, p1, p0, 2)
+                    if shaft:
+                        _copy_rows(ws, p1 + SHAFT_ROWS, p0 + SHAFT_ROWS, 2)
+                    _copy_rows(ws, p1 + SPIN_ROWS, p0 + SPIN_ROWS, 2)
+                rhs_block(ws, c0, FP, nf, codes, cphi, sphi)  # stage state WS_TMP -> WS_K4, aux WS_AUX2
+                if deriv:
+                    for i in range(N_STATE):
+                        for c in range(BLOCK):
+                            dy_out[i, c0 + c] = ws[WS_K4 + i, c]
+                    for i in range(N_AUX):
+                        for c in range(BLOCK):
+                            aux_out[i, c0 + c] = ws[WS_AUX2 + i, c]
+                    break
+                if stage < 3:
+                    _copy_rows(ws, WS_K4, WS_K1 + stage * N_STATE, N_STATE)
+                if stage == 0 and n >= n_settle:
+                    row = n - n_settle
+                    for ci in range(channel_index.shape[0]):
+                        idx = WS_K1 + channel_index[ci]
+                        for c in range(BLOCK):
+                            channels[c0 + c, ci, row] = ws[idx, c]
+                    if store_states:
+                        for i in range(N_STATE):
+                            for c in range(BLOCK):
+                                states[c0 + c, i, row] = ws[WS_Y + i, c]
+                    for b in range(2):
+                        for c in range(BLOCK):
+                            m = ws[WS_AUX2 + AUX_TORQUE_L + b, c]
+                            e = c0 + c
+                            stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2] = welford(
+                                stats[e, b, ST_TORQUE_MEAN], stats[e, b, ST_TORQUE_M2], row + 1, m
+                            )
+                            stats[e, b, ST_TORQUE_MIN] = min(stats[e, b, ST_TORQUE_MIN], m)
+                            stats[e, b, ST_TORQUE_MAX] = max(stats[e, b, ST_TORQUE_MAX], m)
+                            stats[e, b, ST_QMAX] = max(stats[e, b, ST_QMAX], ws[WS_AUX2 + AUX_QMAX_L + b, c])
+                            stats[e, b, ST_UNLOADED_SUM] += ws[WS_AUX2 + AUX_UNLOADED_L + b, c]
+            if deriv:
+                break  # derivative only: the first stage's right-hand side is all that was asked
+            for i in range(N_STATE):
+                for c in range(BLOCK):
+                    ws[WS_Y + i, c] += (
+                        dt
+                        / 6.0
+                        * (ws[WS_K1 + i, c] + 2.0 * ws[WS_K2 + i, c] + 2.0 * ws[WS_K3 + i, c] + ws[WS_K4 + i, c])
+                    )
+        for i in range(N_STATE):
+            for c in range(BLOCK):
+                y_end[i, c0 + c] = ws[WS_Y + i, c]
 
 
-@kernel
 def rk4_batch(
     y0,
     P,
@@ -344,33 +350,31 @@ def rk4_batch(
     case's ``status`` (B,), the step ``stop`` (B,) at which it diverged (n_steps if it did not) and its
     final state ``y_end`` (N_STATE, B). B must be a multiple of BLOCK.
     """
-    no_dy = np.empty((N_STATE, 0))
-    no_aux = np.empty((N_AUX, 0))
-    for blk in range(P.shape[1] // BLOCK):
-        run_block(
-            blk,
-            0.0,
-            y0,
-            P,
-            FP,
-            nf,
-            codes,
-            cphi,
-            sphi,
-            dt,
-            n_steps,
-            n_settle,
-            max_disp,
-            channel_index,
-            channels,
-            states,
-            stats,
-            status,
-            stop,
-            y_end,
-            no_dy,
-            no_aux,
-        )
+    run_blocks(
+        0,
+        P.shape[1] // BLOCK,
+        0.0,
+        y0,
+        P,
+        FP,
+        nf,
+        codes,
+        cphi,
+        sphi,
+        dt,
+        n_steps,
+        n_settle,
+        max_disp,
+        channel_index,
+        channels,
+        states,
+        stats,
+        status,
+        stop,
+        y_end,
+        _NO_DY,
+        _NO_AUX,
+    )
 
 
 @parallel_kernel
@@ -398,8 +402,9 @@ def rk4_batch_parallel(
     no_dy = np.empty((N_STATE, 0))
     no_aux = np.empty((N_AUX, 0))
     for blk in prange(P.shape[1] // BLOCK):
-        run_block(
+        run_blocks(
             blk,
+            blk + 1,
             0.0,
             y0,
             P,
@@ -427,7 +432,7 @@ def rk4_batch_parallel(
 def rhs_batch(t, Y, P, FP, nf, codes, cphi, sphi, dy, aux):
     """dy/dt (N_STATE, B) and aux (N_AUX, B) of every case of a batch at time ``t`` [s] and states ``Y``
     (N_STATE, B), written into ``dy`` and ``aux`` (C-contiguous float64). The packed batch as
-    :func:`rk4_batch`'s; :func:`run_block` in its derivative-only mode, block by block."""
+    :func:`rk4_batch`'s; :func:`run_blocks` in its derivative-only mode."""
     if not (dy.flags.c_contiguous and aux.flags.c_contiguous and dy.dtype == np.float64 == aux.dtype):
         raise ValueError("rhs_batch: dy and aux must be C-contiguous float64 arrays")
     b = P.shape[1]
@@ -439,34 +444,36 @@ def rhs_batch(t, Y, P, FP, nf, codes, cphi, sphi, dy, aux):
     status = np.empty(b, dtype=np.int64)
     stop = np.empty(b, dtype=np.int64)
     y_end = np.empty((N_STATE, b))
-    for blk in range(b // BLOCK):
-        run_block(
-            blk,
-            float(t),
-            args[0],
-            args[1],
-            args[2],
-            int(nf),
-            codes,
-            cphi,
-            sphi,
-            1.0,
-            1,
-            1,
-            np.inf,
-            _NO_CHANNELS,
-            chan,
-            chan,
-            stats,
-            status,
-            stop,
-            y_end,
-            dy,
-            aux,
-        )
+    run_blocks(
+        0,
+        b // BLOCK,
+        float(t),
+        args[0],
+        args[1],
+        args[2],
+        int(nf),
+        codes,
+        cphi,
+        sphi,
+        1.0,
+        1,
+        1,
+        np.inf,
+        _NO_CHANNELS,
+        chan,
+        chan,
+        stats,
+        status,
+        stop,
+        y_end,
+        dy,
+        aux,
+    )
 
 
-_NO_CHANNELS = np.empty(0, dtype=np.int64)
+_NO_CHANNELS = np.empty(0, dtype=np.int64)  # rhs_batch records no channel
+_NO_DY = np.empty((N_STATE, 0))  # rk4_batch: not the derivative-only mode
+_NO_AUX = np.empty((N_AUX, 0))
 
 
 def evaluate_rhs(t, y, p):

@@ -92,9 +92,9 @@ def test_fast_preset_convergence_study(system, op, friction):
 def test_compiled_kernels_are_cached_on_disk(system):
     """numba cache=True: a fresh process loads the compiled integrator instead of compiling it."""
     code = (
-        "from solver import *; from solver.integrate import rk4_batch; "
+        "from solver import *; from solver.integrate import run_blocks; "
         "simulate(liu2021(), OperatingPoint(), 'skf', SimulationSettings(dt=5e-5, t_end=0.01, t_settle=0.0)); "
-        "print(sum(rk4_batch.stats.cache_hits.values()), sum(rk4_batch.stats.cache_misses.values()))"
+        "print(sum(run_blocks.stats.cache_hits.values()), sum(run_blocks.stats.cache_misses.values()))"
     )
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)  # fills the cache if empty
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout.split()

@@ -15,19 +15,19 @@ import pytest
 
 import solver
 from solver import jit
-from solver.integrate import rk4_batch
+from solver.integrate import run_blocks
 
 SOLVER_DIR = Path(solver.__file__).resolve().parent
 
 PROBE = """
 import json
 from solver import OperatingPoint, SimulationSettings, bearing_friction_torque, liu2021, simulate
-from solver.integrate import rk4_batch
+from solver.integrate import run_blocks
 import solver.jit
 r = simulate(liu2021(), OperatingPoint(), "skf", SimulationSettings(dt=5e-5, t_end=0.01, t_settle=0.0))
 print(json.dumps({"mean": r.scalars["friction_torque_mean_left"],
                   "python": bearing_friction_torque("skf", liu2021(), 3000.0, 80.0, 20.0).total,
-                  "hits": sum(rk4_batch.stats.cache_hits.values()), "file": solver.__file__,
+                  "hits": sum(run_blocks.stats.cache_hits.values()), "file": solver.__file__,
                   "cache": str(solver.jit.CACHE_DIR)}))
 """
 
@@ -60,7 +60,7 @@ def test_source_hash_covers_every_solver_source(tmp_path):
 
 
 def test_solver_kernels_are_cached_under_the_source_hash():
-    path = Path(rk4_batch._cache.cache_path)
+    path = Path(run_blocks._cache.cache_path)
     assert path.relative_to(jit.CACHE_DIR).parts[0] == jit.options_tag(jit.DEFAULT_OPTIONS)
 
 
