@@ -3,6 +3,7 @@
 
     python -m pipelines.benchmarks.generate_bench scaling [--preset paper] [--json out.json]
     python -m pipelines.benchmarks.generate_bench large --out out/bench_large [--workers 2] [--json out.json]
+    python -m pipelines.benchmarks.generate_bench large --sweep large100k --out DIR [--dask-local 2] [--limit N]
 
 ``scaling`` reports, per backend, the start-up time (spawning workers / the cluster and loading the
 numba kernels) and the time for the 40 cases with the workers warm, so that both the end-to-end and
@@ -127,10 +128,17 @@ def scaling(args) -> dict:
 def large(args) -> dict:
     sweep = load_sweep(args.sweep)
     out = Path(args.out)
-    s = generate(sweep, out, workers=args.workers, progress=not args.quiet)
+    backend = {"workers": args.workers} if args.dask_local is None else {"dask_workers": args.dask_local}
+    s = generate(sweep, out, progress=not args.quiet, limit=args.limit, **backend)
     peak_rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     size = disk_usage(out)
+    t = time.perf_counter()
+    full = read_dataset(out, status="all")
+    read_full_s = time.perf_counter() - t
+    del full
+    t = time.perf_counter()
     data = read_dataset(out, status="all", spectra=False)
+    read_frame_s = time.perf_counter() - t
     res = {
         "sweep": sweep.name,
         "cases_in_sweep": s.n_cases,
@@ -139,8 +147,14 @@ def large(args) -> dict:
         "already_present": s.n_existing,
         "wall_time_s": s.wall_time_s,
         "cases_per_s": s.cases_per_second,
+        "backend": s.backend,
         "workers": s.n_workers,
         "chunk_size": s.chunk_size,
+        "chunks_this_run": -(-s.n_computed // s.chunk_size),
+        "wall_per_chunk_per_worker_s": s.wall_time_s * s.n_workers / max(1, -(-s.n_computed // s.chunk_size)),
+        "read_back_frame_s": read_frame_s,
+        "read_back_frame_and_spectra_s": read_full_s,
+        "load_average_after": list(os.getloadavg()),
         "rows_in_dataset": len(data),
         "unique_ids": int(data.frame["case_id"].nunique()),
         "bytes_on_disk": size,
@@ -166,6 +180,8 @@ def main(argv=None) -> int:
     b.add_argument("--sweep", default="large")
     b.add_argument("--out", required=True)
     b.add_argument("--workers", type=int, default=None)
+    b.add_argument("--dask-local", type=int, default=None, help="a Dask LocalCluster of this many workers instead")
+    b.add_argument("--limit", type=int, default=None, help="compute at most this many missing cases")
     b.add_argument("--quiet", action="store_true")
     for p in (a, b):
         p.add_argument("--json", help="also write the figures to this JSON file")
