@@ -172,7 +172,8 @@ def test_invalid_syntax_and_missing_files(tmp_path):
     with pytest.raises(SweepError, match="not valid TOML"):
         load_sweep(bad)
     with pytest.raises(
-        FileNotFoundError, match="shipped: default, large-contact-loss, large-uniform, large, paper_load, paper_speed"
+        FileNotFoundError,
+        match="shipped: default, large-contact-loss, large-uniform, large, large100k, paper_load, paper_speed",
     ):
         load_sweep("paper_sped")
 
