@@ -3,8 +3,8 @@
 :func:`rk4_batch` advances B cases (B a multiple of :data:`~solver.dynamics.BLOCK`; each case its
 own parameters and friction model; shared dt and step count) block by block; every block runs all
 its steps before the next starts, so its working set stays in the first-level cache.
-:func:`rk4_batch_parallel` is the same loop with the blocks spread over numba's threads (``prange``);
-it is a separate function, so numba's disk cache cannot hand one variant the other's machine code.
+:func:`rk4_batch_parallel` runs contiguous ranges of blocks on Python threads at once (the compiled loop
+releases the GIL), so both call the same machine code.
 
 Only the analysed channels (accelerations, from the first RK stage, i.e. at the step's own time)
 are stored, for the steps of the analysis window, as ``channels[case, channel, step]``; per-bearing
@@ -20,9 +20,10 @@ call in the vector loop).
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 
+import numba
 import numpy as np
-from numba import prange
 
 from .dynamics import (
     BLOCK,
@@ -47,7 +48,7 @@ from .dynamics import (
     load_friction,
     rhs_block,
 )
-from .jit import inline_kernel, jit, kernel
+from .jit import inline_kernel, jit
 from .layout import (
     AUX_QMAX_L,
     AUX_TORQUE_L,
@@ -66,8 +67,8 @@ from .layout import (
     P_Z,
 )
 
-# parallel=True variant: a function of its own, and its own cache directory (solver.jit keys it on the options)
-parallel_kernel = jit(parallel=True)
+# run_blocks releases the GIL, so that rk4_batch_parallel runs block ranges on Python threads at once
+kernel_nogil = jit(nogil=True)
 
 STATUS_OK = 0
 STATUS_NONFINITE = 1
@@ -158,7 +159,7 @@ def _stage(ws, dst, src, h, k):
             ws[dst + i, c] = ws[WS_Y + i, c] + h * ws[k + i, c]
 
 
-@kernel
+@kernel_nogil
 def run_blocks(
     blk0,
     blk1,
@@ -377,7 +378,6 @@ def rk4_batch(
     )
 
 
-@parallel_kernel
 def rk4_batch_parallel(
     y0,
     P,
@@ -398,35 +398,19 @@ def rk4_batch_parallel(
     stop,
     y_end,
 ):
-    """:func:`rk4_batch` with the blocks spread over numba's threads (same numbers, case by case)."""
-    no_dy = np.empty((N_STATE, 0))
-    no_aux = np.empty((N_AUX, 0))
-    for blk in prange(P.shape[1] // BLOCK):
-        run_blocks(
-            blk,
-            blk + 1,
-            0.0,
-            y0,
-            P,
-            FP,
-            nf,
-            codes,
-            cphi,
-            sphi,
-            dt,
-            n_steps,
-            n_settle,
-            max_disp,
-            channel_index,
-            channels,
-            states,
-            stats,
-            status,
-            stop,
-            y_end,
-            no_dy,
-            no_aux,
-        )
+    """:func:`rk4_batch` with the blocks split into ``numba.get_num_threads()`` contiguous ranges, each run by a
+    Python thread of its own at the same time (:func:`run_blocks` releases the GIL; every lane writes only its
+    own cases). The same compiled function as the serial path, so the same numbers case by case and nothing
+    more to compile: a numba ``parallel=True`` caller recompiled the whole right-hand side (180 s)."""
+    n_blk = P.shape[1] // BLOCK
+    n_thr = max(1, min(numba.get_num_threads(), n_blk))
+    bounds = [n_blk * k // n_thr for k in range(n_thr + 1)]
+    args = (0.0, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_disp, channel_index, channels)
+    args += (states, stats, status, stop, y_end, _NO_DY, _NO_AUX)
+    with ThreadPoolExecutor(max_workers=n_thr) as pool:
+        runs = [pool.submit(run_blocks, b0, b1, *args) for b0, b1 in zip(bounds[:-1], bounds[1:])]
+        for run in runs:
+            run.result()
 
 
 def rhs_batch(t, Y, P, FP, nf, codes, cphi, sphi, dy, aux):

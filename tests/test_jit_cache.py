@@ -61,7 +61,7 @@ def test_source_hash_covers_every_solver_source(tmp_path):
 
 def test_solver_kernels_are_cached_under_the_source_hash():
     path = Path(run_blocks._cache.cache_path)
-    assert path.relative_to(jit.CACHE_DIR).parts[0] == jit.options_tag(jit.DEFAULT_OPTIONS)
+    assert path.relative_to(jit.CACHE_DIR).parts[0] == jit.options_tag({**jit.DEFAULT_OPTIONS, "nogil": True})
 
 
 def test_jit_options_select_the_cache_directory():
