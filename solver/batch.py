@@ -21,13 +21,14 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from .dynamics import BLOCK, FRICTION_CONSTANTS
 from .errors import EquilibriumError, ParameterError, SimulationDiverged
 from .friction import as_spec
 from .geometry import bearing_constants
-from .integrate import N_STATS, STATUS_NONFINITE, STATUS_OK, rk4_batch, rk4_batch_parallel
+from .integrate import N_STATS, STATUS_NONFINITE, STATUS_OK, rk4_batch
 from .layout import (
     CHANNEL_STATE_INDEX,
     CHANNELS,
@@ -203,7 +204,7 @@ def _channel_buffer(shape: tuple) -> np.ndarray:
 def integrate_batch(
     batch: PackedBatch, y0: np.ndarray, settings: SimulationSettings, threads: int = 1, reuse: bool = False
 ) -> BatchRun:
-    """Run the kernel on a packed batch (``threads`` > 1: the parallel variant over blocks). ``reuse``:
+    """Run the kernel on a packed batch (``threads`` > 1: its blocks on all of numba's threads). ``reuse``:
     write the channels into the module's reusable buffer (the caller must not keep them)."""
     bp = batch.P.shape[1]
     n_w = settings.n_window
@@ -214,9 +215,8 @@ def integrate_batch(
     status = np.empty(bp, dtype=np.int64)
     stop = np.empty(bp, dtype=np.int64)
     y_end = np.empty((N_STATE, bp))
-    fn = rk4_batch_parallel if threads > 1 else rk4_batch
     t0 = time.perf_counter()
-    fn(
+    rk4_batch(
         y0,
         batch.P,
         batch.FP,
@@ -235,6 +235,7 @@ def integrate_batch(
         status,
         stop,
         y_end,
+        numba.get_num_threads() if threads > 1 else 1,
     )
     return BatchRun(channels, states, stats, status, stop, y_end, time.perf_counter() - t0)
 

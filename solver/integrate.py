@@ -3,8 +3,8 @@
 :func:`rk4_batch` advances B cases (B a multiple of :data:`~solver.dynamics.BLOCK`; each case its
 own parameters and friction model; shared dt and step count) block by block; every block runs all
 its steps before the next starts, so its working set stays in the first-level cache.
-:func:`rk4_batch_parallel` runs contiguous ranges of blocks on Python threads at once (the compiled loop
-releases the GIL), so both call the same machine code.
+With ``threads`` > 1 it runs contiguous ranges of blocks on Python threads at once (the compiled loop
+releases the GIL), the same machine code as on one thread.
 
 Only the analysed channels (accelerations, from the first RK stage, i.e. at the step's own time)
 are stored, for the steps of the analysis window, as ``channels[case, channel, step]``; per-bearing
@@ -22,7 +22,6 @@ from __future__ import annotations
 import math
 from concurrent.futures import ThreadPoolExecutor
 
-import numba
 import numpy as np
 
 from .dynamics import (
@@ -67,7 +66,7 @@ from .layout import (
     P_Z,
 )
 
-# run_blocks releases the GIL, so that rk4_batch_parallel runs block ranges on Python threads at once
+# run_blocks releases the GIL, so that rk4_batch runs block ranges on Python threads at once
 kernel_nogil = jit(nogil=True)
 
 STATUS_OK = 0
@@ -190,12 +189,11 @@ def run_blocks(
     empty it only evaluates the right-hand side at (t0, y0) into them (:func:`rhs_batch`).
 
     The one compiled function that holds the right-hand side (:func:`solver.dynamics.rhs_block`, inlined at
-    one call site): the serial integrator, the parallel one (a block per call) and :func:`rhs_batch` all call
-    it, so the right-hand side is compiled once, and the serial integrator and rhs_batch are one dispatch
-    each from Python. numba's ``inline="always"`` re-runs the callee's untyped passes and deep-copies its IR
-    at every level of the inlining tree (numba issues #8989, #9204), which made the cold compile of each
-    extra level or caller cost minutes; not being inlined costs nothing per step here (the hot loops are all
-    inside, on the block's own workspace)."""
+    one call site): :func:`rk4_batch` (one call, or one per thread) and :func:`rhs_batch` call it, so the
+    right-hand side is compiled once and each is one dispatch from Python. numba's ``inline="always"``
+    re-runs the callee's untyped passes and deep-copies its IR at every level of the inlining tree (numba
+    issues #8989, #9204), which made the cold compile of each extra level or caller cost minutes; not being
+    inlined costs nothing per step here (the hot loops are all inside, on the block's own workspace)."""
     deriv = dy_out.shape[1] > 0
     for blk in range(blk0, blk1):
         c0 = blk * BLOCK
@@ -341,8 +339,9 @@ def rk4_batch(
     status,
     stop,
     y_end,
+    threads=1,
 ):
-    """Integrate B cases from ``y0`` (N_STATE, B) for ``n_steps`` steps of ``dt`` [s], one thread.
+    """Integrate B cases from ``y0`` (N_STATE, B) for ``n_steps`` steps of ``dt`` [s].
 
     ``P`` (N_HEADER, B), ``FP`` (B * nf,), ``codes`` (B,), ``cphi, sphi`` (Z,): see
     :mod:`solver.dynamics`. For steps n >= n_settle, writes accelerations ``dy[channel_index]`` to
@@ -350,63 +349,20 @@ def rk4_batch(
     n_window) if its last axis is not empty, and accumulates ``stats`` (B, 2, N_STATS). Writes each
     case's ``status`` (B,), the step ``stop`` (B,) at which it diverged (n_steps if it did not) and its
     final state ``y_end`` (N_STATE, B). B must be a multiple of BLOCK.
+
+    ``threads`` > 1: the blocks split into that many contiguous ranges (at most one per block), each run by
+    a Python thread of its own at the same time (:func:`run_blocks` releases the GIL; every lane writes only
+    its own cases). The same compiled function as one thread, so the same numbers case by case and nothing
+    more to compile: a numba ``parallel=True`` caller recompiled the whole right-hand side (180 s).
     """
-    run_blocks(
-        0,
-        P.shape[1] // BLOCK,
-        0.0,
-        y0,
-        P,
-        FP,
-        nf,
-        codes,
-        cphi,
-        sphi,
-        dt,
-        n_steps,
-        n_settle,
-        max_disp,
-        channel_index,
-        channels,
-        states,
-        stats,
-        status,
-        stop,
-        y_end,
-        _NO_DY,
-        _NO_AUX,
-    )
-
-
-def rk4_batch_parallel(
-    y0,
-    P,
-    FP,
-    nf,
-    codes,
-    cphi,
-    sphi,
-    dt,
-    n_steps,
-    n_settle,
-    max_disp,
-    channel_index,
-    channels,
-    states,
-    stats,
-    status,
-    stop,
-    y_end,
-):
-    """:func:`rk4_batch` with the blocks split into ``numba.get_num_threads()`` contiguous ranges, each run by a
-    Python thread of its own at the same time (:func:`run_blocks` releases the GIL; every lane writes only its
-    own cases). The same compiled function as the serial path, so the same numbers case by case and nothing
-    more to compile: a numba ``parallel=True`` caller recompiled the whole right-hand side (180 s)."""
     n_blk = P.shape[1] // BLOCK
-    n_thr = max(1, min(numba.get_num_threads(), n_blk))
-    bounds = [n_blk * k // n_thr for k in range(n_thr + 1)]
     args = (0.0, y0, P, FP, nf, codes, cphi, sphi, dt, n_steps, n_settle, max_disp, channel_index, channels)
     args += (states, stats, status, stop, y_end, _NO_DY, _NO_AUX)
+    n_thr = max(1, min(threads, n_blk))
+    if n_thr == 1:
+        run_blocks(0, n_blk, *args)
+        return
+    bounds = [n_blk * k // n_thr for k in range(n_thr + 1)]
     with ThreadPoolExecutor(max_workers=n_thr) as pool:
         runs = [pool.submit(run_blocks, b0, b1, *args) for b0, b1 in zip(bounds[:-1], bounds[1:])]
         for run in runs:

@@ -2,7 +2,7 @@
 ratios measured in one process.
 
 * ``kernel``: ns per case and step, per friction model, at B = 1, 8, 32, 128, 512 cases per kernel
-  call, on 1 thread (``solver.integrate.rk4_batch``) and 2 threads (``rk4_batch_parallel``), against
+  call, on 1 thread (``solver.integrate.rk4_batch``) and 2 threads (``rk4_batch(..., threads=2)``), against
   the scalar kernel of solver 1.1.0 (one case per call, kept below as the baseline and nowhere
   else), the three timed in turn within each repeat; integrator time only (start states computed
   before the clock starts). B = 1 pays for a whole block of BLOCK lanes;
