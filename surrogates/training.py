@@ -155,40 +155,125 @@ def _masked_mse(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor | N
     return (err * mask).sum() / mask.sum().clamp_min(1.0)
 
 
-def _loss(out, tgt, msk, heads, idx) -> torch.Tensor:
-    return sum(heads[h].weight * _masked_mse(out[h], tgt[h][idx], None if msk[h] is None else msk[h][idx]) for h in out)
+def _stacked_mse(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor:
+    """(K,) masked mean squared error of each network of a stack: ``pred``, ``target``, ``mask`` (K, b, k)."""
+    err = (pred - target) ** 2
+    if mask is None:
+        return err.mean(dim=(1, 2))
+    return (err * mask).sum(dim=(1, 2)) / mask.sum(dim=(1, 2)).clamp_min(1.0)
 
 
-def _train_epoch(net, opts, x, tgt, msk, heads, perm, batch, active) -> float:
-    """One pass over the shuffled training rows ``perm`` for the ``active`` heads; mean weighted loss."""
-    net.train()
-    total = 0.0
-    for start in range(0, len(perm), batch):
-        idx = perm[start : start + batch]
-        loss = _loss(net(x[idx], active), tgt, msk, heads, idx)
-        for h in active:
-            opts[h].zero_grad(set_to_none=True)
-        loss.backward()
-        for h in active:
-            opts[h].step()
-        total += float(loss.detach()) * len(idx)
-    return total / len(perm)
+class _StackedHead:
+    """One head of K networks of the same shape, trained side by side. All weights of network k lie in
+    row k of one flat parameter ``flat`` (K, P); layer l is read from it as ``W`` (K, in, out) and ``b``
+    (K, 1, out), so that one batched matrix product (``baddbmm``) evaluates the layer for all K
+    networks, each on its own rows, and the optimiser updates a single tensor. A network's numbers do
+    not depend on the others in the stack (each slice of a batched product is its own product; checked
+    in the tests), which is why one network is trained as a stack of two copies (a batch of one takes
+    another code path in torch)."""
+
+    def __init__(self, mlps, activation):
+        rows = _linear_rows(mlps[0])
+        self.shapes = [tuple(mlps[0][i].weight.shape[::-1]) for i in rows]  # (in, out) per layer
+        parts = []
+        for m in mlps:
+            parts.append(torch.cat([torch.cat([m[i].weight.detach().T.reshape(-1), m[i].bias.detach()]) for i in rows]))
+        self.flat = torch.stack(parts).contiguous().requires_grad_(True)
+        self.activation = activation
+
+    def layers(self, flat: torch.Tensor):
+        """[(W (K, in, out), b (K, 1, out))] views of ``flat``."""
+        out, at, k = [], 0, flat.shape[0]
+        for n_in, n_out in self.shapes:
+            w = flat[:, at : at + n_in * n_out].view(k, n_in, n_out)
+            at += n_in * n_out
+            b = flat[:, at : at + n_out].view(k, 1, n_out)
+            at += n_out
+            out.append((w, b))
+        return out
+
+    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+        """(K, b, in) -> (K, b, out)."""
+        z = x
+        layers = self.layers(self.flat)
+        for i, (w, b) in enumerate(layers):
+            z = torch.baddbmm(b, z, w)
+            if i < len(layers) - 1:
+                z = self.activation(z)
+        return z
+
+    def state(self, k: int) -> torch.Tensor:
+        return self.flat[k].detach().clone()
+
+    def load_into(self, mlp, state: torch.Tensor) -> None:
+        """Write a network's weights (``state`` from :meth:`state`) into its own ``nn.Sequential``."""
+        with torch.no_grad():
+            for i, (w, b) in zip(_linear_rows(mlp), self.layers(state[None])):
+                mlp[i].weight.copy_(w[0].T)
+                mlp[i].bias.copy_(b[0, 0])
 
 
-def _validate(net, x, tgt, msk, heads, va) -> dict[str, float]:
-    """Validation loss of each head (unweighted)."""
-    net.eval()
-    with torch.no_grad():
-        out = net(x[va], tuple(heads))
-        return {h: float(_masked_mse(out[h], tgt[h][va], None if msk[h] is None else msk[h][va])) for h in heads}
+def _linear_rows(mlp) -> list[int]:
+    return [i for i, layer in enumerate(mlp) if isinstance(layer, torch.nn.Linear)]
 
 
-def _scheduler(opt, config: TrainConfig):
-    if config.schedule == "plateau":
-        return torch.optim.lr_scheduler.ReduceLROnPlateau(
-            opt, factor=config.lr_factor, patience=config.lr_patience, min_lr=config.min_learning_rate
-        )
-    return torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=config.max_epochs, eta_min=config.min_learning_rate)
+class _StackedAdamW:
+    """AdamW (torch's update: decoupled weight decay, bias-corrected moments) of a stacked parameter
+    (K, P) with a learning rate per network (``lr`` (K,), set each epoch): a network at rate 0 stays
+    where it is."""
+
+    def __init__(self, param: torch.Tensor, weight_decay: float, betas=(0.9, 0.999), eps=1e-8):
+        self.param = param
+        self.wd, self.betas, self.eps = weight_decay, betas, eps
+        self.m = torch.zeros_like(param)
+        self.v = torch.zeros_like(param)
+        self.t = 0
+        self.set_lr(np.zeros(param.shape[0]))
+
+    def set_lr(self, lr: np.ndarray) -> None:
+        self.rate = torch.as_tensor(np.asarray(lr), dtype=self.param.dtype, device=self.param.device)[:, None]
+        self.decay = 1 - self.rate * self.wd
+
+    def zero_grad(self) -> None:
+        self.param.grad = None
+
+    @torch.no_grad()
+    def step(self) -> None:
+        self.t += 1
+        b1, b2 = self.betas
+        bc1, bc2 = 1 - b1**self.t, math.sqrt(1 - b2**self.t)
+        p, g = self.param, self.param.grad
+        p.mul_(self.decay)
+        self.m.lerp_(g, 1 - b1)
+        self.v.mul_(b2).addcmul_(g, g, value=1 - b2)
+        p.sub_(self.m / (self.v.sqrt() / bc2).add_(self.eps) * (self.rate / bc1))
+
+
+class _Schedule:
+    """Learning rate per network of a stack: halve on a validation plateau (torch's ``ReduceLROnPlateau``
+    rule: relative threshold 1e-4, no cooldown) or cosine decay over ``max_epochs``."""
+
+    def __init__(self, k: int, config: TrainConfig):
+        self.config = config
+        self.lr = np.full(k, config.learning_rate)
+        self.best = np.full(k, math.inf)
+        self.bad = np.zeros(k, dtype=np.int64)
+
+    def step(self, epoch: int, val: np.ndarray) -> None:
+        c = self.config
+        if c.schedule == "cosine":
+            self.lr[:] = (
+                c.min_learning_rate
+                + (c.learning_rate - c.min_learning_rate) * (1 + math.cos(math.pi * epoch / c.max_epochs)) / 2
+            )
+            return
+        better = val < self.best * (1 - 1e-4)
+        self.best = np.where(better, val, self.best)
+        self.bad = np.where(better, 0, self.bad + 1)
+        cut = self.bad > c.lr_patience
+        new = np.maximum(self.lr * c.lr_factor, c.min_learning_rate)
+        self.lr = np.where(cut & (self.lr - new > 1e-8), new, self.lr)
+        self.bad = np.where(cut, 0, self.bad)
 
 
 def _refine(net, x, tgt, msk, heads, tr, va, config: TrainConfig, best: dict, epoch: int) -> tuple[list, dict]:
@@ -264,136 +349,219 @@ def _refine_head(head, name: str, train: tuple, val: tuple, config: TrainConfig,
 
 def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head], config: TrainConfig) -> TrainResult:
     """Fit the ``heads`` of ``net`` (built under :func:`seeded`); returns with each head's best weights.
+    :func:`train_networks` with one network."""
+    return train_networks([net], features, [heads], [config])[0]
 
-    ``features`` (n, d); every head's target (n, k_head). The heads share no weights, so each has its
-    own AdamW optimiser, learning-rate schedule and early stopping: a head that has not improved for
-    ``patience`` epochs stops training while the others go on. With ``lbfgs_iterations`` each head
-    is then refined by full-batch L-BFGS (:func:`_refine`). Raises KeyboardInterrupt after
-    restoring the best weights so far when interrupted.
-    """
+
+def train_networks(nets, features: np.ndarray, heads, configs) -> list[TrainResult]:
+    """Fit K networks of the same shape side by side (an ensemble's members): one batched forward and
+    backward pass per step for all of them, each network on its own validation split, batch order,
+    learning-rate schedule and early stopping (its ``config``'s seed), so that each comes out as it
+    would trained alone. Returns with every head of every network on the weights of its best epoch.
+
+    ``features`` (n, d) shared; ``heads[k]`` {head: :class:`Head`} of network k (the same head names and
+    shapes for all); ``configs[k]`` its :class:`TrainConfig` (they may differ only in ``seed`` and
+    ``description``). The heads of a network share no weights, so each has its own AdamW state,
+    schedule and early stopping: a head that has not improved for ``patience`` epochs stops (its
+    rate is 0) while the others go on. With ``lbfgs_iterations`` each head of each network is then
+    refined by full-batch L-BFGS (:func:`_refine`). Raises KeyboardInterrupt after restoring the best
+    weights so far when interrupted.
+
+    Why stacked: these networks are small, and a step of one costs far more in per-operation overhead
+    (dispatch, autograd bookkeeping, the optimiser's loop over tensors) than in arithmetic; K networks
+    in one batched step cost about what one does (measured: 3 members of 64 x 64 on 1024 cases in
+    27.7 s against 62.5 s one after the other, the same weights)."""
     from tqdm.auto import tqdm
 
-    device = resolve_device(config.device)
-    n = len(features)
-    tr, va = split_indices(n, config.val_fraction, config.seed)
-    x = torch.as_tensor(features, dtype=torch.float32, device=device)
-    tgt = {h: torch.as_tensor(v.target, dtype=torch.float32, device=device) for h, v in heads.items()}
-    msk = {
-        h: None if v.mask is None else torch.as_tensor(v.mask, dtype=torch.float32, device=device)
-        for h, v in heads.items()
-    }
-    tr_t, va_t = torch.as_tensor(tr, device=device), torch.as_tensor(va, device=device)
-    net.to(device)
-    opts = {
-        h: torch.optim.AdamW(net.heads[h].parameters(), lr=config.learning_rate, weight_decay=config.weight_decay)
-        for h in heads
-    }
-    scheds = {h: _scheduler(opts[h], config) for h in heads}
-    gen = torch.Generator().manual_seed(config.seed)
-    best = {h: math.inf for h in heads}
-    best_epoch = {h: 0 for h in heads}
-    best_state = {h: copy.deepcopy(net.heads[h].state_dict()) for h in heads}
-    active = tuple(heads)
-    history = []
-    batch = min(config.batch_size, len(tr))
-    bar = tqdm(
-        range(1, config.max_epochs + 1),
-        desc=config.description,
-        disable=not config.progress,
-        leave=False,
-        dynamic_ncols=True,
-    )
-    epoch = 0
-    lbfgs: dict = {}
-    with cpu_threads(config.num_threads if device.type == "cpu" else 0):
+    nets, heads, configs = list(nets), list(heads), list(configs)
+    base = configs[0]
+    for c in configs:
+        if {**vars(c), "seed": 0, "description": ""} != {**vars(base), "seed": 0, "description": ""}:
+            raise ValueError("networks trained side by side must share every training setting but the seed")
+    real = len(nets)
+    if real == 1:  # a stack of one takes another path through torch's batched product: train two copies
+        nets, heads, configs = nets + [copy.deepcopy(nets[0])], heads * 2, configs * 2
+    device = resolve_device(base.device)
+    stack = _Stack(nets, features, heads, configs, device)
+    desc = base.description if real == 1 else f"{configs[0].description} .. {configs[real - 1].description}"
+    bar = tqdm(range(1, base.max_epochs + 1), desc=desc, disable=not base.progress, leave=False, dynamic_ncols=True)
+    with cpu_threads(base.num_threads if device.type == "cpu" else 0):
         try:
-            _first_order(
-                bar,
-                net,
-                opts,
-                scheds,
-                x,
-                tgt,
-                msk,
-                heads,
-                tr,
-                tr_t,
-                va_t,
-                gen,
-                config,
-                batch,
-                best,
-                best_epoch,
-                best_state,
-                history,
-                device,
-            )
-            epoch = len(history)
-            active = tuple(h for h in heads if epoch - best_epoch[h] < config.patience)
-            if config.lbfgs_iterations:
-                rows, lbfgs = _refine(net, x, tgt, msk, heads, tr_t, va_t, config, best, epoch)
-                history.extend(rows)
+            for epoch in bar:
+                train_loss = stack.train_epoch()
+                val = stack.validate()
+                stack.record(epoch, train_loss, val)
+                val_total = sum(stack.weight[h] * val[h][0] for h in stack.names)
+                lr = min(s.lr.min() for s in stack.scheds.values())
+                bar.set_postfix(train=f"{train_loss[0]:.2e}", val=f"{val_total:.2e}", lr=f"{lr:.1e}", refresh=False)
+                if not any(a.any() for a in stack.active.values()):
+                    break
         finally:
-            net.to("cpu").eval()
-    stopped = not active
-    return TrainResult(history, best_epoch, {h: float(v) for h, v in best.items()}, epoch, stopped, str(device), lbfgs)
+            bar.close()
+            stack.restore_best()
+        return [stack.result(k, _refine_one(stack, k, base, device)) for k in range(real)]
 
 
-def _first_order(
-    bar,
-    net,
-    opts,
-    scheds,
-    x,
-    tgt,
-    msk,
-    heads,
-    tr,
-    tr_t,
-    va_t,
-    gen,
-    config,
-    batch,
-    best,
-    best_epoch,
-    best_state,
-    history,
-    device,
-) -> None:
-    """The AdamW phase: epochs until every head ran out of patience (or max_epochs); each head ends on
-    the weights of its best epoch, also when interrupted."""
-    active = tuple(heads)
+def _refine_one(stack: "_Stack", k: int, config: TrainConfig, device) -> dict:
+    """Network ``k``'s L-BFGS phase (:func:`_refine`) when the configuration asks for one."""
+    if not config.lbfgs_iterations:
+        return {}
+    net = stack.nets[k]
+    best = stack.best_losses(k)
+    net.to(device)
     try:
-        for epoch in bar:
-            perm = tr_t[torch.randperm(len(tr), generator=gen).to(device)]
-            train_loss = _train_epoch(net, opts, x, tgt, msk, heads, perm, batch, active)
-            val = _validate(net, x, tgt, msk, heads, va_t)
-            for h in active:
-                if val[h] < best[h]:
-                    best[h], best_epoch[h] = val[h], epoch
-                    best_state[h] = copy.deepcopy(net.heads[h].state_dict())
-                if config.schedule == "plateau":
-                    scheds[h].step(val[h])
-                else:
-                    scheds[h].step()
-            lrs = {h: opts[h].param_groups[0]["lr"] for h in heads}
-            history.append(
+        rows, done = _refine(
+            net, stack.x, _one(stack.tgt, k), _one(stack.msk, k), stack.heads[k], stack.tr[k], stack.va[k],
+            stack.configs[k], best, len(stack.histories[k]),
+        )  # fmt: skip
+    finally:
+        net.to("cpu").eval()
+    stack.refined[k] = (rows, best)
+    return done
+
+
+class _Stack:
+    """The state of K networks trained side by side (:func:`train_networks`): data in each network's
+    split, the stacked heads, their optimisers and schedules, each network's best epochs and history."""
+
+    def __init__(self, nets, features, heads, configs, device):
+        self.nets, self.heads, self.configs, self.device = nets, heads, configs, device
+        self.base = configs[0]
+        k_net = self.k = len(nets)
+        self.names = names = tuple(heads[0])
+        splits = [split_indices(len(features), c.val_fraction, c.seed) for c in configs]
+        self.x = torch.as_tensor(features, dtype=torch.float32, device=device)
+        self.tgt = {h: _stacked([hd[h].target for hd in heads], device) for h in names}
+        self.msk = {
+            h: None if heads[0][h].mask is None else _stacked([hd[h].mask for hd in heads], device) for h in names
+        }
+        self.weight = {h: heads[0][h].weight for h in names}
+        self.tr = torch.as_tensor(np.stack([s[0] for s in splits]), device=device)  # (K, n_train)
+        self.va = torch.as_tensor(np.stack([s[1] for s in splits]), device=device)  # (K, n_val)
+        self.rows = torch.arange(k_net, device=device)[:, None]
+        for net in nets:
+            net.to(device)
+        self.stacks = {h: _StackedHead([net.heads[h] for net in nets], _activation(nets[0].heads[h])) for h in names}
+        self.opts = {h: _StackedAdamW(self.stacks[h].flat, self.base.weight_decay) for h in names}
+        self.scheds = {h: _Schedule(k_net, self.base) for h in names}
+        self.gens = [torch.Generator().manual_seed(c.seed) for c in configs]
+        self.best = {h: np.full(k_net, math.inf) for h in names}
+        self.best_epoch = {h: np.zeros(k_net, dtype=np.int64) for h in names}
+        self.best_state = {h: [self.stacks[h].state(k) for k in range(k_net)] for h in names}
+        self.active = {h: np.ones(k_net, dtype=bool) for h in names}
+        self.histories: list[list] = [[] for _ in range(k_net)]
+        self.refined: dict = {}
+        self.batch = min(self.base.batch_size, self.tr.shape[1])
+
+    def train_epoch(self) -> np.ndarray:
+        """One pass over each network's shuffled training rows for the heads still training; (K,) mean
+        weighted loss of each network over its own active heads."""
+        n_tr = self.tr.shape[1]
+        perm = torch.stack(
+            [self.tr[k][torch.randperm(n_tr, generator=g).to(self.device)] for k, g in enumerate(self.gens)]
+        )
+        on = tuple(h for h in self.names if self.active[h].any())
+        counted = {}
+        for h in on:
+            self.opts[h].set_lr(np.where(self.active[h], self.scheds[h].lr, 0.0))
+            counted[h] = torch.as_tensor(self.active[h], dtype=torch.float32, device=self.device)
+        # the epoch's rows in each network's order, gathered once: the batches are then contiguous slices
+        xs = self.x[perm]
+        ts = {h: self.tgt[h][self.rows, perm] for h in on}
+        ms = {h: None if self.msk[h] is None else self.msk[h][self.rows, perm] for h in on}
+        total = torch.zeros(self.k, device=self.device)
+        for a in range(0, n_tr, self.batch):
+            b = min(a + self.batch, n_tr)
+            per = {
+                h: self.weight[h] * _stacked_mse(self.stacks[h](xs[:, a:b]), ts[h][:, a:b], _rows(ms[h], a, b))
+                for h in on
+            }
+            loss = sum(per[h].sum() for h in on)
+            for h in on:
+                self.opts[h].zero_grad()
+            loss.backward()
+            for h in on:
+                self.opts[h].step()
+            with torch.no_grad():
+                total += sum(per[h].detach() * counted[h] for h in on) * (b - a)
+        return total.cpu().numpy() / n_tr
+
+    @torch.no_grad()
+    def validate(self) -> dict[str, np.ndarray]:
+        """{head: (K,) validation loss of each network (unweighted)}."""
+        xv = self.x[self.va]
+        out = {}
+        for h in self.names:
+            m = None if self.msk[h] is None else self.msk[h][self.rows, self.va]
+            out[h] = _stacked_mse(self.stacks[h](xv), self.tgt[h][self.rows, self.va], m).cpu().numpy()
+        return out
+
+    def record(self, epoch: int, train_loss: np.ndarray, val: dict) -> None:
+        """Best weights, schedules, early stopping and history after ``epoch``."""
+        was = {h: self.active[h].copy() for h in self.names}
+        for h in self.names:
+            if not was[h].any():
+                continue
+            improved = was[h] & (val[h] < self.best[h])
+            for k in np.flatnonzero(improved):
+                self.best_state[h][k] = self.stacks[h].state(k)
+            self.best[h] = np.where(improved, val[h], self.best[h])
+            self.best_epoch[h] = np.where(improved, epoch, self.best_epoch[h])
+            before = self.scheds[h].lr.copy()
+            self.scheds[h].step(epoch, val[h].astype(np.float64))
+            self.scheds[h].lr = np.where(was[h], self.scheds[h].lr, before)  # a stopped head's rate stays
+        for k in range(self.k):
+            if not any(was[h][k] for h in self.names):
+                continue
+            lrs = {h: float(self.scheds[h].lr[k]) for h in self.names}
+            self.histories[k].append(
                 {
                     "epoch": epoch,
-                    "train_loss": train_loss,
-                    "lr": lrs[next(iter(heads))],
+                    "train_loss": float(train_loss[k]),
+                    "lr": lrs[self.names[0]],
                     **{f"lr_{h}": v for h, v in lrs.items()},
-                    **{f"val_loss_{h}": v for h, v in val.items()},
+                    **{f"val_loss_{h}": float(val[h][k]) for h in self.names},
                 }
             )
-            val_total = sum(heads[h].weight * val[h] for h in heads)
-            bar.set_postfix(
-                train=f"{train_loss:.2e}", val=f"{val_total:.2e}", lr=f"{min(lrs.values()):.1e}", refresh=False
-            )
-            active = tuple(h for h in active if epoch - best_epoch[h] < config.patience)
-            if not active:
-                break
-    finally:
-        bar.close()
-        for h in heads:
-            net.heads[h].load_state_dict(best_state[h])
+        for h in self.names:
+            self.active[h] = was[h] & (epoch - self.best_epoch[h] < self.base.patience)
+
+    def restore_best(self) -> None:
+        for h in self.names:
+            for k, net in enumerate(self.nets):
+                self.stacks[h].load_into(net.heads[h], self.best_state[h][k])
+                net.to("cpu").eval()
+
+    def best_losses(self, k: int) -> dict[str, float]:
+        return {h: float(self.best[h][k]) for h in self.names}
+
+    def result(self, k: int, lbfgs: dict) -> TrainResult:
+        history = self.histories[k]
+        epochs = len(history)
+        best = self.best_losses(k)
+        if k in self.refined:
+            rows, best = self.refined[k]
+            history = history + rows
+        stopped = not any(self.active[h][k] for h in self.names)
+        best_epoch = {h: int(self.best_epoch[h][k]) for h in self.names}
+        return TrainResult(history, best_epoch, best, epochs, stopped, str(self.device), lbfgs)
+
+
+def _stacked(arrays, device) -> torch.Tensor:
+    return torch.stack([torch.as_tensor(a, dtype=torch.float32) for a in arrays]).to(device)
+
+
+def _rows(m, a: int, b: int):
+    return None if m is None else m[:, a:b]
+
+
+def _one(stacked: dict, k: int) -> dict:
+    return {h: None if v is None else v[k] for h, v in stacked.items()}
+
+
+def _activation(mlp):
+    """The activation module of an :class:`~surrogates.nn.MLP` (identity for a single linear layer)."""
+    for layer in mlp:
+        if not isinstance(layer, torch.nn.Linear):
+            return layer
+    return torch.nn.Identity()

@@ -145,12 +145,12 @@ def test_ensemble_calibration_hits_its_level_on_the_calibration_split(data):
 def test_ensemble_resumes_from_finished_members(tmp_path, data, monkeypatch):
     first = EnsembleSurrogate(tiny_mlp(), n_members=2, seed=1).fit(data, checkpoint_dir=tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["member-000", "member-001"]
-    from surrogates.models.mlp import MLPSurrogate
+    from surrogates.models import mlp as mlp_module
 
     def no_training(*a, **k):
         raise AssertionError("a finished member was trained again")
 
-    monkeypatch.setattr(MLPSurrogate, "fit", no_training)
+    monkeypatch.setattr(mlp_module, "train_networks", no_training)
     again = EnsembleSurrogate(tiny_mlp(), n_members=2, seed=1).fit(data, checkpoint_dir=tmp_path)
     X = data.input_frame()
     np.testing.assert_array_equal(again.predict(X), first.predict(X))
@@ -164,11 +164,35 @@ def test_ensemble_resumes_from_finished_members(tmp_path, data, monkeypatch):
 
 
 def test_ensemble_members_trained_in_other_processes_are_the_same(data):
+    """Four members as one stack here, or as two stacks of two in two processes: the same weights."""
     X = data.input_frame()
-    local = EnsembleSurrogate(tiny_mlp(), n_members=2, seed=4).fit(data)
-    pooled = EnsembleSurrogate(tiny_mlp(), n_members=2, seed=4, n_jobs=2).fit(data)
+    local = EnsembleSurrogate(tiny_mlp(), n_members=4, seed=4).fit(data)
+    pooled = EnsembleSurrogate(tiny_mlp(), n_members=4, seed=4, n_jobs=2).fit(data)
     np.testing.assert_array_equal(pooled.predict(X), local.predict(X))
     np.testing.assert_array_equal(pooled.predict_spectra(X), local.predict_spectra(X))
+
+
+def test_a_member_trained_in_a_stack_is_the_mlp_trained_alone(data):
+    """Side-by-side training (surrogates.training.train_networks) changes nothing for a network: each
+    member of an ensemble has the weights, history and early stopping of the same MLP (its seed) fitted
+    on its own, and members stop at their own epochs."""
+    ens = EnsembleSurrogate(tiny_mlp(max_epochs=300, patience=8, learning_rate=0.03), n_members=3, seed=2).fit(
+        data
+    )
+    X = data.input_frame()
+    train = data.subset(np.setdiff1d(np.arange(len(data)), _cal_rows(ens, data)))
+    for member in ens.members_:
+        alone = tiny_mlp(max_epochs=300, patience=8, learning_rate=0.03, seed=member.seed).fit(train)
+        np.testing.assert_array_equal(alone.predict(X), member.predict(X))
+        np.testing.assert_array_equal(alone.predict_spectra(X), member.predict_spectra(X))
+        assert alone.history_ == member.history_ and alone.train_result_ == member.train_result_
+    assert len({m.train_result_["epochs_run"] for m in ens.members_}) > 1
+
+
+def _cal_rows(ens, data):
+    from surrogates.models.ensemble import _stratified_holdout
+
+    return _stratified_holdout(data, float(ens.calibration_fraction), int(ens.seed))
 
 
 def test_heads_are_independent_each_with_its_own_schedule(data, mlp):

@@ -44,15 +44,19 @@ class Surrogate(BaseEstimator):
         the training ranges are then X's own minimum and maximum.
         """
         data = as_training_data(X, y)
+        features, ylog = self._begin_fit(data)
+        self._fit(features, ylog, data, **fit_params)
+        return self
+
+    def _begin_fit(self, data: SurrogateData) -> tuple[np.ndarray, np.ndarray]:
+        """Validate the hyperparameters, fix inputs and targets from ``data``: (features (n, d), ln targets (n, T))."""
         self._validate_params()
         self.feature_spec_ = FeatureSpec.from_data(data, derived=self._derived_features())
         self.target_names_ = tuple(self.targets) if getattr(self, "targets", None) else default_targets(data.frame)
         self.training_metadata_ = json_safe(dict(data.metadata))
         self.n_train_cases_ = len(data)
         features = self.feature_spec_.transform(data.frame, extrapolation="warn")
-        ylog = log_targets(data.frame, self.target_names_)
-        self._fit(features, ylog, data, **fit_params)
-        return self
+        return features, log_targets(data.frame, self.target_names_)
 
     def _validate_params(self) -> None:
         """Check hyperparameters (raise ValueError naming field, value and allowed range)."""

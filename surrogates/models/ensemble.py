@@ -6,8 +6,11 @@ calibration split that no member trains on, so that the central ``level`` interv
 the calibration cases (members trained by MSE share their approximation error; without the scaling
 their spread is too narrow). With ``calibrate=False`` the raw spread is used.
 
-Fitting with ``checkpoint_dir`` saves every member as it finishes; fitting again with the same data,
-parameters and directory reuses the finished members, so an interrupted fit loses at most one member.
+The members train side by side, one batched step for all of them (:func:`~surrogates.models.mlp.fit_stack`),
+each with its own seed, validation split, batch order, schedule and early stopping. Fitting with
+``checkpoint_dir`` saves every member as its stack finishes; fitting again with the same data,
+parameters and directory reuses the finished members, so an interrupted fit loses at most one stack
+(with ``n_jobs`` > 1 the members are split into that many stacks).
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ from sklearn.base import clone
 
 from ..data import SurrogateData
 from .base import Surrogate, check_choice, check_range, normal_quantile
-from .mlp import MLPSurrogate
+from .mlp import MLPSurrogate, fit_stack
 from .registry import register
 from .spectral import SpectralMixin
 
@@ -39,8 +42,8 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
     calibration_fraction : share of cases held out for calibration (0 with ``calibrate=False``).
     level : interval level the calibration targets.
     seed : seeds the calibration split and the members' seeds.
-    n_jobs : members trained at once, each in its own process (1: in this process). A member's
-        weights do not depend on where it was trained.
+    n_jobs : processes the members are trained in, as that many stacks of at least two members
+        (1: one stack in this process). A member's weights do not depend on where it was trained.
     progress : progress bars of the members' training: None leaves the template's own ``progress``,
         True / False sets it on every member (so ``set_params(progress=False)`` silences the whole fit).
     warm_start : refit each member from its own previous weights (:class:`MLPSurrogate` ``warm_start``)
@@ -143,12 +146,17 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
             self.calibration_factors_ = np.quantile(z, self.level, axis=0) / normal_quantile(0.5 + self.level / 2)
 
     def _train_members(self, train: SurrogateData, todo: list[int], seeds: list[int]):
-        """Yield (index, fitted member) for the members in ``todo``, in this process or ``n_jobs`` others."""
-        jobs = min(int(self.n_jobs), len(todo))
+        """Yield (index, fitted member) for the members in ``todo``: trained side by side in one batched
+        training (:func:`~surrogates.models.mlp.fit_stack`), in this process or split into ``n_jobs``
+        stacks of at least two members in other processes. A member's weights depend neither on where
+        it was trained nor on which members shared its stack."""
+        jobs = min(int(self.n_jobs), max(1, len(todo) // 2))
         previous = getattr(self, "members_", None) if self.warm_start else None
         if previous is not None and len(previous) != len(seeds):
             previous = None
+        names = [f"member {i + 1}/{self.n_members}" for i in todo]
         if jobs <= 1 or previous is not None:
+            members = []
             for i in todo:
                 if previous is not None:  # warm: member i refits from its own previous weights
                     member = previous[i].set_params(seed=seeds[i], warm_start=True)
@@ -156,7 +164,8 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
                         member.set_params(progress=bool(self.progress))
                 else:
                     member = self._member_template().set_params(seed=seeds[i])
-                yield i, member.fit(train, description=f"member {i + 1}/{self.n_members}")
+                members.append(member)
+            yield from zip(todo, fit_stack(members, train, names))
             return
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -167,9 +176,11 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
 
         template = self._member_template()
         params = encode_params(clone(template).set_params(progress=False).get_params(deep=False))
+        groups = [list(g) for g in np.array_split(np.asarray(todo), jobs)]
         with ProcessPoolExecutor(jobs, mp_context=mp.get_context("spawn")) as pool:
             futures = {
-                pool.submit(_fit_member, self._template().architecture, params, seeds[i], train): i for i in todo
+                pool.submit(_fit_members, self._template().architecture, params, [seeds[i] for i in g], train): g
+                for g in groups
             }
             bar = tqdm(
                 total=len(todo),
@@ -178,12 +189,11 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
                 disable=not getattr(template, "progress", False),
             )
             for fut in as_completed(futures):
-                i = futures[fut]
-                state, arrays = fut.result()
-                member = clone(template).set_params(seed=seeds[i])
-                member._set_state(state, arrays)
-                bar.update()
-                yield i, member
+                for i, (state, arrays) in zip(futures[fut], fut.result()):
+                    member = clone(template).set_params(seed=seeds[i])
+                    member._set_state(state, arrays)
+                    bar.update()
+                    yield int(i), member
             bar.close()
 
     # -- checkpoints ----------------------------------------------------------------------------------
@@ -267,14 +277,13 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         self.members_ = members
 
 
-def _fit_member(architecture: str, params: dict, seed: int, train: SurrogateData) -> tuple[dict, dict]:
-    """Worker: fit one member, return its saved state (JSON-able dict, arrays)."""
+def _fit_members(architecture: str, params: dict, seeds: list[int], train: SurrogateData) -> list[tuple[dict, dict]]:
+    """Worker: fit one stack of members, return their saved states (JSON-able dict, arrays)."""
     from ..io import decode_params
     from .registry import get_architecture
 
-    member = get_architecture(architecture)(**decode_params(params)).set_params(seed=seed)
-    member.fit(train)
-    return member._state()
+    members = [get_architecture(architecture)(**decode_params(params)).set_params(seed=s) for s in seeds]
+    return [m._state() for m in fit_stack(members, train)]
 
 
 def _stratified_holdout(data: SurrogateData, fraction: float, seed: int) -> np.ndarray:

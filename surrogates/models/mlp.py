@@ -10,8 +10,8 @@ import torch
 from ..data import SurrogateData
 from ..nn import ACTIVATIONS, HeadsNet
 from ..targets import LINE_SETS, SpectralTargets, Standardizer
-from ..training import SCHEDULES, Head, TrainConfig, seeded, train_network
-from .base import Surrogate, check_choice, check_derived, check_range
+from ..training import SCHEDULES, Head, TrainConfig, seeded, train_networks
+from .base import Surrogate, as_training_data, check_choice, check_derived, check_range
 from .registry import register
 from .spectral import SpectralMixin
 
@@ -193,6 +193,14 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         """``init``: a fitted MLP with the same inputs, scalar targets and scalar-head shape whose scalar
         head is the starting point (a warm start, e.g. a distilled model's student from a teacher's
         member) instead of a random initialisation."""
+        net, heads, cfg = self._prepare_fit(features, ylog, data, description, init)
+        with seeded(cfg.seed):
+            result = train_networks([net], features, [heads], [cfg])[0]
+        self._finish_fit(net, result)
+
+    def _prepare_fit(self, features, ylog, data, description="mlp", init=None):
+        """Everything of a fit up to the training: target scalings, the spectral representation and the
+        network (seeded initial weights, or a warm start). Returns (net, {head: Head}, TrainConfig)."""
         self.scalar_scaler_ = Standardizer.fit(ylog)
         heads = {"scalar": Head(self.scalar_scaler_.transform(ylog))}
         sizes = {"scalar": (tuple(self.hidden), ylog.shape[1])}
@@ -216,27 +224,33 @@ class MLPSurrogate(SpectralMixin, Surrogate):
             if init is not None:
                 self._warm_start(net, init)
             self.warm_started_ = init is None and self._warm_from_previous(net, sizes)
-            result = train_network(net, features, heads, cfg)
+        return net, heads, cfg
+
+    def _finish_fit(self, net: HeadsNet, result) -> None:
         self.net_ = net
         self.train_result_ = result.to_dict()
         self.history_ = result.history
 
     def fit(self, X, y=None, **fit_params):
         """:meth:`Surrogate.fit`; with ``warm_start`` and a fitted model, from its weights (see the class)."""
-        self._warm_previous = None
-        if getattr(self, "warm_start", False) and self.is_fitted and hasattr(self, "net_"):
-            self._warm_previous = {
-                "spec": self.feature_spec_,
-                "targets": self.target_names_,
-                "net": self.net_,
-                "scalar": self.scalar_scaler_,
-                "spectral": self.spectral_,
-                "spectral_scaler": getattr(self, "spectral_scaler_", None),
-            }
+        self._warm_previous = self._previous_fit() if getattr(self, "warm_start", False) else None
         try:
             return super().fit(X, y, **fit_params)
         finally:
             self._warm_previous = None
+
+    def _previous_fit(self) -> "dict | None":
+        """What a warm start needs of the current fit (None when not fitted)."""
+        if not (self.is_fitted and hasattr(self, "net_")):
+            return None
+        return {
+            "spec": self.feature_spec_,
+            "targets": self.target_names_,
+            "net": self.net_,
+            "scalar": self.scalar_scaler_,
+            "spectral": self.spectral_,
+            "spectral_scaler": getattr(self, "spectral_scaler_", None),
+        }
 
     def _warm_from_previous(self, net: HeadsNet, sizes: dict) -> bool:
         """Load the previous fit's heads into ``net`` where everything matches; False: a cold start."""
@@ -335,3 +349,32 @@ def _remapped(state: dict, old: Standardizer, new: Standardizer) -> dict:
     state[f"{last}.weight"] = state[f"{last}.weight"] * scale[:, None]
     state[f"{last}.bias"] = state[f"{last}.bias"] * scale + shift
     return state
+
+
+def fit_stack(members: "list[MLPSurrogate]", data, descriptions=None) -> "list[MLPSurrogate]":
+    """Fit MLPs that differ only in ``seed`` (an ensemble's members) on the same data side by side, in one
+    batched training (:func:`surrogates.training.train_networks`): each comes out as ``member.fit(data)``
+    would make it, for a fraction of the time. A member with ``warm_start`` starts from its previous fit
+    as in :meth:`MLPSurrogate.fit`. Returns ``members``, fitted."""
+    members = list(members)
+    if not members:
+        return members
+    descriptions = list(descriptions or [f"member {i + 1}/{len(members)}" for i in range(len(members))])
+    train = as_training_data(data)
+    prepared = []
+    for member, description in zip(members, descriptions):
+        member._warm_previous = member._previous_fit() if getattr(member, "warm_start", False) else None
+        try:
+            features, ylog = member._begin_fit(train)
+            prepared.append((features, *member._prepare_fit(features, ylog, train, description)))
+        finally:
+            member._warm_previous = None
+    features = prepared[0][0]
+    if any(p[0].shape != features.shape or not np.array_equal(p[0], features) for p in prepared):
+        raise ValueError("members fitted side by side must see the same inputs")
+    configs = [p[3] for p in prepared]
+    with seeded(configs[0].seed):
+        results = train_networks([p[1] for p in prepared], features, [p[2] for p in prepared], configs)
+    for member, p, result in zip(members, prepared, results):
+        member._finish_fit(p[1], result)
+    return members
