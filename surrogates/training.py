@@ -168,9 +168,9 @@ class _StackedHead:
     row k of one flat parameter ``flat`` (K, P); layer l is read from it as ``W`` (K, in, out) and ``b``
     (K, 1, out), so that one batched matrix product (``baddbmm``) evaluates the layer for all K
     networks, each on its own rows, and the optimiser updates a single tensor. A network's numbers do
-    not depend on the others in the stack (each slice of a batched product is its own product; checked
-    in the tests), which is why one network is trained as a stack of two copies (a batch of one takes
-    another code path in torch)."""
+    not depend on the others in a stack of two or more (each slice of a batched product is its own
+    product; checked in the tests); a stack of one takes another code path in torch for some shapes
+    (:func:`surrogates.models.mlp.fit_stack` pads it with a copy where that matters)."""
 
     def __init__(self, mlps, activation):
         rows = _linear_rows(mlps[0])
@@ -353,7 +353,7 @@ def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head]
     return train_networks([net], features, [heads], [config])[0]
 
 
-def train_networks(nets, features: np.ndarray, heads, configs) -> list[TrainResult]:
+def train_networks(nets, features: np.ndarray, heads, configs, pad: bool = False) -> list[TrainResult]:
     """Fit K networks of the same shape side by side (an ensemble's members): one batched forward and
     backward pass per step for all of them, each network on its own validation split, batch order,
     learning-rate schedule and early stopping (its ``config``'s seed), so that each comes out as it
@@ -365,7 +365,8 @@ def train_networks(nets, features: np.ndarray, heads, configs) -> list[TrainResu
     schedule and early stopping: a head that has not improved for ``patience`` epochs stops (its
     rate is 0) while the others go on. With ``lbfgs_iterations`` each head of each network is then
     refined by full-batch L-BFGS (:func:`_refine`). Raises KeyboardInterrupt after restoring the best
-    weights so far when interrupted.
+    weights so far when interrupted. ``pad``: the last network is a stand-in (a copy of another) whose
+    result is dropped.
 
     Why stacked: these networks are small, and a step of one costs far more in per-operation overhead
     (dispatch, autograd bookkeeping, the optimiser's loop over tensors) than in arithmetic; K networks
@@ -378,9 +379,7 @@ def train_networks(nets, features: np.ndarray, heads, configs) -> list[TrainResu
     for c in configs:
         if {**vars(c), "seed": 0, "description": ""} != {**vars(base), "seed": 0, "description": ""}:
             raise ValueError("networks trained side by side must share every training setting but the seed")
-    real = len(nets)
-    if real == 1:  # a stack of one takes another path through torch's batched product: train two copies
-        nets, heads, configs = nets + [copy.deepcopy(nets[0])], heads * 2, configs * 2
+    real = len(nets) - 1 if pad else len(nets)
     device = resolve_device(base.device)
     stack = _Stack(nets, features, heads, configs, device)
     desc = base.description if real == 1 else f"{configs[0].description} .. {configs[real - 1].description}"

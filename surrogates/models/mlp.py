@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from contextlib import contextmanager
 
 import numpy as np
@@ -353,8 +354,9 @@ def _remapped(state: dict, old: Standardizer, new: Standardizer) -> dict:
 
 def fit_stack(members: "list[MLPSurrogate]", data, descriptions=None) -> "list[MLPSurrogate]":
     """Fit MLPs that differ only in ``seed`` (an ensemble's members) on the same data side by side, in one
-    batched training (:func:`surrogates.training.train_networks`): each comes out as ``member.fit(data)``
-    would make it, for a fraction of the time. A member with ``warm_start`` starts from its previous fit
+    batched training (:func:`surrogates.training.train_networks`), for a fraction of the time of one
+    after the other. Each member's weights are the same whichever members share its stack (one alone is
+    trained beside a copy of itself for that). A member with ``warm_start`` starts from its previous fit
     as in :meth:`MLPSurrogate.fit`. Returns ``members``, fitted."""
     members = list(members)
     if not members:
@@ -372,9 +374,12 @@ def fit_stack(members: "list[MLPSurrogate]", data, descriptions=None) -> "list[M
     features = prepared[0][0]
     if any(p[0].shape != features.shape or not np.array_equal(p[0], features) for p in prepared):
         raise ValueError("members fitted side by side must see the same inputs")
-    configs = [p[3] for p in prepared]
+    nets, heads, configs = [p[1] for p in prepared], [p[2] for p in prepared], [p[3] for p in prepared]
+    pad = len(nets) == 1  # a stack of one differs from a slice of a larger one: train it beside a copy
+    if pad:
+        nets, heads, configs = nets + [copy.deepcopy(nets[0])], heads * 2, configs * 2
     with seeded(configs[0].seed):
-        results = train_networks([p[1] for p in prepared], features, [p[2] for p in prepared], configs)
+        results = train_networks(nets, features, heads, configs, pad=pad)
     for member, p, result in zip(members, prepared, results):
         member._finish_fit(p[1], result)
     return members
