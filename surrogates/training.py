@@ -182,15 +182,15 @@ class _StackedHead:
         self.activation = activation
 
     def layers(self, flat: torch.Tensor):
-        """[(W (K, in, out), b (K, 1, out))] views of ``flat``."""
-        out, at, k = [], 0, flat.shape[0]
-        for n_in, n_out in self.shapes:
-            w = flat[:, at : at + n_in * n_out].view(k, n_in, n_out)
-            at += n_in * n_out
-            b = flat[:, at : at + n_out].view(k, 1, n_out)
-            at += n_out
-            out.append((w, b))
-        return out
+        """[(W (K, in, out), b (K, 1, out))] views of ``flat``. One ``split`` rather than a slice per
+        tensor: its backward writes the gradient once, where each slice's would fill a (K, P) tensor."""
+        k = flat.shape[0]
+        sizes = [n for n_in, n_out in self.shapes for n in (n_in * n_out, n_out)]
+        parts = flat.split(sizes, dim=1)
+        return [
+            (parts[2 * i].view(k, n_in, n_out), parts[2 * i + 1].view(k, 1, n_out))
+            for i, (n_in, n_out) in enumerate(self.shapes)
+        ]
 
     def __call__(self, x: torch.Tensor) -> torch.Tensor:
         """(K, b, in) -> (K, b, out)."""
