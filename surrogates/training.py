@@ -1,4 +1,6 @@
-"""Seeded, deterministic training of a :class:`~surrogates.nn.HeadsNet` on standardised targets.
+"""Seeded, deterministic training of :class:`~surrogates.nn.HeadsNet` networks on standardised targets,
+one network or several of the same shape side by side (:func:`train_networks`: an ensemble's members
+in one batched step, each as it would train alone).
 
 AdamW, a learning-rate schedule (halve on a validation plateau, or cosine decay), masked mean squared
 error per head, early stopping per head on a validation split (each head keeps the weights of its own
