@@ -62,6 +62,10 @@ class AdaptiveOutcome:
     n_computed: int = 0
     trained: int = 0
     seconds: dict[str, float] = field(default_factory=dict)  # wall time of this run by part [s]
+    # the model of the last round when this run trained it (on every round's cases), else None; with
+    # its fit time [s]: the train stage takes it over instead of fitting the same model again
+    final_model: Any = None
+    final_fit_s: float = 0.0
 
 
 def _seed(*words: int) -> int:
@@ -270,6 +274,8 @@ class AdaptiveLoop:
                 break
             r += 1
         out = AdaptiveOutcome(records, dirs, hold_dir, n_computed=computed, trained=trained, seconds=self.seconds)
+        if model is not None:  # trained in this run on all the rounds' cases
+            out.final_model, out.final_fit_s = model, records[-1].fit_s
         if a.compare:
             before = self.seconds["solver"]
             t_sf = time.perf_counter()

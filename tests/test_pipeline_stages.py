@@ -7,6 +7,7 @@ its outputs and does no expensive work, and an unknown stage name lists the know
 
 from __future__ import annotations
 
+import json
 import sys
 
 import pytest
@@ -143,7 +144,14 @@ def test_the_first_run_did_the_work_and_wrote_its_files(core_runs):
     ctx, (first, second), again = core_runs
     # the 4 fresh cases only: with [adaptive] on, the training sweep's 10 cases are not generated
     assert get_stage("data").work(first["data"]) == 4 and not (ctx.out / "data" / "train").exists()
-    assert get_stage("train").work(first["train"]) == 1 and second["train"]["outcomes"]["gp"].reused
+    # the adaptive stage's model (gp) is taken over from its last round, not fitted a second time
+    assert get_stage("train").work(first["train"]) == 0 and first["train"]["outcomes"]["gp"].reused
+    tag = json.loads((ctx.out / "models" / "gp.fingerprint.json").read_text())
+    assert (
+        tag["source"].startswith("adaptive round 2")
+        and tag["fingerprint"] == first["train"]["outcomes"]["gp"].fingerprint
+    )
+    assert second["train"]["outcomes"]["gp"].reused
     adaptive = first["adaptive"]["adaptive"]  # 4 initial + 2 + 2 cases, 4 held out, 8 space-filling
     assert len(first["adaptive"]["train_data"]) == 8 and adaptive["n_computed"] == 20
     assert adaptive["stop"].startswith("max_cases") and (ctx.out / "figures" / "adaptive.png").is_file()
@@ -152,7 +160,7 @@ def test_the_first_run_did_the_work_and_wrote_its_files(core_runs):
     assert first["register"]["champion"]["version"] == "" and first["register"]["best"] == "gp"
     assert (ctx.out / "report.md").is_file() and (ctx.out / "run.json").is_file()
     assert (ctx.out / "design_loop" / "region.png").is_file()
-    assert again["result"].models["gp"].reused and not first["report"]["result"].models["gp"].reused
+    assert again["result"].models["gp"].reused
     assert set(again["stage_seconds"]) == set(NAMES)
     sets = first["features"]["feature_sets"]["sets"]  # the feature-set comparison, on the fresh cases
     assert [r["set"] for r in sets] == ["none", "quasi_static"] and sets[1]["derived"] == ["quasi_static"]

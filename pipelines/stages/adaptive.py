@@ -158,6 +158,17 @@ class AdaptiveStage(Stage):
             time.perf_counter() - t0,
             joined.parts,
         )
+        if outcome.final_model is not None and not ctx.retrain:
+            from .train import adopt_model, model_fingerprint
+
+            adopt_model(
+                mcfg,
+                outcome.final_model,
+                model_fingerprint(mcfg, datasets["train"]),
+                ctx.out,
+                outcome.final_fit_s,
+                f"adaptive round {outcome.records[-1].round} (warm-started round after round)",
+            )
         c = curve(outcome)
         write_json_atomic(c, root / "curve.json", indent=1, allow_nan=True)
         fig = plot_curve(

@@ -2,7 +2,10 @@
 
 A model whose fingerprint (training data digest, architecture, hyperparameters, seeds, library
 versions) matches the one saved beside it in ``models/<name>.fingerprint.json`` is loaded instead of
-refitted; ``retrain`` refits, to the same weights. Training curves go to ``figures/training_<name>.png``.
+refitted; ``retrain`` refits, to the same weights. The adaptive stage's model is saved there by that
+stage from its last round (:func:`adopt_model`: fitted on the same training cases, warm-started round
+after round), so it is loaded, not fitted a second time; ``retrain`` fits it cold. Training curves go
+to ``figures/training_<name>.png``.
 """
 
 from __future__ import annotations
@@ -81,6 +84,21 @@ def train_model(
     if "checkpoint_dir" in fit_kw:  # the saved model now holds every member
         remove_tree(fit_kw["checkpoint_dir"], out / "checkpoints")
     return model, False, fit_seconds
+
+
+def adopt_model(model_cfg, model, fingerprint: str, out: Path, fit_seconds: float, source: str) -> None:
+    """Save a model fitted elsewhere in this run on the train stage's training data (the adaptive stage's
+    last round) as this stage's ``model_cfg.name``: :func:`train_model` then finds its fingerprint and
+    loads it instead of fitting the same model again. ``source`` says where it was fitted (kept in the
+    fingerprint file)."""
+    from surrogates import save_model
+
+    model_dir = inside(out / "models", model_cfg.name)
+    tag = inside(out / "models", f"{model_cfg.name}.fingerprint.json")
+    if tag.exists():
+        tag.unlink()
+    save_model(model, model_dir)
+    write_json_atomic({"fingerprint": fingerprint, "fit_seconds": fit_seconds, "source": source}, tag, allow_nan=True)
 
 
 def _quiet(model) -> None:
