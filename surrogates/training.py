@@ -19,14 +19,14 @@ from __future__ import annotations
 
 import copy
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
 import torch
 
-from .nn import HeadsNet, resolve_device
+from .nn import resolve_device
 
 SCHEDULES = ("plateau", "cosine")
 LBFGS_CHUNK = 20  # L-BFGS iterations between validation checks
@@ -169,9 +169,10 @@ class _StackedHead:
     """One head of K networks of the same shape, trained side by side. All weights of network k lie in
     row k of one flat parameter ``flat`` (K, P); layer l is read from it as ``W`` (K, in, out) and ``b``
     (K, 1, out), so that one batched matrix product (``baddbmm``) evaluates the layer for all K
-    networks, each on its own rows, and the optimiser updates a single tensor. A network's numbers do
-    not depend on the others in a stack of two or more (each slice of a batched product is its own
-    product; checked in the tests); a stack of one takes another code path in torch for some shapes
+    networks, each on its own rows, and the optimiser updates a single tensor. On the CPU a network's
+    numbers do not depend on the others in a stack of two or more (each slice of a batched product is
+    its own product; checked in the tests; on a GPU cuBLAS may choose its kernel by the batch count, so
+    this is not promised there); a stack of one takes another code path in torch for some shapes
     (:func:`surrogates.models.mlp.fit_stack` pads it with a copy where that matters)."""
 
     def __init__(self, mlps, activation):
@@ -347,12 +348,6 @@ def _refine_head(head, name: str, train: tuple, val: tuple, config: TrainConfig,
         bar.close()
         head.load_state_dict(best_state)
     return {"rows": rows, "best": best, "iterations": it, "best_iteration": best_it}
-
-
-def train_network(net: HeadsNet, features: np.ndarray, heads: Mapping[str, Head], config: TrainConfig) -> TrainResult:
-    """Fit the ``heads`` of ``net`` (built under :func:`seeded`); returns with each head's best weights.
-    :func:`train_networks` with one network."""
-    return train_networks([net], features, [heads], [config])[0]
 
 
 def train_networks(nets, features: np.ndarray, heads, configs, pad: bool = False) -> list[TrainResult]:

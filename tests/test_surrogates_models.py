@@ -190,6 +190,8 @@ def test_a_member_of_a_stack_trains_as_it_would_in_any_other_stack(data):
     assert len({m.train_result_["epochs_run"] for m in three}) > 1
     single = member(12).fit(data)  # MLPSurrogate.fit: a stack of one, the same training to rounding
     np.testing.assert_allclose(single.predict(X), alone.predict(X), rtol=1e-3)
+    with pytest.raises(ValueError, match="same hyperparameters but the seed"):
+        fit_stack([member(1), member(2).set_params(activation="tanh")], data)
 
 
 def test_heads_are_independent_each_with_its_own_schedule(data, mlp):

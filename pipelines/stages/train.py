@@ -2,10 +2,11 @@
 
 A model whose fingerprint (training data digest, architecture, hyperparameters, seeds, library
 versions) matches the one saved beside it in ``models/<name>.fingerprint.json`` is loaded instead of
-refitted; ``retrain`` refits, to the same weights. The adaptive stage's model is saved there by that
-stage from its last round (:func:`adopt_model`: fitted on the same training cases, warm-started round
-after round), so it is loaded, not fitted a second time; ``retrain`` fits it cold. Training curves go
-to ``figures/training_<name>.png``.
+refitted; ``retrain`` refits, to the same weights. The exception is the adaptive stage's model: that
+stage saves its last round there (:func:`adopt_model`: fitted on the same training cases, but warm-started
+round after round, which the fingerprint file's ``source`` says), so it is loaded, not fitted a second
+time; ``retrain`` (or a run killed between the last round and the hand-over) fits it cold, to other
+weights. Training curves go to ``figures/training_<name>.png``.
 """
 
 from __future__ import annotations
@@ -55,7 +56,7 @@ def train_model(
     ``earlier``: models already fitted on the same data in this run; a model that can take one of them
     as its teacher (``accepts_teacher``: the distilled model and an ensemble of its teacher's settings)
     gets it instead of training an identical copy."""
-    from surrogates import load_model, save_model
+    from surrogates import load_model
 
     model_dir = inside(out / "models", model_cfg.name)
     tag = inside(out / "models", f"{model_cfg.name}.fingerprint.json")
@@ -77,10 +78,7 @@ def train_model(
     t0 = time.perf_counter()
     model.fit(train_data, **fit_kw)
     fit_seconds = time.perf_counter() - t0
-    if tag.exists():
-        tag.unlink()
-    save_model(model, model_dir)
-    write_json_atomic({"fingerprint": fingerprint, "fit_seconds": fit_seconds}, tag, allow_nan=True)
+    _save_tagged(model, model_dir, tag, {"fingerprint": fingerprint, "fit_seconds": fit_seconds})
     if "checkpoint_dir" in fit_kw:  # the saved model now holds every member
         remove_tree(fit_kw["checkpoint_dir"], out / "checkpoints")
     return model, False, fit_seconds
@@ -91,14 +89,28 @@ def adopt_model(model_cfg, model, fingerprint: str, out: Path, fit_seconds: floa
     last round) as this stage's ``model_cfg.name``: :func:`train_model` then finds its fingerprint and
     loads it instead of fitting the same model again. ``source`` says where it was fitted (kept in the
     fingerprint file)."""
-    from surrogates import save_model
-
+    _cold_params(model)
     model_dir = inside(out / "models", model_cfg.name)
     tag = inside(out / "models", f"{model_cfg.name}.fingerprint.json")
+    _save_tagged(model, model_dir, tag, {"fingerprint": fingerprint, "fit_seconds": fit_seconds, "source": source})
+
+
+def _save_tagged(model, model_dir: Path, tag: Path, payload: dict) -> None:
+    """Save ``model``, then its fingerprint file (removed first: a kill in between leaves no stale tag)."""
+    from surrogates import save_model
+
     if tag.exists():
         tag.unlink()
     save_model(model, model_dir)
-    write_json_atomic({"fingerprint": fingerprint, "fit_seconds": fit_seconds, "source": source}, tag, allow_nan=True)
+    write_json_atomic(payload, tag, allow_nan=True)
+
+
+def _cold_params(model) -> None:
+    """``warm_start`` back to False on a model (and an ensemble's members) refitted warm round after
+    round: the saved hyperparameters are then those of the config it is filed under."""
+    for m in [model, *getattr(model, "members_", [])]:
+        if "warm_start" in m.get_params(deep=False):
+            m.set_params(warm_start=False)
 
 
 def _quiet(model) -> None:

@@ -362,6 +362,10 @@ def fit_stack(members: "list[MLPSurrogate]", data, descriptions=None) -> "list[M
     if not members:
         return members
     descriptions = list(descriptions or [f"member {i + 1}/{len(members)}" for i in range(len(members))])
+    free = ("seed", "progress", "warm_start")  # what may differ between networks trained side by side
+    shared = [{k: v for k, v in m.get_params(deep=False).items() if k not in free} for m in members]
+    if any(type(m) is not type(members[0]) or p != shared[0] for m, p in zip(members, shared)):
+        raise ValueError("fit_stack: the members must be MLPs with the same hyperparameters but the seed")
     train = as_training_data(data)
     prepared = []
     for member, description in zip(members, descriptions):
