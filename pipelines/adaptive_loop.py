@@ -114,11 +114,17 @@ def fit_model(model_cfg, data, previous=None):
 
     warm = previous is not None and "warm_start" in previous.get_params(deep=False)
     model = previous if warm else model_cfg.build()
-    if warm:
-        model.set_params(warm_start=True)
     _quiet(model)
     t0 = time.perf_counter()
-    model.fit(data)
+    if warm:  # warm for this fit only: the model keeps its config's hyperparameters
+        configured = model.get_params(deep=False)["warm_start"]
+        model.set_params(warm_start=True)
+        try:
+            model.fit(data)
+        finally:
+            model.set_params(warm_start=configured)
+    else:
+        model.fit(data)
     return model, time.perf_counter() - t0
 
 

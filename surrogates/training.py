@@ -368,7 +368,7 @@ def train_networks(nets, features: np.ndarray, heads, configs, pad: bool = False
     Why stacked: these networks are small, and a step of one costs far more in per-operation overhead
     (dispatch, autograd bookkeeping, the optimiser's loop over tensors) than in arithmetic; K networks
     in one batched step cost about what one does (measured: 3 members of 64 x 64 on 1024 cases in
-    27.7 s against 62.5 s one after the other, the same weights)."""
+    21.0 s against 62.5 s one after the other, the same weights)."""
     from tqdm.auto import tqdm
 
     nets, heads, configs = list(nets), list(heads), list(configs)

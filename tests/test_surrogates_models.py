@@ -374,3 +374,4 @@ def test_warm_start_refits_from_the_fitted_weights(data):
     ens = make_model("ensemble", n_members=2, estimator=make_model("mlp", **kw), warm_start=True).fit(data)
     ens.fit(data)
     assert all(m.warm_started_ for m in ens.members_)
+    assert not any(m.warm_start for m in ens.members_)  # warm for the refit only: the template's settings

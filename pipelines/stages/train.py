@@ -89,7 +89,6 @@ def adopt_model(model_cfg, model, fingerprint: str, out: Path, fit_seconds: floa
     last round) as this stage's ``model_cfg.name``: :func:`train_model` then finds its fingerprint and
     loads it instead of fitting the same model again. ``source`` says where it was fitted (kept in the
     fingerprint file)."""
-    _cold_params(model)
     model_dir = inside(out / "models", model_cfg.name)
     tag = inside(out / "models", f"{model_cfg.name}.fingerprint.json")
     _save_tagged(model, model_dir, tag, {"fingerprint": fingerprint, "fit_seconds": fit_seconds, "source": source})
@@ -103,14 +102,6 @@ def _save_tagged(model, model_dir: Path, tag: Path, payload: dict) -> None:
         tag.unlink()
     save_model(model, model_dir)
     write_json_atomic(payload, tag, allow_nan=True)
-
-
-def _cold_params(model) -> None:
-    """``warm_start`` back to False on a model (and an ensemble's members) refitted warm round after
-    round: the saved hyperparameters are then those of the config it is filed under."""
-    for m in [model, *getattr(model, "members_", [])]:
-        if "warm_start" in m.get_params(deep=False):
-            m.set_params(warm_start=False)
 
 
 def _quiet(model) -> None:

@@ -154,7 +154,6 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         previous = getattr(self, "members_", None) if self.warm_start else None
         if previous is not None and len(previous) != len(seeds):
             previous = None
-        names = [f"member {i + 1}/{self.n_members}" for i in todo]
         if jobs <= 1 or previous is not None:
             members = []
             for i in todo:
@@ -165,7 +164,11 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
                 else:
                     member = self._member_template().set_params(seed=seeds[i])
                 members.append(member)
-            yield from zip(todo, fit_stack(members, train, names))
+            fit_stack(members, train, [f"member {i + 1}/{self.n_members}" for i in todo])
+            if previous is not None:  # the members' hyperparameters back to the template's
+                for member in members:
+                    member.set_params(warm_start=self._template().warm_start)
+            yield from zip(todo, members)
             return
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor, as_completed

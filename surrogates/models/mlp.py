@@ -195,9 +195,7 @@ class MLPSurrogate(SpectralMixin, Surrogate):
         head is the starting point (a warm start, e.g. a distilled model's student from a teacher's
         member) instead of a random initialisation."""
         net, heads, cfg = self._prepare_fit(features, ylog, data, description, init)
-        with seeded(cfg.seed):
-            result = train_networks([net], features, [heads], [cfg])[0]
-        self._finish_fit(net, result)
+        _train_side_by_side([self], features, [net], [heads], [cfg])
 
     def _prepare_fit(self, features, ylog, data, description="mlp", init=None):
         """Everything of a fit up to the training: target scalings, the spectral representation and the
@@ -234,24 +232,27 @@ class MLPSurrogate(SpectralMixin, Surrogate):
 
     def fit(self, X, y=None, **fit_params):
         """:meth:`Surrogate.fit`; with ``warm_start`` and a fitted model, from its weights (see the class)."""
-        self._warm_previous = self._previous_fit() if getattr(self, "warm_start", False) else None
-        try:
+        with self._previous_fit_kept():
             return super().fit(X, y, **fit_params)
+
+    @contextmanager
+    def _previous_fit_kept(self):
+        """With ``warm_start`` and a fitted model: what a warm start needs of the current fit, kept as
+        ``_warm_previous`` while a new fit overwrites the learned state (:meth:`_warm_from_previous`)."""
+        self._warm_previous = None
+        if getattr(self, "warm_start", False) and self.is_fitted and hasattr(self, "net_"):
+            self._warm_previous = {
+                "spec": self.feature_spec_,
+                "targets": self.target_names_,
+                "net": self.net_,
+                "scalar": self.scalar_scaler_,
+                "spectral": self.spectral_,
+                "spectral_scaler": getattr(self, "spectral_scaler_", None),
+            }
+        try:
+            yield
         finally:
             self._warm_previous = None
-
-    def _previous_fit(self) -> "dict | None":
-        """What a warm start needs of the current fit (None when not fitted)."""
-        if not (self.is_fitted and hasattr(self, "net_")):
-            return None
-        return {
-            "spec": self.feature_spec_,
-            "targets": self.target_names_,
-            "net": self.net_,
-            "scalar": self.scalar_scaler_,
-            "spectral": self.spectral_,
-            "spectral_scaler": getattr(self, "spectral_scaler_", None),
-        }
 
     def _warm_from_previous(self, net: HeadsNet, sizes: dict) -> bool:
         """Load the previous fit's heads into ``net`` where everything matches; False: a cold start."""
@@ -369,21 +370,24 @@ def fit_stack(members: "list[MLPSurrogate]", data, descriptions=None) -> "list[M
     train = as_training_data(data)
     prepared = []
     for member, description in zip(members, descriptions):
-        member._warm_previous = member._previous_fit() if getattr(member, "warm_start", False) else None
-        try:
+        with member._previous_fit_kept():
             features, ylog = member._begin_fit(train)
             prepared.append((features, *member._prepare_fit(features, ylog, train, description)))
-        finally:
-            member._warm_previous = None
     features = prepared[0][0]
-    if any(p[0].shape != features.shape or not np.array_equal(p[0], features) for p in prepared):
+    if any(not np.array_equal(p[0], features) for p in prepared):
         raise ValueError("members fitted side by side must see the same inputs")
     nets, heads, configs = [p[1] for p in prepared], [p[2] for p in prepared], [p[3] for p in prepared]
-    pad = len(nets) == 1  # a stack of one differs from a slice of a larger one: train it beside a copy
-    if pad:
-        nets, heads, configs = nets + [copy.deepcopy(nets[0])], heads * 2, configs * 2
+    if len(nets) == 1:  # a stack of one differs from a slice of a larger one: train it beside a copy
+        _train_side_by_side(members, features, nets + [copy.deepcopy(nets[0])], heads * 2, configs * 2, pad=True)
+    else:
+        _train_side_by_side(members, features, nets, heads, configs)
+    return members
+
+
+def _train_side_by_side(members, features, nets, heads, configs, pad: bool = False) -> None:
+    """Train the prepared ``nets`` (one per member; ``pad``: a last stand-in) in one stack, then hand each
+    member its network and training record."""
     with seeded(configs[0].seed):
         results = train_networks(nets, features, heads, configs, pad=pad)
-    for member, p, result in zip(members, prepared, results):
-        member._finish_fit(p[1], result)
-    return members
+    for member, net, result in zip(members, nets, results):
+        member._finish_fit(net, result)
