@@ -295,6 +295,14 @@ class FeatureSpec:
         values, model_idx = self.check(X, extrapolation)
         return self.encode(values, model_idx)
 
+    def parameters_of(self, features: np.ndarray) -> dict[str, "np.ndarray | float"]:
+        """{path: values} of the rows of ``features`` (n, d + m) from :meth:`transform`: the inputs
+        mapped back from [-1, 1] to their units (an input with low == high is its low) and the
+        fixed parameters."""
+        f = np.asarray(features, dtype=np.float64)[:, : len(self.inputs)]
+        lo, hi = np.array(self.lows, dtype=np.float64), np.array(self.highs, dtype=np.float64)
+        return self._parameters(lo + 0.5 * (f + 1.0) * (hi - lo))
+
     def encode(self, values: np.ndarray, model_idx: np.ndarray) -> np.ndarray:
         """Features from already validated values (n, d) and model indices (n,)."""
         onehot = np.zeros((len(values), len(self.friction_models)))

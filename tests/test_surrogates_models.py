@@ -138,8 +138,9 @@ def test_ensemble_calibration_hits_its_level_on_the_calibration_split(data):
     sub = data.subset(cal)
     lo, hi = ens.predict_interval(sub.input_frame(), 0.8)
     y = sub.frame[list(ens.target_names_)].to_numpy()
-    cover = np.mean((y >= lo) & (y <= hi), axis=0)
-    assert np.all(np.abs(cover - 0.8) <= 1.5 / len(cal) + 1e-9)
+    covered = np.sum((y >= lo) & (y <= hi), axis=0)
+    k = int(np.ceil((len(cal) + 1) * 0.8))  # split-conformal rank: the k-th smallest error is the edge
+    assert np.all((covered == k) | (covered == k - 1))  # k - 1: the edge case itself, by rounding
 
 
 def test_ensemble_resumes_from_finished_members(tmp_path, data, monkeypatch):

@@ -4,7 +4,12 @@ Each member gets its own seed (initial weights, validation split, batch order). 
 mean of the members' ln(y); the uncertainty is their standard deviation, scaled per target on a
 calibration split that no member trains on, so that the central ``level`` interval covers ``level`` of
 the calibration cases (members trained by MSE share their approximation error; without the scaling
-their spread is too narrow). With ``calibrate=False`` the raw spread is used.
+their spread is too narrow). With ``calibrate=False`` the raw spread is used. The scale is the
+split-conformal quantile (the ceil((n + 1) level)-th smallest standardised error of the n calibration
+cases, :func:`~surrogates.calibration_groups.conformal_factor`). With ``calibration_groups`` (a
+grouping of :mod:`surrogates.calibration_groups`, e.g. "contact_loss") each group of cases gets the
+quantile of its own calibration cases, so that the level holds inside each regime and not only on
+average; a group with too few calibration cases for the level takes the pooled scale.
 
 The members train side by side, one batched step for all of them (:func:`~surrogates.models.mlp.fit_stack`),
 each with its own seed, validation split, batch order, schedule and early stopping. Fitting with
@@ -17,12 +22,14 @@ from __future__ import annotations
 
 import hashlib
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from sklearn.base import clone
 
+from ..calibration_groups import conformal_factor, get_grouping
 from ..data import SurrogateData
 from .base import Surrogate, check_choice, check_range, normal_quantile
 from .mlp import MLPSurrogate, fit_stack
@@ -40,6 +47,8 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
     n_members : number of members (>= 2).
     calibrate : scale the spread on the calibration split (see the module docstring).
     calibration_fraction : share of cases held out for calibration (0 with ``calibrate=False``).
+    calibration_groups : None (one scale per target) or the name of a calibration grouping
+        (:mod:`surrogates.calibration_groups`): one scale per group and target.
     level : interval level the calibration targets.
     seed : seeds the calibration split and the members' seeds.
     n_jobs : processes the members are trained in, as that many stacks of at least two members
@@ -58,6 +67,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         n_members=5,
         calibrate=True,
         calibration_fraction=0.1,
+        calibration_groups=None,
         level=0.9,
         seed=0,
         n_jobs=1,
@@ -68,6 +78,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         self.n_members = n_members
         self.calibrate = calibrate
         self.calibration_fraction = calibration_fraction
+        self.calibration_groups = calibration_groups
         self.level = level
         self.seed = seed
         self.n_jobs = n_jobs
@@ -98,6 +109,13 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         check_choice(owner, "warm_start", self.warm_start, (True, False))
         if self.calibrate:
             check_range(owner, "calibration_fraction", self.calibration_fraction, 0, 0.5, lo_open=True)
+        if self.calibration_groups is not None:
+            try:
+                get_grouping(self.calibration_groups)
+            except ValueError as e:
+                raise ValueError(f"{owner}.calibration_groups: {e}") from None
+            if not self.calibrate:
+                raise ValueError(f"{owner}.calibration_groups = {self.calibration_groups!r} needs calibrate=True")
         if not isinstance(self._template(), MLPSurrogate):
             raise ValueError(
                 f"{owner}.estimator must be a torch surrogate (MLPSurrogate), got {type(self._template()).__name__}"
@@ -138,12 +156,55 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
                     "(a friction model with too few cases for the calibration split?)"
                 )
         self.members_ = members
-        self.calibration_factors_ = np.ones(ylog.shape[1])
-        self.calibration_cases_ = int(len(cal))
-        if self.calibrate:
-            mean, std = self._member_stats(features[cal])
-            z = np.abs(ylog[cal] - mean) / np.maximum(std, 1e-12)
-            self.calibration_factors_ = np.quantile(z, self.level, axis=0) / normal_quantile(0.5 + self.level / 2)
+        self._calibrate(features[cal], ylog[cal])
+
+    def _calibrate(self, features: np.ndarray, ylog: np.ndarray) -> None:
+        """The scales of the spread from the calibration cases (features (n, d), ln targets (n, T))."""
+        t = ylog.shape[1]
+        self.calibration_factors_ = np.ones(t)
+        self.calibration_cases_ = int(len(features))
+        self.group_factors_ = np.ones((1, t))
+        self.group_cases_ = np.array([len(features)], dtype=np.int64)
+        if not self.calibrate:
+            return
+        mean, std = self._member_stats(features)
+        z = (ylog - mean) / np.maximum(std, 1e-12)
+        reference = normal_quantile(0.5 + self.level / 2)
+        pooled = conformal_factor(z, float(self.level), reference)
+        if np.isnan(pooled).any():
+            need = int(np.ceil(self.level / (1 - self.level)))
+            warnings.warn(
+                f"{len(z)} calibration cases are too few for the conformal scale at level {self.level} "
+                f"(at least {need}); the spread is scaled by the largest standardised error instead "
+                "(raise calibration_fraction or the number of cases)",
+                stacklevel=3,
+            )
+            pooled = np.abs(z).max(axis=0) / reference
+        self.calibration_factors_ = pooled
+        if self.calibration_groups is None:
+            self.group_factors_ = pooled[None, :]
+            return
+        grouping = get_grouping(self.calibration_groups)
+        if not set(grouping.requires) & set(self.feature_spec_.inputs):
+            raise ValueError(
+                f"{type(self).__name__}.calibration_groups = {self.calibration_groups!r} needs one of the inputs "
+                f"{list(grouping.requires)}; the training data vary {list(self.feature_spec_.inputs)}"
+            )
+        g = self._groups(features)
+        factors = np.empty((len(grouping.groups), t))
+        counts = np.zeros(len(grouping.groups), dtype=np.int64)
+        for k in range(len(grouping.groups)):
+            counts[k] = int((g == k).sum())
+            f = conformal_factor(z[g == k], float(self.level), reference)
+            factors[k] = np.where(np.isnan(f), pooled, f)  # too few cases in the group: the pooled scale
+        self.group_factors_, self.group_cases_ = factors, counts
+
+    def _groups(self, features: np.ndarray) -> np.ndarray:
+        """(n,) calibration group of each row of ``features`` (zeros without ``calibration_groups``)."""
+        if self.calibration_groups is None:
+            return np.zeros(len(features), dtype=np.int64)
+        grouping = get_grouping(self.calibration_groups)
+        return grouping.assign(self.feature_spec_.parameters_of(features), len(features))
 
     def _train_members(self, train: SurrogateData, todo: list[int], seeds: list[int]):
         """Yield (index, fitted member) for the members in ``todo``: trained side by side in one batched
@@ -242,7 +303,9 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
 
     def _predict_log_std(self, features: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         mean, std = self._member_stats(features)
-        return mean, std * self.calibration_factors_
+        if self.calibration_groups is None:
+            return mean, std * self.calibration_factors_
+        return mean, std * self.group_factors_[self._groups(features)]
 
     @property
     def spectral_(self):
@@ -259,6 +322,8 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         state = self._base_state()
         state["calibration_factors"] = self.calibration_factors_.tolist()
         state["calibration_cases"] = self.calibration_cases_
+        state["group_factors"] = self.group_factors_.tolist()
+        state["group_cases"] = self.group_cases_.tolist()
         state["members"] = []
         arrays = {}
         for i, m in enumerate(self.members_):
@@ -271,6 +336,8 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         self._set_base_state(state)
         self.calibration_factors_ = np.asarray(state["calibration_factors"], dtype=np.float64)
         self.calibration_cases_ = int(state.get("calibration_cases", 0))
+        self.group_factors_ = np.asarray(state.get("group_factors", [state["calibration_factors"]]), dtype=np.float64)
+        self.group_cases_ = np.asarray(state.get("group_cases", [self.calibration_cases_]), dtype=np.int64)
         members = []
         for i, entry in enumerate(state["members"]):
             m = self._member_template().set_params(seed=entry["seed"])
