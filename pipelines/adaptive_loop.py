@@ -3,6 +3,8 @@
 Layout under ``root`` (``<out>/data/adaptive``):
 
 * ``holdout/``     fresh Latin-hypercube cases inside the box: the held-out error the loop stops on;
+* ``calibration/`` (``calibration`` > 0) fresh Latin-hypercube cases (another seed) on which the
+  loop's model, and later every model of the run that takes a calibration set, is calibrated;
 * ``round-000/``   the initial Sobol design; ``round-<r>/`` the batch round r chose. Each round is a
   dataset of explicit points (:func:`rbs_data.generate_points`) whose ``points.json`` is written
   *before* any case is simulated, and whose ``record.json`` (cases, held-out metrics, acquisition
@@ -58,6 +60,7 @@ class AdaptiveOutcome:
     records: list[RoundRecord]
     round_dirs: list[Path]
     holdout: Path
+    calibration: Path | None = None  # the calibration dataset (``calibration`` > 0)
     spacefill: list[dict] = field(default_factory=list)
     n_computed: int = 0
     trained: int = 0
@@ -107,24 +110,26 @@ def relative_errors(model, data, targets) -> dict[str, float]:
     return out
 
 
-def fit_model(model_cfg, data, previous=None):
+def fit_model(model_cfg, data, previous=None, calibration=None):
     """A fitted model of ``model_cfg`` on ``data``: warm (``previous`` refitted with ``warm_start``) where
-    the architecture has that parameter, else a fresh one. Returns (model, fit seconds)."""
+    the architecture has that parameter, else a fresh one; calibrated on ``calibration`` (a dataset)
+    when given and the model takes one. Returns (model, fit seconds)."""
     from .stages.train import _quiet
 
     warm = previous is not None and "warm_start" in previous.get_params(deep=False)
     model = previous if warm else model_cfg.build()
     _quiet(model)
+    kw = {"calibration_data": calibration} if calibration is not None and model.takes_calibration_data else {}
     t0 = time.perf_counter()
     if warm:  # warm for this fit only: the model keeps its config's hyperparameters
         configured = model.get_params(deep=False)["warm_start"]
         model.set_params(warm_start=True)
         try:
-            model.fit(data)
+            model.fit(data, **kw)
         finally:
             model.set_params(warm_start=configured)
     else:
-        model.fit(data)
+        model.fit(data, **kw)
     return model, time.perf_counter() - t0
 
 
@@ -172,6 +177,7 @@ class AdaptiveLoop:
         self.n_models = len(box.friction_models)
         self.d = len(box.parameters)
         self.seconds = {"solver": 0.0, "training": 0.0, "acquisition": 0.0, "space-filling comparison": 0.0}
+        self.calibration = None  # the calibration dataset once run() has made it
 
     # -- solver
     def _generate(self, sweep, points, out_dir):
@@ -224,6 +230,13 @@ class AdaptiveLoop:
         )
         computed += self._dataset("holdout", hold_pts, hold_dir)
         holdout = load_dataset(hold_dir)
+        cal_dir, calibration = None, None
+        if a.calibration:
+            cal_dir = self.root / "calibration"
+            unit = LatinHypercube.unit_sample(self.d, math.ceil(a.calibration / self.n_models), _seed(a.seed, 4))
+            computed += self._dataset("calibration", crossed(self.box, unit), cal_dir)
+            calibration = load_dataset(cal_dir)
+        self.calibration = calibration
 
         n0 = math.ceil(a.initial / self.n_models)
         first = crossed(self.box, sobol_unit(self.d, n0, _seed(a.seed, 0)))
@@ -248,7 +261,7 @@ class AdaptiveLoop:
                 r += 1
                 continue
             self.say(f"adaptive round {r}: train {self.model_cfg.name} on {len(data)} cases")
-            model, fit_s = fit_model(self.model_cfg, data, model)
+            model, fit_s = fit_model(self.model_cfg, data, model, calibration)
             self.seconds["training"] += fit_s
             t_acq = time.perf_counter()
             trained += 1
@@ -279,7 +292,9 @@ class AdaptiveLoop:
             if stop:
                 break
             r += 1
-        out = AdaptiveOutcome(records, dirs, hold_dir, n_computed=computed, trained=trained, seconds=self.seconds)
+        out = AdaptiveOutcome(
+            records, dirs, hold_dir, cal_dir, n_computed=computed, trained=trained, seconds=self.seconds
+        )
         if model is not None:  # trained in this run on all the rounds' cases
             out.final_model, out.final_fit_s = model, records[-1].fit_s
         if a.compare:
@@ -325,7 +340,7 @@ class AdaptiveLoop:
                 out.spacefill.append(read_json_object(rec_path, "space-filling record"))
                 continue
             rows = np.array([pos[c] for c in ids[:n] if c in pos], dtype=np.int64)
-            model, fit_s = fit_model(self.model_cfg, full.subset(rows))
+            model, fit_s = fit_model(self.model_cfg, full.subset(rows), calibration=self.calibration)
             out.trained += 1
             rec = {"n_cases": int(len(rows)), "metrics": relative_errors(model, holdout, self.targets), "fit_s": fit_s}
             write_json_atomic(rec, rec_path, allow_nan=True)

@@ -72,6 +72,7 @@ ADAPTIVE_KEYS = (
     "holdout",
     "candidates",
     "compare",
+    "calibration",
 )
 FEATURES_KEYS = ("compare", "model")
 EXEC_KEYS = ("workers", "scheduler", "dask_workers", "progress")
@@ -204,7 +205,11 @@ class AdaptiveConfig:
     relative error on ``holdout`` fresh cases [count] has not improved by ``min_improvement``
     (relative, e.g. 0.02 = 2 %) for ``patience`` rounds. ``seed`` seeds every design of the stage.
     ``compare``: also train on the same numbers of space-filling (nested Sobol) cases, for the
-    report's error-against-cases plot (costs ``max_cases`` more solver runs).
+    report's error-against-cases plot (costs ``max_cases`` more solver runs). ``calibration``: fresh
+    Latin-hypercube cases [count] (0: none) on which every model of the run that takes a calibration
+    set (an ensemble's interval scale) is calibrated, instead of on a share of the training cases:
+    the adaptive cases crowd where the model was unsure, so a share of them is not drawn like the
+    fresh cases the intervals are for (issue 12 note).
     """
 
     enabled: bool = False
@@ -220,6 +225,7 @@ class AdaptiveConfig:
     holdout: int = 32
     candidates: int = 1024
     compare: bool = False
+    calibration: int = 0
 
     def to_dict(self) -> dict:
         out = {k: getattr(self, k) for k in ADAPTIVE_KEYS if k != "model"}

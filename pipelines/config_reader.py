@@ -490,6 +490,11 @@ class ConfigReader(TableReader):
         holdout = self.integer(tbl.get("holdout", d.holdout), "adaptive.holdout", max(2, n_models), 100_000)
         candidates = self.integer(tbl.get("candidates", d.candidates), "adaptive.candidates", 2, 1_000_000)
         compare = self.boolean(tbl.get("compare", d.compare), "adaptive.compare")
+        calibration = self.integer(tbl.get("calibration", d.calibration), "adaptive.calibration", 0, 100_000)
+        if 0 < calibration < n_models:
+            raise self.fail(
+                "adaptive.calibration", f"= {calibration} must be 0 (none) or at least {n_models} (one point)"
+            )
         return AdaptiveConfig(
             enabled,
             model,
@@ -504,6 +509,7 @@ class ConfigReader(TableReader):
             holdout,
             candidates,
             compare,
+            calibration,
         )
 
 

@@ -226,3 +226,57 @@ def test_the_loop_stops_when_the_held_out_error_stops_improving(tiny):
     hist = [RoundRecord(0, 4, {"p95_rel_error": 0.5})]
     assert loop._stop(hist, {"p95_rel_error": 0.4}, 6, 0.0) == ""  # 20 % better
     assert "no improvement" in loop._stop(hist, {"p95_rel_error": 0.46}, 6, 0.0)  # 8 % < 10 %
+
+
+ENSEMBLE = """
+[[models]]
+name = "ens"
+architecture = "ensemble"
+[models.params]
+n_members = 2
+[models.params.estimator]
+architecture = "mlp"
+hidden = [8]
+max_epochs = 20
+patience = 20
+"""
+
+
+def test_the_calibration_set_is_fresh_and_calibrates_the_loops_ensemble(tmp_path, solver_calls):
+    """``[adaptive] calibration``: fresh cases, made once (resume computes none again), on which the
+    loop's ensemble is calibrated while its members train on every round's case; the train stage's
+    fingerprint of a model that takes a calibration set includes it, of one that does not, not."""
+    import rbs_data
+    from pipelines.config import load_config
+    from pipelines.results import DatasetInfo
+    from pipelines.stages.train import model_fingerprint
+
+    (tmp_path / "sweep.toml").write_text(SWEEP)
+    text = CONFIG.replace('name = "gp"\narchitecture = "gp"', 'name = "gp"\narchitecture = "gp"\n' + ENSEMBLE)
+    text = text.replace("candidates = 32", 'candidates = 32\ncalibration = 20\nmodel = "ens"')
+    (tmp_path / "c.toml").write_text(text)
+    cfg = load_config(tmp_path / "c.toml")
+    assert cfg.adaptive.calibration == 20
+    out = make_loop(cfg, tmp_path / "a").run()
+    cal = rbs_data.read_dataset(out.calibration, spectra=False).frame
+    train_ids = set().union(*(set(rbs_data.read_dataset(d, spectra=False).frame["case_id"]) for d in out.round_dirs))
+    assert len(cal) == 20 and not set(cal["case_id"]) & train_ids
+    model = out.final_model
+    assert model.calibration_cases_ == 20 and all(m.n_train_cases_ == 8 for m in model.members_)
+    n = solver_calls["n"]
+    make_loop(cfg, tmp_path / "a").run()
+    assert solver_calls["n"] == n
+    info = lambda d: DatasetInfo("x", "p", "s", 1, 1, 0, 0, d, d, 0.0)  # noqa: E731
+    train, c1, c2 = info("t"), info("c1"), info("c2")
+    ens, gp = cfg.model("ens"), cfg.model("gp")
+    assert model_fingerprint(ens, train, c1) != model_fingerprint(ens, train, c2) != model_fingerprint(ens, train)
+    assert model_fingerprint(gp, train, c1) == model_fingerprint(gp, train)
+
+
+def test_config_refuses_a_calibration_set_smaller_than_one_point(tiny):
+    from pipelines.config import ConfigError, load_config
+
+    cfg, tmp = tiny
+    (tmp / "c.toml").write_text(CONFIG.replace("candidates = 32", "candidates = 32\ncalibration = 1"))
+    with pytest.raises(ConfigError, match="adaptive.calibration.*= 1 must be 0 \\(none\\) or at least 2"):
+        load_config(tmp / "c.toml")

@@ -151,3 +151,18 @@ def test_grouped_ensemble_round_trips(data, tmp_path):
     X = data.input_frame().iloc[:20]
     for a, b in zip(back.predict_log_std(X), ens.predict_log_std(X)):
         np.testing.assert_array_equal(a, b)
+
+
+def test_a_calibration_set_replaces_the_split(data):
+    """``fit(data, calibration_data=fresh)``: every member trains on all of ``data``; the scale is the
+    conformal rank on ``fresh``."""
+    fresh = synthetic_dataset(60, seed=9)
+    level = 0.9
+    ens = EnsembleSurrogate(tiny_mlp(), n_members=2, level=level).fit(data, calibration_data=fresh)
+    assert ens.calibration_cases_ == 60 and all(m.n_train_cases_ == len(data) for m in ens.members_)
+    mean, std = ens.predict_log_std(fresh.input_frame())
+    z = np.abs(log_targets(fresh.frame, ens.target_names_) - mean) / std
+    covered = (z <= normal_quantile(0.5 + level / 2) * (1 + 1e-12)).sum(axis=0)
+    assert np.all(covered == int(np.ceil(61 * level)))
+    with pytest.raises(ValueError, match="calibration_data given, but calibrate=False"):
+        EnsembleSurrogate(tiny_mlp(), n_members=2, calibrate=False).fit(data, calibration_data=fresh)

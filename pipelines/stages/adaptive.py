@@ -6,8 +6,10 @@ configured uncertain model, score Sobol candidates with the acquisition and add 
 until the case or wall-time budget or the held-out error stops it. It then *replaces* the training
 data the train stage sees with the union of its rounds (``datasets["train"]`` a join of the round
 datasets, role ``train/adaptive-round-<r>``), and writes the error-against-cases curve
-(``figures/adaptive.png``, ``data/adaptive/curve.json``). Disabled, it passes the data stage's
-training data through unchanged.
+(``figures/adaptive.png``, ``data/adaptive/curve.json``). With ``calibration`` > 0 it also provides
+the fresh calibration dataset (role ``calibration``, ``data/adaptive/calibration``) that the train
+stage calibrates the models taking one on. Disabled, it passes the data stage's training data through
+unchanged.
 """
 
 from __future__ import annotations
@@ -97,12 +99,17 @@ class AdaptiveStage(Stage):
     name = "adaptive"
     order = 20
     requires = ("datasets", "train_data", "eval_data")
-    provides = ("datasets", "train_data", "adaptive")
+    provides = ("datasets", "train_data", "adaptive", "calibration_data")
 
     def run(self, ctx: StageContext, inputs: Mapping[str, Any], on_round=None) -> dict[str, Any]:
         cfg = ctx.config
         if not cfg.adaptive.enabled:
-            return {"datasets": inputs["datasets"], "train_data": inputs["train_data"], "adaptive": None}
+            return {
+                "datasets": inputs["datasets"],
+                "train_data": inputs["train_data"],
+                "adaptive": None,
+                "calibration_data": None,
+            }
         from surrogates import concat, load_dataset
 
         from ..adaptive_loop import AdaptiveLoop
@@ -139,10 +146,16 @@ class AdaptiveStage(Stage):
             for d in outcome.round_dirs
         ]
         train = concat([load_dataset(d) for d in outcome.round_dirs])
-        overlap = len(set(train.frame["case_id"]) & set(inputs["eval_data"].frame["case_id"]))
-        if overlap:
-            raise ValueError(f"{overlap} evaluation cases are also adaptive training cases; change adaptive.seed")
+        calibration = None if outcome.calibration is None else load_dataset(outcome.calibration)
+        eval_ids = set(inputs["eval_data"].frame["case_id"])
+        for what, part in (("adaptive training", train), ("calibration", calibration)):
+            overlap = 0 if part is None else len(set(part.frame["case_id"]) & eval_ids)
+            if overlap:
+                raise ValueError(f"{overlap} evaluation cases are also {what} cases; change adaptive.seed")
         datasets = {r: d for r, d in inputs["datasets"].items() if not r.startswith("train")}
+        if outcome.calibration is not None:
+            n_cal = len(rbs_data.read_points(outcome.calibration))
+            datasets["calibration"] = dataset_info("calibration", outcome.calibration, n_cal, 0, 0.0)
         datasets.update({p.role: p for p in parts})
         joined = joined_dataset(parts, len(train), root)
         datasets["train"] = DatasetInfo(
@@ -164,7 +177,7 @@ class AdaptiveStage(Stage):
             adopt_model(
                 mcfg,
                 outcome.final_model,
-                model_fingerprint(mcfg, datasets["train"]),
+                model_fingerprint(mcfg, datasets["train"], datasets.get("calibration")),
                 ctx.out,
                 outcome.final_fit_s,
                 f"adaptive round {outcome.records[-1].round} (warm-started round after round)",
@@ -184,9 +197,10 @@ class AdaptiveStage(Stage):
             "model": mcfg.name,
             "acquisition": a.acquisition,
             "holdout": str(outcome.holdout),
+            "calibration": None if outcome.calibration is None else str(outcome.calibration),
             "seconds": dict(outcome.seconds),
         }
-        return {"datasets": datasets, "train_data": train, "adaptive": info}
+        return {"datasets": datasets, "train_data": train, "adaptive": info, "calibration_data": calibration}
 
     def run_tracked(self, ctx: StageContext, inputs: Mapping[str, Any]) -> dict[str, Any]:
         if not ctx.config.adaptive.enabled:

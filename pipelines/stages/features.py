@@ -76,7 +76,7 @@ class FeaturesStage(Stage):
 
     name = "features"
     order = 45
-    requires = ("datasets", "train_data", "eval_data")
+    requires = ("datasets", "train_data", "eval_data", "calibration_data")
     provides = ("feature_sets",)
 
     def enabled(self, ctx: StageContext) -> bool:
@@ -98,9 +98,11 @@ class FeaturesStage(Stage):
         for entry in cfg.features.compare:
             mcfg = with_feature_set(base, entry)
             ctx.say(self.name, f"features: {mcfg.name} ({entry})")
-            fp = model_fingerprint(mcfg, inputs["datasets"]["train"])
+            fp = model_fingerprint(mcfg, inputs["datasets"]["train"], inputs["datasets"].get("calibration"))
             progress = cfg.execution.progress
-            model, reused, fit_s = train_model(mcfg, inputs["train_data"], fp, root, ctx.retrain, progress)
+            model, reused, fit_s = train_model(
+                mcfg, inputs["train_data"], fp, root, ctx.retrain, progress, calibration_data=inputs["calibration_data"]
+            )
             result = evaluate(model, inputs["eval_data"], name=mcfg.name, level=cfg.evaluation.level)
             row = {
                 "set": entry,

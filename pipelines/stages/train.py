@@ -6,7 +6,9 @@ refitted; ``retrain`` refits, to the same weights. The exception is the adaptive
 stage saves its last round there (:func:`adopt_model`: fitted on the same training cases, but warm-started
 round after round, which the fingerprint file's ``source`` says), so it is loaded, not fitted a second
 time; ``retrain`` (or a run killed between the last round and the hand-over) fits it cold, to other
-weights. Training curves go to ``figures/training_<name>.png``.
+weights. A model that takes a calibration set (an ensemble) is calibrated on the adaptive stage's
+fresh calibration cases when the run has them (``[adaptive] calibration``); its fingerprint includes
+them. Training curves go to ``figures/training_<name>.png``.
 """
 
 from __future__ import annotations
@@ -26,19 +28,21 @@ from .base import Stage, StageContext, register_stage, run_tags, tracked_run
 from .data import model_frame
 
 
-def model_fingerprint(model_cfg, train: DatasetInfo) -> str:
+def model_fingerprint(model_cfg, train: DatasetInfo, calibration: "DatasetInfo | None" = None) -> str:
     """sha256 (16 hex) of what determines a trained model: training data, architecture, params
-    (seeds included) and the versions of the numerical libraries."""
+    (seeds included), the versions of the numerical libraries and, for a model that takes one, the
+    calibration data."""
     from ..tracking import library_versions
 
-    return digest(
-        [
-            train.digest,
-            model_cfg.architecture,
-            json.dumps(model_cfg.params_dict(), sort_keys=True),
-            json.dumps(library_versions(("torch", "scikit-learn", "numpy")), sort_keys=True),
-        ]
-    )
+    words = [
+        train.digest,
+        model_cfg.architecture,
+        json.dumps(model_cfg.params_dict(), sort_keys=True),
+        json.dumps(library_versions(("torch", "scikit-learn", "numpy")), sort_keys=True),
+    ]
+    if calibration is not None and model_cfg.build().takes_calibration_data:
+        words.append(f"calibration:{calibration.digest}")
+    return digest(words)
 
 
 def train_model(
@@ -49,13 +53,15 @@ def train_model(
     retrain: bool = False,
     progress: bool = True,
     earlier: "Mapping[str, Any] | None" = None,
+    calibration_data=None,
 ):
     """Fit (or reuse) one model; returns (model, reused, fit_seconds). The model is saved in
     ``out/models/<name>`` and its fingerprint written beside it after the save completed.
 
     ``earlier``: models already fitted on the same data in this run; a model that can take one of them
     as its teacher (``accepts_teacher``: the distilled model and an ensemble of its teacher's settings)
-    gets it instead of training an identical copy."""
+    gets it instead of training an identical copy. ``calibration_data``: the run's calibration cases,
+    given to a model that takes them."""
     from surrogates import load_model
 
     model_dir = inside(out / "models", model_cfg.name)
@@ -75,6 +81,8 @@ def train_model(
     fit_kw = {}
     if model.resumable:  # finished members survive an interruption
         fit_kw["checkpoint_dir"] = str(inside(out / "checkpoints", model_cfg.name))
+    if calibration_data is not None and model.takes_calibration_data:
+        fit_kw["calibration_data"] = calibration_data
     t0 = time.perf_counter()
     model.fit(train_data, **fit_kw)
     fit_seconds = time.perf_counter() - t0
@@ -163,17 +171,24 @@ class TrainStage(Stage):
 
     name = "train"
     order = 30
-    requires = ("datasets", "train_data")
+    requires = ("datasets", "train_data", "calibration_data")
     provides = ("models", "outcomes", "histories")
 
     def fit_one(self, ctx: StageContext, i: int, mcfg, inputs: Mapping[str, Any], earlier=None):
         """(model, outcome, histories, curve figure or None) of the ``i``-th configured model; ``earlier``:
         the models fitted before it (a distilled model takes a matching ensemble as its teacher)."""
         cfg, out = ctx.config, ctx.out
-        fp = model_fingerprint(mcfg, inputs["datasets"]["train"])
+        fp = model_fingerprint(mcfg, inputs["datasets"]["train"], inputs["datasets"].get("calibration"))
         ctx.say(self.name, f"train {mcfg.name} ({mcfg.architecture}) [{i}/{len(cfg.models)}]")
         model, reused, fit_s = train_model(
-            mcfg, inputs["train_data"], fp, out, ctx.retrain, cfg.execution.progress, earlier
+            mcfg,
+            inputs["train_data"],
+            fp,
+            out,
+            ctx.retrain,
+            cfg.execution.progress,
+            earlier,
+            calibration_data=inputs["calibration_data"],
         )
         histories = training_histories(model)
         fig = (
@@ -201,7 +216,7 @@ class TrainStage(Stage):
         example = data.input_frame().head(5)
         models, outcomes, histories = {}, {}, {}
         for i, mcfg in enumerate(ctx.config.models, 1):
-            fp = model_fingerprint(mcfg, train)
+            fp = model_fingerprint(mcfg, train, inputs["datasets"].get("calibration"))
             tags = {**run_tags(ctx, "train"), "rbs.model_name": mcfg.name, tracking.FINGERPRINT_TAG: fp}
             with tracked_run(run_name=f"train/{mcfg.name}", nested=True, tags=tags) as run:
                 mlflow.log_params(

@@ -102,6 +102,11 @@ class Surrogate(BaseEstimator):
     def supports_spectra(self) -> bool:
         return False
 
+    @property
+    def takes_calibration_data(self) -> bool:
+        """True when ``fit(data, calibration_data=fresh)`` calibrates the intervals on ``fresh``."""
+        return False
+
     def predict_log_std(self, X: Any, extrapolation: str = "warn") -> tuple[np.ndarray, np.ndarray]:
         """(mean of ln y (n, T), standard deviation of ln y (n, T)) for models with uncertainty."""
         if not self.supports_std:

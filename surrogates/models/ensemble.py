@@ -9,7 +9,9 @@ split-conformal quantile (the ceil((n + 1) level)-th smallest standardised error
 cases, :func:`~surrogates.calibration_groups.conformal_factor`). With ``calibration_groups`` (a
 grouping of :mod:`surrogates.calibration_groups`, e.g. "contact_loss") each group of cases gets the
 quantile of its own calibration cases, so that the level holds inside each regime and not only on
-average; a group with too few calibration cases for the level takes the pooled scale.
+average; a group with too few calibration cases for the level takes the pooled scale. ``fit(data,
+calibration_data=fresh)`` calibrates on ``fresh`` instead (cases drawn like those the intervals are
+for, e.g. when ``data`` was chosen adaptively), and every member trains on all of ``data``.
 
 The members train side by side, one batched step for all of them (:func:`~surrogates.models.mlp.fit_stack`),
 each with its own seed, validation split, batch order, schedule and early stopping. Fitting with
@@ -30,7 +32,8 @@ import pandas as pd
 from sklearn.base import clone
 
 from ..calibration_groups import conformal_factor, get_grouping
-from ..data import SurrogateData
+from ..data import SurrogateData, as_surrogate_data
+from ..targets import log_targets
 from .base import Surrogate, check_choice, check_range, normal_quantile
 from .mlp import MLPSurrogate, fit_stack
 from .registry import register
@@ -130,10 +133,18 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         ss = np.random.SeedSequence(int(self.seed)).spawn(int(self.n_members))
         return [int(s.generate_state(1)[0]) for s in ss]
 
-    def _fit(self, features: np.ndarray, ylog: np.ndarray, data: SurrogateData, checkpoint_dir=None) -> None:
+    @property
+    def takes_calibration_data(self) -> bool:
+        return bool(self.calibrate)
+
+    def _fit(
+        self, features: np.ndarray, ylog: np.ndarray, data: SurrogateData, checkpoint_dir=None, calibration_data=None
+    ) -> None:
         n = len(data)
         cal = np.zeros(0, dtype=np.int64)
-        if self.calibrate:
+        if calibration_data is not None and not self.calibrate:
+            raise ValueError(f"{type(self).__name__}: calibration_data given, but calibrate=False")
+        if self.calibrate and calibration_data is None:
             cal = _stratified_holdout(data, float(self.calibration_fraction), int(self.seed))
         train_rows = np.setdiff1d(np.arange(n), cal)
         train = data.subset(train_rows)
@@ -156,7 +167,12 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
                     "(a friction model with too few cases for the calibration split?)"
                 )
         self.members_ = members
-        self._calibrate(features[cal], ylog[cal])
+        if calibration_data is None:
+            self._calibrate(features[cal], ylog[cal])
+        else:
+            cdata = as_surrogate_data(calibration_data)
+            features_cal = self.feature_spec_.transform(cdata.frame, extrapolation="warn")
+            self._calibrate(features_cal, log_targets(cdata.frame, self.target_names_))
 
     def _calibrate(self, features: np.ndarray, ylog: np.ndarray) -> None:
         """The scales of the spread from the calibration cases (features (n, d), ln targets (n, T))."""
