@@ -3,8 +3,9 @@
 Layout under ``root`` (``<out>/data/adaptive``):
 
 * ``holdout/``     fresh Latin-hypercube cases inside the box: the held-out error the loop stops on;
-* ``calibration/`` (``calibration`` > 0) fresh Latin-hypercube cases (another seed) on which the
-  loop's model, and later every model of the run that takes a calibration set, is calibrated;
+* ``calibration/`` (``calibration`` > 0) fresh cases on which the loop's model, and later every model
+  of the run that takes a calibration set, is calibrated: a Latin hypercube (another seed), or with
+  ``calibration_groups`` that many cases in each group (:meth:`AdaptiveLoop.calibration_points`);
 * ``round-000/``   the initial Sobol design; ``round-<r>/`` the batch round r chose. Each round is a
   dataset of explicit points (:func:`rbs_data.generate_points`) whose ``points.json`` is written
   *before* any case is simulated, and whose ``record.json`` (cases, held-out metrics, acquisition
@@ -32,6 +33,8 @@ import numpy as np
 from rbs_data.jsonfile import read_json_object, write_json_atomic
 
 RECORD = "record.json"
+CALIBRATION_POOL_CHUNK = 1024  # Sobol points scored per step of the grouped calibration design [-]
+CALIBRATION_POOL_MAX = 256  # pool points per calibration point wanted, at most [-]
 
 
 @dataclass
@@ -233,8 +236,8 @@ class AdaptiveLoop:
         cal_dir, calibration = None, None
         if a.calibration:
             cal_dir = self.root / "calibration"
-            unit = LatinHypercube.unit_sample(self.d, math.ceil(a.calibration / self.n_models), _seed(a.seed, 4))
-            computed += self._dataset("calibration", crossed(self.box, unit), cal_dir)
+            planned = rbs_data.read_points(cal_dir) is not None  # planned once, never re-planned
+            computed += self._dataset("calibration", None if planned else self.calibration_points(holdout), cal_dir)
             calibration = load_dataset(cal_dir)
         self.calibration = calibration
 
@@ -305,6 +308,43 @@ class AdaptiveLoop:
             self.seconds["space-filling comparison"] = time.perf_counter() - t_sf
             self.seconds["solver"] = before
         return out
+
+    def calibration_points(self, holdout) -> list[tuple[str, dict]]:
+        """The calibration design: ``calibration`` cases of a Latin hypercube (seeded), or with
+        ``calibration_groups`` that many in each group of the grouping, the first points of one Sobol
+        sequence that fall in it (uniform inside each group, as fresh cases of that group are), its
+        prefix grown by :data:`CALIBRATION_POOL_CHUNK` points up to :data:`CALIBRATION_POOL_MAX` per
+        point wanted. ``holdout`` gives the parameters the box holds fixed (the grouping sees the system
+        the cases run on)."""
+        from rbs_data.designs import LatinHypercube
+
+        a = self.a
+        n_pts = math.ceil(a.calibration / self.n_models)
+        if a.calibration_groups is None:
+            return crossed(self.box, LatinHypercube.unit_sample(self.d, n_pts, _seed(a.seed, 4)))
+        import rbs_data
+        from surrogates.calibration_groups import get_grouping
+        from surrogates.features import FeatureSpec
+
+        grouping = get_grouping(a.calibration_groups)
+        fixed = dict(FeatureSpec.from_data(holdout).fixed)
+        chosen: list[list[np.ndarray]] = [[] for _ in grouping.groups]
+        m, limit = 0, CALIBRATION_POOL_MAX * n_pts
+        while any(len(c) < n_pts for c in chosen) and m < limit:
+            unit = sobol_unit(self.d, m + CALIBRATION_POOL_CHUNK, _seed(a.seed, 4))[m:]
+            pts = rbs_data.unit_points(self.box, unit)
+            params = {**fixed, **{k: np.array([p[k] for p in pts], dtype=np.float64) for k in pts[0]}}
+            for u, g in zip(unit, grouping.assign(params, len(unit))):
+                if len(chosen[g]) < n_pts:
+                    chosen[g].append(u)
+            m += CALIBRATION_POOL_CHUNK
+        short = [f"{name} ({len(c)})" for name, c in zip(grouping.groups, chosen) if len(c) < n_pts]
+        if short:
+            raise ValueError(
+                f"adaptive.calibration_groups = {a.calibration_groups!r}: fewer than {n_pts} of {m} Sobol points "
+                f"of the box fall in {', '.join(short)}; lower adaptive.calibration or drop the grouping"
+            )
+        return crossed(self.box, np.vstack([np.asarray(c) for c in chosen]))
 
     def _stop(self, records: list[RoundRecord], metrics: Mapping[str, float], n_planned: int, elapsed: float) -> str:
         a = self.a

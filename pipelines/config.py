@@ -73,6 +73,7 @@ ADAPTIVE_KEYS = (
     "candidates",
     "compare",
     "calibration",
+    "calibration_groups",
 )
 FEATURES_KEYS = ("compare", "model")
 EXEC_KEYS = ("workers", "scheduler", "dask_workers", "progress")
@@ -209,7 +210,11 @@ class AdaptiveConfig:
     Latin-hypercube cases [count] (0: none) on which every model of the run that takes a calibration
     set (an ensemble's interval scale) is calibrated, instead of on a share of the training cases:
     the adaptive cases crowd where the model was unsure, so a share of them is not drawn like the
-    fresh cases the intervals are for (issue 12 note).
+    fresh cases the intervals are for (issue 12 note). ``calibration_groups``: a grouping of
+    :mod:`surrogates.calibration_groups` (None: one uniform design); then ``calibration`` cases are
+    drawn in *each* group, uniformly inside it (the first points of one Sobol sequence that fall in
+    it), so that a model calibrated per group (an ensemble's ``calibration_groups``) has enough cases
+    in a small regime.
     """
 
     enabled: bool = False
@@ -226,11 +231,14 @@ class AdaptiveConfig:
     candidates: int = 1024
     compare: bool = False
     calibration: int = 0
+    calibration_groups: str | None = None
 
     def to_dict(self) -> dict:
-        out = {k: getattr(self, k) for k in ADAPTIVE_KEYS if k != "model"}
+        out = {k: getattr(self, k) for k in ADAPTIVE_KEYS if k not in ("model", "calibration_groups")}
         if self.model is not None:
             out["model"] = self.model
+        if self.calibration_groups is not None:
+            out["calibration_groups"] = self.calibration_groups
         return out
 
 

@@ -495,6 +495,23 @@ class ConfigReader(TableReader):
             raise self.fail(
                 "adaptive.calibration", f"= {calibration} must be 0 (none) or at least {n_models} (one point)"
             )
+        groups = tbl.get("calibration_groups", d.calibration_groups)
+        if groups is not None:
+            from surrogates.calibration_groups import get_grouping
+
+            groups = self.string(groups, "adaptive.calibration_groups")
+            try:
+                grouping = get_grouping(groups)
+            except ValueError as exc:
+                raise self.fail("adaptive.calibration_groups", f"= {groups!r}: {exc}") from None
+            varied = {p.path for p in sweep.parameters}
+            if not set(grouping.requires) & varied:
+                raise self.fail(
+                    "adaptive.calibration_groups",
+                    f"= {groups!r} needs one of {list(grouping.requires)} varied; the sweep varies {sorted(varied)}",
+                )
+            if not calibration:
+                raise self.fail("adaptive.calibration_groups", f"= {groups!r} needs adaptive.calibration > 0")
         return AdaptiveConfig(
             enabled,
             model,
@@ -510,6 +527,7 @@ class ConfigReader(TableReader):
             candidates,
             compare,
             calibration,
+            groups,
         )
 
 

@@ -280,3 +280,44 @@ def test_config_refuses_a_calibration_set_smaller_than_one_point(tiny):
     (tmp / "c.toml").write_text(CONFIG.replace("candidates = 32", "candidates = 32\ncalibration = 1"))
     with pytest.raises(ConfigError, match="adaptive.calibration.*= 1 must be 0 \\(none\\) or at least 2"):
         load_config(tmp / "c.toml")
+
+
+def test_a_grouped_calibration_design_has_its_cases_in_every_group(tiny):
+    """``calibration_groups``: ``calibration`` cases in each group of the grouping, uniform inside it
+    (Sobol points in order, those of the group kept), so a small regime gets enough of them; a config
+    naming an unknown grouping, or a grouping without a calibration set, is refused."""
+    from pipelines.config import ConfigError, load_config
+    from surrogates import load_dataset
+    from surrogates.calibration_groups import get_grouping
+
+    cfg, tmp = tiny
+    loop = make_loop(cfg, tmp / "a", calibration=20, calibration_groups="contact_loss")
+    pts = loop.calibration_points(_holdout(loop, tmp))
+    assert len(pts) == 2 * 20  # 10 points x 2 friction models per group
+    fz = np.array([p["operating.force_z"] for _, p in pts[::2]])
+    speed = np.array([p["operating.speed_rpm"] for _, p in pts[::2]])
+    g = get_grouping("contact_loss").assign({"operating.force_z": fz, "operating.speed_rpm": speed}, len(fz))
+    assert g.tolist() == [0] * 10 + [1] * 10
+    again = make_loop(cfg, tmp / "b", calibration=20, calibration_groups="contact_loss")
+    assert again.calibration_points(load_dataset(tmp / "a" / "holdout")) == pts  # deterministic
+    for text, match in (
+        ("calibration = 20\ncalibration_groups = 'nope'", "adaptive.calibration_groups.*unknown calibration grouping"),
+        ("calibration_groups = 'contact_loss'", "needs adaptive.calibration > 0"),
+    ):
+        (tmp / "c.toml").write_text(CONFIG.replace("candidates = 32", "candidates = 32\n" + text))
+        with pytest.raises(ConfigError, match=match):
+            load_config(tmp / "c.toml")
+
+
+def _holdout(loop, tmp):
+    """The loop's held-out dataset, made as run() makes it (the grouping reads the fixed parameters there)."""
+    import math
+
+    from pipelines.adaptive_loop import _seed, crossed
+    from rbs_data.designs import LatinHypercube
+    from surrogates import load_dataset
+
+    a = loop.a
+    unit = LatinHypercube.unit_sample(loop.d, math.ceil(a.holdout / loop.n_models), _seed(a.seed, 1))
+    loop._dataset("holdout", crossed(loop.box, unit), loop.root / "holdout")
+    return load_dataset(loop.root / "holdout")

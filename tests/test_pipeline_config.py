@@ -70,7 +70,7 @@ def test_shipped_configs_load_and_round_trip():
         assert cfg.eval_sweep().name != cfg.train_sweep().name
     default = load_config(None)
     assert default.name == "default"
-    assert default.train_sweep().n_cases() == 256 and default.eval_sweep().n_cases() == 256
+    assert default.train_sweep().n_cases() == 256 and default.eval_sweep().n_cases() == 1024
     assert default.adaptive.enabled and default.adaptive.max_cases == 2048 and default.model("scout")
 
 
