@@ -144,6 +144,13 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         cal = np.zeros(0, dtype=np.int64)
         if calibration_data is not None and not self.calibrate:
             raise ValueError(f"{type(self).__name__}: calibration_data given, but calibrate=False")
+        if self.calibration_groups is not None:  # before training: a wrong grouping fails at once
+            grouping = get_grouping(self.calibration_groups)
+            if not set(grouping.requires) & set(self.feature_spec_.inputs):
+                raise ValueError(
+                    f"{type(self).__name__}.calibration_groups = {self.calibration_groups!r} needs one of the inputs "
+                    f"{list(grouping.requires)}; the training data vary {list(self.feature_spec_.inputs)}"
+                )
         if self.calibrate and calibration_data is None:
             cal = _stratified_holdout(data, float(self.calibration_fraction), int(self.seed))
         train_rows = np.setdiff1d(np.arange(n), cal)
@@ -188,7 +195,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
         reference = normal_quantile(0.5 + self.level / 2)
         pooled = conformal_factor(z, float(self.level), reference)
         if np.isnan(pooled).any():
-            need = int(np.ceil(self.level / (1 - self.level)))
+            need = int(np.ceil(self.level / (1 - self.level) - 1e-9))  # ceil((n + 1) level) <= n from here
             warnings.warn(
                 f"{len(z)} calibration cases are too few for the conformal scale at level {self.level} "
                 f"(at least {need}); the spread is scaled by the largest standardised error instead "
@@ -201,11 +208,6 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
             self.group_factors_ = pooled[None, :]
             return
         grouping = get_grouping(self.calibration_groups)
-        if not set(grouping.requires) & set(self.feature_spec_.inputs):
-            raise ValueError(
-                f"{type(self).__name__}.calibration_groups = {self.calibration_groups!r} needs one of the inputs "
-                f"{list(grouping.requires)}; the training data vary {list(self.feature_spec_.inputs)}"
-            )
         g = self._groups(features)
         factors = np.empty((len(grouping.groups), t))
         counts = np.zeros(len(grouping.groups), dtype=np.int64)
