@@ -368,3 +368,25 @@ def test_features_section_round_trips_and_names_its_sets(sweep_path):
     )
     assert not PipelineConfig.from_dict(base(sweep_path)).features.enabled  # absent: off, fingerprint unchanged
     assert "features" not in PipelineConfig.from_dict(base(sweep_path)).to_dict()
+
+
+def test_train_stage_calibrates_on_the_runs_calibration_set_only_models_that_take_one(sweep_path, tmp_path):
+    """``train_model(..., calibration_data=cal)``: an ensemble is calibrated on ``cal`` (its members train
+    on every training case); a model without intervals is fitted as before."""
+    from pipelines.config import PipelineConfig
+    from pipelines.stages.train import train_model
+    from surrogates.synthetic import synthetic_dataset
+
+    data = base(sweep_path)
+    estimator = {"architecture": "mlp", "hidden": [4], "max_epochs": 5, "progress": False}
+    data["models"] = [
+        {"name": "ens", "architecture": "ensemble", "params": {"n_members": 2, "estimator": estimator}},
+        {"name": "hgb", "architecture": "hgb", "params": {"max_iter": 5}},
+    ]
+    data["design_loop"] = {"enabled": False}
+    cfg = PipelineConfig.from_dict(data, source="cfg.toml")
+    train, cal = synthetic_dataset(40, seed=1), synthetic_dataset(24, seed=2)
+    ens, _, _ = train_model(cfg.models[0], train, "fp-ens", tmp_path, progress=False, calibration_data=cal)
+    assert ens.calibration_cases_ == 24 and all(m.n_train_cases_ == 40 for m in ens.members_)
+    hgb, _, _ = train_model(cfg.models[1], train, "fp-hgb", tmp_path, progress=False, calibration_data=cal)
+    assert hgb.n_train_cases_ == 40
