@@ -181,12 +181,29 @@ class AdaptiveLoop:
         self.d = len(box.parameters)
         self.seconds = {"solver": 0.0, "training": 0.0, "acquisition": 0.0, "space-filling comparison": 0.0}
         self.calibration = None  # the calibration dataset once run() has made it
+        self._backend = None  # the worker pool of this run's solver calls (see _generate)
 
     # -- solver
     def _generate(self, sweep, points, out_dir):
+        """Compute the missing cases with one worker pool for the whole loop (started on first use,
+        closed by :meth:`run`): each dataset starting its own pool cost about 3 s."""
         import rbs_data
+        from rbs_data.backends import make_backend
 
-        return rbs_data.generate_points(sweep, points, out_dir, **self.gen_kwargs)
+        kw = dict(self.gen_kwargs)
+        if self._backend is None:
+            self._backend = make_backend(kw.get("workers"), kw.get("scheduler"), kw.get("dask_workers"))
+        kw = {k: v for k, v in kw.items() if k not in ("workers", "scheduler", "dask_workers")}
+        return rbs_data.generate_points(sweep, points, out_dir, backend=self._backend, **kw)
+
+    def _close_backend(self, failed: bool) -> None:
+        from rbs_data.generate import abort_backend
+
+        be, self._backend = self._backend, None
+        if be is not None and failed:
+            abort_backend(be)  # chunks in flight are not committed; a rerun computes them
+        elif be is not None:
+            be.close()
 
     def _dataset(self, label: str, points, out_dir: Path) -> int:
         """Write the point list (first run only) and compute its missing cases; returns cases computed."""
@@ -218,6 +235,16 @@ class AdaptiveLoop:
 
     # -- the loop
     def run(self, t0: float | None = None) -> AdaptiveOutcome:
+        """Run (or resume) the loop; see the module docstring."""
+        try:
+            out = self._run(t0)
+        except BaseException:
+            self._close_backend(failed=True)
+            raise
+        self._close_backend(failed=False)
+        return out
+
+    def _run(self, t0: float | None) -> AdaptiveOutcome:
         import rbs_data
         from rbs_data.designs import LatinHypercube
         from surrogates import concat, load_dataset

@@ -205,7 +205,7 @@ def generate(
                         bar.advance(res.cases.num_rows, res.n_failed)
         except BaseException:
             if own and be is not None:
-                _abort(be)
+                abort_backend(be)
             if n_done == 0:
                 writer.abandon_if_empty()  # a run that committed nothing leaves no new directory behind
             raise
@@ -228,7 +228,7 @@ def generate(
     )
 
 
-def _abort(backend: Backend) -> None:
+def abort_backend(backend: Backend) -> None:
     """Stop a backend after an error or Ctrl-C without waiting for chunks in flight (they are not committed)."""
     pool = getattr(backend, "pool", None)
     if pool is not None:
