@@ -34,6 +34,7 @@ import pandas as pd
 from . import metrics
 from .data import FRICTION_COLUMN, SurrogateData
 from .evaluation_summary import EvaluationSummary, FreshInfo, ModelInfo, TargetCheck
+from .models.base import interval_of
 from .spectra import HarmonicBasis
 
 HEADLINE = ("rms_theta_x_ddot", "rms_theta_y_ddot", "ptp_theta_x_ddot", "ptp_theta_y_ddot")
@@ -104,8 +105,8 @@ def evaluate(
     t0 = time.perf_counter()
     pred = model.predict(inputs)
     t_pred = time.perf_counter() - t0
-    interval = model.predict_interval(inputs, level) if model.supports_std else None
     log_std = model.predict_log_std(inputs) if model.supports_std else None
+    interval = interval_of(*log_std, level) if log_std is not None else None  # = predict_interval, once
 
     cases = {c: inputs[c].to_numpy() for c in inputs.columns}  # per-case columns, framed at the end
     summary: dict[str, Any] = {

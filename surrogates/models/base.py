@@ -117,11 +117,7 @@ class Surrogate(BaseEstimator):
         self, X: Any, level: float = 0.9, extrapolation: str = "warn"
     ) -> tuple[np.ndarray, np.ndarray]:
         """Central ``level`` predictive interval (low (n, T), high (n, T)) in physical units."""
-        if not 0 < level < 1:
-            raise ValueError(f"level={level} must lie in (0, 1)")
-        mean, std = self.predict_log_std(X, extrapolation)
-        z = normal_quantile(0.5 + level / 2)
-        return np.exp(mean - z * std), np.exp(mean + z * std)
+        return interval_of(*self.predict_log_std(X, extrapolation), level)
 
     def predict_spectra(self, X: Any, extrapolation: str = "warn") -> np.ndarray:
         """(n, C, M) amplitude spectra of ``spectral_channels_`` on ``frequencies_`` [Hz]."""
@@ -220,6 +216,14 @@ def check_derived(owner: str, value: Any) -> None:
 def check_choice(owner: str, name: str, value: Any, choices) -> None:
     if value not in choices:
         raise ValueError(f"{owner}.{name} = {value!r}; allowed: {list(choices)}")
+
+
+def interval_of(mean: np.ndarray, std: np.ndarray, level: float) -> tuple[np.ndarray, np.ndarray]:
+    """Central ``level`` interval (low, high) in physical units of a normal in ln y with ``mean``, ``std``."""
+    if not 0 < level < 1:
+        raise ValueError(f"level={level} must lie in (0, 1)")
+    z = normal_quantile(0.5 + level / 2)
+    return np.exp(mean - z * std), np.exp(mean + z * std)
 
 
 def normal_quantile(p: float) -> float:
