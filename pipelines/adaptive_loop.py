@@ -180,7 +180,6 @@ class AdaptiveLoop:
         self.n_models = len(box.friction_models)
         self.d = len(box.parameters)
         self.seconds = {"solver": 0.0, "training": 0.0, "acquisition": 0.0, "space-filling comparison": 0.0}
-        self.calibration = None  # the calibration dataset once run() has made it
         self._backend = None  # the worker pool of this run's solver calls (see _generate)
 
     # -- solver
@@ -266,7 +265,6 @@ class AdaptiveLoop:
             planned = rbs_data.read_points(cal_dir) is not None  # planned once, never re-planned
             computed += self._dataset("calibration", None if planned else self.calibration_points(holdout), cal_dir)
             calibration = load_dataset(cal_dir)
-        self.calibration = calibration
 
         n0 = math.ceil(a.initial / self.n_models)
         first = crossed(self.box, sobol_unit(self.d, n0, _seed(a.seed, 0)))
@@ -330,7 +328,7 @@ class AdaptiveLoop:
         if a.compare:
             before = self.seconds["solver"]
             t_sf = time.perf_counter()
-            self._spacefill(out, holdout)
+            self._spacefill(out, holdout, calibration)
             # its solver runs are counted in the comparison, not in the rounds' solver time
             self.seconds["space-filling comparison"] = time.perf_counter() - t_sf
             self.seconds["solver"] = before
@@ -386,7 +384,7 @@ class AdaptiveLoop:
                 return f"no improvement of the held-out p95 error by {a.min_improvement:g} in {a.patience} rounds"
         return ""
 
-    def _spacefill(self, out: AdaptiveOutcome, holdout) -> None:
+    def _spacefill(self, out: AdaptiveOutcome, holdout, calibration) -> None:
         """The same case counts from nested prefixes of the initial design's Sobol sequence, trained the same way."""
         import rbs_data
         from surrogates import load_dataset
@@ -407,7 +405,7 @@ class AdaptiveLoop:
                 out.spacefill.append(read_json_object(rec_path, "space-filling record"))
                 continue
             rows = np.array([pos[c] for c in ids[:n] if c in pos], dtype=np.int64)
-            model, fit_s = fit_model(self.model_cfg, full.subset(rows), calibration=self.calibration)
+            model, fit_s = fit_model(self.model_cfg, full.subset(rows), calibration=calibration)
             out.trained += 1
             rec = {"n_cases": int(len(rows)), "metrics": relative_errors(model, holdout, self.targets), "fit_s": fit_s}
             write_json_atomic(rec, rec_path, allow_nan=True)

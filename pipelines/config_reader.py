@@ -505,7 +505,7 @@ class ConfigReader(TableReader):
             except ValueError as exc:
                 raise self.fail("adaptive.calibration_groups", f"= {groups!r}: {exc}") from None
             varied = {p.path for p in sweep.parameters}
-            if not set(grouping.requires) & varied:
+            if not grouping.applies_to(varied):
                 raise self.fail(
                     "adaptive.calibration_groups",
                     f"= {groups!r} needs one of {list(grouping.requires)} varied; the sweep varies {sorted(varied)}",

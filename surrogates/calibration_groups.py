@@ -20,6 +20,8 @@ from typing import ClassVar
 
 import numpy as np
 
+from .plugins import Registry
+
 FULL_CIRCLE_DEG = 360.0  # [deg] a load zone that spans the circle
 
 
@@ -34,23 +36,15 @@ class CalibrationGrouping:
     def assign(cls, params: Mapping[str, "np.ndarray | float"], n: int) -> np.ndarray:
         raise NotImplementedError
 
-
-CALIBRATION_GROUPINGS: dict[str, type[CalibrationGrouping]] = {}
-
-
-def register(cls: type[CalibrationGrouping]) -> type[CalibrationGrouping]:
-    if cls.name in CALIBRATION_GROUPINGS and CALIBRATION_GROUPINGS[cls.name] is not cls:
-        raise ValueError(f"calibration grouping {cls.name!r} is already registered")
-    CALIBRATION_GROUPINGS[cls.name] = cls
-    return cls
+    @classmethod
+    def applies_to(cls, varied) -> bool:
+        """Whether data varying the parameter paths ``varied`` vary one that the groups depend on."""
+        return bool(set(cls.requires) & set(varied))
 
 
-def get_grouping(name: str) -> type[CalibrationGrouping]:
-    """The grouping registered as ``name``; ValueError listing the known ones otherwise."""
-    try:
-        return CALIBRATION_GROUPINGS[name]
-    except (KeyError, TypeError):
-        raise ValueError(f"unknown calibration grouping {name!r}; known: {list(CALIBRATION_GROUPINGS)}") from None
+CALIBRATION_GROUPINGS: Registry[type[CalibrationGrouping]] = Registry("calibration grouping")
+register = CALIBRATION_GROUPINGS.add
+get_grouping = CALIBRATION_GROUPINGS.lookup  # the grouping registered as ``name``; ValueError listing the known ones
 
 
 @register

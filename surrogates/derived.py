@@ -29,6 +29,8 @@ from typing import ClassVar
 
 import numpy as np
 
+from .plugins import Registry
+
 
 class DerivedFeature:
     """Interface of a derived feature: ``requires`` parameter paths, ``names`` of its k columns,
@@ -63,22 +65,9 @@ class Box:
     fixed: tuple[tuple[str, float], ...]
 
 
-DERIVED_FEATURES: dict[str, type[DerivedFeature]] = {}
-
-
-def register(cls: type[DerivedFeature]) -> type[DerivedFeature]:
-    if cls.name in DERIVED_FEATURES and DERIVED_FEATURES[cls.name] is not cls:
-        raise ValueError(f"derived feature {cls.name!r} is already registered")
-    DERIVED_FEATURES[cls.name] = cls
-    return cls
-
-
-def get_derived(name: str) -> type[DerivedFeature]:
-    """The derived feature registered as ``name``; ValueError listing the known ones otherwise."""
-    try:
-        return DERIVED_FEATURES[name]
-    except (KeyError, TypeError):
-        raise ValueError(f"unknown derived feature {name!r}; known: {list(DERIVED_FEATURES)}") from None
+DERIVED_FEATURES: Registry[type[DerivedFeature]] = Registry("derived feature")
+register = DERIVED_FEATURES.add
+get_derived = DERIVED_FEATURES.lookup  # the feature registered as ``name``; ValueError listing the known ones
 
 
 @register

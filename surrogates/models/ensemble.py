@@ -146,7 +146,7 @@ class EnsembleSurrogate(SpectralMixin, Surrogate):
             raise ValueError(f"{type(self).__name__}: calibration_data given, but calibrate=False")
         if self.calibration_groups is not None:  # before training: a wrong grouping fails at once
             grouping = get_grouping(self.calibration_groups)
-            if not set(grouping.requires) & set(self.feature_spec_.inputs):
+            if not grouping.applies_to(self.feature_spec_.inputs):
                 raise ValueError(
                     f"{type(self).__name__}.calibration_groups = {self.calibration_groups!r} needs one of the inputs "
                     f"{list(grouping.requires)}; the training data vary {list(self.feature_spec_.inputs)}"
