@@ -10,7 +10,7 @@ from .friction import FrictionSpec
 from .integrate import ST_QMAX, ST_TORQUE_M2, ST_TORQUE_MAX, ST_TORQUE_MEAN, ST_TORQUE_MIN, ST_UNLOADED_SUM
 from .layout import CHANNEL_UNITS, CHANNELS, DOF_NAMES, N_DOF
 from .params import OperatingPoint, RotorBearingSystem, SimulationSettings
-from .signals import hann_rms, hann_windowed, peak_to_peak, windowed_line, windowed_spectrum
+from .summaries import window_summaries
 
 # Bump when a change alters any simulated number (tests/golden.json holds the numbers of this version).
 # 1.1.0: friction-torque mean and std by Welford's update (the std was E[M^2] - mean^2, which cancelled).
@@ -48,9 +48,12 @@ from .signals import hann_rms, hann_windowed, peak_to_peak, windowed_line, windo
 #        and phase move at the summation-order level (golden: <= 1.6e-12 relative, every other number bit for
 #        bit 1.6.1's); run_blocks (a range of blocks) is the one compiled integrator function, rk4_batch a
 #        Python call of it (cold compile of simulate + evaluate_rhs 178 CPU s).
-SOLVER_VERSION = "1.6.2"
-
-SUMMARY_CASES = 8  # cases whose spectra and statistics are computed together (memory, not numbers)
+# 1.7.0: per-case overhead (issue 11.2): the window statistics, the windowed signal and the 1x line in one
+#        compiled pass per block (solver.summaries; tile-wise sums, the line's phase by rotation), the kernel
+#        stores the channels block-major (one cache line per channel and step), and the start-state Newton
+#        stops a case at the residual's rounding floor instead of iterating on 1e-15 improvements: every
+#        number moves at the rounding level (the start states by ~1e-13 relative).
+SOLVER_VERSION = "1.7.0"
 
 
 @dataclass(frozen=True)
@@ -153,7 +156,8 @@ def summarise(
     ``stats`` (2, N_STATS) per-bearing accumulators (see :mod:`solver.integrate`); ``states`` (N, 22) or None.
     """
     return summarise_batch(
-        np.ascontiguousarray(channels.T)[None],
+        np.array(channels.T, dtype=np.float64, order="C")[None],  # a copy: the summaries overwrite it
+        np.zeros(1, dtype=np.int64),
         stats[None],
         None if states is None else np.ascontiguousarray(states.T)[None],
         [system],
@@ -166,6 +170,7 @@ def summarise(
 
 def summarise_batch(
     channels: np.ndarray,
+    lanes: np.ndarray,
     stats: np.ndarray,
     states: np.ndarray | None,
     systems,
@@ -174,43 +179,37 @@ def summarise_batch(
     settings: SimulationSettings,
     wall: float,
 ) -> list[SimulationResult]:
-    """:class:`SimulationResult` of every case of a batch, the spectra and statistics over the batch at once.
+    """:class:`SimulationResult` of the cases in the kernel lanes ``lanes`` (K,) of a batch, in that order.
 
-    ``channels`` (B, len(CHANNELS), N) accelerations sampled every ``settings.dt`` from ``settings.t_settle``;
-    ``stats`` (B, 2, N_STATS) per-bearing accumulators (see :mod:`solver.integrate`); ``states``
-    (B, 22, N) or None; ``systems``, ``operatings``, ``bcs`` one per case; ``wall`` [s] per case.
+    ``channels`` (B, len(CHANNELS), N) accelerations sampled every ``settings.dt`` from ``settings.t_settle``
+    (float64, C-contiguous; the summarised rows are scratch afterwards); ``stats``
+    (B, 2, N_STATS) per-bearing accumulators (see :mod:`solver.integrate`); ``states`` (B, 22, N) or None;
+    ``systems``, ``operatings``, ``bcs`` one per summarised case; ``wall`` [s] per case. Spectra and window
+    statistics by :func:`solver.summaries.window_summaries`.
     """
+    lanes = np.asarray(lanes, dtype=np.int64)
     n_w = channels.shape[2]
-    f_shaft = np.array([op.speed_rpm / 60.0 for op in operatings])[:, None]  # (B, 1)
-    # spectra and statistics over the batch, SUMMARY_CASES cases at a time (row by row the same numbers;
-    # the temporaries stay small instead of several times the batch's channel memory)
-    parts = []
-    for k in range(0, channels.shape[0], SUMMARY_CASES):
-        x = channels[k : k + SUMMARY_CASES]
-        xw, window = hann_windowed(x)  # shared by the spectrum and the 1x line (the same numbers as apart)
-        parts.append(
-            (
-                windowed_spectrum(xw, window, settings.dt, settings.f_max),
-                hann_rms(x),
-                peak_to_peak(x),
-                windowed_line(xw, window, settings.dt, settings.n_settle * settings.dt, f_shaft[k : k + SUMMARY_CASES]),
-            )
-        )
-        del xw
-    freqs = parts[0][0][0]
-    spec_all = np.concatenate([sp for (_, sp), _, _, _ in parts])  # (B, C, M)
-    rms_all = np.concatenate([r for _, r, _, _ in parts])  # (B, C), window-start free
-    ptp_all = np.concatenate([q for _, _, q, _ in parts])
+    signals_of = []
+    for e in lanes if states is not None else ():  # copied before the summaries overwrite the channels
+        sig = {"time": (settings.n_settle + np.arange(n_w)) * settings.dt}
+        for c, ch in enumerate(CHANNELS):
+            sig[ch] = channels[e, c].copy()
+        for i, name in enumerate(DOF_NAMES):
+            sig[name] = states[e, i].copy()
+            sig[f"{name}_dot"] = states[e, N_DOF + i].copy()
+        signals_of.append(sig)
+    f_shaft = np.array([op.speed_rpm / 60.0 for op in operatings])
+    freqs, spec_all, rms_all, ptp_all, a_1x, phi_1x = window_summaries(
+        channels, lanes, settings.dt, settings.n_settle * settings.dt, f_shaft, settings.f_max
+    )
     i_pk = np.argmax(spec_all[:, :, 1:], axis=2) + 1  # largest bin above DC
     a_pk = np.take_along_axis(spec_all, i_pk[:, :, None], axis=2)[:, :, 0]
-    lines = [line for _, _, _, line in parts]
-    a_1x = np.concatenate([a for a, _ in lines])  # (B, C) 1x line
-    phi_1x = np.concatenate([ph for _, ph in lines])
+    stats = stats[lanes]
     mean = stats[:, :, ST_TORQUE_MEAN]  # (B, 2)
     std = np.sqrt(stats[:, :, ST_TORQUE_M2] / n_w)
     ripple = stats[:, :, ST_TORQUE_MAX] - stats[:, :, ST_TORQUE_MIN]
     out = []
-    for b in range(channels.shape[0]):
+    for b in range(lanes.size):
         system, operating, bc = systems[b], operatings[b], bcs[b]
         scalars: dict[str, float] = {}
         spectra = {}
@@ -237,16 +236,7 @@ def summarise_batch(
             drive = 0.0  # no rotation: no traction is applied, the drive supplies nothing
         scalars["drive_torque_mean"] = float(drive)
         scalars["friction_power_mean"] = float(drive * operating.omega)
-
-        signals = None
-        if states is not None:
-            signals = {"time": (settings.n_settle + np.arange(n_w)) * settings.dt}
-            for c, ch in enumerate(CHANNELS):
-                signals[ch] = channels[b, c].copy()
-            for i, name in enumerate(DOF_NAMES):
-                signals[name] = states[b, i].copy()
-                signals[f"{name}_dot"] = states[b, N_DOF + i].copy()
-        out.append(SimulationResult(scalars, freqs, spectra, signals, wall))
+        out.append(SimulationResult(scalars, freqs, spectra, signals_of[b] if signals_of else None, wall))
     return out
 
 

@@ -194,7 +194,7 @@ def _channel_buffer(shape: tuple) -> np.ndarray:
     """An uninitialised (B, channels, window) array, the previous call's when the shape is the same:
     a fresh array of this size is mapped from the system page by page as the kernel first writes it,
     which costs more than the FFTs here (measured: 1.7 s for 164 MB on the loaded machine). The
-    results never keep a view of it (summarise_batch copies what it keeps)."""
+    results never keep a view of it (summarise_batch copies what it keeps and uses the rest as scratch)."""
     buf = getattr(_BUFFERS, "channels", None)
     if buf is None or buf.shape != shape:
         buf = _BUFFERS.channels = np.empty(shape)
@@ -289,12 +289,11 @@ def simulate_batch(cases: Sequence[tuple], settings: SimulationSettings | None =
             else:
                 ok.append(k)
         if ok:
-            # a view of the first lanes when every case succeeded (no copy of the channel memory)
-            sel = slice(0, len(ok)) if ok == list(range(len(ok))) else np.array(ok)
             results = summarise_batch(
-                run.channels[sel],
-                run.stats[sel],
-                run.states[sel] if settings.store_signals else None,
+                run.channels,
+                np.array(ok, dtype=np.int64),
+                run.stats,
+                run.states if settings.store_signals else None,
                 [group[k].system for k in ok],
                 [group[k].operating for k in ok],
                 [group[k].bc for k in ok],

@@ -5,8 +5,12 @@ contact, friction and force code) at zero velocities: the generalised forces on 
 moments divided by R_i, relative to the load scale, as in :func:`solver.static.solve_system`. Each
 Newton step takes the central-difference Jacobian of every case from 22 batched evaluations, solves
 the B small systems with one batched ``numpy.linalg.solve`` and backtracks per case until the
-residual falls. A case that does not reach :data:`ACCEPT_TOL` is handed to the scipy solver of
-:mod:`solver.static` (Levenberg–Marquardt), so the batch path fails only where that one fails.
+residual falls. A case stops at :data:`NEWTON_TOL`, or once it is below :data:`ACCEPT_TOL` and a step
+no longer reduces its residual by :data:`FLOOR_FACTOR`: it has reached the rounding floor of the
+residual (about 1e-13 here; measured on the fast preset's mixed batches, the iteration went on for 25
+more iterations of 1e-15 improvements after the 6 quadratic ones, 80 % of the start state's time).
+A case that does not reach :data:`ACCEPT_TOL` is handed to the scipy solver of :mod:`solver.static`
+(Levenberg–Marquardt), so the batch path fails only where that one fails.
 """
 
 from __future__ import annotations
@@ -43,6 +47,7 @@ ACCEPT_TOL = 1e-9  # relative residual a start state must reach (as solver.stati
 MAX_NEWTON = 60  # Newton iterations at most
 FD_STEP = 1e-7  # central-difference step, relative to the variable's scale [-]
 MIN_STEP = 1e-4  # smallest backtracking factor [-]
+FLOOR_FACTOR = 0.5  # below ACCEPT_TOL, a step that reduces the residual by less than this factor ends the case [-]
 
 
 class BatchResidual:
@@ -149,6 +154,7 @@ def newton_batch(fun: BatchResidual, x0: np.ndarray, scale: np.ndarray) -> tuple
                     except np.linalg.LinAlgError:
                         step[k] = np.linalg.lstsq(js[k], -r[k], rcond=None)[0] * scale[k]
         lam = np.where(ok, 1.0, 0.0)
+        res_before = res.copy()
         pending = ok.copy()
         improved = np.zeros(x.shape[0], dtype=bool)
         while pending.any():
@@ -161,7 +167,8 @@ def newton_batch(fun: BatchResidual, x0: np.ndarray, scale: np.ndarray) -> tuple
             pending &= ~better
             lam = np.where(pending, lam * 0.5, lam)
             pending &= lam >= MIN_STEP
-        active &= improved & (res >= NEWTON_TOL)
+        at_floor = (res < ACCEPT_TOL) & (res > FLOOR_FACTOR * res_before)
+        active &= improved & (res >= NEWTON_TOL) & ~at_floor
     return x, res
 
 
