@@ -49,10 +49,13 @@ from .summaries import window_summaries
 #        bit 1.6.1's); run_blocks (a range of blocks) is the one compiled integrator function, rk4_batch a
 #        Python call of it (cold compile of simulate + evaluate_rhs 178 CPU s).
 # 1.7.0: per-case overhead (issue 11.2): the window statistics, the windowed signal and the 1x line in one
-#        compiled pass per block (solver.summaries; tile-wise sums, the line's phase by rotation), the kernel
-#        stores the channels block-major (one cache line per channel and step), and the start-state Newton
-#        stops a case at the residual's rounding floor instead of iterating on 1e-15 improvements: every
-#        number moves at the rounding level (the start states by ~1e-13 relative).
+#        compiled pass per case and channel (solver.summaries; tile-wise sums, the line's phase by rotation),
+#        and the start-state Newton stops a case at the residual's rounding floor instead of iterating on
+#        1e-15 improvements; race waviness (issue 10's cost): every ball's terms at once from lane-major
+#        coefficient rows, twice per RK step instead of four times (they depend on time only), odd and even
+#        orders in two chains; a block holds cases of one option signature (a lane without waviness in a
+#        block with it took the waviness loop copy and moved by 1e-10). Every number moves at the rounding
+#        level (golden: RMS <= 1.2e-10, PTP <= 2.6e-10, 1x line phase of tiny lines <= 7.2e-8 relative).
 SOLVER_VERSION = "1.7.0"
 
 

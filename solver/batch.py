@@ -8,10 +8,11 @@ as its exception, in its place; the rest of the batch is unaffected. The kernel 
 in a lane of its own, so a case's numbers do not depend on the other cases of its batch, their
 number or their order.
 
-Packing: the cases are grouped by ball count (the ball loop's length), sorted by friction model
-inside a group (a block of :data:`~solver.dynamics.BLOCK` lanes then mostly holds one model), and
-each group is padded to a multiple of BLOCK by repeating its last case. Groups are split into
-kernel calls of at most :data:`MAX_CHANNEL_BYTES` of stored channels.
+Packing: the cases are grouped by ball count (the ball loop's length) and by the options that select the
+kernel's loop copies (:func:`~solver.dynamics.option_signature`), sorted by friction model inside a group
+(a block of :data:`~solver.dynamics.BLOCK` lanes then mostly holds one model), and each group is padded
+to a multiple of BLOCK by repeating its last case. Groups are split into kernel calls of at most
+:data:`MAX_CHANNEL_BYTES` of stored channels.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .dynamics import BLOCK, FRICTION_CONSTANTS
+from .dynamics import BLOCK, FRICTION_CONSTANTS, option_signature
 from .errors import EquilibriumError, ParameterError, SimulationDiverged
 from .friction import as_spec
 from .geometry import bearing_constants
@@ -241,16 +242,17 @@ def integrate_batch(
 
 
 def _groups(prepared: list, settings: SimulationSettings) -> list[list[int]]:
-    """Indices of the prepared cases, grouped by ball count, sorted by friction code, split by memory."""
-    by_z: dict[int, list[int]] = {}
+    """Indices of the prepared cases, grouped by ball count and option signature
+    (:func:`solver.dynamics.option_signature`), sorted by friction code, split by memory."""
+    by_z: dict[tuple, list[int]] = {}
     for i, c in enumerate(prepared):
         if c is not None:
-            by_z.setdefault(c.z, []).append(i)
+            by_z.setdefault((c.z, option_signature(c.p)), []).append(i)
     per_case = len(CHANNELS) * settings.n_window * 8 * (1 + (N_STATE / len(CHANNELS) if settings.store_signals else 0))
     limit = max(BLOCK, int(MAX_CHANNEL_BYTES // per_case) // BLOCK * BLOCK)
     out = []
-    for z in sorted(by_z):
-        idx = sorted(by_z[z], key=lambda i: prepared[i].code)  # stable: case order kept within a model
+    for key in sorted(by_z):
+        idx = sorted(by_z[key], key=lambda i: prepared[i].code)  # stable: case order kept within a model
         out += [idx[k : k + limit] for k in range(0, len(idx), limit)]
     return out
 

@@ -38,6 +38,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .ehl import FILM_STEPS, ROLLING_LOAD_EXPONENT, film_finish, film_start, film_step
 from .friction.dispatch import MODELS as FRICTION_MODELS
 from .friction.dispatch import UNKNOWN_TORQUE, friction_torque_sums, registry_tag
@@ -193,7 +195,8 @@ F_CENTRIFUGAL = 7  # some lane has the ball centrifugal force: per-ball equilibr
 F_BALL_WARM = 8  # the per-ball solutions in the rows from WS_X hold this block's previous evaluation
 F_SPIN = 9  # some lane has ball waviness: the spin angle is advanced and the ball terms evaluated
 F_ROLLING = 10  # some lane has the EHL rolling resistance (physics-spec-realism 4.7): sum Q^e_R in the contact loops
-N_FLAGS = 11
+F_WAV_FRESH = 11  # this evaluation's time differs from the previous one's: recompute the race waviness terms
+N_FLAGS = 12
 WS_FILM = WS_FLAGS + N_FLAGS  # EHL film, per ball j: rows WS_FILM + FILM_ROWS j + FR_*, for up to MAX_BALLS balls
 FR_DELTA, FR_X, FR_H, FR_RATE = 0, 1, 2, 3  # approach Delta, iterate x, film h [m], waviness rate [m/s]
 FILM_ROWS = 4
@@ -212,10 +215,25 @@ N_WS = WS_CODE + 1
 # right-hand-side calls only as Newton warm starts (physics-spec-realism 3.2, 6); the workspace holds
 # N_WS + 4 Z rows (:func:`workspace_rows`).
 WS_X = N_WS
+# Race waviness and ball diameters of the block's lanes (physics-spec-realism section 2.2), lane-major, in
+# rows from WS_WAV = N_WS + 4 Z, only in a block with a lane with waviness (:func:`waviness_rows`):
+#   WV_COUNT + r: the block's highest order of race r (0 left inner, 1 left outer, 2 right inner, 3 right
+#       outer), the same value in every lane; a lane with fewer orders (or no waviness) has zero coefficients
+#       above its own, so its sum is its own terms followed by exact zeros;
+#   WV_TOT + 2 k Z + j, + Z: ball j's w_i,j + w_o,j + dD_j and the outer contact's share w_o,j + dD_j / 2 [m]
+#       in bearing k at the time of the last evaluation that computed them (:func:`waviness_all`; they
+#       depend on time only, and the RK stages 2 and 3, and a step's stage 1 and the previous step's stage 4,
+#       share their time);
+#   WV_TOT + 4 Z + k Z + j: ball j's diameter deviation dD_j0 in bearing k [m]; then the coefficients: a_p,
+#       b_p of race r, orders p = 1 .. the block's highest, rows 2 (p - 1), 2 (p - 1) + 1 of the race's rows,
+#       the races one after the other.
+WV_COUNT = 0
+WV_TOT = 4  # rows below: offsets from WS_WAV = N_WS + 4 Z
+WV_COEF_BASE = 4  # the coefficients start at WS_WAV + WV_COEF_BASE + 6 Z
 
 
 def workspace_rows(n_balls: int) -> int:
-    """Rows of a block's workspace for ``n_balls`` balls per bearing."""
+    """Rows of a block's workspace for ``n_balls`` balls per bearing, without the waviness rows."""
     return N_WS + 4 * n_balls
 
 
@@ -268,6 +286,26 @@ def load_block(ws, P, c0):
         ws[WS_FLAGS + F_SPLIT, c] = split
 
 
+def option_signature(p) -> tuple:
+    """The options of the case packed in ``p`` (its header, :func:`solver.layout.pack`) that select the loop
+    copies of a block (the flags :func:`load_block` sets when some lane has them): unbalance, "split" per-ball
+    powers, "split" sharing, waviness, ball centrifugal force, film, film damping, ball waviness, EHL rolling
+    sums. :func:`solver.batch.simulate_batch` puts only cases of one signature in a block: a lane without an
+    option computed in the loop copy of a neighbour's option gets its numbers at the rounding level apart from
+    its own loop's (fast-math code generation of another loop), so its numbers would depend on its batch."""
+    return (
+        p[P_UNB_F] != 0.0 or p[P_UNBC_M] != 0.0,
+        p[P_SPLIT_A4] != 0.0 or p[P_SPLIT_A5] != 0.0,
+        p[P_SHARING] > 1.5,
+        p[P_WAV_OFF] >= 0.0,
+        p[P_BCF_ON] > 0.5,
+        p[P_EHL_XF] > 0.0,
+        p[P_EHL_CF] > 0.0,
+        p[P_OMEGA_B] > 0.0,
+        p[P_RR_ON] > 0.5,
+    )
+
+
 @inline_kernel
 def load_friction(ws, FP, nf, codes, c0):
     """Copy the friction constants of the block's lanes (the first FRICTION_CONSTANTS of each lane's
@@ -280,58 +318,136 @@ def load_friction(ws, FP, nf, codes, c0):
 
 
 @inline_kernel
-def waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj, split=False):
-    """w_i,j + w_o,j + dD_j [m] of ball ``j`` of bearing ``k`` for every lane into row ``A_W``
-    (physics-spec-realism section 2.2; block layout in :mod:`solver.waviness`): sums of
-    a_p Re(e^{ipx}) - b_p Im(e^{ipx}) by powers of e^{ix}, x = theta_j (outer race) and theta_j - Omega t
-    (inner race, shaft rows ``ph + SHAFT_ROWS``); with ``split`` (a literal, so that the other callers compile
-    exactly the code without it) also the outer-race part plus half the ball-diameter term into row
-    ``A_WO`` (the outer contact's share with the per-ball equilibrium, spec 2.2). A lane without waviness
-    gets 0."""
+def waviness_rows(P, FP, nf, c0, z):
+    """Rows the waviness region of the block at ``c0`` needs (0 when no lane has waviness): 4 + 6 Z + twice
+    the sum over the races of the block's highest order."""
+    q = np.zeros(4, dtype=np.int64)
+    any_wavy = False
+    for c in range(BLOCK):
+        w_off = P[P_WAV_OFF, c0 + c]
+        if w_off >= 0.0:
+            any_wavy = True
+            base = (c0 + c) * nf + int(w_off)
+            for r in range(4):
+                q[r] = max(q[r], int(FP[base + r]))
+    if not any_wavy:
+        return 0
+    return WV_COEF_BASE + 6 * z + 2 * (q[0] + q[1] + q[2] + q[3])
+
+
+@kernel
+def load_waviness(ws, FP, nf, c0, z):
+    """Copy the race waviness coefficients and ball-diameter deviations of the block's lanes from their
+    ``FP`` blocks (layout in :mod:`solver.waviness`) into the waviness rows (layout above); the rows were
+    zeroed at allocation. Called once per block, only when :func:`waviness_rows` gave rows."""
+    w0 = N_WS + 4 * z
     for c in range(BLOCK):
         w_off = ws[WS_P + P_WAV_OFF, c]
-        total = 0.0
-        outer = 0.0
         if w_off >= 0.0:
             base = (c0 + c) * nf + int(w_off)
-            p_li = int(FP[base])
-            p_lo = int(FP[base + 1])
-            p_ri = int(FP[base + 2])
-            p_ro = int(FP[base + 3])
-            if k == 0:
-                o_in, n_in = base + 4, p_li
-                o_out, n_out = base + 4 + 2 * p_li, p_lo
-            else:
-                o_in, n_in = base + 4 + 2 * (p_li + p_lo), p_ri
-                o_out, n_out = base + 4 + 2 * (p_li + p_lo + p_ri), p_ro
-            ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
-            st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
-            zr = ct
-            zi = st
-            for q in range(n_out):
-                total += FP[o_out + 2 * q] * zr - FP[o_out + 2 * q + 1] * zi
-                zr, zi = zr * ct - zi * st, zi * ct + zr * st
-            outer = total
-            cs = ws[ph + SHAFT_ROWS, c]
-            sn = ws[ph + SHAFT_ROWS + 1, c]
-            xr = ct * cs + st * sn  # e^{i (theta_j - Omega t)}
-            xi = st * cs - ct * sn
-            zr = xr
-            zi = xi
-            for q in range(n_in):
-                total += FP[o_in + 2 * q] * zr - FP[o_in + 2 * q + 1] * zi
-                zr, zi = zr * xr - zi * xi, zi * xr + zr * xi
-            dd = FP[base + 4 + 2 * (p_li + p_lo + p_ri + p_ro) + k * z + j]
-            total += dd
-            outer += 0.5 * dd
-        ws[WS_ACC + A_W, c] = total
+            for r in range(4):
+                ws[w0 + WV_COUNT + r, 0] = max(ws[w0 + WV_COUNT + r, 0], FP[base + r])
+    for r in range(4):
+        for c in range(BLOCK):
+            ws[w0 + WV_COUNT + r, c] = ws[w0 + WV_COUNT + r, 0]
+    dd0 = w0 + WV_TOT + 4 * z
+    coef = w0 + WV_COEF_BASE + 6 * z
+    for c in range(BLOCK):
+        w_off = ws[WS_P + P_WAV_OFF, c]
+        if w_off >= 0.0:
+            base = (c0 + c) * nf + int(w_off)
+            src = base + 4
+            dst = coef
+            for r in range(4):
+                n_own = int(FP[base + r])
+                for q in range(n_own):
+                    ws[dst + 2 * q, c] = FP[src + 2 * q]
+                    ws[dst + 2 * q + 1, c] = FP[src + 2 * q + 1]
+                src += 2 * n_own
+                dst += 2 * int(ws[w0 + WV_COUNT + r, 0])
+            for i in range(2 * z):
+                ws[dd0 + i, c] = FP[src + i]
+
+
+@inline_kernel
+def race_sum(wf, row, n, c, xr, xi):
+    """sum_{p=1..n} a_p Re(e^{ipx}) - b_p Im(e^{ipx}) of lane ``c``, coefficient rows from ``row`` of the flat
+    workspace ``wf`` (a_p at row + 2 (p - 1), b_p the row after), e^{ix} = (xr, xi). Odd and even orders in two
+    chains (powers times e^{2ix}, partial sums apart), so that each product waits on the one two orders back:
+    one chain of dependent multiply-adds was the bottleneck (latency, not throughput)."""
+    x2r = xr * xr - xi * xi  # e^{2ix}
+    x2i = 2.0 * xr * xi
+    o_r = xr  # e^{ipx}, p odd
+    o_i = xi
+    e_r = x2r  # e^{ipx}, p even
+    e_i = x2i
+    s_odd = 0.0
+    s_even = 0.0
+    for q in range(0, n - 1, 2):
+        r = (row + 2 * q) * BLOCK + c
+        s_odd += wf[r] * o_r - wf[r + BLOCK] * o_i
+        s_even += wf[r + 2 * BLOCK] * e_r - wf[r + 3 * BLOCK] * e_i
+        o_r, o_i = o_r * x2r - o_i * x2i, o_i * x2r + o_r * x2i
+        e_r, e_i = e_r * x2r - e_i * x2i, e_i * x2r + e_r * x2i
+    if n % 2 == 1:  # the last, odd order
+        r = (row + 2 * (n - 1)) * BLOCK + c
+        s_odd += wf[r] * o_r - wf[r + BLOCK] * o_i
+    return s_odd + s_even
+
+
+@kernel
+def waviness_all(k, ws, ph, cphi, sphi):
+    """w_i,j + w_o,j + dD_j into row ``WV_TOT + 2 k Z + j`` and w_o,j + dD_j / 2 into the row Z further [m] for
+    every ball j of bearing ``k`` and every lane (physics-spec-realism section 2.2): sums of a_p Re(e^{ipx}) -
+    b_p Im(e^{ipx}) by powers of e^{ix}, x = theta_j (outer race) and theta_j - Omega t (inner race, shaft rows
+    ``ph + SHAFT_ROWS``), the outer race's terms first, then the inner race's, then the diameter (the order
+    in which the lane-by-lane loop of SOLVER_VERSION 1.6 summed them), from the lane-major coefficient rows
+    :func:`load_waviness` filled. Lane by lane with the orders innermost, the powers stay in registers: a
+    vectorised loop over the lanes (orders outer) kept them in workspace rows and was no faster (measured,
+    8-10 ns per ball and order for 8 lanes either way); what this function saves over 1.6 is the evaluations
+    (two per RK step, not four: the terms depend on time only, see ``F_WAV_FRESH``) and the reads of each
+    lane's own parameter block. The orders' sum in two chains: :func:`race_sum`."""
+    wf = flat_view(ws)
+    z = cphi.shape[0]
+    w0 = N_WS + 4 * z
+    tot = w0 + WV_TOT + 2 * k * z
+    dd = w0 + WV_TOT + 4 * z + k * z
+    q_in = int(wf[(w0 + WV_COUNT + 2 * k) * BLOCK])
+    q_out = int(wf[(w0 + WV_COUNT + 2 * k + 1) * BLOCK])
+    o_in = w0 + WV_COEF_BASE + 6 * z
+    if k == 1:
+        o_in += 2 * (int(wf[(w0 + WV_COUNT) * BLOCK]) + int(wf[(w0 + WV_COUNT + 1) * BLOCK]))
+    o_out = o_in + 2 * q_in
+    for j in range(z):
+        cpj = cphi[j]
+        spj = sphi[j]
+        for c in range(BLOCK):
+            ct = wf[ph * BLOCK + c] * cpj - wf[(ph + 1) * BLOCK + c] * spj
+            st = wf[(ph + 1) * BLOCK + c] * cpj + wf[ph * BLOCK + c] * spj
+            outer = race_sum(wf, o_out, q_out, c, ct, st)
+            cs = wf[(ph + SHAFT_ROWS) * BLOCK + c]
+            sn = wf[(ph + SHAFT_ROWS + 1) * BLOCK + c]
+            total = outer + race_sum(wf, o_in, q_in, c, ct * cs + st * sn, st * cs - ct * sn)  # x = theta_j - Omega t
+            d = wf[(dd + j) * BLOCK + c]
+            wf[(tot + j) * BLOCK + c] = total + d
+            wf[(tot + z + j) * BLOCK + c] = outer + 0.5 * d
+
+
+@inline_kernel
+def waviness_take(ws, k, j, z, split=False):
+    """Ball ``j``'s terms of :func:`waviness_all` in bearing ``k`` into row ``A_W`` (and its outer share into
+    ``A_WO`` with ``split``, a literal), where the contact loops read them."""
+    tot = N_WS + 4 * z + WV_TOT + 2 * k * z + j
+    for c in range(BLOCK):
+        ws[WS_ACC + A_W, c] = ws[tot, c]
         if split:
-            ws[WS_ACC + A_WO, c] = outer
+            ws[WS_ACC + A_WO, c] = ws[tot + z, c]
 
 
 @inline_kernel
 def waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj):
-    """d/dt of :func:`waviness_terms` [m/s] of ball ``j`` of bearing ``k`` for every lane into row ``A_WD``
+    """d/dt of the race and diameter terms of :func:`waviness_all` [m/s] of ball ``j`` of bearing ``k`` for
+    every lane into row ``A_WD``
     (film damping, physics-spec-realism 4.6): a_p Re(e^{ipx}) - b_p Im(e^{ipx}) has the x-derivative
     -p (a_p Im(e^{ipx}) + b_p Re(e^{ipx})), times dx/dt = omega_c (outer race, x = theta_j) or omega_c - Omega
     (inner race, x = theta_j - Omega t); the ball-diameter deviations are constant. 0 without waviness."""
@@ -378,12 +494,13 @@ def ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, split, rates):
     """Add the ball-waviness part of dD_j(t) (physics-spec-realism 2.2: 2 sum_{p even} A^b_j,p
     cos(p omega_b t + phi)) of ball ``j`` of bearing ``k`` to row ``A_W`` (and half of it to ``A_WO`` with
     ``split``, the outer contact's share with the per-ball equilibrium); with ``rates`` (film damping) add its
-    time derivative to row ``A_WD`` instead. Called after :func:`waviness_terms` / :func:`waviness_rates`, only
+    time derivative to row ``A_WD`` instead. Called after :func:`waviness_take` / :func:`waviness_rates`, only
     in blocks with the flag ``F_SPIN`` (``split``, ``rates`` booleans; it returns at once without it).
     Powers of e^{i 2 omega_b t} from the spin rows ``ph + SPIN_ROWS`` (block layout in :mod:`solver.waviness`).
-    Not inlined and called unconditionally (a test of the flag around an inlined body at its four call sites,
-    in each of the RK step's eight bearing evaluations, made the integrator's compile take over 20 CPU
-    minutes and 11 GB)."""
+    Not inlined (a test of the flag around an inlined body at its four call sites, in each of the RK step's
+    eight bearing evaluations, made the integrator's compile take over 20 CPU minutes and 11 GB); its callers
+    test the flag before the call (called per ball without it, the call's overhead cost about 0.25 us per case
+    and step in every block with race waviness)."""
     if ws[WS_FLAGS + F_SPIN, 0] <= 0.0:
         return
     for c in range(BLOCK):
@@ -588,8 +705,9 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, fi
         spj = sphi[j]
         xrow = WS_X + 2 * (k * z + j)
         if wavy:
-            waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj, True)
-            ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, True, False)
+            waviness_take(ws, k, j, z, True)
+            if ws[WS_FLAGS + F_SPIN, 0] > 0.0:
+                ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, True, False)
         else:
             for c in range(BLOCK):
                 wf[(acc + A_W) * BLOCK + c] = 0.0
@@ -812,8 +930,9 @@ def centrifugal_rolling_sums(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_s
         spj = sphi[j]
         xrow = WS_X + 2 * (k * z + j)
         if wavy:
-            waviness_terms(k, j, ws, ph, c0, FP, nf, z, cpj, spj, True)
-            ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, True, False)
+            waviness_take(ws, k, j, z, True)
+            if ws[WS_FLAGS + F_SPIN, 0] > 0.0:
+                ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, True, False)
         else:
             for c in range(BLOCK):
                 wf[(acc + A_W) * BLOCK + c] = 0.0
@@ -954,6 +1073,11 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
     film = ws[WS_FLAGS + F_FILM, 0] > 0.0
     damp = ws[WS_FLAGS + F_FILM_DAMP, 0] > 0.0
     rolling = ws[WS_FLAGS + F_ROLLING, 0] > 0.0
+    spin = ws[WS_FLAGS + F_SPIN, 0] > 0.0  # ball waviness (the non-inlined call is made only then)
+    if wavy and ws[WS_FLAGS + F_WAV_FRESH, 0] > 0.0:
+        # every ball's race waviness and diameter terms at once, when this evaluation's time is new (the contact
+        # loops below take them)
+        waviness_all(k, ws, ph, cphi, sphi)
     if rolling:  # the EHL rolling resistance's sums (physics-spec-realism 4.7), only in a block that has it
         for r in (A_SR, A_SRO, A_SRC, A_SRS, A_SR_CF, A_SRC_CF, A_SRS_CF):
             for c in range(BLOCK):
@@ -982,11 +1106,13 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             cpj = cphi[j]
             spj = sphi[j]
             if wavy:
-                waviness_terms(k, j, ws, ph, c0, FP, nf, nb, cpj, spj)
-                ball_waviness_terms(k, j, ws, ph, c0, FP, nf, nb, False, False)
+                waviness_take(ws, k, j, nb)
+                if spin:
+                    ball_waviness_terms(k, j, ws, ph, c0, FP, nf, nb, False, False)
                 if damp:
                     waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj)
-                    ball_waviness_terms(k, j, ws, ph, c0, FP, nf, nb, False, True)
+                    if spin:
+                        ball_waviness_terms(k, j, ws, ph, c0, FP, nf, nb, False, True)
             row = WS_FILM + FILM_ROWS * j
             for c in range(nl):
                 ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
@@ -1090,8 +1216,9 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
         for j in range(cphi.shape[0]):
             cpj = cphi[j]
             spj = sphi[j]
-            waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], cpj, spj)
-            ball_waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], False, False)
+            waviness_take(ws, k, j, cphi.shape[0])
+            if spin:
+                ball_waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], False, False)
             for c in range(BLOCK):
                 a = ws[arow, c]
                 r_i = ws[WS_P + P_RI, c]
@@ -1189,8 +1316,6 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
         for j in range(cphi.shape[0]):
             cpj = cphi[j]
             spj = sphi[j]
-            if wavy:
-                waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], cpj, spj)
             for c in range(BLOCK):
                 ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
                 st = ws[ph + 1, c] * cpj + ws[ph, c] * spj

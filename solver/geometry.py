@@ -11,6 +11,7 @@ the paths cannot disagree (physics spec, section 3).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -71,8 +72,11 @@ class BearingConstants:
         }
 
 
+@functools.lru_cache(maxsize=256)
 def bearing_constants(bearing: BearingGeometry, material: Material) -> BearingConstants:
-    """Derive :class:`BearingConstants` from geometry and material (physics spec, section 3)."""
+    """Derive :class:`BearingConstants` from geometry and material (physics spec, section 3). Cached (frozen
+    inputs, frozen result): every case of a sweep over operating points has the same bearing, and the two
+    Hertz ellipticity root-finds cost 0.1 ms a case, half of a case's packing."""
     d_b, d_m = bearing.ball_diameter, bearing.pitch_diameter
     a0 = bearing.inner_groove_radius + bearing.outer_groove_radius - d_b
     alpha0 = math.acos(1.0 - bearing.diametral_clearance / (2.0 * a0))

@@ -27,6 +27,7 @@ import numpy as np
 from .dynamics import (
     BLOCK,
     F_SHAFT,
+    F_WAV_FRESH,
     N_WS,
     SHAFT_ROWS,
     SPIN_ROWS,
@@ -45,7 +46,9 @@ from .dynamics import (
     WS_Y,
     load_block,
     load_friction,
+    load_waviness,
     rhs_block,
+    waviness_rows,
 )
 from .jit import inline_kernel, jit
 from .layout import (
@@ -197,9 +200,13 @@ def run_blocks(
     deriv = dy_out.shape[1] > 0
     for blk in range(blk0, blk1):
         c0 = blk * BLOCK
-        ws = np.zeros((N_WS + 4 * cphi.shape[0], BLOCK))  # + the per-ball rows (dynamics.WS_X)
+        n_wav = waviness_rows(P, FP, nf, c0, cphi.shape[0])
+        # + the per-ball rows (dynamics.WS_X) and the waviness rows (dynamics.WV_COUNT ...) of this block
+        ws = np.zeros((N_WS + 4 * cphi.shape[0] + n_wav, BLOCK))
         load_block(ws, P, c0)
         load_friction(ws, FP, nf, codes, c0)
+        if n_wav > 0:
+            load_waviness(ws, FP, nf, c0, cphi.shape[0])
         half = 0.5 * dt
         p0, p_half, p1 = WS_PH, WS_PH + 2, WS_PH + 4  # phase rows at t, t + dt/2, t + dt
         for c in range(BLOCK):
@@ -274,6 +281,11 @@ def run_blocks(
                     if shaft:
                         _copy_rows(ws, p1 + SHAFT_ROWS, p0 + SHAFT_ROWS, 2)
                     _copy_rows(ws, p1 + SPIN_ROWS, p0 + SPIN_ROWS, 2)
+                # the race waviness terms depend on time only: new at stages 2 and 4 (t + dt/2, t + dt), and at
+                # stage 1 where the phases were re-anchored (else stage 1's time is the previous stage 4's)
+                fresh = 1.0 if (stage % 2 == 1 or (stage == 0 and n % ANCHOR_STEPS == 0)) else 0.0
+                for c in range(BLOCK):
+                    ws[WS_FLAGS + F_WAV_FRESH, c] = fresh
                 rhs_block(ws, c0, FP, nf, codes, cphi, sphi)  # stage state WS_TMP -> WS_K4, aux WS_AUX2
                 if deriv:
                     for i in range(N_STATE):

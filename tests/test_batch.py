@@ -103,6 +103,36 @@ def test_batched_start_state_is_the_static_equilibrium(system, short_settings):
         np.testing.assert_allclose(y0[:N_DOF], ref.q, rtol=1e-7, atol=1e-15)
 
 
+def test_start_state_newton_stops_at_the_rounding_floor(mixed_cases, short_settings, monkeypatch):
+    """Quadratic convergence takes a case from the Stribeck guess to ~1e-13 (the residual's rounding floor) in
+    a handful of steps; the iteration then stops (solver.start_state.FLOOR_FACTOR) instead of running on to
+    MAX_NEWTON on 1e-15 improvements: every case ends below ACCEPT_TOL within 12 Newton steps (at 1.6, with
+    NEWTON_TOL = 1e-13 under the floor, a mixed fast batch took 32)."""
+    import solver.start_state as ss
+    from solver.batch import pack_batch, prepare, start_states
+
+    history = []
+    real = ss.BatchResidual.__call__
+
+    def recorded(self, x):
+        r = real(self, x)
+        history.append(np.linalg.norm(r, axis=1))
+        return r
+
+    monkeypatch.setattr(ss.BatchResidual, "__call__", recorded)
+    cases = [prepare(s, o, f, short_settings) for s, o, f in mixed_cases[:BLOCK]]
+    batch = pack_batch(cases)
+    y0, errors = start_states(batch, cases, short_settings)
+    assert all(e is None for e in errors)
+    n_jacobian = 2 * 11  # central differences over the 11 positions
+    steps = (len(history) - 1) // (n_jacobian + 1)
+    assert steps <= 12, f"{len(history)} residual evaluations: the iteration did not stop at the floor"
+    x, res = ss.solve_start_states(
+        batch.P, batch.FP, batch.nf, batch.codes, batch.cphi, batch.sphi, batch.n, [c.bc for c in cases]
+    )
+    assert (res < ss.ACCEPT_TOL).all()
+
+
 @pytest.mark.slow
 def test_two_threads_give_the_same_numbers(mixed_cases, mixed_batch, short_settings):
     """The parallel variant (blocks over numba's threads) computes every case as the serial one."""
@@ -124,3 +154,23 @@ def test_a_friction_block_longer_than_the_kernel_holds_is_refused(system, short_
         prepare(system, OperatingPoint(), "skf", short_settings)
     monkeypatch.undo()
     assert prepare(system, OperatingPoint(), "skf", short_settings).friction_block.size <= FRICTION_CONSTANTS
+
+
+def test_waviness_of_neighbours_does_not_change_a_case(system, short_settings):
+    """The kernel holds a block's race waviness lane by lane up to the block's highest order per race (zeros
+    above a lane's own): cases with few orders, many orders, one high explicit order and ball diameters only
+    share a block, and a case without waviness one of its own (solver.dynamics.option_signature; in the
+    waviness loop copy it was 1e-10 apart); each gives bit for bit the numbers it gets alone."""
+    op = OperatingPoint(speed_rpm=3000.0, force_x=50.0, force_y=50.0, force_z=20.0)
+    variants = [
+        {},
+        {"realism.waviness.race_amplitude": 0.2e-6, "realism.waviness.order_max": 4},
+        {"realism.waviness.race_amplitude": 0.2e-6, "realism.waviness.order_max": 12, "realism.waviness.bearings": 1},
+        {"realism.waviness.left_outer": "17:0.1e-6:0.3", "realism.waviness.right_inner": "3:0.05e-6:1.1"},
+        {"realism.waviness.ball_diameter_max": 0.25e-6},
+    ]
+    cases = [(replace_path(system, v), op, "analytical") for v in variants]
+    together = simulate_batch(cases, short_settings)
+    for case, res in zip(cases, together):
+        assert_same(res, simulate(*case, settings=short_settings))
+    assert len({res.scalars["rms_theta_x_ddot"] for res in together}) == len(variants)

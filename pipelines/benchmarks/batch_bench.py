@@ -7,7 +7,7 @@ ratios measured in one process.
   else), the three timed in turn within each repeat; integrator time only (start states computed
   before the clock starts). B = 1 pays for a whole block of BLOCK lanes;
 * ``overhead``: a batch of fast-preset cases through :func:`solver.simulate_batch` (packing, batched
-  start-state Newton, kernel, FFTs and summaries) against its kernel time alone;
+  start-state Newton, kernel, FFTs and summaries) against the kernel time of the same call;
 * ``centrifugal`` (not in the default parts): ns per case and step with the ball centrifugal force on
   against off (physics-spec-realism section 3), B = 8 and 64, 1 thread, timed in turn;
 * ``paper``: the paper's case (2 s at dt = 1e-5 s) per case inside a batch of one block, 1 and 2 threads;
@@ -402,31 +402,37 @@ def centrifugal_part(steps: int, repeats: int, models=None, sizes=(8, 64)) -> di
 
 
 def overhead_part(n_cases: int, repeats: int) -> dict:
-    """simulate_batch (everything) against its kernel alone, fast preset, all friction models mixed."""
+    """simulate_batch (everything) against its own kernel time, fast preset, all friction models mixed: the
+    kernel's wall time is the one simulate_batch measured around its kernel call in the same call (the sum of
+    the results' ``wall_time``), so the ratio does not depend on the machine's speed from one call to the
+    next (two separate best-of timings, as before, swung by +-20 % on this host)."""
     import solver
-    from solver.batch import integrate_batch
 
     settings = solver.fast_settings()
     models = solver.available_models()
     cases = [c for m in models for c in _cases(m, n_cases // len(models))]
     solver.simulate_batch(cases[:8], solver.SimulationSettings(dt=5e-5, t_end=0.01, t_settle=0.0))
-    total = _best(lambda: solver.simulate_batch(cases, settings), repeats)
-    # the same cases as one packed batch (simulate_batch packs them so: one ball count, sorted by model),
-    # with the channel buffer warm as in simulate_batch's steady state
-    batch, y0, _ = _packed(sorted(cases, key=lambda c: solver.get_model(c[2]).code), settings)
-    kern = _best(lambda: integrate_batch(batch, y0, settings, reuse=True), repeats)
+    runs = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        results = solver.simulate_batch(cases, settings)
+        total = time.perf_counter() - t0
+        runs.append((total, sum(r.wall_time for r in results)))
+    total, kern = min(runs)  # the fastest call, and its own kernel time
+    fractions = sorted(t / k - 1.0 for t, k in runs)
     res = {
         "cases": len(cases),
         "total_s": total,
         "kernel_s": kern,
         "overhead_fraction": total / kern - 1.0,
+        "overhead_fraction_all_runs": fractions,
         "per_case_total_ms": 1e3 * total / len(cases),
         "per_case_kernel_ms": 1e3 * kern / len(cases),
     }
     print(
-        f"overhead: {len(cases)} fast cases, simulate_batch {total:.2f} s, kernel {kern:.2f} s -> "
-        f"{100 * res['overhead_fraction']:.1f} % outside the integrator "
-        f"({res['per_case_total_ms']:.2f} ms per case, one thread)",
+        f"overhead: {len(cases)} fast cases, simulate_batch {total:.2f} s, its kernel {kern:.2f} s -> "
+        f"{100 * res['overhead_fraction']:.1f} % outside the integrator (all runs: "
+        f"{', '.join(f'{100 * f:.1f}' for f in fractions)} %; {res['per_case_total_ms']:.2f} ms per case, one thread)",
         flush=True,
     )
     return res

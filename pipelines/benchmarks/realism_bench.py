@@ -1,9 +1,12 @@
 """Per-option cost of the realism options (issue 10): the fast-preset paper case (3000 r/min,
 F = 50, 50, 50 N) with each option of liu2021_realistic on alone, all on, and all off, as the kernel's
 wall time relative to the all-off baseline timed in turn in the same process (min of ``--repeat`` runs).
-Also the batch of 64 cases (one model) per case. Not a test: prints a table.
+Also the batch of 64 cases (one model) per case. Not a test: prints a table. ``--waviness-orders``: instead,
+the cost of the race waviness against its number of orders (liu2021_realistic's waviness with orders 2 .. N,
+ball diameters only, and none; 32 cases per batch), which separates the per-order cost from the fixed one.
 
     PYTHONPATH=. python pipelines/benchmarks/realism_bench.py [--repeat 5] [--friction analytical]
+    PYTHONPATH=. python pipelines/benchmarks/realism_bench.py --waviness-orders [--friction none]
 """
 
 from __future__ import annotations
@@ -33,12 +36,55 @@ def variants() -> dict:
     }
 
 
+def waviness_variants() -> dict:
+    """liu2021 with liu2021_realistic's race waviness and ball diameters, its highest order varied."""
+    wav = parameter_set("liu2021_realistic").realism.waviness
+    base = liu2021()
+
+    def with_wav(**kw):
+        return dataclasses.replace(
+            base, realism=dataclasses.replace(base.realism, waviness=dataclasses.replace(wav, **kw))
+        )
+
+    return {
+        "no waviness": base,
+        "ball diameters only": with_wav(race_amplitude=0.0),
+        "orders 2-2": with_wav(order_max=2),
+        "orders 2-10 (liu2021_realistic)": with_wav(),
+        "orders 2-20": with_wav(order_max=20),
+    }
+
+
+def waviness_orders(repeat: int, friction: str) -> None:
+    settings = fast_settings()
+    systems = waviness_variants()
+    cases = {
+        k: [(v, dataclasses.replace(PAPER_CASE, speed_rpm=1000 + 40 * i), friction) for i in range(32)]
+        for k, v in systems.items()
+    }
+    for cs in cases.values():  # compile and warm every path
+        simulate_batch(cs[:8], dataclasses.replace(settings, t_end=0.12))
+    best = {k: float("inf") for k in systems}
+    for _ in range(repeat):
+        for k, cs in cases.items():  # in turn, so drifts of the machine hit every variant alike
+            best[k] = min(best[k], simulate_batch(cs, settings)[0].wall_time)
+    print(f"friction {friction!r}, fast preset, per case in a batch of 32 (kernel time), min of {repeat}")
+    print("| race waviness | ms per case | ratio |")
+    print("|---|---|---|")
+    for k in systems:
+        print(f"| {k} | {best[k] * 1e3:.1f} | {best[k] / best['no waviness']:.2f} |")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--friction", default="analytical")
     ap.add_argument("--batch", type=int, default=64)
+    ap.add_argument("--waviness-orders", action="store_true", help="the race waviness' cost per order instead")
     args = ap.parse_args(argv)
+    if args.waviness_orders:
+        waviness_orders(args.repeat, args.friction)
+        return
     settings = fast_settings()
     systems = variants()
     for sys_ in systems.values():  # compile and warm every path
