@@ -292,7 +292,9 @@ def option_signature(p) -> tuple:
     powers, "split" sharing, waviness, ball centrifugal force, film, film damping, ball waviness, EHL rolling
     sums. :func:`solver.batch.simulate_batch` puts only cases of one signature in a block: a lane without an
     option computed in the loop copy of a neighbour's option gets its numbers at the rounding level apart from
-    its own loop's (fast-math code generation of another loop), so its numbers would depend on its batch."""
+    its own loop's (fast-math code generation of another loop), so its numbers would depend on its batch.
+    The price: a batch that mixes signatures runs a partly empty block per signature (e.g. a speed sweep with
+    unbalance that includes 0 r/min, where U Omega^2 = 0 switches the unbalance off)."""
     return (
         p[P_UNB_F] != 0.0 or p[P_UNBC_M] != 0.0,
         p[P_SPLIT_A4] != 0.0 or p[P_SPLIT_A5] != 0.0,
@@ -400,13 +402,13 @@ def waviness_all(k, ws, ph, cphi, sphi):
     """w_i,j + w_o,j + dD_j into row ``WV_TOT + 2 k Z + j`` and w_o,j + dD_j / 2 into the row Z further [m] for
     every ball j of bearing ``k`` and every lane (physics-spec-realism section 2.2): sums of a_p Re(e^{ipx}) -
     b_p Im(e^{ipx}) by powers of e^{ix}, x = theta_j (outer race) and theta_j - Omega t (inner race, shaft rows
-    ``ph + SHAFT_ROWS``), the outer race's terms first, then the inner race's, then the diameter (the order
-    in which the lane-by-lane loop of SOLVER_VERSION 1.6 summed them), from the lane-major coefficient rows
-    :func:`load_waviness` filled. Lane by lane with the orders innermost, the powers stay in registers: a
-    vectorised loop over the lanes (orders outer) kept them in workspace rows and was no faster (measured,
-    8-10 ns per ball and order for 8 lanes either way); what this function saves over 1.6 is the evaluations
-    (two per RK step, not four: the terms depend on time only, see ``F_WAV_FRESH``) and the reads of each
-    lane's own parameter block. The orders' sum in two chains: :func:`race_sum`."""
+    ``ph + SHAFT_ROWS``): the outer race's sum, plus the inner race's sum, plus the diameter, from the
+    lane-major coefficient rows :func:`load_waviness` filled (1.6 added the terms one by one, lane by lane).
+    Lane by lane with the orders innermost, the powers stay in registers: a vectorised loop over the lanes
+    (orders outer) kept them in workspace rows and was no faster in a micro-benchmark (8-16 ns per ball and
+    order for 8 lanes, against 8 lane by lane) and 3x slower in the kernel; what this function saves over 1.6
+    is the evaluations (two per RK step, not four: the terms depend on time only, see ``F_WAV_FRESH``) and
+    the reads of each lane's own parameter block. The orders' sum in two chains: :func:`race_sum`."""
     wf = flat_view(ws)
     z = cphi.shape[0]
     w0 = N_WS + 4 * z
@@ -1319,7 +1321,6 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             for c in range(BLOCK):
                 ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
                 st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
-                extra = ws[acc + A_W, c] if wavy else 0.0
                 load, q13, ca, sa, delta = ball_load_offset(
                     ct,
                     st,
@@ -1333,7 +1334,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                     ws[WS_P + P_RI, c],
                     ws[WS_P + P_KB, c],
                     ws[WS_P + P_KB13, c],
-                    extra,
+                    0.0,
                 )
                 w4 = load * q13
                 w5 = w4 * q13

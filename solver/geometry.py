@@ -91,7 +91,8 @@ def bearing_constants(bearing: BearingGeometry, material: Material) -> BearingCo
         d_b * (1.0 + gamma) / 2.0, bearing.outer_groove_radius * d_b / (2.0 * bearing.outer_groove_radius - d_b), e_red
     )
     k_b = combined_stiffness(inner.stiffness, outer.stiffness)
-    return BearingConstants(bearing.n_balls, a0, alpha0, gamma, r_i, r_c, inner, outer, k_b)
+    # int: the cache is keyed on equality, and a bearing given n_balls = 8.0 equals one given 8
+    return BearingConstants(int(bearing.n_balls), a0, alpha0, gamma, r_i, r_c, inner, outer, k_b)
 
 
 def ball_angles(n_balls: int, theta0: float = 0.0) -> np.ndarray:

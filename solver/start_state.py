@@ -5,7 +5,7 @@ contact, friction and force code) at zero velocities: the generalised forces on 
 moments divided by R_i, relative to the load scale, as in :func:`solver.static.solve_system`. Each
 Newton step takes the central-difference Jacobian of every case from 22 batched evaluations, solves
 the B small systems with one batched ``numpy.linalg.solve`` and backtracks per case until the
-residual falls. A case stops at :data:`NEWTON_TOL`, or once it is below :data:`ACCEPT_TOL` and a step
+residual falls. A case stops at :data:`NEWTON_TOL`, or once it is below :data:`FLOOR_TOL` and a step
 no longer reduces its residual by :data:`FLOOR_FACTOR`: it has reached the rounding floor of the
 residual (about 1e-13 here; measured on the fast preset's mixed batches, the iteration went on for 25
 more iterations of 1e-15 improvements after the 6 quadratic ones, 80 % of the start state's time).
@@ -47,7 +47,8 @@ ACCEPT_TOL = 1e-9  # relative residual a start state must reach (as solver.stati
 MAX_NEWTON = 60  # Newton iterations at most
 FD_STEP = 1e-7  # central-difference step, relative to the variable's scale [-]
 MIN_STEP = 1e-4  # smallest backtracking factor [-]
-FLOOR_FACTOR = 0.5  # below ACCEPT_TOL, a step that reduces the residual by less than this factor ends the case [-]
+FLOOR_FACTOR = 0.5  # below FLOOR_TOL, a step that reduces the residual by less than this factor ends the case [-]
+FLOOR_TOL = 1e-11  # relative residual under which a case may be at its rounding floor (measured ~1e-13) [-]
 
 
 class BatchResidual:
@@ -167,7 +168,8 @@ def newton_batch(fun: BatchResidual, x0: np.ndarray, scale: np.ndarray) -> tuple
             pending &= ~better
             lam = np.where(pending, lam * 0.5, lam)
             pending &= lam >= MIN_STEP
-        at_floor = (res < ACCEPT_TOL) & (res > FLOOR_FACTOR * res_before)
+        # not below ACCEPT_TOL: a backtracked step of the quadratic phase can fall short of halving the residual
+        at_floor = (res < FLOOR_TOL) & (res > FLOOR_FACTOR * res_before)
         active &= improved & (res >= NEWTON_TOL) & ~at_floor
     return x, res
 

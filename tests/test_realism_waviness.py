@@ -208,3 +208,47 @@ def test_force_is_the_gradient_of_the_contact_potential():
         wav = sysw.realism.waviness
         grad[i] = (_potential(p, x + e, t, wav) - _potential(p, x - e, t, wav)) / (2 * h)
     np.testing.assert_allclose(force, -grad, rtol=1e-6, atol=1e-6 * np.abs(grad).max())
+
+
+def _rk4_steps(f, y, dt, n, stage_times=(0.0, 0.5, 0.5, 1.0)):
+    """n classical RK4 steps of dy/dt = f(t, y) from t = 0; ``stage_times`` the stages' times in steps."""
+    for i in range(n):
+        t = i * dt
+        k1 = f(t + stage_times[0] * dt, y)
+        k2 = f(t + stage_times[1] * dt, y + 0.5 * dt * k1)
+        k3 = f(t + stage_times[2] * dt, y + 0.5 * dt * k2)
+        k4 = f(t + stage_times[3] * dt, y + dt * k3)
+        y = y + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return y
+
+
+def test_integrator_evaluates_the_waviness_at_each_stage_time():
+    """The kernel computes the race waviness terms only at new times (dynamics.F_WAV_FRESH: stages 2 and 3
+    share t + dt/2, a step's stage 1 is the previous step's stage 4) and reuses them otherwise. 40 of its
+    steps equal 40 steps of a Python RK4 on evaluate_rhs, which evaluates everything afresh at each stage's
+    time, to the phase rotation's rounding (measured 2.3e-13 of the motion). The comparison resolves stage
+    times: an RK4 with every stage at the step's start time is 3e-2 off, and half of that (1.5e-2 without the
+    race waviness) is the waviness terms' time dependence, which a stale cache would get wrong."""
+    from solver.batch import integrate_batch, pack_batch, prepare, start_states
+    from solver.params import SimulationSettings
+
+    sys_ = replace_path(
+        liu2021(), {"realism.waviness.race_amplitude": 0.2e-6, "realism.waviness.ball_diameter_max": 0.25e-6}
+    )
+    dt, n = 2.5e-5, 40
+    settings = SimulationSettings(dt=dt, t_end=n * dt, t_settle=0.0)
+    case = prepare(sys_, OperatingPoint(speed_rpm=3000, force_x=50, force_y=50, force_z=20), "skf", settings)
+    batch = pack_batch([case])
+    y0, errors = start_states(batch, [case], settings)
+    assert errors[0] is None
+    kernel = integrate_batch(batch, y0, settings).y_end[:, 0]
+
+    def f(t, y):
+        return evaluate_rhs(t, y, case.p)[0]
+
+    fresh = _rk4_steps(f, y0[:, 0], dt, n)
+    stale = _rk4_steps(f, y0[:, 0], dt, n, stage_times=(0.0, 0.0, 0.0, 0.0))
+    scale = np.abs(fresh - y0[:, 0]).max()  # the motion over the 40 steps
+    err = np.abs(kernel - fresh).max() / scale
+    assert err < 1e-9
+    assert np.abs(stale - fresh).max() / scale > 1e3 * max(err, 1e-12)

@@ -28,7 +28,7 @@ def _signals(n_cases: int, n: int, seed: int = 5) -> np.ndarray:
     return x
 
 
-@pytest.mark.parametrize("n", [4000, 4000 + SUMMARY_TILE // 2 + 3])  # whole tiles and a partial last tile
+@pytest.mark.parametrize("n", [8 * SUMMARY_TILE, 4000 + SUMMARY_TILE // 2 + 3])  # whole tiles, a partial last tile
 def test_summaries_equal_the_numpy_statistics(n):
     """Every output equals solver.signals' definition (same formulas, other summation order) to 1e-12, for
     rows picked in any order (more than one chunk of SUMMARY_CASES), contiguous runs among them; the rows not

@@ -417,6 +417,9 @@ def overhead_part(n_cases: int, repeats: int) -> dict:
         t0 = time.perf_counter()
         results = solver.simulate_batch(cases, settings)
         total = time.perf_counter() - t0
+        failed = [r for r in results if isinstance(r, BaseException)]
+        if failed:
+            raise RuntimeError(f"overhead: {len(failed)} of the benchmark's cases failed, e.g. {failed[0]!r}")
         runs.append((total, sum(r.wall_time for r in results)))
     total, kern = min(runs)  # the fastest call, and its own kernel time
     fractions = sorted(t / k - 1.0 for t, k in runs)
