@@ -56,7 +56,13 @@ from .summaries import window_summaries
 #        orders in two chains; a block holds cases of one option signature (a lane without waviness in a
 #        block with it took the waviness loop copy and moved by 1e-10). Every number moves at the rounding
 #        level (golden: RMS <= 1.2e-10, PTP <= 2.6e-10, 1x line phase of tiny lines <= 7.2e-8 relative).
-SOLVER_VERSION = "1.7.0"
+# 1.7.1: a block whose every lane has the ball centrifugal force skips the series contact loops, whose sums the
+#        per-ball equilibrium replaces in every lane (dynamics.F_ALL_CF; the option-signature grouping of 1.7.0
+#        makes such blocks the rule): 5-8 % less kernel time with the centrifugal force (alternating processes).
+#        The centrifugal cases' numbers move by up to 7.2e-8 relative (the 1x line phase of tiny lines; the
+#        fast-math code generation of the centrifugal kernels, which moved them as much between builds
+#        before); every other number is bit for bit 1.7.0's.
+SOLVER_VERSION = "1.7.1"
 
 
 @dataclass(frozen=True)

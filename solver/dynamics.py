@@ -196,7 +196,8 @@ F_BALL_WARM = 8  # the per-ball solutions in the rows from WS_X hold this block'
 F_SPIN = 9  # some lane has ball waviness: the spin angle is advanced and the ball terms evaluated
 F_ROLLING = 10  # some lane has the EHL rolling resistance (physics-spec-realism 4.7): sum Q^e_R in the contact loops
 F_WAV_FRESH = 11  # this evaluation's time differs from the previous one's: recompute the race waviness terms
-N_FLAGS = 12
+F_ALL_CF = 12  # every lane has the ball centrifugal force: skip the series contact loops (no lane keeps their sums)
+N_FLAGS = 13
 WS_FILM = WS_FLAGS + N_FLAGS  # EHL film, per ball j: rows WS_FILM + FILM_ROWS j + FR_*, for up to MAX_BALLS balls
 FR_DELTA, FR_X, FR_H, FR_RATE = 0, 1, 2, 3  # approach Delta, iterate x, film h [m], waviness rate [m/s]
 FILM_ROWS = 4
@@ -258,8 +259,12 @@ def load_block(ws, P, c0):
     cf = 0.0
     for c in range(BLOCK):
         cf = max(cf, 1.0 if ws[WS_P + P_BCF_ON, c] > 0.5 else 0.0)
+    all_cf = 1.0
+    for c in range(BLOCK):
+        all_cf = min(all_cf, 1.0 if ws[WS_P + P_BCF_ON, c] > 0.5 else 0.0)
     for c in range(BLOCK):
         ws[WS_FLAGS + F_CENTRIFUGAL, c] = cf
+        ws[WS_FLAGS + F_ALL_CF, c] = all_cf
         ws[WS_FLAGS + F_BALL_WARM, c] = 0.0
     film = 0.0
     for c in range(BLOCK):
@@ -1091,7 +1096,12 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             ws[acc + A_VY, c] = ws[v + 1, c] - a * ws[v + 3, c] - ws[v + h + 1, c]
             ws[acc + A_VZ, c] = ws[v + 2, c] - ws[v + h + 2, c]
             ws[acc + A_WD, c] = 0.0
-    if film:
+    all_cf = ws[WS_FLAGS + F_ALL_CF, 0] > 0.0
+    if all_cf:
+        # every lane takes the per-ball equilibrium's sums below (centrifugal_contacts): the series loops' sums
+        # would all be discarded (the rows they sum into stay at the zeros set above, which no lane keeps)
+        pass
+    elif film:
         # the contact loops of the EHL film of the series ball (physics-spec-realism section 4.3), with the
         # waviness terms when the block has them and the "split" per-ball sums when it needs them; a lane
         # without the film takes h_f = 0 (and any x_f > 0): the dry law. The film law is solved stage by stage
@@ -1311,7 +1321,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 ws[acc + A_S4, c] += w
                 ws[acc + A_S5, c] += w * q13
 
-    if power_split and not wavy and not film:
+    if power_split and not wavy and not film and not all_cf:
         # per-ball power sums of "split" sharing for a model with per-ball torque terms: a second pass over
         # the balls (the same contact law), kept out of the loop above so that its code, and therefore
         # every number of the other cases, is exactly that of a kernel without this option
@@ -1343,7 +1353,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                 ws[acc + A_S5C, c] += w5 * ct
                 ws[acc + A_S5S, c] += w5 * st
 
-    if rolling and not wavy and not film:
+    if rolling and not wavy and not film and not all_cf:
         # the EHL rolling sums (physics-spec-realism 4.7) of the dry series loop: a second pass over the balls,
         # kept out of that loop so that its code is exactly the one without the option
         rolling_sums_dry(ws, y, ph, cphi, sphi)
