@@ -617,15 +617,17 @@ def friction_block_source(models) -> str:
         "    acc = WS_ACC",
         "    rolling = ws[WS_FLAGS + F_ROLLING, 0] > 0.0",
         *[f"    has_{k} = False" for k in active],
+        "    wsf = flat_view(ws)",
+        "    out = (acc + A_TORQUE) * BLOCK",
+        "    total = (acc + A_TOTAL) * BLOCK",
         "    for c in range(BLOCK):",
         "        code = codes[c0 + c]",
-        "        ws[acc + A_TORQUE, c] = UNKNOWN_TORQUE",
-        *[f"        has_{k} = has_{k} or code == {k}" for k in active],
-        "    wsf = flat_view(ws)",
+        "        wsf[out + c] = UNKNOWN_TORQUE",
+        *[f"        has_{k} = has_{k} | (code == {k})" for k in active],
         *[line for k in active for line in call(k)],
         "    for c in range(BLOCK):",
-        "        on = codes[c0 + c] != NO_FRICTION and ws[acc + A_TOTAL, c] > 0.0",
-        "        ws[acc + A_TORQUE, c] = ws[acc + A_TORQUE, c] if on else 0.0",
+        "        on = (codes[c0 + c] != NO_FRICTION) & (wsf[total + c] > 0.0)",
+        "        wsf[out + c] = wsf[out + c] if on else 0.0",
     ]
     return "\n".join(lines) + "\n"
 
@@ -1040,10 +1042,12 @@ def split_rolling_tractions(k, ws):
     for c in range(BLOCK):
         a = ws[arow, c]
         loaded = ws[acc + A_TORQUE, c] != 0.0
-        spin_s = 1.0 if (ws[WS_P + P_OMEGA, c] > 0.0 and ws[WS_P + P_SHARING, c] > 1.5 and loaded) else 0.0
+        spin_s = 1.0 if ((ws[WS_P + P_OMEGA, c] > 0.0) & (ws[WS_P + P_SHARING, c] > 1.5) & loaded) else 0.0
         rc = ws[WS_P + P_RC, c]
-        sro = ws[acc + A_SRO, c] if ws[WS_P + P_BCF_ON, c] > 0.5 else ws[acc + A_SR, c]
-        own = ws[WS_P + P_SPLIT_ARI, c] * ws[acc + A_SR, c] + ws[WS_P + P_SPLIT_ARO, c] * sro
+        sr = ws[acc + A_SR, c]
+        sro_own = ws[acc + A_SRO, c]
+        sro = sro_own if ws[WS_P + P_BCF_ON, c] > 0.5 else sr
+        own = ws[WS_P + P_SPLIT_ARI, c] * sr + ws[WS_P + P_SPLIT_ARO, c] * sro
         s_l = -spin_s * own / rc / max(ws[acc + A_TOTAL, c], 1e-300)
         s_r = spin_s / rc
         tx = s_l * ws[acc + A_SQS, c] + s_r * ws[acc + A_SRS, c]
@@ -1384,7 +1388,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             a = ws[arow, c]
             torque = ws[acc + A_TORQUE, c]
             loaded = torque != 0.0
-            spin_s = 1.0 if (ws[WS_P + P_OMEGA, c] > 0.0 and ws[WS_P + P_SHARING, c] > 1.5 and loaded) else 0.0
+            spin_s = 1.0 if ((ws[WS_P + P_OMEGA, c] > 0.0) & (ws[WS_P + P_SHARING, c] > 1.5) & loaded) else 0.0
             rc = ws[WS_P + P_RC, c]
             m_u = ws[WS_P + P_M_IND, c]
             a4 = ws[WS_P + P_SPLIT_A4, c]
@@ -1409,16 +1413,25 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
             # the per-ball EHL rolling terms under "split" (physics-spec-realism 5.2, the terms of 4.7), in a loop
             # of their own, so that the loop above stays the code without the option
             split_rolling_tractions(k, ws)
+    # every row is read before the selects and the conditions combine with & (no short circuit): a load
+    # inside a branch, or an "and", made LLVM leave this loop scalar (measured with perf: 11-15 % of a
+    # friction-free kernel's time, SOLVER_VERSION 1.7.1)
     for c in range(BLOCK):
         a = ws[arow, c]
-        uniform = ws[WS_P + P_SHARING, c] > 0.5
+        sharing = ws[WS_P + P_SHARING, c]
+        uniform = sharing > 0.5
         torque = ws[acc + A_TORQUE, c]
         ws[aux + AUX_TORQUE_L + k, c] = torque
-        share = z if uniform else ws[acc + A_TOTAL, c]
-        spin = 1.0 if (ws[WS_P + P_OMEGA, c] > 0.0 and ws[WS_P + P_SHARING, c] < 1.5) else 0.0
+        total = ws[acc + A_TOTAL, c]
+        share = z if uniform else total
+        spin = 1.0 if ((ws[WS_P + P_OMEGA, c] > 0.0) & (sharing < 1.5)) else 0.0
         scale = spin * torque / ws[WS_P + P_RC, c] / max(share, 1e-300)
-        wc = ws[acc + A_SC, c] if uniform else ws[acc + A_SQC, c]
-        wsn = ws[acc + A_SS, c] if uniform else ws[acc + A_SQS, c]
+        s_c = ws[acc + A_SC, c]
+        s_qc = ws[acc + A_SQC, c]
+        s_s = ws[acc + A_SS, c]
+        s_qs = ws[acc + A_SQS, c]
+        wc = s_c if uniform else s_qc
+        wsn = s_s if uniform else s_qs
         fx = ws[acc + A_FX, c] + scale * wsn
         fy = ws[acc + A_FY, c] - scale * wc
         mx = ws[acc + A_MX, c] + a * scale * wc

@@ -50,7 +50,7 @@ from .dynamics import (
     rhs_block,
     waviness_rows,
 )
-from .jit import inline_kernel, jit
+from .jit import borrowed, inline_kernel, jit
 from .layout import (
     AUX_QMAX_L,
     AUX_TORQUE_L,
@@ -198,11 +198,17 @@ def run_blocks(
     issues #8989, #9204), which made the cold compile of each extra level or caller cost minutes; not being
     inlined costs nothing per step here (the hot loops are all inside, on the block's own workspace)."""
     deriv = dy_out.shape[1] > 0
+    # borrowed views (solver.jit.borrowed): no atomic reference counting where the inlined helpers take them
+    FP = borrowed(FP)
+    codes = borrowed(codes)
+    cphi = borrowed(cphi)
+    sphi = borrowed(sphi)
     for blk in range(blk0, blk1):
         c0 = blk * BLOCK
         n_wav = waviness_rows(P, FP, nf, c0, cphi.shape[0])
         # + the per-ball rows (dynamics.WS_X) and the waviness rows (dynamics.WV_COUNT ...) of this block
-        ws = np.zeros((N_WS + 4 * cphi.shape[0] + n_wav, BLOCK))
+        ws_owner = np.zeros((N_WS + 4 * cphi.shape[0] + n_wav, BLOCK))
+        ws = borrowed(ws_owner)  # ws_owner stays alive to the end of the block: the final state is read from it
         load_block(ws, P, c0)
         load_friction(ws, FP, nf, codes, c0)
         if n_wav > 0:
@@ -244,17 +250,23 @@ def run_blocks(
             for c in range(BLOCK):
                 ws[WS_BAD, c] = 0.0
                 ws[WS_BAD + 1, c] = 0.0
+            # branch-free (& instead of "and"), so that the check vectorises; the lanes' status is looked at
+            # only when some lane is flagged
             for i in range(N_DOF):
                 for c in range(BLOCK):
                     x = ws[WS_Y + i, c]
-                    bad = not (abs(x) <= FINITE_MAX and abs(ws[WS_Y + N_DOF + i, c]) <= FINITE_MAX)
-                    ws[WS_BAD, c] = max(ws[WS_BAD, c], 1.0 if bad else 0.0)
+                    finite = (abs(x) <= FINITE_MAX) & (abs(ws[WS_Y + N_DOF + i, c]) <= FINITE_MAX)
+                    ws[WS_BAD, c] = max(ws[WS_BAD, c], 0.0 if finite else 1.0)
                     ws[WS_BAD + 1, c] = max(ws[WS_BAD + 1, c], 1.0 if abs(x) > max_disp else 0.0)
+            flagged = 0.0
             for c in range(BLOCK):
-                if status[c0 + c] == STATUS_OK and (ws[WS_BAD, c] > 0.0 or ws[WS_BAD + 1, c] > 0.0):
-                    status[c0 + c] = STATUS_NONFINITE if ws[WS_BAD, c] > 0.0 else STATUS_RUNAWAY
-                    stop[c0 + c] = n
-                    n_failed += 1
+                flagged = max(flagged, ws[WS_BAD, c] + ws[WS_BAD + 1, c])
+            if flagged > 0.0:
+                for c in range(BLOCK):
+                    if status[c0 + c] == STATUS_OK and (ws[WS_BAD, c] > 0.0 or ws[WS_BAD + 1, c] > 0.0):
+                        status[c0 + c] = STATUS_NONFINITE if ws[WS_BAD, c] > 0.0 else STATUS_RUNAWAY
+                        stop[c0 + c] = n
+                        n_failed += 1
             if n_failed == BLOCK and not deriv:
                 break
             for stage in range(4):  # one call site of the inlined right-hand side (rhs_block's docstring says why)
@@ -295,8 +307,14 @@ def run_blocks(
                         for c in range(BLOCK):
                             aux_out[i, c0 + c] = ws[WS_AUX2 + i, c]
                     break
-                if stage < 3:
-                    _copy_rows(ws, WS_K4, WS_K1 + stage * N_STATE, N_STATE)
+                # constant destinations: LLVM proves the rows apart and copies with vector moves (a destination
+                # computed from the stage left the copy scalar, 5 % of a friction-free kernel's time)
+                if stage == 0:
+                    _copy_rows(ws, WS_K4, WS_K1, N_STATE)
+                elif stage == 1:
+                    _copy_rows(ws, WS_K4, WS_K2, N_STATE)
+                elif stage == 2:
+                    _copy_rows(ws, WS_K4, WS_K3, N_STATE)
                 if stage == 0 and n >= n_settle:
                     row = n - n_settle
                     for ci in range(channel_index.shape[0]):
@@ -329,7 +347,7 @@ def run_blocks(
                     )
         for i in range(N_STATE):
             for c in range(BLOCK):
-                y_end[i, c0 + c] = ws[WS_Y + i, c]
+                y_end[i, c0 + c] = ws_owner[WS_Y + i, c]
 
 
 def rk4_batch(

@@ -31,8 +31,9 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from numba import njit
-from numba.core import caching, config
+from numba import njit, types
+from numba.core import caching, cgutils, config
+from numba.extending import intrinsic
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 CACHE_PREFIX = "numba-"
@@ -167,3 +168,24 @@ kernel = jit()
 # that LLVM optimises the whole right-hand side at once (numba otherwise calls them through
 # function pointers). They stay callable from Python.
 inline_kernel = jit(inline="always")
+
+
+@intrinsic
+def borrowed(typingctx, array):
+    """The same array (data, shape, strides) without its owner: a view whose reference count numba does not keep.
+
+    numba increfs and decrefs an array's owner (an atomic operation) wherever IR-level inlining hands it to a
+    helper's parameter, which its reference-count pruning does not remove inside the integration loop: with
+    the workspace and the parameter arrays, ~10 atomic pairs per RK stage and block, 6-8 % of a friction-free
+    kernel's time (measured with perf, SOLVER_VERSION 1.7.1). On a borrowed view they are calls that return at
+    once. The caller must keep the owner alive, with a use after the last use of the view."""
+    if not isinstance(array, types.Array):
+        return None
+
+    def codegen(context, builder, signature, args):
+        view = cgutils.create_struct_proxy(signature.return_type)(context, builder, value=args[0])
+        view.meminfo = cgutils.get_null_value(view.meminfo.type)
+        view.parent = cgutils.get_null_value(view.parent.type)
+        return view._getvalue()
+
+    return array(array), codegen
