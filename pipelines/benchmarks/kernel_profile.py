@@ -1,0 +1,128 @@
+"""Where the batched kernel spends its time, instruction by instruction (perf samples on its machine code).
+
+numba's compiled code has no symbols that ``perf`` can read, so this script does the mapping itself:
+
+1. ``run`` integrates a batch of cases for ``--seconds`` and, while the compiled code is mapped, writes the
+   disassembly (``objdump``) of every anonymous executable mapping of the process to ``DIR/code.dis``;
+2. ``report`` reads the samples of that run (``perf script``) and prints the hottest ``--bin``-byte regions of
+   the code with each instruction's sample count, so that a scalar loop (``vmovsd``, ``vdivsd``), a vector
+   loop (``zmm``) or an atomic reference count (the samples in ``NRT_incref``/``NRT_decref``, two tiny
+   functions outside the kernel) can be told apart.
+
+    perf record -e cpu-clock -F 4000 -o DIR/perf.data \\
+        .venv/bin/python -m pipelines.benchmarks.kernel_profile run DIR [--model none] [--batch 64]
+    .venv/bin/python -m pipelines.benchmarks.kernel_profile report DIR [--top 12] [--bin 256]
+
+``perf`` needs no hardware counters (``cpu-clock`` works in a virtual machine). Samples land a few
+instructions after the one that stalls (skid): in a loop bound by square roots, on the instructions that
+wait for their results. The kernel comes from numba's cache when it is warm (no compile in the profile).
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import ctypes
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+_LINE = re.compile(r"\s*([0-9a-f]+):\t(.*)")
+
+
+def _code_maps() -> list[tuple[int, int]]:
+    """(start, end) of every anonymous executable mapping of this process (where numba's code lies)."""
+    maps = []
+    for line in Path("/proc/self/maps").read_text().splitlines():
+        fields = line.split()
+        lo, hi = (int(x, 16) for x in fields[0].split("-"))
+        if fields[1].startswith("r-x") and len(fields) < 6 and hi - lo < 64 << 20:
+            maps.append((lo, hi))
+    return maps
+
+
+def dump_code(out: Path) -> int:
+    """Disassemble every anonymous executable mapping into ``out``; returns the number of mappings."""
+    maps = _code_maps()
+    raw = out.with_suffix(".bin")
+    with out.open("w") as dis:
+        for lo, hi in maps:
+            raw.write_bytes(ctypes.string_at(lo, hi - lo))
+            cmd = ["objdump", "-D", "-b", "binary", "-mi386:x86-64", f"--adjust-vma={lo:#x}", str(raw)]
+            dis.write(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
+    raw.unlink()
+    return len(maps)
+
+
+def run(directory: Path, model: str, batch: int, seconds: float) -> None:
+    import solver
+    from pipelines.benchmarks.batch_bench import _cases, _packed
+    from solver.batch import integrate_batch
+
+    dt = solver.parameter_sets.FAST_DT
+    settings = solver.SimulationSettings(dt=dt, t_end=4000 * dt, t_settle=2000 * dt)
+    packed, y0, _ = _packed(_cases(model, batch), settings)
+    integrate_batch(packed, y0, settings)  # compile or load, before the code is dumped
+    directory.mkdir(parents=True, exist_ok=True)
+    n_maps = dump_code(directory / "code.dis")
+    t0 = time.perf_counter()
+    calls = 0
+    while time.perf_counter() - t0 < seconds:
+        integrate_batch(packed, y0, settings)
+        calls += 1
+    ns = 1e9 * (time.perf_counter() - t0) / (calls * batch * settings.n_steps)
+    print(f"{model}, B = {batch}: {ns:.1f} ns per case and step; {n_maps} code mappings in {directory / 'code.dis'}")
+
+
+def report(directory: Path, top: int, bin_bytes: int) -> None:
+    script = subprocess.run(
+        ["perf", "script", "-i", str(directory / "perf.data"), "-F", "ip,dso"], capture_output=True, text=True
+    ).stdout
+    samples = [line.split() for line in script.splitlines() if line.strip()]
+    jit = collections.Counter(int(s[0], 16) for s in samples if len(s) > 1 and "perf-" in s[1])
+    n_all, n_jit = len(samples), sum(jit.values())
+    print(f"{n_all} samples, {n_jit} in compiled code without symbols ({100 * n_jit / max(n_all, 1):.1f} %)")
+    bins = collections.Counter()
+    for ip, n in jit.items():
+        bins[ip // bin_bytes] += n
+    code = {}
+    for line in (directory / "code.dis").read_text().splitlines():
+        m = _LINE.match(line)
+        if m:
+            text = m.group(2).split("\t")[-1].strip()
+            if not re.fullmatch(r"([0-9a-f]{2} ?)+", text):  # skip objdump's continuation bytes
+                code[int(m.group(1), 16)] = text
+    total = 0
+    for b, n in bins.most_common(top):
+        total += n
+        lo = b * bin_bytes
+        share, cumulative = 100 * n / max(n_jit, 1), 100 * total / max(n_jit, 1)
+        print(f"\n== {lo:#x}: {n} samples, {share:.1f} % (cumulative {cumulative:.1f} %)")
+        for addr in sorted(a for a in code if lo <= a < lo + bin_bytes):
+            print(f"  {addr:#x} {jit.get(addr, 0):6d}  {code[addr]}")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+    p_run = sub.add_parser("run", help="integrate a batch under perf and dump the compiled code")
+    p_run.add_argument("directory", type=Path)
+    p_run.add_argument("--model", default="none")
+    p_run.add_argument("--batch", type=int, default=64)
+    p_run.add_argument("--seconds", type=float, default=10.0)
+    p_rep = sub.add_parser("report", help="the hottest regions of the code, instruction by instruction")
+    p_rep.add_argument("directory", type=Path)
+    p_rep.add_argument("--top", type=int, default=12)
+    p_rep.add_argument("--bin", type=int, default=256, dest="bin_bytes")
+    args = parser.parse_args(argv)
+    if args.command == "run":
+        run(args.directory, args.model, args.batch, args.seconds)
+    else:
+        report(args.directory, args.top, args.bin_bytes)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
