@@ -10,7 +10,7 @@ numba's compiled code has no symbols that ``perf`` can read, so this script does
    functions outside the kernel) can be told apart.
 
     perf record -e cpu-clock -F 4000 -o DIR/perf.data \\
-        .venv/bin/python -m pipelines.benchmarks.kernel_profile run DIR [--model none] [--batch 64]
+        .venv/bin/python -m pipelines.benchmarks.kernel_profile run DIR [--model none] [--batch 64] [--variant V]
     .venv/bin/python -m pipelines.benchmarks.kernel_profile report DIR [--top 12] [--bin 256]
 
 ``perf`` needs no hardware counters (``cpu-clock`` works in a virtual machine). Samples land a few
@@ -56,14 +56,34 @@ def dump_code(out: Path) -> int:
     return len(maps)
 
 
-def run(directory: Path, model: str, batch: int, seconds: float) -> None:
+def variants() -> dict:
+    """The systems of ``realism_bench.py`` by name (its option variants and its waviness orders)."""
+    from pipelines.benchmarks import realism_bench
+
+    return {**realism_bench.variants(), **realism_bench.waviness_variants()}
+
+
+def _variant_cases(name: str, model: str, batch: int) -> list:
+    import dataclasses
+
+    from pipelines.benchmarks.realism_bench import PAPER_CASE
+
+    systems = variants()
+    if name not in systems:
+        raise SystemExit(f"unknown variant {name!r}; known: {', '.join(systems)}")
+    op = PAPER_CASE
+    return [(systems[name], dataclasses.replace(op, speed_rpm=1000 + 40 * i), model) for i in range(batch)]
+
+
+def run(directory: Path, model: str, batch: int, seconds: float, variant: str | None = None) -> None:
     import solver
     from pipelines.benchmarks.batch_bench import _cases, _packed
     from solver.batch import integrate_batch
 
     dt = solver.parameter_sets.FAST_DT
     settings = solver.SimulationSettings(dt=dt, t_end=4000 * dt, t_settle=2000 * dt)
-    packed, y0, _ = _packed(_cases(model, batch), settings)
+    cases = _cases(model, batch) if variant is None else _variant_cases(variant, model, batch)
+    packed, y0, _ = _packed(cases, settings)
     integrate_batch(packed, y0, settings)  # compile or load, before the code is dumped
     directory.mkdir(parents=True, exist_ok=True)
     n_maps = dump_code(directory / "code.dis")
@@ -73,7 +93,8 @@ def run(directory: Path, model: str, batch: int, seconds: float) -> None:
         integrate_batch(packed, y0, settings)
         calls += 1
     ns = 1e9 * (time.perf_counter() - t0) / (calls * batch * settings.n_steps)
-    print(f"{model}, B = {batch}: {ns:.1f} ns per case and step; {n_maps} code mappings in {directory / 'code.dis'}")
+    print(f"{model}, {variant or 'liu2021'}, B = {batch}: {ns:.1f} ns per case and step")
+    print(f"{n_maps} code mappings disassembled into {directory / 'code.dis'}")
 
 
 def report(directory: Path, top: int, bin_bytes: int) -> None:
@@ -112,13 +133,14 @@ def main(argv=None) -> int:
     p_run.add_argument("--model", default="none")
     p_run.add_argument("--batch", type=int, default=64)
     p_run.add_argument("--seconds", type=float, default=10.0)
+    p_run.add_argument("--variant", help="a system of realism_bench.py (e.g. 'ball diameters only'); default liu2021")
     p_rep = sub.add_parser("report", help="the hottest regions of the code, instruction by instruction")
     p_rep.add_argument("directory", type=Path)
     p_rep.add_argument("--top", type=int, default=12)
     p_rep.add_argument("--bin", type=int, default=256, dest="bin_bytes")
     args = parser.parse_args(argv)
     if args.command == "run":
-        run(args.directory, args.model, args.batch, args.seconds)
+        run(args.directory, args.model, args.batch, args.seconds, args.variant)
     else:
         report(args.directory, args.top, args.bin_bytes)
     return 0
