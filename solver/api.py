@@ -62,7 +62,16 @@ from .summaries import window_summaries
 #        The centrifugal cases' numbers move by up to 7.2e-8 relative (the 1x line phase of tiny lines; the
 #        fast-math code generation of the centrifugal kernels, which moved them as much between builds
 #        before); every other number is bit for bit 1.7.0's.
-SOLVER_VERSION = "1.7.1"
+# 1.7.2: profile-guided (pipelines/benchmarks/kernel_profile.py): the waviness copy of the series contact loop
+#        is inlined with literal False "split"/rolling flags where the block has neither, so LLVM no longer
+#        computes those sums (the rolling power included) under a mask for every ball; the rolling sums after
+#        the per-ball equilibrium read their runtime-offset rows from fixed scratch rows and vectorise (film and
+#        dry as two kernels). Numbers move at the rounding level in the cases that take these loops with the
+#        analytical model (its Q^(4/3), Q^(5/3) sums): waviness without the centrifugal force <= 8.8e-9 relative
+#        (1x lines), liu2021_realistic <= 5.9e-11; every other model's and every golden number of 1.7.1 is bit
+#        for bit the same (the earlier kernel changes of this session, scalar loops vectorised and no atomic
+#        reference counts, changed no number).
+SOLVER_VERSION = "1.7.2"
 
 
 @dataclass(frozen=True)

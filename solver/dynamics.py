@@ -920,8 +920,8 @@ def centrifugal_contacts_film(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_
     centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, True)
 
 
-@kernel
-def centrifugal_rolling_sums(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, film):
+@inline_kernel
+def centrifugal_rolling_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, film):
     """The EHL rolling sums (physics-spec-realism 4.7) of the lanes with the ball centrifugal force, after
     :func:`centrifugal_contacts` (or :func:`centrifugal_contacts_film`, ``film`` True: the contact state of the
     film law, solver.geometry.ball_contact_state_film, as that loop evaluates it): per ball the contact state at
@@ -946,11 +946,22 @@ def centrifugal_rolling_sums(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_s
             for c in range(BLOCK):
                 wf[(acc + A_W) * BLOCK + c] = 0.0
                 wf[(acc + A_WO) * BLOCK + c] = 0.0
+        # the rows this ball reads at runtime offsets (phase, tilts, its X) copied to fixed scratch rows first (those
+        # of centrifugal_loop, which has finished): with them read in the loop below, LLVM could not prove them
+        # apart from the sums it writes, and the loop ran scalar (perf: half the kernel time of liu2021_realistic)
         for c in range(BLOCK):
             ct = wf[(ph) * BLOCK + c] * cpj - wf[(ph + 1) * BLOCK + c] * spj
             st = wf[(ph + 1) * BLOCK + c] * cpj + wf[(ph) * BLOCK + c] * spj
             tilt = wf[(y + 3) * BLOCK + c] * st - wf[(y + 4) * BLOCK + c] * ct
-            s_a = wf[(acc + A_UZ) * BLOCK + c] + wf[(WS_P + P_RI) * BLOCK + c] * tilt
+            wf[(acc + A_CT) * BLOCK + c] = ct
+            wf[(acc + A_ST) * BLOCK + c] = st
+            wf[(acc + A_GA) * BLOCK + c] = wf[(acc + A_UZ) * BLOCK + c] + wf[(WS_P + P_RI) * BLOCK + c] * tilt
+            wf[(acc + A_XR) * BLOCK + c] = wf[(xrow) * BLOCK + c]
+            wf[(acc + A_XA) * BLOCK + c] = wf[(xrow + 1) * BLOCK + c]
+        for c in range(BLOCK):
+            ct = wf[(acc + A_CT) * BLOCK + c]
+            st = wf[(acc + A_ST) * BLOCK + c]
+            s_a = wf[(acc + A_GA) * BLOCK + c]
             s_r = wf[(WS_P + P_SR0) * BLOCK + c] + wf[(acc + A_UX) * BLOCK + c] * ct + wf[(acc + A_UY) * BLOCK + c] * st
             w_o = wf[(acc + A_WO) * BLOCK + c]
             if film:
@@ -959,8 +970,8 @@ def centrifugal_rolling_sums(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_s
                 qi, _, _, _, _, qo, _, _, _, _ = ball_contact_state_film(
                     s_r,
                     s_a,
-                    wf[(xrow) * BLOCK + c],
-                    wf[(xrow + 1) * BLOCK + c],
+                    wf[(acc + A_XR) * BLOCK + c],
+                    wf[(acc + A_XA) * BLOCK + c],
                     wf[(acc + A_W) * BLOCK + c] - w_o,
                     w_o,
                     wf[(WS_P + P_BCF_KI) * BLOCK + c],
@@ -976,8 +987,8 @@ def centrifugal_rolling_sums(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_s
                 qi, _, _, _, _, qo, _, _, _, _ = ball_contact_state(
                     s_r,
                     s_a,
-                    wf[(xrow) * BLOCK + c],
-                    wf[(xrow + 1) * BLOCK + c],
+                    wf[(acc + A_XR) * BLOCK + c],
+                    wf[(acc + A_XA) * BLOCK + c],
                     wf[(acc + A_W) * BLOCK + c] - w_o,
                     w_o,
                     wf[(WS_P + P_BCF_KI) * BLOCK + c],
@@ -993,6 +1004,21 @@ def centrifugal_rolling_sums(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_s
                 own_r = wf[(WS_P + P_SPLIT_ARI) * BLOCK + c] * qri + wf[(WS_P + P_SPLIT_ARO) * BLOCK + c] * qro
                 wf[(acc + A_SRC_CF) * BLOCK + c] += own_r * ct
                 wf[(acc + A_SRS_CF) * BLOCK + c] += own_r * st
+
+
+@kernel
+def centrifugal_rolling_sums(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split):
+    """:func:`centrifugal_rolling_loop` after :func:`centrifugal_contacts` (``film`` a literal False). Two kernels,
+    not one with ``film`` an argument: with the choice between the two contact laws made at runtime inside
+    its lane loop, that loop ran scalar, its two powers per ball included (perf: 35-40 % of the kernel time of
+    ``liu2021_realistic``, 2026-12-21)."""
+    centrifugal_rolling_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, False)
+
+
+@kernel
+def centrifugal_rolling_sums_film(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split):
+    """:func:`centrifugal_rolling_loop` after :func:`centrifugal_contacts_film` (``film`` a literal True)."""
+    centrifugal_rolling_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, True)
 
 
 @kernel
@@ -1056,6 +1082,72 @@ def split_rolling_tractions(k, ws):
         ws[acc + A_FY, c] -= ty
         ws[acc + A_MX, c] += a * ty
         ws[acc + A_MY, c] += a * tx
+
+
+@inline_kernel
+def wavy_series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, spin, power_split, rolling):
+    """The series contact loop of :func:`bearing_block` with the waviness / ball-diameter terms
+    (physics-spec-realism section 2), summing into the ``A_FX ..`` rows; the "split" per-ball sums when
+    ``power_split`` and the EHL rolling sums when ``rolling``. :func:`bearing_block` calls it with the block's
+    flags where the block has either option, and with literal False for both where it has neither, so that
+    LLVM drops those sums from the loop: with the flags at runtime it computed them for every ball under a
+    mask, the rolling sums' power included (perf: most of the waviness' fixed cost, 2026-12-21)."""
+    acc = WS_ACC
+    for j in range(cphi.shape[0]):
+        cpj = cphi[j]
+        spj = sphi[j]
+        waviness_take(ws, k, j, cphi.shape[0])
+        if spin:
+            ball_waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], False, False)
+        for c in range(BLOCK):
+            a = ws[arow, c]
+            r_i = ws[WS_P + P_RI, c]
+            ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
+            st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
+            load, q13, ca, sa, delta = ball_load_offset(
+                ct,
+                st,
+                ws[acc + A_UX, c],
+                ws[acc + A_UY, c],
+                ws[acc + A_UZ, c],
+                ws[y + 3, c],
+                ws[y + 4, c],
+                ws[WS_P + P_SR0, c],
+                ws[WS_P + P_A0, c],
+                r_i,
+                ws[WS_P + P_KB, c],
+                ws[WS_P + P_KB13, c],
+                ws[acc + A_W, c],
+            )
+            fr = load * ca
+            fzj = -load * sa
+            ws[acc + A_FX, c] -= fr * ct
+            ws[acc + A_FY, c] -= fr * st
+            ws[acc + A_FZ, c] += fzj
+            ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
+            ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
+            ws[acc + A_TOTAL, c] += load
+            ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], load)
+            ws[acc + A_UNLOADED, c] += 1.0 if delta <= 0.0 else 0.0
+            ws[acc + A_SQC, c] += load * ct
+            ws[acc + A_SQS, c] += load * st
+            ws[acc + A_SC, c] += ct
+            ws[acc + A_SS, c] += st
+            w = load * q13
+            ws[acc + A_S4, c] += w
+            ws[acc + A_S5, c] += w * q13
+            if power_split:  # the "split" per-ball sums, here in the waviness copy of the loop
+                ws[acc + A_S4C, c] += w * ct
+                ws[acc + A_S4S, c] += w * st
+                ws[acc + A_S5C, c] += w * q13 * ct
+                ws[acc + A_S5S, c] += w * q13 * st
+            if rolling:  # the EHL rolling sums (spec 4.7), here in the waviness copy of the loop
+                qr = vpow(load, ROLLING_LOAD_EXPONENT)
+                ws[acc + A_SR, c] += qr
+                if power_split:
+                    own_r = (ws[WS_P + P_SPLIT_ARI, c] + ws[WS_P + P_SPLIT_ARO, c]) * qr
+                    ws[acc + A_SRC, c] += own_r * ct
+                    ws[acc + A_SRS, c] += own_r * st
 
 
 @inline_kernel
@@ -1229,61 +1321,10 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
     elif wavy:
         # the contact loop with the waviness / ball-diameter terms (physics-spec-realism section 2); a copy
         # of the loop below, which stays exactly the loop of a kernel without this option
-        for j in range(cphi.shape[0]):
-            cpj = cphi[j]
-            spj = sphi[j]
-            waviness_take(ws, k, j, cphi.shape[0])
-            if spin:
-                ball_waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], False, False)
-            for c in range(BLOCK):
-                a = ws[arow, c]
-                r_i = ws[WS_P + P_RI, c]
-                ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
-                st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
-                load, q13, ca, sa, delta = ball_load_offset(
-                    ct,
-                    st,
-                    ws[acc + A_UX, c],
-                    ws[acc + A_UY, c],
-                    ws[acc + A_UZ, c],
-                    ws[y + 3, c],
-                    ws[y + 4, c],
-                    ws[WS_P + P_SR0, c],
-                    ws[WS_P + P_A0, c],
-                    r_i,
-                    ws[WS_P + P_KB, c],
-                    ws[WS_P + P_KB13, c],
-                    ws[acc + A_W, c],
-                )
-                fr = load * ca
-                fzj = -load * sa
-                ws[acc + A_FX, c] -= fr * ct
-                ws[acc + A_FY, c] -= fr * st
-                ws[acc + A_FZ, c] += fzj
-                ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
-                ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
-                ws[acc + A_TOTAL, c] += load
-                ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], load)
-                ws[acc + A_UNLOADED, c] += 1.0 if delta <= 0.0 else 0.0
-                ws[acc + A_SQC, c] += load * ct
-                ws[acc + A_SQS, c] += load * st
-                ws[acc + A_SC, c] += ct
-                ws[acc + A_SS, c] += st
-                w = load * q13
-                ws[acc + A_S4, c] += w
-                ws[acc + A_S5, c] += w * q13
-                if power_split:  # the "split" per-ball sums, here in the waviness copy of the loop
-                    ws[acc + A_S4C, c] += w * ct
-                    ws[acc + A_S4S, c] += w * st
-                    ws[acc + A_S5C, c] += w * q13 * ct
-                    ws[acc + A_S5S, c] += w * q13 * st
-                if rolling:  # the EHL rolling sums (spec 4.7), here in the waviness copy of the loop
-                    qr = vpow(load, ROLLING_LOAD_EXPONENT)
-                    ws[acc + A_SR, c] += qr
-                    if power_split:
-                        own_r = (ws[WS_P + P_SPLIT_ARI, c] + ws[WS_P + P_SPLIT_ARO, c]) * qr
-                        ws[acc + A_SRC, c] += own_r * ct
-                        ws[acc + A_SRS, c] += own_r * st
+        if power_split or rolling:
+            wavy_series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, spin, power_split, rolling)
+        else:
+            wavy_series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, spin, False, False)
     else:
         for j in range(cphi.shape[0]):
             cpj = cphi[j]
@@ -1369,7 +1410,10 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
         else:
             centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
         if rolling:  # and their EHL rolling sums (A_SRO is the centrifugal lanes' own)
-            centrifugal_rolling_sums(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, film)
+            if film:
+                centrifugal_rolling_sums_film(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
+            else:
+                centrifugal_rolling_sums(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
             for c in range(BLOCK):
                 on = ws[WS_P + P_BCF_ON, c] > 0.5
                 ws[acc + A_SR, c] = ws[acc + A_SR_CF, c] if on else ws[acc + A_SR, c]

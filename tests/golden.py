@@ -71,6 +71,16 @@ SYSTEM_OVERRIDES = {
         "realism.waviness.race_amplitude": 2e-7,
         "realism.waviness.ball_amplitude": 5e-8,
     },
+    # the waviness copy of the series loop without "split" or rolling sums (their literal-False inlining, 1.7.2),
+    # with a model that uses its Q^(4/3), Q^(5/3) sums; and the rolling sums after the per-ball equilibrium
+    "analytical-load-waviness": {
+        "realism.waviness.race_amplitude": 2e-7,
+        "realism.waviness.ball_diameter_max": 2.5e-7,
+    },
+    "analytical-load-rolling-ehl-ball-centrifugal": {
+        "realism.rolling_resistance_ehl": 1,
+        "realism.ball_centrifugal": 1,
+    },
 }
 EXTRA_CASES += (
     (
@@ -91,6 +101,8 @@ EXTRA_CASES += (
         {},
     ),
     ("analytical-split-rolling-ehl-ball-waviness", {"force_z": 50.0}, "analytical", "split", {}),
+    ("analytical-load-waviness", {"force_z": 50.0}, "analytical", "load", {}),
+    ("analytical-load-rolling-ehl-ball-centrifugal", {"force_z": 50.0}, "analytical", "load", {}),
 )
 
 

@@ -75,6 +75,35 @@ def _variant_cases(name: str, model: str, batch: int) -> list:
     return [(systems[name], dataclasses.replace(op, speed_rpm=1000 + 40 * i), model) for i in range(batch)]
 
 
+def dump_symbols(out: Path) -> int:
+    """Address and name of every function compiled into :func:`solver.integrate.run_blocks`' library (the
+    callees it links: the centrifugal loops, friction_block, ...), one per line; returns how many."""
+    from solver import integrate
+
+    rows = []
+    for cres in integrate.run_blocks.overloads.values():
+        library = cres.library
+        module = getattr(library, "_shared_module", None) or library._final_module  # loaded from cache / compiled
+        for f in module.functions:
+            if not f.is_declaration:
+                rows.append((library.get_pointer_to_function(f.name), f.name))
+    for name in ("NRT_incref", "NRT_decref"):
+        rows.append((library.get_pointer_to_function(name) or 0, name))
+    out.write_text("".join(f"{addr:#x} {name}\n" for addr, name in sorted(rows) if addr))
+    return len(rows)
+
+
+def _short(name: str) -> str:
+    """``solver.dynamics.centrifugal_contacts`` from numba's mangled name."""
+    parts, rest = [], name[3:] if name.startswith("_ZN") else name
+    while rest[:1].isdigit():
+        n = int(re.match(r"\d+", rest).group())
+        digits = len(str(n))
+        parts.append(rest[digits : digits + n])
+        rest = rest[digits + n :]
+    return ".".join(parts) or name
+
+
 def run(directory: Path, model: str, batch: int, seconds: float, variant: str | None = None) -> None:
     import solver
     from pipelines.benchmarks.batch_bench import _cases, _packed
@@ -87,6 +116,7 @@ def run(directory: Path, model: str, batch: int, seconds: float, variant: str | 
     integrate_batch(packed, y0, settings)  # compile or load, before the code is dumped
     directory.mkdir(parents=True, exist_ok=True)
     n_maps = dump_code(directory / "code.dis")
+    dump_symbols(directory / "symbols.txt")
     t0 = time.perf_counter()
     calls = 0
     while time.perf_counter() - t0 < seconds:
@@ -115,14 +145,39 @@ def report(directory: Path, top: int, bin_bytes: int) -> None:
             text = m.group(2).split("\t")[-1].strip()
             if not re.fullmatch(r"([0-9a-f]{2} ?)+", text):  # skip objdump's continuation bytes
                 code[int(m.group(1), 16)] = text
+    symbols = []
+    sym_path = directory / "symbols.txt"
+    if sym_path.exists():
+        for line in sym_path.read_text().splitlines():
+            addr, name = line.split(maxsplit=1)
+            symbols.append((int(addr, 16), _short(name)))
+    by_function = collections.Counter()
+    for ip, n in jit.items():
+        by_function[_function_of(ip, symbols)] += n
+    print("by function (the compiled functions of run_blocks' library, by start address):")
+    for name, n in by_function.most_common():
+        print(f"  {100 * n / max(n_jit, 1):5.1f} %  {name}")
     total = 0
     for b, n in bins.most_common(top):
         total += n
         lo = b * bin_bytes
+        print(f"\n[{_function_of(lo, symbols)}]", end="")
         share, cumulative = 100 * n / max(n_jit, 1), 100 * total / max(n_jit, 1)
         print(f"\n== {lo:#x}: {n} samples, {share:.1f} % (cumulative {cumulative:.1f} %)")
         for addr in sorted(a for a in code if lo <= a < lo + bin_bytes):
             print(f"  {addr:#x} {jit.get(addr, 0):6d}  {code[addr]}")
+
+
+def _function_of(addr: int, symbols: list) -> str:
+    """Name of the function whose start is the last one at or below ``addr`` (symbols sorted by address)."""
+    name, begin = "?", 0
+    for start, sym in symbols:
+        if start > addr:
+            break
+        name, begin = sym, start
+    if name.startswith("NRT_") and addr - begin > 64:  # the runtime's two tiny functions, not what follows them
+        return "?"
+    return name
 
 
 def main(argv=None) -> int:
