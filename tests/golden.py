@@ -72,7 +72,9 @@ SYSTEM_OVERRIDES = {
         "realism.waviness.ball_amplitude": 5e-8,
     },
     # the waviness copy of the series loop without "split" or rolling sums (their literal-False inlining, 1.7.2),
-    # with a model that uses its Q^(4/3), Q^(5/3) sums; and the rolling sums after the per-ball equilibrium
+    # with a model that uses its Q^(4/3), Q^(5/3) sums; and the rolling sums after the per-ball equilibrium (at
+    # the paper's case without axial load: with 50 N its 1x lines are ~1e-8 m/s^2, rounding noise that moves by
+    # 1e-6 between a compiled and a cached kernel, see docs/solver.md)
     "analytical-load-waviness": {
         "realism.waviness.race_amplitude": 2e-7,
         "realism.waviness.ball_diameter_max": 2.5e-7,
@@ -102,7 +104,7 @@ EXTRA_CASES += (
     ),
     ("analytical-split-rolling-ehl-ball-waviness", {"force_z": 50.0}, "analytical", "split", {}),
     ("analytical-load-waviness", {"force_z": 50.0}, "analytical", "load", {}),
-    ("analytical-load-rolling-ehl-ball-centrifugal", {"force_z": 50.0}, "analytical", "load", {}),
+    ("analytical-load-rolling-ehl-ball-centrifugal", {}, "analytical", "load", {}),
 )
 
 
