@@ -18,6 +18,10 @@ The directory also carries the jit options of the decorator (:func:`jit`): numba
 does not include options such as ``parallel=``, so two kernels built by one factory that differ
 only in their options would otherwise load each other's machine code.
 
+A cache miss is compiled by a child process (:mod:`solver.cached_compile`), and the process then loads
+what the child wrote: a process that compiled a kernel itself ran other machine code for its non-inlined
+callees than a process that loaded it, and rounded differently.
+
 Where: ``solver/__pycache__/numba-<hash>/<options>/<subpackage>`` in the source tree; under
 ``$NUMBA_CACHE_DIR/rbs-solver/`` when that is set; under the user cache directory when the tree is
 not writable.
@@ -34,6 +38,8 @@ from pathlib import Path
 from numba import njit, types
 from numba.core import caching, cgutils, config
 from numba.extending import intrinsic
+
+from .cached_compile import install
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 CACHE_PREFIX = "numba-"
@@ -157,7 +163,9 @@ def jit(cache_tag: str = "", **options):
 
     def decorate(func):
         setattr(func, OPTIONS_ATTR, tag)
-        return njit(cache=True, **opts)(func)
+        dispatcher = njit(cache=True, **opts)(func)
+        install(dispatcher)  # a cache miss is compiled by a child process, the code run is the cache's
+        return dispatcher
 
     return decorate
 

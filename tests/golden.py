@@ -73,8 +73,8 @@ SYSTEM_OVERRIDES = {
     },
     # the waviness copy of the series loop without "split" or rolling sums (their literal-False inlining, 1.7.2),
     # with a model that uses its Q^(4/3), Q^(5/3) sums; and the rolling sums after the per-ball equilibrium (at
-    # the paper's case without axial load: with 50 N its 1x lines are ~1e-8 m/s^2, rounding noise that moves by
-    # 1e-6 between a compiled and a cached kernel, see docs/solver.md)
+    # the paper's case without axial load: with 50 N its 1x lines are ~1e-8 m/s^2, rounding noise that moved by
+    # 1e-6 between a kernel compiled in the process and a cached one, before solver.cached_compile)
     "analytical-load-waviness": {
         "realism.waviness.race_amplitude": 2e-7,
         "realism.waviness.ball_diameter_max": 2.5e-7,
