@@ -1085,20 +1085,22 @@ def split_rolling_tractions(k, ws):
 
 
 @inline_kernel
-def wavy_series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, spin, power_split, rolling):
-    """The series contact loop of :func:`bearing_block` with the waviness / ball-diameter terms
-    (physics-spec-realism section 2), summing into the ``A_FX ..`` rows; the "split" per-ball sums when
-    ``power_split`` and the EHL rolling sums when ``rolling``. :func:`bearing_block` calls it with the block's
-    flags where the block has either option, and with literal False for both where it has neither, so that
-    LLVM drops those sums from the loop: with the flags at runtime it computed them for every ball under a
-    mask, the rolling sums' power included (perf: most of the waviness' fixed cost, 2026-12-21)."""
+def series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, wavy, spin, power_split, rolling):
+    """The series contact loop of :func:`bearing_block` (the dry contact law of the main spec), summing into
+    the ``A_FX ..`` rows; with ``wavy`` the waviness / ball-diameter terms (physics-spec-realism section 2), the
+    "split" per-ball sums when ``power_split`` and the EHL rolling sums when ``rolling``. :func:`bearing_block`
+    calls it with literal False for every option the block does not have, so that LLVM drops them from the
+    loop: without any it is the loop of a kernel without options (with the flags at runtime it computed the
+    sums for every ball under a mask, the rolling sums' power included; perf: most of the waviness' fixed
+    cost, 2026-12-21)."""
     acc = WS_ACC
     for j in range(cphi.shape[0]):
         cpj = cphi[j]
         spj = sphi[j]
-        waviness_take(ws, k, j, cphi.shape[0])
-        if spin:
-            ball_waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], False, False)
+        if wavy:
+            waviness_take(ws, k, j, cphi.shape[0])
+            if spin:
+                ball_waviness_terms(k, j, ws, ph, c0, FP, nf, cphi.shape[0], False, False)
         for c in range(BLOCK):
             a = ws[arow, c]
             r_i = ws[WS_P + P_RI, c]
@@ -1117,7 +1119,7 @@ def wavy_series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, spin, power_sp
                 r_i,
                 ws[WS_P + P_KB, c],
                 ws[WS_P + P_KB13, c],
-                ws[acc + A_W, c],
+                ws[acc + A_W, c] if wavy else 0.0,
             )
             fr = load * ca
             fzj = -load * sa
@@ -1136,12 +1138,12 @@ def wavy_series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, spin, power_sp
             w = load * q13
             ws[acc + A_S4, c] += w
             ws[acc + A_S5, c] += w * q13
-            if power_split:  # the "split" per-ball sums, here in the waviness copy of the loop
+            if power_split:  # the "split" per-ball sums
                 ws[acc + A_S4C, c] += w * ct
                 ws[acc + A_S4S, c] += w * st
                 ws[acc + A_S5C, c] += w * q13 * ct
                 ws[acc + A_S5S, c] += w * q13 * st
-            if rolling:  # the EHL rolling sums (spec 4.7), here in the waviness copy of the loop
+            if rolling:  # the EHL rolling sums (spec 4.7)
                 qr = vpow(load, ROLLING_LOAD_EXPONENT)
                 ws[acc + A_SR, c] += qr
                 if power_split:
@@ -1318,53 +1320,13 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                         own_r = (ws[WS_P + P_SPLIT_ARI, c] + ws[WS_P + P_SPLIT_ARO, c]) * qr
                         ws[acc + A_SRC, c] += own_r * ct
                         ws[acc + A_SRS, c] += own_r * st
-    elif wavy:
-        # the contact loop with the waviness / ball-diameter terms (physics-spec-realism section 2); a copy
-        # of the loop below, which stays exactly the loop of a kernel without this option
+    elif wavy:  # the series loop with the waviness / ball-diameter terms (physics-spec-realism section 2)
         if power_split or rolling:
-            wavy_series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, spin, power_split, rolling)
+            series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, True, spin, power_split, rolling)
         else:
-            wavy_series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, spin, False, False)
-    else:
-        for j in range(cphi.shape[0]):
-            cpj = cphi[j]
-            spj = sphi[j]
-            for c in range(BLOCK):
-                a = ws[arow, c]
-                r_i = ws[WS_P + P_RI, c]
-                ct = ws[ph, c] * cpj - ws[ph + 1, c] * spj
-                st = ws[ph + 1, c] * cpj + ws[ph, c] * spj
-                load, q13, ca, sa, delta = ball_load(
-                    ct,
-                    st,
-                    ws[acc + A_UX, c],
-                    ws[acc + A_UY, c],
-                    ws[acc + A_UZ, c],
-                    ws[y + 3, c],
-                    ws[y + 4, c],
-                    ws[WS_P + P_SR0, c],
-                    ws[WS_P + P_A0, c],
-                    r_i,
-                    ws[WS_P + P_KB, c],
-                    ws[WS_P + P_KB13, c],
-                )
-                fr = load * ca
-                fzj = -load * sa
-                ws[acc + A_FX, c] -= fr * ct
-                ws[acc + A_FY, c] -= fr * st
-                ws[acc + A_FZ, c] += fzj
-                ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
-                ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
-                ws[acc + A_TOTAL, c] += load
-                ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], load)
-                ws[acc + A_UNLOADED, c] += 1.0 if delta <= 0.0 else 0.0
-                ws[acc + A_SQC, c] += load * ct
-                ws[acc + A_SQS, c] += load * st
-                ws[acc + A_SC, c] += ct
-                ws[acc + A_SS, c] += st
-                w = load * q13
-                ws[acc + A_S4, c] += w
-                ws[acc + A_S5, c] += w * q13
+            series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, True, spin, False, False)
+    else:  # without options: every flag a literal False (the "split" and rolling sums follow in passes below)
+        series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, False, False, False, False)
 
     if power_split and not wavy and not film and not all_cf:
         # per-ball power sums of "split" sharing for a model with per-ball torque terms: a second pass over
