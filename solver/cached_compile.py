@@ -53,7 +53,11 @@ def _here():
 
 
 def _importable(dispatcher) -> bool:
+    """Whether a child process can find ``dispatcher`` by its module and qualified name (not for ``__main__``:
+    the child's main module is another script)."""
     func = dispatcher.py_func
+    if func.__module__ in (None, "__main__", "__mp_main__"):
+        return False
     try:
         obj = importlib.import_module(func.__module__)
         for part in func.__qualname__.split("."):
@@ -135,13 +139,17 @@ def _compile_in_child(dispatcher, sig) -> bool:
             [sys.executable, "-c", _CHILD],
             input=payload,
             stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
             env=env,
             cwd=os.getcwd(),
             check=False,
         )
     except OSError:
         return False
-    return done.returncode == 0
+    if done.returncode == 0:
+        sys.stderr.write(done.stderr.decode(errors="replace"))  # the compile's warnings, as if compiled here
+        return True
+    return False  # the compile here that follows shows the error, if it was one
 
 
 def _die_with_parent(parent: int) -> None:

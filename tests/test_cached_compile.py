@@ -124,6 +124,20 @@ def test_a_function_that_cannot_be_imported_back_compiles_here():
     assert sum(thrice.stats.cache_misses.values()) + sum(thrice.stats.cache_hits.values()) == 1
 
 
+def test_a_function_of_a_main_script_compiles_here(tmp_path):
+    """A kernel defined in the ``__main__`` of a script (a benchmark run with ``python -m``) is not looked up in
+    the child, whose main module is another: it compiles in the process, with nothing on stderr."""
+    (tmp_path / "script.py").write_text(
+        "import json\nfrom solver.jit import kernel\n\n@kernel\ndef half(x):\n    return 0.5 * x\n\n"
+        "print(json.dumps({'value': half(3.0), 'misses': sum(half.stats.cache_misses.values())}))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "script.py"], cwd=tmp_path, env=_env(tmp_path), capture_output=True, text=True, timeout=300
+    )
+    assert out.returncode == 0 and out.stderr == ""
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == {"value": 1.5, "misses": 1}
+
+
 def test_the_integrator_run_here_is_the_cached_one():
     """The solver's integrator in this test process was loaded from the cache, not compiled here (on a fresh
     clone this is the first process to need it, or one that waited for the child of another)."""
