@@ -132,7 +132,11 @@ def _compile_in_child(dispatcher, sig) -> bool:
     func = dispatcher.py_func
     # the parent's import path, so that the child finds the same solver (a copy, a source tree); the job
     # itself is unpickled only after that path is set
-    payload = pickle.dumps((list(sys.path), pickle.dumps((func.__module__, func.__qualname__, sig, os.getpid()))))
+    try:
+        job = pickle.dumps((func.__module__, func.__qualname__, sig, os.getpid()))
+    except (pickle.PicklingError, TypeError, AttributeError):  # a signature with unpicklable types
+        return False
+    payload = pickle.dumps((list(sys.path), job))
     env = {**os.environ, HERE_ENV: "1"}
     try:
         done = subprocess.run(
@@ -141,10 +145,9 @@ def _compile_in_child(dispatcher, sig) -> bool:
             stdout=subprocess.DEVNULL,
             stderr=subprocess.PIPE,
             env=env,
-            cwd=os.getcwd(),
             check=False,
         )
-    except OSError:
+    except (OSError, ValueError):  # no interpreter to start (an embedded Python)
         return False
     if done.returncode == 0:
         sys.stderr.write(done.stderr.decode(errors="replace"))  # the compile's warnings, as if compiled here
