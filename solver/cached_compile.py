@@ -29,6 +29,11 @@ import threading
 from pathlib import Path
 
 HERE_ENV = "RBS_COMPILE_HERE"  # "1": compile in this process (set in the child)
+NOTICE = (
+    "rbs: compiling the solver's numba kernels (once per solver version and machine; the integrator takes "
+    "about 4 minutes on one core; later runs load them from the cache) ..."
+)
+_noticed = False  # the notice is shown once per process
 _local = threading.local()  # depth of compiles running in this thread (callees compile here, inside them)
 
 
@@ -138,6 +143,7 @@ def _compile_in_child(dispatcher, sig) -> bool:
         return False
     payload = pickle.dumps((list(sys.path), job))
     env = {**os.environ, HERE_ENV: "1"}
+    _notice()
     try:
         done = subprocess.run(
             [sys.executable, "-c", _CHILD],
@@ -153,6 +159,20 @@ def _compile_in_child(dispatcher, sig) -> bool:
         sys.stderr.write(done.stderr.decode(errors="replace"))  # the compile's warnings, as if compiled here
         return True
     return False  # the compile here that follows shows the error, if it was one
+
+
+def _notice() -> None:
+    """One line on stderr before the first compile of this process, when stderr is a terminal (a person waits
+    minutes otherwise without a word; logs, pipes and the tests' captures stay as they are)."""
+    global _noticed
+    if _noticed:
+        return
+    _noticed = True
+    try:
+        if sys.stderr is not None and sys.stderr.isatty():
+            print(NOTICE, file=sys.stderr, flush=True)
+    except (AttributeError, ValueError, OSError):  # a closed or replaced stderr
+        pass
 
 
 def _die_with_parent(parent: int) -> None:

@@ -93,6 +93,41 @@ def test_a_cache_miss_is_compiled_by_a_child_and_loaded_here(tmp_path):
     assert len((tmp_path / "children.log").read_text().split()) == 1
 
 
+def test_a_terminal_is_told_once_that_kernels_compile(tmp_path):
+    """With stderr on a terminal the process says, once, that it compiles (minutes of silence otherwise); with
+    stderr in a pipe (logs, CI, the other tests here) it says nothing."""
+    import os
+    import pty
+
+    _toy(tmp_path)
+    master, slave = pty.openpty()
+    proc = subprocess.Popen(
+        [sys.executable, "probe.py"], cwd=tmp_path, env=_env(tmp_path), stdout=subprocess.PIPE, stderr=slave, text=True
+    )
+    os.close(slave)
+    assert _result(proc)["misses"] == 0
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:  # the child closed the terminal
+            break
+        if not chunk:
+            break
+        seen += chunk
+    os.close(master)
+    assert seen.decode().strip() == cached_compile.NOTICE
+    piped = subprocess.run(
+        [sys.executable, "probe.py"],
+        cwd=tmp_path,
+        env=_env(tmp_path, NUMBA_CACHE_DIR=str(tmp_path / "other")),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert piped.returncode == 0 and piped.stderr == ""
+
+
 def test_concurrent_misses_compile_once(tmp_path):
     """Three processes missing the same kernel at once: one child compiles, all three load (the lock file)."""
     _toy(tmp_path)
