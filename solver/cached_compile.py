@@ -38,8 +38,8 @@ _local = threading.local()  # depth of compiles running in this thread (callees 
 
 
 def install(dispatcher) -> None:
-    """Route ``dispatcher``'s compiles through :func:`compile_cached` (a no-op for functions that cannot be
-    imported back by module and qualified name, such as generated sources)."""
+    """Route ``dispatcher``'s compiles through :func:`compile_cached` (functions that a child cannot import back by
+    module and qualified name, such as closures and generated sources, then compile in the process as before)."""
     original = dispatcher.compile
 
     def compile(sig):
