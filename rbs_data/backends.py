@@ -206,8 +206,20 @@ class ProcessBackend(Backend):
             initargs=(os.getpid(),),
         )
         # Start (and warm) every worker now rather than on demand, so start-up is paid here once.
-        for fut in [self.pool.submit(_hold, 0.2) for _ in range(n_workers)]:
-            fut.result()  # re-raises a worker that failed to start
+        try:
+            for fut in [self.pool.submit(_hold, 0.2) for _ in range(n_workers)]:
+                fut.result()  # re-raises a worker that failed to start
+        except BaseException:
+            # Ctrl-C or SIGTERM while the workers warm up (minutes when numba compiles the kernels): stop them
+            # now; the interpreter's exit would otherwise join them only once their start-up had finished
+            self._terminate()
+            raise
+
+    def _terminate(self) -> None:
+        """End every worker process at once and drop the pending work (no waiting)."""
+        for proc in list((getattr(self.pool, "_processes", None) or {}).values()):
+            proc.terminate()
+        self.pool.shutdown(wait=False, cancel_futures=True)
 
     def submit(self, fn, task):
         return self.pool.submit(fn, task)

@@ -99,6 +99,47 @@ def test_generate_children_die_with_the_parent(tmp_path, sig):
         assert err[-1] == "error: terminated" and not any("Traceback" in line for line in err)
 
 
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="process-tree checks written for Linux")
+def test_sigterm_while_the_workers_compile_ends_everything_at_once(tmp_path):
+    """SIGTERM while the pool's workers still warm up, i.e. compile the kernels from an empty numba cache (minutes;
+    the compile runs in a child of a worker, solver.cached_compile): the command and every process under it end
+    within EXIT_WAIT_S. Before, the interpreter's exit joined the workers only after their compile."""
+    sweep = tmp_path / "orphans.toml"
+    sweep.write_text(SWEEP)
+    env = _env()
+    env["NUMBA_CACHE_DIR"] = str(tmp_path / "cache")  # nothing compiled: the workers' start-up compiles
+    cmd = [sys.executable, "-m", "pipelines.cli", "generate", str(sweep), "--out", str(tmp_path / "ds")]
+    proc = subprocess.Popen(
+        cmd + ["--workers", "2", "-q"], cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+    )
+    parent = psutil.Process(proc.pid)
+    deadline = time.monotonic() + START_WAIT_S
+    kids: list[psutil.Process] = []
+    while time.monotonic() < deadline and proc.poll() is None:
+        kids = parent.children(recursive=True)
+        if any("solver.cached_compile" in " ".join(_cmdline(k)) for k in kids):
+            break
+        time.sleep(0.2)
+    else:
+        proc.kill()
+        pytest.fail(f"no compile started under rbs generate: rc {proc.poll()}, {proc.stderr.read().decode()[-500:]}")
+    os.kill(proc.pid, signal.SIGTERM)
+    proc.wait(timeout=EXIT_WAIT_S)
+    left = _alive(kids)
+    for p in left:
+        p.kill()
+    assert not left, f"{len(left)} processes outlived rbs generate: {[_cmdline(p)[:3] for p in left]}"
+    assert proc.returncode == 128 + signal.SIGTERM
+    assert not (tmp_path / "ds").exists()  # nothing was committed, so nothing is left behind
+
+
+def _cmdline(proc: psutil.Process) -> list[str]:
+    try:
+        return proc.cmdline()
+    except (psutil.NoSuchProcess, psutil.ZombieProcess, psutil.AccessDenied):
+        return []
+
+
 def test_failed_start_leaves_no_dataset_directory(tmp_path, capsys):
     """A scheduler that does not answer (a closed localhost port): one line naming it and the wait,
     and the dataset directory, lock and manifest that opening created are removed again."""
