@@ -131,6 +131,11 @@ def test_sigterm_while_the_workers_compile_ends_everything_at_once(tmp_path):
     assert not left, f"{len(left)} processes outlived rbs generate: {[_cmdline(p)[:3] for p in left]}"
     assert proc.returncode == 128 + signal.SIGTERM
     assert not (tmp_path / "ds").exists()  # nothing was committed, so nothing is left behind
+    err = proc.stderr.read().decode().strip().splitlines()
+    assert err[-2:] == [
+        f"interrupted before any case was committed; nothing was written to {tmp_path / 'ds'}",
+        "error: terminated",
+    ]
 
 
 def _cmdline(proc: psutil.Process) -> list[str]:

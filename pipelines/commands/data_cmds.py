@@ -80,9 +80,11 @@ def generate_cmd(
             chunk_size=chunk_size,
         )
     except KeyboardInterrupt:
-        typer.echo(
-            f"interrupted: the cases committed to {out} are kept; run the same command again to resume", err=True
-        )
+        if Path(out).exists():
+            said = f"interrupted: the cases committed to {out} are kept; run the same command again to resume"
+        else:  # stopped before the first chunk was committed: the new directory was removed again
+            said = f"interrupted before any case was committed; nothing was written to {out}"
+        typer.echo(said, err=True)
         raise
     if as_json:
         typer.echo(json.dumps(summary.to_dict(), indent=2))
