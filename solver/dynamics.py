@@ -1085,6 +1085,46 @@ def split_rolling_tractions(k, ws):
 
 
 @inline_kernel
+def add_ball(ws, c, f_n, load, q13, ca, sa, ct, st, r_i, a, unloaded, power_split, rolling):
+    """Add one ball of the series contact to its bearing's rows ``A_FX ..`` of lane ``c``: the force ``f_n`` [N]
+    on the rotor along the contact normal (``ca``, ``sa``) at the ball's angle (``ct``, ``st``), inner-groove
+    radius ``r_i`` and axial position ``a`` [m]; the load ``Q`` = ``load`` [N] (``f_n`` less any film damping)
+    and ``q13`` = Q^(1/3) in the load statistics and friction sums; ``unloaded`` the ball carries nothing; the
+    "split" per-ball sums when ``power_split`` and the EHL rolling sums when ``rolling`` (literal False where
+    the block lacks the option: LLVM then drops them)."""
+    acc = WS_ACC
+    fr = f_n * ca
+    fzj = -f_n * sa
+    ws[acc + A_FX, c] -= fr * ct
+    ws[acc + A_FY, c] -= fr * st
+    ws[acc + A_FZ, c] += fzj
+    ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
+    ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
+    ws[acc + A_TOTAL, c] += load
+    ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], load)
+    ws[acc + A_UNLOADED, c] += 1.0 if unloaded else 0.0
+    ws[acc + A_SQC, c] += load * ct
+    ws[acc + A_SQS, c] += load * st
+    ws[acc + A_SC, c] += ct
+    ws[acc + A_SS, c] += st
+    w = load * q13
+    ws[acc + A_S4, c] += w
+    ws[acc + A_S5, c] += w * q13
+    if power_split:  # the "split" per-ball sums
+        ws[acc + A_S4C, c] += w * ct
+        ws[acc + A_S4S, c] += w * st
+        ws[acc + A_S5C, c] += w * q13 * ct
+        ws[acc + A_S5S, c] += w * q13 * st
+    if rolling:  # the EHL rolling sums (spec 4.7)
+        qr = vpow(load, ROLLING_LOAD_EXPONENT)
+        ws[acc + A_SR, c] += qr
+        if power_split:
+            own_r = (ws[WS_P + P_SPLIT_ARI, c] + ws[WS_P + P_SPLIT_ARO, c]) * qr
+            ws[acc + A_SRC, c] += own_r * ct
+            ws[acc + A_SRS, c] += own_r * st
+
+
+@inline_kernel
 def series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, wavy, spin, power_split, rolling):
     """The series contact loop of :func:`bearing_block` (the dry contact law of the main spec), summing into
     the ``A_FX ..`` rows; with ``wavy`` the waviness / ball-diameter terms (physics-spec-realism section 2), the
@@ -1121,35 +1161,7 @@ def series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, wavy, spin, power_s
                 ws[WS_P + P_KB13, c],
                 ws[acc + A_W, c] if wavy else 0.0,
             )
-            fr = load * ca
-            fzj = -load * sa
-            ws[acc + A_FX, c] -= fr * ct
-            ws[acc + A_FY, c] -= fr * st
-            ws[acc + A_FZ, c] += fzj
-            ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
-            ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
-            ws[acc + A_TOTAL, c] += load
-            ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], load)
-            ws[acc + A_UNLOADED, c] += 1.0 if delta <= 0.0 else 0.0
-            ws[acc + A_SQC, c] += load * ct
-            ws[acc + A_SQS, c] += load * st
-            ws[acc + A_SC, c] += ct
-            ws[acc + A_SS, c] += st
-            w = load * q13
-            ws[acc + A_S4, c] += w
-            ws[acc + A_S5, c] += w * q13
-            if power_split:  # the "split" per-ball sums
-                ws[acc + A_S4C, c] += w * ct
-                ws[acc + A_S4S, c] += w * st
-                ws[acc + A_S5C, c] += w * q13 * ct
-                ws[acc + A_S5S, c] += w * q13 * st
-            if rolling:  # the EHL rolling sums (spec 4.7)
-                qr = vpow(load, ROLLING_LOAD_EXPONENT)
-                ws[acc + A_SR, c] += qr
-                if power_split:
-                    own_r = (ws[WS_P + P_SPLIT_ARI, c] + ws[WS_P + P_SPLIT_ARO, c]) * qr
-                    ws[acc + A_SRC, c] += own_r * ct
-                    ws[acc + A_SRS, c] += own_r * st
+            add_ball(ws, c, load, load, q13, ca, sa, ct, st, r_i, a, delta <= 0.0, power_split, rolling)
 
 
 @inline_kernel
@@ -1291,35 +1303,7 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
                     rate = ca * sr_dot + sa * sa_dot + ws[row + FR_RATE, c]
                     c_d = ws[WS_P + P_EHL_CF, c] * ws[WS_P + P_EHL_HF, c] / max(h_film, 1e-300)
                     f_n = max(load + c_d * rate, 0.0) if load > 0.0 else 0.0
-                fr = f_n * ca
-                fzj = -f_n * sa
-                ws[acc + A_FX, c] -= fr * ct
-                ws[acc + A_FY, c] -= fr * st
-                ws[acc + A_FZ, c] += fzj
-                ws[acc + A_MX, c] += r_i * st * fzj + a * fr * st
-                ws[acc + A_MY, c] -= a * fr * ct + r_i * ct * fzj
-                ws[acc + A_TOTAL, c] += load
-                ws[acc + A_QMAX, c] = max(ws[acc + A_QMAX, c], load)
-                ws[acc + A_UNLOADED, c] += 1.0 if x_h <= 0.0 else 0.0
-                ws[acc + A_SQC, c] += load * ct
-                ws[acc + A_SQS, c] += load * st
-                ws[acc + A_SC, c] += ct
-                ws[acc + A_SS, c] += st
-                w = load * q13
-                ws[acc + A_S4, c] += w
-                ws[acc + A_S5, c] += w * q13
-                if power_split:
-                    ws[acc + A_S4C, c] += w * ct
-                    ws[acc + A_S4S, c] += w * st
-                    ws[acc + A_S5C, c] += w * q13 * ct
-                    ws[acc + A_S5S, c] += w * q13 * st
-                if rolling:  # the EHL rolling sums (spec 4.7), here in the film copy of the loop
-                    qr = vpow(load, ROLLING_LOAD_EXPONENT)
-                    ws[acc + A_SR, c] += qr
-                    if power_split:
-                        own_r = (ws[WS_P + P_SPLIT_ARI, c] + ws[WS_P + P_SPLIT_ARO, c]) * qr
-                        ws[acc + A_SRC, c] += own_r * ct
-                        ws[acc + A_SRS, c] += own_r * st
+                add_ball(ws, c, f_n, load, q13, ca, sa, ct, st, r_i, a, x_h <= 0.0, power_split, rolling)
     elif wavy:  # the series loop with the waviness / ball-diameter terms (physics-spec-realism section 2)
         if power_split or rolling:
             series_balls(k, ws, y, ph, c0, FP, nf, cphi, sphi, arow, True, spin, power_split, rolling)
