@@ -212,14 +212,14 @@ class ProcessBackend(Backend):
         except BaseException:
             # Ctrl-C or SIGTERM while the workers warm up (minutes when numba compiles the kernels): stop them
             # now; the interpreter's exit would otherwise join them only once their start-up had finished
-            self._terminate()
+            self.terminate_workers()
+            self.pool.shutdown(wait=False, cancel_futures=True)
             raise
 
-    def _terminate(self) -> None:
-        """End every worker process at once and drop the pending work (no waiting)."""
+    def terminate_workers(self) -> None:
+        """End every worker process at once (SIGTERM), whatever it is running."""
         for proc in list((getattr(self.pool, "_processes", None) or {}).values()):
             proc.terminate()
-        self.pool.shutdown(wait=False, cancel_futures=True)
 
     def submit(self, fn, task):
         return self.pool.submit(fn, task)

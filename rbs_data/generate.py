@@ -230,10 +230,9 @@ def generate(
 
 def abort_backend(backend: Backend) -> None:
     """Stop a backend after an error or Ctrl-C without waiting for chunks in flight (they are not committed)."""
-    pool = getattr(backend, "pool", None)
-    if pool is not None:
-        for proc in list(getattr(pool, "_processes", {}).values()):
-            proc.terminate()
+    terminate = getattr(backend, "terminate_workers", None)  # local processes; Dask's close() stops its own
+    if terminate is not None:
+        terminate()
     try:
         backend.close()
     except Exception:  # noqa: BLE001 - already failing; the original error matters
