@@ -1,7 +1,11 @@
 """Per-option cost of the realism options (issue 10): the fast-preset paper case (3000 r/min,
 F = 50, 50, 50 N) with each option of liu2021_realistic on alone, all on, and all off, as the kernel's
 wall time relative to the all-off baseline timed in turn in the same process (min of ``--repeat`` runs).
-Also the batch of 64 cases (one model) per case. Not a test: prints a table. ``--waviness-orders``: instead,
+Also the batch of 64 cases (one model) per case, and that per-case time against issue 10's "today": the
+scalar kernel of solver 1.1.0 (``batch_bench.scalar_rk4``, one case per call, the ideal model with the same
+friction model; its fast case was the issue's 57-93 ms) on ``--batch`` cases of the same speeds, one call
+each, timed in turn with the rest. The issue's target is that column <= 2 for "all of liu2021_realistic".
+Not a test: prints a table. ``--waviness-orders``: instead,
 the cost of the race waviness against its number of orders (liu2021_realistic's waviness with orders 2 .. N,
 ball diameters only, and none; 32 cases per batch), which separates the per-order cost from the fixed one.
 
@@ -13,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import time
 
 from solver import OperatingPoint, fast_settings, liu2021, parameter_set, replace_path, simulate_batch
 
@@ -89,9 +94,15 @@ def main(argv: list[str] | None = None) -> None:
     systems = variants()
     for sys_ in systems.values():  # compile and warm every path
         simulate_batch([(sys_, PAPER_CASE, args.friction)], dataclasses.replace(settings, t_end=0.12))
+    scalar = scalar_baseline(args.batch, args.friction, settings)
+    scalar()  # compile / load
+    old = []
     one = {k: [] for k in systems}
     many = {k: [] for k in systems}
     for _ in range(args.repeat):
+        t0 = time.perf_counter()
+        scalar()
+        old.append((time.perf_counter() - t0) / args.batch)
         for k, sys_ in systems.items():  # in turn, so drifts of the machine hit every variant alike
             one[k].append(simulate_batch([(sys_, PAPER_CASE, args.friction)], settings)[0].wall_time)
             rs = simulate_batch(
@@ -103,12 +114,26 @@ def main(argv: list[str] | None = None) -> None:
             )
             many[k].append(rs[0].wall_time)
     b1, bm = min(one["all off (liu2021)"]), min(many["all off (liu2021)"])
+    t_old = min(old)
     print(f"friction {args.friction!r}, fast preset (1.1 s simulated), min of {args.repeat}")
-    print(f"| options | one case [ms] | ratio | per case in a batch of {args.batch} [ms] | ratio |")
-    print("|---|---|---|---|---|")
+    print(f"the 1.1.0 scalar kernel, all off: {t_old * 1e3:.1f} ms a case (one call each)")
+    print(
+        f"| options | one case [ms] | ratio | per case in a batch of {args.batch} [ms] | ratio | "
+        "against the 1.1.0 scalar kernel |"
+    )
+    print("|---|---|---|---|---|---|")
     for k in systems:
         t1, tm = min(one[k]), min(many[k])
-        print(f"| {k} | {t1 * 1e3:.1f} | {t1 / b1:.2f} | {tm * 1e3:.2f} | {tm / bm:.2f} |")
+        print(f"| {k} | {t1 * 1e3:.1f} | {t1 / b1:.2f} | {tm * 1e3:.2f} | {tm / bm:.2f} | {tm / t_old:.2f} |")
+
+
+def scalar_baseline(n: int, friction: str, settings):
+    """A callable running the 1.1.0 scalar kernel over ``n`` ideal cases (liu2021, the batch's speeds)."""
+    from pipelines.benchmarks.batch_bench import _packed, _scalar_run
+
+    cases = [(liu2021(), dataclasses.replace(PAPER_CASE, speed_rpm=1000 + 40 * i), friction) for i in range(n)]
+    _, y0, prepared = _packed(cases, settings)
+    return _scalar_run(prepared, y0, settings)
 
 
 if __name__ == "__main__":
