@@ -71,7 +71,14 @@ from .summaries import window_summaries
 #        (1x lines), liu2021_realistic <= 5.9e-11; every other model's and every golden number of 1.7.1 is bit
 #        for bit the same (the earlier kernel changes of this session, scalar loops vectorised and no atomic
 #        reference counts, changed no number).
-SOLVER_VERSION = "1.7.2"
+# 1.7.3: the per-ball equilibrium's Newton iteration ends at the first step that moves no lane's X (each later
+#        step would repeat it; at most BALL_NEWTON_* + 1 steps) and takes the contact state from that step (no
+#        separate evaluation; the EHL rolling sums from the same state, in the same loop); ball_start tests the
+#        outer contact squared; the race waviness sums over the balls as a Z-point DFT of the orders folded
+#        modulo Z (dynamics.race_dft / race_ball) in place of a power chain per ball. With the centrifugal force
+#        or waviness, numbers move at the rounding level (golden cases <= 5.4e-8 relative, 1x lines of
+#        1e-6-amplitude signals); every other golden number is bit for bit 1.7.2's.
+SOLVER_VERSION = "1.7.3"
 
 
 @dataclass(frozen=True)

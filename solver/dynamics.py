@@ -39,6 +39,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import uint64
 
 from .ehl import FILM_STEPS, ROLLING_LOAD_EXPONENT, film_finish, film_start, film_step
 from .friction.dispatch import MODELS as FRICTION_MODELS
@@ -47,8 +48,6 @@ from .friction.none import CODE as NO_FRICTION
 from .geometry import (
     BALL_NEWTON_COLD,
     BALL_NEWTON_WARM,
-    ball_contact_state,
-    ball_contact_state_film,
     ball_load,
     ball_load_offset,
     ball_newton_step,
@@ -168,7 +167,11 @@ A_SRC, A_SRS = A_S5S + C_SHIFT + 1, A_S5S + C_SHIFT + 2  # "split" with the EHL 
 # balls of their own rolling terms (a_R,i Q_i^e_R + a_R,o Q_o^e_R) cos t, sin t [N m] (physics-spec-realism 5.2)
 A_SR_CF, A_SRC_CF, A_SRS_CF = A_SRS + 1, A_SRS + 2, A_SRS + 3  # the centrifugal loop's own A_SR, A_SRC, A_SRS,
 # taken over by its lanes after it
-N_ACC = A_SRS_CF + 1
+# the contact state of the current ball at the last Newton step's input X (centrifugal_loop): Q_i, sqrt(delta_i),
+# cos alpha_i, sin alpha_i, then the same of the outer contact (the film: sqrt of the Hertzian approaches)
+A_BQI, A_BRI, A_BCI, A_BSI = A_SRS_CF + 1, A_SRS_CF + 2, A_SRS_CF + 3, A_SRS_CF + 4
+A_BQO, A_BRO, A_BCO, A_BSO = A_SRS_CF + 5, A_SRS_CF + 6, A_SRS_CF + 7, A_SRS_CF + 8
+N_ACC = A_BSO + 1
 WS_Y = WS_ACC + N_ACC  # state (N_STATE rows)
 WS_TMP = WS_Y + N_STATE  # RK stage state
 WS_K1 = WS_TMP + N_STATE  # RK stage derivatives k1 .. k4
@@ -225,12 +228,14 @@ WS_X = N_WS
 #       in bearing k at the time of the last evaluation that computed them (:func:`waviness_all`; they
 #       depend on time only, and the RK stages 2 and 3, and a step's stage 1 and the previous step's stage 4,
 #       share their time);
-#   WV_TOT + 4 Z + k Z + j: ball j's diameter deviation dD_j0 in bearing k [m]; then the coefficients: a_p,
-#       b_p of race r, orders p = 1 .. the block's highest, rows 2 (p - 1), 2 (p - 1) + 1 of the race's rows,
-#       the races one after the other.
+#   WV_TOT + 4 Z + k Z + j: ball j's diameter deviation dD_j0 in bearing k [m];
+#   WV_TOT + 6 Z + 2 m, + 1: scratch of :func:`waviness_all`, Re and Im of a race's D_m, m = 0 .. Z - 1; then
+#       4 rows: e^{i x_0} and its powers (Re, Im);
+#   then the coefficients: a_p, b_p of race r, orders p = 1 .. the block's highest, rows 2 (p - 1),
+#       2 (p - 1) + 1 of the race's rows, the races one after the other.
 WV_COUNT = 0
 WV_TOT = 4  # rows below: offsets from WS_WAV = N_WS + 4 Z
-WV_COEF_BASE = 4  # the coefficients start at WS_WAV + WV_COEF_BASE + 6 Z
+WV_COEF_BASE = 8  # the coefficients start at WS_WAV + WV_COEF_BASE + 8 Z
 
 
 def workspace_rows(n_balls: int) -> int:
@@ -326,7 +331,7 @@ def load_friction(ws, FP, nf, codes, c0):
 
 @inline_kernel
 def waviness_rows(P, FP, nf, c0, z):
-    """Rows the waviness region of the block at ``c0`` needs (0 when no lane has waviness): 4 + 6 Z + twice
+    """Rows the waviness region of the block at ``c0`` needs (0 when no lane has waviness): 8 + 8 Z + twice
     the sum over the races of the block's highest order."""
     q = np.zeros(4, dtype=np.int64)
     any_wavy = False
@@ -339,7 +344,7 @@ def waviness_rows(P, FP, nf, c0, z):
                 q[r] = max(q[r], int(FP[base + r]))
     if not any_wavy:
         return 0
-    return WV_COEF_BASE + 6 * z + 2 * (q[0] + q[1] + q[2] + q[3])
+    return WV_COEF_BASE + 8 * z + 2 * (q[0] + q[1] + q[2] + q[3])
 
 
 @kernel
@@ -358,7 +363,7 @@ def load_waviness(ws, FP, nf, c0, z):
         for c in range(BLOCK):
             ws[w0 + WV_COUNT + r, c] = ws[w0 + WV_COUNT + r, 0]
     dd0 = w0 + WV_TOT + 4 * z
-    coef = w0 + WV_COEF_BASE + 6 * z
+    coef = w0 + WV_COEF_BASE + 8 * z
     for c in range(BLOCK):
         w_off = ws[WS_P + P_WAV_OFF, c]
         if w_off >= 0.0:
@@ -377,67 +382,107 @@ def load_waviness(ws, FP, nf, c0, z):
 
 
 @inline_kernel
-def race_sum(wf, row, n, c, xr, xi):
-    """sum_{p=1..n} a_p Re(e^{ipx}) - b_p Im(e^{ipx}) of lane ``c``, coefficient rows from ``row`` of the flat
-    workspace ``wf`` (a_p at row + 2 (p - 1), b_p the row after), e^{ix} = (xr, xi). Odd and even orders in two
-    chains (powers times e^{2ix}, partial sums apart), so that each product waits on the one two orders back:
-    one chain of dependent multiply-adds was the bottleneck (latency, not throughput)."""
-    x2r = xr * xr - xi * xi  # e^{2ix}
-    x2i = 2.0 * xr * xi
-    o_r = xr  # e^{ipx}, p odd
-    o_i = xi
-    e_r = x2r  # e^{ipx}, p even
-    e_i = x2i
-    s_odd = 0.0
-    s_even = 0.0
-    for q in range(0, n - 1, 2):
-        r = (row + 2 * q) * BLOCK + c
-        s_odd += wf[r] * o_r - wf[r + BLOCK] * o_i
-        s_even += wf[r + 2 * BLOCK] * e_r - wf[r + 3 * BLOCK] * e_i
-        o_r, o_i = o_r * x2r - o_i * x2i, o_i * x2r + o_r * x2i
-        e_r, e_i = e_r * x2r - e_i * x2i, e_i * x2r + e_r * x2i
-    if n % 2 == 1:  # the last, odd order
-        r = (row + 2 * (n - 1)) * BLOCK + c
-        s_odd += wf[r] * o_r - wf[r + BLOCK] * o_i
-    return s_odd + s_even
+def race_dft(wf, row, n, z, d0, x0):
+    """D_m = sum over the orders p = m (mod Z) of (a_p + i b_p) e^{i p x_0} [m], m = 0 .. Z - 1, of one race for
+    every lane, into the scratch rows from ``d0`` (Re at d0 + 2 m, Im the row after); coefficient rows from
+    ``row`` of the flat workspace ``wf`` (a_p at row + 2 (p - 1), b_p the row after), e^{i x_0} in rows ``x0``,
+    ``x0 + 1``; the powers run in rows ``x0 + 2``, ``x0 + 3``. With the balls at x_j = x_0 + 2 pi j / Z, ball j's
+    sum over the orders is then Re sum_m D_m e^{2 pi i m j / Z} (:func:`race_balls`): the powers of e^{i x_0}
+    once per race instead of once per ball, and each ball's sum a short one of independent terms (the powers'
+    chain of dependent multiplications per ball was the bottleneck). Row indices are unsigned (no
+    negative-index wraparound in the address arithmetic)."""
+    for i in range(2 * z):
+        for c in range(BLOCK):
+            wf[uint64((d0 + i) * BLOCK + c)] = 0.0
+    for c in range(BLOCK):
+        wf[uint64((x0 + 2) * BLOCK + c)] = wf[uint64(x0 * BLOCK + c)]
+        wf[uint64((x0 + 3) * BLOCK + c)] = wf[uint64((x0 + 1) * BLOCK + c)]
+    m = 1 % z
+    for p in range(n):
+        ra = uint64((row + 2 * p) * BLOCK)
+        rd = uint64((d0 + 2 * m) * BLOCK)
+        for c in range(BLOCK):
+            xr = wf[uint64(x0 * BLOCK + c)]
+            xi = wf[uint64((x0 + 1) * BLOCK + c)]
+            e_r = wf[uint64((x0 + 2) * BLOCK + c)]
+            e_i = wf[uint64((x0 + 3) * BLOCK + c)]
+            a = wf[ra + uint64(c)]
+            b = wf[ra + uint64(BLOCK + c)]
+            wf[rd + uint64(c)] += a * e_r - b * e_i
+            wf[rd + uint64(BLOCK + c)] += a * e_i + b * e_r
+            wf[uint64((x0 + 2) * BLOCK + c)] = e_r * xr - e_i * xi
+            wf[uint64((x0 + 3) * BLOCK + c)] = e_i * xr + e_r * xi
+        m = m + 1 if m + 1 < z else 0
+
+
+@inline_kernel
+def race_ball(wf, n, z, d0, j, cphi, sphi, out):
+    """Ball ``j``'s sum over the orders of the race whose D_m :func:`race_dft` left in the rows from ``d0``, Re
+    sum_m D_m e^{2 pi i m j / Z} with e^{2 pi i k / Z} = (cphi[k], sphi[k]) (the balls' angles at cage angle 0),
+    added to row ``out`` of every lane [m]. Only the residues that an order reaches (all Z when n >= Z)."""
+    m = 1 % z
+    kk = j % z  # (m j) mod Z
+    for _ in range(min(n, z)):
+        rd = uint64((d0 + 2 * m) * BLOCK)
+        tr = cphi[kk]
+        ti = sphi[kk]
+        for c in range(BLOCK):
+            wf[uint64(out * BLOCK + c)] += wf[rd + uint64(c)] * tr - wf[rd + uint64(BLOCK + c)] * ti
+        m = m + 1 if m + 1 < z else 0
+        kk = kk + j if kk + j < z else kk + j - z
 
 
 @kernel
 def waviness_all(k, ws, ph, cphi, sphi):
     """w_i,j + w_o,j + dD_j into row ``WV_TOT + 2 k Z + j`` and w_o,j + dD_j / 2 into the row Z further [m] for
     every ball j of bearing ``k`` and every lane (physics-spec-realism section 2.2): sums of a_p Re(e^{ipx}) -
-    b_p Im(e^{ipx}) by powers of e^{ix}, x = theta_j (outer race) and theta_j - Omega t (inner race, shaft rows
-    ``ph + SHAFT_ROWS``): the outer race's sum, plus the inner race's sum, plus the diameter, from the
-    lane-major coefficient rows :func:`load_waviness` filled (1.6 added the terms one by one, lane by lane).
-    Lane by lane with the orders innermost, the powers stay in registers: a vectorised loop over the lanes
-    (orders outer) kept them in workspace rows and was no faster in a micro-benchmark (8-16 ns per ball and
-    order for 8 lanes, against 8 lane by lane) and 3x slower in the kernel; what this function saves over 1.6
-    is the evaluations (two per RK step, not four: the terms depend on time only, see ``F_WAV_FRESH``) and
-    the reads of each lane's own parameter block. The orders' sum in two chains: :func:`race_sum`."""
+    b_p Im(e^{ipx}) over the orders, x = theta_j (outer race) and theta_j - Omega t (inner race, shaft rows
+    ``ph + SHAFT_ROWS``), from the lane-major coefficient rows :func:`load_waviness` filled. The balls sit at
+    theta_j = theta_0 + 2 pi j / Z (cage phase rows ``ph``), so each race's sums over the balls are a Z-point
+    discrete Fourier transform of the orders folded modulo Z (:func:`race_dft`, :func:`race_ball`): for
+    liu2021_realistic (orders to 10, Z = 8) 8 terms per ball, independent of one another, in place of 10
+    powers in a dependent chain per ball (solver 1.7.2 and before, lane by lane). Evaluated twice per RK step,
+    not four times: the terms depend on time only, see ``F_WAV_FRESH``."""
     wf = flat_view(ws)
     z = cphi.shape[0]
     w0 = N_WS + 4 * z
     tot = w0 + WV_TOT + 2 * k * z
     dd = w0 + WV_TOT + 4 * z + k * z
+    d0 = w0 + WV_TOT + 6 * z
+    x0 = d0 + 2 * z
     q_in = int(wf[(w0 + WV_COUNT + 2 * k) * BLOCK])
     q_out = int(wf[(w0 + WV_COUNT + 2 * k + 1) * BLOCK])
-    o_in = w0 + WV_COEF_BASE + 6 * z
+    o_in = w0 + WV_COEF_BASE + 8 * z
     if k == 1:
         o_in += 2 * (int(wf[(w0 + WV_COUNT) * BLOCK]) + int(wf[(w0 + WV_COUNT + 1) * BLOCK]))
     o_out = o_in + 2 * q_in
+    # the outer race, x_0 the cage phase; its sums first into the outer-share rows
+    for c in range(BLOCK):
+        wf[uint64(x0 * BLOCK + c)] = wf[ph * BLOCK + c]
+        wf[uint64((x0 + 1) * BLOCK + c)] = wf[(ph + 1) * BLOCK + c]
+    race_dft(wf, o_out, q_out, z, d0, x0)
     for j in range(z):
-        cpj = cphi[j]
-        spj = sphi[j]
         for c in range(BLOCK):
-            ct = wf[ph * BLOCK + c] * cpj - wf[(ph + 1) * BLOCK + c] * spj
-            st = wf[(ph + 1) * BLOCK + c] * cpj + wf[ph * BLOCK + c] * spj
-            outer = race_sum(wf, o_out, q_out, c, ct, st)
-            cs = wf[(ph + SHAFT_ROWS) * BLOCK + c]
-            sn = wf[(ph + SHAFT_ROWS + 1) * BLOCK + c]
-            total = outer + race_sum(wf, o_in, q_in, c, ct * cs + st * sn, st * cs - ct * sn)  # x = theta_j - Omega t
-            d = wf[(dd + j) * BLOCK + c]
-            wf[(tot + j) * BLOCK + c] = total + d
-            wf[(tot + z + j) * BLOCK + c] = outer + 0.5 * d
+            wf[uint64((tot + z + j) * BLOCK + c)] = 0.0
+        race_ball(wf, q_out, z, d0, j, cphi, sphi, tot + z + j)
+    # the inner race, x_0 = cage phase - Omega t
+    for c in range(BLOCK):
+        ct = wf[ph * BLOCK + c]
+        st = wf[(ph + 1) * BLOCK + c]
+        cs = wf[(ph + SHAFT_ROWS) * BLOCK + c]
+        sn = wf[(ph + SHAFT_ROWS + 1) * BLOCK + c]
+        wf[uint64(x0 * BLOCK + c)] = ct * cs + st * sn
+        wf[uint64((x0 + 1) * BLOCK + c)] = st * cs - ct * sn
+    race_dft(wf, o_in, q_in, z, d0, x0)
+    for j in range(z):
+        for c in range(BLOCK):
+            wf[uint64((tot + j) * BLOCK + c)] = wf[uint64((tot + z + j) * BLOCK + c)]
+        race_ball(wf, q_in, z, d0, j, cphi, sphi, tot + j)
+        for c in range(BLOCK):
+            outer = wf[uint64((tot + z + j) * BLOCK + c)]
+            d = wf[uint64((dd + j) * BLOCK + c)]
+            wf[uint64((tot + j) * BLOCK + c)] += d
+            wf[uint64((tot + z + j) * BLOCK + c)] = outer + 0.5 * d
 
 
 @inline_kernel
@@ -672,28 +717,29 @@ friction_block = _generate_friction_block()
 
 
 @inline_kernel
-def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, film):
+def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, rolling, film):
     """The body of :func:`centrifugal_contacts` (``film`` a literal False) and :func:`centrifugal_contacts_film`
     (True: the per-contact EHL film inside the per-ball equilibrium, physics-spec-realism 4.3 "with section
-    3": ball_start on the approaches from the lift-off points, ball_newton_step_film, ball_contact_state_film
-    with each lane's P_EHL_HFI .. P_EHL_XFO; a lane without the film has h_f,c = 0, the dry law, and takes
-    x_f,c = 1 m). The contact loop of bearing ``k`` with the ball centrifugal force (physics-spec-realism section 3):
-    per ball and case the two-contact equilibrium of the ball centre X (solver.geometry: ball_start, a
-    fixed number of ball_newton_step, ball_contact_state), warm-started from the same ball's previous
-    solution in the rows from ``WS_X``. The rotor takes the inner contact (Q_i, alpha_i; its line of action
-    through the inner-groove centre, so the main spec's moment arms), the housing the outer one (rows
+    3": ball_start on the approaches from the lift-off points, ball_newton_step_film with each lane's
+    P_EHL_HFI .. P_EHL_XFO; a lane without the film has h_f,c = 0, the dry law, and takes x_f,c = 1 m). The
+    contact loop of bearing ``k`` with the ball centrifugal force (physics-spec-realism section 3): per ball
+    and case the two-contact equilibrium of the ball centre X (solver.geometry: ball_start, then
+    ball_newton_step as solver.geometry.ball_equilibrium iterates it), warm-started from the same ball's
+    previous solution in the rows from ``WS_X``. The rotor takes the inner contact (Q_i, alpha_i; its line of
+    action through the inner-groove centre, so the main spec's moment arms), the housing the outer one (rows
     ``A_DHX .. A_DHZ`` hold the difference); the friction sums take Q_i (load sharing, Q^(4/3), Q^(5/3))
-    and Q_o (``A_S4O``, ``A_S5O``).
+    and Q_o (``A_S4O``, ``A_S5O``); with ``rolling`` (the block's F_ROLLING, a runtime value tested outside
+    the lane loops) the EHL rolling sums of the same contact state.
 
     Runs after the series loop of :func:`bearing_block`, summing into the shifted rows (``C_SHIFT``); a
     lane with the option then takes them over the series sums, a lane without it keeps the series sums
     (bit for bit what a block without the option computes: the same loop, not a select inside another
     loop that LLVM might contract or reassociate differently) and exact zeros in the rows of this option.
 
-    Newton steps: :data:`~solver.geometry.BALL_NEWTON_COLD` on the block's first evaluation (nothing to
-    warm-start from), :data:`~solver.geometry.BALL_NEWTON_WARM` after it; the same count in every lane.
-    The two wrappers are not inlined (as :func:`friction_block`): one compiled copy serves the 8 calls of an
-    RK step."""
+    Newton steps: up to :data:`~solver.geometry.BALL_NEWTON_COLD` + 1 on the block's first evaluation
+    (nothing to warm-start from), :data:`~solver.geometry.BALL_NEWTON_WARM` + 1 after it, ending at the
+    first step that moves no lane's X. The two wrappers are not inlined (as :func:`friction_block`): one
+    compiled copy serves the 8 calls of an RK step."""
     acc = WS_ACC
     # a flat view with the row stride BLOCK known to LLVM: rows at distinct offsets provably do not overlap,
     # so the case loops vectorise (indexed as ws[row, c] the stride is a runtime value)
@@ -769,17 +815,24 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, fi
                 )
             wf[(acc + A_XR) * BLOCK + c] = x_r
             wf[(acc + A_XA) * BLOCK + c] = x_a
-        if film:
-            for _ in range(n_steps):
-                for c in range(BLOCK):
-                    w_o = wf[(acc + A_WO) * BLOCK + c]
+        # Newton steps until none moves any lane's X (each later step would repeat the last: same inputs), at
+        # most n_steps + 1; every step leaves the contact state at its input X in the rows A_BQI .. A_BSO, so
+        # the state at the solution comes with the step that finds it (a lane's numbers do not depend on how
+        # many steps its neighbours needed: a lane that no longer moves recomputes the same state)
+        for _ in range(n_steps + 1):
+            moved = 0.0
+            for c in range(BLOCK):
+                w_o = wf[(acc + A_WO) * BLOCK + c]
+                x_r0 = wf[(acc + A_XR) * BLOCK + c]
+                x_a0 = wf[(acc + A_XA) * BLOCK + c]
+                if film:
                     x_fi = wf[(WS_P + P_EHL_XFI) * BLOCK + c]
                     x_fo = wf[(WS_P + P_EHL_XFO) * BLOCK + c]
-                    x_r, x_a, res = ball_newton_step_film(
+                    x_r, x_a, _, qi, _, ri, cai, sai, _, qo, _, ro, cao, sao, _ = ball_newton_step_film(
                         wf[(acc + A_GR) * BLOCK + c],
                         wf[(acc + A_GA) * BLOCK + c],
-                        wf[(acc + A_XR) * BLOCK + c],
-                        wf[(acc + A_XA) * BLOCK + c],
+                        x_r0,
+                        x_a0,
                         wf[(acc + A_W) * BLOCK + c] - w_o,
                         w_o,
                         wf[(WS_P + P_BCF_FC) * BLOCK + c],
@@ -794,17 +847,12 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, fi
                         wf[(WS_P + P_EHL_HFO) * BLOCK + c],
                         x_fo if x_fo > 0.0 else 1.0,
                     )
-                    wf[(acc + A_XR) * BLOCK + c] = x_r
-                    wf[(acc + A_XA) * BLOCK + c] = x_a
-        else:
-            for _ in range(n_steps):
-                for c in range(BLOCK):
-                    w_o = wf[(acc + A_WO) * BLOCK + c]
-                    x_r, x_a, res = ball_newton_step(
+                else:
+                    x_r, x_a, _, qi, _, ri, cai, sai, _, qo, _, ro, cao, sao, _ = ball_newton_step(
                         wf[(acc + A_GR) * BLOCK + c],
                         wf[(acc + A_GA) * BLOCK + c],
-                        wf[(acc + A_XR) * BLOCK + c],
-                        wf[(acc + A_XA) * BLOCK + c],
+                        x_r0,
+                        x_a0,
                         wf[(acc + A_W) * BLOCK + c] - w_o,
                         w_o,
                         wf[(WS_P + P_BCF_FC) * BLOCK + c],
@@ -815,48 +863,33 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, fi
                         wf[(WS_P + P_BCF_RATIO) * BLOCK + c],
                         wf[(WS_P + P_BCF_TOL) * BLOCK + c],
                     )
-                    wf[(acc + A_XR) * BLOCK + c] = x_r
-                    wf[(acc + A_XA) * BLOCK + c] = x_a
+                moved += 1.0 if (x_r != x_r0 or x_a != x_a0) else 0.0
+                wf[(acc + A_XR) * BLOCK + c] = x_r
+                wf[(acc + A_XA) * BLOCK + c] = x_a
+                wf[(acc + A_BQI) * BLOCK + c] = qi
+                wf[(acc + A_BRI) * BLOCK + c] = ri
+                wf[(acc + A_BCI) * BLOCK + c] = cai
+                wf[(acc + A_BSI) * BLOCK + c] = sai
+                wf[(acc + A_BQO) * BLOCK + c] = qo
+                wf[(acc + A_BRO) * BLOCK + c] = ro
+                wf[(acc + A_BCO) * BLOCK + c] = cao
+                wf[(acc + A_BSO) * BLOCK + c] = sao
+            if moved == 0.0:
+                break
         for c in range(BLOCK):
             a = wf[(acc + A_ARM) * BLOCK + c]
             r_i = wf[(WS_P + P_RI) * BLOCK + c]
             ct = wf[(acc + A_CT) * BLOCK + c]
             st = wf[(acc + A_ST) * BLOCK + c]
-            w_o = wf[(acc + A_WO) * BLOCK + c]
-            if film:  # di, do: the Hertzian approaches (Q/K)^(2/3) of the film law
-                x_fi = wf[(WS_P + P_EHL_XFI) * BLOCK + c]
-                x_fo = wf[(WS_P + P_EHL_XFO) * BLOCK + c]
-                qi, di, cai, sai, _, qo, do, cao, sao, _ = ball_contact_state_film(
-                    wf[(acc + A_GR) * BLOCK + c],
-                    wf[(acc + A_GA) * BLOCK + c],
-                    wf[(acc + A_XR) * BLOCK + c],
-                    wf[(acc + A_XA) * BLOCK + c],
-                    wf[(acc + A_W) * BLOCK + c] - w_o,
-                    w_o,
-                    wf[(WS_P + P_BCF_KI) * BLOCK + c],
-                    wf[(WS_P + P_BCF_KO) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
-                    wf[(WS_P + P_EHL_HFI) * BLOCK + c],
-                    x_fi if x_fi > 0.0 else 1.0,
-                    wf[(WS_P + P_EHL_HFO) * BLOCK + c],
-                    x_fo if x_fo > 0.0 else 1.0,
-                )
-            else:
-                qi, di, cai, sai, _, qo, do, cao, sao, _ = ball_contact_state(
-                    wf[(acc + A_GR) * BLOCK + c],
-                    wf[(acc + A_GA) * BLOCK + c],
-                    wf[(acc + A_XR) * BLOCK + c],
-                    wf[(acc + A_XA) * BLOCK + c],
-                    wf[(acc + A_W) * BLOCK + c] - w_o,
-                    w_o,
-                    wf[(WS_P + P_BCF_KI) * BLOCK + c],
-                    wf[(WS_P + P_BCF_KO) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
-                )
-            qi13 = wf[(WS_P + P_BCF_KI13) * BLOCK + c] * math.sqrt(di)
-            qo13 = wf[(WS_P + P_BCF_KO13) * BLOCK + c] * math.sqrt(do)
+            qi = wf[(acc + A_BQI) * BLOCK + c]
+            cai = wf[(acc + A_BCI) * BLOCK + c]
+            sai = wf[(acc + A_BSI) * BLOCK + c]
+            qo = wf[(acc + A_BQO) * BLOCK + c]
+            cao = wf[(acc + A_BCO) * BLOCK + c]
+            sao = wf[(acc + A_BSO) * BLOCK + c]
+            ri = wf[(acc + A_BRI) * BLOCK + c]  # sqrt of the approach (film: of the Hertzian one, (Q/K)^(2/3))
+            qi13 = wf[(WS_P + P_BCF_KI13) * BLOCK + c] * ri
+            qo13 = wf[(WS_P + P_BCF_KO13) * BLOCK + c] * wf[(acc + A_BRO) * BLOCK + c]
             fr = qi * cai
             fzj = -qi * sai
             wf[(cs + A_FX) * BLOCK + c] -= fr * ct
@@ -866,7 +899,7 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, fi
             wf[(cs + A_MY) * BLOCK + c] -= a * fr * ct + r_i * ct * fzj
             wf[(cs + A_TOTAL) * BLOCK + c] += qi
             wf[(cs + A_QMAX) * BLOCK + c] = max(wf[(cs + A_QMAX) * BLOCK + c], qi)
-            wf[(cs + A_UNLOADED) * BLOCK + c] += 1.0 if di <= 0.0 else 0.0
+            wf[(cs + A_UNLOADED) * BLOCK + c] += 1.0 if ri <= 0.0 else 0.0
             wf[(cs + A_SQC) * BLOCK + c] += qi * ct
             wf[(cs + A_SQS) * BLOCK + c] += qi * st
             wf[(cs + A_SC) * BLOCK + c] += ct
@@ -891,6 +924,19 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, fi
                 wf[(acc + A_OWN) * BLOCK + c] += own
                 wf[(acc + A_OWNC) * BLOCK + c] += own * ct
                 wf[(acc + A_OWNS) * BLOCK + c] += own * st
+        if rolling:
+            # the EHL rolling sums (physics-spec-realism 4.7) from the same state: Q_i^e_R into A_SR_CF (taken over
+            # A_SR by these lanes in bearing_block), Q_o^e_R into A_SRO, and under "split" the ball's own terms
+            # a_R,i Q_i^e_R + a_R,o Q_o^e_R times cos t, sin t into A_SRC_CF, A_SRS_CF
+            for c in range(BLOCK):
+                qri = vpow(wf[(acc + A_BQI) * BLOCK + c], ROLLING_LOAD_EXPONENT)
+                qro = vpow(wf[(acc + A_BQO) * BLOCK + c], ROLLING_LOAD_EXPONENT)
+                wf[(acc + A_SR_CF) * BLOCK + c] += qri
+                wf[(acc + A_SRO) * BLOCK + c] += qro
+                if power_split:
+                    own_r = wf[(WS_P + P_SPLIT_ARI) * BLOCK + c] * qri + wf[(WS_P + P_SPLIT_ARO) * BLOCK + c] * qro
+                    wf[(acc + A_SRC_CF) * BLOCK + c] += own_r * wf[(acc + A_CT) * BLOCK + c]
+                    wf[(acc + A_SRS_CF) * BLOCK + c] += own_r * wf[(acc + A_ST) * BLOCK + c]
         for c in range(BLOCK):
             wf[(xrow) * BLOCK + c] = wf[(acc + A_XR) * BLOCK + c]
             wf[(xrow + 1) * BLOCK + c] = wf[(acc + A_XA) * BLOCK + c]
@@ -906,119 +952,18 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, fi
 
 
 @kernel
-def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split):
+def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, rolling):
     """The contact loop of bearing ``k`` with the ball centrifugal force, dry contacts
     (:func:`centrifugal_loop` with ``film`` False: exactly the code of a kernel without the film)."""
-    centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, False)
+    centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, rolling, False)
 
 
 @kernel
-def centrifugal_contacts_film(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split):
+def centrifugal_contacts_film(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, rolling):
     """The contact loop of bearing ``k`` with the ball centrifugal force and the per-contact EHL film
     (:func:`centrifugal_loop` with ``film`` True; physics-spec-realism 4.3 "with section 3"), for a block
     that holds a lane with the film and one with the centrifugal force."""
-    centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, True)
-
-
-@inline_kernel
-def centrifugal_rolling_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, film):
-    """The EHL rolling sums (physics-spec-realism 4.7) of the lanes with the ball centrifugal force, after
-    :func:`centrifugal_contacts` (or :func:`centrifugal_contacts_film`, ``film`` True: the contact state of the
-    film law, solver.geometry.ball_contact_state_film, as that loop evaluates it): per ball the contact state at
-    the equilibrium it left in the rows from
-    ``WS_X`` (solver.geometry.ball_contact_state, no Newton step), Q_i^e_R into ``A_SR_CF`` (taken over
-    ``A_SR`` by those lanes), Q_o^e_R into ``A_SRO`` and, for "split" sharing, the ball's own rolling terms
-    a_R,i Q_i^e_R + a_R,o Q_o^e_R times cos t, sin t into ``A_SRC_CF``, ``A_SRS_CF``. A pass of its own, so
-    that the centrifugal loop stays exactly the code without the option. Evaluated only in a block with
-    both options."""
-    acc = WS_ACC
-    wf = flat_view(ws)
-    z = cphi.shape[0]
-    for j in range(z):
-        cpj = cphi[j]
-        spj = sphi[j]
-        xrow = WS_X + 2 * (k * z + j)
-        if wavy:
-            waviness_take(ws, k, j, z, True)
-            if ws[WS_FLAGS + F_SPIN, 0] > 0.0:
-                ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, True, False)
-        else:
-            for c in range(BLOCK):
-                wf[(acc + A_W) * BLOCK + c] = 0.0
-                wf[(acc + A_WO) * BLOCK + c] = 0.0
-        # the rows this ball reads at runtime offsets (phase, tilts, its X) copied to fixed scratch rows first (those
-        # of centrifugal_loop, which has finished): with them read in the loop below, LLVM could not prove them
-        # apart from the sums it writes, and the loop ran scalar (perf: half the kernel time of liu2021_realistic)
-        for c in range(BLOCK):
-            ct = wf[(ph) * BLOCK + c] * cpj - wf[(ph + 1) * BLOCK + c] * spj
-            st = wf[(ph + 1) * BLOCK + c] * cpj + wf[(ph) * BLOCK + c] * spj
-            tilt = wf[(y + 3) * BLOCK + c] * st - wf[(y + 4) * BLOCK + c] * ct
-            wf[(acc + A_CT) * BLOCK + c] = ct
-            wf[(acc + A_ST) * BLOCK + c] = st
-            wf[(acc + A_GA) * BLOCK + c] = wf[(acc + A_UZ) * BLOCK + c] + wf[(WS_P + P_RI) * BLOCK + c] * tilt
-            wf[(acc + A_XR) * BLOCK + c] = wf[(xrow) * BLOCK + c]
-            wf[(acc + A_XA) * BLOCK + c] = wf[(xrow + 1) * BLOCK + c]
-        for c in range(BLOCK):
-            ct = wf[(acc + A_CT) * BLOCK + c]
-            st = wf[(acc + A_ST) * BLOCK + c]
-            s_a = wf[(acc + A_GA) * BLOCK + c]
-            s_r = wf[(WS_P + P_SR0) * BLOCK + c] + wf[(acc + A_UX) * BLOCK + c] * ct + wf[(acc + A_UY) * BLOCK + c] * st
-            w_o = wf[(acc + A_WO) * BLOCK + c]
-            if film:
-                x_fi = wf[(WS_P + P_EHL_XFI) * BLOCK + c]
-                x_fo = wf[(WS_P + P_EHL_XFO) * BLOCK + c]
-                qi, _, _, _, _, qo, _, _, _, _ = ball_contact_state_film(
-                    s_r,
-                    s_a,
-                    wf[(acc + A_XR) * BLOCK + c],
-                    wf[(acc + A_XA) * BLOCK + c],
-                    wf[(acc + A_W) * BLOCK + c] - w_o,
-                    w_o,
-                    wf[(WS_P + P_BCF_KI) * BLOCK + c],
-                    wf[(WS_P + P_BCF_KO) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
-                    wf[(WS_P + P_EHL_HFI) * BLOCK + c],
-                    x_fi if x_fi > 0.0 else 1.0,
-                    wf[(WS_P + P_EHL_HFO) * BLOCK + c],
-                    x_fo if x_fo > 0.0 else 1.0,
-                )
-            else:
-                qi, _, _, _, _, qo, _, _, _, _ = ball_contact_state(
-                    s_r,
-                    s_a,
-                    wf[(acc + A_XR) * BLOCK + c],
-                    wf[(acc + A_XA) * BLOCK + c],
-                    wf[(acc + A_W) * BLOCK + c] - w_o,
-                    w_o,
-                    wf[(WS_P + P_BCF_KI) * BLOCK + c],
-                    wf[(WS_P + P_BCF_KO) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
-                )
-            qri = vpow(qi, ROLLING_LOAD_EXPONENT)
-            qro = vpow(qo, ROLLING_LOAD_EXPONENT)
-            wf[(acc + A_SR_CF) * BLOCK + c] += qri
-            wf[(acc + A_SRO) * BLOCK + c] += qro
-            if power_split:
-                own_r = wf[(WS_P + P_SPLIT_ARI) * BLOCK + c] * qri + wf[(WS_P + P_SPLIT_ARO) * BLOCK + c] * qro
-                wf[(acc + A_SRC_CF) * BLOCK + c] += own_r * ct
-                wf[(acc + A_SRS_CF) * BLOCK + c] += own_r * st
-
-
-@kernel
-def centrifugal_rolling_sums(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split):
-    """:func:`centrifugal_rolling_loop` after :func:`centrifugal_contacts` (``film`` a literal False). Two kernels,
-    not one with ``film`` an argument: with the choice between the two contact laws made at runtime inside
-    its lane loop, that loop ran scalar, its two powers per ball included (perf: 35-40 % of the kernel time of
-    ``liu2021_realistic``, 2026-12-21)."""
-    centrifugal_rolling_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, False)
-
-
-@kernel
-def centrifugal_rolling_sums_film(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split):
-    """:func:`centrifugal_rolling_loop` after :func:`centrifugal_contacts_film` (``film`` a literal True)."""
-    centrifugal_rolling_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, True)
+    centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, rolling, True)
 
 
 @kernel
@@ -1352,14 +1297,10 @@ def bearing_block(k, ws, y, aux, ph, c0, FP, nf, codes, cphi, sphi):
     if cf:
         # the ball centrifugal force (physics-spec-realism section 3): its lanes replace the sums above
         if film:  # the per-contact film inside the ball equilibrium (physics-spec-realism 4.3 with 3)
-            centrifugal_contacts_film(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
+            centrifugal_contacts_film(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, rolling)
         else:
-            centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
-        if rolling:  # and their EHL rolling sums (A_SRO is the centrifugal lanes' own)
-            if film:
-                centrifugal_rolling_sums_film(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
-            else:
-                centrifugal_rolling_sums(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split)
+            centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, rolling)
+        if rolling:  # their EHL rolling sums (A_SRO is the centrifugal lanes' own)
             for c in range(BLOCK):
                 on = ws[WS_P + P_BCF_ON, c] > 0.5
                 ws[acc + A_SR, c] = ws[acc + A_SR_CF, c] if on else ws[acc + A_SR, c]

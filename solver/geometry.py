@@ -219,15 +219,17 @@ def ring_contacts(
 
 # --- ball centrifugal force and the per-ball two-contact equilibrium (physics-spec-realism section 3) ---
 #
-# Fixed Newton step counts of the per-ball solve (no data-dependent trip count, so that the kernel's
-# loop over the cases vectorises); a lane whose force residual is already below the tolerance keeps its
-# X. Chosen by measurement (tests/test_ball_centrifugal.py::test_newton_counts_reach_the_tolerance and
+# Newton step counts of the per-ball solve: the most moves it makes; a lane whose force residual is already
+# below the tolerance keeps its X, and the iteration ends at the first step that moves no X (the kernel
+# tests that once per step over all the lanes of a block, outside the vectorised loop over the cases, and a
+# lane that stopped recomputes the same numbers, so its result does not depend on its neighbours). Chosen
+# by measurement (tests/test_ball_centrifugal.py::test_newton_counts_reach_the_tolerance and
 # pipelines/benchmarks/batch_bench.py --ball-centrifugal): from the cold start of
 # :func:`ball_cold_start` the residual falls below 1e-10 N within 17 steps over random ring positions
 # (ball loads 0 .. 2 kN, F_c 0 .. 50 N); from the previous solution of the same ball in an RK4 run
 # (warm start) within 3 steps. The counts leave margin over that.
-BALL_NEWTON_COLD = 24  # Newton steps from the cold start [-]
-BALL_NEWTON_WARM = 4  # Newton steps from the warm start (the ball's previous solution) [-]
+BALL_NEWTON_COLD = 24  # Newton moves from the cold start at most [-]
+BALL_NEWTON_WARM = 4  # Newton moves from the warm start (the ball's previous solution) at most [-]
 
 
 @dataclass(frozen=True)
@@ -346,7 +348,8 @@ def ball_start(s_r, s_a, w_i, w_o, rho_i, rho_o, share, rise, x_r, x_a, warm):
     series = dist - rho_i - rho_o + w_i + w_o
     length = rho_o - w_o + max(series, 0.0) * share + rise
     open_inner = di_open <= 0.0
-    use_prev = warm and math.sqrt(x_r * x_r + x_a * x_a) - rho_o + w_o > 0.0
+    reach = rho_o - w_o  # the outer contact is closed where |X| > reach (compared squared: no square root)
+    use_prev = warm and (x_r * x_r + x_a * x_a > reach * reach or reach < 0.0)
     cold_r = s_r / dist * length
     cold_a = s_a / dist * length
     x_r = xr_open if open_inner else (x_r if use_prev else cold_r)
@@ -399,7 +402,10 @@ def ball_newton_step(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, r
     A lane whose residual |g| is below ``tol`` [N], or whose Hessian is singular (both contacts open,
     F_c = 0), keeps X. Branch-free.
 
-    Returns (X_r, X_a, |g| at the input X [N])."""
+    Returns (X_r, X_a, |g| [N], then the contact state at the input X, laid out as :func:`ball_contact_state`
+    with sqrt(delta_c) after each delta_c: Q_i, delta_i, sqrt(delta_i), n_i,r, n_i,a, L_i, Q_o, delta_o,
+    sqrt(delta_o), n_o,r, n_o,a, L_o), so that an iteration which stops once X no longer moves has the state
+    at its solution without evaluating it again (:func:`ball_equilibrium`)."""
     l_o = math.sqrt(x_r * x_r + x_a * x_a)
     d_r = s_r - x_r
     d_a = s_a - x_a
@@ -436,23 +442,46 @@ def ball_newton_step(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, r
     rise = -(ni_r * p_r + ni_a * p_a)  # predicted change of the inner approach [m]
     room = del_i + ratio * del_o - raw_i  # allowed rise [m], > 0 while the outer contact is loaded
     lam = min(1.0, room / rise) if rise > room else 1.0
-    return x_r + lam * p_r, x_a + lam * p_a, math.sqrt(res2)
+    return (
+        x_r + lam * p_r,
+        x_a + lam * p_a,
+        math.sqrt(res2),
+        q_i,
+        del_i,
+        root_i,
+        ni_r,
+        ni_a,
+        l_i,
+        q_o,
+        del_o,
+        root_o,
+        no_r,
+        no_a,
+        l_o,
+    )
 
 
 @inline_kernel
 def ball_equilibrium(s_r, s_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, share, rise, ratio, tol, x_r, x_a, warm, n_steps):
-    """The per-ball equilibrium of physics-spec-realism 3.2 for one ball: ``n_steps`` Newton steps
-    (:func:`ball_newton_step`) from :func:`ball_start` (the previous solution ``x_r, x_a`` when ``warm``).
-    What the static solvers call; the batched dynamics call the same functions with the case loop inside
-    the step loop.
+    """The per-ball equilibrium of physics-spec-realism 3.2 for one ball: up to ``n_steps`` + 1 Newton steps
+    (:func:`ball_newton_step`) from :func:`ball_start` (the previous solution ``x_r, x_a`` when ``warm``),
+    ending at the first step that moves X no more (every later step would repeat it). The batched
+    dynamics iterate the same way with the case loop inside the step loop (solver.dynamics.centrifugal_loop).
 
-    Returns (X_r, X_a [m], |g| [N] before the last step, and :func:`ball_contact_state` at X)."""
+    Returns (X_r, X_a [m], |g| [N] and the contact state (as :func:`ball_contact_state`) at the last step's
+    input X: the solution when the iteration ended by itself; after ``n_steps`` + 1 steps, the point of
+    ``n_steps`` moves (X then holds one move more)."""
     x_r, x_a = ball_start(s_r, s_a, w_i, w_o, rho_i, rho_o, share, rise, x_r, x_a, warm)
-    res = 0.0
-    for _ in range(n_steps):
-        x_r, x_a, res = ball_newton_step(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol)
-    state = ball_contact_state(s_r, s_a, x_r, x_a, w_i, w_o, k_i, k_o, rho_i, rho_o)
-    return x_r, x_a, res, state
+    res = q_i = del_i = ni_r = ni_a = l_i = q_o = del_o = no_r = no_a = l_o = 0.0
+    for _ in range(n_steps + 1):
+        x_r1, x_a1, res, q_i, del_i, _, ni_r, ni_a, l_i, q_o, del_o, _, no_r, no_a, l_o = ball_newton_step(
+            s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol
+        )
+        still = x_r1 == x_r and x_a1 == x_a
+        x_r, x_a = x_r1, x_a1
+        if still:
+            break
+    return x_r, x_a, res, (q_i, del_i, ni_r, ni_a, l_i, q_o, del_o, no_r, no_a, l_o)
 
 
 @inline_kernel
@@ -461,7 +490,7 @@ def ball_contacts_centrifugal(
 ):
     """:func:`ball_contacts` with the ball centrifugal force: each ball's two-contact equilibrium
     (:func:`ball_equilibrium`, the functions the batched dynamics call, from the cold start with
-    ``n_steps`` Newton steps). ``bcf`` = (F_c, K_i, K_o, rho_i, rho_o, share, rise, ratio, tol) as in
+    up to ``n_steps`` Newton moves). ``bcf`` = (F_c, K_i, K_o, rho_i, rho_o, share, rise, ratio, tol) as in
     :class:`BallEquilibriumConstants` (a tuple of floats).
 
     Writes the inner-contact ``q``, ``q13``, ``cos_a``, ``sin_a`` (Z,) as :func:`ball_contacts` does, and
@@ -560,7 +589,8 @@ def ball_newton_step_film(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho
     e_i = Delta_i + h_f,i: the predicted e_i may not exceed max(e_i, 0) plus the e_i at which the inner
     contact would carry the outer contact's present load Q_o, ratio x_o + h_f,i - h_c,i(Q_o), with
     h_c,i(Q_o) = h_c,o (h_f,i / h_f,o) (both films scale as max(Q, Q_f)^-0.067). With the films 0 this is
-    the dry limit exactly. Returns (X_r, X_a, |g| at the input X [N]). Branch-free."""
+    the dry limit exactly. Returns what :func:`ball_newton_step` returns, the Hertzian approaches x_c in place
+    of delta_c (as :func:`ball_contact_state_film`). Branch-free."""
     l_o = math.sqrt(x_r * x_r + x_a * x_a)
     d_r = s_r - x_r
     d_a = s_a - x_a
@@ -599,7 +629,23 @@ def ball_newton_step_film(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho
     film_i = h_o * h_fi / h_fo if h_fo > 0.0 else 0.0  # h_c,i at the load Q_o [m]
     room = max(raw_i, 0.0) + ratio * x_o + (h_fi - film_i) - raw_i  # allowed rise [m]
     lam = min(1.0, room / rise) if rise > room else 1.0
-    return x_r + lam * p_r, x_a + lam * p_a, math.sqrt(res2)
+    return (
+        x_r + lam * p_r,
+        x_a + lam * p_a,
+        math.sqrt(res2),
+        q_i,
+        x_i,
+        root_i,
+        ni_r,
+        ni_a,
+        l_i,
+        q_o,
+        x_o,
+        root_o,
+        no_r,
+        no_a,
+        l_o,
+    )
 
 
 @inline_kernel
@@ -632,15 +678,18 @@ def ball_equilibrium_film(
     X = (rho_o - w_o + Delta_o(F_c), 0), and the cold start sharing the series approach from the lift-off,
     A - A0 + w + h_f,i + h_f,o, as the two springs of constant films do (exact below the floors).
 
-    Returns (X_r, X_a [m], |g| [N] before the last step, :func:`ball_contact_state_film` at X)."""
+    Returns what :func:`ball_equilibrium` returns, the state that of :func:`ball_contact_state_film`."""
     x_r, x_a = ball_start(s_r, s_a, w_i + h_fi, w_o + h_fo, rho_i, rho_o, share, rise, x_r, x_a, warm)
-    res = 0.0
-    for _ in range(n_steps):
-        x_r, x_a, res = ball_newton_step_film(
+    res = q_i = x_hi = ni_r = ni_a = l_i = q_o = x_ho = no_r = no_a = l_o = 0.0
+    for _ in range(n_steps + 1):
+        x_r1, x_a1, res, q_i, x_hi, _, ni_r, ni_a, l_i, q_o, x_ho, _, no_r, no_a, l_o = ball_newton_step_film(
             s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol, h_fi, x_fi, h_fo, x_fo
         )
-    state = ball_contact_state_film(s_r, s_a, x_r, x_a, w_i, w_o, k_i, k_o, rho_i, rho_o, h_fi, x_fi, h_fo, x_fo)
-    return x_r, x_a, res, state
+        still = x_r1 == x_r and x_a1 == x_a
+        x_r, x_a = x_r1, x_a1
+        if still:
+            break
+    return x_r, x_a, res, (q_i, x_hi, ni_r, ni_a, l_i, q_o, x_ho, no_r, no_a, l_o)
 
 
 @inline_kernel
