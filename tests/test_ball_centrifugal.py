@@ -256,6 +256,21 @@ def test_lane_without_the_option_is_unchanged_beside_one_with_it():
     assert mixed[1].scalars["rms_theta_x_ddot"] != alone.scalars["rms_theta_x_ddot"]
 
 
+def test_a_case_does_not_depend_on_how_many_newton_steps_its_neighbours_need(system):
+    """The per-ball Newton iteration of a block ends at the first step that moves none of its lanes
+    (solver.dynamics.centrifugal_loop), so a light case shares its steps with a heavily loaded, fast one
+    whose balls need more; a lane that has stopped recomputes the same numbers, and the case gives bit for
+    bit what it gives alone. The rolling resistance's sums come from the same state and are checked with it."""
+    st = SimulationSettings(dt=2.5e-5, t_end=0.01, t_settle=0.005)
+    light = OperatingPoint(speed_rpm=1000.0, force_x=20.0, force_y=0.0, force_z=40.0)
+    heavy = OperatingPoint(speed_rpm=6000.0, force_x=2000.0, force_y=-800.0, force_z=2.0)
+    realistic = parameter_set("liu2021_realistic")
+    alone = simulate_batch([(realistic, light, "analytical")], st)[0]
+    mixed = simulate_batch([(realistic, light, "analytical"), (realistic, heavy, "analytical")], st)
+    assert mixed[0].scalars == alone.scalars
+    assert mixed[1].scalars["rms_theta_x_ddot"] > 10.0 * alone.scalars["rms_theta_x_ddot"]
+
+
 def test_analytical_friction_takes_the_outer_loads_at_the_outer_contacts(system, bc):
     """Spec 3.2: the analytical model's inner terms take Q_i, its outer terms Q_o (hysteresis and slip
     with their own semi-axes); the empirical models take the inner-contact resultant only."""
