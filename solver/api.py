@@ -78,7 +78,13 @@ from .summaries import window_summaries
 #        modulo Z (dynamics.race_dft / race_ball) in place of a power chain per ball. With the centrifugal force
 #        or waviness, numbers move at the rounding level (golden cases <= 5.4e-8 relative, 1x lines of
 #        1e-6-amplitude signals); every other golden number is bit for bit 1.7.2's.
-SOLVER_VERSION = "1.7.3"
+# 1.7.4: BALL_NEWTON_WARM 4 -> 8. In RK stages 2-4 a ball crossing the edge of the load zone under a radial
+#        load needed more than 4 warm moves: at 1000 r/min and 300 N radial such balls were left unconverged
+#        (a step's velocities 1e-8 m/s off a step taken with cold-started balls) and the run's RMS was 2.8e-3
+#        (dry) and 3.5e-3 (film) off the converged one; 8 give the numbers of 40. Numbers move in the
+#        centrifugal cases with radial load (golden: the film case's RMS by 3.5e-3); the iteration ends when no
+#        ball moves, so balls that converge cost no more.
+SOLVER_VERSION = "1.7.4"
 
 
 @dataclass(frozen=True)

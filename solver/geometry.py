@@ -227,9 +227,13 @@ def ring_contacts(
 # pipelines/benchmarks/batch_bench.py --ball-centrifugal): from the cold start of
 # :func:`ball_cold_start` the residual falls below 1e-10 N within 17 steps over random ring positions
 # (ball loads 0 .. 2 kN, F_c 0 .. 50 N); from the previous solution of the same ball in an RK4 run
-# (warm start) within 3 steps. The counts leave margin over that.
+# (warm start) within 3 steps along a ball's path through the load zone. But in RK stages 2-4 a ball crossing
+# the edge of the load zone under a radial load needs more: with 4 warm moves (solver 1.7.3 and before) such
+# balls were left unconverged at 1000 r/min and 300 N radial, and a run's RMS was 3e-3 off (dry and film;
+# tests/test_ball_film.py::test_each_rk_step_equals_one_taken_with_cold_started_balls). 8 converge them (the
+# same numbers as 40); the iteration ends when no ball moves, so converged balls cost no more.
 BALL_NEWTON_COLD = 24  # Newton moves from the cold start at most [-]
-BALL_NEWTON_WARM = 4  # Newton moves from the warm start (the ball's previous solution) at most [-]
+BALL_NEWTON_WARM = 8  # Newton moves from the warm start (the ball's previous solution) at most [-]
 
 
 @dataclass(frozen=True)

@@ -229,6 +229,40 @@ def test_kernel_and_reference_agree(system, friction):
             assert aux[2 + b] == pytest.approx(info[b][1], rel=1e-9)
 
 
+@pytest.mark.parametrize("film, dt", [(True, 5e-5), (False, 2.5e-5)])
+def test_each_rk_step_equals_one_taken_with_cold_started_balls(system, film, dt):
+    """Spec 6: the per-ball positions are algebraic unknowns, so every RK stage must solve them to the 1e-10 N
+    tolerance, not only the stored first stage. Each stored step of a run (warm-started per-ball Newton in
+    every stage, solver.dynamics.centrifugal_loop) is taken again from its stored state with four right-hand
+    sides evaluated from the cold start (solver.integrate.evaluate_rhs); the velocities must agree to what the
+    tolerance allows: 16 balls x 1e-10 N over the 3.5 kg rotor, times dt = 5e-5 s, ~2e-14 m/s. The case is the
+    film golden case (300 N radial at 1000 r/min, dt 5e-5 s): balls cross the edge of the load zone, where
+    the film's inner contact is approached slowly; and the dry ball at the fast preset's dt. Up to solver
+    1.7.3 (4 warm moves) stages 2-4 left such balls unconverged: 1.2e-8 (film) and 1.7e-8 m/s (dry) here,
+    and the runs' RMS were 3.5e-3 and 2.8e-3 off; 1.7.4 allows 8 moves (the iteration ends as soon as no
+    ball moves, so converged balls cost no more)."""
+    case = system if film else replace_path(liu2021(), {"realism.ball_centrifugal": 1})
+    op = OperatingPoint(speed_rpm=1000.0, force_x=300.0, force_y=0.0, force_z=0.0)
+    st = SimulationSettings(dt=dt, t_end=0.01 + 400 * dt, t_settle=0.01, store_signals=True)
+    res = simulate_batch([(case, op, "none")], st)[0]
+    p, _, _ = build_problem(case, op, "none", st)
+    sig = res.signals
+    names = ("x_r", "y_r", "z_r", "theta_x", "theta_y", "x_hL", "y_hL", "z_hL", "x_hR", "y_hR", "z_hR")
+    t = sig["time"]
+    y_all = np.array([[sig[n][i] for n in names] + [sig[n + "_dot"][i] for n in names] for i in range(t.size)])
+    h = st.dt
+    worst = 0.0
+    for i in range(t.size - 1):
+        y = y_all[i]
+        k1, _ = evaluate_rhs(t[i], y, p)
+        k2, _ = evaluate_rhs(t[i] + h / 2, y + h / 2 * k1, p)
+        k3, _ = evaluate_rhs(t[i] + h / 2, y + h / 2 * k2, p)
+        k4, _ = evaluate_rhs(t[i] + h, y + h * k3, p)
+        y_next = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        worst = max(worst, np.abs(y_next[N_DOF:] - y_all[i + 1][N_DOF:]).max())
+    assert worst < 1e-12
+
+
 def test_lanes_beside_a_film_ball_lane():
     """The option is evaluated per block: a film-only lane beside a lane with film and centrifugal force keeps
     its numbers bit for bit (its own series film loop); a centrifugal-only lane, computed there by the film
