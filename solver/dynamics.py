@@ -387,7 +387,7 @@ def race_dft(wf, row, n, z, d0, x0):
     every lane, into the scratch rows from ``d0`` (Re at d0 + 2 m, Im the row after); coefficient rows from
     ``row`` of the flat workspace ``wf`` (a_p at row + 2 (p - 1), b_p the row after), e^{i x_0} in rows ``x0``,
     ``x0 + 1``; the powers run in rows ``x0 + 2``, ``x0 + 3``. With the balls at x_j = x_0 + 2 pi j / Z, ball j's
-    sum over the orders is then Re sum_m D_m e^{2 pi i m j / Z} (:func:`race_balls`): the powers of e^{i x_0}
+    sum over the orders is then Re sum_m D_m e^{2 pi i m j / Z} (:func:`race_ball`): the powers of e^{i x_0}
     once per race instead of once per ball, and each ball's sum a short one of independent terms (the powers'
     chain of dependent multiplications per ball was the bottleneck). Row indices are unsigned (no
     negative-index wraparound in the address arithmetic)."""
