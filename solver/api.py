@@ -84,7 +84,16 @@ from .summaries import window_summaries
 #        (dry) and 3.5e-3 (film) off the converged one; 8 give the numbers of 40. Numbers move in the
 #        centrifugal cases with radial load (golden: the film case's RMS by 3.5e-3); the iteration ends when no
 #        ball moves, so balls that converge cost no more.
-SOLVER_VERSION = "1.7.4"
+# 1.7.5: accuracy and speed of the per-ball equilibrium. (a) The film ball's Newton step stops a step down across
+#        a contact's film floor point just below it (geometry.floor_cut): the film law is 3.5x softer above the
+#        floor, and a ball at 2 kN radial, 6000 r/min cycled through Q_i = 0, 5.0, 5.7 N with residuals of 2.6-5.4
+#        N (its root 1.3 N), whatever the step count. (b) The dry step forms its step factor with one division
+#        (geometry.step_scale: 1/det or room/(rise det), which lay one after the other on the step's critical
+#        path). (c) dynamics.centrifugal_loop solves the balls in pairs in one lane loop (the step is a chain of
+#        dependent square roots and divisions; one ball left it mostly waiting). (b) and (c) move numbers at the
+#        rounding level (golden <= 4.7e-8 relative, 1x line phases); (a) moves film cases whose balls cross
+#        their floor.
+SOLVER_VERSION = "1.7.5"
 
 
 @dataclass(frozen=True)

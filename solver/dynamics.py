@@ -171,7 +171,9 @@ A_SR_CF, A_SRC_CF, A_SRS_CF = A_SRS + 1, A_SRS + 2, A_SRS + 3  # the centrifugal
 # cos alpha_i, sin alpha_i, then the same of the outer contact (the film: sqrt of the Hertzian approaches)
 A_BQI, A_BRI, A_BCI, A_BSI = A_SRS_CF + 1, A_SRS_CF + 2, A_SRS_CF + 3, A_SRS_CF + 4
 A_BQO, A_BRO, A_BCO, A_BSO = A_SRS_CF + 5, A_SRS_CF + 6, A_SRS_CF + 7, A_SRS_CF + 8
-N_ACC = A_BSO + 1
+B2 = A_BSO + 1 - A_W  # the per-ball rows of the second ball of a pair (centrifugal_loop): row r + B2 for each of
+# A_W, A_WO, A_GR, A_GA, A_CT, A_ST, A_XR, A_XA, A_BQI .. A_BSO (the rows between are not used in that copy)
+N_ACC = A_BSO + 1 + B2
 WS_Y = WS_ACC + N_ACC  # state (N_STATE rows)
 WS_TMP = WS_Y + N_STATE  # RK stage state
 WS_K1 = WS_TMP + N_STATE  # RK stage derivatives k1 .. k4
@@ -717,6 +719,202 @@ friction_block = _generate_friction_block()
 
 
 @inline_kernel
+def centrifugal_ball_start(k, j, o, ws, wf, y, ph, c0, FP, nf, cphi, sphi, wavy, warm, film):
+    """Ball ``j`` of bearing ``k`` in :func:`centrifugal_loop`, into the per-ball rows ``o`` above the first
+    ball's (0 or ``B2``): its waviness terms (``A_W``, ``A_WO``), cos t, sin t, its inner-groove centre
+    (``A_GR``, ``A_GA``) and its Newton start X (``A_XR``, ``A_XA``; solver.geometry.ball_start from its previous
+    solution in the rows from ``WS_X`` when ``warm``). ``wf`` is the flat view of ``ws``. The waviness terms
+    pass through the first ball's rows, so the second ball of a pair is set up first."""
+    acc = WS_ACC
+    z = cphi.shape[0]
+    cpj = cphi[j]
+    spj = sphi[j]
+    xrow = WS_X + 2 * (k * z + j)
+    if wavy:
+        waviness_take(ws, k, j, z, True)
+        if ws[WS_FLAGS + F_SPIN, 0] > 0.0:
+            ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, True, False)
+        if o != 0:
+            for c in range(BLOCK):
+                wf[(acc + A_W + o) * BLOCK + c] = wf[(acc + A_W) * BLOCK + c]
+                wf[(acc + A_WO + o) * BLOCK + c] = wf[(acc + A_WO) * BLOCK + c]
+    else:
+        for c in range(BLOCK):
+            wf[(acc + A_W + o) * BLOCK + c] = 0.0
+            wf[(acc + A_WO + o) * BLOCK + c] = 0.0
+    # the rows this ball reads at runtime offsets (phase, tilts, its X), copied to fixed rows once; the loops
+    # below then vectorise over the cases
+    for c in range(BLOCK):
+        ct = wf[(ph) * BLOCK + c] * cpj - wf[(ph + 1) * BLOCK + c] * spj
+        st = wf[(ph + 1) * BLOCK + c] * cpj + wf[(ph) * BLOCK + c] * spj
+        wf[(acc + A_CT + o) * BLOCK + c] = ct
+        wf[(acc + A_ST + o) * BLOCK + c] = st
+        tilt = wf[(y + 3) * BLOCK + c] * st - wf[(y + 4) * BLOCK + c] * ct
+        wf[(acc + A_GA + o) * BLOCK + c] = wf[(acc + A_UZ) * BLOCK + c] + wf[(WS_P + P_RI) * BLOCK + c] * tilt
+        wf[(acc + A_XR + o) * BLOCK + c] = wf[(xrow) * BLOCK + c]
+        wf[(acc + A_XA + o) * BLOCK + c] = wf[(xrow + 1) * BLOCK + c]
+    for c in range(BLOCK):
+        ux = wf[(acc + A_UX) * BLOCK + c]
+        uy = wf[(acc + A_UY) * BLOCK + c]
+        ct = wf[(acc + A_CT + o) * BLOCK + c]
+        st = wf[(acc + A_ST + o) * BLOCK + c]
+        s_r = wf[(WS_P + P_SR0) * BLOCK + c] + ux * ct + uy * st
+        wf[(acc + A_GR + o) * BLOCK + c] = s_r
+        w_o = wf[(acc + A_WO + o) * BLOCK + c]
+        w_i = wf[(acc + A_W + o) * BLOCK + c] - w_o
+        if film:  # the approaches measured from the lift-off points, Delta_c + h_f,c
+            w_i += wf[(WS_P + P_EHL_HFI) * BLOCK + c]
+            w_o += wf[(WS_P + P_EHL_HFO) * BLOCK + c]
+        x_r, x_a = ball_start(
+            s_r,
+            wf[(acc + A_GA + o) * BLOCK + c],
+            w_i,
+            w_o,
+            wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
+            wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
+            wf[(WS_P + P_BCF_SHARE) * BLOCK + c],
+            wf[(WS_P + P_BCF_RISE) * BLOCK + c],
+            wf[(acc + A_XR + o) * BLOCK + c],
+            wf[(acc + A_XA + o) * BLOCK + c],
+            warm,
+        )
+        wf[(acc + A_XR + o) * BLOCK + c] = x_r
+        wf[(acc + A_XA + o) * BLOCK + c] = x_a
+
+
+@inline_kernel
+def centrifugal_newton_lane(wf, c, o, film):
+    """One Newton step (solver.geometry.ball_newton_step, or ball_newton_step_film with ``film``) of lane ``c``
+    of the ball in the per-ball rows ``o`` of :func:`centrifugal_loop`: X in ``A_XR``, ``A_XA`` moved, the
+    contact state at the step's input X into ``A_BQI .. A_BSO``. Returns 1.0 if X moved, else 0.0."""
+    acc = WS_ACC
+    w_o = wf[(acc + A_WO + o) * BLOCK + c]
+    x_r0 = wf[(acc + A_XR + o) * BLOCK + c]
+    x_a0 = wf[(acc + A_XA + o) * BLOCK + c]
+    s_r = wf[(acc + A_GR + o) * BLOCK + c]
+    s_a = wf[(acc + A_GA + o) * BLOCK + c]
+    w_i = wf[(acc + A_W + o) * BLOCK + c] - w_o
+    fc = wf[(WS_P + P_BCF_FC) * BLOCK + c]
+    k_i = wf[(WS_P + P_BCF_KI) * BLOCK + c]
+    k_o = wf[(WS_P + P_BCF_KO) * BLOCK + c]
+    rho_i = wf[(WS_P + P_BCF_RHO_I) * BLOCK + c]
+    rho_o = wf[(WS_P + P_BCF_RHO_O) * BLOCK + c]
+    ratio = wf[(WS_P + P_BCF_RATIO) * BLOCK + c]
+    tol = wf[(WS_P + P_BCF_TOL) * BLOCK + c]
+    if film:
+        x_fi = wf[(WS_P + P_EHL_XFI) * BLOCK + c]
+        x_fo = wf[(WS_P + P_EHL_XFO) * BLOCK + c]
+        x_r, x_a, _, qi, _, ri, cai, sai, _, qo, _, ro, cao, sao, _ = ball_newton_step_film(
+            s_r,
+            s_a,
+            x_r0,
+            x_a0,
+            w_i,
+            w_o,
+            fc,
+            k_i,
+            k_o,
+            rho_i,
+            rho_o,
+            ratio,
+            tol,
+            wf[(WS_P + P_EHL_HFI) * BLOCK + c],
+            x_fi if x_fi > 0.0 else 1.0,
+            wf[(WS_P + P_EHL_HFO) * BLOCK + c],
+            x_fo if x_fo > 0.0 else 1.0,
+        )
+    else:
+        x_r, x_a, _, qi, _, ri, cai, sai, _, qo, _, ro, cao, sao, _ = ball_newton_step(
+            s_r, s_a, x_r0, x_a0, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol
+        )
+    wf[(acc + A_XR + o) * BLOCK + c] = x_r
+    wf[(acc + A_XA + o) * BLOCK + c] = x_a
+    wf[(acc + A_BQI + o) * BLOCK + c] = qi
+    wf[(acc + A_BRI + o) * BLOCK + c] = ri
+    wf[(acc + A_BCI + o) * BLOCK + c] = cai
+    wf[(acc + A_BSI + o) * BLOCK + c] = sai
+    wf[(acc + A_BQO + o) * BLOCK + c] = qo
+    wf[(acc + A_BRO + o) * BLOCK + c] = ro
+    wf[(acc + A_BCO + o) * BLOCK + c] = cao
+    wf[(acc + A_BSO + o) * BLOCK + c] = sao
+    return 1.0 if (x_r != x_r0 or x_a != x_a0) else 0.0
+
+
+@inline_kernel
+def centrifugal_ball_sums(k, j, o, wf, cs, z, power_split, rolling):
+    """Ball ``j``'s contact state in the per-ball rows ``o`` (0 or ``B2``) of :func:`centrifugal_loop` (flat
+    workspace ``wf``) added to the bearing's sums (rows from ``cs`` = WS_ACC + C_SHIFT, and the rows of the
+    option), its EHL rolling sums with ``rolling``, and its solution X stored for the next evaluation's warm
+    start (rows from ``WS_X``)."""
+    acc = WS_ACC
+    xrow = WS_X + 2 * (k * z + j)
+    for c in range(BLOCK):
+        a = wf[(acc + A_ARM) * BLOCK + c]
+        r_i = wf[(WS_P + P_RI) * BLOCK + c]
+        ct = wf[(acc + A_CT + o) * BLOCK + c]
+        st = wf[(acc + A_ST + o) * BLOCK + c]
+        qi = wf[(acc + A_BQI + o) * BLOCK + c]
+        cai = wf[(acc + A_BCI + o) * BLOCK + c]
+        sai = wf[(acc + A_BSI + o) * BLOCK + c]
+        qo = wf[(acc + A_BQO + o) * BLOCK + c]
+        cao = wf[(acc + A_BCO + o) * BLOCK + c]
+        sao = wf[(acc + A_BSO + o) * BLOCK + c]
+        ri = wf[(acc + A_BRI + o) * BLOCK + c]  # sqrt of the approach (film: of the Hertzian one, (Q/K)^(2/3))
+        qi13 = wf[(WS_P + P_BCF_KI13) * BLOCK + c] * ri
+        qo13 = wf[(WS_P + P_BCF_KO13) * BLOCK + c] * wf[(acc + A_BRO + o) * BLOCK + c]
+        fr = qi * cai
+        fzj = -qi * sai
+        wf[(cs + A_FX) * BLOCK + c] -= fr * ct
+        wf[(cs + A_FY) * BLOCK + c] -= fr * st
+        wf[(cs + A_FZ) * BLOCK + c] += fzj
+        wf[(cs + A_MX) * BLOCK + c] += r_i * st * fzj + a * fr * st
+        wf[(cs + A_MY) * BLOCK + c] -= a * fr * ct + r_i * ct * fzj
+        wf[(cs + A_TOTAL) * BLOCK + c] += qi
+        wf[(cs + A_QMAX) * BLOCK + c] = max(wf[(cs + A_QMAX) * BLOCK + c], qi)
+        wf[(cs + A_UNLOADED) * BLOCK + c] += 1.0 if ri <= 0.0 else 0.0
+        wf[(cs + A_SQC) * BLOCK + c] += qi * ct
+        wf[(cs + A_SQS) * BLOCK + c] += qi * st
+        wf[(cs + A_SC) * BLOCK + c] += ct
+        wf[(cs + A_SS) * BLOCK + c] += st
+        w = qi * qi13
+        wf[(cs + A_S4) * BLOCK + c] += w
+        wf[(cs + A_S5) * BLOCK + c] += w * qi13
+        wo4 = qo * qo13
+        wf[(acc + A_S4O) * BLOCK + c] += wo4
+        wf[(acc + A_S5O) * BLOCK + c] += wo4 * qo13
+        d_r = qo * cao - qi * cai  # Q_o n_o - Q_i n_i: F_c radially at equilibrium
+        wf[(acc + A_DHX) * BLOCK + c] += d_r * ct
+        wf[(acc + A_DHY) * BLOCK + c] += d_r * st
+        wf[(acc + A_DHZ) * BLOCK + c] += qo * sao - qi * sai
+        if power_split:  # "split" sharing with per-ball terms: inner terms take Q_i, outer terms Q_o
+            wf[(cs + A_S4C) * BLOCK + c] += w * ct
+            wf[(cs + A_S4S) * BLOCK + c] += w * st
+            wf[(cs + A_S5C) * BLOCK + c] += w * qi13 * ct
+            wf[(cs + A_S5S) * BLOCK + c] += w * qi13 * st
+            a4o = wf[(WS_P + P_BCF_A4O) * BLOCK + c]
+            own = a4o * (wo4 - w) + wf[(WS_P + P_BCF_A5O) * BLOCK + c] * (wo4 * qo13 - w * qi13)
+            wf[(acc + A_OWN) * BLOCK + c] += own
+            wf[(acc + A_OWNC) * BLOCK + c] += own * ct
+            wf[(acc + A_OWNS) * BLOCK + c] += own * st
+    if rolling:
+        # the EHL rolling sums (physics-spec-realism 4.7) from the same state: Q_i^e_R into A_SR_CF (taken over
+        # A_SR by these lanes in bearing_block), Q_o^e_R into A_SRO, and under "split" the ball's own terms
+        # a_R,i Q_i^e_R + a_R,o Q_o^e_R times cos t, sin t into A_SRC_CF, A_SRS_CF
+        for c in range(BLOCK):
+            qri = vpow(wf[(acc + A_BQI + o) * BLOCK + c], ROLLING_LOAD_EXPONENT)
+            qro = vpow(wf[(acc + A_BQO + o) * BLOCK + c], ROLLING_LOAD_EXPONENT)
+            wf[(acc + A_SR_CF) * BLOCK + c] += qri
+            wf[(acc + A_SRO) * BLOCK + c] += qro
+            if power_split:
+                own_r = wf[(WS_P + P_SPLIT_ARI) * BLOCK + c] * qri + wf[(WS_P + P_SPLIT_ARO) * BLOCK + c] * qro
+                wf[(acc + A_SRC_CF) * BLOCK + c] += own_r * wf[(acc + A_CT + o) * BLOCK + c]
+                wf[(acc + A_SRS_CF) * BLOCK + c] += own_r * wf[(acc + A_ST + o) * BLOCK + c]
+    for c in range(BLOCK):
+        wf[(xrow) * BLOCK + c] = wf[(acc + A_XR + o) * BLOCK + c]
+        wf[(xrow + 1) * BLOCK + c] = wf[(acc + A_XA + o) * BLOCK + c]
+
+
+@inline_kernel
 def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, rolling, film):
     """The body of :func:`centrifugal_contacts` (``film`` a literal False) and :func:`centrifugal_contacts_film`
     (True: the per-contact EHL film inside the per-ball equilibrium, physics-spec-realism 4.3 "with section
@@ -755,191 +953,31 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, ro
     for r in range(A_S4O, A_OWNS + 1):
         for c in range(BLOCK):
             wf[(acc + r) * BLOCK + c] = 0.0
-    for j in range(z):
-        cpj = cphi[j]
-        spj = sphi[j]
-        xrow = WS_X + 2 * (k * z + j)
-        if wavy:
-            waviness_take(ws, k, j, z, True)
-            if ws[WS_FLAGS + F_SPIN, 0] > 0.0:
-                ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, True, False)
-        else:
-            for c in range(BLOCK):
-                wf[(acc + A_W) * BLOCK + c] = 0.0
-                wf[(acc + A_WO) * BLOCK + c] = 0.0
-        # the rows this ball reads at runtime offsets (phase, tilts, its X, the bearing's position), copied
-        # to fixed rows once; the loops below then vectorise over the cases
-        for c in range(BLOCK):
-            ct = wf[(ph) * BLOCK + c] * cpj - wf[(ph + 1) * BLOCK + c] * spj
-            st = wf[(ph + 1) * BLOCK + c] * cpj + wf[(ph) * BLOCK + c] * spj
-            wf[(acc + A_CT) * BLOCK + c] = ct
-            wf[(acc + A_ST) * BLOCK + c] = st
-            tilt = wf[(y + 3) * BLOCK + c] * st - wf[(y + 4) * BLOCK + c] * ct
-            wf[(acc + A_GA) * BLOCK + c] = wf[(acc + A_UZ) * BLOCK + c] + wf[(WS_P + P_RI) * BLOCK + c] * tilt
-            wf[(acc + A_XR) * BLOCK + c] = wf[(xrow) * BLOCK + c]
-            wf[(acc + A_XA) * BLOCK + c] = wf[(xrow + 1) * BLOCK + c]
-            wf[(acc + A_ARM) * BLOCK + c] = wf[(arow) * BLOCK + c]
-        for c in range(BLOCK):
-            ux = wf[(acc + A_UX) * BLOCK + c]
-            uy = wf[(acc + A_UY) * BLOCK + c]
-            s_r = wf[(WS_P + P_SR0) * BLOCK + c] + ux * wf[(acc + A_CT) * BLOCK + c] + uy * wf[(acc + A_ST) * BLOCK + c]
-            wf[(acc + A_GR) * BLOCK + c] = s_r
-            w_o = wf[(acc + A_WO) * BLOCK + c]
-            if film:  # the approaches measured from the lift-off points, Delta_c + h_f,c
-                x_r, x_a = ball_start(
-                    s_r,
-                    wf[(acc + A_GA) * BLOCK + c],
-                    wf[(acc + A_W) * BLOCK + c] - w_o + wf[(WS_P + P_EHL_HFI) * BLOCK + c],
-                    w_o + wf[(WS_P + P_EHL_HFO) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
-                    wf[(WS_P + P_BCF_SHARE) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RISE) * BLOCK + c],
-                    wf[(acc + A_XR) * BLOCK + c],
-                    wf[(acc + A_XA) * BLOCK + c],
-                    warm,
-                )
-            else:
-                x_r, x_a = ball_start(
-                    s_r,
-                    wf[(acc + A_GA) * BLOCK + c],
-                    wf[(acc + A_W) * BLOCK + c] - w_o,
-                    w_o,
-                    wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
-                    wf[(WS_P + P_BCF_SHARE) * BLOCK + c],
-                    wf[(WS_P + P_BCF_RISE) * BLOCK + c],
-                    wf[(acc + A_XR) * BLOCK + c],
-                    wf[(acc + A_XA) * BLOCK + c],
-                    warm,
-                )
-            wf[(acc + A_XR) * BLOCK + c] = x_r
-            wf[(acc + A_XA) * BLOCK + c] = x_a
-        # Newton steps until none moves any lane's X (each later step would repeat the last: same inputs), at
-        # most n_steps + 1; every step leaves the contact state at its input X in the rows A_BQI .. A_BSO, so
-        # the state at the solution comes with the step that finds it (a lane's numbers do not depend on how
-        # many steps its neighbours needed: a lane that no longer moves recomputes the same state)
+    for c in range(BLOCK):
+        wf[(acc + A_ARM) * BLOCK + c] = wf[(arow) * BLOCK + c]
+    # the balls in pairs (j, j + 1), the second's rows B2 above the first's: the two Newton iterations run in one
+    # lane loop, whose step is a chain of dependent square roots and divisions that one ball alone leaves mostly
+    # waiting (1.3-1.4x the steps per second in a micro-benchmark); an odd count's last ball is paired with itself
+    # (its copy is not summed). Each ball is summed in ball order, so the sums are those of one ball at a time.
+    for jp in range(0, z, 2):
+        j2 = min(jp + 1, z - 1)
+        centrifugal_ball_start(k, j2, B2, ws, wf, y, ph, c0, FP, nf, cphi, sphi, wavy, warm, film)
+        centrifugal_ball_start(k, jp, 0, ws, wf, y, ph, c0, FP, nf, cphi, sphi, wavy, warm, film)
+        # Newton steps until none moves any lane's X of either ball (each later step would repeat the last: same
+        # inputs), at most n_steps + 1; every step leaves the contact state at its input X in the rows A_BQI ..
+        # A_BSO, so the state at the solution comes with the step that finds it (a lane's numbers do not depend
+        # on how many steps its neighbours or the other ball needed: a lane that no longer moves recomputes the
+        # same state)
         for _ in range(n_steps + 1):
             moved = 0.0
             for c in range(BLOCK):
-                w_o = wf[(acc + A_WO) * BLOCK + c]
-                x_r0 = wf[(acc + A_XR) * BLOCK + c]
-                x_a0 = wf[(acc + A_XA) * BLOCK + c]
-                if film:
-                    x_fi = wf[(WS_P + P_EHL_XFI) * BLOCK + c]
-                    x_fo = wf[(WS_P + P_EHL_XFO) * BLOCK + c]
-                    x_r, x_a, _, qi, _, ri, cai, sai, _, qo, _, ro, cao, sao, _ = ball_newton_step_film(
-                        wf[(acc + A_GR) * BLOCK + c],
-                        wf[(acc + A_GA) * BLOCK + c],
-                        x_r0,
-                        x_a0,
-                        wf[(acc + A_W) * BLOCK + c] - w_o,
-                        w_o,
-                        wf[(WS_P + P_BCF_FC) * BLOCK + c],
-                        wf[(WS_P + P_BCF_KI) * BLOCK + c],
-                        wf[(WS_P + P_BCF_KO) * BLOCK + c],
-                        wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
-                        wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
-                        wf[(WS_P + P_BCF_RATIO) * BLOCK + c],
-                        wf[(WS_P + P_BCF_TOL) * BLOCK + c],
-                        wf[(WS_P + P_EHL_HFI) * BLOCK + c],
-                        x_fi if x_fi > 0.0 else 1.0,
-                        wf[(WS_P + P_EHL_HFO) * BLOCK + c],
-                        x_fo if x_fo > 0.0 else 1.0,
-                    )
-                else:
-                    x_r, x_a, _, qi, _, ri, cai, sai, _, qo, _, ro, cao, sao, _ = ball_newton_step(
-                        wf[(acc + A_GR) * BLOCK + c],
-                        wf[(acc + A_GA) * BLOCK + c],
-                        x_r0,
-                        x_a0,
-                        wf[(acc + A_W) * BLOCK + c] - w_o,
-                        w_o,
-                        wf[(WS_P + P_BCF_FC) * BLOCK + c],
-                        wf[(WS_P + P_BCF_KI) * BLOCK + c],
-                        wf[(WS_P + P_BCF_KO) * BLOCK + c],
-                        wf[(WS_P + P_BCF_RHO_I) * BLOCK + c],
-                        wf[(WS_P + P_BCF_RHO_O) * BLOCK + c],
-                        wf[(WS_P + P_BCF_RATIO) * BLOCK + c],
-                        wf[(WS_P + P_BCF_TOL) * BLOCK + c],
-                    )
-                moved += 1.0 if (x_r != x_r0 or x_a != x_a0) else 0.0
-                wf[(acc + A_XR) * BLOCK + c] = x_r
-                wf[(acc + A_XA) * BLOCK + c] = x_a
-                wf[(acc + A_BQI) * BLOCK + c] = qi
-                wf[(acc + A_BRI) * BLOCK + c] = ri
-                wf[(acc + A_BCI) * BLOCK + c] = cai
-                wf[(acc + A_BSI) * BLOCK + c] = sai
-                wf[(acc + A_BQO) * BLOCK + c] = qo
-                wf[(acc + A_BRO) * BLOCK + c] = ro
-                wf[(acc + A_BCO) * BLOCK + c] = cao
-                wf[(acc + A_BSO) * BLOCK + c] = sao
+                moved += centrifugal_newton_lane(wf, c, 0, film)
+                moved += centrifugal_newton_lane(wf, c, B2, film)
             if moved == 0.0:
                 break
-        for c in range(BLOCK):
-            a = wf[(acc + A_ARM) * BLOCK + c]
-            r_i = wf[(WS_P + P_RI) * BLOCK + c]
-            ct = wf[(acc + A_CT) * BLOCK + c]
-            st = wf[(acc + A_ST) * BLOCK + c]
-            qi = wf[(acc + A_BQI) * BLOCK + c]
-            cai = wf[(acc + A_BCI) * BLOCK + c]
-            sai = wf[(acc + A_BSI) * BLOCK + c]
-            qo = wf[(acc + A_BQO) * BLOCK + c]
-            cao = wf[(acc + A_BCO) * BLOCK + c]
-            sao = wf[(acc + A_BSO) * BLOCK + c]
-            ri = wf[(acc + A_BRI) * BLOCK + c]  # sqrt of the approach (film: of the Hertzian one, (Q/K)^(2/3))
-            qi13 = wf[(WS_P + P_BCF_KI13) * BLOCK + c] * ri
-            qo13 = wf[(WS_P + P_BCF_KO13) * BLOCK + c] * wf[(acc + A_BRO) * BLOCK + c]
-            fr = qi * cai
-            fzj = -qi * sai
-            wf[(cs + A_FX) * BLOCK + c] -= fr * ct
-            wf[(cs + A_FY) * BLOCK + c] -= fr * st
-            wf[(cs + A_FZ) * BLOCK + c] += fzj
-            wf[(cs + A_MX) * BLOCK + c] += r_i * st * fzj + a * fr * st
-            wf[(cs + A_MY) * BLOCK + c] -= a * fr * ct + r_i * ct * fzj
-            wf[(cs + A_TOTAL) * BLOCK + c] += qi
-            wf[(cs + A_QMAX) * BLOCK + c] = max(wf[(cs + A_QMAX) * BLOCK + c], qi)
-            wf[(cs + A_UNLOADED) * BLOCK + c] += 1.0 if ri <= 0.0 else 0.0
-            wf[(cs + A_SQC) * BLOCK + c] += qi * ct
-            wf[(cs + A_SQS) * BLOCK + c] += qi * st
-            wf[(cs + A_SC) * BLOCK + c] += ct
-            wf[(cs + A_SS) * BLOCK + c] += st
-            w = qi * qi13
-            wf[(cs + A_S4) * BLOCK + c] += w
-            wf[(cs + A_S5) * BLOCK + c] += w * qi13
-            wo4 = qo * qo13
-            wf[(acc + A_S4O) * BLOCK + c] += wo4
-            wf[(acc + A_S5O) * BLOCK + c] += wo4 * qo13
-            d_r = qo * cao - qi * cai  # Q_o n_o - Q_i n_i: F_c radially at equilibrium
-            wf[(acc + A_DHX) * BLOCK + c] += d_r * ct
-            wf[(acc + A_DHY) * BLOCK + c] += d_r * st
-            wf[(acc + A_DHZ) * BLOCK + c] += qo * sao - qi * sai
-            if power_split:  # "split" sharing with per-ball terms: inner terms take Q_i, outer terms Q_o
-                wf[(cs + A_S4C) * BLOCK + c] += w * ct
-                wf[(cs + A_S4S) * BLOCK + c] += w * st
-                wf[(cs + A_S5C) * BLOCK + c] += w * qi13 * ct
-                wf[(cs + A_S5S) * BLOCK + c] += w * qi13 * st
-                a4o = wf[(WS_P + P_BCF_A4O) * BLOCK + c]
-                own = a4o * (wo4 - w) + wf[(WS_P + P_BCF_A5O) * BLOCK + c] * (wo4 * qo13 - w * qi13)
-                wf[(acc + A_OWN) * BLOCK + c] += own
-                wf[(acc + A_OWNC) * BLOCK + c] += own * ct
-                wf[(acc + A_OWNS) * BLOCK + c] += own * st
-        if rolling:
-            # the EHL rolling sums (physics-spec-realism 4.7) from the same state: Q_i^e_R into A_SR_CF (taken over
-            # A_SR by these lanes in bearing_block), Q_o^e_R into A_SRO, and under "split" the ball's own terms
-            # a_R,i Q_i^e_R + a_R,o Q_o^e_R times cos t, sin t into A_SRC_CF, A_SRS_CF
-            for c in range(BLOCK):
-                qri = vpow(wf[(acc + A_BQI) * BLOCK + c], ROLLING_LOAD_EXPONENT)
-                qro = vpow(wf[(acc + A_BQO) * BLOCK + c], ROLLING_LOAD_EXPONENT)
-                wf[(acc + A_SR_CF) * BLOCK + c] += qri
-                wf[(acc + A_SRO) * BLOCK + c] += qro
-                if power_split:
-                    own_r = wf[(WS_P + P_SPLIT_ARI) * BLOCK + c] * qri + wf[(WS_P + P_SPLIT_ARO) * BLOCK + c] * qro
-                    wf[(acc + A_SRC_CF) * BLOCK + c] += own_r * wf[(acc + A_CT) * BLOCK + c]
-                    wf[(acc + A_SRS_CF) * BLOCK + c] += own_r * wf[(acc + A_ST) * BLOCK + c]
-        for c in range(BLOCK):
-            wf[(xrow) * BLOCK + c] = wf[(acc + A_XR) * BLOCK + c]
-            wf[(xrow + 1) * BLOCK + c] = wf[(acc + A_XA) * BLOCK + c]
+        centrifugal_ball_sums(k, jp, 0, wf, cs, z, power_split, rolling)
+        if j2 != jp:
+            centrifugal_ball_sums(k, j2, B2, wf, cs, z, power_split, rolling)
     for r in range(A_FX, A_S5S + 1):
         if r < A_RFX or r > A_TORQUE:
             for c in range(BLOCK):

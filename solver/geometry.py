@@ -391,6 +391,19 @@ def ball_contact_state(s_r, s_a, x_r, x_a, w_i, w_o, k_i, k_o, rho_i, rho_o):
 
 
 @inline_kernel
+def step_scale(move, det, rise_det, room):
+    """The factor that turns det(H) times the Newton step into the step taken by :func:`ball_newton_step`:
+    1/det where the step keeps the inner approach's predicted rise (rise_det / det) within ``room`` [m],
+    else room / rise_det (the step shortened to that rise), 0 where the lane does not move. One division:
+    the two of 1/det and then room / rise lay one after the other on the step's critical path.
+    min(1, room / rise) of the step limit is room / rise exactly where rise > room and rise > 0 (det > 0)."""
+    cut = move and rise_det > 0.0 and rise_det > room * det
+    top = room if cut else (1.0 if move else 0.0)
+    bottom = rise_det if cut else (det if move else 1.0)
+    return top / bottom
+
+
+@inline_kernel
 def ball_newton_step(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol):
     """One Newton step on the ball centre X [m] of the per-ball equilibrium (physics-spec-realism 3.2):
     the gradient of V(X) = (2/5) K_o delta_o^2.5 + (2/5) K_i delta_i^2.5 - F_c X_r,
@@ -440,15 +453,14 @@ def ball_newton_step(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, r
     det = h_rr * h_aa - h_ra * h_ra
     res2 = g_r * g_r + g_a * g_a
     move = det > 0.0 and res2 >= tol * tol
-    inv_det = 1.0 / det if move else 0.0
-    p_r = -(h_aa * g_r - h_ra * g_a) * inv_det
-    p_a = -(h_rr * g_a - h_ra * g_r) * inv_det
-    rise = -(ni_r * p_r + ni_a * p_a)  # predicted change of the inner approach [m]
+    n_r = -(h_aa * g_r - h_ra * g_a)  # det H times the Newton step [N^2 m^-1]
+    n_a = -(h_rr * g_a - h_ra * g_r)
+    rise_det = -(ni_r * n_r + ni_a * n_a)  # det H times the predicted change of the inner approach
     room = del_i + ratio * del_o - raw_i  # allowed rise [m], > 0 while the outer contact is loaded
-    lam = min(1.0, room / rise) if rise > room else 1.0
+    scale = step_scale(move, det, rise_det, room)
     return (
-        x_r + lam * p_r,
-        x_a + lam * p_a,
+        x_r + scale * n_r,
+        x_a + scale * n_a,
         math.sqrt(res2),
         q_i,
         del_i,
@@ -583,6 +595,31 @@ def ball_contact_state_film(s_r, s_a, x_r, x_a, w_i, w_o, k_i, k_o, rho_i, rho_o
     )
 
 
+FLOOR_OVERSHOOT = 0.1  # fraction of a step's predicted path below a contact's film floor point that it keeps [-]
+
+
+@inline_kernel
+def floor_cut(delta, change, x_f, h_f):
+    """Step factor (<= 1) of :func:`ball_newton_step_film` for one contact: 1, unless the step's predicted change
+    ``change`` [m] of the geometric approach ``delta`` [m] takes it from above the film law's floor point
+    Delta_f = ``x_f`` - ``h_f`` [m] to below it, where the film ``h_f`` [m] is not 0; then the factor that
+    ends the predicted approach :data:`FLOOR_OVERSHOOT` of the way from the floor point to the full step's
+    (physics-spec-realism 4.3 with 3.2; the spec's backtracking, which this replaces, would make the trip
+    count data-dependent).
+
+    Why: above the floor the law is softer (dQ/dDelta divided by 1 + 0.1005 h/x: 3.5 at the 6308's inner floor
+    at 6000 r/min), so a Newton step from above the floor to a root below it overshoots by up to that factor,
+    to an open or nearly open contact, and the step from there (the outer contact's soft transverse stiffness,
+    cut only by the step limit) returns above the floor. A ball at 2 kN radial and 6000 r/min cycled so
+    through every step, 5 N off (Q_i 5.7 against 1.3 N). Without a film (h_f = 0) the law has no kink and no
+    step is cut, so the dry limit stays exact. Stopped just below the floor point, the step lands
+    on the root's side of the floor, where the law is the constant-film Hertz law down to the root; as the law
+    is convex, Newton goes on from the root's upper side without crossing again."""
+    kink = x_f - h_f
+    cross = h_f > 0.0 and delta > kink and delta + change < kink
+    return FLOOR_OVERSHOOT + (1.0 - FLOOR_OVERSHOOT) * (kink - delta) / change if cross else 1.0
+
+
 @inline_kernel
 def ball_newton_step_film(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol, h_fi, x_fi, h_fo, x_fo):
     """:func:`ball_newton_step` with the per-contact EHL film (physics-spec-realism 4.3): Q_c and
@@ -592,8 +629,9 @@ def ball_newton_step_film(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho
     Step limit as in :func:`ball_newton_step`, on the inner approach measured from its lift-off,
     e_i = Delta_i + h_f,i: the predicted e_i may not exceed max(e_i, 0) plus the e_i at which the inner
     contact would carry the outer contact's present load Q_o, ratio x_o + h_f,i - h_c,i(Q_o), with
-    h_c,i(Q_o) = h_c,o (h_f,i / h_f,o) (both films scale as max(Q, Q_f)^-0.067). With the films 0 this is
-    the dry limit exactly. Returns what :func:`ball_newton_step` returns, the Hertzian approaches x_c in place
+    h_c,i(Q_o) = h_c,o (h_f,i / h_f,o) (both films scale as max(Q, Q_f)^-0.067); and a step down across either
+    contact's floor point is stopped just below it (:func:`floor_cut`). With the films 0 this is the dry limit
+    exactly. Returns what :func:`ball_newton_step` returns, the Hertzian approaches x_c in place
     of delta_c (as :func:`ball_contact_state_film`). Branch-free."""
     l_o = math.sqrt(x_r * x_r + x_a * x_a)
     d_r = s_r - x_r
@@ -633,6 +671,9 @@ def ball_newton_step_film(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho
     film_i = h_o * h_fi / h_fo if h_fo > 0.0 else 0.0  # h_c,i at the load Q_o [m]
     room = max(raw_i, 0.0) + ratio * x_o + (h_fi - film_i) - raw_i  # allowed rise [m]
     lam = min(1.0, room / rise) if rise > room else 1.0
+    # a step down across a contact's floor point stops FLOOR_OVERSHOOT of the way past it (the law's kink)
+    lam = min(lam, floor_cut(del_i, rise, x_fi, h_fi))
+    lam = min(lam, floor_cut(l_o - rho_o + w_o, no_r * p_r + no_a * p_a, x_fo, h_fo))
     return (
         x_r + lam * p_r,
         x_a + lam * p_a,

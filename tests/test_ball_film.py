@@ -170,6 +170,40 @@ def test_newton_counts_reach_the_tolerance(system, bc):
         assert min(loads) == 0.0 < max(loads)  # the path crosses the edge of the load zone
 
 
+def test_a_step_down_across_the_film_floor_does_not_cycle(system, bc):
+    """Spec 3.2 with 4.3: the per-ball Newton must converge to the 1e-10 N tolerance where the inner contact's
+    root lies just below its film floor (Q_i < Q_f = 5 N) and the start above it. The film law's stiffness drops
+    by 1 + 0.1005 h/x (3.5 here) at the floor point, and up to solver 1.7.4 this ball (from a run at 2 kN radial,
+    6000 r/min) cycled through Q_i = 0, 5.0 and 5.7 N with a residual of 2.6-5.4 N whatever the step count;
+    solver.geometry.floor_cut stops such a step just below the floor point. The reference's Newton with
+    backtracking (solver.reference.ball_equilibrium_film_numpy) gives the same root. Then random ring
+    positions around the inner floor at 4500 and 9000 r/min, all within BALL_NEWTON_COLD steps."""
+    from solver.layout import P_BCF_FC
+    from solver.reference import ball_equilibrium_film_numpy
+
+    k = ball_equilibrium_constants(system, bc, 6000.0)
+    s_r, s_a = 5.829965116332422e-4, 1.2607671240706825e-5  # the inner-groove centre [m]
+    x_r, x_a, res, state = solve_ball(s_r, s_a, k)
+    assert res < 1e-10 and residual(s_r, s_a, x_r, x_a, k) < 1e-10 + 5e-12
+    p, _, _ = build_problem(system, OperatingPoint(speed_rpm=6000.0, force_x=2000.0), "none", SimulationSettings())
+    assert p[P_BCF_FC] == k.force
+    ref = ball_equilibrium_film_numpy(np.array([s_r]), np.array([s_a]), np.zeros(1), np.zeros(1), p)
+    assert 0.5 < state[0] < 5.0
+    assert state[0] == pytest.approx(ref[0][0], rel=1e-9)
+    # random ring positions that put the inner contact near its floor (1.7.4: 0.1-0.2 % of them above 6000 r/min
+    # missed the tolerance, by up to 47 N)
+    rng = np.random.default_rng(5)
+    for speed in (4500.0, 9000.0):
+        k = ball_equilibrium_constants(system, bc, speed)
+        h_fi = k.film_tuple()[0]
+        worst = 0.0
+        for _ in range(1500):
+            ang = rng.uniform(-0.3, 0.3)
+            length = bc.a0 + rng.uniform(-3.0 * h_fi, 3.0 * h_fi + 2e-6)
+            worst = max(worst, solve_ball(length * math.cos(ang), length * math.sin(ang), k)[2])
+        assert worst < 1e-10, speed
+
+
 def potential(x, bc, k, cos_t, sin_t):
     """Pi(u) = sum_j min_X V_j(X; u), V = Pi_o(Delta_o) + Pi_i(Delta_i) - F_c X_r [J] with the film laws'
     potentials (solver.ehl.film_potential, closed form; spec 4.3 and 3.5)."""
@@ -229,8 +263,15 @@ def test_kernel_and_reference_agree(system, friction):
             assert aux[2 + b] == pytest.approx(info[b][1], rel=1e-9)
 
 
-@pytest.mark.parametrize("film, dt", [(True, 5e-5), (False, 2.5e-5)])
-def test_each_rk_step_equals_one_taken_with_cold_started_balls(system, film, dt):
+@pytest.mark.parametrize(
+    "film, dt, speed, load, settle, n",
+    [
+        (True, 5e-5, 1000.0, 300.0, 0.01, 400),
+        (False, 2.5e-5, 1000.0, 300.0, 0.01, 400),
+        (True, 5e-5, 6000.0, 2000.0, 0.01 + 590 * 5e-5, 40),
+    ],
+)
+def test_each_rk_step_equals_one_taken_with_cold_started_balls(system, film, dt, speed, load, settle, n):
     """Spec 6: the per-ball positions are algebraic unknowns, so every RK stage must solve them to the 1e-10 N
     tolerance, not only the stored first stage. Each stored step of a run (warm-started per-ball Newton in
     every stage, solver.dynamics.centrifugal_loop) is taken again from its stored state with four right-hand
@@ -240,10 +281,12 @@ def test_each_rk_step_equals_one_taken_with_cold_started_balls(system, film, dt)
     the film's inner contact is approached slowly; and the dry ball at the fast preset's dt. Up to solver
     1.7.3 (4 warm moves) stages 2-4 left such balls unconverged: 1.2e-8 (film) and 1.7e-8 m/s (dry) here,
     and the runs' RMS were 3.5e-3 and 2.8e-3 off; 1.7.4 allows 8 moves (the iteration ends as soon as no
-    ball moves, so converged balls cost no more)."""
+    ball moves, so converged balls cost no more). The third case (film, 2 kN radial, 6000 r/min) has balls whose
+    inner contact crosses the film floor: up to 1.7.4 their Newton could cycle (3.6e-5 m/s in the steps 14 and
+    30 of this window; test_a_step_down_across_the_film_floor_does_not_cycle)."""
     case = system if film else replace_path(liu2021(), {"realism.ball_centrifugal": 1})
-    op = OperatingPoint(speed_rpm=1000.0, force_x=300.0, force_y=0.0, force_z=0.0)
-    st = SimulationSettings(dt=dt, t_end=0.01 + 400 * dt, t_settle=0.01, store_signals=True)
+    op = OperatingPoint(speed_rpm=speed, force_x=load, force_y=0.0, force_z=0.0)
+    st = SimulationSettings(dt=dt, t_end=settle + n * dt, t_settle=settle, store_signals=True)
     res = simulate_batch([(case, op, "none")], st)[0]
     p, _, _ = build_problem(case, op, "none", st)
     sig = res.signals
