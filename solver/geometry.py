@@ -478,6 +478,31 @@ def ball_newton_step(s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, r
 
 
 @inline_kernel
+def ball_newton_iterate(
+    s_r, s_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol, h_fi, x_fi, h_fo, x_fo, x_r, x_a, n_steps, film
+):
+    """The iteration of :func:`ball_equilibrium` (``film`` False: :func:`ball_newton_step`, the film arguments
+    unused) and :func:`ball_equilibrium_film` (True: :func:`ball_newton_step_film`) from the start X = (``x_r``,
+    ``x_a``) [m]: up to ``n_steps`` + 1 steps, ending at the first that moves X no more. Returns what they
+    return."""
+    res = q_i = del_i = ni_r = ni_a = l_i = q_o = del_o = no_r = no_a = l_o = 0.0
+    for _ in range(n_steps + 1):
+        if film:
+            x_r1, x_a1, res, q_i, del_i, _, ni_r, ni_a, l_i, q_o, del_o, _, no_r, no_a, l_o = ball_newton_step_film(
+                s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol, h_fi, x_fi, h_fo, x_fo
+            )
+        else:
+            x_r1, x_a1, res, q_i, del_i, _, ni_r, ni_a, l_i, q_o, del_o, _, no_r, no_a, l_o = ball_newton_step(
+                s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol
+            )
+        still = x_r1 == x_r and x_a1 == x_a
+        x_r, x_a = x_r1, x_a1
+        if still:
+            break
+    return x_r, x_a, res, (q_i, del_i, ni_r, ni_a, l_i, q_o, del_o, no_r, no_a, l_o)
+
+
+@inline_kernel
 def ball_equilibrium(s_r, s_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, share, rise, ratio, tol, x_r, x_a, warm, n_steps):
     """The per-ball equilibrium of physics-spec-realism 3.2 for one ball: up to ``n_steps`` + 1 Newton steps
     (:func:`ball_newton_step`) from :func:`ball_start` (the previous solution ``x_r, x_a`` when ``warm``),
@@ -488,16 +513,9 @@ def ball_equilibrium(s_r, s_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, share, rise
     input X: the solution when the iteration ended by itself; after ``n_steps`` + 1 steps, the point of
     ``n_steps`` moves (X then holds one move more)."""
     x_r, x_a = ball_start(s_r, s_a, w_i, w_o, rho_i, rho_o, share, rise, x_r, x_a, warm)
-    res = q_i = del_i = ni_r = ni_a = l_i = q_o = del_o = no_r = no_a = l_o = 0.0
-    for _ in range(n_steps + 1):
-        x_r1, x_a1, res, q_i, del_i, _, ni_r, ni_a, l_i, q_o, del_o, _, no_r, no_a, l_o = ball_newton_step(
-            s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol
-        )
-        still = x_r1 == x_r and x_a1 == x_a
-        x_r, x_a = x_r1, x_a1
-        if still:
-            break
-    return x_r, x_a, res, (q_i, del_i, ni_r, ni_a, l_i, q_o, del_o, no_r, no_a, l_o)
+    return ball_newton_iterate(
+        s_r, s_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol, 0.0, 1.0, 0.0, 1.0, x_r, x_a, n_steps, False
+    )
 
 
 @inline_kernel
@@ -725,16 +743,9 @@ def ball_equilibrium_film(
 
     Returns what :func:`ball_equilibrium` returns, the state that of :func:`ball_contact_state_film`."""
     x_r, x_a = ball_start(s_r, s_a, w_i + h_fi, w_o + h_fo, rho_i, rho_o, share, rise, x_r, x_a, warm)
-    res = q_i = x_hi = ni_r = ni_a = l_i = q_o = x_ho = no_r = no_a = l_o = 0.0
-    for _ in range(n_steps + 1):
-        x_r1, x_a1, res, q_i, x_hi, _, ni_r, ni_a, l_i, q_o, x_ho, _, no_r, no_a, l_o = ball_newton_step_film(
-            s_r, s_a, x_r, x_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol, h_fi, x_fi, h_fo, x_fo
-        )
-        still = x_r1 == x_r and x_a1 == x_a
-        x_r, x_a = x_r1, x_a1
-        if still:
-            break
-    return x_r, x_a, res, (q_i, x_hi, ni_r, ni_a, l_i, q_o, x_ho, no_r, no_a, l_o)
+    return ball_newton_iterate(
+        s_r, s_a, w_i, w_o, fc, k_i, k_o, rho_i, rho_o, ratio, tol, h_fi, x_fi, h_fo, x_fo, x_r, x_a, n_steps, True
+    )
 
 
 @inline_kernel
