@@ -41,7 +41,7 @@ import math
 import numpy as np
 from numba import uint64
 
-from .ehl import FILM_STEPS, ROLLING_LOAD_EXPONENT, film_finish, film_start, film_step
+from .ehl import FILM_STEPS, FILM_X_EXPONENT, ROLLING_LOAD_EXPONENT, film_finish, film_start, film_step
 from .friction.dispatch import MODELS as FRICTION_MODELS
 from .friction.dispatch import UNKNOWN_TORQUE, friction_torque_sums, registry_tag
 from .friction.none import CODE as NO_FRICTION
@@ -84,6 +84,8 @@ from .layout import (
     P_CB,
     P_CH,
     P_EHL_CF,
+    P_EHL_CFI,
+    P_EHL_CFO,
     P_EHL_HF,
     P_EHL_HFI,
     P_EHL_HFO,
@@ -719,12 +721,13 @@ friction_block = _generate_friction_block()
 
 
 @inline_kernel
-def centrifugal_ball_start(k, j, o, ws, wf, y, ph, c0, FP, nf, cphi, sphi, wavy, warm, film):
+def centrifugal_ball_start(k, j, o, ws, wf, y, ph, c0, FP, nf, cphi, sphi, wavy, warm, film, damp):
     """Ball ``j`` of bearing ``k`` in :func:`centrifugal_loop`, into the per-ball rows ``o`` above the first
-    ball's (0 or ``B2``): its waviness terms (``A_W``, ``A_WO``), cos t, sin t, its inner-groove centre
-    (``A_GR``, ``A_GA``) and its Newton start X (``A_XR``, ``A_XA``; solver.geometry.ball_start from its previous
-    solution in the rows from ``WS_X`` when ``warm``). ``wf`` is the flat view of ``ws``. The waviness terms
-    pass through the first ball's rows, so the second ball of a pair is set up first."""
+    ball's (0 or ``B2``): its waviness terms (``A_W``, ``A_WO``; with ``damp``, the film damping, their rate
+    ``A_WD``), cos t, sin t, its inner-groove centre (``A_GR``, ``A_GA``) and its Newton start X (``A_XR``,
+    ``A_XA``; solver.geometry.ball_start from its previous solution in the rows from ``WS_X`` when ``warm``).
+    ``wf`` is the flat view of ``ws``. The waviness terms pass through the first ball's rows, so the second
+    ball of a pair is set up first."""
     acc = WS_ACC
     z = cphi.shape[0]
     cpj = cphi[j]
@@ -734,14 +737,22 @@ def centrifugal_ball_start(k, j, o, ws, wf, y, ph, c0, FP, nf, cphi, sphi, wavy,
         waviness_take(ws, k, j, z, True)
         if ws[WS_FLAGS + F_SPIN, 0] > 0.0:
             ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, True, False)
+        if damp:  # d/dt of the ball's total waviness and diameter terms (race and ball), for its approach rate
+            ball_waviness_rates(k, j, ws, ph, c0, FP, nf, z, cpj, spj)
         if o != 0:
             for c in range(BLOCK):
                 wf[(acc + A_W + o) * BLOCK + c] = wf[(acc + A_W) * BLOCK + c]
                 wf[(acc + A_WO + o) * BLOCK + c] = wf[(acc + A_WO) * BLOCK + c]
+            if damp:
+                for c in range(BLOCK):
+                    wf[(acc + A_WD + o) * BLOCK + c] = wf[(acc + A_WD) * BLOCK + c]
     else:
         for c in range(BLOCK):
             wf[(acc + A_W + o) * BLOCK + c] = 0.0
             wf[(acc + A_WO + o) * BLOCK + c] = 0.0
+        if damp:
+            for c in range(BLOCK):
+                wf[(acc + A_WD + o) * BLOCK + c] = 0.0
     # the rows this ball reads at runtime offsets (phase, tilts, its X), copied to fixed rows once; the loops
     # below then vectorise over the cases
     for c in range(BLOCK):
@@ -914,6 +925,82 @@ def centrifugal_ball_sums(k, j, o, wf, cs, z, power_split, rolling):
         wf[(xrow + 1) * BLOCK + c] = wf[(acc + A_XA + o) * BLOCK + c]
 
 
+SQUEEZE_X_EXPONENT = FILM_X_EXPONENT  # c_c proportional to 1/h_c = x_c^0.1005 / (h_f,c x_f,c^0.1005) above the floor
+
+
+@kernel
+def ball_waviness_rates(k, j, ws, ph, c0, FP, nf, z, cpj, spj):
+    """:func:`waviness_rates`, and with ball waviness (``F_SPIN``) the ball terms' rate, of ball ``j`` of
+    bearing ``k`` into row ``A_WD``: the film damping's waviness rate in :func:`centrifugal_loop`. Not inlined
+    (one compiled copy for the per-ball start's two call sites; the integrator's compile time)."""
+    waviness_rates(k, j, ws, ph, c0, FP, nf, cpj, spj)
+    if ws[WS_FLAGS + F_SPIN, 0] > 0.0:
+        ball_waviness_terms(k, j, ws, ph, c0, FP, nf, z, False, True)
+
+
+@kernel
+def centrifugal_ball_damping(o, wf, cs, y):
+    """Squeeze-film damping (physics-spec-realism 4.6) of the ball in the per-ball rows ``o`` of
+    :func:`centrifugal_loop` (film on), added to the bearing's force sums (rows from ``cs``), after
+    :func:`centrifugal_ball_sums`. The spec's law with the per-ball equilibrium of section 3:
+
+    * the two contacts in series, c = (1/c_i + 1/c_o)^-1 [N s/m], each c_c = 6 pi eta0 R_x^1.5 R_y^0.5 / h_c,c
+      on its own film: c_c = c_c(Q_f) (max(x_c, x_f,c) / x_f,c)^0.1005 with the Hertzian approach x_c =
+      (Q_c/K_c)^(2/3) of the step's state (``A_BRI``, ``A_BRO`` hold sqrt(x_c)), i.e. h_c,c = h_f,c
+      max(Q_c, Q_f)^-0.067 / Q_f^-0.067 as the film law has it;
+    * on the rate of the ball's total approach A_j - A0 + w_j: the groove centres' relative velocity along
+      their line s / |s| (the ring's motion and the ball's orbit, as in :func:`bearing_block`'s series loop)
+      plus the waviness rate ``A_WD``;
+    * acting along that line, on the rotor at the inner-groove centre and, reversed, on the housing (the
+      quasi-static, massless ball passes it from ring to ring; its own equilibrium is unchanged, so rows
+      ``A_DHX .. A_DHZ`` are too); only while the inner contact is loaded, and never pulling it open
+      (f_d >= -Q_i: the inner contact's total force stays >= 0).
+
+    The friction sums keep Q_i (as the series loop keeps Q without its damping). Not inlined: one compiled copy
+    for its two call sites (the integrator's compile time)."""
+    acc = WS_ACC
+    v = y + N_DOF
+    for c in range(BLOCK):
+        ct = wf[(acc + A_CT + o) * BLOCK + c]
+        st = wf[(acc + A_ST + o) * BLOCK + c]
+        s_r = wf[(acc + A_GR + o) * BLOCK + c]
+        s_a = wf[(acc + A_GA + o) * BLOCK + c]
+        inv = 1.0 / math.sqrt(s_r * s_r + s_a * s_a)
+        ca = s_r * inv
+        sa = s_a * inv
+        ux = wf[(acc + A_UX) * BLOCK + c]
+        uy = wf[(acc + A_UY) * BLOCK + c]
+        thx = wf[(y + 3) * BLOCK + c]
+        thy = wf[(y + 4) * BLOCK + c]
+        r_i = wf[(WS_P + P_RI) * BLOCK + c]
+        a = wf[(acc + A_ARM) * BLOCK + c]
+        w_c = wf[(WS_P + P_OMEGA_C) * BLOCK + c]
+        sr_dot = wf[(acc + A_VX) * BLOCK + c] * ct + wf[(acc + A_VY) * BLOCK + c] * st + w_c * (uy * ct - ux * st)
+        sa_dot = wf[(acc + A_VZ) * BLOCK + c] + r_i * (wf[(v + 3) * BLOCK + c] * st - wf[(v + 4) * BLOCK + c] * ct)
+        sa_dot += r_i * w_c * (thx * ct + thy * st)
+        rate = ca * sr_dot + sa * sa_dot + wf[(acc + A_WD + o) * BLOCK + c]
+        qi = wf[(acc + A_BQI + o) * BLOCK + c]
+        ri = wf[(acc + A_BRI + o) * BLOCK + c]
+        ro = wf[(acc + A_BRO + o) * BLOCK + c]
+        x_fi = wf[(WS_P + P_EHL_XFI) * BLOCK + c]
+        x_fo = wf[(WS_P + P_EHL_XFO) * BLOCK + c]
+        c_i = wf[(WS_P + P_EHL_CFI) * BLOCK + c] * vpow(
+            max(ri * ri / (x_fi if x_fi > 0.0 else 1.0), 1.0), SQUEEZE_X_EXPONENT
+        )
+        c_o = wf[(WS_P + P_EHL_CFO) * BLOCK + c] * vpow(
+            max(ro * ro / (x_fo if x_fo > 0.0 else 1.0), 1.0), SQUEEZE_X_EXPONENT
+        )
+        c_d = c_i * c_o / max(c_i + c_o, 1e-300)
+        f_d = max(c_d * rate, -qi) if qi > 0.0 else 0.0
+        fr = f_d * ca
+        fzj = -f_d * sa
+        wf[(cs + A_FX) * BLOCK + c] -= fr * ct
+        wf[(cs + A_FY) * BLOCK + c] -= fr * st
+        wf[(cs + A_FZ) * BLOCK + c] += fzj
+        wf[(cs + A_MX) * BLOCK + c] += r_i * st * fzj + a * fr * st
+        wf[(cs + A_MY) * BLOCK + c] -= a * fr * ct + r_i * ct * fzj
+
+
 @inline_kernel
 def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, rolling, film):
     """The body of :func:`centrifugal_contacts` (``film`` a literal False) and :func:`centrifugal_contacts_film`
@@ -945,6 +1032,7 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, ro
     cs = acc + C_SHIFT
     z = cphi.shape[0]
     warm = ws[WS_FLAGS + F_BALL_WARM, 0] > 0.0
+    damp = film and ws[WS_FLAGS + F_FILM_DAMP, 0] > 0.0  # the squeeze-film damping (section 4.6) needs the film
     n_steps = BALL_NEWTON_WARM if warm else BALL_NEWTON_COLD
     arow = WS_P + (P_AL if k == 0 else P_AR)
     for r in range(A_FX, A_S5S + 1):
@@ -961,8 +1049,8 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, ro
     # (its copy is not summed). Each ball is summed in ball order, so the sums are those of one ball at a time.
     for jp in range(0, z, 2):
         j2 = min(jp + 1, z - 1)
-        centrifugal_ball_start(k, j2, B2, ws, wf, y, ph, c0, FP, nf, cphi, sphi, wavy, warm, film)
-        centrifugal_ball_start(k, jp, 0, ws, wf, y, ph, c0, FP, nf, cphi, sphi, wavy, warm, film)
+        centrifugal_ball_start(k, j2, B2, ws, wf, y, ph, c0, FP, nf, cphi, sphi, wavy, warm, film, damp)
+        centrifugal_ball_start(k, jp, 0, ws, wf, y, ph, c0, FP, nf, cphi, sphi, wavy, warm, film, damp)
         # Newton steps until none moves any lane's X of either ball (each later step would repeat the last: same
         # inputs), at most n_steps + 1; every step leaves the contact state at its input X in the rows A_BQI ..
         # A_BSO, so the state at the solution comes with the step that finds it (a lane's numbers do not depend
@@ -976,8 +1064,12 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, ro
             if moved == 0.0:
                 break
         centrifugal_ball_sums(k, jp, 0, wf, cs, z, power_split, rolling)
+        if damp:
+            centrifugal_ball_damping(0, wf, cs, y)
         if j2 != jp:
             centrifugal_ball_sums(k, j2, B2, wf, cs, z, power_split, rolling)
+            if damp:
+                centrifugal_ball_damping(B2, wf, cs, y)
     for r in range(A_FX, A_S5S + 1):
         if r < A_RFX or r > A_TORQUE:
             for c in range(BLOCK):

@@ -97,7 +97,11 @@ P_OMEGA_B = 62  # ball spin relative to the cage omega_b [rad/s] when some ball 
 P_RR_ON = 63  # 1: the case's friction model uses the sums of Q^e_R over the loaded contacts (C_R nonzero), 0: not
 P_SPLIT_ARI = 64  # "split": per-ball rolling terms a_R,i Q_ij^e_R + a_R,o Q_oj^e_R [N m / N^e_R] (spec 5.2)
 P_SPLIT_ARO = 65
-N_HEADER = 66
+# film damping with the ball equilibrium (physics-spec-realism 4.6 with 3): each contact's squeeze damping at the
+# floor load, c_c(Q_f) = D_c Q_f^0.067 [N s/m] (c_c = c_c(Q_f) h_f,c / h_c); 0: film damping off
+P_EHL_CFI = 66
+P_EHL_CFO = 67
+N_HEADER = 68
 
 # slot names in index order (every P_* constant above; checked contiguous at import)
 HEADER_SLOTS = tuple(
@@ -254,7 +258,7 @@ def pack(
 def film_slots(system, bc: BearingConstants, omega: float) -> dict[int, float]:
     """The EHL-film header slots of a case at shaft speed ``omega`` [rad/s] (physics-spec-realism section 4,
     :mod:`solver.ehl`): series and per-contact floors, squeeze damping at the floor; all 0 with the film off."""
-    slots = (P_EHL_XF, P_EHL_HF, P_EHL_XFI, P_EHL_XFO, P_EHL_HFI, P_EHL_HFO, P_EHL_CF)
+    slots = (P_EHL_XF, P_EHL_HF, P_EHL_XFI, P_EHL_XFO, P_EHL_HFI, P_EHL_HFO, P_EHL_CF, P_EHL_CFI, P_EHL_CFO)
     r = system.realism
     if not r.ehl_film:
         return dict.fromkeys(slots, 0.0)
@@ -275,6 +279,9 @@ def film_slots(system, bc: BearingConstants, omega: float) -> dict[int, float]:
     )
     h_fi, x_fi = ehl.film_floor(film.coef_inner, bc.inner.stiffness, r.film_floor)
     h_fo, x_fo = ehl.film_floor(film.coef_outer, bc.outer.stiffness, r.film_floor)
+    floor = r.film_floor**ehl.FILM_LOAD_EXPONENT  # Q_f^0.067: c_c(Q_f) = D_c Q_f^0.067
+    d_i = ehl.squeeze_coefficient(bc.inner, lub.dynamic_viscosity, film.coef_inner)
+    d_o = ehl.squeeze_coefficient(bc.outer, lub.dynamic_viscosity, film.coef_outer)
     return {
         P_EHL_XF: film.x_floor,
         P_EHL_HF: film.h_floor,
@@ -283,6 +290,8 @@ def film_slots(system, bc: BearingConstants, omega: float) -> dict[int, float]:
         P_EHL_HFI: h_fi,
         P_EHL_HFO: h_fo,
         P_EHL_CF: film.damping(r.film_floor) if r.film_damping else 0.0,
+        P_EHL_CFI: d_i * floor if r.film_damping else 0.0,
+        P_EHL_CFO: d_o * floor if r.film_damping else 0.0,
     }
 
 

@@ -419,14 +419,6 @@ class Realism(_Validated):
         "datasets can hold it)",
     )
 
-    def _check(self) -> None:
-        if self.ball_centrifugal and self.ehl_film and self.film_damping:
-            raise ParameterError(
-                "realism.film_damping = 1 with realism.ball_centrifugal = 1 (and realism.ehl_film = 1) is not "
-                "implemented (the squeeze damping of physics-spec-realism 4.6 on the rate of the per-ball "
-                "equilibrium's approach); allowed: realism.film_damping = 0 with realism.ball_centrifugal = 1"
-            )
-
     @property
     def friction_sharing_name(self) -> str:
         """``friction_sharing`` as its name: 'spec', 'load', 'uniform' or 'split'."""

@@ -40,6 +40,8 @@ from .layout import (
     P_CB,
     P_CH,
     P_EHL_CF,
+    P_EHL_CFI,
+    P_EHL_CFO,
     P_EHL_HF,
     P_EHL_HFI,
     P_EHL_HFO,
@@ -395,20 +397,41 @@ def approaches_numpy(t: float, pos: np.ndarray, p: np.ndarray, bearing: int) -> 
     return np.hypot(s_r, s_a) - p[P_A0] + waviness_numpy(p, bearing, theta, t)
 
 
-def film_damping_numpy(t: float, y: np.ndarray, p: np.ndarray, bearing: int, q: np.ndarray) -> np.ndarray:
-    """Squeeze-film damping force along each ball's normal [N] (Z,) (physics-spec-realism 4.6; 0 when off):
-    c(Q) dDelta/dt for loaded balls, c = c_f (max(Q, Q_f)/Q_f)^0.067, the rate of the approach by a central
-    difference in time along the state's velocity (orbit, ring motion and waviness together)."""
-    if p[P_EHL_CF] <= 0.0:
-        return np.zeros_like(q)
+def approach_rates_numpy(t: float, y: np.ndarray, p: np.ndarray, bearing: int) -> np.ndarray:
+    """d/dt (A_j - A0 + waviness) [m/s] (Z,) by a central difference in time along the state's velocity
+    (orbit, ring motion and waviness together)."""
     eps = SQUEEZE_TIME_STEP
     pos, vel = y[:N_DOF], y[N_DOF:]
-    rate = (
+    return (
         approaches_numpy(t + eps, pos + eps * vel, p, bearing) - approaches_numpy(t - eps, pos - eps * vel, p, bearing)
     ) / (2.0 * eps)
+
+
+def film_damping_numpy(t: float, y: np.ndarray, p: np.ndarray, bearing: int, q: np.ndarray) -> np.ndarray:
+    """Squeeze-film damping force along each ball's normal [N] (Z,) (physics-spec-realism 4.6; 0 when off):
+    c(Q) dDelta/dt for loaded balls, c = c_f (max(Q, Q_f)/Q_f)^0.067."""
+    if p[P_EHL_CF] <= 0.0:
+        return np.zeros_like(q)
     q_f = p[P_KB] * p[P_EHL_XF] ** 1.5
     c = p[P_EHL_CF] * (np.maximum(q, q_f) / q_f) ** FILM_LOAD_EXPONENT
-    return np.where(q > 0.0, c * rate, 0.0)
+    return np.where(q > 0.0, c * approach_rates_numpy(t, y, p, bearing), 0.0)
+
+
+def ball_film_damping_numpy(
+    t: float, y: np.ndarray, p: np.ndarray, bearing: int, q_i: np.ndarray, q_o: np.ndarray
+) -> np.ndarray:
+    """The same with the per-ball equilibrium (section 3): the damping force [N] (Z,) along the line of the groove
+    centres, both contacts in series on their own loads, c = (1/c_i + 1/c_o)^-1 with c_c = c_c(Q_f)
+    (max(Q_c, Q_f)/Q_f)^0.067 (Q_f = K_c x_f,c^1.5), on the rate of the ball's total approach; for balls with a
+    loaded inner contact, and at least -Q_i."""
+    if p[P_EHL_CFI] <= 0.0:
+        return np.zeros_like(q_i)
+    q_fi = p[P_BCF_KI] * p[P_EHL_XFI] ** 1.5
+    q_fo = p[P_BCF_KO] * p[P_EHL_XFO] ** 1.5
+    c_i = p[P_EHL_CFI] * (np.maximum(q_i, q_fi) / q_fi) ** FILM_LOAD_EXPONENT
+    c_o = p[P_EHL_CFO] * (np.maximum(q_o, q_fo) / q_fo) ** FILM_LOAD_EXPONENT
+    c = 1.0 / (1.0 / c_i + 1.0 / c_o)
+    return np.where(q_i > 0.0, np.maximum(c * approach_rates_numpy(t, y, p, bearing), -q_i), 0.0)
 
 
 def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
@@ -438,6 +461,9 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
             # housing force less the rotor's reaction: sum Q_o n_o - Q_i n_i, in x, y, z
             d_r = q_o * cos_o - q * cos_a
             housing_extra = np.array([(d_r * c).sum(), (d_r * s).sum(), (q_o * sin_o - q * sin_a).sum()])
+            # film damping along the line of the groove centres, from ring to ring through the ball (spec 4.6)
+            f_d = ball_film_damping_numpy(t, y, p, k, q, q_o)
+            dist = np.hypot(s_r, s_a)
             f_n = q
         else:
             dist = np.hypot(s_r, s_a)
@@ -447,6 +473,8 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
             housing_extra = np.zeros(3)
             f_n = np.where(q > 0.0, np.maximum(q + film_damping_numpy(t, y, p, k, q), 0.0), 0.0)
         f = np.stack([-f_n * cos_a * c, -f_n * cos_a * s, -f_n * sin_a])  # (3, Z) on the inner ring
+        if centrifugal:
+            f = f - np.stack([f_d * s_r / dist * c, f_d * s_r / dist * s, f_d * s_a / dist])
         arm = np.stack([p[P_RI] * c, p[P_RI] * s, np.full(z, a)])  # (3, Z) from the COG
         force = f.sum(axis=1)
         torque = 0.0

@@ -334,14 +334,3 @@ def test_papers_case_at_3000_rpm():
     assert out["off"][1] == pytest.approx(7.7e-7, rel=0.05)
     assert out["on"][1] == pytest.approx(1.0e-4, rel=0.1)
     assert abs(out["on"][2] - out["on"][3]) <= 5.0
-
-
-def test_film_damping_with_the_ball_equilibrium_is_refused():
-    """The film with the ball equilibrium is implemented (tests/test_ball_film.py); the squeeze-film damping of
-    spec 4.6 on the rate of the per-ball equilibrium's approach is not: refused naming both fields."""
-    from solver import ParameterError
-
-    both = {"realism.ball_centrifugal": 1, "realism.ehl_film": 1}
-    assert replace_path(liu2021(), both).realism.ehl_film == 1
-    with pytest.raises(ParameterError, match=r"realism.film_damping = 1 with realism.ball_centrifugal = 1"):
-        replace_path(liu2021(), {**both, "realism.film_damping": 1})

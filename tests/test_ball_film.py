@@ -337,3 +337,90 @@ def test_realistic_ehl_set_static_loads():
     p, bc, _ = build_problem(s, op, "none", SimulationSettings())
     loads = solve_system(p, bc).ball_loads
     assert 0.9 * 90 < loads.min() and loads.max() < 1.1 * 140
+
+
+DAMPED = {**BOTH, "realism.film_damping": 1}
+
+
+def test_film_damping_kernel_and_reference_agree():
+    """Spec 4.6 with section 3: the squeeze damping of both contacts in series, each on its own load, on the rate
+    of the ball's total approach (ring motion, orbit, waviness), along the line of the groove centres. The
+    kernel's analytic rate against the reference's central difference in time, at random velocities, with
+    race and ball waviness; and it acts (the right-hand side moves by far more than the tolerance)."""
+    from solver.layout import P_EHL_CFI, P_EHL_CFO
+
+    wav = {"realism.waviness.race_amplitude": 2e-7, "realism.waviness.ball_diameter_max": 2.5e-7}
+    damped = replace_path(liu2021(), {**DAMPED, **wav})
+    op = OperatingPoint(speed_rpm=3000.0, force_x=50.0, force_y=50.0, force_z=5.0)
+    p, _, y0 = build_problem(damped, op, "none", SimulationSettings())
+    assert p[P_EHL_CFI] > 0.0 and p[P_EHL_CFO] > 0.0
+    p_off, _, _ = build_problem(replace_path(damped, {"realism.film_damping": 0}), op, "none", SimulationSettings())
+    rng = np.random.default_rng(11)
+    for t in (0.0, 2.9e-3):
+        y = y0 + np.r_[rng.normal(0, 1e-9, N_DOF), rng.normal(0, 1e-4, N_DOF)]
+        dy, _ = evaluate_rhs(t, y, p)
+        ref, _ = rhs_numpy(t, y, p)
+        np.testing.assert_allclose(dy, ref, rtol=1e-7, atol=1e-7 * np.abs(ref).max())
+        assert np.abs(dy - evaluate_rhs(t, y, p_off)[0]).max() > 1e-3 * np.abs(ref).max()
+
+
+@pytest.mark.parametrize("v_x", [1e-4, -0.5, 0.5])
+def test_film_damping_coefficient_with_the_ball_equilibrium(system, bc, v_x):
+    """Rings concentric (no load, no gravity, no preload: every ball at s = (A0 cos alpha0, 0), the same Q_i,
+    Q_o of its two-contact equilibrium at 3000 r/min), rotor moving radially at v_x: ball j's total approach
+    rate is v_x cos(theta_j) along the radial line of its groove centres; the damping force is
+    max(c v_x cos(theta_j), -Q_i) with c = (1/c_i + 1/c_o)^-1, c_c = D_c max(Q_c, Q_f)^0.067 (spec 4.6, D_c of
+    solver.ehl.squeeze_coefficient: 667 and 578 N s/m at 20 N, tests/test_ehl.py); the rotor's x force against
+    the undamped one's. The small-velocity limit is (Z/2) c per bearing."""
+    from solver.batch import prepare
+    from solver.ehl import series_film, squeeze_coefficient
+    from solver.hertz import reduced_modulus
+    from solver.layout import P_SR0
+
+    s = replace_path(liu2021(), {**DAMPED, "gravity_x": 0.0, "axial_preload": 0.0})
+    op = OperatingPoint(speed_rpm=3000, force_x=0, force_y=0, force_z=0)
+    p = prepare(s, op, "none", SimulationSettings()).p
+    p_off = prepare(replace_path(s, {"realism.film_damping": 0}), op, "none", SimulationSettings()).p
+    y = np.zeros(2 * N_DOF)
+    y[N_DOF] = v_x
+    k = ball_equilibrium_constants(s, bc, 3000.0)
+    _, _, res, state = solve_ball(p[P_SR0], 0.0, k)
+    assert res < 1e-10
+    q_i, q_o = state[0], state[5]
+    assert q_o - q_i == pytest.approx(centrifugal_force(s.bearing, bc, 7850.0, 3000.0), rel=1e-9)
+    e_red = reduced_modulus(s.material.youngs_modulus, s.material.poisson_ratio)
+    film = series_film(bc, e_red, op.omega, s.bearing.pitch_diameter, 0.37, 1.5e-8, 5.0)
+    c_i = squeeze_coefficient(bc.inner, 0.37, film.coef_inner) * max(q_i, 5.0) ** 0.067
+    c_o = squeeze_coefficient(bc.outer, 0.37, film.coef_outer) * max(q_o, 5.0) ** 0.067
+    c = 1.0 / (1.0 / c_i + 1.0 / c_o)
+    th = 2 * np.pi * np.arange(8) / 8
+    f_d = np.maximum(c * v_x * np.cos(th), -q_i)
+    expected = -2 * (f_d * np.cos(th)).sum()  # both bearings, on the rotor
+    got = (evaluate_rhs(0.0, y, p)[0][N_DOF] - evaluate_rhs(0.0, y, p_off)[0][N_DOF]) * s.rotor.mass
+    assert got == pytest.approx(expected, rel=1e-9, abs=1e-12)
+    if abs(v_x) < 1e-3:
+        assert got == pytest.approx(-8 * c * v_x, rel=1e-9)
+    else:
+        assert (c * abs(v_x) > q_i) and got != pytest.approx(-8 * c * v_x, rel=0.01)  # the clip acts
+
+
+def test_film_damping_raises_the_rotor_modes_damping_as_the_series_ball_does():
+    """Spec 4.6 says the squeeze damping acts "in both contact models". rbs modes (solver.modes, the Jacobian of
+    the right-hand side, velocities included) of liu2021_realistic_ehl at the paper's case, 3000 r/min: film
+    damping raises the damping ratio of the two rotor-lateral modes (the modes the bearings' radial damping
+    carries) by 0.04-0.07 (the films' c, about 1.2e3 N s/m radially per bearing, against the lumped 5e3 N s/m),
+    and by the same amount within 10 % with and without the ball equilibrium: its two contacts on their own
+    loads (Q_o - Q_i = F_c = 6.7 N against 90-140 N) are close to the series ball's."""
+    from solver.modes import modes
+
+    op = OperatingPoint(speed_rpm=3000.0, force_x=50.0, force_y=50.0, force_z=50.0)
+    rise = {}
+    for cf in (1, 0):
+        base = replace_path(parameter_set("liu2021_realistic_ehl"), {"realism.ball_centrifugal": cf})
+        off, on = (modes(replace_path(base, {"realism.film_damping": d}), op) for d in (0, 1))
+        lateral = [i for i, g in enumerate(off.groups) if g == "rotor lateral"]
+        assert len(lateral) == 2 and [on.groups[i] for i in lateral] == ["rotor lateral"] * 2
+        rise[cf] = on.damping_ratios[lateral] - off.damping_ratios[lateral]
+        np.testing.assert_allclose(on.frequencies, off.frequencies, rtol=2e-3)  # damping, not stiffness
+    assert ((rise[1] > 0.04) & (rise[1] < 0.07)).all()
+    np.testing.assert_allclose(rise[1], rise[0], rtol=0.1)
