@@ -897,7 +897,19 @@ def centrifugal_ball_sums(k, j, o, wf, cs, z, power_split, rolling):
         wf[(acc + A_DHX) * BLOCK + c] += d_r * ct
         wf[(acc + A_DHY) * BLOCK + c] += d_r * st
         wf[(acc + A_DHZ) * BLOCK + c] += qo * sao - qi * sai
-        if power_split:  # "split" sharing with per-ball terms: inner terms take Q_i, outer terms Q_o
+    if power_split:
+        # "split" sharing with per-ball terms: inner terms take Q_i, outer terms Q_o. A loop of its own (the same
+        # arithmetic as in the loop above): tested inside that loop, the flag turned every load and store of the
+        # sums into masked ones (vmaskmovpd), whose stores the next ball's loads of the same rows wait on
+        for c in range(BLOCK):
+            ct = wf[(acc + A_CT + o) * BLOCK + c]
+            st = wf[(acc + A_ST + o) * BLOCK + c]
+            qi = wf[(acc + A_BQI + o) * BLOCK + c]
+            qo = wf[(acc + A_BQO + o) * BLOCK + c]
+            qi13 = wf[(WS_P + P_BCF_KI13) * BLOCK + c] * wf[(acc + A_BRI + o) * BLOCK + c]
+            qo13 = wf[(WS_P + P_BCF_KO13) * BLOCK + c] * wf[(acc + A_BRO + o) * BLOCK + c]
+            w = qi * qi13
+            wo4 = qo * qo13
             wf[(cs + A_S4C) * BLOCK + c] += w * ct
             wf[(cs + A_S4S) * BLOCK + c] += w * st
             wf[(cs + A_S5C) * BLOCK + c] += w * qi13 * ct
@@ -911,15 +923,16 @@ def centrifugal_ball_sums(k, j, o, wf, cs, z, power_split, rolling):
         # the EHL rolling sums (physics-spec-realism 4.7) from the same state: Q_i^e_R into A_SR_CF (taken over
         # A_SR by these lanes in bearing_block), Q_o^e_R into A_SRO, and under "split" the ball's own terms
         # a_R,i Q_i^e_R + a_R,o Q_o^e_R times cos t, sin t into A_SRC_CF, A_SRS_CF
+        # (the "split" rows summed in every block with the option, unread without "split" sharing: a test of the
+        # flag inside the loop makes its loads and stores masked ones, as above)
         for c in range(BLOCK):
             qri = vpow(wf[(acc + A_BQI + o) * BLOCK + c], ROLLING_LOAD_EXPONENT)
             qro = vpow(wf[(acc + A_BQO + o) * BLOCK + c], ROLLING_LOAD_EXPONENT)
             wf[(acc + A_SR_CF) * BLOCK + c] += qri
             wf[(acc + A_SRO) * BLOCK + c] += qro
-            if power_split:
-                own_r = wf[(WS_P + P_SPLIT_ARI) * BLOCK + c] * qri + wf[(WS_P + P_SPLIT_ARO) * BLOCK + c] * qro
-                wf[(acc + A_SRC_CF) * BLOCK + c] += own_r * wf[(acc + A_CT + o) * BLOCK + c]
-                wf[(acc + A_SRS_CF) * BLOCK + c] += own_r * wf[(acc + A_ST + o) * BLOCK + c]
+            own_r = wf[(WS_P + P_SPLIT_ARI) * BLOCK + c] * qri + wf[(WS_P + P_SPLIT_ARO) * BLOCK + c] * qro
+            wf[(acc + A_SRC_CF) * BLOCK + c] += own_r * wf[(acc + A_CT + o) * BLOCK + c]
+            wf[(acc + A_SRS_CF) * BLOCK + c] += own_r * wf[(acc + A_ST + o) * BLOCK + c]
     for c in range(BLOCK):
         wf[(xrow) * BLOCK + c] = wf[(acc + A_XR + o) * BLOCK + c]
         wf[(xrow + 1) * BLOCK + c] = wf[(acc + A_XA + o) * BLOCK + c]
