@@ -721,6 +721,21 @@ friction_block = _generate_friction_block()
 
 
 @inline_kernel
+def add_ring_force(wf, cs, c, f_n, ca, sa, ct, st, r_i, a):
+    """Add the force ``f_n`` [N] on the rotor along (``ca``, ``sa``) (radial, axial) at the inner-groove centre of
+    a ball at angle (``ct``, ``st``), radius ``r_i`` and axial position ``a`` [m] to the bearing's force and
+    moment rows from ``cs`` of lane ``c`` of the flat workspace ``wf`` (the centrifugal loop's contact and damping
+    forces; :func:`add_ball` writes the same for the series contact)."""
+    fr = f_n * ca
+    fzj = -f_n * sa
+    wf[(cs + A_FX) * BLOCK + c] -= fr * ct
+    wf[(cs + A_FY) * BLOCK + c] -= fr * st
+    wf[(cs + A_FZ) * BLOCK + c] += fzj
+    wf[(cs + A_MX) * BLOCK + c] += r_i * st * fzj + a * fr * st
+    wf[(cs + A_MY) * BLOCK + c] -= a * fr * ct + r_i * ct * fzj
+
+
+@inline_kernel
 def centrifugal_ball_start(k, j, o, ws, wf, y, ph, c0, FP, nf, cphi, sphi, wavy, warm, film, damp):
     """Ball ``j`` of bearing ``k`` in :func:`centrifugal_loop`, into the per-ball rows ``o`` above the first
     ball's (0 or ``B2``): its waviness terms (``A_W``, ``A_WO``; with ``damp``, the film damping, their rate
@@ -873,13 +888,7 @@ def centrifugal_ball_sums(k, j, o, wf, cs, z, power_split, rolling):
         ri = wf[(acc + A_BRI + o) * BLOCK + c]  # sqrt of the approach (film: of the Hertzian one, (Q/K)^(2/3))
         qi13 = wf[(WS_P + P_BCF_KI13) * BLOCK + c] * ri
         qo13 = wf[(WS_P + P_BCF_KO13) * BLOCK + c] * wf[(acc + A_BRO + o) * BLOCK + c]
-        fr = qi * cai
-        fzj = -qi * sai
-        wf[(cs + A_FX) * BLOCK + c] -= fr * ct
-        wf[(cs + A_FY) * BLOCK + c] -= fr * st
-        wf[(cs + A_FZ) * BLOCK + c] += fzj
-        wf[(cs + A_MX) * BLOCK + c] += r_i * st * fzj + a * fr * st
-        wf[(cs + A_MY) * BLOCK + c] -= a * fr * ct + r_i * ct * fzj
+        add_ring_force(wf, cs, c, qi, cai, sai, ct, st, r_i, a)
         wf[(cs + A_TOTAL) * BLOCK + c] += qi
         wf[(cs + A_QMAX) * BLOCK + c] = max(wf[(cs + A_QMAX) * BLOCK + c], qi)
         wf[(cs + A_UNLOADED) * BLOCK + c] += 1.0 if ri <= 0.0 else 0.0
@@ -1005,13 +1014,7 @@ def centrifugal_ball_damping(o, wf, cs, y):
         )
         c_d = c_i * c_o / max(c_i + c_o, 1e-300)
         f_d = max(c_d * rate, -qi) if qi > 0.0 else 0.0
-        fr = f_d * ca
-        fzj = -f_d * sa
-        wf[(cs + A_FX) * BLOCK + c] -= fr * ct
-        wf[(cs + A_FY) * BLOCK + c] -= fr * st
-        wf[(cs + A_FZ) * BLOCK + c] += fzj
-        wf[(cs + A_MX) * BLOCK + c] += r_i * st * fzj + a * fr * st
-        wf[(cs + A_MY) * BLOCK + c] -= a * fr * ct + r_i * ct * fzj
+        add_ring_force(wf, cs, c, f_d, ca, sa, ct, st, r_i, a)
 
 
 @inline_kernel

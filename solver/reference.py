@@ -454,6 +454,7 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
         du = np.array([vel[0] + a * vel[4] - vel[h], vel[1] - a * vel[3] - vel[h + 1], vel[2] - vel[h + 2]])
         s_r = p[P_SR0] + u[0] * c + u[1] * s
         s_a = u[2] + p[P_RI] * (thx * s - thy * c)
+        dist = np.hypot(s_r, s_a)  # A_j, the groove centres' distance
         centrifugal = p[P_BCF_ON] > 0.5
         if centrifugal:  # per-ball two-contact equilibrium (physics-spec-realism 3.2)
             w_i, w_o = waviness_parts_numpy(p, k, theta, t)
@@ -463,10 +464,8 @@ def rhs_numpy(t: float, y: np.ndarray, p: np.ndarray):
             housing_extra = np.array([(d_r * c).sum(), (d_r * s).sum(), (q_o * sin_o - q * sin_a).sum()])
             # film damping along the line of the groove centres, from ring to ring through the ball (spec 4.6)
             f_d = ball_film_damping_numpy(t, y, p, k, q, q_o)
-            dist = np.hypot(s_r, s_a)
             f_n = q
         else:
-            dist = np.hypot(s_r, s_a)
             q = ball_loads_numpy(dist - p[P_A0] + waviness_numpy(p, k, theta, t), p)
             cos_a, sin_a = s_r / dist, s_a / dist
             q_o = q
