@@ -31,7 +31,7 @@ from pathlib import Path
 HERE_ENV = "RBS_COMPILE_HERE"  # "1": compile in this process (set in the child)
 NOTICE = (
     "rbs: compiling the solver's numba kernels (once per solver version and machine; the integrator takes "
-    "about 4 minutes on one core; later runs load them from the cache) ..."
+    "about 2 minutes on one core; later runs load them from the cache) ..."
 )
 _noticed = False  # the notice is shown once per process
 _local = threading.local()  # depth of compiles running in this thread (callees compile here, inside them)

@@ -39,7 +39,10 @@ from numba import njit, types
 from numba.core import caching, cgutils, config
 from numba.extending import intrinsic
 
+from . import numba_inline
 from .cached_compile import install
+
+numba_inline.install()  # before any kernel compiles: see the module
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 CACHE_PREFIX = "numba-"
