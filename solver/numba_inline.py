@@ -12,7 +12,8 @@ and drops the unmutated copy that ``inline_ir`` returns. Nothing else holds that
 nothing there. :func:`install` makes ``inline_ir`` skip them on that path only, by a thread-local switch that
 numba's module-level ``copy.deepcopy`` is routed through; every other caller of ``inline_ir`` (the typed
 ``InlineOverloads`` pass, which inlines a cached IR) copies as before. The IR handed on is the same, statement
-for statement, so the machine code is too (the golden cases pin it).
+for statement, so the machine code is too (the golden cases pin it). The patch is process-wide: any other
+``inline="always"`` function compiled in a process that imported ``solver`` takes the same path.
 
 Only for numba versions whose ``inline_function`` and ``inline_ir`` are the ones this was written against
 (their source is compared); with any other, :data:`ACTIVE` stays False and numba is left as it is. Set
