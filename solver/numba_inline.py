@@ -76,9 +76,12 @@ def install() -> bool:
     if ACTIVE or os.environ.get(OPT_OUT_ENV) == "1":
         return ACTIVE
     worker = inline_closurecall.InlineWorker
-    for name, digest in KNOWN_SOURCES.items():
-        if source_digest(getattr(worker, name)) != digest:
-            return False
+    try:
+        known = all(source_digest(getattr(worker, name)) == digest for name, digest in KNOWN_SOURCES.items())
+    except (OSError, TypeError):  # numba installed without its sources: nothing to compare, leave it as it is
+        return False
+    if not known:
+        return False
     inline_closurecall.copy = _CopyModule()
     worker.inline_function = _inline_function
     ACTIVE = True

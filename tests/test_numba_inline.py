@@ -20,6 +20,15 @@ def test_active_exactly_when_numba_is_the_known_one():
         assert not known or numba_inline.os.environ.get(numba_inline.OPT_OUT_ENV) == "1"
 
 
+def test_numba_without_its_sources_is_left_alone(monkeypatch):
+    def no_source(func):
+        raise OSError("could not get source code")
+
+    monkeypatch.setattr(numba_inline, "ACTIVE", False)
+    monkeypatch.setattr(numba_inline, "source_digest", no_source)
+    assert numba_inline.install() is False
+
+
 def test_copy_module_copies_outside_the_inline_function_path():
     x = {"a": [1, 2]}
     shim = numba_inline._CopyModule()
