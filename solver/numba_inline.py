@@ -59,6 +59,16 @@ def source_digest(func) -> str:
     return hashlib.sha256(inspect.getsource(func).encode()).hexdigest()
 
 
+def is_known() -> bool:
+    """Whether this numba's ``inline_function`` and ``inline_ir`` are the ones of :data:`KNOWN_SOURCES` (False for a
+    numba installed without its sources: nothing to compare)."""
+    worker = inline_closurecall.InlineWorker
+    try:
+        return all(source_digest(getattr(worker, name)) == digest for name, digest in KNOWN_SOURCES.items())
+    except (OSError, TypeError):
+        return False
+
+
 def _inline_function(self, caller_ir, block, i, function, arg_typs=None):
     """numba's ``InlineWorker.inline_function``, with ``inline_ir``'s copies of the fresh callee IR skipped."""
     callee_ir = self.run_untyped_passes(function)
@@ -75,14 +85,9 @@ def install() -> bool:
     global ACTIVE
     if ACTIVE or os.environ.get(OPT_OUT_ENV) == "1":
         return ACTIVE
-    worker = inline_closurecall.InlineWorker
-    try:
-        known = all(source_digest(getattr(worker, name)) == digest for name, digest in KNOWN_SOURCES.items())
-    except (OSError, TypeError):  # numba installed without its sources: nothing to compare, leave it as it is
-        return False
-    if not known:
+    if not is_known():
         return False
     inline_closurecall.copy = _CopyModule()
-    worker.inline_function = _inline_function
+    inline_closurecall.InlineWorker.inline_function = _inline_function
     ACTIVE = True
     return True

@@ -12,7 +12,7 @@ from solver import numba_inline
 
 def test_active_exactly_when_numba_is_the_known_one():
     worker = inline_closurecall.InlineWorker
-    known = all(numba_inline.source_digest(getattr(worker, n)) == d for n, d in numba_inline.KNOWN_SOURCES.items())
+    known = numba_inline.is_known()
     if numba_inline.ACTIVE:
         assert worker.inline_function is numba_inline._inline_function
         assert isinstance(inline_closurecall.copy, numba_inline._CopyModule)
@@ -85,12 +85,12 @@ def test_nested_inlined_helpers_compile_to_the_same_results(monkeypatch):
     """Three levels of inline="always" helpers, one called at several sites, in a loop, on an array it mutates
     (statements that inline_ir rewrites in place): the patched inliner deep-copies no block of a callee's IR,
     numba's own copies them, and both compiled functions give the numbers of plain Python."""
+
+    def middle(a, s):  # _middle in plain Python
+        return sum(_leaf(a, i, s) for i in range(a.shape[0])) + _leaf(a, 0, -s)
+
     a_py = np.arange(5.0)
-    t = 0.0
-    for s in (2.0, 3.0):  # _top in plain Python (the helpers' py_func)
-        part = sum(_leaf(a_py, i, s) for i in range(5)) + _leaf(a_py, 0, -s)
-        t = part if s == 2.0 else t - part
-    expected = t + _leaf(a_py, 1, 1.0)
+    expected = middle(a_py, 2.0) - middle(a_py, 3.0) + _leaf(a_py, 1, 1.0)  # _top in plain Python
 
     out, a, calls = _compiled_copies(monkeypatch)
     assert out == expected
