@@ -93,7 +93,13 @@ from .summaries import window_summaries
 #        dependent square roots and divisions; one ball left it mostly waiting). (b) and (c) move numbers at the
 #        rounding level (golden <= 4.7e-8 relative, 1x line phases); (a) moves film cases whose balls cross
 #        their floor.
-SOLVER_VERSION = "1.7.5"
+# 1.7.6: the friction laws' lane loop vectorised on AVX2 (it was scalar there: LLVM's cost model priced the
+#        lane-major friction constants, c * FRICTION_CONSTANTS + i, as gathers, and vmath's float <-> integer
+#        conversions, which AVX2 has not for vectors). The constants are row-major (row WS_FRIC + i, lane c,
+#        read through vmath.lane_view) and vmath forms exponents without conversions; the same arithmetic, so
+#        numbers move only by the vector code's rounding (golden <= 3.2e-8 relative, 1x line phases of
+#        1e-6-amplitude signals). SKF 1.9x, analytical 1.4x faster per case-step on an AVX2 machine.
+SOLVER_VERSION = "1.7.6"
 
 
 @dataclass(frozen=True)

@@ -128,7 +128,7 @@ from .layout import (
     P_WAV_OFF,
 )
 from .params import BearingGeometry, field_info
-from .vmath import flat_view, vpow
+from .vmath import flat_view, lane_view, vpow
 
 BLOCK = 8  # cases per block: one AVX-512 register of float64 (measured in pipelines/benchmarks/batch_bench.py)
 
@@ -209,10 +209,12 @@ WS_FILM = WS_FLAGS + N_FLAGS  # EHL film, per ball j: rows WS_FILM + FILM_ROWS j
 FR_DELTA, FR_X, FR_H, FR_RATE = 0, 1, 2, 3  # approach Delta, iterate x, film h [m], waviness rate [m/s]
 FILM_ROWS = 4
 MAX_BALLS = int(field_info(BearingGeometry(), "n_balls")["hi"])
-# Friction constants of the block's lanes (:func:`load_friction`), lane-major: constant i of lane c at
-# flat index WS_FRIC * BLOCK + c * FRICTION_CONSTANTS + i of ``ws``, i.e. a friction kernel's ``p[off + i]``
-# with p = ``ws`` flattened and off = :func:`friction_offset`. Read there rather than from ``FP``, so
-# that the friction loops touch one array at constant offsets and LLVM vectorises them.
+# Friction constants of the block's lanes (:func:`load_friction`), one row per constant: constant i of lane c
+# at ``ws[WS_FRIC + i, c]``, a friction kernel's ``p[off + i]`` with p = vmath.lane_view of ``ws`` flattened
+# (from WS_FRIC * BLOCK + c, every BLOCK) and off = 0. Read there rather than from ``FP``, so that the friction
+# loops touch one array at constant offsets, and row-major so that lane c + 1's constant lies next to lane c's:
+# LLVM loads it as one vector. Lane-major (c * FRICTION_CONSTANTS + i, solver 1.7.5 and before), AVX2's cost
+# model priced those loads as gathers and left the SKF and the rolling analytical loops scalar.
 FRICTION_CONSTANTS = 16  # friction constants per case the kernel holds at most (solver.batch.prepare checks)
 WS_FRIC = WS_FILM + FILM_ROWS * MAX_BALLS
 WS_CODE = WS_FRIC + FRICTION_CONSTANTS  # FRICTION_CONSTANTS * BLOCK values = FRICTION_CONSTANTS rows of BLOCK
@@ -329,8 +331,7 @@ def load_friction(ws, FP, nf, codes, c0):
     for c in range(BLOCK):
         ws[WS_CODE, c] = float(codes[c0 + c])
         for i in range(FRICTION_CONSTANTS):
-            k = c * FRICTION_CONSTANTS + i
-            ws[WS_FRIC + k // BLOCK, k % BLOCK] = FP[(c0 + c) * nf + i] if i < nf else 0.0
+            ws[WS_FRIC + i, c] = FP[(c0 + c) * nf + i] if i < nf else 0.0
 
 
 @inline_kernel
@@ -629,8 +630,8 @@ def friction_lanes(wsf, model, rolling):
         sroc = (wsf[sro + c] if on else src) if rolling else 0.0
         torque = friction_torque_sums(
             model,
-            wsf,
-            WS_FRIC * BLOCK + c * FRICTION_CONSTANTS,
+            lane_view(wsf, WS_FRIC * BLOCK + c, BLOCK, FRICTION_CONSTANTS),
+            0,
             f_r,
             abs(wsf[fz + c]),
             s4c,

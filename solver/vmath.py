@@ -4,7 +4,9 @@ This numba build has no vector maths library: ``x ** y``, ``math.sin`` and ``np.
 are scalar library calls, which stop LLVM from vectorising the loop (and cost 15-25 ns each). The
 friction laws of Palmgren and SKF need them once per bearing and RHS evaluation, so in the batched
 kernel they cost more than the whole contact computation. The versions here use only multiply, add,
-divide, compare/select and ``floor`` (an LLVM intrinsic with a vector form), no branches:
+divide, compare/select and ``floor`` (an LLVM intrinsic with a vector form), no branches, and no
+conversion between float64 and int64 (AVX2 has no vector form of it: LLVM scalarises it, or prices
+the loop as not worth vectorising; integers are read from and written to a float's mantissa bits):
 
 * :func:`vlog` ln x for normal x > 0: exponent and mantissa from the bits (an LLVM bitcast, which
   vectorises), mantissa in [sqrt(1/2), sqrt(2)), ln m = 2 atanh((m - 1)/(m + 1)) by its odd series
@@ -42,6 +44,10 @@ EXP_BIAS = 1023
 MANT_MASK = (1 << 52) - 1
 ONE_BITS = 1023 << 52  # the bits of 1.0
 TINY = 2.2250738585072014e-308  # smallest normal float64
+TWO52 = 4503599627370496.0  # 2^52
+TWO52_BITS = 0x4330000000000000  # the bits of 2^52
+ROUND_MAGIC = 6755399441055744.0  # 1.5 * 2^52: an integer-valued float k + it holds k in its low mantissa bits
+ROUND_MAGIC_BITS = 0x4338000000000000  # the bits of ROUND_MAGIC
 
 
 @intrinsic
@@ -96,17 +102,56 @@ def flat_view(typingctx, a):
     return out(a), codegen
 
 
+@intrinsic
+def lane_view(typingctx, a, start, step, n):
+    """A 1-D view of ``n`` elements of the C-contiguous 1-D float64 array ``a``, from index ``start`` every
+    ``step`` elements (``a[start + i * step]`` as ``view[i]``), without a reference of its own (the caller keeps
+    ``a`` alive). With constant ``step`` and ``start`` = row offset + lane, consecutive lanes' views read
+    consecutive addresses: a loop over the lanes loads each constant as one vector."""
+    if not (isinstance(a, types.Array) and a.ndim == 1 and a.layout == "C" and a.dtype == types.float64):
+        return None
+    out = types.Array(types.float64, 1, "A")
+
+    def codegen(context, builder, signature, args):
+        from numba.np.arrayobj import make_array, populate_array
+
+        src = make_array(signature.args[0])(context, builder, args[0])
+        start_v, step_v, n_v = (context.cast(builder, v, t, types.intp) for v, t in zip(args[1:], signature.args[1:]))
+        dst = make_array(out)(context, builder)
+        itemsize = context.get_constant(types.intp, 8)
+        populate_array(
+            dst,
+            data=builder.gep(src.data, [start_v]),
+            shape=cgutils.pack_array(builder, [n_v]),
+            strides=cgutils.pack_array(builder, [builder.mul(step_v, itemsize)]),
+            itemsize=itemsize,
+            meminfo=None,
+        )
+        return dst._getvalue()
+
+    return out(a, start, step, n), codegen
+
+
 @inline_kernel
 def _reduce(x):
     """(m, e) with x = m 2^e, m in [sqrt(1/2), sqrt(2)), for a normal x > 0: exponent and mantissa
     read from the bits (IEEE 754 binary64), then folded (branch-free)."""
     bits = _as_int(x)
-    e = float(((bits >> MANT_BITS) & EXP_MASK) - EXP_BIAS)
+    # the biased exponent (0 .. 2047) to a float without an integer conversion (none in AVX2's vector set):
+    # as the low bits of 2^52's mantissa
+    e = _as_float(((bits >> MANT_BITS) & EXP_MASK) | TWO52_BITS) - (TWO52 + EXP_BIAS)
     m = _as_float((bits & MANT_MASK) | ONE_BITS)  # in [1, 2)
     hi = m >= SQRT2
     m = m * 0.5 if hi else m
     e = e + 1.0 if hi else e
     return m, e
+
+
+@inline_kernel
+def _pow2(k):
+    """2^k for an integer-valued float k, -1022 <= k <= 1023, from its exponent bits: k as an integer read
+    from the low bits of k + 1.5 * 2^52 (no float-to-integer conversion, which AVX2 lacks for vectors)."""
+    return _as_float((_as_int(k + ROUND_MAGIC) - ROUND_MAGIC_BITS + EXP_BIAS) << MANT_BITS)
 
 
 @inline_kernel
@@ -155,12 +200,10 @@ def vexp(t):
     p = p * r + 0.5
     p = p * r + 1.0
     p = p * r + 1.0
-    # times 2^k, |k| <= 1023, by binary selects: exact multiplications by powers of two, largest first,
-    # so that no intermediate over- or underflows before the result does
-    # times 2^k, |k| <= 1022: two exact factors 2^(k1), 2^(k - k1) built from their exponent bits
-    ki = int(k)
-    k1 = ki >> 1
-    return (p * _as_float((k1 + EXP_BIAS) << MANT_BITS)) * _as_float((ki - k1 + EXP_BIAS) << MANT_BITS)
+    # times 2^k, |k| <= 1022: two exact factors 2^(k1), 2^(k - k1) built from their exponent bits, so that no
+    # intermediate over- or underflows before the result does
+    k1 = np.floor(k * 0.5)
+    return (p * _pow2(k1)) * _pow2(k - k1)
 
 
 @inline_kernel

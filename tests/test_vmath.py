@@ -3,8 +3,10 @@ the accuracy stated in solver/vmath.py."""
 
 import numpy as np
 import pytest
+from numba import njit
 
-from solver.vmath import vexp, vlog, vpow, vsin
+from solver.jit import DEFAULT_OPTIONS
+from solver.vmath import lane_view, vexp, vlog, vpow, vsin
 
 ULP = 2.0**-52
 
@@ -37,3 +39,39 @@ def test_pow_over_the_friction_laws_arguments(rng):
 def test_sin_on_its_range(rng):
     x = np.concatenate([rng.uniform(-np.pi / 2, np.pi / 2, 4000), [0.0, 1e-300, np.pi / 2]])
     np.testing.assert_allclose([vsin(v) for v in x], np.sin(x), rtol=4 * ULP, atol=1e-300)
+
+
+@njit(**DEFAULT_OPTIONS)
+def _elementwise(x, y, out):
+    """vlog, vexp and vpow over arrays: a loop LLVM vectorises (the kernels' form, 4 or 8 lanes a vector)."""
+    for i in range(x.shape[0]):
+        out[0, i] = vlog(x[i])
+        out[1, i] = vexp(y[i])
+        out[2, i] = vpow(x[i], 0.54)
+
+
+def test_the_vector_form_keeps_the_accuracy(rng):
+    """The vectorised loop (exponents read from and written to mantissa bits, no integer conversion) to the
+    accuracy of the scalar calls above, over every binade of the kernels' range and e^t's full range."""
+    x = np.concatenate([10.0 ** rng.uniform(-307, 307, 4000), [2.2250738585072014e-308, 1.0, 2.0, 0.5]])
+    t = np.concatenate([rng.uniform(-708, 708, x.size - 4), [0.0, -708.0, 708.0, 1.0]])
+    out = np.empty((3, x.size))
+    _elementwise(x, t, out)
+    assert np.all(np.abs(out[0] - np.log(x)) <= (np.abs(np.log2(x)) + 4.0) * ULP)
+    assert np.all(np.abs(out[1] / np.exp(t) - 1.0) <= (np.abs(t) / np.log(2.0) + 4.0) * ULP)
+    assert np.all(np.abs(out[2] / x**0.54 - 1.0) <= (2.0 * np.abs(0.54 * np.log(x)) + 8.0) * ULP)
+
+
+@njit(**DEFAULT_OPTIONS)
+def _read_view(a, start, step, n):
+    v = lane_view(a, start, step, n)
+    out = np.empty(v.shape[0])
+    for i in range(v.shape[0]):
+        out[i] = v[i]
+    return out
+
+
+def test_lane_view_reads_every_step_th_element():
+    a = np.arange(64.0)
+    np.testing.assert_array_equal(_read_view(a, 3, 8, 5), a[3::8][:5])
+    np.testing.assert_array_equal(_read_view(a, 0, 1, 4), a[:4])
