@@ -4,16 +4,28 @@ here without anyone writing a test for it. Model-specific values are in ``test_f
 
 import dataclasses
 import math
+import re
 
 import numpy as np
 import pytest
+from numba import njit
 
-from solver import FrictionSpec, ParameterError, available_models, bearing_friction_torque, get_model, replace_path
+from solver import (
+    FrictionSpec,
+    ParameterError,
+    available_models,
+    bearing_friction_torque,
+    dynamics,
+    get_model,
+    replace_path,
+)
 from solver.friction import dispatch
 from solver.friction.base import N_COMPONENTS, conformance_errors
 from solver.friction.none import CODE as NO_FRICTION
 from solver.geometry import bearing_constants
+from solver.jit import DEFAULT_OPTIONS
 from solver.static import solve_bearing
+from solver.vmath import flat_view
 
 MODELS = available_models()
 SPEEDS = (0.0, 500.0, 3000.0, 8000.0)  # r/min
@@ -138,3 +150,22 @@ def test_coefficients_are_frozen_validated_and_typed(system, name):
             .dtype
             == np.float64
         )
+
+
+@pytest.mark.parametrize("rolling", [False, True])
+@pytest.mark.parametrize("name", MODELS)
+def test_the_batched_lane_loop_vectorises(name, rolling):
+    """The model's law in the batched kernel's loop over a block's lanes (``dynamics.friction_lanes``, with
+    and without the EHL rolling sums) compiles to vector arithmetic only: no scalar floating-point operation is
+    left in the optimised LLVM IR. A law with a libm call (``x ** y``, ``math.sin``; use ``solver.vmath``), a
+    branch, or constants LLVM prices as gathers leaves the loop scalar; on an AVX2 machine that made the SKF
+    kernel 1.9x slower (solver 1.7.5). A model without arithmetic (no friction) has neither kind."""
+    namespace = {"flat_view": flat_view, "friction_lanes": dynamics.friction_lanes}
+    exec(f"def lanes(ws):\n    friction_lanes(flat_view(ws), {int(get_model(name).code)}, {rolling})\n", namespace)
+    lanes = njit(**DEFAULT_OPTIONS)(namespace["lanes"])
+    lanes(np.zeros((dynamics.workspace_rows(8), dynamics.BLOCK)))
+    ir = next(iter(lanes.inspect_llvm().values()))
+    scalar = re.findall(r"= (?:fadd|fsub|fmul|fdiv)\b[^<\n]* double [^\n]*", ir)
+    assert not scalar, f"{len(scalar)} scalar floating-point operations, e.g. {scalar[0].strip()}"
+    if get_model(name).code != NO_FRICTION:
+        assert re.search(r"= (?:fadd|fsub|fmul|fdiv)\b[^\n]*<\d+ x double>", ir)
