@@ -35,6 +35,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
+import llvmlite.binding as llvm
 from numba import njit, types
 from numba.core import caching, cgutils, config
 from numba.extending import intrinsic
@@ -43,6 +44,24 @@ from . import numba_inline
 from .cached_compile import install
 
 numba_inline.install()  # before any kernel compiles: see the module
+
+# LLVM's loop passes, for the kernels' loops over a block's lanes (``for c in range(BLOCK)``, BLOCK = 8; measured
+# 2026-12-21 on an AVX2 machine, docs/solver.md "Twelfth session"). By default LLVM unrolls such a loop
+# completely when its body is small, and the loop vectoriser never sees it (numba leaves the SLP vectoriser
+# off), so it runs as 8 scalar copies; and a loop of fewer than 16 iterations is vectorised only if the cost
+# model finds it worth it without a remainder. With full unrolling limited to 4 iterations and loops of BLOCK
+# iterations vectorised like any other, each lane loop is vectorised as a whole (every lane the same vector
+# operations, so a case's numbers still do not depend on its lane): the ideal kernel 16-20 % faster, the golden
+# numbers bit for bit. LLVM's command-line options are process-wide: they apply to every numba compile in the
+# process once this module is imported (loops of 5 or more constant iterations stay loops).
+LANE_LOOP_TRIP_COUNT = 8  # = solver.dynamics.BLOCK (tests/test_jit_cache.py checks)
+FULL_UNROLL_MAX_COUNT = 4  # constant-trip loops unrolled completely up to this many iterations
+LLVM_LOOP_OPTIONS = (
+    f"-vectorizer-min-trip-count={LANE_LOOP_TRIP_COUNT}",
+    f"-unroll-full-max-count={FULL_UNROLL_MAX_COUNT}",
+)
+for _option in LLVM_LOOP_OPTIONS:
+    llvm.set_option("", _option)
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 CACHE_PREFIX = "numba-"
