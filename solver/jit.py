@@ -54,7 +54,7 @@ numba_inline.install()  # before any kernel compiles: see the module
 # operations, so a case's numbers still do not depend on its lane): the ideal kernel 16-20 % faster, the golden
 # numbers bit for bit. LLVM's command-line options are process-wide: they apply to every numba compile in the
 # process once this module is imported (loops of 5 or more constant iterations stay loops).
-LANE_LOOP_TRIP_COUNT = 8  # = solver.dynamics.BLOCK (tests/test_jit_cache.py checks)
+LANE_LOOP_TRIP_COUNT = 8  # = solver.dynamics.BLOCK (tests/test_jit_loops.py checks)
 FULL_UNROLL_MAX_COUNT = 4  # constant-trip loops unrolled completely up to this many iterations
 LLVM_LOOP_OPTIONS = (
     f"-vectorizer-min-trip-count={LANE_LOOP_TRIP_COUNT}",

@@ -96,7 +96,9 @@ def test_generate_children_die_with_the_parent(tmp_path, sig):
     if sig == signal.SIGTERM:
         assert proc.returncode == 128 + signal.SIGTERM
         err = proc.stderr.read().decode().strip().splitlines()
-        assert err[-1] == "error: terminated" and not any("Traceback" in line for line in err)
+        # the stderr in the message: a traceback here was seen once in a full CI run (2026-12-21) and not again
+        # in 18 tries alone or under load, so whoever meets it next has the text
+        assert err[-1] == "error: terminated" and not any("Traceback" in line for line in err), "\n".join(err[-40:])
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="process-tree checks written for Linux")
