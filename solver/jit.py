@@ -29,6 +29,7 @@ not writable.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import shutil
@@ -52,16 +53,43 @@ numba_inline.install()  # before any kernel compiles: see the module
 # model finds it worth it without a remainder. With full unrolling limited to 4 iterations and loops of BLOCK
 # iterations vectorised like any other, each lane loop is vectorised as a whole (every lane the same vector
 # operations, so a case's numbers still do not depend on its lane): the ideal kernel 16-20 % faster, the golden
-# numbers bit for bit. LLVM's command-line options are process-wide: they apply to every numba compile in the
-# process once this module is imported (loops of 5 or more constant iterations stay loops).
+# numbers bit for bit. LLVM's command-line options are global to the process, so they are set only while a
+# function defined under ``solver/`` compiles (:func:`loop_options`, around every compile of a :func:`jit`
+# dispatcher) and put back to LLVM's defaults after it: other numba code, such as the benchmarks' copy of the
+# old scalar kernel, compiles as it would without the solver.
 LANE_LOOP_TRIP_COUNT = 8  # = solver.dynamics.BLOCK (tests/test_jit_loops.py checks)
 FULL_UNROLL_MAX_COUNT = 4  # constant-trip loops unrolled completely up to this many iterations
 LLVM_LOOP_OPTIONS = (
     f"-vectorizer-min-trip-count={LANE_LOOP_TRIP_COUNT}",
     f"-unroll-full-max-count={FULL_UNROLL_MAX_COUNT}",
 )
-for _option in LLVM_LOOP_OPTIONS:
-    llvm.set_option("", _option)
+# LLVM's own values (LoopVectorize's TinyTripCountVectorThreshold 16; LoopUnroll's FullUnrollMaxCount UINT_MAX)
+LLVM_DEFAULT_LOOP_OPTIONS = ("-vectorizer-min-trip-count=16", f"-unroll-full-max-count={2**32 - 1}")
+_loop_options_on = [False]  # whether LLVM_LOOP_OPTIONS are set now (numba compiles one function at a time)
+
+
+@contextlib.contextmanager
+def loop_options(on: bool = True):
+    """LLVM's loop options for the compiles inside: :data:`LLVM_LOOP_OPTIONS` (``on``) or LLVM's defaults;
+    the previous ones after."""
+    previous = _loop_options_on[0]
+    if on != previous:
+        for option in LLVM_LOOP_OPTIONS if on else LLVM_DEFAULT_LOOP_OPTIONS:
+            llvm.set_option("", option)
+        _loop_options_on[0] = on
+    try:
+        yield
+    finally:
+        if _loop_options_on[0] != previous:
+            for option in LLVM_LOOP_OPTIONS if previous else LLVM_DEFAULT_LOOP_OPTIONS:
+                llvm.set_option("", option)
+            _loop_options_on[0] = previous
+
+
+def in_solver(func) -> bool:
+    """Whether ``func`` is defined under this package (its compiles take :data:`LLVM_LOOP_OPTIONS`)."""
+    return (func.__module__ or "").split(".")[0] == __package__
+
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 CACHE_PREFIX = "numba-"
@@ -187,6 +215,14 @@ def jit(cache_tag: str = "", **options):
         setattr(func, OPTIONS_ATTR, tag)
         dispatcher = njit(cache=True, **opts)(func)
         install(dispatcher)  # a cache miss is compiled by a child process, the code run is the cache's
+        compile_ = dispatcher.compile
+        on = in_solver(func)
+
+        def compile(sig):
+            with loop_options(on):
+                return compile_(sig)
+
+        dispatcher.compile = compile
         return dispatcher
 
     return decorate

@@ -23,7 +23,7 @@ from solver.friction import dispatch
 from solver.friction.base import N_COMPONENTS, conformance_errors
 from solver.friction.none import CODE as NO_FRICTION
 from solver.geometry import bearing_constants
-from solver.jit import DEFAULT_OPTIONS
+from solver.jit import DEFAULT_OPTIONS, loop_options
 from solver.static import solve_bearing
 from solver.vmath import flat_view
 
@@ -163,7 +163,8 @@ def test_the_batched_lane_loop_vectorises(name, rolling):
     namespace = {"flat_view": flat_view, "friction_lanes": dynamics.friction_lanes}
     exec(f"def lanes(ws):\n    friction_lanes(flat_view(ws), {int(get_model(name).code)}, {rolling})\n", namespace)
     lanes = njit(**DEFAULT_OPTIONS)(namespace["lanes"])
-    lanes(np.zeros((dynamics.workspace_rows(8), dynamics.BLOCK)))
+    with loop_options(True):  # as the kernels compile (solver.jit)
+        lanes(np.zeros((dynamics.workspace_rows(8), dynamics.BLOCK)))
     ir = next(iter(lanes.inspect_llvm().values()))
     scalar = re.findall(r"= (?:fadd|fsub|fmul|fdiv)\b[^<\n]* double [^\n]*", ir)
     assert not scalar, f"{len(scalar)} scalar floating-point operations, e.g. {scalar[0].strip()}"
