@@ -98,7 +98,8 @@ from .summaries import window_summaries
 #        conversions, which AVX2 has not for vectors). The constants are row-major (row WS_FRIC + i, lane c,
 #        read through vmath.lane_view) and vmath forms exponents without conversions; the same arithmetic, so
 #        numbers move only by the vector code's rounding (golden <= 3.2e-8 relative, 1x line phases of
-#        1e-6-amplitude signals). SKF 1.9x, analytical 1.4x faster per case-step on an AVX2 machine.
+#        1e-6-amplitude signals). On an AVX2 machine the SKF kernel 2.1x, the others 1.2-1.26x faster
+#        per case-step (with solver.jit's loop options, which move no number; docs/solver.md).
 SOLVER_VERSION = "1.7.6"
 
 

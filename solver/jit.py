@@ -68,22 +68,23 @@ LLVM_DEFAULT_LOOP_OPTIONS = ("-vectorizer-min-trip-count=16", f"-unroll-full-max
 _loop_options_on = [False]  # whether LLVM_LOOP_OPTIONS are set now (numba compiles one function at a time)
 
 
+def _set_loop_options(on: bool) -> None:
+    if on != _loop_options_on[0]:
+        for option in LLVM_LOOP_OPTIONS if on else LLVM_DEFAULT_LOOP_OPTIONS:
+            llvm.set_option("", option)
+        _loop_options_on[0] = on
+
+
 @contextlib.contextmanager
 def loop_options(on: bool = True):
     """LLVM's loop options for the compiles inside: :data:`LLVM_LOOP_OPTIONS` (``on``) or LLVM's defaults;
     the previous ones after."""
     previous = _loop_options_on[0]
-    if on != previous:
-        for option in LLVM_LOOP_OPTIONS if on else LLVM_DEFAULT_LOOP_OPTIONS:
-            llvm.set_option("", option)
-        _loop_options_on[0] = on
+    _set_loop_options(on)
     try:
         yield
     finally:
-        if _loop_options_on[0] != previous:
-            for option in LLVM_LOOP_OPTIONS if previous else LLVM_DEFAULT_LOOP_OPTIONS:
-                llvm.set_option("", option)
-            _loop_options_on[0] = previous
+        _set_loop_options(previous)
 
 
 def in_solver(func) -> bool:

@@ -44,10 +44,10 @@ EXP_BIAS = 1023
 MANT_MASK = (1 << 52) - 1
 ONE_BITS = 1023 << 52  # the bits of 1.0
 TINY = 2.2250738585072014e-308  # smallest normal float64
-TWO52 = 4503599627370496.0  # 2^52
-TWO52_BITS = 0x4330000000000000  # the bits of 2^52
-ROUND_MAGIC = 6755399441055744.0  # 1.5 * 2^52: an integer-valued float k + it holds k in its low mantissa bits
-ROUND_MAGIC_BITS = 0x4338000000000000  # the bits of ROUND_MAGIC
+TWO52 = float(2**MANT_BITS)
+TWO52_BITS = (EXP_BIAS + MANT_BITS) << MANT_BITS  # the bits of 2^52
+ROUND_MAGIC = 1.5 * TWO52  # an integer-valued float k + it holds k in its low mantissa bits
+ROUND_MAGIC_BITS = TWO52_BITS | (1 << (MANT_BITS - 1))  # the bits of ROUND_MAGIC
 
 
 @intrinsic
@@ -72,6 +72,31 @@ def _as_float(typingctx, i):
     return sig, codegen
 
 
+def _array(context, builder, typ, value):
+    """The array structure of ``value`` (numba type ``typ``) in the code being generated."""
+    from numba.np.arrayobj import make_array
+
+    return make_array(typ)(context, builder, value)
+
+
+def _view(context, builder, typ, data, n, step):
+    """A 1-D float64 array of type ``typ`` over ``n`` elements from the pointer ``data``, every ``step`` elements,
+    without a reference count (meminfo null): the code of :func:`flat_view` and :func:`lane_view`."""
+    from numba.np.arrayobj import make_array, populate_array
+
+    dst = make_array(typ)(context, builder)
+    itemsize = context.get_constant(types.intp, 8)
+    populate_array(
+        dst,
+        data=data,
+        shape=cgutils.pack_array(builder, [n]),
+        strides=cgutils.pack_array(builder, [builder.mul(step, itemsize)]),
+        itemsize=itemsize,
+        meminfo=None,
+    )
+    return dst._getvalue()
+
+
 @intrinsic
 def flat_view(typingctx, a):
     """A 1-D view of every element of the C-contiguous 2-D float64 array ``a`` (row r, column c at
@@ -82,22 +107,9 @@ def flat_view(typingctx, a):
     out = types.Array(types.float64, 1, "C")
 
     def codegen(context, builder, signature, args):
-        from numba.np.arrayobj import make_array, populate_array
-
-        src = make_array(signature.args[0])(context, builder, args[0])
-        dst = make_array(out)(context, builder)
+        src = _array(context, builder, signature.args[0], args[0])
         rows, cols = cgutils.unpack_tuple(builder, src.shape, 2)
-        n = builder.mul(rows, cols)
-        itemsize = context.get_constant(types.intp, 8)
-        populate_array(
-            dst,
-            data=src.data,
-            shape=cgutils.pack_array(builder, [n]),
-            strides=cgutils.pack_array(builder, [itemsize]),
-            itemsize=itemsize,
-            meminfo=None,
-        )
-        return dst._getvalue()
+        return _view(context, builder, out, src.data, builder.mul(rows, cols), context.get_constant(types.intp, 1))
 
     return out(a), codegen
 
@@ -113,21 +125,9 @@ def lane_view(typingctx, a, start, step, n):
     out = types.Array(types.float64, 1, "A")
 
     def codegen(context, builder, signature, args):
-        from numba.np.arrayobj import make_array, populate_array
-
-        src = make_array(signature.args[0])(context, builder, args[0])
+        src = _array(context, builder, signature.args[0], args[0])
         start_v, step_v, n_v = (context.cast(builder, v, t, types.intp) for v, t in zip(args[1:], signature.args[1:]))
-        dst = make_array(out)(context, builder)
-        itemsize = context.get_constant(types.intp, 8)
-        populate_array(
-            dst,
-            data=builder.gep(src.data, [start_v]),
-            shape=cgutils.pack_array(builder, [n_v]),
-            strides=cgutils.pack_array(builder, [builder.mul(step_v, itemsize)]),
-            itemsize=itemsize,
-            meminfo=None,
-        )
-        return dst._getvalue()
+        return _view(context, builder, out, builder.gep(src.data, [start_v]), n_v, step_v)
 
     return out(a, start, step, n), codegen
 
