@@ -203,7 +203,7 @@ def summarise(
     ``stats`` (2, N_STATS) per-bearing accumulators (see :mod:`solver.integrate`); ``states`` (N, 22) or None.
     """
     return summarise_batch(
-        np.array(channels.T, dtype=np.float64, order="C")[None],  # a copy: the summaries overwrite it
+        np.array(channels.T, dtype=np.float64, order="C")[None],  # (1, C, N), C-contiguous
         np.zeros(1, dtype=np.int64),
         stats[None],
         None if states is None else np.ascontiguousarray(states.T)[None],
@@ -229,7 +229,7 @@ def summarise_batch(
     """:class:`SimulationResult` of the cases in the kernel lanes ``lanes`` (K,) of a batch, in that order.
 
     ``channels`` (B, len(CHANNELS), N) accelerations sampled every ``settings.dt`` from ``settings.t_settle``
-    (float64, C-contiguous; the summarised rows are scratch afterwards); ``stats``
+    (float64, C-contiguous; only read); ``stats``
     (B, 2, N_STATS) per-bearing accumulators (see :mod:`solver.integrate`); ``states`` (B, 22, N) or None;
     ``systems``, ``operatings``, ``bcs`` one per summarised case; ``wall`` [s] per case. Spectra and window
     statistics by :func:`solver.summaries.window_summaries`.
@@ -237,7 +237,7 @@ def summarise_batch(
     lanes = np.asarray(lanes, dtype=np.int64)
     n_w = channels.shape[2]
     signals_of = []
-    for e in lanes if states is not None else ():  # copied before the summaries overwrite the channels
+    for e in lanes if states is not None else ():  # copies: the channel buffer is reused by the next batch
         sig = {"time": (settings.n_settle + np.arange(n_w)) * settings.dt}
         for c, ch in enumerate(CHANNELS):
             sig[ch] = channels[e, c].copy()

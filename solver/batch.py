@@ -195,7 +195,7 @@ def _channel_buffer(shape: tuple) -> np.ndarray:
     """An uninitialised (B, channels, window) array, the previous call's when the shape is the same:
     a fresh array of this size is mapped from the system page by page as the kernel first writes it,
     which costs more than the FFTs here (measured: 1.7 s for 164 MB on the loaded machine). The
-    results never keep a view of it (summarise_batch copies what it keeps and uses the rest as scratch)."""
+    results never keep a view of it (summarise_batch copies what it keeps)."""
     buf = getattr(_BUFFERS, "channels", None)
     if buf is None or buf.shape != shape:
         buf = _BUFFERS.channels = np.empty(shape)

@@ -31,16 +31,15 @@ def _signals(n_cases: int, n: int, seed: int = 5) -> np.ndarray:
 @pytest.mark.parametrize("n", [8 * SUMMARY_TILE, 4000 + SUMMARY_TILE // 2 + 3])  # whole tiles, a partial last tile
 def test_summaries_equal_the_numpy_statistics(n):
     """Every output equals solver.signals' definition (same formulas, other summation order) to 1e-12, for
-    rows picked in any order (more than one chunk of SUMMARY_CASES), contiguous runs among them; the rows not
-    summarised are left as they were."""
+    rows picked in any order (more than one chunk of SUMMARY_CASES), contiguous runs among them; the channels
+    are only read."""
     x = _signals(13, n)
     lanes = np.array([10, 0, 3, 4, 5, 6, 8, 7, 11, 12])
     assert lanes.size > SUMMARY_CASES
     f_line = np.linspace(13.7, 300.0, lanes.size)
     work = x.copy()
     freqs, spec, rms, ptp, amp, phase = window_summaries(work, lanes, DT, T0, f_line, 1000.0)
-    untouched = np.setdiff1d(np.arange(13), lanes)
-    np.testing.assert_array_equal(work[untouched], x[untouched])
+    np.testing.assert_array_equal(work, x)
     for k, e in enumerate(lanes):
         f_ref, s_ref = amplitude_spectrum(x[e], DT, 1000.0)
         np.testing.assert_array_equal(freqs, f_ref)
@@ -64,3 +63,24 @@ def test_line_of_a_pure_sine_over_many_anchors():
         _, _, _, _, amp, phase = window_summaries(x, np.array([0]), DT, T0, np.array([f]), 1000.0)
         assert amp[0, 0] == pytest.approx(0.8, rel=max(tol, 1e-12))
         assert phase[0, 0] == pytest.approx(0.4, abs=max(tol, 1e-12))
+
+
+@pytest.mark.parametrize(
+    "special",
+    [
+        {5: np.nan},  # a NaN: numpy's max - min is NaN
+        {5: np.inf, 900: -np.inf},  # both infinities: the sum is NaN, the peak-to-peak infinite
+        {SUMMARY_TILE + 7: np.inf},  # one infinity in the second tile
+        {3: np.inf, 4: np.inf},  # only +inf: inf - inf
+    ],
+)
+def test_peak_to_peak_of_non_finite_rows_is_numpys(special):
+    """The peak-to-peak, taken tile by tile inside the compiled pass, keeps numpy.ptp's answer for rows holding
+    NaN or infinities (a case's channels are finite when it succeeded; this keeps the definition exact)."""
+    x = _signals(1, 3 * SUMMARY_TILE)
+    for i, v in special.items():
+        x[0, 1, i] = v
+    ref = peak_to_peak(x[0])
+    with np.errstate(invalid="ignore"):
+        _, _, _, ptp, _, _ = window_summaries(x.copy(), np.array([0]), DT, T0, np.array([50.0]), 1000.0)
+    np.testing.assert_array_equal(ptp[0], ref)
