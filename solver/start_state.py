@@ -3,9 +3,9 @@
 The residual is the batched right-hand side (:func:`solver.integrate.rhs_batch`, the kernel's own
 contact, friction and force code) at zero velocities: the generalised forces on the 11 bodies,
 moments divided by R_i, relative to the load scale, as in :func:`solver.static.solve_system`. Each
-Newton step takes the central-difference Jacobian of every case from 22 batched evaluations, solves
-the B small systems with one batched ``numpy.linalg.solve`` and backtracks per case until the
-residual falls. A case stops at :data:`NEWTON_TOL`, or once it is below :data:`FLOOR_TOL` and a step
+Newton step takes the central-difference Jacobian of every case from 22 batched evaluations (one kernel
+call), solves the B small systems with one batched ``numpy.linalg.solve`` and backtracks per case until
+the residual falls. A case stops at :data:`NEWTON_TOL`, or once it is below :data:`FLOOR_TOL` and a step
 no longer reduces its residual by :data:`FLOOR_FACTOR`: it has reached the rounding floor of the
 residual (about 1e-13 here; measured on the fast preset's mixed batches, the iteration went on for 25
 more iterations of 1e-15 improvements after the 6 quadratic ones, 80 % of the start state's time).
@@ -52,8 +52,14 @@ FLOOR_TOL = 1e-11  # relative residual under which a case may be at its rounding
 
 
 class BatchResidual:
-    """Residuals (B, 11) of the packed batch ``P`` (N_HEADER, Bp), ``FP``, ``codes`` at positions
-    x (B, 11), zero velocities, time 0."""
+    """Residuals (..., B, 11) of the packed batch ``P`` (N_HEADER, Bp), ``FP``, ``codes`` at positions
+    x (..., B, 11), zero velocities, time 0.
+
+    Positions with leading axes (m, B, 11), such as the 22 of a central-difference Jacobian, are evaluated in
+    one kernel call over m copies of the batch side by side (each with its own padding lanes): a lane's
+    numbers do not depend on the other lanes of its call (solver.batch), so they equal m calls of (B, 11),
+    without m - 1 of the per-call costs (the Python wrapper and each block's workspace set-up were about half
+    of a 64-case call: 54 us against 29 us a copy in one call of 22)."""
 
     def __init__(self, P, FP, nf, codes, cphi, sphi, n_cases):
         self.P, self.FP, self.nf, self.codes, self.cphi, self.sphi = P, FP, nf, codes, cphi, sphi
@@ -65,18 +71,33 @@ class BatchResidual:
         ext = np.stack([P[P_FX] + P[P_MR] * P[P_GX], P[P_FY] + P[P_MR] * P[P_GY], P[P_FZ] + P[P_MR] * P[P_GZ]], axis=1)
         self.f_scale = np.maximum(np.abs(ext).max(axis=1), 1e-3)
         self.r_i = P[P_RI]
-        self._y = np.zeros((N_STATE, bp))
-        self._dy = np.empty((N_STATE, bp))
-        self._aux = np.zeros((N_AUX, bp))
+        self._copies: dict[int, tuple] = {}  # number of copies -> (P, FP, codes, y, dy, aux) of that many
+
+    def _buffers(self, copies: int) -> tuple:
+        if copies not in self._copies:
+            lanes = copies * self.bp
+            self._copies[copies] = (
+                np.tile(self.P, (1, copies)),
+                np.tile(self.FP, copies),  # lane-major: copy j's lanes after copy j - 1's
+                np.tile(self.codes, copies),
+                np.zeros((N_STATE, lanes)),
+                np.empty((N_STATE, lanes)),
+                np.zeros((N_AUX, lanes)),
+            )
+        return self._copies[copies]
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        n = self.n
-        self._y[:N_DOF, :n] = x.T
-        self._y[:N_DOF, n:] = x[-1:].T  # padding lanes repeat the last case
-        rhs_batch(0.0, self._y, self.P, self.FP, self.nf, self.codes, self.cphi, self.sphi, self._dy, self._aux)
-        r = self._dy[N_DOF:, :n].T * self.m
-        r[:, 3:5] /= self.r_i[:, None]
-        return r / self.f_scale[:, None]
+        n, bp = self.n, self.bp
+        xs = x.reshape((-1, n, N_DOF))
+        P, FP, codes, y, dy, aux = self._buffers(xs.shape[0])
+        for j in range(xs.shape[0]):
+            y[:N_DOF, j * bp : j * bp + n] = xs[j].T
+            y[:N_DOF, j * bp + n : (j + 1) * bp] = xs[j, -1:].T  # padding lanes repeat the copy's last case
+        rhs_batch(0.0, y, P, FP, self.nf, codes, self.cphi, self.sphi, dy, aux)
+        acc = dy[N_DOF:].reshape(N_DOF, xs.shape[0], bp)[:, :, :n].transpose(1, 2, 0)  # (copies, B, 11)
+        r = acc * self.m
+        r[..., 3:5] /= self.r_i[:, None]
+        return (r / self.f_scale[:, None]).reshape(x.shape)
 
 
 def initial_guess(
@@ -132,13 +153,16 @@ def newton_batch(fun: BatchResidual, x0: np.ndarray, scale: np.ndarray) -> tuple
     for _ in range(MAX_NEWTON):
         if not active.any():
             break
+        # the 2n displaced positions (x + h e_i, x - h e_i) in one evaluation
+        h = FD_STEP * scale  # (B, n)
+        xs = np.repeat(x[None], 2 * n, axis=0)
+        for i in range(n):
+            xs[2 * i, :, i] += h[:, i]
+            xs[2 * i + 1, :, i] -= h[:, i]
+        rs = fun(xs)
         jac = np.empty((x.shape[0], n, n))
         for i in range(n):
-            h = FD_STEP * scale[:, i]
-            xp, xm = x.copy(), x.copy()
-            xp[:, i] += h
-            xm[:, i] -= h
-            jac[:, :, i] = (fun(xp) - fun(xm)) / (2.0 * h[:, None])
+            jac[:, :, i] = (rs[2 * i] - rs[2 * i + 1]) / (2.0 * h[:, i, None])
         # solve in scaled variables (columns of very different size: metres and radians)
         js = jac * scale[:, None, :]
         ok = np.isfinite(js).all(axis=(1, 2)) & active

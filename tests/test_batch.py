@@ -115,18 +115,16 @@ def test_start_state_newton_stops_at_the_rounding_floor(mixed_cases, short_setti
     real = ss.BatchResidual.__call__
 
     def recorded(self, x):
-        r = real(self, x)
-        history.append(np.linalg.norm(r, axis=1))
-        return r
+        history.append(x.ndim)  # 3: the 22 positions of a Jacobian in one call; 2: the residual at one position
+        return real(self, x)
 
     monkeypatch.setattr(ss.BatchResidual, "__call__", recorded)
     cases = [prepare(s, o, f, short_settings) for s, o, f in mixed_cases[:BLOCK]]
     batch = pack_batch(cases)
     y0, errors = start_states(batch, cases, short_settings)
     assert all(e is None for e in errors)
-    n_jacobian = 2 * 11  # central differences over the 11 positions
-    steps = (len(history) - 1) // (n_jacobian + 1)
-    assert steps <= 12, f"{len(history)} residual evaluations: the iteration did not stop at the floor"
+    steps = history.count(3)  # one Jacobian a Newton step
+    assert 1 <= steps <= 12, f"{steps} Newton steps: the iteration did not stop at the floor"
     x, res = ss.solve_start_states(
         batch.P, batch.FP, batch.nf, batch.codes, batch.cphi, batch.sphi, batch.n, [c.bc for c in cases]
     )
