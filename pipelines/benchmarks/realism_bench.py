@@ -4,7 +4,8 @@ wall time relative to the all-off baseline timed in turn in the same process (mi
 Also the batch of 64 cases (one model) per case, and that per-case time against issue 10's "today": the
 scalar kernel of solver 1.1.0 (``batch_bench.scalar_rk4``, one case per call, the ideal model with the same
 friction model; its fast case was the issue's 57-93 ms) on ``--batch`` cases of the same speeds, one call
-each, timed in turn with the rest. The issue's target is that column <= 2 for "all of liu2021_realistic".
+each, timed in turn with the rest. The issue's target is that column <= 2 for "all of liu2021_realistic"
+(the last row, liu2021_realistic_ehl, adds the EHL film inside the per-ball equilibrium and its damping).
 Not a test: prints a table. ``--waviness-orders``: instead,
 the cost of the race waviness against its number of orders (liu2021_realistic's waviness with orders 2 .. N,
 ball diameters only, and none; 32 cases per batch), which separates the per-order cost from the fixed one.
@@ -38,6 +39,7 @@ def variants() -> dict:
         "split sharing": replace_path(base, {"realism.friction_sharing": 3}),
         "ball centrifugal force": replace_path(base, {"realism.ball_centrifugal": 1}),
         "all of liu2021_realistic": parameter_set("liu2021_realistic"),
+        "all of liu2021_realistic_ehl": parameter_set("liu2021_realistic_ehl"),
     }
 
 
