@@ -12,8 +12,8 @@ The spectrum is then the FFT of the scratch rows. The channels are only read.
 Each pass reads a row tile by tile (:data:`SUMMARY_TILE` samples, 4 kB): the sums of a tile are one
 vectorised loop, its maximum and minimum a second, scalar loop over the same tile, from the first-level
 cache (numba's min/max reductions do not vectorise without the ``nnan`` flag the kernels leave out). Taken by
-numpy after the kernel, the peak-to-peak was two more passes over the batch's channels from memory
-(18-20 ms of a 64-case fast batch, against 7-9 ms here).
+numpy after the kernel, the peak-to-peak was two more passes over the batch's channels from memory: for a
+64-case fast batch the pass and numpy's peak-to-peak took 44-49 ms, the pass with its own 34-36 ms.
 
 The definitions are those of :mod:`solver.signals` (:func:`~solver.signals.hann_rms`,
 :func:`~solver.signals.peak_to_peak`, :func:`~solver.signals.hann_windowed`,
