@@ -100,7 +100,11 @@ from .summaries import window_summaries
 #        numbers move only by the vector code's rounding (golden <= 3.2e-8 relative, 1x line phases of
 #        1e-6-amplitude signals). On an AVX2 machine the SKF kernel 2.1x, the others 1.2-1.26x faster
 #        per case-step (with solver.jit's loop options, which move no number; docs/solver.md).
-SOLVER_VERSION = "1.7.6"
+# 1.7.7: the EHL rolling force's Q^e_R (e_R = 0.3417) as Q^(1/3) e^(0.0084 ln Q) from the contact's known
+#        Q^(1/3) (vmath.vpow_third: shorter log and exp series, evaluated as trees) in place of the general
+#        e^(e_R ln Q); Q^e_R moves by a few ulp (vpow_third is the nearer to the exact power), so every number of
+#        a case with the rolling resistance moves at the rounding level. Cases without it are bit for bit 1.7.6.
+SOLVER_VERSION = "1.7.7"
 
 
 @dataclass(frozen=True)

@@ -41,7 +41,7 @@ import math
 import numpy as np
 from numba import uint64
 
-from .ehl import FILM_STEPS, FILM_X_EXPONENT, ROLLING_LOAD_EXPONENT, film_finish, film_start, film_step
+from .ehl import FILM_STEPS, FILM_X_EXPONENT, ROLLING_EXCESS, film_finish, film_start, film_step
 from .friction.dispatch import MODELS as FRICTION_MODELS
 from .friction.dispatch import UNKNOWN_TORQUE, friction_torque_sums, registry_tag
 from .friction.none import CODE as NO_FRICTION
@@ -128,7 +128,7 @@ from .layout import (
     P_WAV_OFF,
 )
 from .params import BearingGeometry, field_info
-from .vmath import flat_view, lane_view, vpow
+from .vmath import flat_view, lane_view, vpow, vpow_third
 
 BLOCK = 8  # cases per block: one AVX-512 register of float64 (measured in pipelines/benchmarks/batch_bench.py)
 
@@ -936,8 +936,10 @@ def centrifugal_ball_sums(k, j, o, wf, cs, z, power_split, rolling):
         # (the "split" rows summed in every block with the option, unread without "split" sharing: a test of the
         # flag inside the loop makes its loads and stores masked ones, as above)
         for c in range(BLOCK):
-            qri = vpow(wf[(acc + A_BQI + o) * BLOCK + c], ROLLING_LOAD_EXPONENT)
-            qro = vpow(wf[(acc + A_BQO + o) * BLOCK + c], ROLLING_LOAD_EXPONENT)
+            qi13 = wf[(WS_P + P_BCF_KI13) * BLOCK + c] * wf[(acc + A_BRI + o) * BLOCK + c]
+            qo13 = wf[(WS_P + P_BCF_KO13) * BLOCK + c] * wf[(acc + A_BRO + o) * BLOCK + c]
+            qri = vpow_third(wf[(acc + A_BQI + o) * BLOCK + c], qi13, ROLLING_EXCESS)
+            qro = vpow_third(wf[(acc + A_BQO + o) * BLOCK + c], qo13, ROLLING_EXCESS)
             wf[(acc + A_SR_CF) * BLOCK + c] += qri
             wf[(acc + A_SRO) * BLOCK + c] += qro
             own_r = wf[(WS_P + P_SPLIT_ARI) * BLOCK + c] * qri + wf[(WS_P + P_SPLIT_ARO) * BLOCK + c] * qro
@@ -1141,7 +1143,7 @@ def rolling_sums_dry(ws, y, ph, cphi, sphi):
                 ws[WS_P + P_KB, c],
                 ws[WS_P + P_KB13, c],
             )
-            qr = vpow(load, ROLLING_LOAD_EXPONENT)
+            qr = vpow_third(load, q13, ROLLING_EXCESS)
             ws[acc + A_SR, c] += qr
             own_r = (ws[WS_P + P_SPLIT_ARI, c] + ws[WS_P + P_SPLIT_ARO, c]) * qr
             ws[acc + A_SRC, c] += own_r * ct
@@ -1208,7 +1210,7 @@ def add_ball(ws, c, f_n, load, q13, ca, sa, ct, st, r_i, a, unloaded, power_spli
         ws[acc + A_S5C, c] += w * q13 * ct
         ws[acc + A_S5S, c] += w * q13 * st
     if rolling:  # the EHL rolling sums (spec 4.7)
-        qr = vpow(load, ROLLING_LOAD_EXPONENT)
+        qr = vpow_third(load, q13, ROLLING_EXCESS)
         ws[acc + A_SR, c] += qr
         if power_split:
             own_r = (ws[WS_P + P_SPLIT_ARI, c] + ws[WS_P + P_SPLIT_ARO, c]) * qr

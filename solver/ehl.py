@@ -71,6 +71,7 @@ GH_GU = 0.658  # exponent of G U
 GH_WL = 0.0126  # exponent of the line-load parameter W_l = Q / (E' R_x l)
 # with l = 2 a = 2 a_coef Q^(1/3): F_R proportional to Q^(0.0126 + (1 - 0.0126)/3)
 ROLLING_LOAD_EXPONENT = GH_WL + (1.0 - GH_WL) / 3.0  # e_R = 0.341733 [-]
+ROLLING_EXCESS = ROLLING_LOAD_EXPONENT - 1.0 / 3.0  # e_R - 1/3 = (2/3) 0.0126: Q^e_R = Q^(1/3) Q^0.0084
 
 # --- squeeze film of a rigid elliptic-paraboloid gap (Hamrock, Schmid & Jacobson 2004) ----------------
 SQUEEZE_COEF = 6.0 * math.pi  # c = 6 pi eta0 R_x^1.5 R_y^0.5 / h

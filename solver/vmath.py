@@ -14,6 +14,9 @@ the loop as not worth vectorising; integers are read from and written to a float
 * :func:`vexp` e^t: t = k ln 2 + r with |r| <= ln 2 / 2 (ln 2 in two parts, Cody–Waite), Taylor series
   of e^r to r^16 (truncation < 4e-18), times 2^k built from its exponent bits;
 * :func:`vpow` x^y = e^(y ln x) for normal x > 0, 0 below (the friction laws' convention at zero load);
+* :func:`vpow_third` x^(1/3 + d) = x^(1/3) e^(d ln x) from a known x^(1/3), for exponents near 1/3
+  (the EHL rolling force's Q^0.3417): a shorter log series and a shorter, tree-shaped exp polynomial
+  suffice because ln x enters multiplied by the small d (37 % less time than :func:`vpow` a call);
 * :func:`vsin` sin x for |x| <= pi/2 by its Taylor series to x^23 (truncation < 2e-18 there).
 
 Accuracy: the kernels are compiled with fast-math reassociation, which may merge the two parts of
@@ -211,6 +214,44 @@ def vpow(x, y):
     """x^y for normal x > 0 (e^(y ln x)); 0 for x below the smallest normal number (2.2e-308)."""
     ok = x >= TINY
     v = vexp(y * vlog(x if ok else 1.0))
+    return v if ok else 0.0
+
+
+@inline_kernel
+def vpow_third(x, x13, d):
+    """x^(1/3 + d) for normal x > 0, given ``x13`` = x^(1/3) (as the contact laws have it, K^(1/3) delta^(1/2));
+    0 for x below the smallest normal number, as :func:`vpow`. For |d| <= 1, meant for small ones.
+
+    x^(1/3 + d) = x13 e^t, t = d ln x, |t| <= 745 |d|. ln x as :func:`vlog` with its series cut at u^15 (a
+    remainder below 1.1e-14 absolute, so below 1.1e-14 |d| relative in e^t); e^t as :func:`vexp` with one
+    exponent factor (|k| <= 1075 |d|) and its Taylor series to r^13 (remainder < 4.3e-18), both polynomials
+    evaluated as trees (Estrin) rather than Horner chains: a third of the dependent multiply-adds. Relative
+    error against the exact power: that of ``x13``, plus about |t| 2^-52 and |ln x| 1.9e-17 (1/3 as a double),
+    below 2e-15 for d = 0.0084 and x in 1e-8 .. 1e7 (tests/test_vmath.py)."""
+    ok = x >= TINY
+    m, e = _reduce(x if ok else 1.0)
+    u = (m - 1.0) / (m + 1.0)
+    u2 = u * u
+    u4 = u2 * u2
+    # 2 atanh(u) = 2 (u + u^3/3 + ... + u^15/15), |u| <= 0.1716
+    s = ((1.0 / 3.0 + u2 * (1.0 / 5.0)) + u4 * (1.0 / 7.0 + u2 * (1.0 / 9.0))) + (u4 * u4) * (
+        (1.0 / 11.0 + u2 * (1.0 / 13.0)) + u4 * (1.0 / 15.0)
+    )
+    log_m = 2.0 * u + 2.0 * u * u2 * s
+    t = d * (e * LN2_HI + (log_m + e * LN2_LO))
+    k = np.floor(t * INV_LN2 + 0.5)
+    r = (t - k * LN2_HI) - k * LN2_LO
+    r2 = r * r
+    r4 = r2 * r2
+    # e^r to r^13/13!, |r| <= 0.3466
+    p = ((1.0 + r) + r2 * (0.5 + r * (1.0 / 6.0))) + r4 * (
+        (1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0 + r * (1.0 / 5040.0))
+    )
+    p = p + (r4 * r4) * (
+        ((1.0 / 40320.0 + r * (1.0 / 362880.0)) + r2 * (1.0 / 3628800.0 + r * (1.0 / 39916800.0)))
+        + r4 * (1.0 / 479001600.0 + r * (1.0 / 6227020800.0))
+    )
+    v = x13 * (p * _pow2(k))
     return v if ok else 0.0
 
 
