@@ -392,7 +392,7 @@ def race_dft(wf, row, n, z, d0, x0):
     every lane, into the scratch rows from ``d0`` (Re at d0 + 2 m, Im the row after); coefficient rows from
     ``row`` of the flat workspace ``wf`` (a_p at row + 2 (p - 1), b_p the row after), e^{i x_0} in rows ``x0``,
     ``x0 + 1``; the powers run in rows ``x0 + 2``, ``x0 + 3``. With the balls at x_j = x_0 + 2 pi j / Z, ball j's
-    sum over the orders is then Re sum_m D_m e^{2 pi i m j / Z} (:func:`race_ball`): the powers of e^{i x_0}
+    sum over the orders is then Re sum_m D_m e^{2 pi i m j / Z} (:func:`race_balls`): the powers of e^{i x_0}
     once per race instead of once per ball, and each ball's sum a short one of independent terms (the powers'
     chain of dependent multiplications per ball was the bottleneck). Row indices are unsigned (no
     negative-index wraparound in the address arithmetic)."""
@@ -421,20 +421,25 @@ def race_dft(wf, row, n, z, d0, x0):
 
 
 @inline_kernel
-def race_ball(wf, n, z, d0, j, cphi, sphi, out):
-    """Ball ``j``'s sum over the orders of the race whose D_m :func:`race_dft` left in the rows from ``d0``, Re
+def race_balls(wf, n, z, d0, cphi, sphi, out):
+    """Every ball's sum over the orders of the race whose D_m :func:`race_dft` left in the rows from ``d0``, Re
     sum_m D_m e^{2 pi i m j / Z} with e^{2 pi i k / Z} = (cphi[k], sphi[k]) (the balls' angles at cage angle 0),
-    added to row ``out`` of every lane [m]. Only the residues that an order reaches (all Z when n >= Z)."""
+    added to row ``out + j`` of every lane for ball j [m]. Only the residues that an order reaches (all Z when
+    n >= Z), in the order m = 1, 2, .., Z - 1, 0 for every ball. The residues are the outer loop and the balls
+    the inner one: consecutive lane loops add into different rows, so that none waits for the store of the one
+    before (with the balls outer, each ball's Z lane loops added into one row in turn, a chain of store-to-load
+    forwarding: 1.8x the time; each row receives the same additions in the same order either way)."""
     m = 1 % z
-    kk = j % z  # (m j) mod Z
     for _ in range(min(n, z)):
         rd = uint64((d0 + 2 * m) * BLOCK)
-        tr = cphi[kk]
-        ti = sphi[kk]
-        for c in range(BLOCK):
-            wf[uint64(out * BLOCK + c)] += wf[rd + uint64(c)] * tr - wf[rd + uint64(BLOCK + c)] * ti
+        for j in range(z):
+            kk = (m * j) % z
+            tr = cphi[kk]
+            ti = sphi[kk]
+            ro = uint64((out + j) * BLOCK)
+            for c in range(BLOCK):
+                wf[ro + uint64(c)] += wf[rd + uint64(c)] * tr - wf[rd + uint64(BLOCK + c)] * ti
         m = m + 1 if m + 1 < z else 0
-        kk = kk + j if kk + j < z else kk + j - z
 
 
 @kernel
@@ -444,7 +449,7 @@ def waviness_all(k, ws, ph, cphi, sphi):
     b_p Im(e^{ipx}) over the orders, x = theta_j (outer race) and theta_j - Omega t (inner race, shaft rows
     ``ph + SHAFT_ROWS``), from the lane-major coefficient rows :func:`load_waviness` filled. The balls sit at
     theta_j = theta_0 + 2 pi j / Z (cage phase rows ``ph``), so each race's sums over the balls are a Z-point
-    discrete Fourier transform of the orders folded modulo Z (:func:`race_dft`, :func:`race_ball`): for
+    discrete Fourier transform of the orders folded modulo Z (:func:`race_dft`, :func:`race_balls`): for
     liu2021_realistic (orders to 10, Z = 8) 8 terms per ball, independent of one another, in place of 10
     powers in a dependent chain per ball (solver 1.7.2 and before, lane by lane). Evaluated twice per RK step,
     not four times: the terms depend on time only, see ``F_WAV_FRESH``."""
@@ -469,7 +474,7 @@ def waviness_all(k, ws, ph, cphi, sphi):
     for j in range(z):
         for c in range(BLOCK):
             wf[uint64((tot + z + j) * BLOCK + c)] = 0.0
-        race_ball(wf, q_out, z, d0, j, cphi, sphi, tot + z + j)
+    race_balls(wf, q_out, z, d0, cphi, sphi, tot + z)
     # the inner race, x_0 = cage phase - Omega t
     for c in range(BLOCK):
         ct = wf[ph * BLOCK + c]
@@ -482,7 +487,8 @@ def waviness_all(k, ws, ph, cphi, sphi):
     for j in range(z):
         for c in range(BLOCK):
             wf[uint64((tot + j) * BLOCK + c)] = wf[uint64((tot + z + j) * BLOCK + c)]
-        race_ball(wf, q_in, z, d0, j, cphi, sphi, tot + j)
+    race_balls(wf, q_in, z, d0, cphi, sphi, tot)
+    for j in range(z):
         for c in range(BLOCK):
             outer = wf[uint64((tot + z + j) * BLOCK + c)]
             d = wf[uint64((dd + j) * BLOCK + c)]
