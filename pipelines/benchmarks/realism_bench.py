@@ -12,6 +12,10 @@ ball diameters only, and none; 32 cases per batch), which separates the per-orde
 
     PYTHONPATH=. python pipelines/benchmarks/realism_bench.py [--repeat 5] [--friction analytical]
     PYTHONPATH=. python pipelines/benchmarks/realism_bench.py --waviness-orders [--friction none]
+    PYTHONPATH=. python pipelines/benchmarks/realism_bench.py --per-friction [--repeat 2]
+
+``--per-friction``: instead, the target's column for "all of liu2021_realistic" under each friction model
+(the 1.1.0 scalar kernel's ideal case of the same model timed in turn with the batch).
 """
 
 from __future__ import annotations
@@ -82,13 +86,43 @@ def waviness_orders(repeat: int, friction: str) -> None:
         print(f"| {k} | {best[k] * 1e3:.1f} | {best[k] / best['no waviness']:.2f} |")
 
 
+def per_friction(repeat: int, batch: int) -> None:
+    """All of liu2021_realistic per friction model: per case in a batch against the 1.1.0 scalar kernel's ideal
+    case of the same model, timed in turn (min of ``repeat``)."""
+    from solver import available_models
+
+    settings = fast_settings()
+    real = parameter_set("liu2021_realistic")
+    print(f"all of liu2021_realistic, fast preset, per case in a batch of {batch}, min of {repeat}")
+    print("| friction | 1.1.0 scalar kernel, ideal [ms] | batched, all of liu2021_realistic [ms] | ratio |")
+    print("|---|---|---|---|")
+    for model in available_models():
+        cases = [(real, dataclasses.replace(PAPER_CASE, speed_rpm=1000 + 40 * i), model) for i in range(batch)]
+        simulate_batch(cases[:8], dataclasses.replace(settings, t_end=0.12))  # compile / load
+        scalar = scalar_baseline(batch, model, settings)
+        scalar()
+        t_old = t_new = float("inf")
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            scalar()
+            t_old = min(t_old, (time.perf_counter() - t0) / batch)
+            t_new = min(t_new, simulate_batch(cases, settings)[0].wall_time)
+        print(f"| {model} | {1e3 * t_old:.1f} | {1e3 * t_new:.1f} | {t_new / t_old:.2f} |", flush=True)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--friction", default="analytical")
     ap.add_argument("--batch", type=int, default=64)
     ap.add_argument("--waviness-orders", action="store_true", help="the race waviness' cost per order instead")
+    ap.add_argument(
+        "--per-friction", action="store_true", help="all of liu2021_realistic against the scalar case, per model"
+    )
     args = ap.parse_args(argv)
+    if args.per_friction:
+        per_friction(args.repeat, args.batch)
+        return
     if args.waviness_orders:
         waviness_orders(args.repeat, args.friction)
         return
