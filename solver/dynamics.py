@@ -500,11 +500,13 @@ def waviness_all(k, ws, ph, cphi, sphi):
 def waviness_take(ws, k, j, z, split=False):
     """Ball ``j``'s terms of :func:`waviness_all` in bearing ``k`` into row ``A_W`` (and its outer share into
     ``A_WO`` with ``split``, a literal), where the contact loops read them."""
-    tot = N_WS + 4 * z + WV_TOT + 2 * k * z + j
+    wf = flat_view(ws)  # unsigned offsets of the runtime rows: no negative-index wraparound in the lane loop
+    src = uint64((N_WS + 4 * z + WV_TOT + 2 * k * z + j) * BLOCK)
+    src_o = src + uint64(z * BLOCK)
     for c in range(BLOCK):
-        ws[WS_ACC + A_W, c] = ws[tot, c]
+        wf[(WS_ACC + A_W) * BLOCK + c] = wf[src + uint64(c)]
         if split:
-            ws[WS_ACC + A_WO, c] = ws[tot + z, c]
+            wf[(WS_ACC + A_WO) * BLOCK + c] = wf[src_o + uint64(c)]
 
 
 @inline_kernel
@@ -777,15 +779,24 @@ def centrifugal_ball_start(k, j, o, ws, wf, y, ph, c0, FP, nf, cphi, sphi, wavy,
                 wf[(acc + A_WD + o) * BLOCK + c] = 0.0
     # the rows this ball reads at runtime offsets (phase, tilts, its X), copied to fixed rows once; the loops
     # below then vectorise over the cases
+    # (the runtime rows as unsigned offsets: a signed index carries numba's negative-index wraparound, which keeps
+    # LLVM from vectorising the loop)
+    r_c = uint64(ph * BLOCK)
+    r_s = uint64((ph + 1) * BLOCK)
+    r_tx = uint64((y + 3) * BLOCK)
+    r_ty = uint64((y + 4) * BLOCK)
+    r_xr = uint64(xrow * BLOCK)
+    r_xa = uint64((xrow + 1) * BLOCK)
     for c in range(BLOCK):
-        ct = wf[(ph) * BLOCK + c] * cpj - wf[(ph + 1) * BLOCK + c] * spj
-        st = wf[(ph + 1) * BLOCK + c] * cpj + wf[(ph) * BLOCK + c] * spj
+        cu = uint64(c)
+        ct = wf[r_c + cu] * cpj - wf[r_s + cu] * spj
+        st = wf[r_s + cu] * cpj + wf[r_c + cu] * spj
         wf[(acc + A_CT + o) * BLOCK + c] = ct
         wf[(acc + A_ST + o) * BLOCK + c] = st
-        tilt = wf[(y + 3) * BLOCK + c] * st - wf[(y + 4) * BLOCK + c] * ct
+        tilt = wf[r_tx + cu] * st - wf[r_ty + cu] * ct
         wf[(acc + A_GA + o) * BLOCK + c] = wf[(acc + A_UZ) * BLOCK + c] + wf[(WS_P + P_RI) * BLOCK + c] * tilt
-        wf[(acc + A_XR + o) * BLOCK + c] = wf[(xrow) * BLOCK + c]
-        wf[(acc + A_XA + o) * BLOCK + c] = wf[(xrow + 1) * BLOCK + c]
+        wf[(acc + A_XR + o) * BLOCK + c] = wf[r_xr + cu]
+        wf[(acc + A_XA + o) * BLOCK + c] = wf[r_xa + cu]
     for c in range(BLOCK):
         ux = wf[(acc + A_UX) * BLOCK + c]
         uy = wf[(acc + A_UY) * BLOCK + c]
@@ -951,9 +962,11 @@ def centrifugal_ball_sums(k, j, o, wf, cs, z, power_split, rolling):
             own_r = wf[(WS_P + P_SPLIT_ARI) * BLOCK + c] * qri + wf[(WS_P + P_SPLIT_ARO) * BLOCK + c] * qro
             wf[(acc + A_SRC_CF) * BLOCK + c] += own_r * wf[(acc + A_CT + o) * BLOCK + c]
             wf[(acc + A_SRS_CF) * BLOCK + c] += own_r * wf[(acc + A_ST + o) * BLOCK + c]
+    r_xr = uint64(xrow * BLOCK)
+    r_xa = uint64((xrow + 1) * BLOCK)
     for c in range(BLOCK):
-        wf[(xrow) * BLOCK + c] = wf[(acc + A_XR + o) * BLOCK + c]
-        wf[(xrow + 1) * BLOCK + c] = wf[(acc + A_XA + o) * BLOCK + c]
+        wf[r_xr + uint64(c)] = wf[(acc + A_XR + o) * BLOCK + c]
+        wf[r_xa + uint64(c)] = wf[(acc + A_XA + o) * BLOCK + c]
 
 
 SQUEEZE_X_EXPONENT = FILM_X_EXPONENT  # c_c proportional to 1/h_c = x_c^0.1005 / (h_f,c x_f,c^0.1005) above the floor
