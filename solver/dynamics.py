@@ -467,9 +467,13 @@ def waviness_all(k, ws, ph, cphi, sphi):
         o_in += 2 * (int(wf[(w0 + WV_COUNT) * BLOCK]) + int(wf[(w0 + WV_COUNT + 1) * BLOCK]))
     o_out = o_in + 2 * q_in
     # the outer race, x_0 the cage phase; its sums first into the outer-share rows
+    r_c = uint64(ph * BLOCK)  # the phase rows as unsigned offsets (no negative-index wraparound in the lane loops)
+    r_s = uint64((ph + 1) * BLOCK)
+    r_sc = uint64((ph + SHAFT_ROWS) * BLOCK)
+    r_ss = uint64((ph + SHAFT_ROWS + 1) * BLOCK)
     for c in range(BLOCK):
-        wf[uint64(x0 * BLOCK + c)] = wf[ph * BLOCK + c]
-        wf[uint64((x0 + 1) * BLOCK + c)] = wf[(ph + 1) * BLOCK + c]
+        wf[uint64(x0 * BLOCK + c)] = wf[r_c + uint64(c)]
+        wf[uint64((x0 + 1) * BLOCK + c)] = wf[r_s + uint64(c)]
     race_dft(wf, o_out, q_out, z, d0, x0)
     for j in range(z):
         for c in range(BLOCK):
@@ -477,10 +481,10 @@ def waviness_all(k, ws, ph, cphi, sphi):
     race_balls(wf, q_out, z, d0, cphi, sphi, tot + z)
     # the inner race, x_0 = cage phase - Omega t
     for c in range(BLOCK):
-        ct = wf[ph * BLOCK + c]
-        st = wf[(ph + 1) * BLOCK + c]
-        cs = wf[(ph + SHAFT_ROWS) * BLOCK + c]
-        sn = wf[(ph + SHAFT_ROWS + 1) * BLOCK + c]
+        ct = wf[r_c + uint64(c)]
+        st = wf[r_s + uint64(c)]
+        cs = wf[r_sc + uint64(c)]
+        sn = wf[r_ss + uint64(c)]
         wf[uint64(x0 * BLOCK + c)] = ct * cs + st * sn
         wf[uint64((x0 + 1) * BLOCK + c)] = st * cs - ct * sn
     race_dft(wf, o_in, q_in, z, d0, x0)
@@ -1004,6 +1008,11 @@ def centrifugal_ball_damping(o, wf, cs, y):
     for its two call sites (the integrator's compile time)."""
     acc = WS_ACC
     v = y + N_DOF
+    # the state's rows as unsigned offsets (no negative-index wraparound in the lane loop)
+    r_tx = uint64((y + 3) * BLOCK)
+    r_ty = uint64((y + 4) * BLOCK)
+    r_wx = uint64((v + 3) * BLOCK)
+    r_wy = uint64((v + 4) * BLOCK)
     for c in range(BLOCK):
         ct = wf[(acc + A_CT + o) * BLOCK + c]
         st = wf[(acc + A_ST + o) * BLOCK + c]
@@ -1014,13 +1023,13 @@ def centrifugal_ball_damping(o, wf, cs, y):
         sa = s_a * inv
         ux = wf[(acc + A_UX) * BLOCK + c]
         uy = wf[(acc + A_UY) * BLOCK + c]
-        thx = wf[(y + 3) * BLOCK + c]
-        thy = wf[(y + 4) * BLOCK + c]
+        thx = wf[r_tx + uint64(c)]
+        thy = wf[r_ty + uint64(c)]
         r_i = wf[(WS_P + P_RI) * BLOCK + c]
         a = wf[(acc + A_ARM) * BLOCK + c]
         w_c = wf[(WS_P + P_OMEGA_C) * BLOCK + c]
         sr_dot = wf[(acc + A_VX) * BLOCK + c] * ct + wf[(acc + A_VY) * BLOCK + c] * st + w_c * (uy * ct - ux * st)
-        sa_dot = wf[(acc + A_VZ) * BLOCK + c] + r_i * (wf[(v + 3) * BLOCK + c] * st - wf[(v + 4) * BLOCK + c] * ct)
+        sa_dot = wf[(acc + A_VZ) * BLOCK + c] + r_i * (wf[r_wx + uint64(c)] * st - wf[r_wy + uint64(c)] * ct)
         sa_dot += r_i * w_c * (thx * ct + thy * st)
         rate = ca * sr_dot + sa * sa_dot + wf[(acc + A_WD + o) * BLOCK + c]
         qi = wf[(acc + A_BQI + o) * BLOCK + c]
@@ -1073,14 +1082,17 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, ro
     damp = film and ws[WS_FLAGS + F_FILM_DAMP, 0] > 0.0  # the squeeze-film damping (section 4.6) needs the film
     n_steps = BALL_NEWTON_WARM if warm else BALL_NEWTON_COLD
     arow = WS_P + (P_AL if k == 0 else P_AR)
-    for r in range(A_FX, A_S5S + 1):
+    for r in range(A_FX, A_S5S + 1):  # (rows as unsigned offsets: no negative-index wraparound in the lane loops)
+        rr = uint64((cs + r) * BLOCK)
         for c in range(BLOCK):
-            wf[(cs + r) * BLOCK + c] = 0.0
+            wf[rr + uint64(c)] = 0.0
     for r in range(A_S4O, A_OWNS + 1):
+        rr = uint64((acc + r) * BLOCK)
         for c in range(BLOCK):
-            wf[(acc + r) * BLOCK + c] = 0.0
+            wf[rr + uint64(c)] = 0.0
+    r_arm = uint64(arow * BLOCK)
     for c in range(BLOCK):
-        wf[(acc + A_ARM) * BLOCK + c] = wf[(arow) * BLOCK + c]
+        wf[(acc + A_ARM) * BLOCK + c] = wf[r_arm + uint64(c)]
     # the balls in pairs (j, j + 1), the second's rows B2 above the first's: the two Newton iterations run in one
     # lane loop, whose step is a chain of dependent square roots and divisions that one ball alone leaves mostly
     # waiting (1.3-1.4x the steps per second in a micro-benchmark); an odd count's last ball is paired with itself
@@ -1110,13 +1122,16 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, ro
                 centrifugal_ball_damping(B2, wf, cs, y)
     for r in range(A_FX, A_S5S + 1):
         if r < A_RFX or r > A_TORQUE:
+            ra = uint64((acc + r) * BLOCK)
+            rc = uint64((cs + r) * BLOCK)
             for c in range(BLOCK):
                 on = wf[(WS_P + P_BCF_ON) * BLOCK + c] > 0.5
-                wf[(acc + r) * BLOCK + c] = wf[(cs + r) * BLOCK + c] if on else wf[(acc + r) * BLOCK + c]
+                wf[ra + uint64(c)] = wf[rc + uint64(c)] if on else wf[ra + uint64(c)]
     for r in range(A_S4O, A_OWNS + 1):
+        ra = uint64((acc + r) * BLOCK)
         for c in range(BLOCK):
             on = wf[(WS_P + P_BCF_ON) * BLOCK + c] > 0.5
-            wf[(acc + r) * BLOCK + c] = wf[(acc + r) * BLOCK + c] if on else 0.0
+            wf[ra + uint64(c)] = wf[ra + uint64(c)] if on else 0.0
 
 
 @kernel
