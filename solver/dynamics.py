@@ -250,6 +250,15 @@ def workspace_rows(n_balls: int) -> int:
 
 
 @inline_kernel
+def row_offset(r):
+    """Where row ``r`` of a block's workspace starts in its flat view (``vmath.flat_view``), as an unsigned
+    offset. For a row chosen at runtime (the phase or state rows passed in, a ball's rows, a loop's row): a
+    signed index there carries numba's negative-index wraparound, which varies with the lane and keeps the lane
+    loop from vectorising; ``wf[row_offset(r) + uint64(c)]`` has none."""
+    return uint64(r * BLOCK)
+
+
+@inline_kernel
 def load_block(ws, P, c0):
     """Copy the block's parameter columns ``P[:, c0:c0 + BLOCK]`` into its workspace."""
     for i in range(N_HEADER):
@@ -467,10 +476,10 @@ def waviness_all(k, ws, ph, cphi, sphi):
         o_in += 2 * (int(wf[(w0 + WV_COUNT) * BLOCK]) + int(wf[(w0 + WV_COUNT + 1) * BLOCK]))
     o_out = o_in + 2 * q_in
     # the outer race, x_0 the cage phase; its sums first into the outer-share rows
-    r_c = uint64(ph * BLOCK)  # the phase rows as unsigned offsets (no negative-index wraparound in the lane loops)
-    r_s = uint64((ph + 1) * BLOCK)
-    r_sc = uint64((ph + SHAFT_ROWS) * BLOCK)
-    r_ss = uint64((ph + SHAFT_ROWS + 1) * BLOCK)
+    r_c = row_offset(ph)
+    r_s = row_offset(ph + 1)
+    r_sc = row_offset(ph + SHAFT_ROWS)
+    r_ss = row_offset(ph + SHAFT_ROWS + 1)
     for c in range(BLOCK):
         wf[uint64(x0 * BLOCK + c)] = wf[r_c + uint64(c)]
         wf[uint64((x0 + 1) * BLOCK + c)] = wf[r_s + uint64(c)]
@@ -504,9 +513,9 @@ def waviness_all(k, ws, ph, cphi, sphi):
 def waviness_take(ws, k, j, z, split=False):
     """Ball ``j``'s terms of :func:`waviness_all` in bearing ``k`` into row ``A_W`` (and its outer share into
     ``A_WO`` with ``split``, a literal), where the contact loops read them."""
-    wf = flat_view(ws)  # unsigned offsets of the runtime rows: no negative-index wraparound in the lane loop
-    src = uint64((N_WS + 4 * z + WV_TOT + 2 * k * z + j) * BLOCK)
-    src_o = src + uint64(z * BLOCK)
+    wf = flat_view(ws)
+    src = row_offset(N_WS + 4 * z + WV_TOT + 2 * k * z + j)
+    src_o = row_offset(N_WS + 4 * z + WV_TOT + 2 * k * z + j + z)
     for c in range(BLOCK):
         wf[(WS_ACC + A_W) * BLOCK + c] = wf[src + uint64(c)]
         if split:
@@ -783,14 +792,12 @@ def centrifugal_ball_start(k, j, o, ws, wf, y, ph, c0, FP, nf, cphi, sphi, wavy,
                 wf[(acc + A_WD + o) * BLOCK + c] = 0.0
     # the rows this ball reads at runtime offsets (phase, tilts, its X), copied to fixed rows once; the loops
     # below then vectorise over the cases
-    # (the runtime rows as unsigned offsets: a signed index carries numba's negative-index wraparound, which keeps
-    # LLVM from vectorising the loop)
-    r_c = uint64(ph * BLOCK)
-    r_s = uint64((ph + 1) * BLOCK)
-    r_tx = uint64((y + 3) * BLOCK)
-    r_ty = uint64((y + 4) * BLOCK)
-    r_xr = uint64(xrow * BLOCK)
-    r_xa = uint64((xrow + 1) * BLOCK)
+    r_c = row_offset(ph)
+    r_s = row_offset(ph + 1)
+    r_tx = row_offset(y + 3)
+    r_ty = row_offset(y + 4)
+    r_xr = row_offset(xrow)
+    r_xa = row_offset(xrow + 1)
     for c in range(BLOCK):
         cu = uint64(c)
         ct = wf[r_c + cu] * cpj - wf[r_s + cu] * spj
@@ -966,8 +973,8 @@ def centrifugal_ball_sums(k, j, o, wf, cs, z, power_split, rolling):
             own_r = wf[(WS_P + P_SPLIT_ARI) * BLOCK + c] * qri + wf[(WS_P + P_SPLIT_ARO) * BLOCK + c] * qro
             wf[(acc + A_SRC_CF) * BLOCK + c] += own_r * wf[(acc + A_CT + o) * BLOCK + c]
             wf[(acc + A_SRS_CF) * BLOCK + c] += own_r * wf[(acc + A_ST + o) * BLOCK + c]
-    r_xr = uint64(xrow * BLOCK)
-    r_xa = uint64((xrow + 1) * BLOCK)
+    r_xr = row_offset(xrow)
+    r_xa = row_offset(xrow + 1)
     for c in range(BLOCK):
         wf[r_xr + uint64(c)] = wf[(acc + A_XR + o) * BLOCK + c]
         wf[r_xa + uint64(c)] = wf[(acc + A_XA + o) * BLOCK + c]
@@ -1008,11 +1015,10 @@ def centrifugal_ball_damping(o, wf, cs, y):
     for its two call sites (the integrator's compile time)."""
     acc = WS_ACC
     v = y + N_DOF
-    # the state's rows as unsigned offsets (no negative-index wraparound in the lane loop)
-    r_tx = uint64((y + 3) * BLOCK)
-    r_ty = uint64((y + 4) * BLOCK)
-    r_wx = uint64((v + 3) * BLOCK)
-    r_wy = uint64((v + 4) * BLOCK)
+    r_tx = row_offset(y + 3)
+    r_ty = row_offset(y + 4)
+    r_wx = row_offset(v + 3)
+    r_wy = row_offset(v + 4)
     for c in range(BLOCK):
         ct = wf[(acc + A_CT + o) * BLOCK + c]
         st = wf[(acc + A_ST + o) * BLOCK + c]
@@ -1082,15 +1088,15 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, ro
     damp = film and ws[WS_FLAGS + F_FILM_DAMP, 0] > 0.0  # the squeeze-film damping (section 4.6) needs the film
     n_steps = BALL_NEWTON_WARM if warm else BALL_NEWTON_COLD
     arow = WS_P + (P_AL if k == 0 else P_AR)
-    for r in range(A_FX, A_S5S + 1):  # (rows as unsigned offsets: no negative-index wraparound in the lane loops)
-        rr = uint64((cs + r) * BLOCK)
+    for r in range(A_FX, A_S5S + 1):
+        rr = row_offset(cs + r)
         for c in range(BLOCK):
             wf[rr + uint64(c)] = 0.0
     for r in range(A_S4O, A_OWNS + 1):
-        rr = uint64((acc + r) * BLOCK)
+        rr = row_offset(acc + r)
         for c in range(BLOCK):
             wf[rr + uint64(c)] = 0.0
-    r_arm = uint64(arow * BLOCK)
+    r_arm = row_offset(arow)
     for c in range(BLOCK):
         wf[(acc + A_ARM) * BLOCK + c] = wf[r_arm + uint64(c)]
     # the balls in pairs (j, j + 1), the second's rows B2 above the first's: the two Newton iterations run in one
@@ -1122,13 +1128,13 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, ro
                 centrifugal_ball_damping(B2, wf, cs, y)
     for r in range(A_FX, A_S5S + 1):
         if r < A_RFX or r > A_TORQUE:
-            ra = uint64((acc + r) * BLOCK)
-            rc = uint64((cs + r) * BLOCK)
+            ra = row_offset(acc + r)
+            rc = row_offset(cs + r)
             for c in range(BLOCK):
                 on = wf[(WS_P + P_BCF_ON) * BLOCK + c] > 0.5
                 wf[ra + uint64(c)] = wf[rc + uint64(c)] if on else wf[ra + uint64(c)]
     for r in range(A_S4O, A_OWNS + 1):
-        ra = uint64((acc + r) * BLOCK)
+        ra = row_offset(acc + r)
         for c in range(BLOCK):
             on = wf[(WS_P + P_BCF_ON) * BLOCK + c] > 0.5
             wf[ra + uint64(c)] = wf[ra + uint64(c)] if on else 0.0
