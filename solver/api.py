@@ -104,7 +104,11 @@ from .summaries import window_summaries
 #        Q^(1/3) (vmath.vpow_third: shorter log and exp series, evaluated as trees) in place of the general
 #        e^(e_R ln Q); Q^e_R moves by a few ulp (vpow_third is the nearer to the exact power), so every number of
 #        a case with the rolling resistance moves at the rounding level. Cases without it are bit for bit 1.7.6.
-SOLVER_VERSION = "1.7.7"
+# 1.7.8: vmath's log, exp and sine polynomials as trees (Estrin) instead of Horner chains, and each series cut
+#        where its remainder falls below 2.4e-17 (log to u^19, exp to r^13, sine to x^21): the friction laws'
+#        lane loop is bound by the latency of those chains. The powers move by an ulp or two, so every number
+#        of a Palmgren or SKF case, of a case with the EHL film or its damping, moves at the rounding level.
+SOLVER_VERSION = "1.7.8"
 
 
 @dataclass(frozen=True)

@@ -665,6 +665,12 @@ def friction_lanes(wsf, model, rolling):
         wsf[out + c] = torque if wsf[code + c] == model else wsf[out + c]
 
 
+# friction_block's lane loops are bound by the latency of the friction laws' dependent chains (powers, sine,
+# divisions); interleaved twice, the two 4-lane halves of a block run side by side on AVX2 (SKF case 13 % faster,
+# docs/solver.md "Fifteenth session"); lanes keep the same operations, so a case's numbers do not depend on its lane
+FRICTION_VECTOR_INTERLEAVE = 2
+
+
 def friction_block_source(models) -> str:
     """Python source of :func:`friction_block` over the registered ``models`` (generated, so that a
     registered model cannot lack its loop)."""
@@ -736,7 +742,7 @@ def _generate_friction_block():
     exec(compile(friction_block_source(FRICTION_MODELS), __file__, "exec"), namespace)  # source generated above
     func = namespace["friction_block"]
     func.__module__ = __name__
-    return jit(cache_tag=registry_tag(FRICTION_MODELS))(func)
+    return jit(cache_tag=registry_tag(FRICTION_MODELS), vector_interleave=FRICTION_VECTOR_INTERLEAVE)(func)
 
 
 friction_block = _generate_friction_block()

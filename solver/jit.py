@@ -65,26 +65,35 @@ LLVM_LOOP_OPTIONS = (
 )
 # LLVM's own values (LoopVectorize's TinyTripCountVectorThreshold 16; LoopUnroll's FullUnrollMaxCount UINT_MAX)
 LLVM_DEFAULT_LOOP_OPTIONS = ("-vectorizer-min-trip-count=16", f"-unroll-full-max-count={2**32 - 1}")
-_loop_options_on = [False]  # whether LLVM_LOOP_OPTIONS are set now (numba compiles one function at a time)
+# How many vector iterations of a vectorised loop LLVM interleaves (runs side by side in one iteration): 0 lets
+# its cost model choose (LLVM's default). A function compiled with ``jit(vector_interleave=2)`` has every
+# vectorised loop interleaved twice: a lane loop of BLOCK = 8 iterations on 4-wide vectors (AVX2) then runs its
+# two halves side by side instead of one after the other, which halves the time of a loop bound by the latency
+# of one long chain of dependent operations (the friction laws', docs/solver.md "Fifteenth session").
+DEFAULT_VECTOR_INTERLEAVE = 0
+_loop_state = [(False, DEFAULT_VECTOR_INTERLEAVE)]  # the options set now (numba compiles one function at a time)
 
 
-def _set_loop_options(on: bool) -> None:
-    if on != _loop_options_on[0]:
+def _set_loop_options(on: bool, interleave: int = DEFAULT_VECTOR_INTERLEAVE) -> None:
+    state = (on, interleave if on else DEFAULT_VECTOR_INTERLEAVE)
+    if state != _loop_state[0]:
         for option in LLVM_LOOP_OPTIONS if on else LLVM_DEFAULT_LOOP_OPTIONS:
             llvm.set_option("", option)
-        _loop_options_on[0] = on
+        llvm.set_option("", f"-force-vector-interleave={state[1]}")
+        _loop_state[0] = state
 
 
 @contextlib.contextmanager
-def loop_options(on: bool = True):
-    """LLVM's loop options for the compiles inside: :data:`LLVM_LOOP_OPTIONS` (``on``) or LLVM's defaults;
-    the previous ones after."""
-    previous = _loop_options_on[0]
-    _set_loop_options(on)
+def loop_options(on: bool = True, interleave: int = DEFAULT_VECTOR_INTERLEAVE):
+    """LLVM's loop options for the compiles inside: :data:`LLVM_LOOP_OPTIONS` (``on``), with vectorised loops
+    interleaved ``interleave`` times (0: as LLVM's cost model chooses), or LLVM's defaults; the previous ones
+    after."""
+    previous = _loop_state[0]
+    _set_loop_options(on, interleave)
     try:
         yield
     finally:
-        _set_loop_options(previous)
+        _set_loop_options(*previous)
 
 
 def in_solver(func) -> bool:
@@ -202,15 +211,19 @@ FASTMATH_FLAGS = {"nsz", "arcp", "contract", "afn", "reassoc"}
 DEFAULT_OPTIONS = dict(fastmath=FASTMATH_FLAGS, error_model="numpy")
 
 
-def jit(cache_tag: str = "", **options):
+def jit(cache_tag: str = "", vector_interleave: int = DEFAULT_VECTOR_INTERLEAVE, **options):
     """``njit(cache=True, **options)`` with the cache directory keyed on ``options`` (see module doc).
 
     Use this, not ``numba.njit``, for every kernel under ``solver/``, including kernels built by a
     factory with varying options (``parallel=``, ``fastmath=``). ``cache_tag`` adds whatever else
     distinguishes generated kernels whose bytecode is the same (numba keys its index on bytecode).
+    ``vector_interleave``: how many times LLVM interleaves the function's vectorised loops (see
+    :data:`DEFAULT_VECTOR_INTERLEAVE`; 0, the cost model's choice); it applies to the function's own
+    loops and those inlined into it, not to the functions it calls.
     """
     opts = {**DEFAULT_OPTIONS, **options}
-    tag = options_tag(opts) + (f"-{cache_tag}" if cache_tag else "")
+    tagged = {**opts, "vector_interleave": vector_interleave} if vector_interleave else opts
+    tag = options_tag(tagged) + (f"-{cache_tag}" if cache_tag else "")
 
     def decorate(func):
         setattr(func, OPTIONS_ATTR, tag)
@@ -220,7 +233,7 @@ def jit(cache_tag: str = "", **options):
         on = in_solver(func)
 
         def compile(sig):
-            with loop_options(on):
+            with loop_options(on, vector_interleave):
                 return compile_(sig)
 
         dispatcher.compile = compile

@@ -12,12 +12,17 @@ the loop as not worth vectorising; integers are read from and written to a float
   vectorises), mantissa in [sqrt(1/2), sqrt(2)), ln m = 2 atanh((m - 1)/(m + 1)) by its odd series
   to u^23 (truncation < 3e-19 relative);
 * :func:`vexp` e^t: t = k ln 2 + r with |r| <= ln 2 / 2 (ln 2 in two parts, Cody–Waite), Taylor series
-  of e^r to r^16 (truncation < 4e-18), times 2^k built from its exponent bits;
+  of e^r to r^13 (truncation < 4.3e-18), times 2^k built from its exponent bits;
 * :func:`vpow` x^y = e^(y ln x) for normal x > 0, 0 below (the friction laws' convention at zero load);
 * :func:`vpow_third` x^(1/3 + d) = x^(1/3) e^(d ln x) from a known x^(1/3), for exponents near 1/3
   (the EHL rolling force's Q^0.3417): a shorter log series and a shorter, tree-shaped exp polynomial
   suffice because ln x enters multiplied by the small d (37 % less time than :func:`vpow` a call);
-* :func:`vsin` sin x for |x| <= pi/2 by its Taylor series to x^23 (truncation < 2e-18 there).
+* :func:`vsin` sin x for |x| <= pi/2 by its Taylor series to x^21 (truncation < 1.2e-18 there).
+
+Every polynomial is evaluated as a tree (Estrin) rather than a Horner chain: the friction laws call these once
+per bearing on the 8 lanes of a block, a short loop whose time is the latency of its longest chain of dependent
+multiply-adds, not their count (the Horner chains were 44 % of the SKF case, docs/solver.md "Fifteenth
+session").
 
 Accuracy: the kernels are compiled with fast-math reassociation, which may merge the two parts of
 ln 2 (Cody–Waite), so e^t carries up to about (|t| / ln 2 + 4) ulp and ln x an absolute error of
@@ -163,20 +168,29 @@ def vlog(x):
     m, e = _reduce(x)
     u = (m - 1.0) / (m + 1.0)
     u2 = u * u
-    # 2 atanh(u) = 2 (u + u^3/3 + u^5/5 + ...), |u| <= 0.1716, u^2 <= 0.0295
-    s = 1.0 / 23.0
-    s = s * u2 + 1.0 / 21.0
-    s = s * u2 + 1.0 / 19.0
-    s = s * u2 + 1.0 / 17.0
-    s = s * u2 + 1.0 / 15.0
-    s = s * u2 + 1.0 / 13.0
-    s = s * u2 + 1.0 / 11.0
-    s = s * u2 + 1.0 / 9.0
-    s = s * u2 + 1.0 / 7.0
-    s = s * u2 + 1.0 / 5.0
-    s = s * u2 + 1.0 / 3.0
+    u4 = u2 * u2
+    # 2 atanh(u) = 2 (u + u^3/3 + ... + u^19/19), |u| <= 0.1716: the next term is below 2.4e-17 of the sum; the
+    # polynomial in u^2 as a tree (Estrin), 4 dependent multiply-adds instead of Horner's 8
+    s = ((1.0 / 3.0 + u2 * (1.0 / 5.0)) + u4 * (1.0 / 7.0 + u2 * (1.0 / 9.0))) + (u4 * u4) * (
+        ((1.0 / 11.0 + u2 * (1.0 / 13.0)) + u4 * (1.0 / 15.0 + u2 * (1.0 / 17.0))) + (u4 * u4) * (1.0 / 19.0)
+    )
     log_m = 2.0 * u + 2.0 * u * u2 * s
     return e * LN2_HI + (log_m + e * LN2_LO)
+
+
+@inline_kernel
+def _exp_series(r):
+    """e^r for |r| <= ln 2 / 2 by its Taylor series to r^13/13! (remainder < 4.3e-18 relative), evaluated as a
+    tree (Estrin): 4 dependent multiply-adds instead of Horner's 13."""
+    r2 = r * r
+    r4 = r2 * r2
+    p = ((1.0 + r) + r2 * (0.5 + r * (1.0 / 6.0))) + r4 * (
+        (1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0 + r * (1.0 / 5040.0))
+    )
+    return p + (r4 * r4) * (
+        ((1.0 / 40320.0 + r * (1.0 / 362880.0)) + r2 * (1.0 / 3628800.0 + r * (1.0 / 39916800.0)))
+        + r4 * (1.0 / 479001600.0 + r * (1.0 / 6227020800.0))
+    )
 
 
 @inline_kernel
@@ -184,25 +198,7 @@ def vexp(t):
     """e^t for |t| <= EXP_MAX."""
     t = min(max(t, -EXP_MAX), EXP_MAX)
     k = np.floor(t * INV_LN2 + 0.5)
-    r = (t - k * LN2_HI) - k * LN2_LO
-    # e^r, |r| <= 0.3466, Taylor to r^16 (Horner)
-    p = 1.0 / 20922789888000.0  # 1/16!
-    p = p * r + 1.0 / 1307674368000.0  # 1/15!
-    p = p * r + 1.0 / 87178291200.0  # 1/14!
-    p = p * r + 1.0 / 6227020800.0  # 1/13!
-    p = p * r + 1.0 / 479001600.0  # 1/12!
-    p = p * r + 1.0 / 39916800.0  # 1/11!
-    p = p * r + 1.0 / 3628800.0  # 1/10!
-    p = p * r + 1.0 / 362880.0  # 1/9!
-    p = p * r + 1.0 / 40320.0  # 1/8!
-    p = p * r + 1.0 / 5040.0  # 1/7!
-    p = p * r + 1.0 / 720.0  # 1/6!
-    p = p * r + 1.0 / 120.0  # 1/5!
-    p = p * r + 1.0 / 24.0  # 1/4!
-    p = p * r + 1.0 / 6.0
-    p = p * r + 0.5
-    p = p * r + 1.0
-    p = p * r + 1.0
+    p = _exp_series((t - k * LN2_HI) - k * LN2_LO)
     # times 2^k, |k| <= 1022: two exact factors 2^(k1), 2^(k - k1) built from their exponent bits, so that no
     # intermediate over- or underflows before the result does
     k1 = np.floor(k * 0.5)
@@ -240,34 +236,22 @@ def vpow_third(x, x13, d):
     log_m = 2.0 * u + 2.0 * u * u2 * s
     t = d * (e * LN2_HI + (log_m + e * LN2_LO))
     k = np.floor(t * INV_LN2 + 0.5)
-    r = (t - k * LN2_HI) - k * LN2_LO
-    r2 = r * r
-    r4 = r2 * r2
-    # e^r to r^13/13!, |r| <= 0.3466
-    p = ((1.0 + r) + r2 * (0.5 + r * (1.0 / 6.0))) + r4 * (
-        (1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0 + r * (1.0 / 5040.0))
-    )
-    p = p + (r4 * r4) * (
-        ((1.0 / 40320.0 + r * (1.0 / 362880.0)) + r2 * (1.0 / 3628800.0 + r * (1.0 / 39916800.0)))
-        + r4 * (1.0 / 479001600.0 + r * (1.0 / 6227020800.0))
-    )
+    p = _exp_series((t - k * LN2_HI) - k * LN2_LO)
     v = x13 * (p * _pow2(k))
     return v if ok else 0.0
 
 
 @inline_kernel
 def vsin(x):
-    """sin x for |x| <= pi/2 (Taylor series to x^23)."""
+    """sin x for |x| <= pi/2 (Taylor series to x^21, the next term below 1.2e-18; the polynomial in x^2 as a tree,
+    Estrin)."""
     x2 = x * x
-    s = -1.0 / 25852016738884976640000.0  # -1/23!
-    s = s * x2 + 1.0 / 51090942171709440000.0  # 1/21!
-    s = s * x2 - 1.0 / 121645100408832000.0  # -1/19!
-    s = s * x2 + 1.0 / 355687428096000.0  # 1/17!
-    s = s * x2 - 1.0 / 1307674368000.0  # -1/15!
-    s = s * x2 + 1.0 / 6227020800.0  # 1/13!
-    s = s * x2 - 1.0 / 39916800.0  # -1/11!
-    s = s * x2 + 1.0 / 362880.0  # 1/9!
-    s = s * x2 - 1.0 / 5040.0  # -1/7!
-    s = s * x2 + 1.0 / 120.0  # 1/5!
-    s = s * x2 - 1.0 / 6.0
+    x4 = x2 * x2
+    s = ((-1.0 / 6.0 + x2 * (1.0 / 120.0)) + x4 * (-1.0 / 5040.0 + x2 * (1.0 / 362880.0))) + (x4 * x4) * (
+        (
+            (-1.0 / 39916800.0 + x2 * (1.0 / 6227020800.0))
+            + x4 * (-1.0 / 1307674368000.0 + x2 * (1.0 / 355687428096000.0))
+        )
+        + (x4 * x4) * (-1.0 / 121645100408832000.0 + x2 * (1.0 / 51090942171709440000.0))
+    )
     return x + x * x2 * s

@@ -57,3 +57,44 @@ def test_a_lane_loop_is_vectorised_under_the_options_and_unrolled_scalar_outside
 def test_only_the_solvers_functions_compile_under_the_options():
     assert jit.in_solver(dynamics.friction_block.py_func) and jit.in_solver(dynamics.load_waviness.py_func)
     assert not jit.in_solver(_lane_loop().py_func)
+
+
+def _long_lane_loop(n_ops: int = 40):
+    """A fresh dispatcher of an 8-lane loop whose body is one chain of ``n_ops`` square roots and divisions: too
+    long for LLVM to unroll its two 4-lane vector iterations (AVX2) after vectorising it."""
+    body = "\n".join(f"        x = math.sqrt(x * x + {i + 1}.0) / (x + 1.0)" for i in range(n_ops))
+    namespace = {"math": math}
+    exec(f"def lanes(wf):\n    for c in range(8):\n        x = wf[c]\n{body}\n        wf[8 + c] = x\n", namespace)
+    return njit(**DEFAULT_OPTIONS)(namespace["lanes"])
+
+
+def test_interleave_two_puts_both_halves_of_a_long_lane_loop_in_one_iteration():
+    """With ``interleave=2`` the loop body holds both vector halves' chains (twice the vector square roots, run
+    side by side); with LLVM's choice (0) one half's, run twice. The numbers are the same."""
+    with jit.loop_options(True):
+        default = _long_lane_loop()
+        vector_default, _ = _sqrt_calls(default)
+    with jit.loop_options(True, interleave=2):
+        interleaved = _long_lane_loop()
+        vector_interleaved, scalar = _sqrt_calls(interleaved)
+    assert scalar == 0 and vector_interleaved == 2 * vector_default
+    x = np.linspace(0.1, 3.0, 16)
+    a, b = x.copy(), x.copy()
+    default(a)
+    interleaved(b)
+    assert np.array_equal(a, b)
+    assert jit._loop_state[0] == (False, jit.DEFAULT_VECTOR_INTERLEAVE)
+
+
+def test_the_interleave_is_part_of_the_cache_key():
+    """Two kernels differing only in ``vector_interleave`` must not load each other's machine code."""
+
+    def f(x):
+        return x
+
+    def g(x):
+        return x
+
+    a, b = jit.jit()(f), jit.jit(vector_interleave=2)(g)
+    assert getattr(a.py_func, jit.OPTIONS_ATTR) != getattr(b.py_func, jit.OPTIONS_ATTR)
+    assert dynamics.FRICTION_VECTOR_INTERLEAVE == 2
