@@ -108,7 +108,11 @@ from .summaries import window_summaries
 #        where its remainder falls below 2.4e-17 (log to u^19, exp to r^13, sine to x^21): the friction laws'
 #        lane loop is bound by the latency of those chains. The powers move by an ulp or two, so every number
 #        of a Palmgren or SKF case, of a case with the EHL film or its damping, moves at the rounding level.
-SOLVER_VERSION = "1.7.8"
+# 1.7.9: the ball centrifugal force's contact loop (dynamics.centrifugal_contacts) compiled with its vectorised
+#        loops interleaved twice, so that the two 4-lane halves of the per-ball Newton steps run side by side
+#        on AVX2; the code generation moves the numbers of a dry case with the ball centrifugal force at the
+#        rounding level (<= 2e-10 relative in the exact comparison), the film's loop not at all.
+SOLVER_VERSION = "1.7.9"
 
 
 @dataclass(frozen=True)

@@ -1146,14 +1146,20 @@ def centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, ro
             wf[ra + uint64(c)] = wf[ra + uint64(c)] if on else 0.0
 
 
-@kernel
+# the per-ball Newton lane loop's step is a chain of dependent square roots and divisions; interleaved twice, the
+# two 4-lane halves of the block's pair of balls run side by side (AVX2; all of liu2021_realistic, analytical,
+# 3.0 -> 2.9 us a case-step, docs/solver.md "Fifteenth session")
+CENTRIFUGAL_VECTOR_INTERLEAVE = 2
+
+
+@jit(vector_interleave=CENTRIFUGAL_VECTOR_INTERLEAVE)
 def centrifugal_contacts(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, rolling):
     """The contact loop of bearing ``k`` with the ball centrifugal force, dry contacts
     (:func:`centrifugal_loop` with ``film`` False: exactly the code of a kernel without the film)."""
     centrifugal_loop(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, rolling, False)
 
 
-@kernel
+@jit(vector_interleave=CENTRIFUGAL_VECTOR_INTERLEAVE)
 def centrifugal_contacts_film(k, ws, y, ph, c0, FP, nf, cphi, sphi, wavy, power_split, rolling):
     """The contact loop of bearing ``k`` with the ball centrifugal force and the per-contact EHL film
     (:func:`centrifugal_loop` with ``film`` True; physics-spec-realism 4.3 "with section 3"), for a block
