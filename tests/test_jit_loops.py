@@ -68,22 +68,31 @@ def _long_lane_loop(n_ops: int = 40):
     return njit(**DEFAULT_OPTIONS)(namespace["lanes"])
 
 
+def _lanes_in_the_body(dispatcher, n_ops: int) -> int:
+    """How many lanes' square roots the optimised loop body of :func:`_long_lane_loop` holds (the vector widths of
+    its square-root calls summed, over the ``n_ops`` of one lane's chain)."""
+    ir = next(iter(dispatcher.inspect_llvm().values()))
+    assert not re.findall(r"call [^<\n]*double @llvm\.sqrt", ir)  # no scalar square root
+    return sum(int(w) for w in re.findall(r"call [^\n]*<(\d+) x double> @llvm\.sqrt", ir)) // n_ops
+
+
 def test_interleave_two_puts_both_halves_of_a_long_lane_loop_in_one_iteration():
-    """With ``interleave=2`` the loop body holds both vector halves' chains (twice the vector square roots, run
-    side by side); with LLVM's choice (0) one half's, run twice. The numbers are the same."""
-    with jit.loop_options(True):
-        default = _long_lane_loop()
-        vector_default, _ = _sqrt_calls(default)
-    with jit.loop_options(True, interleave=2):
-        interleaved = _long_lane_loop()
-        vector_interleaved, scalar = _sqrt_calls(interleaved)
-    assert scalar == 0 and vector_interleaved == 2 * vector_default
+    """With ``interleave=2`` the loop body holds all 8 lanes' chains (on 4-wide vectors, AVX2: both halves, run side
+    by side); with LLVM's choice (0) it holds one half's, run twice, or all 8 on 8-wide vectors. The numbers are
+    the same, and the option does not outlive its compile."""
+    n_ops = 40
     x = np.linspace(0.1, 3.0, 16)
     a, b = x.copy(), x.copy()
-    default(a)
-    interleaved(b)
-    assert np.array_equal(a, b)
+    with jit.loop_options(True):
+        default = _long_lane_loop(n_ops)
+        default(a)
+    with jit.loop_options(True, interleave=2):
+        interleaved = _long_lane_loop(n_ops)
+        interleaved(b)
     assert jit._loop_state[0] == (False, jit.DEFAULT_VECTOR_INTERLEAVE)
+    assert _lanes_in_the_body(interleaved, n_ops) == dynamics.BLOCK
+    assert _lanes_in_the_body(default, n_ops) in (dynamics.BLOCK // 2, dynamics.BLOCK)
+    assert np.array_equal(a, b)
 
 
 def test_the_interleave_is_part_of_the_cache_key():
