@@ -71,6 +71,7 @@ LLVM_DEFAULT_LOOP_OPTIONS = ("-vectorizer-min-trip-count=16", f"-unroll-full-max
 # two halves side by side instead of one after the other, which halves the time of a loop bound by the latency
 # of one long chain of dependent operations (the friction laws', docs/solver.md "Fifteenth session").
 DEFAULT_VECTOR_INTERLEAVE = 0
+MAX_VECTOR_INTERLEAVE = 8  # more would only unroll a BLOCK-lane loop past its trip count
 _loop_state = [(False, DEFAULT_VECTOR_INTERLEAVE)]  # the options set now (numba compiles one function at a time)
 
 
@@ -221,6 +222,10 @@ def jit(cache_tag: str = "", vector_interleave: int = DEFAULT_VECTOR_INTERLEAVE,
     :data:`DEFAULT_VECTOR_INTERLEAVE`; 0, the cost model's choice); it applies to the function's own
     loops and those inlined into it, not to the functions it calls.
     """
+    if not (type(vector_interleave) is int and 0 <= vector_interleave <= MAX_VECTOR_INTERLEAVE):
+        raise ValueError(
+            f"vector_interleave={vector_interleave!r}: an integer in 0 .. {MAX_VECTOR_INTERLEAVE} (0: LLVM's choice)"
+        )
     opts = {**DEFAULT_OPTIONS, **options}
     tagged = {**opts, "vector_interleave": vector_interleave} if vector_interleave else opts
     tag = options_tag(tagged) + (f"-{cache_tag}" if cache_tag else "")

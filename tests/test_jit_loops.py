@@ -8,6 +8,7 @@ import math
 import re
 
 import numpy as np
+import pytest
 from numba import njit
 
 from solver import dynamics, jit
@@ -77,9 +78,10 @@ def _lanes_in_the_body(dispatcher, n_ops: int) -> int:
 
 
 def test_interleave_two_puts_both_halves_of_a_long_lane_loop_in_one_iteration():
-    """With ``interleave=2`` the loop body holds all 8 lanes' chains (on 4-wide vectors, AVX2: both halves, run side
-    by side); with LLVM's choice (0) it holds one half's, run twice, or all 8 on 8-wide vectors. The numbers are
-    the same, and the option does not outlive its compile."""
+    """With ``interleave=2`` the loop body holds twice the lanes' chains it holds with LLVM's choice (0), up to all 8:
+    on 4-wide vectors (AVX2) both halves of the block, run side by side instead of one after the other (on 8-wide
+    vectors the body holds all 8 either way). The numbers are the same, and the option does not outlive its
+    compile."""
     n_ops = 40
     x = np.linspace(0.1, 3.0, 16)
     a, b = x.copy(), x.copy()
@@ -90,8 +92,9 @@ def test_interleave_two_puts_both_halves_of_a_long_lane_loop_in_one_iteration():
         interleaved = _long_lane_loop(n_ops)
         interleaved(b)
     assert jit._loop_state[0] == (False, jit.DEFAULT_VECTOR_INTERLEAVE)
-    assert _lanes_in_the_body(interleaved, n_ops) == dynamics.BLOCK
-    assert _lanes_in_the_body(default, n_ops) in (dynamics.BLOCK // 2, dynamics.BLOCK)
+    lanes_default = _lanes_in_the_body(default, n_ops)  # the vector width: 4 on AVX2
+    assert lanes_default >= 2
+    assert _lanes_in_the_body(interleaved, n_ops) == min(2 * lanes_default, dynamics.BLOCK)
     assert np.array_equal(a, b)
 
 
@@ -107,3 +110,9 @@ def test_the_interleave_is_part_of_the_cache_key():
     a, b = jit.jit()(f), jit.jit(vector_interleave=2)(g)
     assert getattr(a.py_func, jit.OPTIONS_ATTR) != getattr(b.py_func, jit.OPTIONS_ATTR)
     assert dynamics.FRICTION_VECTOR_INTERLEAVE == 2
+
+
+@pytest.mark.parametrize("bad", [-1, 9, 2.0, "2", True])
+def test_an_invalid_interleave_names_the_value_and_the_range(bad):
+    with pytest.raises(ValueError, match=r"vector_interleave=.*an integer in 0 \.\. 8"):
+        jit.jit(vector_interleave=bad)
