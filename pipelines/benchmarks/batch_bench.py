@@ -5,7 +5,10 @@ ratios measured in one process.
   call, on 1 thread (``solver.integrate.rk4_batch``) and 2 threads (``rk4_batch(..., threads=2)``), against
   the scalar kernel of solver 1.1.0 (one case per call, kept below as the baseline and nowhere
   else), the three timed in turn within each repeat; integrator time only (start states computed
-  before the clock starts). B = 1 pays for a whole block of BLOCK lanes;
+  before the clock starts). B = 1 pays for a whole block of BLOCK lanes. The baseline keeps 1.1.0's
+  structure but calls today's contact and friction functions (``solver.geometry.ball_contacts``,
+  ``solver.friction.dispatch.friction_torque``), so a change there moves it too (1.7.8's ``vmath`` made its
+  SKF step 2.54-2.69 -> 2.12 us): compare ratios across solver versions with that in mind;
 * ``overhead``: a batch of fast-preset cases through :func:`solver.simulate_batch` (packing, batched
   start-state Newton, kernel, FFTs and summaries) against the kernel time of the same call;
 * ``centrifugal`` (not in the default parts): ns per case and step with the ball centrifugal force on
