@@ -10,13 +10,13 @@ the loop as not worth vectorising; integers are read from and written to a float
 
 * :func:`vlog` ln x for normal x > 0: exponent and mantissa from the bits (an LLVM bitcast, which
   vectorises), mantissa in [sqrt(1/2), sqrt(2)), ln m = 2 atanh((m - 1)/(m + 1)) by its odd series
-  to u^23 (truncation < 3e-19 relative);
+  to u^19 (truncation < 2.4e-17 relative);
 * :func:`vexp` e^t: t = k ln 2 + r with |r| <= ln 2 / 2 (ln 2 in two parts, Cody–Waite), Taylor series
   of e^r to r^13 (truncation < 4.3e-18), times 2^k built from its exponent bits;
 * :func:`vpow` x^y = e^(y ln x) for normal x > 0, 0 below (the friction laws' convention at zero load);
 * :func:`vpow_third` x^(1/3 + d) = x^(1/3) e^(d ln x) from a known x^(1/3), for exponents near 1/3
-  (the EHL rolling force's Q^0.3417): a shorter log series and a shorter, tree-shaped exp polynomial
-  suffice because ln x enters multiplied by the small d (37 % less time than :func:`vpow` a call);
+  (the EHL rolling force's Q^0.3417): a shorter log series (to u^15) and one exponent factor suffice
+  because ln x enters multiplied by the small d;
 * :func:`vsin` sin x for |x| <= pi/2 by its Taylor series to x^21 (truncation < 1.2e-18 there).
 
 Every polynomial is evaluated as a tree (Estrin) rather than a Horner chain: the friction laws call these once
@@ -220,8 +220,8 @@ def vpow_third(x, x13, d):
 
     x^(1/3 + d) = x13 e^t, t = d ln x, |t| <= 745 |d|. ln x as :func:`vlog` with its series cut at u^15 (a
     remainder below 1.1e-14 absolute, so below 1.1e-14 |d| relative in e^t); e^t as :func:`vexp` with one
-    exponent factor (|k| <= 1075 |d|) and its Taylor series to r^13 (remainder < 4.3e-18), both polynomials
-    evaluated as trees (Estrin) rather than Horner chains: a third of the dependent multiply-adds. Relative
+    exponent factor (|k| <= 1075 |d|) and its Taylor series to r^13 (remainder < 4.3e-18, :func:`_exp_series`),
+    both polynomials evaluated as trees (Estrin), as everywhere in this module. Relative
     error against the exact power: that of ``x13``, plus about |t| 2^-52 and |ln x| 1.9e-17 (1/3 as a double),
     below 2e-15 for d = 0.0084 and x in 1e-8 .. 1e7 (tests/test_vmath.py)."""
     ok = x >= TINY
